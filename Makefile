@@ -1,0 +1,45 @@
+# twistbeam: two commands do all set-up on a fresh machine.
+#   make run   - create .venv, install, run the main job on the shipped defaults
+#   make test  - create/update .venv, install, run the test suite
+#   make bench - run the benchmarks (writes benchmarks/results/)
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+SYSLIBS := libblas3 liblapack3
+
+.PHONY: run test bench lint sysdeps clean-cache
+
+# OpenSeesPy's Linux binary links against the system BLAS/LAPACK; without them
+# `import openseespy` fails with an unhelpful message, so check first.
+sysdeps:
+	@missing=""; for p in $(SYSLIBS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "twistbeam: OpenSeesPy needs the Debian packages:$$missing - installing them"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; elif command -v sudo >/dev/null; then SUDO="sudo"; else \
+	    echo "twistbeam: cannot install$$missing (not root, no sudo). Run: apt-get install -y$$missing"; exit 1; fi; \
+	  $$SUDO apt-get install -y $$missing >/dev/null 2>&1 || \
+	  { $$SUDO apt-get update >/dev/null 2>&1 && $$SUDO apt-get install -y $$missing >/dev/null; } || \
+	  { echo "twistbeam: apt-get failed. Run: apt-get install -y$$missing"; exit 1; }; \
+	fi
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e '.[dev]'
+	@touch $(STAMP)
+
+run: sysdeps $(STAMP)
+	$(BIN)/twistbeam run
+
+test: sysdeps $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/python -m pytest -q
+
+bench: sysdeps $(STAMP)
+	$(BIN)/python benchmarks/run.py
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .

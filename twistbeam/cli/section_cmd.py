@@ -1,0 +1,63 @@
+"""`twistbeam section` and (for now) `twistbeam run`: the cross-section report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from twistbeam.cli.app import app, console, resolve_design, user_errors
+
+
+def section_table(section) -> Table:
+    """Rich table of a section's properties with units."""
+    p = section.properties
+    d = section.design
+    t = Table(title="Cross-section", show_header=True, header_style="bold")
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    t.add_column("unit")
+    t.add_column("thin-walled closed form", justify="right")
+    rows = [
+        ("L_upper", d.L_upper * 1e3, "mm", ""),
+        ("L_lower", d.L_lower * 1e3, "mm", ""),
+        ("T", d.T * 1e3, "mm", ""),
+        ("R", d.R * 1e3, "mm", ""),
+        ("midline length", section.midline_length * 1e3, "mm", ""),
+        ("area A", p.area * 1e6, "mm^2", f"{section.thin_walled_area() * 1e6:.1f}"),
+        ("mass per metre", p.mass_per_length, "kg/m", ""),
+        ("beam mass", p.mass_per_length * section.template.length, "kg",
+         f"over {section.template.length * 1e3:g} mm"),
+        ("centroid x", p.centroid[0] * 1e3, "mm", "ahead of the virtual apex"),
+        ("centroid z", p.centroid[1] * 1e3, "mm", ""),
+        ("shear centre x", p.shear_centre[0] * 1e3, "mm", "ahead of the virtual apex"),
+        ("shear centre z", p.shear_centre[1] * 1e3, "mm", ""),
+        ("torsion constant J", p.J * 1e12, "mm^4", f"{section.thin_walled_J() * 1e12:.0f}"),
+        ("warping constant Iw", p.Iw * 1e18, "mm^6", "about the shear centre"),
+        ("Ix = int z^2 dA", p.Ix * 1e12, "mm^4", "vertical bending, about centroid"),
+        ("Iz = int x^2 dA", p.Iz * 1e12, "mm^4", "fore-aft bending, about centroid"),
+        ("Ixz = int x z dA", p.Ixz * 1e12, "mm^4", "product"),
+        ("Wagner In", p.In_sc * 1e18, "mm^6", "int r^4 dA - Ip^2/A, shear centre"),
+    ]
+    for name, v, unit, note in rows:
+        t.add_row(name, f"{v:.6g}", unit, note)
+    return t
+
+
+@app.command()
+@user_errors
+def section(
+    design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
+    normalised: str | None = typer.Option(
+        None, "--normalised", help="normalised L_upper,L_lower,T,R in [-1, 1]"),
+    out: Path = typer.Option(Path("results/section.png"), "-o", "--out", help="PNG drawing"),
+) -> None:
+    """Print the section properties (with units) and draw the section to a PNG."""
+    from twistbeam.report.section_plot import draw_section
+    from twistbeam.section import Section
+
+    sec = Section(resolve_design(design, normalised))
+    console.print(section_table(sec))
+    draw_section(sec, out)
+    console.print(f"drawing: {out}")

@@ -1,0 +1,99 @@
+"""Typed results of one nonlinear FE virtual test, and their storage (JSON + NPZ).
+
+A `VirtualTestResult` holds the raw curves of one virtual test (DESIGN.md section 5) at every
+converged load step, with the settings and code version that produced it. It is the only
+thing the identification stage reads from the FE.
+
+Station numbering is the whole-beam numbering of `twistbeam.mesh`: k = 0 .. 2n, y_k = -L/2 +
+k L / (2 n); even k are link boundaries (hinges), odd k link mid-planes. Beam frame, SI units.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from twistbeam.io import atomic_write_json, atomic_write_npz
+
+TestName = Literal["twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz"]
+TEST_NAMES: tuple[TestName, ...] = ("twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz")
+
+# Arrays stored in the NPZ, with their shapes (P load steps incl. the unloaded state,
+# S stations, 2 reference nodes).
+ARRAY_FIELDS = (
+    "stations",          # (S,)      station numbers k
+    "station_y",         # (S,)      y of each station [m]
+    "load",              # (P,)      applied load at each step: N (force cases) or N m (moment)
+    "rotation",          # (P, S, 3) best-fit rigid rotation of each station ring, rotation
+                         #           vector in the beam frame [rad]
+    "translation",       # (P, S, 3) best-fit rigid translation of the ring's centroid [m]
+    "fit_residual",      # (P, S)    RMS distance of ring nodes from the rigid fit [m]
+    "internal_moment",   # (P, S, 3) internal moment at the cut through station k, acting on
+                         #           the part y > y_k, about the station's reference point
+                         #           (shear-centre axis) [N m]; NaN where not computed
+    "internal_force",    # (P, S, 3) internal force at that cut, same side convention [N]
+    "ref_displacement",  # (P, 2, 6) reference nodes (low-y end, high-y end): ux, uy, uz [m],
+                         #           rotation vector rx, ry, rz [rad]
+    "ref_reaction",      # (P, 2, 6) reactions / applied loads at the reference nodes:
+                         #           Fx, Fy, Fz [N], Mx, My, Mz [N m]
+)
+
+
+@dataclass
+class VirtualTestResult:
+    """Raw curves of one virtual test.
+
+    test: which test ('twist', 'bend_fx', 'bend_fz', 'bend_mx', 'bend_mz').
+    design: the design in mm (L_upper, L_lower, T, R).
+    settings: FE settings used (mesh, end condition, steps, tolerances), JSON-serialisable.
+    code_version: twistbeam version that produced the result.
+    linear: True for a small-displacement (linear) run of the same model.
+    """
+
+    test: TestName
+    design: dict[str, float]
+    settings: dict
+    code_version: str
+    linear: bool
+    stations: np.ndarray
+    station_y: np.ndarray
+    load: np.ndarray
+    rotation: np.ndarray
+    translation: np.ndarray
+    fit_residual: np.ndarray
+    internal_moment: np.ndarray
+    internal_force: np.ndarray
+    ref_displacement: np.ndarray
+    ref_reaction: np.ndarray
+    wall_time: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    def meta(self) -> dict:
+        d = asdict(self)
+        return {k: v for k, v in d.items() if k not in ARRAY_FIELDS}
+
+    def save(self, stem: str | Path) -> None:
+        """Write `<stem>.npz` then `<stem>.json` atomically (the JSON marks completion)."""
+        stem = Path(stem)
+        atomic_write_npz(stem.with_suffix(".npz"), **{k: getattr(self, k) for k in ARRAY_FIELDS})
+        atomic_write_json(stem.with_suffix(".json"), self.meta())
+
+    @classmethod
+    def load(cls, stem: str | Path) -> VirtualTestResult:
+        stem = Path(stem)
+        meta = json.loads(stem.with_suffix(".json").read_text())
+        with np.load(stem.with_suffix(".npz")) as z:
+            arrays = {k: z[k] for k in ARRAY_FIELDS}
+        return cls(**meta, **arrays)
+
+    def station_index(self, k: int) -> int:
+        """Index into the station axis of station number k."""
+        idx = np.flatnonzero(self.stations == k)
+        if idx.size == 0:
+            raise KeyError(f"station {k} not in this test (has {self.stations.min()}.."
+                           f"{self.stations.max()})")
+        return int(idx[0])

@@ -1,0 +1,193 @@
+"""LumpedBeam: the paper's lumped-compliance linkage model of the torsion beam (section 3.2).
+
+n rigid links along the beam, each with its mass, mass centre and inertia tensor; n - 1
+hinges (ball joints) between them, each carrying a nonlinear twist spring about y and two
+linear bending springs about x (vertical bending) and z (fore-aft bending).
+
+Coordinates: the beam frame of `twistbeam.mesh` (x forward, y along the beam, z up; origin on
+the virtual-apex line at mid-length). Link 0 is at the lowest y (the right end, y = -L/2),
+link n-1 at the highest (left end). Hinge i joins link i and link i+1.
+All values SI: kg, m, kg m^2, rad, N m, N m/rad. This module knows nothing of FE or vehicles.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+SCHEMA_VERSION = 1
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class TwistSpring(BaseModel):
+    """Moment-angle curve of a hinge's twist (y) spring, odd-symmetric in the angle.
+
+    kind 'eq1': the paper's Equation 1 for x = |theta| >= 0,
+        f = k x                                                   for x < c1
+        f = (c2 - x)/(c2 - c1) k x + (x - c1)/(c2 - c1) a x^b     for c1 <= x < c2
+        f = a x^b                                                 for x >= c2
+      and M(theta) = sign(theta) f(|theta|).
+      Units: k [N m/rad], a [N m/rad^b], b [-], c1, c2 [rad].
+    kind 'table': angles [rad] (increasing, first 0) and moments [N m] (first 0); a
+      monotone piecewise-cubic (PCHIP) curve through them, extended linearly with the end
+      slope beyond the last angle.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    kind: Literal["eq1", "table"]
+    k: float | None = Field(None, description="initial stiffness [N m/rad]")
+    a: float | None = Field(None, description="power-law coefficient [N m/rad^b]")
+    b: float | None = Field(None, description="power-law exponent [-]")
+    c1: float | None = Field(None, description="end of the linear range [rad]")
+    c2: float | None = Field(None, description="start of the power-law range [rad]")
+    angles: list[float] | None = Field(None, description="table angles [rad]")
+    moments: list[float] | None = Field(None, description="table moments [N m]")
+
+    @model_validator(mode="after")
+    def _check(self) -> TwistSpring:
+        if self.kind == "eq1":
+            for name in ("k", "a", "b", "c1", "c2"):
+                if getattr(self, name) is None:
+                    raise ValueError(f"twist spring eq1: {name} missing: rule 'eq1 needs k, a, b, "
+                                     "c1, c2'")
+            if not self.k > 0:
+                raise ValueError(f"twist spring: k = {self.k}: rule 'k > 0'")
+            if not self.a > 0:
+                raise ValueError(f"twist spring: a = {self.a}: rule 'a > 0'")
+            if not 0 < self.c1 < self.c2:
+                raise ValueError(f"twist spring: c1 = {self.c1}, c2 = {self.c2}: rule "
+                                 "'0 < c1 < c2'")
+        else:
+            if self.angles is None or self.moments is None:
+                raise ValueError("twist spring table: rule 'table needs angles and moments'")
+            x = np.asarray(self.angles)
+            if len(x) != len(self.moments) or len(x) < 3:
+                raise ValueError("twist spring table: rule 'angles and moments of equal length "
+                                 ">= 3'")
+            if x[0] != 0.0 or self.moments[0] != 0.0 or np.any(np.diff(x) <= 0):
+                raise ValueError("twist spring table: rule 'angles increase from 0, moment(0)=0'")
+        return self
+
+    # -- evaluation --------------------------------------------------------------------------
+    def moment(self, theta: float | np.ndarray) -> np.ndarray:
+        """Spring moment [N m] at hinge angle theta [rad] (odd in theta)."""
+        th = np.asarray(theta, dtype=float)
+        return np.sign(th) * self._f(np.abs(th))
+
+    def stiffness(self, theta: float | np.ndarray) -> np.ndarray:
+        """Tangent stiffness dM/dtheta [N m/rad] (even in theta)."""
+        th = np.abs(np.asarray(theta, dtype=float))
+        if self.kind == "table":
+            # beyond the table the curve continues with its end slope
+            return self._pchip().derivative()(np.minimum(th, self.angles[-1]))
+        k, a, b, c1, c2 = self.k, self.a, self.b, self.c1, self.c2
+        x = np.maximum(th, 1e-300)
+        lin = np.full_like(x, k)
+        pw = a * b * x ** (b - 1.0)
+        w = (x - c1) / (c2 - c1)
+        blend = (1 - w) * k + w * pw + (a * x**b - k * x) / (c2 - c1)
+        return np.where(x < c1, lin, np.where(x < c2, blend, pw))
+
+    def _f(self, x: np.ndarray) -> np.ndarray:
+        if self.kind == "table":
+            xa = np.asarray(self.angles)
+            ma = np.asarray(self.moments)
+            p = self._pchip()
+            slope_end = float(p.derivative()(xa[-1]))
+            inside = p(np.minimum(x, xa[-1]))
+            return np.where(x <= xa[-1], inside, ma[-1] + slope_end * (x - xa[-1]))
+        k, a, b, c1, c2 = self.k, self.a, self.b, self.c1, self.c2
+        w = (x - c1) / (c2 - c1)
+        power = a * np.power(x, b)
+        return np.where(x < c1, k * x, np.where(x < c2, (1 - w) * k * x + w * power, power))
+
+    def _pchip(self):
+        from scipy.interpolate import PchipInterpolator
+
+        return PchipInterpolator(np.asarray(self.angles), np.asarray(self.moments))
+
+    @property
+    def initial_stiffness(self) -> float:
+        """dM/dtheta at theta = 0 [N m/rad]."""
+        return float(self.stiffness(0.0))
+
+
+class Link(BaseModel):
+    """One rigid link. mass [kg]; com [m]; inertia about com [kg m^2]; y span [m]."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    mass: float = Field(gt=0, description="[kg]")
+    com: Vec3 = Field(description="mass centre (x, y, z) [m], beam frame")
+    inertia: Annotated[list[float], Field(min_length=6, max_length=6)] = Field(
+        description="(Ixx, Iyy, Izz, Ixy, Iyz, Ixz) about the mass centre [kg m^2]; "
+        "Ixy = int x y dm (tensor convention: off-diagonal entries of the tensor are -Ixy ...)"
+    )
+    y_start: float = Field(description="[m]")
+    y_end: float = Field(description="[m]")
+
+    def inertia_tensor(self) -> np.ndarray:
+        """3x3 inertia tensor about the mass centre [kg m^2]."""
+        Ixx, Iyy, Izz, Ixy, Iyz, Ixz = self.inertia
+        return np.array([[Ixx, -Ixy, -Ixz], [-Ixy, Iyy, -Iyz], [-Ixz, -Iyz, Izz]])
+
+
+class Hinge(BaseModel):
+    """Ball joint between link i and i+1 with its springs."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    point: Vec3 = Field(description="hinge location (x, y, z) [m], beam frame")
+    kx: float = Field(gt=0, description="bending spring about x (vertical bending) [N m/rad]")
+    kz: float = Field(gt=0, description="bending spring about z (fore-aft bending) [N m/rad]")
+    twist: TwistSpring = Field(description="nonlinear spring about y (twist)")
+
+
+class LumpedBeam(BaseModel):
+    """The lumped-compliance linkage model of one beam design (JSON-serialisable)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    schema_version: int = SCHEMA_VERSION
+    units: str = "SI: m, kg, kg m^2, rad, N m, N m/rad; beam frame x fwd, y along, z up"
+    n: int = Field(ge=2)
+    length: float = Field(gt=0, description="beam length [m]")
+    hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
+    links: list[Link]
+    hinges: list[Hinge]
+    provenance: dict = Field(default_factory=dict,
+                             description="design, settings and code version that produced it")
+
+    @model_validator(mode="after")
+    def _check(self) -> LumpedBeam:
+        if self.schema_version > SCHEMA_VERSION:
+            raise ValueError(f"schema_version = {self.schema_version}: rule 'schema_version <= "
+                             f"{SCHEMA_VERSION}' (file written by a newer twistbeam)")
+        if len(self.links) != self.n:
+            raise ValueError(f"links: {len(self.links)} given: rule 'exactly n = {self.n} links'")
+        if len(self.hinges) != self.n - 1:
+            raise ValueError(f"hinges: {len(self.hinges)} given: rule 'exactly n - 1 = "
+                             f"{self.n - 1} hinges'")
+        return self
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg] (the paper's f1)."""
+        return float(sum(link.mass for link in self.links))
+
+    def save(self, path: str | Path) -> None:
+        """Write JSON atomically."""
+        from twistbeam.io import atomic_write_text
+
+        atomic_write_text(path, self.model_dump_json(indent=2) + "\n")
+
+    @classmethod
+    def load(cls, path: str | Path) -> LumpedBeam:
+        """Read and validate a LumpedBeam JSON file."""
+        return cls.model_validate(json.loads(Path(path).read_text()))

@@ -1,0 +1,20 @@
+"""Shared plotting helpers: headless backend and atomic PNG saving."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+from twistbeam.io import atomic_write_bytes
+
+
+def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
+    """Save a matplotlib figure as PNG atomically and close it; returns the path."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+    return path

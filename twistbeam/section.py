@@ -1,0 +1,264 @@
+"""The open-V torsion-beam cross-section: midline geometry and section properties.
+
+Section coordinates (DESIGN.md section 3): x forward, z up, origin at the virtual apex (the
+intersection of the two legs' midlines). The V opens forward (+x); the upper leg rises at
++half_angle, the lower leg falls at -half_angle, and a circular arc of midline radius R,
+tangent to both legs, rounds the apex. Wall thickness T is constant.
+
+Properties come from `sectionproperties` (finite-element section analysis of the wall
+polygon); thin-walled closed forms are given alongside so the two can be compared.
+All values SI: m, m^2, m^4, m^6, kg/m.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from functools import cached_property
+from typing import Literal
+
+import numpy as np
+
+from twistbeam.design import Design, Template
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic linear-elastic material. E, G [Pa], rho [kg/m^3]."""
+
+    E: float = 206e9
+    nu: float = 0.3
+    rho: float = 7850.0
+
+    @property
+    def G(self) -> float:
+        return self.E / (2.0 * (1.0 + self.nu))
+
+
+STEEL = Material()
+
+
+@dataclass(frozen=True)
+class Midline:
+    """Points along the section midline, ordered from the lower free edge to the upper one.
+
+    points: (N, 2) coordinates (x, z) [m]; part: for each point-to-point segment, which part
+    it belongs to ('lower', 'arc', 'upper').
+    """
+
+    points: np.ndarray
+    part: tuple[str, ...]
+
+    @property
+    def segment_lengths(self) -> np.ndarray:
+        return np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+
+    @property
+    def length(self) -> float:
+        return float(self.segment_lengths.sum())
+
+
+@dataclass(frozen=True)
+class SectionProperties:
+    """Section properties in SI units, axes (x forward, z up) with origin at the virtual apex.
+
+    area [m^2]; mass_per_length [kg/m]; centroid, shear_centre: (x, z) [m];
+    J: St Venant torsion constant [m^4]; Iw: warping constant about the shear centre [m^6];
+    Ix = int z^2 dA, Iz = int x^2 dA, Ixz = int x z dA about the centroid [m^4];
+    Ip_sc = int r^2 dA and I4_sc = int r^4 dA about the shear centre [m^4], [m^6]
+    (used by the Wagner large-twist formula).
+    """
+
+    area: float
+    mass_per_length: float
+    centroid: tuple[float, float]
+    shear_centre: tuple[float, float]
+    J: float
+    Iw: float
+    Ix: float
+    Iz: float
+    Ixz: float
+    Ip_sc: float
+    I4_sc: float
+
+    @property
+    def In_sc(self) -> float:
+        """Wagner constant In = int r^4 dA - Ip^2 / A about the shear centre [m^6]."""
+        return self.I4_sc - self.Ip_sc**2 / self.area
+
+    def as_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Section:
+    """The open-V section of a `Design` on a `Template`, with its properties.
+
+    apex: 'arc' (the design's apex radius R) or 'sharp' (legs meet at the virtual apex; R is
+    ignored, used to check the shear centre against the closed form).
+    mesh_size: maximum triangle area of the sectionproperties mesh, as a fraction of T^2.
+    """
+
+    design: Design
+    template: Template = field(default_factory=Template)
+    material: Material = STEEL
+    apex: Literal["arc", "sharp"] = "arc"
+    mesh_size: float = 0.5
+
+    # -- geometry ------------------------------------------------------------------------------
+    @property
+    def tangent_length(self) -> float:
+        """Distance from the virtual apex to where the arc meets each leg [m]."""
+        if self.apex == "sharp":
+            return 0.0
+        return self.design.R / math.tan(self.template.half_angle)
+
+    @property
+    def arc_angle(self) -> float:
+        """Angle swept by the apex arc [rad] (pi - included angle)."""
+        return 0.0 if self.apex == "sharp" else math.pi - self.template.included_angle
+
+    def part_lengths(self) -> dict[str, float]:
+        """Midline length of the lower straight part, the arc and the upper straight part [m]."""
+        t = self.tangent_length
+        return {
+            "lower": self.design.L_lower - t,
+            "arc": self.design.R * self.arc_angle,
+            "upper": self.design.L_upper - t,
+        }
+
+    @property
+    def midline_length(self) -> float:
+        """Total midline length [m]."""
+        return sum(self.part_lengths().values())
+
+    def midline(self, n_lower: int = 8, n_arc: int = 4, n_upper: int = 8) -> Midline:
+        """Midline points with the given number of segments on each part (arc ignored if sharp).
+
+        The order runs from the lower free edge, towards the apex, round the arc, and out to
+        the upper free edge.
+        """
+        a = self.template.half_angle
+        d_low = np.array([math.cos(a), -math.sin(a)])
+        d_up = np.array([math.cos(a), math.sin(a)])
+        t = self.tangent_length
+        lower = [d_low * (self.design.L_lower - (self.design.L_lower - t) * i / n_lower)
+                 for i in range(n_lower + 1)]
+        pts: list[np.ndarray] = list(lower)
+        parts = ["lower"] * n_lower
+        if self.apex == "arc":
+            R = self.design.R
+            centre = np.array([R / math.sin(a), 0.0])
+            half_sweep = 0.5 * self.arc_angle
+            phi = np.linspace(math.pi + half_sweep, math.pi - half_sweep, n_arc + 1)
+            arc = centre + R * np.column_stack([np.cos(phi), np.sin(phi)])
+            pts.extend(arc[1:])
+            parts += ["arc"] * n_arc
+        upper = [d_up * (t + (self.design.L_upper - t) * i / n_upper)
+                 for i in range(1, n_upper + 1)]
+        pts.extend(upper)
+        parts += ["upper"] * n_upper
+        return Midline(np.array(pts), tuple(parts))
+
+    def wall_polygon(self, n_arc: int = 48) -> np.ndarray:
+        """Closed outline of the wall (midline offset by +-T/2), (N, 2) [m], counter-clockwise."""
+        T = self.design.T
+        a = self.template.half_angle
+        m = self.midline(1, n_arc, 1).points
+        # Left normals of the traversal direction (lower edge -> arc -> upper edge), exact:
+        # the legs' normals, the arc's radial direction; legs and arc are tangent-continuous.
+        n_low = np.array([-math.sin(a), -math.cos(a)])
+        n_up = np.array([-math.sin(a), math.cos(a)])
+        if self.apex == "sharp":
+            mitre = (n_low + n_up) / (1.0 + float(n_low @ n_up))
+            normal = np.vstack([n_low, mitre, n_up])
+        else:
+            centre = np.array([self.design.R / math.sin(a), 0.0])
+            radial = (m[1:-1] - centre) / self.design.R
+            normal = np.vstack([n_low, radial, n_up])
+        left = m + 0.5 * T * normal
+        right = m - 0.5 * T * normal
+        poly = np.vstack([left, right[::-1]])
+        # shapely / sectionproperties want counter-clockwise outlines
+        area2 = np.sum(poly[:, 0] * np.roll(poly[:, 1], -1) - np.roll(poly[:, 0], -1) * poly[:, 1])
+        return poly if area2 > 0 else poly[::-1]
+
+    # -- properties ----------------------------------------------------------------------------
+    @cached_property
+    def properties(self) -> SectionProperties:
+        """Section properties from sectionproperties (geometric + warping analysis)."""
+        import shapely
+        from sectionproperties.analysis.section import Section as SpSection
+        from sectionproperties.pre.geometry import Geometry
+
+        # Work in millimetres: sectionproperties' mesher is better conditioned at O(1) sizes.
+        poly_mm = self.wall_polygon() * 1e3
+        geom = Geometry(shapely.Polygon(poly_mm))
+        T_mm = self.design.T * 1e3
+        geom = geom.create_mesh(mesh_sizes=[self.mesh_size * T_mm**2])
+        sp = SpSection(geom)
+        sp.calculate_geometric_properties()
+        sp.calculate_warping_properties()
+        area = sp.get_area() * 1e-6
+        cx, cz = sp.get_c()
+        ixx, iyy, ixy = sp.get_ic()
+        scx, scz = sp.get_sc()
+        ip, i4 = self._polar_moments((scx * 1e-3, scz * 1e-3))
+        return SectionProperties(
+            area=area,
+            mass_per_length=area * self.material.rho,
+            centroid=(cx * 1e-3, cz * 1e-3),
+            shear_centre=(scx * 1e-3, scz * 1e-3),
+            J=sp.get_j() * 1e-12,
+            Iw=sp.get_gamma() * 1e-18,
+            Ix=ixx * 1e-12,
+            Iz=iyy * 1e-12,
+            Ixz=ixy * 1e-12,
+            Ip_sc=ip,
+            I4_sc=i4,
+        )
+
+    def _polar_moments(self, about: tuple[float, float], n_arc: int = 64) -> tuple[float, float]:
+        """int r^2 dA and int r^4 dA about a point, by Gauss quadrature over the wall [m^4, m^6].
+
+        The wall is integrated exactly as a union of thin strips normal to the midline
+        (3-point Gauss along each midline segment and through the thickness, with the
+        curvature factor of the arc), independent of the sectionproperties mesh.
+        """
+        ml = self.midline(16, n_arc, 16)
+        T = self.design.T
+        g, w = np.polynomial.legendre.leggauss(3)
+        c = np.asarray(about)
+        ip = i4 = 0.0
+        R = self.design.R
+        centre = np.array([R / math.sin(self.template.half_angle), 0.0])
+        for p0, p1, part in zip(ml.points[:-1], ml.points[1:], ml.part, strict=True):
+            L = np.linalg.norm(p1 - p0)
+            tang = (p1 - p0) / L
+            nrm = np.array([-tang[1], tang[0]])
+            for gs, ws in zip(g, w, strict=True):
+                ps = 0.5 * (p0 + p1) + 0.5 * gs * (p1 - p0)
+                if part == "arc":
+                    # exact arc point and radial normal at this parameter
+                    v = ps - centre
+                    ps = centre + R * v / np.linalg.norm(v)
+                    nrm = (ps - centre) / R
+                for gt, wt in zip(g, w, strict=True):
+                    dn = 0.5 * gt * T
+                    q = ps + dn * nrm
+                    jac = 0.5 * L * 0.5 * T
+                    if part == "arc":
+                        jac *= 1.0 + dn / R  # strip widens away from the arc centre
+                    r2 = float(np.sum((q - c) ** 2))
+                    ip += ws * wt * jac * r2
+                    i4 += ws * wt * jac * r2 * r2
+        return ip, i4
+
+    # -- thin-walled closed forms (independent checks) -----------------------------------------
+    def thin_walled_J(self) -> float:
+        """Open thin-walled torsion constant sum(b t^3)/3 over the midline [m^4]."""
+        return self.midline_length * self.design.T**3 / 3.0
+
+    def thin_walled_area(self) -> float:
+        """Midline length times thickness [m^2]."""
+        return self.midline_length * self.design.T
