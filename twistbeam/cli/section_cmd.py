@@ -41,6 +41,7 @@ def section_table(section) -> Table:
         ("Wagner In", p.In_sc * 1e18, "mm^6", "int r^4 dA - Ip^2/A, shear centre"),
     ]
     for name, v, unit, note in rows:
+        v = 0.0 if abs(v) < 1e-9 else v  # round-off of symmetric sections, e.g. -7e-15 mm
         t.add_row(name, f"{v:.6g}", unit, note)
     return t
 
@@ -61,3 +62,22 @@ def section(
     console.print(section_table(sec))
     draw_section(sec, out)
     console.print(f"drawing: {out}")
+
+
+@app.command()
+@user_errors
+def mesh(
+    design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
+    normalised: str | None = typer.Option(
+        None, "--normalised", help="normalised L_upper,L_lower,T,R in [-1, 1]"),
+    n_links: int = typer.Option(24, "--n-links", help="links the stations align with"),
+    out: Path = typer.Option(Path("results/beam_mesh.vtu"), "-o", "--out", help="VTK file"),
+) -> None:
+    """Write the structured shell mesh of the beam midline surface as VTK (ParaView)."""
+    from twistbeam.mesh import BeamMesh, MeshSettings
+    from twistbeam.section import Section
+
+    m = BeamMesh(Section(resolve_design(design, normalised)), MeshSettings(n_links=n_links))
+    path = m.write_vtk(out)
+    console.print(f"{len(m.nodes)} nodes, {len(m.quads)} quads, {len(m.stations)} stations: "
+                  f"{path}")

@@ -26,8 +26,9 @@ def draw_section(section: Section, path: str | Path, title: str | None = None) -
     fig, ax = plt.subplots(figsize=(6.0, 6.0))
     ax.fill(wall[:, 0], wall[:, 1], color="#9ab7d3", ec="#23527c", lw=1.0, label="wall")
     ax.plot(mid[:, 0], mid[:, 1], "k-.", lw=0.8, label="midline")
-    cx, cz = (c * 1e3 for c in p.centroid)
-    sx, sz = (c * 1e3 for c in p.shear_centre)
+    # round(...) + 0.0 turns the -0.0 of symmetric sections' round-off into 0.0
+    cx, cz = (round(c * 1e3, 1) + 0.0 for c in p.centroid)
+    sx, sz = (round(c * 1e3, 1) + 0.0 for c in p.shear_centre)
     ax.plot(cx, cz, "o", ms=7, mfc="white", mec="k", label=f"centroid ({cx:.1f}, {cz:.1f}) mm")
     ax.plot(sx, sz, "x", ms=9, mew=2, color="crimson",
             label=f"shear centre ({sx:.1f}, {sz:.1f}) mm")
@@ -41,14 +42,21 @@ def draw_section(section: Section, path: str | Path, title: str | None = None) -
         ax.text(0.55 * e[0] - 8 * math.sin(a), 0.55 * e[1] + sgn * 8 * math.cos(a),
                 f"{name} = {L * 1e3:.1f} mm", rotation=sgn * math.degrees(a),
                 ha="center", va="center", fontsize=8, color="dimgray")
-    ax.text(-6, 0, f"R = {d.R * 1e3:.1f} mm", ha="right", va="center", fontsize=8)
-    ax.text(0.5, 0.02, f"T = {d.T * 1e3:.2f} mm   A = {p.area * 1e6:.1f} mm²   "
+    if section.apex == "arc":
+        centre = d.R / math.sin(a) * 1e3
+        tip = centre - d.R * 1e3 * math.cos(math.radians(20)), d.R * 1e3 * math.sin(
+            math.radians(20))
+        ax.annotate("", xy=tip, xytext=(centre, 0),
+                    arrowprops={"arrowstyle": "->", "color": "gray", "lw": 0.8})
+        ax.text(centre + 2, -3, f"R = {d.R * 1e3:.1f} mm", ha="left", va="top", fontsize=8,
+                color="dimgray")
+    ax.text(0.5, -0.14, f"T = {d.T * 1e3:.2f} mm   A = {p.area * 1e6:.1f} mm²   "
             f"J = {p.J * 1e12:.0f} mm⁴   {p.mass_per_length:.2f} kg/m",
-            transform=ax.transAxes, ha="center", fontsize=8)
+            transform=ax.transAxes, ha="center", va="top", fontsize=8)
     ax.set_aspect("equal")
     ax.set_xlabel("x (forward) [mm]")
     ax.set_ylabel("z (up) [mm]")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
     ax.set_title(title or "twistbeam cross-section (opens forward, +x)")
     return save_figure(fig, path)
