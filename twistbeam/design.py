@@ -24,6 +24,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from twistbeam.io import format_validation_error
+
 VARIABLES: tuple[str, ...] = ("L_upper", "L_lower", "T", "R")
 
 MM = 1e-3  # metres per millimetre
@@ -241,17 +243,6 @@ class DesignFile(BaseModel):
         return cls(units=units, L_upper=vals[0], L_lower=vals[1], T=vals[2], R=vals[3], name=name)
 
 
-def _format_validation_error(path: Path, err: ValidationError) -> str:
-    lines = [f"{path}: invalid design file"]
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"]) or "(file)"
-        msg = e["msg"].removeprefix("Value error, ")
-        inp = e.get("input")
-        shown = "" if isinstance(inp, dict) else f" (got {inp!r})"
-        lines.append(f"  {loc}: {msg}{shown}")
-    return "\n".join(lines)
-
-
 def load_design(path: str | Path, space: DesignSpace = DESIGN_SPACE) -> Design:
     """Read a design file (.json or .toml); a bad file raises `DesignError` naming the field."""
     path = Path(path)
@@ -266,7 +257,7 @@ def load_design(path: str | Path, space: DesignSpace = DESIGN_SPACE) -> Design:
     try:
         return DesignFile.model_validate(raw).to_design(space)
     except ValidationError as e:
-        raise DesignError(_format_validation_error(path, e)) from None
+        raise DesignError(format_validation_error(f"{path}: invalid design file", e)) from None
 
 
 def save_design(d: Design, path: str | Path, units: Literal["mm", "m", "normalised"] = "mm",

@@ -64,3 +64,15 @@ def content_hash(obj: Any, length: int = 16) -> str:
     """Stable hex digest of a JSON-serialisable object (keys sorted)."""
     text = json.dumps(obj, sort_keys=True, default=_json_default, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:length]
+
+
+def format_validation_error(title: str, err: Exception) -> str:
+    """One line per problem of a pydantic ValidationError: field path, message, given value."""
+    lines = [title]
+    for e in err.errors():  # type: ignore[attr-defined]
+        loc = ".".join(str(p) for p in e["loc"]) or "(file)"
+        msg = e["msg"].removeprefix("Value error, ")
+        inp = e.get("input")
+        shown = "" if isinstance(inp, dict | list) else f" (got {inp!r})"
+        lines.append(f"  {loc}: {msg}{shown}")
+    return "\n".join(lines)

@@ -27,7 +27,8 @@ validate_app = typer.Typer(help="Validation studies that write reports (markdown
 app.add_typer(validate_app, name="validate")
 
 console = Console()
-err_console = Console(stderr=True)
+# no wrapping: error lines must stay greppable and copy-pasteable
+err_console = Console(stderr=True, soft_wrap=True)
 
 
 class UserError(Exception):

@@ -1,0 +1,47 @@
+"""`twistbeam export adm`: the lumped beam as an ADAMS/Solver dataset."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from twistbeam.cli.app import UserError, app, console, user_errors
+
+export_app = typer.Typer(help="Export the lumped model to other tools.", no_args_is_help=True)
+app.add_typer(export_app, name="export")
+
+
+@export_app.command("adm")
+@user_errors
+def export_adm(
+    beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
+    out: Path = typer.Option(Path("results/twistbeam.adm"), "-o", "--out", help=".adm file"),
+    origin_mm: str = typer.Option(
+        "150,0,0", "--origin-mm",
+        help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
+        "[mm]; default: the DESIGN.md baseline vehicle"),
+) -> None:
+    """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
+    from pydantic import ValidationError
+
+    from twistbeam.export.adams import write_adm
+    from twistbeam.lumped.beam import LumpedBeam
+
+    try:
+        origin = [float(v) * 1e-3 for v in origin_mm.split(",")]
+    except ValueError:
+        raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'") from None
+    if len(origin) != 3:
+        raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'")
+    from twistbeam.io import format_validation_error
+
+    try:
+        lb = LumpedBeam.load(beam)
+    except ValidationError as e:
+        msg = format_validation_error(f"{beam}: not a valid LumpedBeam file", e)
+        raise UserError(msg) from None
+    except (OSError, ValueError) as e:
+        raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
+    path = write_adm(lb, out, origin=tuple(origin))
+    console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}")

@@ -1,0 +1,167 @@
+"""Export a LumpedBeam to an ADAMS/Solver dataset (.adm), the paper's commercial target.
+
+What is written (ADAMS units: mm, kg, N, s; angles in radians inside functions):
+- one PART per link with MASS, CM marker and IP = Ixx, Iyy, Izz, Ixy, Ixz, Iyz about the CM
+  (ADAMS order; products as int x y dm etc., as twistbeam stores them);
+- at every hinge a pair of coincident MARKERs (I on link i, J on link i+1) whose z axis is the
+  beam axis (global +y): REULER = 0D, -90D, 0D (body 3-1-3) maps marker x -> global x,
+  marker y -> global -z, marker z -> global y;
+- a JOINT/SPHERICAL (the ball joint);
+- a BUSHING with zero translational stiffness and rotational stiffness KT = kx (about marker x
+  = beam x, vertical bending), kz (about marker y = beam -z, fore-aft bending), 0 (twist);
+- the nonlinear twist spring as SFORCE/ROTATION with FUNCTION = -AKISPL(AZ(I,J), 0, spline),
+  a SPLINE of moment [N mm] vs angle [rad], odd-symmetric, sampled from the TwistSpring;
+- end MARKERs at the two beam ends (y = -L/2 on the first link, +L/2 on the last) for
+  attaching the beam to the trailing arms in the user's suspension model.
+Bending springs are linear in the paper, so a BUSHING (whose small-angle AX/AY are exact for
+the few degrees of beam bending) is the direct translation; the twist is large and goes
+through a true rotation SFORCE with a spline, as the paper does.
+
+The beam is placed with `origin` = position of the beam frame origin in the model frame [m].
+Lines follow the dataset rule of <= 80 characters, long statements continued with ','.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam import __version__
+from twistbeam.io import atomic_write_text
+from twistbeam.lumped.beam import LumpedBeam
+
+M_TO_MM = 1e3
+# Hinge marker orientation: marker z along global +y (see module docstring).
+HINGE_REULER = "0D, -90D, 0D"
+
+
+@dataclass(frozen=True)
+class AdamsIds:
+    """The id scheme, so that a user can find the parts again (documented in the header)."""
+
+    part_offset: int = 100      # link i -> PART/101+i
+    marker_block: int = 100     # link i markers: 1000 * (i+1) + 0..99
+    spline_offset: int = 0      # hinge i -> SPLINE/1+i, JOINT/1+i, BUSHING/1+i, SFORCE/1+i
+
+    def part(self, i: int) -> int:
+        return self.part_offset + 1 + i
+
+    def marker(self, i: int, k: int) -> int:
+        return 1000 * (i + 1) + k
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.10g}"
+
+
+def _statement(head: str, args: list[str], width: int = 80) -> list[str]:
+    """One dataset statement, continued on lines starting with ', ' when it gets long."""
+    lines = [head]
+    for a in args:
+        piece = f", {a}"
+        if len(lines[-1]) + len(piece) <= width:
+            lines[-1] += piece
+        else:
+            lines.append(piece)
+    return lines
+
+
+def _list_lines(key: str, values: list[float], width: int = 80) -> list[str]:
+    """Continuation lines ', KEY = v1, v2, ...' of a statement, split to the line width."""
+    lines = [f", {key} = {_fmt(values[0])}"]
+    for v in values[1:]:
+        piece = f", {_fmt(v)}"
+        if len(lines[-1]) + len(piece) <= width:
+            lines[-1] += piece
+        else:
+            lines.append(piece)
+    return lines
+
+
+def twist_spline(beam: LumpedBeam, i: int, max_angle: float, points: int) -> tuple[np.ndarray,
+                                                                                   np.ndarray]:
+    """Odd-symmetric sample of hinge i's twist spring: angles [rad], moments [N m]."""
+    th = np.linspace(0.0, max_angle, points)
+    m = beam.hinges[i].twist.moment(th)
+    return np.concatenate([-th[:0:-1], th]), np.concatenate([-m[:0:-1], m])
+
+
+def to_adm(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
+           *, max_angle: float = np.radians(5.0), spline_points: int = 21,
+           title: str = "twistbeam lumped-compliance torsion beam",
+           ids: AdamsIds = AdamsIds()) -> str:
+    """The .adm dataset text of a LumpedBeam (see module docstring).
+
+    max_angle: largest hinge twist angle sampled into the splines [rad] (a hinge of a 24-link
+    beam sees < 1 deg at 20 deg end-to-end twist; AKISPL extrapolates beyond it).
+    """
+    o = np.asarray(origin, dtype=float)
+
+    def qp(p: list[float]) -> str:
+        x = (np.asarray(p) + o) * M_TO_MM
+        return f"QP = {_fmt(x[0])}, {_fmt(x[1])}, {_fmt(x[2])}"
+
+    out: list[str] = [
+        f"ADAMS/View model name: {title}",
+        "!",
+        f"! Written by twistbeam {__version__}: {beam.n} links, {beam.n - 1} hinges,",
+        f"! total mass {beam.mass:.4f} kg, hinge placement {beam.hinge_placement}.",
+        f"! Ids: link i (0 = lowest y) is PART/{ids.part(0)}+i; its markers 1000*(i+1)+k",
+        "! (k = 1 CM, 2 hinge I, 3 hinge J, 9 beam end); hinge i: JOINT, BUSHING, SFORCE,",
+        "! SPLINE all with id 1+i. Marker z at hinges = beam axis (global +y).",
+        "!",
+        "UNITS/FORCE = NEWTON, MASS = KILOGRAM, LENGTH = MILLIMETER, TIME = SECOND",
+        "!",
+        "PART/1, GROUND",
+        "!",
+    ]
+    kg_mm2 = M_TO_MM**2
+    for i, link in enumerate(beam.links):
+        Ixx, Iyy, Izz, Ixy, Iyz, Ixz = (v * kg_mm2 for v in link.inertia)
+        out.append(f"!                       adams_view_name='link_{i:02d}'")
+        out += _statement(f"PART/{ids.part(i)}", [
+            f"MASS = {_fmt(link.mass)}", f"CM = {ids.marker(i, 1)}",
+            f"IP = {_fmt(Ixx)}, {_fmt(Iyy)}, {_fmt(Izz)}, {_fmt(Ixy)}, {_fmt(Ixz)}, {_fmt(Iyz)}",
+        ])
+        out += _statement(f"MARKER/{ids.marker(i, 1)}", [f"PART = {ids.part(i)}", qp(link.com)])
+    for i, y_end in ((0, beam.links[0].y_start), (beam.n - 1, beam.links[-1].y_end)):
+        h = beam.hinges[0 if i == 0 else -1].point  # keep the end markers on the hinge axis
+        name = "beam_end_low_y" if i == 0 else "beam_end_high_y"
+        out.append(f"!                       adams_view_name='{name}'")
+        out += _statement(f"MARKER/{ids.marker(i, 9)}", [
+            f"PART = {ids.part(i)}", qp([h[0], y_end, h[2]]), f"REULER = {HINGE_REULER}"])
+    out.append("!")
+    for i, hinge in enumerate(beam.hinges):
+        mi, mj = ids.marker(i, 2), ids.marker(i + 1, 3)
+        hid = ids.spline_offset + 1 + i
+        out.append(f"!                       adams_view_name='hinge_{i:02d}'")
+        out += _statement(f"MARKER/{mi}", [f"PART = {ids.part(i)}", qp(hinge.point),
+                                          f"REULER = {HINGE_REULER}"])
+        out += _statement(f"MARKER/{mj}", [f"PART = {ids.part(i + 1)}", qp(hinge.point),
+                                          f"REULER = {HINGE_REULER}"])
+        out.append(f"JOINT/{hid}, SPHERICAL, I = {mi}, J = {mj}")
+        kx, kz = hinge.kx * M_TO_MM, hinge.kz * M_TO_MM  # N m/rad -> N mm/rad
+        out += _statement(f"BUSHING/{hid}", [
+            f"I = {mi}", f"J = {mj}", "K = 0, 0, 0", "C = 0, 0, 0",
+            f"KT = {_fmt(kx)}, {_fmt(kz)}, 0",
+            # light stiffness-proportional damping (1e-4 s) so that dynamic runs settle;
+            # static and K&C runs are unaffected
+            f"CT = {_fmt(1e-4 * kx)}, {_fmt(1e-4 * kz)}, 0"])
+        th, m = twist_spline(beam, i, max_angle, spline_points)
+        out.append(f"SPLINE/{hid}")
+        out += _list_lines("X", th.tolist())
+        out += _list_lines("Y", (m * M_TO_MM).tolist())
+        out += _statement(f"SFORCE/{hid}", [
+            "ROTATION", f"I = {mi}", f"J = {mj}",
+            f"FUNCTION = -AKISPL(AZ({mi},{mj}), 0, {hid})"])
+    out += ["!", "END", ""]
+    return "\n".join(out)
+
+
+def write_adm(beam: LumpedBeam, path: str | Path, **kwargs) -> Path:
+    """Write the .adm dataset atomically; returns the path."""
+    path = Path(path)
+    atomic_write_text(path, to_adm(beam, **kwargs))
+    return path
