@@ -9,12 +9,13 @@ from twistbeam.io import atomic_write_bytes
 
 
 def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
-    """Save a matplotlib figure as PNG atomically and close it; returns the path."""
-    import matplotlib.pyplot as plt
-
+    """Save a matplotlib figure as PNG atomically and close it (if pyplot-managed)."""
     path = Path(path)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
+    if fig.canvas.manager is not None:  # created by pyplot: release it
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
     atomic_write_bytes(path, buf.getvalue())
     return path
