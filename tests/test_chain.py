@@ -1,0 +1,91 @@
+"""The lumped chain in Exudyn against closed forms (twist sum, discrete cantilever sums)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from beam_theory import beam_theory_beam
+from scipy.optimize import brentq
+
+from twistbeam.lumped.beam import TwistSpring
+
+pytestmark = pytest.mark.mbs
+
+
+def _standalone():
+    from twistbeam.mbs import standalone
+
+    return standalone
+
+
+@pytest.mark.parametrize("kind", ["eq1", "table"])
+def test_linear_twist_equals_sum_of_hinges(kind):
+    b = beam_theory_beam(kind=kind)
+    k = b.hinges[0].twist.initial_stiffness
+    M = np.array([5.0, 40.0, -40.0])
+    tw = _standalone().chain_twist(b, M)
+    np.testing.assert_allclose(tw, (b.n - 1) * M / k, rtol=1e-7)
+
+
+def _nonlinear_springs():
+    k = 1.4e4
+    b_exp, c1, c2 = 1.6, 0.004, 0.010
+    a = 1.3 * k * c2 ** (1 - b_exp)  # a stiffening power law above c2
+    eq1 = TwistSpring(kind="eq1", k=k, a=a, b=b_exp, c1=c1, c2=c2)
+    ang = np.array([0.0, 0.004, 0.008, 0.015, 0.03])
+    table = TwistSpring(kind="table", angles=ang.tolist(),
+                        moments=(k * ang * (1 + 40 * ang)).tolist())
+    return {"eq1": eq1, "table": table}
+
+
+@pytest.mark.parametrize("kind", ["eq1", "table"])
+def test_nonlinear_twist_per_hinge_inverse(kind):
+    """Identical nonlinear hinges: each carries M, so end twist = (n-1) theta(M)."""
+    spring = _nonlinear_springs()[kind]
+    b = beam_theory_beam(n=12, twist=spring)
+    M = np.array([30.0, 120.0, 260.0, -260.0, 500.0])
+    tw = _standalone().chain_twist(b, M, steps=20)
+    theta = [np.sign(m) * brentq(lambda x, m=m: float(spring.moment(x)) - abs(m), 0, 0.2)
+             for m in M]
+    np.testing.assert_allclose(tw, (b.n - 1) * np.array(theta), rtol=1e-6)
+    # the curve really is nonlinear over this range (the test could fail for a linear spring)
+    assert abs(tw[-1] / tw[0] - 500 / 30) > 0.5
+
+
+@pytest.mark.parametrize("case", ["fx", "fz", "mx", "mz"])
+def test_cantilever_half_chain_discrete_sum(case):
+    """Tip rotation = sum M_j / k_j, deflection = sum theta_j d_j over the hinges at
+    y_j = 0, l, ..., L/2 - l (d_j = L/2 - y_j: lever arm to the tip), small load."""
+    b = beam_theory_beam(n=24)
+    P = 50.0
+    r = _standalone().chain_bending(b, case, [P])
+    ys = np.array([h.point[1] for h in b.hinges[b.n // 2 - 1:]])
+    d = b.length / 2 - ys
+    k = np.array([h.kz if case in ("fx", "mz") else h.kx for h in b.hinges[b.n // 2 - 1:]])
+    moment = P * d if case[0] == "f" else np.full_like(d, P)
+    theta = moment / k
+    sign_rot = -1.0 if case == "fx" else 1.0  # Fx at +y bends the tip about -z
+    sign_def = -1.0 if case == "mz" else 1.0  # +Mz swings the tip towards -x
+    np.testing.assert_allclose(r.rotation, sign_rot * theta.sum(), rtol=1e-5)
+    np.testing.assert_allclose(r.deflection, sign_def * (theta * d).sum(), rtol=1e-4)
+
+
+def test_update_reuses_chain():
+    import exudyn as exu
+
+    from twistbeam.mbs.chain import add_lumped_beam
+
+    b1 = beam_theory_beam(kind="table")
+    b2 = beam_theory_beam(kind="table", scale={"ky": 2.0, "kx": 0.5})
+    b3 = beam_theory_beam(kind="eq1")
+    mbs = exu.SystemContainer().AddSystem()
+    h = add_lumped_beam(mbs, b1, origin=(0.15, 0.0, 0.0))
+    assert h.compatible(b2) and not h.compatible(b3)
+    h.update(mbs, b2)
+    K = np.asarray(mbs.GetObjectParameter(h.springs[3], "stiffness"))
+    assert K[3, 3] == pytest.approx(b2.hinges[3].kx)
+    assert K[4, 4] == pytest.approx(b2.hinges[3].twist.initial_stiffness)
+    with pytest.raises(ValueError, match="rebuild"):
+        h.update(mbs, b3)
+    pos = mbs.GetNodeParameter(h.nodes[0], "referenceCoordinates")[:3]
+    np.testing.assert_allclose(pos, np.add(b1.links[0].com, (0.15, 0, 0)))
