@@ -12,12 +12,17 @@
 
 Hinge angle (the definition every spring uses). Each hinge has two frames with the beam-frame
 axes, one fixed to link i and one to link i+1, coincident in the design position. The hinge
-angles (theta_x, theta_y, theta_z) are the Tait-Bryan (Rxyz) angles of the relative rotation
-A_i^T A_{i+1} of link i+1 with respect to link i, expressed in link i's hinge frame (Exudyn's
-non-intrinsic formulation). For small rotations they reduce to the components of the relative
-rotation vector, i.e. for small bending theta_x, theta_z are the relative bending rotations
-and theta_y is the relative twist; for pure twist theta_y is exact at any angle. The hinge
-moment on link i+1 is -(kx theta_x, M_y(theta_y), kz theta_z) in link i's hinge frame.
+angles (theta_x, theta_y, theta_z) are the components of the rotation vector of the relative
+rotation A_i^T A_{i+1} (link i+1 relative to link i), expressed in the hinge's mid-frame (the
+frame rotated half-way between the two), and the moments (kx theta_x, M_y(theta_y),
+kz theta_z) act about the mid-frame axes, equal and opposite on the two links (Exudyn's
+intrinsic formulation, `useIntrinsicFormulation=True`). For small rotations they are the
+relative rotation components (for small bending theta_x, theta_z are the relative bending
+rotations); for pure twist theta_y is the twist angle exactly; and the definition does not
+depend on which link is called i, so a mirrored load case gives mirrored results. The
+non-intrinsic formulation (Tait-Bryan angles in link i's frame) broke left/right mirror
+symmetry of the opposite stroke by 3.4e-4 deg in camber at +-40 mm; the intrinsic one by
+3e-12 deg (docs/suspension.md).
 
 Frames and units: the beam frame of `twistbeam.lumped.beam` (x fwd, y along, z up) is placed
 with its axes parallel to the global axes and its origin at `origin` [m]. SI throughout.
@@ -43,7 +48,8 @@ class ChainHandles:
     nodes, bodies: per link (index 0 = low-y end, link n-1 = high-y end).
     com_markers: per link, a MarkerBodyRigid at the link's mass centre (node position).
     hinge_markers: per hinge i, (marker on link i, marker on link i+1) at the hinge point.
-    joints: per hinge, the ObjectJointSpherical number.
+    joints: per hinge, the ObjectJointSpherical number (empty for penalty ball joints).
+    joint_stiffness: 0 for exact spherical joints, else the penalty stiffness [N/m].
     springs: per hinge, the ObjectConnectorRigidBodySpringDamper number (rotational springs).
     origin: global position of the beam frame origin [m].
     twist_kind: the TwistSpring kind the springs were built for ('eq1' or 'table').
@@ -57,6 +63,7 @@ class ChainHandles:
     springs: list[int]
     origin: np.ndarray
     twist_kind: str
+    joint_stiffness: float = 0.0
     table_sizes: list[int] = field(default_factory=list)
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
@@ -98,7 +105,8 @@ class ChainHandles:
             raise ValueError("LumpedBeam: rule 'update() needs the same n, twist-spring kind "
                              "and table sizes as the built chain' (rebuild the model)")
         for i, h in enumerate(beam.hinges):
-            mbs.SetObjectParameter(self.springs[i], "stiffness", _stiffness(h.kx, h.twist, h.kz))
+            mbs.SetObjectParameter(self.springs[i], "stiffness",
+                                   _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness))
             if self.twist_kind == "eq1":
                 mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
             else:
@@ -106,9 +114,9 @@ class ChainHandles:
                     var.SetVector(values.tolist())
 
 
-def _stiffness(kx: float, twist: TwistSpring, kz: float) -> list[list[float]]:
-    # translations are held by the spherical joint: zero translational stiffness
-    return np.diag([0.0, 0.0, 0.0, kx, twist.initial_stiffness, kz]).tolist()
+def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0) -> list[list[float]]:
+    # kt = 0: translations held by the spherical joint; kt > 0: penalty ball joint
+    return np.diag([kt, kt, kt, kx, twist.initial_stiffness, kz]).tolist()
 
 
 def _eq1_offset(t: TwistSpring) -> list[float]:
@@ -139,8 +147,9 @@ def _eq1_function():
         power = a * esym.pow(esym.max(x, _X_MIN), b)
         f = esym.IfThenElse(x < c1, k * x,
                             esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
-        return [0.0, 0.0, 0.0, stiffness[3, 3] * rotation[0], esym.sign(th) * f,
-                stiffness[5, 5] * rotation[2]]
+        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
 
     return twist_eq1
 
@@ -166,20 +175,23 @@ def _table_function(xs, ys, ds, n_pts: int):
             h11 = s * s * (s - 1.0)
             cubic = h00 * ys[j] + h10 * h * ds[j] + h01 * ys[j + 1] + h11 * h * ds[j + 1]
             f = esym.IfThenElse(x < xs[j + 1], cubic, f)
-        return [0.0, 0.0, 0.0, stiffness[3, 3] * rotation[0], esym.sign(th) * f,
-                stiffness[5, 5] * rotation[2]]
+        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
 
     return twist_table
 
 
-def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 0.0)
-                    ) -> ChainHandles:
+def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 0.0), *,
+                    joint_stiffness: float = 0.0) -> ChainHandles:
     """Add the n rigid links and n-1 spring-loaded ball joints of `beam` to `mbs`.
 
     Each link is a rigid body with an Rxyz rotation node at its mass centre (mass [kg] and
     inertia about the mass centre [kg m^2] from the LumpedBeam); `origin` [m] is the global
     position of the beam frame origin (beam axes = global axes). Returns the item numbers.
     The caller assembles and solves; nothing is constrained to ground here.
+    joint_stiffness [N/m]: 0 (default) makes each ball joint an exact ObjectJointSpherical;
+    > 0 a penalty ball joint of that translational stiffness in the spring connector.
     """
     import exudyn as exu
     from exudyn.itemInterface import MarkerBodyRigid
@@ -203,7 +215,8 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
         com_markers.append(int(mbs.AddMarker(MarkerBodyRigid(bodyNumber=d["bodyNumber"],
                                                               localPosition=[0.0, 0.0, 0.0]))))
     handles = ChainHandles(nodes=nodes, bodies=bodies, com_markers=com_markers, hinge_markers=[],
-                           joints=[], springs=[], origin=origin, twist_kind=kind)
+                           joints=[], springs=[], origin=origin, twist_kind=kind,
+                           joint_stiffness=float(joint_stiffness))
     for i, h in enumerate(beam.hinges):
         p = np.asarray(h.point, dtype=float)
         m0 = mbs.AddMarker(MarkerBodyRigid(
@@ -229,8 +242,9 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
                          f"chain ({handles.twist_kind!r})'")
     i = len(handles.springs)
     handles.hinge_markers.append((marker0, marker1))
-    handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
-        markerNumbers=[marker0, marker1]))))
+    if handles.joint_stiffness <= 0:
+        handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
+            markerNumbers=[marker0, marker1]))))
     if hinge.twist.kind == "eq1":
         if not handles._keep:
             # one recording serves every eq1 hinge: its parameters travel in 'offset'
@@ -254,5 +268,6 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
         handles.table_sizes.append(len(xs))
         offset = [0.0] * 6
     handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-        markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz),
-        offset=offset, useIntrinsicFormulation=False, springForceTorqueUserFunction=uf))))
+        markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
+                                                        handles.joint_stiffness),
+        offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))

@@ -1,0 +1,392 @@
+"""K&C tests on the SuspensionModel and the metrics derived from them (DESIGN.md section 6).
+
+Signs (DESIGN.md section 2): toe + = toe-in; camber + = top of the wheel outward; both from
+the wheel's spin axis relative to the design position. Stroke s: wheel-centre z, + up. Spindle
+x: wheel-centre x displacement, + forward. Wheel-centre force: the driver's vertical force on
+the wheel centre, + up.
+
+Tests
+- opposite stroke: left wheel centre +s, right -s, s on a grid (default -40..+40 mm, 2 mm);
+- parallel stroke: both +s;
+- lateral force: design position, wheel centres held vertically only, a lateral force at a
+  point fixed to each wheel `contact_drop` below its centre. 'same' direction: +F along +y on
+  both wheels (the tyre forces of a left-hand turn; the right wheel is the outer wheel);
+  'opposite': both forces inward (left -F, right +F).
+
+Metrics
+- kinematic (left wheel): the integral mean over 0..+40 mm (bump) and -40..0 mm (rebound),
+  trapezoidal on the grid; option 'end': the value at +-40 mm;
+- roll stiffness [N m/deg]: roll moment (F_left - F_right)/2 x track over roll angle
+  atan(2 s / track), secant at the largest +s of the opposite stroke; the beam's share:
+  the same minus the value with the twist springs scaled by `free_twist_factor`;
+- lateral compliance [deg/kN] (same direction): steer = (toe_right - toe_left)/2 per kN, +
+  = the axle steers towards the force (the outer wheel toes in: understeer-wise); camber =
+  (camber_right - camber_left)/2 per kN (the outer wheel's camber); opposite: the mean of
+  both wheels' toe and camber per kN of inward force.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from twistbeam.lumped.beam import LumpedBeam, TwistSpring
+from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
+from twistbeam.suspension.template import SuspensionTemplate
+
+
+class KCSettings(BaseModel):
+    """K&C test settings (SI). stroke_max, stroke_step [m]; lateral_force [N];
+    contact_drop [m]; substeps: load steps per grid interval; ramp_steps: load steps from the
+    design position to the first grid point; lateral_steps: load steps of the lateral test;
+    metric: which kinematic metric feeds the Responses' bump/rebound fields;
+    beam_share: also compute the beam's share of roll stiffness (one more solve);
+    free_twist_factor: twist-spring scale for 'nearly free' twist."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    stroke_max: float = Field(0.04, gt=0, description="[m]")
+    stroke_step: float = Field(0.002, gt=0, description="[m]")
+    lateral_force: float = Field(1000.0, gt=0, description="[N]")
+    contact_drop: float = Field(0.3, ge=0, description="[m]")
+    substeps: int = Field(1, ge=1)
+    ramp_steps: int = Field(1, ge=1)
+    lateral_steps: int = Field(2, ge=1)
+    metric: Literal["integral", "end"] = "integral"
+    beam_share: bool = False
+    free_twist_factor: float = Field(1e-3, gt=0, lt=1)
+
+    @model_validator(mode="after")
+    def _grid(self) -> KCSettings:
+        n = self.stroke_max / self.stroke_step
+        if abs(n - round(n)) > 1e-6:
+            raise ValueError(f"stroke_step = {self.stroke_step}: rule 'stroke_max "
+                             f"({self.stroke_max}) is a whole number of steps'")
+        return self
+
+    @property
+    def grid(self) -> np.ndarray:
+        """Stroke grid -stroke_max .. +stroke_max [m]."""
+        n = round(self.stroke_max / self.stroke_step)
+        return np.linspace(-self.stroke_max, self.stroke_max, 2 * n + 1)
+
+
+def wheel_angles(R: np.ndarray, spin_axis: np.ndarray, side_sign: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Toe (+ in) and camber (+ top outward) [rad] from arm rotations R (P, 3, 3).
+
+    spin_axis: the outward spin axis at design; side_sign: +1 left, -1 right. The outward axis
+    a = R a0: toe-in turns the wheel's front inboard, i.e. a_x > 0 on both sides; positive
+    camber tilts the top outward, i.e. a_z < 0 on both sides.
+    """
+    a0 = np.asarray(spin_axis, dtype=float)
+    a = np.einsum("pij,j->pi", R, a0)
+    toe = np.arctan2(a[:, 0], side_sign * a[:, 1]) - math.atan2(a0[0], side_sign * a0[1])
+    camber = np.arcsin(np.clip(-a[:, 2], -1, 1)) - math.asin(-a0[2])
+    return toe, camber
+
+
+@dataclass
+class WheelCurves:
+    """Per-point responses of one wheel (SI): toe, camber [rad]; spindle_x, wc_y, wc_z [m]
+    (wheel-centre displacements); force_z [N] (driver force on the wheel centre, + up)."""
+
+    toe: np.ndarray
+    camber: np.ndarray
+    spindle_x: np.ndarray
+    wc_y: np.ndarray
+    wc_z: np.ndarray
+    force_z: np.ndarray
+
+
+def _curves(model: SuspensionModel, raw: RawSweep) -> dict[str, WheelCurves]:
+    out = {}
+    for name in SIDES:
+        side = model.template.sides[name]
+        toe, camber = wheel_angles(raw.rotation[name], np.asarray(side.spin_axis),
+                                   1.0 if name == "left" else -1.0)
+        d = raw.position[name] - np.asarray(side.wheel_centre)
+        out[name] = WheelCurves(toe=toe, camber=camber, spindle_x=d[:, 0], wc_y=d[:, 1],
+                                wc_z=d[:, 2], force_z=raw.force[name])
+    return out
+
+
+def integral_mean(s: np.ndarray, y: np.ndarray, lo: float, hi: float) -> float:
+    """Trapezoidal integral mean of y(s) over lo <= s <= hi (grid points inside)."""
+    m = (s >= lo - 1e-12) & (s <= hi + 1e-12)
+    return float(np.trapezoid(y[m], s[m]) / (s[m][-1] - s[m][0]))
+
+
+@dataclass
+class StrokeResult:
+    """A stroke test: `stroke` = the left wheel's stroke s [m] (right: -s for 'opposite',
+    +s for 'parallel'); `wheels` per side; `track` [m]."""
+
+    test: Literal["opposite", "parallel"]
+    stroke: np.ndarray
+    wheels: dict[str, WheelCurves]
+    track: float
+    roll_stiffness_free_twist: float | None = None  # [N m/rad], filled by the beam-share run
+
+    def kinematic_metrics(self) -> dict[str, float]:
+        """Left wheel, in degrees: integral means and end values over bump and rebound."""
+        s, w = self.stroke, self.wheels["left"]
+        smax = float(s[-1])
+        out = {}
+        for q, y in (("toe", w.toe), ("camber", w.camber)):
+            out[f"bump_{q}_deg"] = math.degrees(integral_mean(s, y, 0.0, smax))
+            out[f"rebound_{q}_deg"] = math.degrees(integral_mean(s, y, -smax, 0.0))
+            out[f"bump_{q}_end_deg"] = math.degrees(float(y[-1]))
+            out[f"rebound_{q}_end_deg"] = math.degrees(float(y[0]))
+        return out
+
+    def roll_moment(self) -> np.ndarray:
+        """(F_left - F_right)/2 x track [N m] at every point."""
+        w = self.wheels
+        return (w["left"].force_z - w["right"].force_z) / 2 * self.track
+
+    def roll_angle(self) -> np.ndarray:
+        """atan(2 s / track) [rad] (opposite stroke)."""
+        return np.arctan(2 * self.stroke / self.track)
+
+    def roll_stiffness(self) -> float:
+        """Secant roll stiffness at the largest +s [N m/rad] (opposite stroke only)."""
+        if self.test != "opposite":
+            raise ValueError("roll stiffness: rule 'opposite stroke only'")
+        return float(self.roll_moment()[-1] / self.roll_angle()[-1])
+
+    def table(self) -> dict[str, np.ndarray]:
+        """Columns with units in the names (mm, deg, N)."""
+        cols = {"stroke_left_mm": self.stroke * 1e3}
+        for name, w in self.wheels.items():
+            cols[f"{name}_toe_deg"] = np.degrees(w.toe)
+            cols[f"{name}_camber_deg"] = np.degrees(w.camber)
+            cols[f"{name}_spindle_x_mm"] = w.spindle_x * 1e3
+            cols[f"{name}_wc_y_mm"] = w.wc_y * 1e3
+            cols[f"{name}_wc_z_mm"] = w.wc_z * 1e3
+            cols[f"{name}_force_z_N"] = w.force_z
+        if self.test == "opposite":
+            cols["roll_angle_deg"] = np.degrees(self.roll_angle())
+            cols["roll_moment_Nm"] = self.roll_moment()
+        return cols
+
+
+@dataclass
+class LateralResult:
+    """Lateral-force test: per case ('same', 'opposite') the wheel responses at force F [N]."""
+
+    force: float
+    cases: dict[str, dict[str, WheelCurves]] = field(default_factory=dict)
+
+    def metrics(self) -> dict[str, float]:
+        kn = self.force / 1000.0
+        s, o = self.cases["same"], self.cases["opposite"]
+
+        def v(w, name, q):
+            return math.degrees(float(getattr(w[name], q)[-1]))
+
+        return {
+            "lateral_steer_deg_per_kN": (v(s, "right", "toe") - v(s, "left", "toe")) / 2 / kn,
+            "lateral_camber_deg_per_kN": (v(s, "right", "camber") - v(s, "left", "camber"))
+            / 2 / kn,
+            "lateral_opposite_toe_deg_per_kN": (v(o, "right", "toe") + v(o, "left", "toe"))
+            / 2 / kn,
+            "lateral_opposite_camber_deg_per_kN": (v(o, "right", "camber")
+                                                   + v(o, "left", "camber")) / 2 / kn,
+        }
+
+    def table(self) -> dict[str, list]:
+        rows: dict[str, list] = {"case": [], "wheel": [], "force_y_N": [], "toe_deg": [],
+                                 "camber_deg": [], "spindle_x_mm": [], "wc_y_mm": [],
+                                 "force_z_N": []}
+        for case, wheels in self.cases.items():
+            for name, w in wheels.items():
+                sign = 1.0 if case == "same" or name == "right" else -1.0
+                rows["case"].append(case)
+                rows["wheel"].append(name)
+                rows["force_y_N"].append(sign * self.force)
+                rows["toe_deg"].append(math.degrees(float(w.toe[-1])))
+                rows["camber_deg"].append(math.degrees(float(w.camber[-1])))
+                rows["spindle_x_mm"].append(float(w.spindle_x[-1]) * 1e3)
+                rows["wc_y_mm"].append(float(w.wc_y[-1]) * 1e3)
+                rows["force_z_N"].append(float(w.force_z[-1]))
+        return rows
+
+
+def _stroke(model: SuspensionModel, settings: KCSettings, sign_right: float,
+            test: str) -> StrokeResult:
+    s = settings.grid
+    P, ds = len(s), settings.stroke_step
+    raw = model.solve((s[0], ds, P), (sign_right * s[0], sign_right * ds, P),
+                      ramp=settings.ramp_steps, substeps=settings.substeps, test=test)
+    return StrokeResult(test=test, stroke=s, wheels=_curves(model, raw),
+                        track=model.template.track)
+
+
+def opposite_stroke(model: SuspensionModel, settings: KCSettings | None = None) -> StrokeResult:
+    """Left wheel centre +s, right -s over the grid."""
+    return _stroke(model, settings or KCSettings(), -1.0, "opposite")
+
+
+def parallel_stroke(model: SuspensionModel, settings: KCSettings | None = None) -> StrokeResult:
+    """Both wheel centres +s over the grid."""
+    return _stroke(model, settings or KCSettings(), 1.0, "parallel")
+
+
+def lateral_force(model: SuspensionModel, settings: KCSettings | None = None) -> LateralResult:
+    """Lateral force at the contact patches, same direction and opposite (see module doc)."""
+    settings = settings or KCSettings()
+    F = settings.lateral_force
+    out = LateralResult(force=F)
+    for case, loads in (("same", (F, F)), ("opposite", (-F, F))):
+        raw = model.solve((0.0, 0.0, 1), (0.0, 0.0, 1), lateral=loads,
+                          ramp=settings.lateral_steps, test=f"lateral {case}")
+        out.cases[case] = _curves(model, raw)
+    return out
+
+
+def scaled_twist(beam: LumpedBeam, factor: float) -> LumpedBeam:
+    """The beam with every twist spring's moment scaled by `factor` (bending unchanged)."""
+    hinges = []
+    for h in beam.hinges:
+        t = h.twist
+        if t.kind == "eq1":
+            tw = t.model_copy(update={"k": t.k * factor, "a": t.a * factor})
+        else:
+            tw = TwistSpring(kind="table", angles=t.angles,
+                             moments=[m * factor for m in t.moments])
+        hinges.append(h.model_copy(update={"twist": tw}))
+    return beam.model_copy(update={"hinges": hinges})
+
+
+def roll_stiffness_free_twist(model: SuspensionModel, settings: KCSettings) -> float:
+    """Secant roll stiffness [N m/rad] at +stroke_max with twist springs nearly free; the
+    model is restored to its beam afterwards."""
+    beam = model.beam
+    model.update(scaled_twist(beam, settings.free_twist_factor))
+    try:
+        smax = settings.stroke_max
+        n = round(smax / settings.stroke_step)
+        raw = model.solve((smax, 0.0, 1), (-smax, 0.0, 1), ramp=n * settings.substeps,
+                          test="opposite stroke, twist free")
+    finally:
+        model.update(beam)
+    w = _curves(model, raw)
+    M = (w["left"].force_z[-1] - w["right"].force_z[-1]) / 2 * model.template.track
+    return float(M / math.atan(2 * smax / model.template.track))
+
+
+class Responses(BaseModel):
+    """Scalar responses of one design (units in the names). bump/rebound fields follow
+    KCSettings.metric ('integral' mean or 'end' value); both variants are also given."""
+
+    bump_toe_deg: float
+    bump_camber_deg: float
+    rebound_toe_deg: float
+    rebound_camber_deg: float
+    roll_stiffness_Nm_per_deg: float
+    lateral_steer_deg_per_kN: float
+    lateral_camber_deg_per_kN: float
+    metric: Literal["integral", "end"] = "integral"
+    bump_toe_mean_deg: float
+    bump_camber_mean_deg: float
+    rebound_toe_mean_deg: float
+    rebound_camber_mean_deg: float
+    bump_toe_end_deg: float
+    bump_camber_end_deg: float
+    rebound_toe_end_deg: float
+    rebound_camber_end_deg: float
+    lateral_opposite_toe_deg_per_kN: float
+    lateral_opposite_camber_deg_per_kN: float
+    roll_stiffness_beam_share_Nm_per_deg: float | None = None
+    beam_mass_kg: float
+
+
+def responses_from(beam: LumpedBeam, stroke: StrokeResult, lateral: LateralResult,
+                   settings: KCSettings, free_twist: float | None = None) -> Responses:
+    """Assemble Responses from the test results (free_twist: roll stiffness [N m/rad] with the
+    twist springs nearly free, or None)."""
+    km = stroke.kinematic_metrics()
+    k_roll = stroke.roll_stiffness()
+    pick = "" if settings.metric == "integral" else "_end"
+    d = {q: km[f"{q}{pick}_deg"] for q in ("bump_toe", "bump_camber", "rebound_toe",
+                                            "rebound_camber")}
+    return Responses(
+        **{f"{q}_deg": v for q, v in d.items()},
+        roll_stiffness_Nm_per_deg=k_roll * math.pi / 180.0,
+        metric=settings.metric,
+        **{f"{q}_mean_deg": km[f"{q}_deg"] for q in d},
+        **{f"{q}_end_deg": km[f"{q}_end_deg"] for q in d},
+        **lateral.metrics(),
+        roll_stiffness_beam_share_Nm_per_deg=None if free_twist is None
+        else (k_roll - free_twist) * math.pi / 180.0,
+        beam_mass_kg=beam.mass,
+    )
+
+
+# One model per process and template (built on first use, then reused via update()).
+_MODELS: dict[str, SuspensionModel] = {}
+
+
+def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
+                  settings: KCSettings) -> SuspensionModel:
+    from twistbeam.io import content_hash
+
+    key = content_hash({"t": template.model_dump(), "drop": settings.contact_drop})
+    model = _MODELS.get(key)
+    if model is None:
+        model = _MODELS[key] = SuspensionModel(template, beam,
+                                               contact_drop=settings.contact_drop)
+    else:
+        model.update(beam)
+    return model
+
+
+def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = None,
+                       settings: KCSettings | None = None) -> Responses:
+    """Opposite stroke + lateral force (and optionally the free-twist roll run) of `beam` in
+    the suspension `template` (baseline if None). Reuses a per-process model."""
+    from twistbeam.suspension.template import baseline_template
+
+    template = template or baseline_template()
+    settings = settings or KCSettings()
+    model = _cached_model(beam, template, settings)
+    stroke = opposite_stroke(model, settings)
+    lateral = lateral_force(model, settings)
+    free = roll_stiffness_free_twist(model, settings) if settings.beam_share else None
+    return responses_from(beam, stroke, lateral, settings, free)
+
+
+def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
+                  lateral: LateralResult | None = None, metrics: dict | None = None) -> list[Path]:
+    """CSV of the curves + JSON of curves and metrics (atomic). Returns the written paths."""
+    from twistbeam.io import atomic_write_json, atomic_write_text
+
+    out = Path(out_dir)
+    paths = []
+    for name, tab in ((f"{stroke.test}_stroke" if stroke else None,
+                       stroke.table() if stroke else None),
+                      ("lateral_force" if lateral else None,
+                       lateral.table() if lateral else None)):
+        if name is None:
+            continue
+        cols = list(tab)
+        n = len(tab[cols[0]])
+        lines = [",".join(cols)]
+        for i in range(n):
+            lines.append(",".join(str(tab[c][i]) if isinstance(tab[c][i], str)
+                                  else f"{float(tab[c][i]):.10g}" for c in cols))
+        atomic_write_text(out / f"{name}.csv", "\n".join(lines) + "\n")
+        paths.append(out / f"{name}.csv")
+        atomic_write_json(out / f"{name}.json",
+                          {"curves": {c: list(tab[c]) for c in cols}, "metrics": metrics or {}})
+        paths.append(out / f"{name}.json")
+    if metrics is not None:
+        atomic_write_json(out / "metrics.json", metrics)
+        paths.append(out / "metrics.json")
+    return paths

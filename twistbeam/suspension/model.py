@@ -1,0 +1,314 @@
+"""SuspensionModel: the quasi-static Exudyn model of a twist-beam axle with a lumped beam.
+
+Bodies: two rigid trailing arms, each with its spindle (one rigid body per side, Rxyz node at
+the wheel centre), and the n links of the LumpedBeam (`twistbeam.mbs.chain`), whose end links
+are welded to the arms (ObjectJointGeneric, all six axes). Elements:
+- pivot bushings: ObjectConnectorRigidBodySpringDamper between ground and arm, both markers
+  in the bushing frame, diagonal 6x6 stiffness, `useIntrinsicFormulation=False` (ADAMS-like);
+- coil springs: the same connector with only the stiffness along the spring direction, between
+  ground and the arm seat (a fixed-direction spring, no preload at design position);
+- wheel-centre drivers: a coordinate constraint on each arm node's z coordinate (the wheel
+  centre), offset by a symbolic user function of the load parameter t; the wheel centre stays
+  free in x, y and all rotations (frictionless pads);
+- lateral loads: a fixed-direction force at the contact patch (a point fixed to the wheel,
+  `contact_drop` below the wheel centre at design position).
+No gravity. One SolveStatic per test: every grid point is a load step (optionally with
+substeps), recorded by sensors. Fast settings (DESIGN.md section 7): Rxyz nodes, EigenSparse,
+modified Newton.
+
+Reuse: `update(beam)` sets new hinge springs and hinge points in the built model when n and
+the twist-spring kind (and table sizes) are unchanged; otherwise it rebuilds. Link masses are
+not updated (they do not enter a static test without gravity).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.suspension.template import SuspensionTemplate
+
+SIDES = ("left", "right")
+
+
+class KCSolveError(RuntimeError):
+    """The static solver did not reach a load step (names the test and the point)."""
+
+
+@dataclass
+class RawSweep:
+    """Per recorded point and side: wheel-centre position (P, 3) [m], arm rotation matrix
+    (P, 3, 3), driver force on the wheel centre, + up (P,) [N]."""
+
+    position: dict[str, np.ndarray]
+    rotation: dict[str, np.ndarray]
+    force: dict[str, np.ndarray]
+
+
+def _frame_from_direction(d: np.ndarray) -> np.ndarray:
+    """Rotation matrix whose third column is the unit vector d."""
+    d = d / np.linalg.norm(d)
+    a = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(a, d)
+    x /= np.linalg.norm(x)
+    y = np.cross(d, x)
+    return np.column_stack([x, y, d])
+
+
+class SuspensionModel:
+    """Quasi-static twist-beam suspension in Exudyn (see the module docstring).
+
+    template: the SuspensionTemplate (SI); beam: the LumpedBeam. contact_drop [m]: depth of the
+    lateral-force point below the wheel centre. tolerance: Newton relative tolerance.
+    """
+
+    def __init__(self, template: SuspensionTemplate, beam: LumpedBeam, *,
+                 contact_drop: float = 0.3, tolerance: float = 1e-10,
+                 joint_stiffness: float = 0.0) -> None:
+        self.template = template
+        self.contact_drop = contact_drop
+        self.tolerance = tolerance
+        self.joint_stiffness = joint_stiffness
+        self._check_beam(beam)
+        self.beam = beam
+        self.build_count = 0
+        self._build(beam)
+
+    def _check_beam(self, beam: LumpedBeam) -> None:
+        if abs(beam.length - self.template.beam_length) > 1e-6:
+            raise ValueError(f"LumpedBeam length = {beam.length} m: rule 'equal to the "
+                             f"template's beam_length = {self.template.beam_length} m'")
+
+    # -- construction ------------------------------------------------------------------------
+    def _build(self, beam: LumpedBeam) -> None:
+        import exudyn as exu
+        from exudyn.advancedUtilities import CreateSymbolicUserFunction
+        from exudyn.itemInterface import (
+            LoadForceVector,
+            MarkerBodyRigid,
+            MarkerNodeCoordinate,
+            NodePointGround,
+            ObjectConnectorCoordinate,
+            ObjectConnectorRigidBodySpringDamper,
+            ObjectGround,
+            ObjectJointGeneric,
+            SensorNode,
+            SensorObject,
+        )
+        from exudyn.utilities import RigidBodyInertia
+
+        from twistbeam.mbs.chain import add_lumped_beam
+
+        esym = exu.symbolic
+        t = self.template
+        self.SC = exu.SystemContainer()
+        mbs = self.mbs = self.SC.AddSystem()
+        ground = mbs.AddObject(ObjectGround())
+        n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+        m_ground_coord = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
+        self.chain = add_lumped_beam(mbs, beam, origin=t.beam_origin,
+                                     joint_stiffness=self.joint_stiffness)
+        # named symbolic variables of the stroke path (changed per test, no re-recording)
+        self._path = {"scale": esym.Real("path_scale", 1.0), "ramp": esym.Real("path_ramp", 1.0)}
+        self.arm_nodes, self.arm_bodies, self.drivers, self.loads = {}, {}, {}, {}
+        self.sensors: dict[str, dict[str, int]] = {}
+        self._keep: list = []
+        for name in SIDES:
+            side = t.sides[name]
+            wc = np.asarray(side.wheel_centre)
+            d = mbs.CreateRigidBody(
+                referencePosition=wc.tolist(),
+                inertia=RigidBodyInertia(mass=side.arm_mass,
+                                         inertiaTensor=np.eye(3) * 0.1 * side.arm_mass),
+                nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
+            node, body = int(d["nodeNumber"]), int(d["bodyNumber"])
+            self.arm_nodes[name], self.arm_bodies[name] = node, body
+            # pivot bushing: both markers in the bushing frame
+            bush = side.pivot
+            A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
+            c = np.asarray(bush.centre)
+            mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground,
+                                               localHT=exu.HT(rotation=A.tolist(),
+                                                              translation=c.tolist())))
+            ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
+                                               localHT=exu.HT(rotation=A.tolist(),
+                                                              translation=(c - wc).tolist())))
+            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+                markerNumbers=[mg, ma], stiffness=bush.stiffness_matrix().tolist(),
+                useIntrinsicFormulation=False))
+            # coil spring along its fixed direction
+            spr = side.spring
+            B = _frame_from_direction(np.asarray(spr.direction))
+            seat = np.asarray(spr.seat)
+            mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground,
+                                               localHT=exu.HT(rotation=B.tolist(),
+                                                              translation=seat.tolist())))
+            ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
+                                               localHT=exu.HT(rotation=B.tolist(),
+                                                              translation=(seat - wc).tolist())))
+            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+                markerNumbers=[mg, ma], stiffness=np.diag([0, 0, spr.rate, 0, 0, 0]).tolist(),
+                useIntrinsicFormulation=False))
+            # weld the beam's end link to the arm (at the end link's mass centre)
+            link = 0 if name == "right" else beam.n - 1
+            p = np.asarray(t.beam_origin) + np.asarray(beam.links[link].com)
+            mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=(p - wc).tolist()))
+            mbs.AddObject(ObjectJointGeneric(markerNumbers=[mw, self.chain.com_markers[link]],
+                                             constrainedAxes=[1, 1, 1, 1, 1, 1]))
+            # wheel-centre stroke driver on the node's z coordinate
+            v0 = esym.Real(f"v0_{name}", 0.0)
+            dv = esym.Real(f"dv_{name}", 0.0)
+            self._path[f"v0_{name}"], self._path[f"dv_{name}"] = v0, dv
+            uf = CreateSymbolicUserFunction(mbs, _offset_function(self._path, v0, dv),
+                                            "offsetUserFunction",
+                                            itemTypeName="ObjectConnectorCoordinate")
+            self._keep.append(uf)
+            mz = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=2))
+            drv = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_ground_coord, mz],
+                                                          offsetUserFunction=uf))
+            self.drivers[name] = int(drv)
+            # lateral load at the contact patch
+            mc = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
+                                               localPosition=[0.0, 0.0, -self.contact_drop]))
+            self.loads[name] = int(mbs.AddLoad(LoadForceVector(markerNumber=mc,
+                                                               loadVector=[0.0, 0.0, 0.0])))
+            ovt = exu.OutputVariableType
+            self.sensors[name] = {
+                "position": int(mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
+                                                         writeToFile=False,
+                                                         outputVariableType=ovt.Position))),
+                "rotation": int(mbs.AddSensor(SensorNode(
+                    nodeNumber=node, storeInternal=True, writeToFile=False,
+                    outputVariableType=ovt.RotationMatrix))),
+                "force": int(mbs.AddSensor(SensorObject(objectNumber=drv, storeInternal=True,
+                                                        writeToFile=False,
+                                                        outputVariableType=ovt.Force))),
+            }
+        mbs.Assemble()
+        self.build_count += 1
+
+    # -- reuse -------------------------------------------------------------------------------
+    def update(self, beam: LumpedBeam) -> bool:
+        """Use `beam` in this model. Returns True if the built model was reused (same n and
+        twist-spring kind / table sizes: springs and hinge points set in place), False if it
+        had to be rebuilt."""
+        self._check_beam(beam)
+        if self.chain.compatible(beam):
+            self.chain.update(self.mbs, beam)
+            self._move_hinges(beam)
+            self.beam = beam
+            return True
+        self.beam = beam
+        self._build(beam)
+        return False
+
+    def _move_hinges(self, beam: LumpedBeam) -> None:
+        # hinge markers are placed relative to the link nodes built from the first beam; for a
+        # beam with other hinge points only those local positions change
+        old = self.beam
+        if all(h1.point == h0.point for h0, h1 in zip(old.hinges, beam.hinges, strict=True)):
+            return
+        for i, h in enumerate(beam.hinges):
+            p = np.asarray(h.point)
+            m0, m1 = self.chain.hinge_markers[i]
+            self.mbs.SetMarkerParameter(m0, "localPosition",
+                                        (p - np.asarray(old.links[i].com)).tolist())
+            self.mbs.SetMarkerParameter(m1, "localPosition",
+                                        (p - np.asarray(old.links[i + 1].com)).tolist())
+        # keep the link reference (node) positions of the first beam
+        self.beam = old.model_copy(update={"hinges": beam.hinges})
+        self.mbs.Assemble()
+
+    # -- solving -----------------------------------------------------------------------------
+    def _settings(self, steps: int):
+        import exudyn as exu
+
+        s = exu.SimulationSettings()
+        s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        s.staticSolver.newton.useModifiedNewton = True
+        s.staticSolver.newton.relativeTolerance = self.tolerance
+        s.staticSolver.newton.absoluteTolerance = 1e-8
+        s.staticSolver.numberOfLoadSteps = steps
+        # fail fast instead of creeping with tiny adaptive steps
+        s.staticSolver.minimumStepSize = 1e-3 / steps
+        s.staticSolver.verboseMode = 0
+        s.solution.file.write = False
+        s.solution.sensors.writePeriod = 0.0
+        return s
+
+    def solve(self, left: tuple[float, float, int], right: tuple[float, float, int], *,
+              lateral: tuple[float, float] = (0.0, 0.0), ramp: int = 1, substeps: int = 1,
+              test: str = "test") -> RawSweep:
+        """One static solve along a stroke path and record every grid point.
+
+        left, right: (v0, dv, P): wheel-centre z offsets v0 + k dv [m], k = 0 .. P-1 (same P).
+        The path reaches v0 in `ramp` steps from the design position, then walks the grid;
+        each interval has `substeps` load steps. lateral: (F_left, F_right) [N] along y at
+        the contact patches, ramped with the load factor (full at the end).
+        """
+        import exudyn as exu
+
+        P = left[2]
+        if right[2] != P or P < 1:
+            raise ValueError("solve: rule 'left and right grids have the same P >= 1 points'")
+        intervals = ramp + P - 1
+        steps = intervals * substeps
+        self._path["scale"].SetValue(float(intervals))
+        self._path["ramp"].SetValue(float(ramp))
+        for name, (v0, dv, _) in zip(SIDES, (left, right), strict=True):
+            self._path[f"v0_{name}"].SetValue(float(v0))
+            self._path[f"dv_{name}"].SetValue(float(dv))
+        for name, F in zip(SIDES, lateral, strict=True):
+            self.mbs.SetLoadParameter(self.loads[name], "loadVector", [0.0, float(F), 0.0])
+        try:
+            self.mbs.SolveStatic(self._settings(steps))
+        except exu.SolverError as e:
+            raise KCSolveError(f"{test}: static solver failed ({e})") from None
+        wanted = (ramp + np.arange(P)) / intervals  # load parameter t of each grid point
+        out = RawSweep({}, {}, {})
+        for name in SIDES:
+            sens = self.sensors[name]
+            for key, store, width in (("position", out.position, 3),
+                                      ("rotation", out.rotation, 9),
+                                      ("force", out.force, 1)):
+                data = np.asarray(self.mbs.GetSensorStoredData(sens[key]))
+                rows = _pick_rows(data, wanted, test)
+                vals = rows[:, 1:1 + width]
+                if key == "rotation":
+                    vals = vals.reshape(-1, 3, 3)
+                elif key == "force":
+                    # the coordinate constraint's force is the driver's force on the wheel
+                    # centre, + up (checked: bump compresses the coil, F > 0)
+                    vals = vals[:, 0]
+                store[name] = vals
+        return out
+
+
+def _pick_rows(data: np.ndarray, wanted: np.ndarray, test: str) -> np.ndarray:
+    """Rows of sensor data at the load parameters `wanted` (last record of each)."""
+    if data.ndim != 2 or len(data) == 0:
+        raise KCSolveError(f"{test}: no sensor data recorded")
+    t = data[:, 0]
+    idx = []
+    for w in wanted:
+        hit = np.nonzero(np.abs(t - w) < 1e-9)[0]
+        if len(hit) == 0:
+            raise KCSolveError(f"{test}: load parameter t = {w:.6f} not reached")
+        idx.append(hit[-1])
+    return data[idx]
+
+
+def _offset_function(path: dict, v0, dv):
+    """Symbolic offset(t): 0 -> v0 over `ramp` intervals, then v0 + (tau - ramp) dv."""
+    import exudyn as exu
+
+    esym = exu.symbolic
+
+    def stroke_offset(mbs, t, itemNumber, lOffset):
+        tau = t * path["scale"]
+        ramp = path["ramp"]
+        return esym.IfThenElse(tau < ramp, tau / ramp * v0, v0 + (tau - ramp) * dv)
+
+    return stroke_offset

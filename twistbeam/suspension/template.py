@@ -1,0 +1,329 @@
+"""SuspensionTemplate: the hardpoints, bushings, coil springs and beam placement of a twist-beam
+rear suspension (DESIGN.md section 4 is the shipped baseline,
+`twistbeam/data/baseline_suspension.json`).
+
+Vehicle axes ISO 8855 (x forward, y left, z up), origin midway between the wheel centres.
+Values are SI inside (m, N/m, N m/rad, kg). A file may give lengths in mm, translational
+stiffness in N/mm and rotational stiffness in N m/deg, named in its `units` block; they are
+converted on loading, and `model_dump()` gives SI with `units` set to SI.
+
+Bushing frame: `frame` rows are the bushing's local x, y, z axes in vehicle coordinates; the
+local x axis is the bushing axis. `translational` = (axial, radial, radial) stiffness along
+local x, y, z; `rotational` = (torsional about the axis, conical, conical) about local x, y, z.
+The 6x6 stiffness is diagonal in that frame.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
+
+LENGTH = {"mm": 1e-3, "m": 1.0}
+TRANS_K = {"N/mm": 1e3, "N/m": 1.0}
+ROT_K = {"N m/deg": 180.0 / math.pi, "N m/rad": 1.0}
+MIRROR_TOL = 1e-6  # [m] and [-] (unit vectors)
+
+
+class TemplateError(ValueError):
+    """A suspension file or template that breaks a rule (message names field, value, rule)."""
+
+
+class Units(BaseModel):
+    """Units used in the file. Inside the code everything is SI."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    length: Literal["mm", "m"] = "m"
+    translational_stiffness: Literal["N/mm", "N/m"] = "N/m"
+    rotational_stiffness: Literal["N m/deg", "N m/rad"] = "N m/rad"
+
+
+class Bushing(BaseModel):
+    """Arm pivot bushing: centre [m], frame (rows = local axes), diagonal 6x6 stiffness."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    centre: Vec3 = Field(description="[m]")
+    frame: Mat3 = Field(description="rows: local x (bushing axis), y, z in vehicle axes")
+    translational: Vec3 = Field(description="(axial, radial, radial) [N/m]")
+    rotational: Vec3 = Field(description="(torsional, conical, conical) [N m/rad]")
+
+    @field_validator("frame")
+    @classmethod
+    def _orthonormal(cls, v: list[list[float]]) -> list[list[float]]:
+        F = np.asarray(v, dtype=float)
+        err = float(np.abs(F @ F.T - np.eye(3)).max())
+        if err > 1e-6:
+            raise ValueError(f"bushing frame {v}: rule 'rows orthonormal' (|F F^T - I| = "
+                             f"{err:.2e} > 1e-6)")
+        if np.linalg.det(F) < 0:
+            raise ValueError(f"bushing frame {v}: rule 'right-handed (det = +1)'")
+        return v
+
+    @field_validator("translational", "rotational")
+    @classmethod
+    def _positive(cls, v: list[float]) -> list[float]:
+        if not all(x > 0 for x in v):
+            raise ValueError(f"stiffness {v}: rule 'every stiffness > 0'")
+        return v
+
+    def stiffness_matrix(self) -> np.ndarray:
+        """6x6 diagonal stiffness in the bushing frame [N/m, N m/rad]."""
+        return np.diag([*self.translational, *self.rotational])
+
+
+class CoilSpring(BaseModel):
+    """Coil spring between body and arm, acting along a fixed direction through `seat`."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    seat: Vec3 = Field(description="arm seat [m]")
+    direction: Vec3 = Field(default=[0.0, 0.0, 1.0], description="unit vector (vertical)")
+    rate: float = Field(description="[N/m]")
+
+    @field_validator("rate")
+    @classmethod
+    def _positive(cls, v: float) -> float:
+        if not v > 0:
+            raise ValueError(f"rate = {v}: rule 'rate > 0'")
+        return v
+
+    @field_validator("direction")
+    @classmethod
+    def _unit(cls, v: list[float]) -> list[float]:
+        if abs(np.linalg.norm(v) - 1.0) > 1e-6:
+            raise ValueError(f"direction {v}: rule 'unit vector'")
+        return v
+
+
+class Side(BaseModel):
+    """One side: wheel centre and spin axis (outward), arm pivot bushing, spindle mount
+    (where arm and spindle meet, the beam end is welded there), coil spring, arm mass."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    wheel_centre: Vec3 = Field(description="[m]")
+    spin_axis: Vec3 = Field(description="outward unit vector of the wheel's spin axis")
+    spindle_mount: Vec3 = Field(description="[m]")
+    pivot: Bushing
+    spring: CoilSpring
+    arm_mass: float = Field(default=5.0, gt=0, description="arm + spindle mass [kg] (unused "
+                            "in the static K&C tests)")
+
+    @field_validator("spin_axis")
+    @classmethod
+    def _unit(cls, v: list[float]) -> list[float]:
+        if abs(np.linalg.norm(v) - 1.0) > 1e-6:
+            raise ValueError(f"spin_axis {v}: rule 'unit vector'")
+        return v
+
+
+def _mirror_side(s: Side) -> Side:
+    """The mirror image of a side in the x-z plane (y -> -y); frame kept right-handed."""
+    S = np.diag([1.0, -1.0, 1.0])
+    F = np.asarray(s.pivot.frame) @ S  # each row mirrored
+    F[1] = -F[1]  # flip local y so that the frame stays right-handed (stiffness unaffected)
+
+    def m(v):
+        return (S @ np.asarray(v)).tolist()
+
+    return Side(wheel_centre=m(s.wheel_centre), spin_axis=m(s.spin_axis),
+                spindle_mount=m(s.spindle_mount),
+                pivot=Bushing(centre=m(s.pivot.centre), frame=F.tolist(),
+                              translational=s.pivot.translational,
+                              rotational=s.pivot.rotational),
+                spring=CoilSpring(seat=m(s.spring.seat), direction=m(s.spring.direction),
+                                  rate=s.spring.rate),
+                arm_mass=s.arm_mass)
+
+
+def _mirror_differences(left: Side, right: Side) -> list[str]:
+    mir = _mirror_side(left)
+    bad = []
+    for name in ("wheel_centre", "spin_axis", "spindle_mount"):
+        if np.abs(np.subtract(getattr(mir, name), getattr(right, name))).max() > MIRROR_TOL:
+            bad.append(f"right.{name} = {getattr(right, name)} (mirror of left: "
+                       f"{getattr(mir, name)})")
+    for name in ("centre",):
+        a, b = getattr(mir.pivot, name), getattr(right.pivot, name)
+        if np.abs(np.subtract(a, b)).max() > MIRROR_TOL:
+            bad.append(f"right.pivot.{name} = {b} (mirror of left: {a})")
+    # axes may differ in sign (a diagonal stiffness does not see the sign of an axis)
+    for i in range(3):
+        a, b = np.asarray(mir.pivot.frame[i]), np.asarray(right.pivot.frame[i])
+        if abs(abs(float(a @ b)) - 1.0) > MIRROR_TOL:
+            bad.append(f"right.pivot.frame[{i}] = {b.tolist()} (mirror of left: {a.tolist()})")
+    for name in ("translational", "rotational"):
+        a, b = getattr(mir.pivot, name), getattr(right.pivot, name)
+        if np.abs(np.subtract(a, b)).max() > 1e-9 * max(abs(x) for x in a):
+            bad.append(f"right.pivot.{name} = {b} (left: {a})")
+    if np.abs(np.subtract(mir.spring.seat, right.spring.seat)).max() > MIRROR_TOL:
+        bad.append(f"right.spring.seat = {right.spring.seat} (mirror of left: {mir.spring.seat})")
+    if np.abs(np.subtract(mir.spring.direction, right.spring.direction)).max() > MIRROR_TOL:
+        bad.append(f"right.spring.direction = {right.spring.direction}")
+    if abs(mir.spring.rate - right.spring.rate) > 1e-9 * mir.spring.rate:
+        bad.append(f"right.spring.rate = {right.spring.rate} (left: {mir.spring.rate})")
+    return bad
+
+
+_LENGTH_FIELDS = {("wheel_centre",), ("spindle_mount",), ("pivot", "centre"), ("spring", "seat")}
+
+
+def _to_si(side: dict, units: Units) -> dict:
+    """Convert one side's dict from file units to SI (in a copy)."""
+    out = json.loads(json.dumps(side))
+    fl, ft, fr = LENGTH[units.length], TRANS_K[units.translational_stiffness], \
+        ROT_K[units.rotational_stiffness]
+    for path in _LENGTH_FIELDS:
+        d = out
+        for key in path[:-1]:
+            d = d.get(key, {}) if isinstance(d, dict) else {}
+        if isinstance(d, dict) and isinstance(d.get(path[-1]), list):
+            d[path[-1]] = [float(x) * fl for x in d[path[-1]]]
+    piv = out.get("pivot")
+    if isinstance(piv, dict):
+        if isinstance(piv.get("translational"), list):
+            piv["translational"] = [float(x) * ft for x in piv["translational"]]
+        if isinstance(piv.get("rotational"), list):
+            piv["rotational"] = [float(x) * fr for x in piv["rotational"]]
+    spr = out.get("spring")
+    if isinstance(spr, dict) and isinstance(spr.get("rate"), int | float):
+        spr["rate"] = float(spr["rate"]) * ft
+    return out
+
+
+class SuspensionTemplate(BaseModel):
+    """A twist-beam rear suspension without its beam (SI inside; see the module docstring).
+
+    mirror: True requires the right side to be the mirror image of the left (y -> -y); the
+    right side may then be omitted and is generated.
+    beam_origin: where the beam frame origin (virtual-apex line at mid-length) sits [m].
+    beam_length: the beam length the template expects [m] (checked against the LumpedBeam).
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = "unnamed"
+    units: Units = Field(default_factory=Units)
+    mirror: bool = True
+    beam_origin: Vec3 = Field(description="[m]")
+    beam_length: float = Field(gt=0, description="[m]")
+    left: Side
+    right: Side | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _convert_units(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        units = Units.model_validate(data.get("units", {}))
+        if units == Units():
+            return data
+        d = dict(data)
+        fl = LENGTH[units.length]
+        if isinstance(d.get("beam_origin"), list):
+            d["beam_origin"] = [float(x) * fl for x in d["beam_origin"]]
+        if isinstance(d.get("beam_length"), int | float):
+            d["beam_length"] = float(d["beam_length"]) * fl
+        for side in ("left", "right"):
+            if isinstance(d.get(side), dict):
+                d[side] = _to_si(d[side], units)
+        d["units"] = Units().model_dump()
+        return d
+
+    @model_validator(mode="after")
+    def _sides(self) -> SuspensionTemplate:
+        if self.right is None:
+            if not self.mirror:
+                raise ValueError("right: missing: rule 'right side required when mirror = false'")
+            self.right = _mirror_side(self.left)
+        elif self.mirror:
+            bad = _mirror_differences(self.left, self.right)
+            if bad:
+                raise ValueError("left/right not mirrored (mirror = true): " + "; ".join(bad))
+        if self.left.wheel_centre[1] <= 0 or self.right.wheel_centre[1] >= 0:
+            raise ValueError("wheel_centre: rule 'left wheel at y > 0, right wheel at y < 0'")
+        return self
+
+    # -- derived geometry --------------------------------------------------------------------
+    @property
+    def sides(self) -> dict[str, Side]:
+        return {"left": self.left, "right": self.right}
+
+    @property
+    def track(self) -> float:
+        """Wheel-centre track [m]."""
+        return float(self.left.wheel_centre[1] - self.right.wheel_centre[1])
+
+    # -- files -------------------------------------------------------------------------------
+    def save(self, path: str | Path, units: Literal["mm", "SI"] = "mm") -> None:
+        """Write JSON atomically, in mm / N/mm / N m/deg (default) or SI."""
+        from twistbeam.io import atomic_write_json
+
+        atomic_write_json(path, self.to_dict(units))
+
+    def to_dict(self, units: Literal["mm", "SI"] = "mm") -> dict:
+        d = self.model_dump()
+        if units == "SI":
+            return d
+        fl, ft, fr = 1e3, 1e-3, math.pi / 180.0
+        d["units"] = {"length": "mm", "translational_stiffness": "N/mm",
+                      "rotational_stiffness": "N m/deg"}
+        d["beam_origin"] = [x * fl for x in d["beam_origin"]]
+        d["beam_length"] *= fl
+        for side in ("left", "right"):
+            s = d[side]
+            for k in ("wheel_centre", "spindle_mount"):
+                s[k] = [x * fl for x in s[k]]
+            s["pivot"]["centre"] = [x * fl for x in s["pivot"]["centre"]]
+            s["pivot"]["translational"] = [x * ft for x in s["pivot"]["translational"]]
+            s["pivot"]["rotational"] = [x * fr for x in s["pivot"]["rotational"]]
+            s["spring"]["seat"] = [x * fl for x in s["spring"]["seat"]]
+            s["spring"]["rate"] *= ft
+        return d
+
+
+def _format_error(source: str, err: ValidationError) -> str:
+    lines = []
+    for e in err.errors():
+        loc = ".".join(str(x) for x in e["loc"]) or "(top level)"
+        if e["type"] == "missing":
+            lines.append(f"field '{loc}' missing")
+        else:
+            msg = e["msg"].removeprefix("Value error, ")
+            lines.append(f"field '{loc}': {msg}" if loc != "(top level)" else msg)
+    return f"suspension {source}: " + "; ".join(lines)
+
+
+def template_from_dict(data: dict, source: str = "template") -> SuspensionTemplate:
+    """Validate a template dict (file units allowed); TemplateError with a clear message."""
+    try:
+        return SuspensionTemplate.model_validate(data)
+    except ValidationError as e:
+        raise TemplateError(_format_error(source, e)) from None
+
+
+def load_template(path: str | Path) -> SuspensionTemplate:
+    """Read and validate a suspension JSON file (TemplateError names field, value, rule)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise TemplateError(f"suspension file {path}: not found") from None
+    except json.JSONDecodeError as e:
+        raise TemplateError(f"suspension file {path}: not valid JSON ({e})") from None
+    return template_from_dict(data, f"file {path}")
+
+
+def baseline_template() -> SuspensionTemplate:
+    """The shipped baseline vehicle (DESIGN.md section 4)."""
+    return load_template(Path(__file__).resolve().parent.parent / "data" /
+                         "baseline_suspension.json")
