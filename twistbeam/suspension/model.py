@@ -65,7 +65,7 @@ class SuspensionModel:
     """
 
     def __init__(self, template: SuspensionTemplate, beam: LumpedBeam, *,
-                 contact_drop: float = 0.3, tolerance: float = 1e-10,
+                 contact_drop: float = 0.3, tolerance: float = 1e-8,
                  joint_stiffness: float = 0.0) -> None:
         self.template = template
         self.contact_drop = contact_drop
@@ -74,6 +74,7 @@ class SuspensionModel:
         self._check_beam(beam)
         self.beam = beam
         self.build_count = 0
+        self.retries = 0  # solves that needed the robust retry (full Newton, gentle ramp)
         self._build(beam)
 
     def _check_beam(self, beam: LumpedBeam) -> None:
@@ -229,7 +230,7 @@ class SuspensionModel:
         s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         s.staticSolver.newton.useModifiedNewton = True
         s.staticSolver.newton.relativeTolerance = self.tolerance
-        s.staticSolver.newton.absoluteTolerance = 1e-8
+        s.staticSolver.newton.absoluteTolerance = 1e-6  # [N]: hinge stiffness round-off
         s.staticSolver.numberOfLoadSteps = steps
         # fail fast instead of creeping with tiny adaptive steps
         s.staticSolver.minimumStepSize = 1e-3 / steps
@@ -248,22 +249,36 @@ class SuspensionModel:
         each interval has `substeps` load steps. lateral: (F_left, F_right) [N] along y at
         the contact patches, ramped with the load factor (full at the end).
         """
-        import exudyn as exu
 
         P = left[2]
         if right[2] != P or P < 1:
             raise ValueError("solve: rule 'left and right grids have the same P >= 1 points'")
-        intervals = ramp + P - 1
-        steps = intervals * substeps
-        self._path["scale"].SetValue(float(intervals))
-        self._path["ramp"].SetValue(float(ramp))
         for name, (v0, dv, _) in zip(SIDES, (left, right), strict=True):
             self._path[f"v0_{name}"].SetValue(float(v0))
             self._path[f"dv_{name}"].SetValue(float(dv))
         for name, F in zip(SIDES, lateral, strict=True):
             self.mbs.SetLoadParameter(self.loads[name], "loadVector", [0.0, float(F), 0.0])
         try:
-            self.mbs.SolveStatic(self._settings(steps))
+            return self._solve_and_record(ramp, P, substeps, full_newton=False, test=test)
+        except KCSolveError:
+            # robust retry: full Newton, a gentler ramp to the first grid point, two substeps
+            self.retries += 1
+            return self._solve_and_record(max(ramp, 10), P, max(substeps, 2), full_newton=True,
+                                          test=test)
+
+    def _solve_and_record(self, ramp: int, P: int, substeps: int, *, full_newton: bool,
+                          test: str) -> RawSweep:
+        import exudyn as exu
+
+        intervals = ramp + P - 1
+        steps = intervals * substeps
+        self._path["scale"].SetValue(float(intervals))
+        self._path["ramp"].SetValue(float(ramp))
+        settings = self._settings(steps)
+        if full_newton:
+            settings.staticSolver.newton.useModifiedNewton = False
+        try:
+            self.mbs.SolveStatic(settings)
         except exu.SolverError as e:
             raise KCSolveError(f"{test}: static solver failed ({e})") from None
         wanted = (ramp + np.arange(P)) / intervals  # load parameter t of each grid point

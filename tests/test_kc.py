@@ -1,0 +1,242 @@
+"""K&C tests of the Exudyn suspension model against geometry, symmetry and a hand calculation."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from beam_theory import beam_theory_beam
+
+from twistbeam.suspension.template import (
+    TemplateError,
+    baseline_template,
+    load_template,
+    template_from_dict,
+)
+
+mbs = pytest.mark.mbs
+STIFF = 1e4  # "rigid" hinge factor (1e5 and more: the Newton residual stalls in round-off)
+
+
+@pytest.fixture(scope="module")
+def kc():
+    from twistbeam.suspension import kc as kc_mod
+
+    return kc_mod
+
+
+def _model(beam, template=None, **kw):
+    from twistbeam.suspension.model import SuspensionModel
+
+    return SuspensionModel(template or baseline_template(), beam, **kw)
+
+
+def _scaled_bushings(scale: float, rot_scale: float = 1.0):
+    d = baseline_template().model_dump()
+    for side in ("left", "right"):
+        p = d[side]["pivot"]
+        p["translational"] = [x * scale for x in p["translational"]]
+        p["rotational"] = [x * rot_scale for x in p["rotational"]]
+    return template_from_dict(d)
+
+
+@mbs
+def test_rigid_beam_opposite_camber_is_asin(kc):
+    """A rigid axle whose wheel centres are at +-s: the spin axis a = R y satisfies
+    a_z = R[2,1] = 2 s / track exactly (the wheel centres are track apart along the axle), so
+    camber = -+asin(2 s / track), whatever the bushings do. The beam must be rigid relative
+    to what resists the axle's roll: with the baseline bushings a 1e4-stiffer beam still
+    twists 0.035 deg worth (error ~ 1/stiffness); with bushings 100x softer it is 7e-4 deg."""
+    beam = beam_theory_beam(scale={"kx": STIFF, "kz": STIFF, "ky": STIFF})
+    r = kc.opposite_stroke(_model(beam, _scaled_bushings(1e-2, 1e-2)))
+    track = baseline_template().track
+    expect = np.degrees(np.arcsin(2 * r.stroke / track))
+    for i in (0, -1):
+        assert math.degrees(r.wheels["left"].camber[i]) == pytest.approx(-expect[i], abs=1e-3)
+        assert math.degrees(r.wheels["right"].camber[i]) == pytest.approx(expect[i], abs=1e-3)
+    assert abs(expect[-1]) > 3.0  # the test has something to measure
+
+
+@mbs
+def test_rigid_axle_parallel_stroke_rotates_about_bushing_line(kc):
+    """Rigid beam and translationally rigid bushings: the axle can only rotate about the line
+    through the two bushing centres (parallel to y here). A wheel centre at r = w - c from the
+    line turns by alpha about +y: dz = r_z (cos a - 1) - r_x sin a = s fixes alpha, then
+    dx = r_x (cos a - 1) + r_z sin a; the spin axis (along y) does not turn: toe = camber = 0."""
+    t = _scaled_bushings(1e4)
+    c = np.array(t.left.pivot.centre)
+    cr = np.array(t.right.pivot.centre)
+    assert np.allclose(np.cross(c - cr, [0, 1, 0]), 0)  # the bushing line is parallel to y
+    beam = beam_theory_beam(scale={"kx": STIFF, "kz": STIFF, "ky": STIFF})
+    r = kc.parallel_stroke(_model(beam, t))
+    rvec = np.array(t.left.wheel_centre) - c
+    for k, s in enumerate(r.stroke):
+        from scipy.optimize import brentq
+
+        def dz(a, s=s):
+            return rvec[2] * (math.cos(a) - 1) - rvec[0] * math.sin(a) - s
+
+        a = brentq(dz, -0.5, 0.5)
+        dx = rvec[0] * (math.cos(a) - 1) + rvec[2] * math.sin(a)
+        for side in ("left", "right"):
+            w = r.wheels[side]
+            assert w.spindle_x[k] == pytest.approx(dx, abs=2e-6)
+            assert abs(math.degrees(w.toe[k])) < 1e-4
+            assert abs(math.degrees(w.camber[k])) < 1e-4
+    assert abs(r.wheels["left"].spindle_x[0]) > 1e-3  # 40 mm stroke moves the spindle > 1 mm
+
+
+@pytest.fixture(scope="module")
+def baseline_opposite(kc):
+    return kc.opposite_stroke(_model(beam_theory_beam()))
+
+
+@mbs
+def test_opposite_stroke_mirror_symmetry(baseline_opposite):
+    """Left at +s equals right at -s (right's stroke is -s at grid point s)."""
+    w = baseline_opposite.wheels
+    for q in ("toe", "camber"):
+        d = np.degrees(getattr(w["left"], q) - getattr(w["right"], q)[::-1])
+        assert np.abs(d).max() < 1e-4, q
+    assert np.abs(w["left"].spindle_x - w["right"].spindle_x[::-1]).max() < 1e-8
+    f = w["left"].force_z
+    assert np.abs(f - w["right"].force_z[::-1]).max() < 1e-6 * np.abs(f).max()
+    # camber follows the axle roll (a real, non-trivial response)
+    assert math.degrees(w["left"].camber[-1]) < -1.0
+
+
+@mbs
+def test_independent_of_load_steps(kc, baseline_opposite):
+    m = _model(beam_theory_beam())
+    fine = kc.opposite_stroke(m, kc.KCSettings(substeps=4, ramp_steps=6))
+    for side in ("left", "right"):
+        for q in ("toe", "camber"):
+            d = np.degrees(getattr(fine.wheels[side], q)
+                           - getattr(baseline_opposite.wheels[side], q))
+            assert np.abs(d).max() < 1e-4, (side, q)
+
+
+@mbs
+def test_model_reuse_equals_fresh_build(kc):
+    from twistbeam.design import DESIGN_SPACE
+
+    for kind in ("eq1", "table"):
+        b1 = beam_theory_beam(kind=kind)
+        # another design: other stiffness AND other hinge points (shear centre moves)
+        b2 = beam_theory_beam(DESIGN_SPACE.from_normalised([0.8, -0.6, -0.9, 0.7]), kind=kind)
+        assert b2.hinges[0].point != b1.hinges[0].point
+        m = _model(b1)
+        kc.opposite_stroke(m)
+        assert m.update(b2) is True and m.build_count == 1
+        reused = kc.opposite_stroke(m)
+        fresh = kc.opposite_stroke(_model(b2))
+        for q in ("toe", "camber", "force_z"):
+            np.testing.assert_allclose(getattr(reused.wheels["left"], q),
+                                       getattr(fresh.wheels["left"], q), rtol=1e-7, atol=1e-12)
+
+
+def test_bad_suspension_files(tmp_path):
+    good = json.loads((baseline_template.__globals__["Path"](__file__).parent.parent /
+                       "twistbeam" / "data" / "baseline_suspension.json").read_text())
+
+    def check(mutate, pattern):
+        d = json.loads(json.dumps(good))
+        mutate(d)
+        p = tmp_path / "s.json"
+        p.write_text(json.dumps(d))
+        with pytest.raises(TemplateError, match=pattern):
+            load_template(p)
+
+    check(lambda d: d["left"].pop("wheel_centre"), r"field 'left.wheel_centre' missing")
+    check(lambda d: d["right"]["pivot"]["centre"].__setitem__(0, 480.0),
+          r"not mirrored.*right.pivot.centre")
+    check(lambda d: d["left"]["pivot"].__setitem__("frame", [[1, 0, 0], [0.1, 1, 0], [0, 0, 1]]),
+          r"left.pivot.frame.*orthonormal")
+    check(lambda d: d["left"]["pivot"]["rotational"].__setitem__(0, 0.0),
+          r"left.pivot.rotational.*> 0")
+    check(lambda d: d["left"]["spring"].__setitem__("rate", -25.0), r"left.spring.rate.*> 0")
+    # the baseline loads, in SI inside, with the file's mm converted
+    t = load_template(tmp_path.parent / "nonexistent.json") if False else baseline_template()
+    assert t.track == pytest.approx(1.45)
+    assert t.left.pivot.translational[1] == pytest.approx(2.5e6)
+    assert t.left.pivot.rotational[1] == pytest.approx(200 * 180 / math.pi)
+    # round trip through the mm file format
+    t.save(tmp_path / "rt.json")
+    assert load_template(tmp_path / "rt.json") == t
+
+
+def hand_roll_stiffness(t) -> tuple[float, float]:
+    """Roll stiffness [N m/rad] of the coils and bushings with a free-twisting beam, by hand.
+
+    Assumptions (each checked by the Exudyn comparison): bushing centres do not translate
+    (radial/axial rates 100x the coil rate), the beam is rigid in bending and axially but free
+    in twist, so the two arm+beam-half bodies are joined by a revolute joint along the beam
+    axis (parallel to y). Small rotations theta_L, theta_R about the own bushing centres c_L,
+    c_R: the beam-axis point b moves alike on both bodies, theta_L - theta_R is along y, and
+    the opposite stroke gives dz = +s at the left and -s at the right wheel centre. That linear
+    system fixes both rotations per unit s. Energy per unit s^2: coils 1/2 k (n . (theta x r))^2,
+    bushings 1/2 (F theta)^T K_rot (F theta). With U = 1/2 K_s s^2 the driver forces give
+    F_L - F_R = dU/ds = K_s s, so roll moment / roll angle = (K_s s / 2 track) / (2 s / track)
+    = K_s track^2 / 4. Returns (coil share, bushing share)."""
+    L, R = t.left, t.right
+    b = np.array([t.beam_origin[0], 0.0, t.beam_origin[2]])
+
+    def skew(v):
+        return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+    cL, cR = np.array(L.pivot.centre), np.array(R.pivot.centre)
+    A, rhs = [], []
+    # theta x r = -skew(r) theta: joint at b
+    for row in range(3):
+        A.append(np.concatenate([-skew(b - cL)[row], skew(b - cR)[row]]))
+        rhs.append(0.0)
+    for axis in (0, 2):  # relative rotation only about y
+        e = np.zeros(6)
+        e[axis], e[3 + axis] = 1, -1
+        A.append(e)
+        rhs.append(0.0)
+    for side, c, off, s in ((L, cL, 0, 1.0), (R, cR, 3, -1.0)):
+        e = np.zeros(6)
+        e[off:off + 3] = -skew(np.array(side.wheel_centre) - c)[2]
+        A.append(e)
+        rhs.append(s)
+    theta, _res, rank, _ = np.linalg.lstsq(np.array(A), np.array(rhs), rcond=None)
+    assert rank == 6 and np.linalg.norm(np.array(A) @ theta - rhs) < 1e-12
+    coil = bush = 0.0
+    for side, c, th in ((L, cL, theta[:3]), (R, cR, theta[3:])):
+        n = np.array(side.spring.direction)
+        dz = n @ np.cross(th, np.array(side.spring.seat) - c)
+        coil += side.spring.rate * dz**2
+        tl = np.array(side.pivot.frame) @ th
+        bush += tl @ np.diag(side.pivot.rotational) @ tl
+    f = t.track**2 / 4
+    return coil * f, bush * f
+
+
+@mbs
+def test_roll_stiffness_free_twist_equals_hand_calculation(kc):
+    t = baseline_template()
+    coil, bush = hand_roll_stiffness(t)
+    m = _model(beam_theory_beam())
+    k_free = kc.roll_stiffness_free_twist(m, kc.KCSettings())
+    assert k_free == pytest.approx(coil + bush, rel=0.02)
+    # the beam's own twist stiffness adds to it (beam theory: ~ G J / L scaled by geometry)
+    k_full = kc.opposite_stroke(m).roll_stiffness()
+    assert k_full > 1.1 * k_free
+
+
+@mbs
+def test_evaluate_responses_fields(kc):
+    r = kc.evaluate_responses(beam_theory_beam(), settings=kc.KCSettings(beam_share=True))
+    d = r.model_dump()
+    for k, v in d.items():
+        if k != "metric":
+            assert v is not None and math.isfinite(v), k
+    assert r.bump_camber_deg < 0 < r.rebound_camber_deg
+    assert r.roll_stiffness_beam_share_Nm_per_deg > 0
+    # integral mean is about half the end value for a near-linear camber curve
+    assert r.bump_camber_deg == pytest.approx(r.bump_camber_end_deg / 2, rel=0.05)
+    r_end = kc.evaluate_responses(beam_theory_beam(), settings=kc.KCSettings(metric="end"))
+    assert r_end.bump_toe_deg == pytest.approx(r.bump_toe_end_deg, abs=1e-9)
