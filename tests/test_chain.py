@@ -89,3 +89,16 @@ def test_update_reuses_chain():
         h.update(mbs, b3)
     pos = mbs.GetNodeParameter(h.nodes[0], "referenceCoordinates")[:3]
     np.testing.assert_allclose(pos, np.add(b1.links[0].com, (0.15, 0, 0)))
+
+
+def test_pchip_slopes_match_scipy():
+    from scipy.interpolate import PchipInterpolator
+
+    from twistbeam.mbs.chain import pchip_slopes
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x = np.concatenate([[0.0], np.cumsum(rng.uniform(0.1, 1.0, 7))])
+        y = np.concatenate([[0.0], np.cumsum(rng.uniform(-0.2, 1.0, 7))])
+        np.testing.assert_allclose(pchip_slopes(x, y), PchipInterpolator(x, y).derivative()(x),
+                                   rtol=1e-12, atol=1e-12)

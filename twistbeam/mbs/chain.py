@@ -116,7 +116,8 @@ class ChainHandles:
 
 def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0) -> list[list[float]]:
     # kt = 0: translations held by the spherical joint; kt > 0: penalty ball joint
-    return np.diag([kt, kt, kt, kx, twist.initial_stiffness, kz]).tolist()
+    k0 = twist.k if twist.kind == "eq1" else float(_pchip_arrays(twist)[2][0])
+    return np.diag([kt, kt, kt, kx, k0, kz]).tolist()
 
 
 def _eq1_offset(t: TwistSpring) -> list[float]:
@@ -125,11 +126,40 @@ def _eq1_offset(t: TwistSpring) -> list[float]:
     return [t.a, t.b, t.c1, t.c2, 0.0, 0.0]
 
 
+def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Node slopes of the monotone PCHIP interpolant (Fritsch-Butland weighted harmonic mean
+    inside, the shape-preserving three-point formula at the ends), as scipy's
+    PchipInterpolator computes them; numpy only, so that updating 23 hinges costs ~0.1 ms."""
+    h = np.diff(x)
+    m = np.diff(y) / h
+    d = np.zeros_like(y)
+    if len(x) == 2:
+        return np.full_like(y, m[0])
+    w1 = 2 * h[1:] + h[:-1]
+    w2 = h[1:] + 2 * h[:-1]
+    same = (np.sign(m[1:]) * np.sign(m[:-1]) > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hm = (w1 + w2) / (w1 / m[:-1] + w2 / m[1:])
+    d[1:-1] = np.where(same, hm, 0.0)
+
+    def edge(h0, h1, m0, m1):
+        e = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        if np.sign(e) != np.sign(m0):
+            return 0.0
+        if np.sign(m0) != np.sign(m1) and abs(e) > abs(3 * m0):
+            return 3 * m0
+        return e
+
+    d[0] = edge(h[0], h[1], m[0], m[1])
+    d[-1] = edge(h[-1], h[-2], m[-1], m[-2])
+    return d
+
+
 def _pchip_arrays(t: TwistSpring) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Breakpoints [rad], values [N m] and slopes [N m/rad] of the table's PCHIP curve."""
     x = np.asarray(t.angles, dtype=float)
-    p = t._pchip()
-    return x, p(x), p.derivative()(x)
+    y = np.asarray(t.moments, dtype=float)
+    return x, y, pchip_slopes(x, y)
 
 
 def _eq1_function():

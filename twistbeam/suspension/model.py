@@ -65,7 +65,7 @@ class SuspensionModel:
     """
 
     def __init__(self, template: SuspensionTemplate, beam: LumpedBeam, *,
-                 contact_drop: float = 0.3, tolerance: float = 1e-8,
+                 contact_drop: float = 0.3, tolerance: float = 1e-6,
                  joint_stiffness: float = 0.0) -> None:
         self.template = template
         self.contact_drop = contact_drop
