@@ -102,7 +102,8 @@ def test_opposite_stroke_mirror_symmetry(baseline_opposite):
         assert np.abs(d).max() < 1e-4, q
     assert np.abs(w["left"].spindle_x - w["right"].spindle_x[::-1]).max() < 1e-8
     f = w["left"].force_z
-    assert np.abs(f - w["right"].force_z[::-1]).max() < 1e-6 * np.abs(f).max()
+    # Newton relative tolerance 1e-6: forces agree to a few 1e-6 of their size
+    assert np.abs(f - w["right"].force_z[::-1]).max() < 1e-5 * np.abs(f).max()
     # camber follows the axle roll (a real, non-trivial response)
     assert math.degrees(w["left"].camber[-1]) < -1.0
 
