@@ -102,3 +102,17 @@ def test_pchip_slopes_match_scipy():
         y = np.concatenate([[0.0], np.cumsum(rng.uniform(-0.2, 1.0, 7))])
         np.testing.assert_allclose(pchip_slopes(x, y), PchipInterpolator(x, y).derivative()(x),
                                    rtol=1e-12, atol=1e-12)
+
+
+def test_symbolic_table_curve_matches_twistspring():
+    """The cubic-coefficient form used in the symbolic function reproduces TwistSpring.moment
+    inside the table and on the linear extension."""
+    from twistbeam.mbs.chain import _table_coefficients
+
+    t = _nonlinear_springs()["table"]
+    xs, c0, c1, c2, c3 = _table_coefficients(t)
+    x = np.linspace(0, 0.06, 400)
+    j = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, len(xs) - 1)
+    u = x - xs[j]
+    f = c0[j] + u * (c1[j] + u * (c2[j] + u * c3[j]))
+    np.testing.assert_allclose(f, t.moment(x), rtol=1e-10, atol=1e-9)

@@ -110,7 +110,8 @@ class ChainHandles:
             if self.twist_kind == "eq1":
                 mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
             else:
-                for var, values in zip(self._table_vars[i], _pchip_arrays(h.twist), strict=True):
+                for var, values in zip(self._table_vars[i], _table_coefficients(h.twist),
+                                       strict=True):
                     var.SetVector(values.tolist())
 
 
@@ -184,32 +185,48 @@ def _eq1_function():
     return twist_eq1
 
 
-def _table_function(xs, ys, ds, n_pts: int):
-    """Symbolic PCHIP (cubic Hermite) through named vectors xs, ys, ds; odd in the angle."""
+def _table_function(xs, coef, n_pts: int):
+    """Symbolic PCHIP through named vectors: breakpoints xs and per-segment cubic coefficients
+    coef = (c0, c1, c2, c3) (segment n_pts - 1 is the linear extension beyond the table);
+    odd in the angle. Segments are picked by a balanced IfThenElse tree (evaluated lazily, so
+    the cost grows with log2 of the table size)."""
     import exudyn as exu
 
     esym = exu.symbolic
+    c0, c1, c2, c3 = coef
 
     def twist_table(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity,
                     stiffness, damping, rotJ0, rotJ1, offset):
         th = rotation[1]
         x = esym.abs(th)
-        # beyond the last point: linear with the end slope (as TwistSpring.moment)
-        f = ys[n_pts - 1] + ds[n_pts - 1] * (x - xs[n_pts - 1])
-        for j in range(n_pts - 2, -1, -1):
-            h = xs[j + 1] - xs[j]
-            s = (x - xs[j]) / h
-            h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s)
-            h10 = s * (1.0 - s) * (1.0 - s)
-            h01 = s * s * (3.0 - 2.0 * s)
-            h11 = s * s * (s - 1.0)
-            cubic = h00 * ys[j] + h10 * h * ds[j] + h01 * ys[j + 1] + h11 * h * ds[j + 1]
-            f = esym.IfThenElse(x < xs[j + 1], cubic, f)
+
+        def node(lo: int, hi: int):
+            if lo == hi:
+                u = x - xs[lo]
+                return c0[lo] + u * (c1[lo] + u * (c2[lo] + u * c3[lo]))
+            mid = (lo + hi + 1) // 2
+            return esym.IfThenElse(x < xs[mid], node(lo, mid - 1), node(mid, hi))
+
+        f = node(0, n_pts - 1)
         return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
                 stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
                 esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
 
     return twist_table
+
+
+def _table_coefficients(t: TwistSpring) -> tuple[np.ndarray, ...]:
+    """(xs, c0, c1, c2, c3): the PCHIP curve as cubics in u = x - xs[j] on each segment; the
+    last 'segment' is the linear extension with the end slope (as TwistSpring.moment)."""
+    x, y, d = _pchip_arrays(t)
+    h = np.diff(x)
+    m = np.diff(y) / h
+    c0, c1 = y.copy(), d.copy()
+    c2 = np.zeros_like(y)
+    c3 = np.zeros_like(y)
+    c2[:-1] = (3 * m - 2 * d[:-1] - d[1:]) / h
+    c3[:-1] = (d[:-1] + d[1:] - 2 * m) / h**2
+    return x, c0, c1, c2, c3
 
 
 def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 0.0), *,
@@ -285,17 +302,15 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
         offset = _eq1_offset(hinge.twist)
     else:
         esym = exu.symbolic
-        xs, ys, ds = _pchip_arrays(hinge.twist)
+        arrays = _table_coefficients(hinge.twist)
         tag = f"{id(handles)}_{i}"
-        vx = esym.Vector(f"tx{tag}", xs.tolist())
-        vy = esym.Vector(f"ty{tag}", ys.tolist())
-        vd = esym.Vector(f"td{tag}", ds.tolist())
+        vs = tuple(esym.Vector(f"t{k}_{tag}", a.tolist()) for k, a in enumerate(arrays))
         uf = CreateSymbolicUserFunction(
-            mbs, _table_function(vx, vy, vd, len(xs)), "springForceTorqueUserFunction",
-            itemTypeName="ObjectConnectorRigidBodySpringDamper")
+            mbs, _table_function(vs[0], vs[1:], len(arrays[0])),
+            "springForceTorqueUserFunction", itemTypeName="ObjectConnectorRigidBodySpringDamper")
         handles._keep.append(uf)
-        handles._table_vars.append((vx, vy, vd))
-        handles.table_sizes.append(len(xs))
+        handles._table_vars.append(vs)
+        handles.table_sizes.append(len(arrays[0]))
         offset = [0.0] * 6
     handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
