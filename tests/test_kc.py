@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -139,8 +140,8 @@ def test_model_reuse_equals_fresh_build(kc):
 
 
 def test_bad_suspension_files(tmp_path):
-    good = json.loads((baseline_template.__globals__["Path"](__file__).parent.parent /
-                       "twistbeam" / "data" / "baseline_suspension.json").read_text())
+    good = json.loads((Path(__file__).parent.parent / "twistbeam" / "data" /
+                       "baseline_suspension.json").read_text())
 
     def check(mutate, pattern):
         d = json.loads(json.dumps(good))
@@ -159,7 +160,9 @@ def test_bad_suspension_files(tmp_path):
           r"left.pivot.rotational.*> 0")
     check(lambda d: d["left"]["spring"].__setitem__("rate", -25.0), r"left.spring.rate.*> 0")
     # the baseline loads, in SI inside, with the file's mm converted
-    t = load_template(tmp_path.parent / "nonexistent.json") if False else baseline_template()
+    with pytest.raises(TemplateError, match="not found"):
+        load_template(tmp_path / "nonexistent.json")
+    t = baseline_template()
     assert t.track == pytest.approx(1.45)
     assert t.left.pivot.translational[1] == pytest.approx(2.5e6)
     assert t.left.pivot.rotational[1] == pytest.approx(200 * 180 / math.pi)
@@ -241,3 +244,32 @@ def test_evaluate_responses_fields(kc):
     assert r.bump_camber_deg == pytest.approx(r.bump_camber_end_deg / 2, rel=0.05)
     r_end = kc.evaluate_responses(beam_theory_beam(), settings=kc.KCSettings(metric="end"))
     assert r_end.bump_toe_deg == pytest.approx(r.bump_toe_end_deg, abs=1e-9)
+
+
+@mbs
+def test_integral_means_converged_on_2mm_grid(kc):
+    """DESIGN.md 6: the 2 mm grid's trapezoidal means agree with a 0.5 mm grid within 1e-4 deg."""
+    m = _model(beam_theory_beam())
+    a = kc.opposite_stroke(m, kc.KCSettings()).kinematic_metrics()
+    b = kc.opposite_stroke(m, kc.KCSettings(stroke_step=0.0005)).kinematic_metrics()
+    for k in ("bump_toe_deg", "bump_camber_deg", "rebound_toe_deg", "rebound_camber_deg"):
+        assert a[k] == pytest.approx(b[k], abs=1e-4), k
+
+
+def test_kc_command_bad_suspension_file(tmp_path):
+    from typer.testing import CliRunner
+
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+
+    for mod in COMMAND_MODULES:
+        __import__(mod)
+    beam = tmp_path / "beam.json"
+    beam_theory_beam(n=4).save(beam)
+    bad = tmp_path / "bad.json"
+    d = baseline_template().to_dict()
+    d["left"]["spring"]["rate"] = 0.0
+    bad.write_text(json.dumps(d))
+    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--suspension", str(bad)])
+    assert res.exit_code == 2
+    assert "left.spring.rate" in res.output and "rate > 0" in res.output
