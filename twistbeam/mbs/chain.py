@@ -22,7 +22,7 @@ rotations); for pure twist theta_y is the twist angle exactly; and the definitio
 depend on which link is called i, so a mirrored load case gives mirrored results. The
 non-intrinsic formulation (Tait-Bryan angles in link i's frame) broke left/right mirror
 symmetry of the opposite stroke by 3.4e-4 deg in camber at +-40 mm; the intrinsic one by
-3e-12 deg (docs/suspension.md).
+8e-8 deg at the suspension model's Newton tolerance (docs/suspension.md).
 
 Frames and units: the beam frame of `twistbeam.lumped.beam` (x fwd, y along, z up) is placed
 with its axes parallel to the global axes and its origin at `origin` [m]. SI throughout.
