@@ -137,6 +137,13 @@ def test_model_reuse_equals_fresh_build(kc):
         for q in ("toe", "camber", "force_z"):
             np.testing.assert_allclose(getattr(reused.wheels["left"], q),
                                        getattr(fresh.wheels["left"], q), rtol=1e-7, atol=1e-12)
+        # and back again: the model must not drift after several updates
+        m.update(b2)
+        m.update(b1)
+        back = kc.opposite_stroke(m)
+        first = kc.opposite_stroke(_model(b1))
+        np.testing.assert_allclose(back.wheels["left"].force_z, first.wheels["left"].force_z,
+                                   rtol=1e-7)
 
 
 def test_bad_suspension_files(tmp_path):
@@ -273,3 +280,23 @@ def test_kc_command_bad_suspension_file(tmp_path):
     res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--suspension", str(bad)])
     assert res.exit_code == 2
     assert "left.spring.rate" in res.output and "rate > 0" in res.output
+
+
+def _roll(u):
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.suspension.kc import evaluate_responses
+
+    return evaluate_responses(
+        beam_theory_beam(DESIGN_SPACE.from_normalised(u))).roll_stiffness_Nm_per_deg
+
+
+@mbs
+def test_evaluate_responses_process_safe_and_order_independent():
+    from concurrent.futures import ProcessPoolExecutor
+
+    us = [[0, 0, 0, 0], [1, 1, 1, 1], [-1, -1, -1, -1], [0, 0, 0, 0]]
+    serial = [_roll(u) for u in us]
+    assert serial[0] == pytest.approx(serial[3], rel=1e-9)  # reuse does not drift
+    with ProcessPoolExecutor(2) as ex:
+        parallel = list(ex.map(_roll, us))
+    np.testing.assert_allclose(parallel, serial, rtol=1e-9)

@@ -188,6 +188,8 @@ class SuspensionModel:
                                                         outputVariableType=ovt.Force))),
             }
         mbs.Assemble()
+        self._built_links = list(beam.links)
+        self._hinge_points = [h.point for h in beam.hinges]
         self.build_count += 1
 
     # -- reuse -------------------------------------------------------------------------------
@@ -206,20 +208,18 @@ class SuspensionModel:
         return False
 
     def _move_hinges(self, beam: LumpedBeam) -> None:
-        # hinge markers are placed relative to the link nodes built from the first beam; for a
-        # beam with other hinge points only those local positions change
-        old = self.beam
-        if all(h1.point == h0.point for h0, h1 in zip(old.hinges, beam.hinges, strict=True)):
+        # hinge markers sit on the link nodes built from the first beam (`_built_links`); for a
+        # beam with other hinge points only the markers' local positions change
+        points = [h.point for h in beam.hinges]
+        if points == self._hinge_points:
             return
-        for i, h in enumerate(beam.hinges):
-            p = np.asarray(h.point)
+        for i, p in enumerate(np.asarray(points, dtype=float)):
             m0, m1 = self.chain.hinge_markers[i]
             self.mbs.SetMarkerParameter(m0, "localPosition",
-                                        (p - np.asarray(old.links[i].com)).tolist())
+                                        (p - np.asarray(self._built_links[i].com)).tolist())
             self.mbs.SetMarkerParameter(m1, "localPosition",
-                                        (p - np.asarray(old.links[i + 1].com)).tolist())
-        # keep the link reference (node) positions of the first beam
-        self.beam = old.model_copy(update={"hinges": beam.hinges})
+                                        (p - np.asarray(self._built_links[i + 1].com)).tolist())
+        self._hinge_points = points
         self.mbs.Assemble()
 
     # -- solving -----------------------------------------------------------------------------
