@@ -1,0 +1,1 @@
+"""Exports of twistbeam models to other tools (ADAMS/Solver dataset)."""
