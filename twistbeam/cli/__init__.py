@@ -8,7 +8,6 @@ import importlib
 COMMAND_MODULES = [
     "twistbeam.cli.section_cmd",
     "twistbeam.cli.kc_cmd",
-    "twistbeam.cli.export_cmd",
 ]
 
 

@@ -1,1 +1,0 @@
-"""Exports of twistbeam models to other tools (ADAMS/Solver dataset)."""
