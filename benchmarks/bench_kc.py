@@ -1,7 +1,9 @@
 """K&C speed: one design evaluation of the baseline lumped model (opposite stroke on the 41-point
 grid + the lateral-force test, same and opposite), build and solve timed separately, and with
 model reuse (`SuspensionModel.update`). Goal (DESIGN.md 7 / issue 5): <= 20 ms per evaluation
-on one core. The beam is the beam-theory baseline (tests/beam_theory.py), n = 24."""
+on one core. Beams (n = 24): the beam-theory baseline of tests/beam_theory.py with a linear
+twist spring as 'eq1' and as a 5-point 'table', and twistbeam.lumped.theory's Wagner beam
+(13-point table)."""
 
 from __future__ import annotations
 
@@ -28,15 +30,18 @@ def run(repeat: int = 15) -> dict:
     from beam_theory import beam_theory_beam
 
     from twistbeam.design import DESIGN_SPACE
+    from twistbeam.lumped.theory import theory_lumped_beam
     from twistbeam.suspension import kc
     from twistbeam.suspension.model import SuspensionModel
     from twistbeam.suspension.template import baseline_template
 
     tpl = baseline_template()
     settings = kc.KCSettings()
-    beams = {kind: [beam_theory_beam(kind=kind),
-                    beam_theory_beam(DESIGN_SPACE.from_normalised([0.5, -0.5, -0.5, 0.5]),
-                                     kind=kind)] for kind in ("eq1", "table")}
+    other = DESIGN_SPACE.from_normalised([0.5, -0.5, -0.5, 0.5])
+    beams = {kind: [beam_theory_beam(kind=kind), beam_theory_beam(other, kind=kind)]
+             for kind in ("eq1", "table")}
+    # the lead's beam-theory model with Wagner's nonlinear twist (13-point table)
+    beams["wagner13"] = [theory_lumped_beam(DESIGN_SPACE.baseline()), theory_lumped_beam(other)]
     SuspensionModel(tpl, beams["eq1"][0])  # warm-up (imports)
     fig: dict[str, object] = {"grid_points": len(settings.grid), "n_links": 24,
                               "repeats": repeat}

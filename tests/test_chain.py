@@ -116,3 +116,16 @@ def test_symbolic_table_curve_matches_twistspring():
     u = x - xs[j]
     f = c0[j] + u * (c1[j] + u * (c2[j] + u * c3[j]))
     np.testing.assert_allclose(f, t.moment(x), rtol=1e-10, atol=1e-9)
+
+
+def test_long_table_twist_spring():
+    """Tables of 8+ points (a named symbolic Vector of that size crashed Exudyn 1.13.6): the
+    chain with a 30-point stiffening table matches (n-1) theta(M)."""
+    ang = np.linspace(0.0, 0.03, 30)
+    spring = TwistSpring(kind="table", angles=ang.tolist(),
+                         moments=(1.4e4 * ang * (1 + 40 * ang)).tolist())
+    b = beam_theory_beam(n=8, twist=spring)
+    M = np.array([60.0, 300.0])
+    tw = _standalone().chain_twist(b, M, steps=10)
+    theta = [brentq(lambda x, m=m: float(spring.moment(x)) - m, 0, 0.2) for m in M]
+    np.testing.assert_allclose(tw, (b.n - 1) * np.array(theta), rtol=1e-6)

@@ -110,9 +110,10 @@ class ChainHandles:
             if self.twist_kind == "eq1":
                 mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
             else:
-                for var, values in zip(self._table_vars[i], _table_coefficients(h.twist),
-                                       strict=True):
-                    var.SetVector(values.tolist())
+                for reals, values in zip(self._table_vars[i], _table_coefficients(h.twist),
+                                         strict=True):
+                    for var, v in zip(reals, values, strict=True):
+                        var.SetValue(float(v))
 
 
 def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0) -> list[list[float]]:
@@ -186,7 +187,7 @@ def _eq1_function():
 
 
 def _table_function(xs, coef, n_pts: int):
-    """Symbolic PCHIP through named vectors: breakpoints xs and per-segment cubic coefficients
+    """Symbolic PCHIP through named scalars: breakpoints xs and per-segment cubic coefficients
     coef = (c0, c1, c2, c3) (segment n_pts - 1 is the linear extension beyond the table);
     odd in the angle. Segments are picked by a balanced IfThenElse tree (evaluated lazily, so
     the cost grows with log2 of the table size)."""
@@ -304,7 +305,10 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
         esym = exu.symbolic
         arrays = _table_coefficients(hinge.twist)
         tag = f"{id(handles)}_{i}"
-        vs = tuple(esym.Vector(f"t{k}_{tag}", a.tolist()) for k, a in enumerate(arrays))
+        # named scalars, not named symbolic Vectors: in Exudyn 1.13.6 a symbolic Vector of 8 or
+        # more entries corrupts the heap ("free(): invalid pointer", measured)
+        vs = tuple([esym.Real(f"t{k}_{j}_{tag}", float(v)) for j, v in enumerate(a)]
+                   for k, a in enumerate(arrays))
         uf = CreateSymbolicUserFunction(
             mbs, _table_function(vs[0], vs[1:], len(arrays[0])),
             "springForceTorqueUserFunction", itemTypeName="ObjectConnectorRigidBodySpringDamper")
