@@ -17,15 +17,6 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
 
-def _t(fn, repeat: int) -> list[float]:
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return out
-
-
 def run(repeat: int = 15) -> dict:
     from beam_theory import beam_theory_beam
 
@@ -45,35 +36,42 @@ def run(repeat: int = 15) -> dict:
     SuspensionModel(tpl, beams["eq1"][0])  # warm-up (imports)
     fig: dict[str, object] = {"grid_points": len(settings.grid), "n_links": 24,
                               "repeats": repeat}
-    for kind, (b0, b1) in beams.items():
-        build = _t(lambda b0=b0: SuspensionModel(tpl, b0), repeat)
-        model = SuspensionModel(tpl, b0)
-        opp = _t(lambda m=model: kc.opposite_stroke(m, settings), repeat)
-        lat = _t(lambda m=model: kc.lateral_force(m, settings), repeat)
+    models = {kind: SuspensionModel(tpl, b0) for kind, (b0, _) in beams.items()}
 
-        def reuse(m=model, b0=b0, b1=b1):
-            for b in (b1, b0):
-                m.update(b)
-                kc.opposite_stroke(m, settings)
-                kc.lateral_force(m, settings)
-
-        reuse_t = [x / 2 for x in _t(reuse, repeat)]
-
-        def fresh(b0=b0):
-            m = SuspensionModel(tpl, b0)
+    def reuse(kind):
+        m = models[kind]
+        for b in beams[kind][::-1]:  # another design, then back: both via update()
+            m.update(b)
             kc.opposite_stroke(m, settings)
             kc.lateral_force(m, settings)
 
-        fresh_t = _t(fresh, repeat)
-        ms = 1e3
-        fig[f"{kind}_build_ms_min"] = round(min(build) * ms, 2)
-        fig[f"{kind}_opposite_41pt_ms_min"] = round(min(opp) * ms, 2)
-        fig[f"{kind}_opposite_41pt_ms_median"] = round(statistics.median(opp) * ms, 2)
-        fig[f"{kind}_lateral_2cases_ms_min"] = round(min(lat) * ms, 2)
-        fig[f"{kind}_evaluation_reuse_ms_min"] = round(min(reuse_t) * ms, 2)
-        fig[f"{kind}_evaluation_reuse_ms_median"] = round(statistics.median(reuse_t) * ms, 2)
-        fig[f"{kind}_evaluation_build_and_solve_ms_min"] = round(min(fresh_t) * ms, 2)
-        fig[f"{kind}_model_retries"] = model.retries
+    def fresh(kind):
+        m = SuspensionModel(tpl, beams[kind][0])
+        kc.opposite_stroke(m, settings)
+        kc.lateral_force(m, settings)
+
+    tasks = {
+        "build": lambda k: SuspensionModel(tpl, beams[k][0]),
+        "opposite_41pt": lambda k: kc.opposite_stroke(models[k], settings),
+        "lateral_2cases": lambda k: kc.lateral_force(models[k], settings),
+        "evaluation_reuse": reuse,
+        "evaluation_build_and_solve": fresh,
+    }
+    # kinds interleaved inside every repeat, so that the machine's load (shared cores) biases
+    # no kind against another
+    times: dict[tuple[str, str], list[float]] = {(k, t): [] for k in beams for t in tasks}
+    for _ in range(repeat):
+        for task, fn in tasks.items():
+            for kind in beams:
+                t0 = time.perf_counter()
+                fn(kind)
+                dt = time.perf_counter() - t0
+                times[kind, task].append(dt / 2 if task == "evaluation_reuse" else dt)
+    for (kind, task), ts in times.items():
+        fig[f"{kind}_{task}_ms_min"] = round(min(ts) * 1e3, 2)
+        fig[f"{kind}_{task}_ms_median"] = round(statistics.median(ts) * 1e3, 2)
+    for kind, m in models.items():
+        fig[f"{kind}_model_retries"] = m.retries
     fig["goal_evaluation_ms"] = 20.0
     return fig
 
