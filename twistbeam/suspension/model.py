@@ -219,8 +219,7 @@ class SuspensionModel:
                                         (p - np.asarray(self._built_links[i].com)).tolist())
             self.mbs.SetMarkerParameter(m1, "localPosition",
                                         (p - np.asarray(self._built_links[i + 1].com)).tolist())
-        self._hinge_points = points
-        self.mbs.Assemble()
+        self._hinge_points = points  # no re-Assemble needed (reuse test: equal to a fresh build)
 
     # -- solving -----------------------------------------------------------------------------
     def _settings(self, steps: int):
