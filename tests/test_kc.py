@@ -300,3 +300,27 @@ def test_evaluate_responses_process_safe_and_order_independent():
     with ProcessPoolExecutor(2) as ex:
         parallel = list(ex.map(_roll, us))
     np.testing.assert_allclose(parallel, serial, rtol=1e-9)
+
+
+@mbs
+def test_kc_command_writes_curves_and_plots(tmp_path):
+    from typer.testing import CliRunner
+
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+
+    for mod in COMMAND_MODULES:
+        __import__(mod)
+    beam = tmp_path / "beam.json"
+    beam_theory_beam().save(beam)
+    out = tmp_path / "kc"
+    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "roll_stiffness_Nm_per_deg" in res.output
+    for name in ("opposite_stroke.csv", "opposite_stroke.json", "metrics.json",
+                 "opposite_stroke.png", "roll_moment.png"):
+        assert (out / name).stat().st_size > 0, name
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["roll_stiffness_Nm_per_deg"] > metrics["roll_stiffness_free_twist_Nm_per_deg"]
+    header = (out / "opposite_stroke.csv").read_text().splitlines()[0]
+    assert "left_toe_deg" in header and "roll_moment_Nm" in header
