@@ -9,6 +9,7 @@ COMMAND_MODULES = [
     "twistbeam.cli.section_cmd",
     "twistbeam.cli.run_cmd",
     "twistbeam.cli.export_cmd",
+    "twistbeam.cli.kc_cmd",
 ]
 
 

@@ -1,0 +1,322 @@
+"""The lumped-compliance linkage beam as Exudyn rigid bodies joined by spring-loaded ball joints.
+
+`add_lumped_beam(mbs, beam, origin)` adds the n rigid links of a `LumpedBeam` to an Exudyn
+`MainSystem` and joins every pair of neighbours at its hinge point by
+
+- an `ObjectJointSpherical` (exact ball joint, Lagrange multipliers), and
+- an `ObjectConnectorRigidBodySpringDamper` carrying the three rotational springs: x and z
+  linear (kx, kz), y the nonlinear `TwistSpring` (kind 'eq1' or 'table'), as an Exudyn
+  *symbolic* user function (evaluated in C++; measured 1.8 ms vs 5.4 ms for the same
+  20-step twist solve as a Python user function, linear springs without user function
+  1.2 ms; `docs/suspension.md`).
+
+Hinge angle (the definition every spring uses). Each hinge has two frames with the beam-frame
+axes, one fixed to link i and one to link i+1, coincident in the design position. The hinge
+angles (theta_x, theta_y, theta_z) are the components of the rotation vector of the relative
+rotation A_i^T A_{i+1} (link i+1 relative to link i), expressed in the hinge's mid-frame (the
+frame rotated half-way between the two), and the moments (kx theta_x, M_y(theta_y),
+kz theta_z) act about the mid-frame axes, equal and opposite on the two links (Exudyn's
+intrinsic formulation, `useIntrinsicFormulation=True`). For small rotations they are the
+relative rotation components (for small bending theta_x, theta_z are the relative bending
+rotations); for pure twist theta_y is the twist angle exactly; and the definition does not
+depend on which link is called i, so a mirrored load case gives mirrored results. The
+non-intrinsic formulation (Tait-Bryan angles in link i's frame) broke left/right mirror
+symmetry of the opposite stroke by 3.4e-4 deg in camber at +-40 mm; the intrinsic one by
+8e-8 deg at the suspension model's Newton tolerance (docs/suspension.md).
+
+Frames and units: the beam frame of `twistbeam.lumped.beam` (x fwd, y along, z up) is placed
+with its axes parallel to the global axes and its origin at `origin` [m]. SI throughout.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from twistbeam.lumped.beam import LumpedBeam, TwistSpring
+
+# Smallest angle fed to the power law a x^b (both IfThenElse branches are evaluated).
+_X_MIN = 1e-12
+
+
+@dataclass
+class ChainHandles:
+    """Exudyn item numbers of one lumped beam in a `MainSystem`.
+
+    nodes, bodies: per link (index 0 = low-y end, link n-1 = high-y end).
+    com_markers: per link, a MarkerBodyRigid at the link's mass centre (node position).
+    hinge_markers: per hinge i, (marker on link i, marker on link i+1) at the hinge point.
+    joints: per hinge, the ObjectJointSpherical number (empty for penalty ball joints).
+    joint_stiffness: 0 for exact spherical joints, else the penalty stiffness [N/m].
+    springs: per hinge, the ObjectConnectorRigidBodySpringDamper number (rotational springs).
+    origin: global position of the beam frame origin [m].
+    twist_kind: the TwistSpring kind the springs were built for ('eq1' or 'table').
+    """
+
+    nodes: list[int]
+    bodies: list[int]
+    com_markers: list[int]
+    hinge_markers: list[tuple[int, int]]
+    joints: list[int]
+    springs: list[int]
+    origin: np.ndarray
+    twist_kind: str
+    joint_stiffness: float = 0.0
+    table_sizes: list[int] = field(default_factory=list)
+    # symbolic user functions and their named variables must stay alive with the model
+    _keep: list = field(default_factory=list, repr=False)
+    _table_vars: list = field(default_factory=list, repr=False)
+
+    @property
+    def first_body(self) -> int:
+        """Body number of link 0 (the low-y, right-hand end link)."""
+        return self.bodies[0]
+
+    @property
+    def last_body(self) -> int:
+        """Body number of link n-1 (the high-y, left-hand end link)."""
+        return self.bodies[-1]
+
+    @property
+    def end_bodies(self) -> tuple[int, int]:
+        """(link 0, link n-1) body numbers."""
+        return self.bodies[0], self.bodies[-1]
+
+    def compatible(self, beam: LumpedBeam) -> bool:
+        """True if `update(mbs, beam)` can set this beam's springs without rebuilding."""
+        if beam.n != len(self.bodies) or not beam.hinges:
+            return False
+        kinds = {h.twist.kind for h in beam.hinges}
+        if kinds != {self.twist_kind}:
+            return False
+        if self.twist_kind == "table":
+            return [len(h.twist.angles) for h in beam.hinges] == self.table_sizes
+        return True
+
+    def update(self, mbs, beam: LumpedBeam) -> None:
+        """Set new spring values (same n, twist-spring kind and table sizes) in place.
+
+        Geometry and masses are not changed (a static K&C test does not use masses; hinge
+        points must be those the chain was built with). Raises ValueError otherwise.
+        """
+        if not self.compatible(beam):
+            raise ValueError("LumpedBeam: rule 'update() needs the same n, twist-spring kind "
+                             "and table sizes as the built chain' (rebuild the model)")
+        for i, h in enumerate(beam.hinges):
+            mbs.SetObjectParameter(self.springs[i], "stiffness",
+                                   _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness))
+            if self.twist_kind == "eq1":
+                mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
+            else:
+                for reals, values in zip(self._table_vars[i], _table_coefficients(h.twist),
+                                         strict=True):
+                    for var, v in zip(reals, values, strict=True):
+                        var.SetValue(float(v))
+
+
+def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0) -> list[list[float]]:
+    # kt = 0: translations held by the spherical joint; kt > 0: penalty ball joint
+    k0 = twist.k if twist.kind == "eq1" else float(_pchip_arrays(twist)[2][0])
+    return np.diag([kt, kt, kt, kx, k0, kz]).tolist()
+
+
+def _eq1_offset(t: TwistSpring) -> list[float]:
+    # the 'offset' vector is unused by the connector when a user function is given; it carries
+    # the Eq. 1 parameters to the shared symbolic function, so updates need no re-recording
+    return [t.a, t.b, t.c1, t.c2, 0.0, 0.0]
+
+
+def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Node slopes of the monotone PCHIP interpolant (Fritsch-Butland weighted harmonic mean
+    inside, the shape-preserving three-point formula at the ends), as scipy's
+    PchipInterpolator computes them; numpy only, so that updating 23 hinges costs ~0.1 ms."""
+    h = np.diff(x)
+    m = np.diff(y) / h
+    d = np.zeros_like(y)
+    if len(x) == 2:
+        return np.full_like(y, m[0])
+    w1 = 2 * h[1:] + h[:-1]
+    w2 = h[1:] + 2 * h[:-1]
+    same = (np.sign(m[1:]) * np.sign(m[:-1]) > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hm = (w1 + w2) / (w1 / m[:-1] + w2 / m[1:])
+    d[1:-1] = np.where(same, hm, 0.0)
+
+    def edge(h0, h1, m0, m1):
+        e = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        if np.sign(e) != np.sign(m0):
+            return 0.0
+        if np.sign(m0) != np.sign(m1) and abs(e) > abs(3 * m0):
+            return 3 * m0
+        return e
+
+    d[0] = edge(h[0], h[1], m[0], m[1])
+    d[-1] = edge(h[-1], h[-2], m[-1], m[-2])
+    return d
+
+
+def _pchip_arrays(t: TwistSpring) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Breakpoints [rad], values [N m] and slopes [N m/rad] of the table's PCHIP curve."""
+    x = np.asarray(t.angles, dtype=float)
+    y = np.asarray(t.moments, dtype=float)
+    return x, y, pchip_slopes(x, y)
+
+
+def _eq1_function():
+    import exudyn as exu
+
+    esym = exu.symbolic
+
+    def twist_eq1(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity,
+                  stiffness, damping, rotJ0, rotJ1, offset):
+        th = rotation[1]
+        x = esym.abs(th)
+        k = stiffness[4, 4]
+        a, b, c1, c2 = offset[0], offset[1], offset[2], offset[3]
+        w = (x - c1) / (c2 - c1)
+        power = a * esym.pow(esym.max(x, _X_MIN), b)
+        f = esym.IfThenElse(x < c1, k * x,
+                            esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
+        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
+
+    return twist_eq1
+
+
+def _table_function(xs, coef, n_pts: int):
+    """Symbolic PCHIP through named scalars: breakpoints xs and per-segment cubic coefficients
+    coef = (c0, c1, c2, c3) (segment n_pts - 1 is the linear extension beyond the table);
+    odd in the angle. Segments are picked by a balanced IfThenElse tree (evaluated lazily, so
+    the cost grows with log2 of the table size)."""
+    import exudyn as exu
+
+    esym = exu.symbolic
+    c0, c1, c2, c3 = coef
+
+    def twist_table(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity,
+                    stiffness, damping, rotJ0, rotJ1, offset):
+        th = rotation[1]
+        x = esym.abs(th)
+
+        def node(lo: int, hi: int):
+            if lo == hi:
+                u = x - xs[lo]
+                return c0[lo] + u * (c1[lo] + u * (c2[lo] + u * c3[lo]))
+            mid = (lo + hi + 1) // 2
+            return esym.IfThenElse(x < xs[mid], node(lo, mid - 1), node(mid, hi))
+
+        f = node(0, n_pts - 1)
+        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
+
+    return twist_table
+
+
+def _table_coefficients(t: TwistSpring) -> tuple[np.ndarray, ...]:
+    """(xs, c0, c1, c2, c3): the PCHIP curve as cubics in u = x - xs[j] on each segment; the
+    last 'segment' is the linear extension with the end slope (as TwistSpring.moment)."""
+    x, y, d = _pchip_arrays(t)
+    h = np.diff(x)
+    m = np.diff(y) / h
+    c0, c1 = y.copy(), d.copy()
+    c2 = np.zeros_like(y)
+    c3 = np.zeros_like(y)
+    c2[:-1] = (3 * m - 2 * d[:-1] - d[1:]) / h
+    c3[:-1] = (d[:-1] + d[1:] - 2 * m) / h**2
+    return x, c0, c1, c2, c3
+
+
+def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 0.0), *,
+                    joint_stiffness: float = 0.0) -> ChainHandles:
+    """Add the n rigid links and n-1 spring-loaded ball joints of `beam` to `mbs`.
+
+    Each link is a rigid body with an Rxyz rotation node at its mass centre (mass [kg] and
+    inertia about the mass centre [kg m^2] from the LumpedBeam); `origin` [m] is the global
+    position of the beam frame origin (beam axes = global axes). Returns the item numbers.
+    The caller assembles and solves; nothing is constrained to ground here.
+    joint_stiffness [N/m]: 0 (default) makes each ball joint an exact ObjectJointSpherical;
+    > 0 a penalty ball joint of that translational stiffness in the spring connector.
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import MarkerBodyRigid
+    from exudyn.utilities import RigidBodyInertia
+
+    origin = np.asarray(origin, dtype=float).reshape(3)
+    kinds = {h.twist.kind for h in beam.hinges}
+    if len(kinds) != 1:
+        raise ValueError(f"LumpedBeam twist springs: kinds {sorted(kinds)}: rule 'all hinges "
+                         "use the same TwistSpring kind'")
+    kind = kinds.pop()
+    nodes, bodies, com_markers = [], [], []
+    for link in beam.links:
+        com = np.asarray(link.com, dtype=float)
+        d = mbs.CreateRigidBody(
+            referencePosition=(origin + com).tolist(),
+            inertia=RigidBodyInertia(mass=link.mass, inertiaTensor=link.inertia_tensor()),
+            nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
+        nodes.append(int(d["nodeNumber"]))
+        bodies.append(int(d["bodyNumber"]))
+        com_markers.append(int(mbs.AddMarker(MarkerBodyRigid(bodyNumber=d["bodyNumber"],
+                                                              localPosition=[0.0, 0.0, 0.0]))))
+    handles = ChainHandles(nodes=nodes, bodies=bodies, com_markers=com_markers, hinge_markers=[],
+                           joints=[], springs=[], origin=origin, twist_kind=kind,
+                           joint_stiffness=float(joint_stiffness))
+    for i, h in enumerate(beam.hinges):
+        p = np.asarray(h.point, dtype=float)
+        m0 = mbs.AddMarker(MarkerBodyRigid(
+            bodyNumber=bodies[i], localPosition=(p - beam.links[i].com).tolist()))
+        m1 = mbs.AddMarker(MarkerBodyRigid(
+            bodyNumber=bodies[i + 1], localPosition=(p - beam.links[i + 1].com).tolist()))
+        add_hinge(mbs, int(m0), int(m1), h, handles)
+    return handles
+
+
+def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> None:
+    """Join two rigid markers (hinge frames) by a ball joint with the hinge's springs.
+
+    marker0 is on the lower-y side (link i), marker1 on the higher-y side (link i+1); the hinge
+    angle is defined in the module docstring. Appends to `handles.hinge_markers/joints/springs`.
+    """
+    import exudyn as exu
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+    from exudyn.itemInterface import ObjectConnectorRigidBodySpringDamper, ObjectJointSpherical
+
+    if hinge.twist.kind != handles.twist_kind:
+        raise ValueError(f"hinge twist spring kind {hinge.twist.kind!r}: rule 'same kind as the "
+                         f"chain ({handles.twist_kind!r})'")
+    i = len(handles.springs)
+    handles.hinge_markers.append((marker0, marker1))
+    if handles.joint_stiffness <= 0:
+        handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
+            markerNumbers=[marker0, marker1]))))
+    if hinge.twist.kind == "eq1":
+        if not handles._keep:
+            # one recording serves every eq1 hinge: its parameters travel in 'offset'
+            handles._keep.append(CreateSymbolicUserFunction(
+                mbs, _eq1_function(), "springForceTorqueUserFunction",
+                itemTypeName="ObjectConnectorRigidBodySpringDamper"))
+        uf = handles._keep[0]
+        offset = _eq1_offset(hinge.twist)
+    else:
+        esym = exu.symbolic
+        arrays = _table_coefficients(hinge.twist)
+        tag = f"{id(handles)}_{i}"
+        # named scalars, not named symbolic Vectors: in Exudyn 1.13.6 a symbolic Vector of 8 or
+        # more entries corrupts the heap ("free(): invalid pointer", measured)
+        vs = tuple([esym.Real(f"t{k}_{j}_{tag}", float(v)) for j, v in enumerate(a)]
+                   for k, a in enumerate(arrays))
+        uf = CreateSymbolicUserFunction(
+            mbs, _table_function(vs[0], vs[1:], len(arrays[0])),
+            "springForceTorqueUserFunction", itemTypeName="ObjectConnectorRigidBodySpringDamper")
+        handles._keep.append(uf)
+        handles._table_vars.append(vs)
+        handles.table_sizes.append(len(arrays[0]))
+        offset = [0.0] * 6
+    handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+        markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
+                                                        handles.joint_stiffness),
+        offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))
