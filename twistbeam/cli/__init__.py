@@ -10,6 +10,7 @@ COMMAND_MODULES = [
     "twistbeam.cli.run_cmd",
     "twistbeam.cli.export_cmd",
     "twistbeam.cli.kc_cmd",
+    "twistbeam.cli.app_cmd",
 ]
 
 

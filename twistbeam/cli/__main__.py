@@ -1,0 +1,5 @@
+"""`python -m twistbeam.cli` = the `twistbeam` command."""
+
+from twistbeam.cli import main
+
+main()

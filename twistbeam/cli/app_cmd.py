@@ -1,0 +1,50 @@
+"""`twistbeam app`: the interactive design explorer."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import typer
+
+from twistbeam.cli.app import UserError, app, console, user_errors
+
+
+@app.command("app")
+@user_errors
+def app_command(
+    beam_model: str = typer.Option("auto", "--beam-model",
+                                   help="auto (shipped surrogate, else theory) | theory"),
+    normalised: str | None = typer.Option(None, "--normalised",
+                                          help="start design, normalised a,b,c,d"),
+    snapshot: Path | None = typer.Option(None, "--snapshot",
+                                         help="render the view to this PNG instead of a window"),
+    out: Path = typer.Option(Path("results/app"), "-o", "--out",
+                             help="where the Save button writes"),
+) -> None:
+    """Explore designs interactively: sliders -> section, K&C curves, responses vs baseline."""
+    from twistbeam import app as explorer_mod
+
+    if beam_model not in ("auto", "theory"):
+        raise UserError(f"--beam-model = {beam_model!r}: rule 'auto or theory'")
+    model = name = None
+    if beam_model == "theory":
+        from twistbeam.lumped.theory import theory_lumped_beam
+
+        model, name = theory_lumped_beam, "beam theory"
+    start = None
+    if normalised is not None:
+        from twistbeam.design import parse_normalised
+
+        start = parse_normalised(normalised)
+    if snapshot is None:
+        if not os.environ.get("DISPLAY") and os.name != "nt":
+            raise UserError("no display (DISPLAY is not set): run it on a desktop, or use "
+                            "--snapshot view.png to render the explorer to a file")
+        import matplotlib
+
+        matplotlib.use("TkAgg")
+        explorer_mod.run_window(model, name, out, start=start)
+        return
+    ex = explorer_mod.Explorer(model, name, out, start=start)
+    console.print(f"explorer view: {ex.snapshot(snapshot)}")
