@@ -137,7 +137,7 @@ class Explorer:
         if self.fig is None:
             self.fig = Figure(figsize=(14, 8))
         fig = self.fig
-        gs = fig.add_gridspec(3, 3, left=0.05, right=0.98, top=0.92, bottom=0.30,
+        gs = fig.add_gridspec(3, 3, left=0.05, right=0.98, top=0.92, bottom=0.36,
                               wspace=0.35, hspace=0.55, width_ratios=[1.1, 1, 1])
         self.ax_section = fig.add_subplot(gs[:, 0])
         self.ax_toe = fig.add_subplot(gs[0, 1])
@@ -147,14 +147,14 @@ class Explorer:
         self.sliders: dict[str, Slider] = {}
         u0 = DESIGN_SPACE.to_normalised(self.current.design)
         for i, name in enumerate(VARIABLES):
-            ax = fig.add_axes((0.12, 0.20 - 0.045 * i, 0.45, 0.03))
+            ax = fig.add_axes((0.10, 0.20 - 0.045 * i, 0.40, 0.03))
             s = Slider(ax, name, -1.0, 1.0, valinit=float(u0[i]), valstep=0.01)
             s.on_changed(self._on_slider)
             self.sliders[name] = s
-        self.button_save = Button(fig.add_axes((0.65, 0.13, 0.14, 0.05)),
+        self.button_save = Button(fig.add_axes((0.68, 0.13, 0.16, 0.05)),
                                   "Save design + beam + .adm")
         self.button_save.on_clicked(lambda _e: self.save())
-        self.button_reset = Button(fig.add_axes((0.81, 0.13, 0.1, 0.05)), "Baseline")
+        self.button_reset = Button(fig.add_axes((0.86, 0.13, 0.1, 0.05)), "Baseline")
         self.button_reset.on_clicked(lambda _e: self._reset())
 
     def _on_slider(self, _value: float) -> None:
@@ -205,10 +205,10 @@ class Explorer:
                 continue
             ch = f"{100 * (v - vb) / abs(vb):+.1f} %" if abs(vb) > 1e-12 else "-"
             rows.append([f"{label} [{unit}]", f"{v:.4g}", f"{vb:.4g}", ch])
-        table = ax.table(cellText=rows, loc="upper center", cellLoc="right", colLoc="right")
+        table = ax.table(cellText=rows, cellLoc="right", bbox=(0.0, 0.35, 1.0, 0.65),
+                         colWidths=[0.46, 0.18, 0.18, 0.18])
         table.auto_set_font_size(False)
         table.set_fontsize(8)
-        table.scale(1.0, 1.4)
         self.fig.suptitle(f"twistbeam explorer  -  beam model: {self.model_name}", fontsize=11)
         ax.text(0.0, 0.05, self.message, transform=ax.transAxes, fontsize=8, wrap=True,
                 color="darkred" if self.message.startswith("not") else "darkgreen")
