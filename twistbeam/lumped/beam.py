@@ -147,6 +147,9 @@ class Hinge(BaseModel):
     kx: float = Field(gt=0, description="bending spring about x (vertical bending) [N m/rad]")
     kz: float = Field(gt=0, description="bending spring about z (fore-aft bending) [N m/rad]")
     twist: TwistSpring = Field(description="nonlinear spring about y (twist)")
+    twist_alternative: TwistSpring | None = Field(
+        None, description="the other identified form of the same twist spring (eq1 when twist "
+        "is a table and vice versa); not used by the models, kept for comparison/surrogates")
 
 
 class LumpedBeam(BaseModel):

@@ -1,0 +1,63 @@
+"""Closed-form statics of the lumped chain loaded like the virtual tests.
+
+These are exact for the chain itself (rigid links, hinge springs), so they check the
+identification without a multibody solver; the Exudyn chain (`twistbeam.mbs.standalone`) is
+the independent check of the same thing.
+- Twist: opposite moments about y at the ends of a chain whose hinges all turn about the same
+  axis: every hinge carries the same moment, so the end twist is sum_i theta_i(M).
+- Bending: the half chain (hinges at stations >= n) clamped at y = 0, small rotations, linear
+  springs; a tip force F gives hinge moments F (y_tip - y_i), a tip moment gives M at every
+  hinge; tip rotation sum theta_i, tip deflection sum theta_i (y_tip - y_i). For even n the
+  clamp is the whole beam's middle hinge, of which the half test holds one half: its
+  stiffness in the half chain is twice the whole-beam value (see `hinges`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.hinges import hinge_spans
+from twistbeam.lumped.twist_fit import invert
+
+
+def twist_end(beam: LumpedBeam, moments: np.ndarray) -> np.ndarray:
+    """End-to-end twist [rad] of the whole chain under end moments [N m] (+M at the high-y
+    end, -M at the low-y end)."""
+    m = np.asarray(moments, float)
+    guess = 0.1
+    return sum(invert(h.twist, m, guess) for h in beam.hinges)
+
+
+def bending_tip(beam: LumpedBeam, case: str, loads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Half-chain cantilever tip (deflection [m], rotation [rad]) under tip loads.
+
+    case: 'bend_fz' (force z [N]: uz, rotation x), 'bend_mx' (moment x [N m]: uz, rot x),
+    'bend_fx' (force x: ux, rotation z), 'bend_mz' (moment z: ux, rotation z).
+    """
+    n = beam.n
+    spans = hinge_spans(n, n, 2 * n)
+    y_tip = beam.length / 2
+    q = np.asarray(loads, float)
+    rot = np.zeros_like(q)
+    defl = np.zeros_like(q)
+    for sp in spans:
+        h = beam.hinges[sp.i]
+        arm = y_tip - h.point[1]
+        k = (h.kx if case in ("bend_fz", "bend_mx") else h.kz) / sp.full_beam_factor
+        if case == "bend_fz":
+            th = q * arm / k
+            defl += th * arm
+        elif case == "bend_mx":
+            th = q / k
+            defl += th * arm
+        elif case == "bend_fx":
+            th = -q * arm / k
+            defl -= th * arm
+        elif case == "bend_mz":
+            th = q / k
+            defl -= th * arm
+        else:
+            raise ValueError(f"case = {case!r}: rule 'bend_fz, bend_mx, bend_fx or bend_mz'")
+        rot += th
+    return defl, rot

@@ -1,0 +1,252 @@
+"""Identification of the lumped-compliance linkage model from the FE virtual tests.
+
+`build_lumped_beam` (pure): virtual-test results -> `LumpedBeam`:
+- links: `link_mass_properties` (exact sums over the shell mesh);
+- hinge points at the shear centre (default) or the centroid of the hinge section;
+- twist spring per hinge from the twist test (hinge angle per `hinges`, hinge moment = the
+  applied end moment): the Eq. 1 fit and the PCHIP table are both built; `twist_form` picks
+  the one stored as `Hinge.twist`, the other is kept as `Hinge.twist_alternative`;
+- kx, kz per hinge from the bending tests: force-case and moment-case stiffness
+  (least-squares slope through the origin of hinge moment vs hinge angle) and their average
+  (paper Figure 8), mirrored onto the lower half of the beam.
+`identify`: runs (or takes from the FE cache) the virtual tests, then `build_lumped_beam`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+import twistbeam
+from twistbeam.design import Design
+from twistbeam.fe.results import VirtualTestResult
+from twistbeam.lumped.beam import Hinge, LumpedBeam
+from twistbeam.lumped.chain_statics import bending_tip, twist_end
+from twistbeam.lumped.hinge_loads import (
+    BENDING_TESTS,
+    hinge_curves,
+    n_links_of,
+    secant_fit,
+)
+from twistbeam.lumped.hinges import end_to_end
+from twistbeam.lumped.mass import link_mass_properties
+from twistbeam.lumped.twist_fit import fit_eq1, fold_points, table_spring
+from twistbeam.section import Section
+
+REQUIRED_TESTS = ("twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz")
+
+
+class IdentifySettings(BaseModel):
+    """How the lumped model is identified.
+
+    n: number of links (>= 2; the FE mesh stations are aligned with them).
+    hinge_placement: hinge points on the 'shear_centre' axis (default: the twist axis of an
+        open section) or at the 'centroid' (the paper's geometric centre).
+    twist_form: which twist spring is stored as Hinge.twist: 'table' (PCHIP through the FE
+        points; default, reproduces the FE better, see docs/lumped.md) or 'eq1' (paper Eq. 1).
+    bending_average: hinge bending stiffness from the 'mean' of the force- and moment-case
+        stiffness (paper Figure 8, default), or the 'force' or 'moment' case alone.
+    bending_moment_at: the force case's hinge moment taken at the 'hinge' point (paper) or
+        as the 'span_mean' over the hinge's span (default; makes the force and moment
+        cases agree exactly for a uniform Euler-Bernoulli beam, docs/lumped.md).
+    moment_source: hinge moments from 'statics' of the applied loads (default) or the FE
+        internal moments 'fe'.
+    fe: FE settings (`twistbeam.fe.FESettings` as a dict, or None for the FE defaults with
+        the mesh aligned to n).
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    n: int = Field(24, ge=2, description="number of links")
+    hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
+    twist_form: Literal["eq1", "table"] = "table"
+    bending_average: Literal["mean", "force", "moment"] = "mean"
+    bending_moment_at: Literal["hinge", "span_mean"] = "span_mean"
+    moment_source: Literal["statics", "fe"] = "statics"
+    fe: dict[str, Any] | None = None
+
+    @field_validator("n")
+    @classmethod
+    def _n_int(cls, v: int) -> int:
+        if v < 2:
+            raise ValueError(f"n = {v}: rule 'n >= 2'")
+        return v
+
+
+def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
+    missing = [t for t in REQUIRED_TESTS if t not in results]
+    if missing:
+        raise ValueError(f"results: tests {missing} missing: rule 'all of {REQUIRED_TESTS}'")
+    for name in REQUIRED_TESTS:
+        r = results[name]
+        if r.test != name:
+            raise ValueError(f"results[{name!r}].test = {r.test!r}: rule 'keys match tests'")
+        nr = n_links_of(r)
+        if nr != n:
+            raise ValueError(f"results[{name!r}]: computed with n = {nr} links: rule 'equal to "
+                             f"settings.n = {n}'")
+        if r.linear:
+            raise ValueError(f"results[{name!r}] is a linear run: rule 'identify from the "
+                             "nonlinear virtual tests'")
+
+
+def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[float, float],
+                 source: str = "statics"):
+    """Per hinge of the whole beam: folded (angle [rad], moment [N m]) points of the twist test,
+    and the HingeCurves they came from."""
+    cur = hinge_curves(results["twist"], n, ref_xz, source, "hinge")
+    pts = [fold_points(cur.angles[:, h, 1], cur.moments[:, h, 1]) for h in range(len(cur.spans))]
+    return pts, cur
+
+
+def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
+                      ref_xz: tuple[float, float], source: str = "statics",
+                      at: str = "hinge") -> dict[str, dict[str, np.ndarray]]:
+    """Whole-beam bending stiffness per hinge [N m/rad]: {'kx'|'kz': {'force'|'moment': (n-1,)}}.
+
+    Identified on the half beam's hinges and mirrored (hinge j <-> n - 2 - j); the clamp hinge
+    of an even n is the middle hinge, whose whole-beam stiffness is half the half-test value.
+    """
+    out: dict[str, dict[str, np.ndarray]] = {"kx": {}, "kz": {}}
+    for test, (spring, comp, case) in BENDING_TESTS.items():
+        cur = hinge_curves(results[test], n, ref_xz, source, at if case == "force" else "hinge")
+        k = np.full(n - 1, np.nan)
+        for h, sp in enumerate(cur.spans):
+            kh = secant_fit(cur.angles[1:, h, comp], cur.moments[1:, h, comp])
+            if not kh > 0:
+                raise ValueError(f"test {test}: hinge {sp.i} stiffness {kh:.4g} N m/rad: rule "
+                                 "'bending stiffness > 0' (check load and rotation signs)")
+            k[sp.i] = kh * sp.full_beam_factor
+            k[n - 2 - sp.i] = k[sp.i]
+        if np.any(np.isnan(k)):
+            raise RuntimeError(f"test {test}: hinges {np.flatnonzero(np.isnan(k))} not covered")
+        out[spring][case] = k
+    return out
+
+
+def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
+                      settings: IdentifySettings | None = None) -> LumpedBeam:
+    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run)."""
+    s = settings or IdentifySettings()
+    _check_results(results, s.n)
+    n = s.n
+    section = Section(design)
+    props = section.properties
+    ref_xz = tuple(props.shear_centre)   # the FE station reference axis (contract)
+    hinge_xz = props.shear_centre if s.hinge_placement == "shear_centre" else props.centroid
+    links = link_mass_properties(section, n)
+
+    pts, tcur = twist_points(results, n, ref_xz, s.moment_source)
+    springs_eq1, springs_tab, res_eq1 = [], [], []
+    for x, f in pts:
+        e, r = fit_eq1(x, f)
+        springs_eq1.append(e)
+        res_eq1.append(r.as_dict())
+        springs_tab.append(table_spring(x, f))
+    bend = bending_stiffness(results, n, ref_xz, s.moment_source, s.bending_moment_at)
+
+    def pick(d: dict[str, np.ndarray]) -> np.ndarray:
+        return 0.5 * (d["force"] + d["moment"]) if s.bending_average == "mean" \
+            else d[s.bending_average]
+
+    kx, kz = pick(bend["kx"]), pick(bend["kz"])
+    L = section.template.length
+    hinges = []
+    for i in range(n - 1):
+        y = -L / 2 + (i + 1) * L / n
+        main, alt = (springs_tab[i], springs_eq1[i]) if s.twist_form == "table" \
+            else (springs_eq1[i], springs_tab[i])
+        hinges.append(Hinge(point=[float(hinge_xz[0]), float(y), float(hinge_xz[1])],
+                            kx=float(kx[i]), kz=float(kz[i]), twist=main,
+                            twist_alternative=alt))
+    beam = LumpedBeam(n=n, length=L, hinge_placement=s.hinge_placement, links=links,
+                      hinges=hinges)
+
+    # diagnostics: telescoping of the hinge angles, chain vs FE for both twist forms
+    rt = results["twist"]
+    fe_end = end_to_end(np.asarray(rt.rotation, float))[:, 1]
+    sum_h = tcur.angles[:, :, 1].sum(axis=1)
+    load_t = tcur.moments[:, 0, 1]
+    diag: dict[str, Any] = {
+        "twist_telescoping_max_rad": float(np.abs(sum_h - fe_end).max()),
+        "eq1_fit_residual": res_eq1,
+        "eq1_fit_residual_rms_max": float(max(r["rms"] for r in res_eq1)),
+        "bending_stiffness": {k: {c: v.tolist() for c, v in d.items()} for k, d in bend.items()},
+    }
+    for form in ("table", "eq1"):
+        b = beam_with_twist_form(beam, form)
+        diag[f"twist_chain_error_{form}"] = chain_twist_error(b, load_t, fe_end)
+    diag["bending_chain_error"] = chain_bending_errors(beam, results)
+    beam.provenance = {
+        "design_mm": design.as_mm(),
+        "identify_settings": s.model_dump(),
+        "fe_settings": rt.settings,
+        "fe_code_version": rt.code_version,
+        "code_version": twistbeam.__version__,
+        "identification": diag,
+    }
+    return beam
+
+
+def beam_with_twist_form(beam: LumpedBeam, form: str) -> LumpedBeam:
+    """A copy of `beam` whose hinges use the twist spring of kind `form` ('eq1'|'table')."""
+    b = beam.model_copy(deep=True)
+    for h in b.hinges:
+        if h.twist.kind != form:
+            if h.twist_alternative is None or h.twist_alternative.kind != form:
+                raise ValueError(f"twist form {form!r} not available in this beam")
+            h.twist, h.twist_alternative = h.twist_alternative, h.twist
+    return b
+
+
+def chain_twist_error(beam: LumpedBeam, moments: np.ndarray, fe_end: np.ndarray) -> dict:
+    """Chain (closed-form statics) end twist vs FE end twist at each loaded step:
+    largest relative error [-] and largest absolute error [deg]."""
+    m = np.asarray(moments, float)
+    sel = np.abs(m) > 0
+    ch = twist_end(beam, m[sel])
+    fe = np.asarray(fe_end)[sel]
+    return {"max_rel": float(np.max(np.abs(ch - fe) / np.abs(fe))),
+            "max_abs_deg": float(np.degrees(np.max(np.abs(ch - fe))))}
+
+
+def chain_bending_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult]) -> dict:
+    """Chain (closed-form statics) tip deflection and rotation vs FE per bending test:
+    largest relative error over the loaded steps."""
+    out = {}
+    for test, (_, comp, _) in BENDING_TESTS.items():
+        r = results[test]
+        sel = np.abs(r.load) > 0
+        d, rot = bending_tip(beam, test, r.load[sel])
+        dcomp = 2 if comp == 0 else 0
+        fe_d = r.ref_displacement[sel, 1, dcomp]
+        fe_r = r.ref_displacement[sel, 1, 3 + comp]
+        out[test] = {"deflection_max_rel": float(np.max(np.abs(d - fe_d) / np.abs(fe_d))),
+                     "rotation_max_rel": float(np.max(np.abs(rot - fe_r) / np.abs(fe_r)))}
+    return out
+
+
+def identify(design: Design, settings: IdentifySettings | None = None, *,
+             cache_dir=None, processes: int = 1) -> LumpedBeam:
+    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam."""
+    from twistbeam.fe import run_virtual_tests
+
+    s = settings or IdentifySettings()
+    fe_settings = fe_settings_for(s)
+    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes)
+    return build_lumped_beam(design, results, s)
+
+
+def fe_settings_for(s: IdentifySettings):
+    """FESettings for an IdentifySettings: its `fe` dict (whose mesh n_links must equal n) or
+    the FE defaults with the mesh aligned to n."""
+    from twistbeam.fe import FESettings, MeshSpec
+
+    if s.fe is None:
+        return FESettings(mesh=MeshSpec(n_links=s.n))
+    fe = FESettings.model_validate(s.fe)
+    if fe.mesh.n_links != s.n:
+        raise ValueError(f"fe.mesh.n_links = {fe.mesh.n_links}: rule 'equal to n = {s.n}'")
+    return fe
