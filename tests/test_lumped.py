@@ -1,0 +1,257 @@
+"""Identification of the lumped-compliance linkage model (issue 4).
+
+Closed-form tests use beam-theory virtual tests (`twistbeam.lumped.synthetic`): Wagner's
+large-twist law and the Euler-Bernoulli cantilever, where the right answer is known. Real FE
+tests (marked fe) run the coarsest mesh that is honest; Exudyn tests are marked mbs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from twistbeam.design import DESIGN_SPACE, Design
+from twistbeam.lumped import (
+    IdentifySettings,
+    LumpedBeam,
+    TwistSpring,
+    build_lumped_beam,
+    link_mass_properties,
+)
+from twistbeam.lumped.chain_statics import bending_tip, twist_end
+from twistbeam.lumped.hinges import hinge_angles, hinge_spans
+from twistbeam.lumped.synthetic import beam_theory_results
+from twistbeam.lumped.twist_fit import fit_eq1, fold_points, invert
+from twistbeam.mesh import MeshSettings
+from twistbeam.section import Section
+
+
+@pytest.fixture(scope="module")
+def base() -> tuple[Design, Section]:
+    d = DESIGN_SPACE.baseline()
+    s = Section(d)
+    s.properties
+    return d, s
+
+
+@pytest.fixture(scope="module")
+def synth24(base):
+    d, s = base
+    res = beam_theory_results(s, 24, end_boost=0.3, both_signs=True)
+    return res, build_lumped_beam(d, res, IdentifySettings(n=24))
+
+
+# -- mass properties ------------------------------------------------------------------------
+@pytest.mark.parametrize("design", [DESIGN_SPACE.baseline(),
+                                    Design.from_mm(60.0, 110.0, 4.0, 30.0)])
+def test_link_mass_properties_match_section_closed_forms(design):
+    s = Section(design)
+    p, rho = s.properties, s.material.rho
+    n = 24
+    links = link_mass_properties(s, n)
+    L = s.template.length
+    l = L / n
+    assert sum(k.mass for k in links) == pytest.approx(rho * p.area * L, rel=2e-4)
+    m = rho * p.area * l
+    closed = [rho * l * p.Ix + m * l * l / 12, rho * l * (p.Ix + p.Iz),
+              rho * l * p.Iz + m * l * l / 12, 0.0, 0.0, rho * l * p.Ixz]
+    scale = closed[1]
+    for i, k in enumerate(links):
+        assert k.mass == pytest.approx(m, rel=2e-4)
+        assert k.com[0] == pytest.approx(p.centroid[0], abs=1e-5)
+        assert k.com[2] == pytest.approx(p.centroid[1], abs=1e-5)
+        assert k.com[1] == pytest.approx(-L / 2 + (i + 0.5) * l, abs=1e-12)
+        np.testing.assert_allclose(k.inertia, closed, atol=2e-4 * scale)
+        assert k.y_start == pytest.approx(-L / 2 + i * l)
+
+
+def test_link_mass_properties_independent_of_mesh_density(base):
+    _, s = base
+    a = link_mass_properties(s, 12)
+    b = link_mass_properties(s, 12, MeshSettings(n_links=12, along_per_half_link=3,
+                                                 across_lower=2, across_arc=1, across_upper=9))
+    for la, lb in zip(a, b, strict=True):
+        assert la.mass == pytest.approx(lb.mass, rel=1e-12)
+        np.testing.assert_allclose(la.inertia, lb.inertia, rtol=1e-9, atol=1e-15)
+
+
+def test_link_mass_properties_bad_n(base):
+    with pytest.raises(ValueError, match="n = 1"):
+        link_mass_properties(base[1], 1)
+
+
+# -- hinge angle definition -----------------------------------------------------------------
+def test_hinge_spans_cover_test_once():
+    for n in (2, 3, 12, 24):
+        for kf in (0, n):
+            sp = hinge_spans(n, kf, 2 * n)
+            assert sp[0].lo == kf and sp[-1].hi == 2 * n
+            for a, b in zip(sp[:-1], sp[1:], strict=True):
+                assert a.hi == b.lo  # contiguous: angles telescope
+    mid = hinge_spans(24, 24, 48)[0]
+    assert mid.i == 11 and mid.half and mid.full_beam_factor == 0.5
+    assert not hinge_spans(25, 25, 50)[0].half
+
+
+def test_hinge_angles_sum_to_end_to_end_twist(synth24):
+    res, beam = synth24
+    r = res["twist"]
+    ang = hinge_angles(r.rotation, r.stations, hinge_spans(24))
+    np.testing.assert_allclose(ang[:, :, 1].sum(axis=1), r.rotation[:, -1, 1] - r.rotation[:, 0, 1],
+                               atol=1e-14)
+    assert beam.provenance["identification"]["twist_telescoping_max_rad"] < 1e-12
+
+
+def test_rigid_rotation_gives_zero_hinge_angles():
+    from scipy.spatial.transform import Rotation
+
+    rv = Rotation.from_euler("xyz", [0.3, -0.2, 0.5]).as_rotvec()
+    rot = np.broadcast_to(rv, (2, 9, 3)).copy()
+    ang = hinge_angles(rot, np.arange(9), hinge_spans(4))
+    assert np.abs(ang).max() < 1e-12
+
+
+# -- twist springs ----------------------------------------------------------------------------
+def test_eq1_fit_recovers_its_own_parameters():
+    true = TwistSpring(kind="eq1", k=500.0, a=8000.0, b=1.6, c1=0.004, c2=0.009)
+    x = np.linspace(0, 0.02, 21)
+    spring, res = fit_eq1(x, true.moment(x))
+    assert res.max < 2e-3
+    xx = np.linspace(0, 0.02, 200)
+    np.testing.assert_allclose(spring.moment(xx), true.moment(xx), atol=3e-3 * true.moment(0.02))
+
+
+def test_fold_points_rejects_non_springs():
+    with pytest.raises(ValueError, match="against its moment"):
+        fold_points(np.array([0.0, 0.1, -0.2]), np.array([0.0, 1.0, 2.0]))
+
+
+def test_invert_is_inverse():
+    sp = TwistSpring(kind="eq1", k=500.0, a=8000.0, b=1.6, c1=0.004, c2=0.009)
+    th = np.array([-0.03, -0.005, 0.0, 0.002, 0.007, 0.05])
+    np.testing.assert_allclose(invert(sp, sp.moment(th), 0.01), th, atol=1e-12)
+
+
+def test_twist_chain_matches_beam_theory_within_1pct(base, synth24):
+    """Wagner twist law with end stiffening: chain end twist vs closed form at every load."""
+    res, beam = synth24
+    r = res["twist"]
+    sel = r.load != 0
+    fe_end = r.rotation[sel, -1, 1] - r.rotation[sel, 0, 1]
+    assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=1e-6)
+    chain = twist_end(beam, r.load[sel])
+    assert np.max(np.abs(chain / fe_end - 1)) < 1e-6     # table: exact at the FE points
+    diag = beam.provenance["identification"]
+    assert diag["twist_chain_error_eq1"]["max_rel"] < 0.01
+    assert diag["eq1_fit_residual_rms_max"] < 0.01
+    # between the FE points: the table's interpolation vs the closed form
+    from twistbeam.lumped.synthetic import twist_test
+
+    p, mat = base[1].properties, base[1].material
+    fine = twist_test(24, 1.2, mat.G * p.J, 0.5 * mat.E * p.In_sc, end_boost=0.3, steps=37)
+    fe_f = fine.rotation[1:, -1, 1] - fine.rotation[1:, 0, 1]
+    assert np.max(np.abs(twist_end(beam, fine.load[1:]) / fe_f - 1)) < 0.01
+
+
+def test_twist_spring_stiffens_like_wagner(base, synth24):
+    _, beam = synth24
+    mid = beam.hinges[11].twist
+    p, mat = base[1].properties, base[1].material
+    l = 1.2 / 24
+    assert mid.initial_stiffness == pytest.approx(mat.G * p.J / l, rel=0.02)
+    th = mid.angles[-1]
+    secant = mid.moment(th) / th
+    assert secant > mid.initial_stiffness  # hardening
+
+
+# -- bending springs --------------------------------------------------------------------------
+@pytest.mark.parametrize("n,tol", [(12, 0.03), (24, 0.0075), (48, 0.002)])
+def test_bending_chain_matches_cantilever(base, n, tol):
+    d, s = base
+    res = beam_theory_results(s, n)
+    beam = build_lumped_beam(d, res, IdentifySettings(n=n))
+    errs = beam.provenance["identification"]["bending_chain_error"]
+    worst = max(max(e.values()) for e in errs.values())
+    assert worst < tol
+    if n == 24:
+        assert worst < 0.02   # the issue's 2 % at the baseline n
+    # interior hinges: EI / l exactly (force and moment case agree)
+    p, mat = s.properties, s.material
+    h = beam.hinges[n // 2 + 2]
+    assert h.kx == pytest.approx(mat.E * p.Ix / (1.2 / n), rel=1e-9)
+    assert h.kz == pytest.approx(mat.E * p.Iz / (1.2 / n), rel=1e-9)
+
+
+def test_bending_chain_converges_with_n(base):
+    d, s = base
+    worst = []
+    for n in (12, 24, 48):
+        b = build_lumped_beam(d, beam_theory_results(s, n), IdentifySettings(n=n))
+        e = b.provenance["identification"]["bending_chain_error"]
+        worst.append(max(max(v.values()) for v in e.values()))
+    assert worst[0] > worst[1] > worst[2]
+    assert worst[0] / worst[2] > 10  # ~ 1/n^2
+
+
+def test_bending_tip_mirror_symmetry(synth24):
+    _, beam = synth24
+    kx = [h.kx for h in beam.hinges]
+    np.testing.assert_allclose(kx, kx[::-1], rtol=1e-12)
+    d, r = bending_tip(beam, "bend_mx", np.array([100.0]))
+    assert d[0] > 0 and r[0] > 0
+
+
+def test_paper_average_worse_than_span_mean(base):
+    """The paper's stiffness average at the hinge point leaves 1.8 % in the moment-case tip
+    rotation at n = 24; the span-mean hinge moment removes the force/moment discrepancy."""
+    d, s = base
+    res = beam_theory_results(s, 24)
+    paper = build_lumped_beam(d, res, IdentifySettings(n=24, bending_moment_at="hinge"))
+    ours = build_lumped_beam(d, res, IdentifySettings(n=24))
+    ep = paper.provenance["identification"]["bending_chain_error"]["bend_mx"]["rotation_max_rel"]
+    eo = ours.provenance["identification"]["bending_chain_error"]["bend_mx"]["rotation_max_rel"]
+    assert ep == pytest.approx(0.018, abs=0.002)
+    assert eo < 1e-9
+
+
+# -- the object ---------------------------------------------------------------------------------
+def test_json_round_trip(tmp_path, synth24):
+    _, beam = synth24
+    path = tmp_path / "beam.json"
+    beam.save(path)
+    back = LumpedBeam.load(path)
+    assert back == beam
+    assert back.mass == pytest.approx(beam.mass)
+    th = np.linspace(-0.02, 0.02, 9)
+    np.testing.assert_array_equal(back.hinges[3].twist.moment(th), beam.hinges[3].twist.moment(th))
+
+
+def test_hinge_placement_options(base, synth24):
+    d, s = base
+    res, beam = synth24
+    assert beam.hinge_placement == "shear_centre"
+    assert beam.hinges[0].point[0] == pytest.approx(s.properties.shear_centre[0])
+    c = build_lumped_beam(d, res, IdentifySettings(n=24, hinge_placement="centroid",
+                                                   twist_form="eq1"))
+    assert c.hinges[0].point[0] == pytest.approx(s.properties.centroid[0])
+    assert c.hinges[0].twist.kind == "eq1" and c.hinges[0].twist_alternative.kind == "table"
+    assert c.hinges[5].kx == pytest.approx(beam.hinges[5].kx)   # in-plane offset: same kx
+
+
+def test_results_for_other_n_rejected(base):
+    d, s = base
+    res = beam_theory_results(s, 12)
+    with pytest.raises(ValueError, match="n = 12"):
+        build_lumped_beam(d, res, IdentifySettings(n=24))
+
+
+def test_total_mass_and_hinge_count(synth24, base):
+    _, beam = synth24
+    p = base[1].properties
+    assert beam.mass == pytest.approx(p.mass_per_length * 1.2, rel=2e-4)
+    assert len(beam.hinges) == 23
+    ys = [h.point[1] for h in beam.hinges]
+    np.testing.assert_allclose(np.diff(ys), 0.05)
+    assert math.isclose(ys[0], -0.55)
