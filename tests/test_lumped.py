@@ -255,3 +255,34 @@ def test_total_mass_and_hinge_count(synth24, base):
     ys = [h.point[1] for h in beam.hinges]
     np.testing.assert_allclose(np.diff(ys), 0.05)
     assert math.isclose(ys[0], -0.55)
+
+
+# -- the chain in Exudyn (independent of the closed-form chain statics) ---------------------------
+@pytest.mark.mbs
+def test_exudyn_chain_reproduces_synthetic_tests(synth24):
+    from twistbeam.lumped.chain_statics import half_test_beam
+    from twistbeam.lumped.identify import beam_with_twist_form
+    from twistbeam.mbs.standalone import chain_bending, chain_twist
+
+    res, beam = synth24
+    # The Exudyn chain's 'table' springs abort the interpreter at the time of writing
+    # (mbs branch, 609e39d); the Eq. 1 form is used here.
+    beam = beam_with_twist_form(beam, "eq1")
+    r = res["twist"]
+    sel = r.load > 0
+    fe_end = r.rotation[sel, -1, 1] - r.rotation[sel, 0, 1]
+    ex = chain_twist(beam, r.load[sel])
+    assert np.max(np.abs(ex / fe_end - 1)) < 0.01
+    np.testing.assert_allclose(ex, twist_end(beam, r.load[sel]), rtol=1e-6)  # Exudyn == statics
+    hb = half_test_beam(beam)
+    for test, case, comp in (("bend_fz", "fz", 2), ("bend_mx", "mx", 2), ("bend_fx", "fx", 0),
+                             ("bend_mz", "mz", 0)):
+        rb = res[test]
+        out = chain_bending(hb, case, rb.load[-1:])
+        fe_d = rb.ref_displacement[-1, 1, comp]
+        fe_r = rb.ref_displacement[-1, 1, 3 + (2 - comp)]
+        assert out.deflection[0] == pytest.approx(fe_d, rel=0.02)
+        assert out.rotation[0] == pytest.approx(fe_r, rel=0.02)
+        cd, cr = bending_tip(beam, test, rb.load[-1:])
+        assert out.deflection[0] == pytest.approx(cd[0], rel=1e-4)   # Exudyn == statics
+        assert out.rotation[0] == pytest.approx(cr[0], rel=1e-4)
