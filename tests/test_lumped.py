@@ -7,6 +7,7 @@ tests (marked fe) run the coarsest mesh that is honest; Exudyn tests are marked 
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -32,8 +33,21 @@ from twistbeam.section import Section
 def base() -> tuple[Design, Section]:
     d = DESIGN_SPACE.baseline()
     s = Section(d)
-    s.properties
+    assert s.properties.area > 0
     return d, s
+
+
+_BUILDS: dict[int, object] = {}
+
+
+def synth_beam(base, n: int):
+    """Beam-theory results and the beam identified from them (cached per n: the Eq. 1 fits
+    cost ~0.1 s per hinge)."""
+    if n not in _BUILDS:
+        d, s = base
+        res = beam_theory_results(s, n)
+        _BUILDS[n] = (res, build_lumped_beam(d, res, IdentifySettings(n=n)))
+    return _BUILDS[n]
 
 
 @pytest.fixture(scope="module")
@@ -52,19 +66,19 @@ def test_link_mass_properties_match_section_closed_forms(design):
     n = 24
     links = link_mass_properties(s, n)
     L = s.template.length
-    l = L / n
+    ll = L / n
     assert sum(k.mass for k in links) == pytest.approx(rho * p.area * L, rel=2e-4)
-    m = rho * p.area * l
-    closed = [rho * l * p.Ix + m * l * l / 12, rho * l * (p.Ix + p.Iz),
-              rho * l * p.Iz + m * l * l / 12, 0.0, 0.0, rho * l * p.Ixz]
+    m = rho * p.area * ll
+    closed = [rho * ll * p.Ix + m * ll * ll / 12, rho * ll * (p.Ix + p.Iz),
+              rho * ll * p.Iz + m * ll * ll / 12, 0.0, 0.0, rho * ll * p.Ixz]
     scale = closed[1]
     for i, k in enumerate(links):
         assert k.mass == pytest.approx(m, rel=2e-4)
         assert k.com[0] == pytest.approx(p.centroid[0], abs=1e-5)
         assert k.com[2] == pytest.approx(p.centroid[1], abs=1e-5)
-        assert k.com[1] == pytest.approx(-L / 2 + (i + 0.5) * l, abs=1e-12)
+        assert k.com[1] == pytest.approx(-L / 2 + (i + 0.5) * ll, abs=1e-12)
         np.testing.assert_allclose(k.inertia, closed, atol=2e-4 * scale)
-        assert k.y_start == pytest.approx(-L / 2 + i * l)
+        assert k.y_start == pytest.approx(-L / 2 + i * ll)
 
 
 def test_link_mass_properties_independent_of_mesh_density(base):
@@ -88,7 +102,7 @@ def test_hinge_spans_cover_test_once():
         for kf in (0, n):
             sp = hinge_spans(n, kf, 2 * n)
             assert sp[0].lo == kf and sp[-1].hi == 2 * n
-            for a, b in zip(sp[:-1], sp[1:], strict=True):
+            for a, b in itertools.pairwise(sp):
                 assert a.hi == b.lo  # contiguous: angles telescope
     mid = hinge_spans(24, 24, 48)[0]
     assert mid.i == 11 and mid.half and mid.full_beam_factor == 0.5
@@ -159,8 +173,7 @@ def test_twist_spring_stiffens_like_wagner(base, synth24):
     _, beam = synth24
     mid = beam.hinges[11].twist
     p, mat = base[1].properties, base[1].material
-    l = 1.2 / 24
-    assert mid.initial_stiffness == pytest.approx(mat.G * p.J / l, rel=0.02)
+    assert mid.initial_stiffness == pytest.approx(mat.G * p.J / (1.2 / 24), rel=0.02)
     th = mid.angles[-1]
     secant = mid.moment(th) / th
     assert secant > mid.initial_stiffness  # hardening
@@ -169,9 +182,8 @@ def test_twist_spring_stiffens_like_wagner(base, synth24):
 # -- bending springs --------------------------------------------------------------------------
 @pytest.mark.parametrize("n,tol", [(12, 0.03), (24, 0.0075), (48, 0.002)])
 def test_bending_chain_matches_cantilever(base, n, tol):
-    d, s = base
-    res = beam_theory_results(s, n)
-    beam = build_lumped_beam(d, res, IdentifySettings(n=n))
+    _d, s = base
+    _res, beam = synth_beam(base, n)
     errs = beam.provenance["identification"]["bending_chain_error"]
     worst = max(max(e.values()) for e in errs.values())
     assert worst < tol
@@ -185,10 +197,10 @@ def test_bending_chain_matches_cantilever(base, n, tol):
 
 
 def test_bending_chain_converges_with_n(base):
-    d, s = base
+    _d, _s = base
     worst = []
     for n in (12, 24, 48):
-        b = build_lumped_beam(d, beam_theory_results(s, n), IdentifySettings(n=n))
+        b = synth_beam(base, n)[1]
         e = b.provenance["identification"]["bending_chain_error"]
         worst.append(max(max(v.values()) for v in e.values()))
     assert worst[0] > worst[1] > worst[2]

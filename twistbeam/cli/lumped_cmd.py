@@ -1,0 +1,98 @@
+"""`twistbeam identify` (design -> LumpedBeam JSON) and `twistbeam validate lumped` (report)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+
+
+def _settings(n: int, hinges: str, twist_form: str, fe_json: Path | None):
+    import json
+
+    from twistbeam.lumped.identify import IdentifySettings
+
+    fe = json.loads(fe_json.read_text()) if fe_json is not None else None
+    try:
+        return IdentifySettings(n=n, hinge_placement=hinges, twist_form=twist_form, fe=fe)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+
+
+@app.command()
+@user_errors
+def identify(
+    design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
+    normalised: str | None = typer.Option(
+        None, "--normalised", help="normalised L_upper,L_lower,T,R in [-1, 1]"),
+    out: Path = typer.Option(Path("beam.json"), "-o", "--out", help="LumpedBeam JSON"),
+    n: int = typer.Option(24, "--n", help="number of links"),
+    hinges: str = typer.Option("shear_centre", help="hinge points: shear_centre | centroid"),
+    twist_form: str = typer.Option("table", help="twist spring: table | eq1"),
+    fe_settings: Path | None = typer.Option(None, "--fe-settings", help="FESettings JSON"),
+    cache_dir: Path | None = typer.Option(None, help="FE result cache"),
+    processes: int = typer.Option(1, help="parallel FE processes"),
+) -> None:
+    """Run (or take from the FE cache) the virtual tests and write the identified LumpedBeam."""
+    from twistbeam.lumped.identify import identify as run
+
+    s = _settings(n, hinges, twist_form, fe_settings)
+    d = resolve_design(design, normalised)
+    beam = run(d, s, cache_dir=cache_dir, processes=processes)
+    beam.save(out)
+    diag = beam.provenance["identification"]
+    console.print(f"LumpedBeam n = {beam.n}, mass {beam.mass:.4f} kg -> {out}")
+    console.print("chain vs FE end twist, worst load step: table "
+                  f"{100 * diag['twist_chain_error_table']['max_rel']:.3f} %, eq1 "
+                  f"{100 * diag['twist_chain_error_eq1']['max_rel']:.3f} %; Eq. 1 fit residual "
+                  f"(worst hinge RMS) {100 * diag['eq1_fit_residual_rms_max']:.3f} %")
+    k = beam.hinges[beam.n // 2].kx
+    console.print(f"middle hinge kx = {k * math.pi / 180:.1f} N m/deg")
+
+
+@validate_app.command("lumped")
+@user_errors
+def validate_lumped(
+    design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
+    normalised: str | None = typer.Option(None, "--normalised", help="normalised design"),
+    out_dir: Path = typer.Option(Path("results/validate-lumped"), "-o", "--out-dir"),
+    ns: str = typer.Option("12,24,48", "--ns", help="numbers of links to compare"),
+    fe_settings: Path | None = typer.Option(None, "--fe-settings", help="FESettings JSON"),
+    cache_dir: Path | None = typer.Option(None, help="FE result cache"),
+    processes: int = typer.Option(1, help="parallel FE processes"),
+    mbs: bool = typer.Option(True, help="also check the chain in Exudyn"),
+) -> None:
+    """Report: the paper's Figures 6, 8, 9 and chain-vs-FE error tables for several n."""
+    from twistbeam.fe import run_virtual_tests
+    from twistbeam.lumped.identify import fe_settings_for
+    from twistbeam.report.lumped_report import lumped_report
+
+    try:
+        n_list = tuple(int(v) for v in ns.split(","))
+    except ValueError:
+        raise UserError(f"--ns = {ns!r}: rule 'comma-separated integers'") from None
+    d = resolve_design(design, normalised)
+
+    def results_fn(n: int, linear: bool):
+        s = _settings(n, "shear_centre", "table", None)
+        fe = fe_settings_for(s)
+        if fe_settings is not None:
+            import json
+
+            raw = json.loads(fe_settings.read_text())
+            raw.setdefault("mesh", {})["n_links"] = n
+            fe = type(fe).model_validate(raw)
+        # keep >= 48 element rows along the beam for every n (DESIGN.md section 7)
+        mesh = fe.mesh.model_copy(update={"along_per_half_link": max(
+            fe.mesh.along_per_half_link, math.ceil(24 / n))})
+        fe = fe.model_copy(update={"mesh": mesh})
+        tests = ("twist",) if linear else None
+        kw = {"tests": tests} if tests else {}
+        return run_virtual_tests(d, fe, cache_dir=cache_dir, processes=processes,
+                                 linear=linear, **kw)
+
+    md = lumped_report(d, out_dir, results_fn, ns=n_list, use_mbs=mbs)
+    console.print(f"report: {md}")
