@@ -298,3 +298,56 @@ def test_exudyn_chain_reproduces_synthetic_tests(synth24):
         cd, cr = bending_tip(beam, test, rb.load[-1:])
         assert out.deflection[0] == pytest.approx(cd[0], rel=1e-4)   # Exudyn == statics
         assert out.rotation[0] == pytest.approx(cr[0], rel=1e-4)
+
+
+# -- real FE (coarse shell mesh; n = 24 so that the chain's own discretisation error, 0.7 % in
+# bending for a uniform beam, leaves room for the 2 % criterion) -----------------------------------
+@pytest.fixture(scope="module")
+def fe24(base, tmp_path_factory):
+    fe = pytest.importorskip("twistbeam.fe.runner", reason="FE branch not merged yet")
+    from twistbeam.fe import FESettings, MeshSpec
+
+    d, _ = base
+    s = FESettings(mesh=MeshSpec(n_links=24, across_lower=3, across_arc=2, across_upper=3))
+    res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe"))
+    beam = build_lumped_beam(d, res, IdentifySettings(n=24, fe=s.model_dump(mode="json")))
+    return res, beam
+
+
+@pytest.mark.fe
+def test_fe_twist_chain_within_1pct(fe24):
+    res, beam = fe24
+    from twistbeam.lumped.hinges import end_to_end
+
+    r = res["twist"]
+    sel = r.load != 0
+    fe_end = end_to_end(r.rotation)[sel, 1]
+    assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=0.02)
+    chain = twist_end(beam, r.load[sel])
+    assert np.max(np.abs(chain / fe_end - 1)) < 0.01
+    d = beam.provenance["identification"]
+    assert d["twist_telescoping_max_rad"] < 1e-3 * np.abs(fe_end).max()
+    assert d["twist_chain_error_eq1"]["max_rel"] < 0.02
+
+
+@pytest.mark.fe
+def test_fe_bending_chain_within_2pct(fe24):
+    _, beam = fe24
+    errs = beam.provenance["identification"]["bending_chain_error"]
+    for test, e in errs.items():
+        assert e["deflection_max_rel"] < 0.02, test
+        assert e["rotation_max_rel"] < 0.02, test
+
+
+@pytest.mark.fe
+def test_fe_statics_moment_agrees_with_fe_internal_moment(fe24, base):
+    from twistbeam.lumped.hinge_loads import station_moments
+
+    res, _ = fe24
+    ref = tuple(base[1].properties.shear_centre)
+    r = res["bend_mx"]
+    if not np.all(np.isfinite(r.internal_moment)):
+        pytest.skip("FE internal moments not computed")
+    st = station_moments(r, ref, "statics")[-1, :, 0]
+    fe = station_moments(r, ref, "fe")[-1, :, 0]
+    np.testing.assert_allclose(fe, st, rtol=0.02)

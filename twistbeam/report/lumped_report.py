@@ -156,6 +156,7 @@ def lumped_report(design: Design, out_dir: Path, results_fn: ResultsFn,
             ax.plot(np.abs(mm), kk * math.pi / 180, "o-", label=f"{case} case ({test})")
         kval = getattr(beam.hinges[bi], spring)
         ax.axhline(kval * math.pi / 180, color="k", lw=3, label=f"hinge value ({spring})")
+        ax.set_ylim(0.8 * kval * math.pi / 180, 1.2 * kval * math.pi / 180)
         ax.set_xlabel("|hinge moment| [N m]")
         ax.set_ylabel("stiffness [N m/deg]")
         ax.set_title(f"Fig. 8 layout: {spring}, hinge {bi} of n = {n0}")
