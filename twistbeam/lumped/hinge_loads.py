@@ -42,6 +42,29 @@ def n_links_of(result: VirtualTestResult) -> int:
     return last // 2
 
 
+def tip_load(result: VirtualTestResult) -> tuple[np.ndarray, np.ndarray]:
+    """Force (P, 3) [N] and moment (P, 3) [N m] applied TO the beam at the high-y node.
+
+    The contract stores "reactions / applied loads" there. A load applied to the structure
+    does positive work on the tip's motion (force . displacement + moment . rotation > 0 for
+    a stable elastic beam); if the stored values do negative work they are the reactions on
+    the support, and are negated. This decides the convention from physics, not from a
+    guess, and fails loudly if the work has no clear sign.
+    """
+    F = np.asarray(result.ref_reaction[:, 1, :3], float)
+    M = np.asarray(result.ref_reaction[:, 1, 3:], float)
+    u = np.asarray(result.ref_displacement[:, 1, :3], float)
+    r = np.asarray(result.ref_displacement[:, 1, 3:], float)
+    if result.test == "twist":   # the low-y end carries -M: use the relative twist
+        r = r - np.asarray(result.ref_displacement[:, 0, 3:], float)
+    work = float(np.sum(F * u) + np.sum(M * r))
+    scale = float(np.sum(np.abs(F * u)) + np.sum(np.abs(M * r)))
+    if scale == 0 or abs(work) < 1e-6 * scale:
+        raise ValueError(f"test {result.test}: tip load does no work on the tip motion: rule "
+                         "'a loaded test moves its loaded end'")
+    return (F, M) if work > 0 else (-F, -M)
+
+
 def station_moments(result: VirtualTestResult, ref_xz: tuple[float, float],
                     source: MomentSource = "statics") -> np.ndarray:
     """Moment (P, S, 3) [N m] of the loads on the part beyond each station, about the station's
@@ -52,8 +75,7 @@ def station_moments(result: VirtualTestResult, ref_xz: tuple[float, float],
             raise ValueError(f"test {result.test}: FE internal moment has NaN entries: rule "
                              "'moment_source=fe needs internal moments at every station'")
         return m
-    F = np.asarray(result.ref_reaction[:, 1, :3], float)     # load at the high-y node
-    M = np.asarray(result.ref_reaction[:, 1, 3:], float)
+    F, M = tip_load(result)
     y_tip = float(result.station_y[-1])
     p_tip = np.array([ref_xz[0], y_tip, ref_xz[1]]) + result.ref_displacement[:, 1, :3]
     p_k0 = np.column_stack([np.full(len(result.station_y), ref_xz[0]), result.station_y,
