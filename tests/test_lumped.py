@@ -351,3 +351,18 @@ def test_fe_statics_moment_agrees_with_fe_internal_moment(fe24, base):
     st = station_moments(r, ref, "statics")[-1, :, 0]
     fe = station_moments(r, ref, "fe")[-1, :, 0]
     np.testing.assert_allclose(fe, st, rtol=0.02)
+
+
+def test_cli_identify_rejects_bad_n_before_any_fe(tmp_path):
+    import importlib
+
+    from typer.testing import CliRunner
+
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+
+    for m in COMMAND_MODULES:
+        importlib.import_module(m)
+    r = CliRunner().invoke(app, ["identify", "--n", "1", "-o", str(tmp_path / "b.json")])
+    assert r.exit_code == 2
+    assert "n" in r.output and not (tmp_path / "b.json").exists()
