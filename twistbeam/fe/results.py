@@ -11,7 +11,7 @@ k L / (2 n); even k are link boundaries (hinges), odd k link mid-planes. Beam fr
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
@@ -42,6 +42,13 @@ ARRAY_FIELDS = (
                          #           Fx, Fy, Fz [N], Mx, My, Mz [N m]
 )
 
+OPTIONAL_ARRAYS = ("node_displacement",)
+
+
+def _plain(v):
+    """Deep copy of JSON-like metadata (dicts, lists, numbers)."""
+    return json.loads(json.dumps(v, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+
 
 @dataclass
 class VirtualTestResult:
@@ -71,23 +78,29 @@ class VirtualTestResult:
     ref_reaction: np.ndarray
     wall_time: float = 0.0
     info: dict = field(default_factory=dict)
+    node_displacement: np.ndarray | None = None  # (P, N, 6) optional: all shell-node DOFs
+                                                 # (ux uy uz [m], accumulated rotations [rad])
 
     def meta(self) -> dict:
-        d = asdict(self)
-        return {k: v for k, v in d.items() if k not in ARRAY_FIELDS}
+        d = {k: v for k, v in self.__dict__.items() if k not in ARRAY_FIELDS + OPTIONAL_ARRAYS}
+        return {k: _plain(v) for k, v in d.items()}
 
     def save(self, stem: str | Path) -> None:
         """Write `<stem>.npz` then `<stem>.json` atomically (the JSON marks completion)."""
         stem = Path(stem)
-        atomic_write_npz(stem.with_suffix(".npz"), **{k: getattr(self, k) for k in ARRAY_FIELDS})
+        arrays = {k: getattr(self, k) for k in ARRAY_FIELDS}
+        arrays.update({k: getattr(self, k) for k in OPTIONAL_ARRAYS if getattr(self, k) is not None})
+        atomic_write_npz(stem.with_suffix(".npz"), **arrays)
         atomic_write_json(stem.with_suffix(".json"), self.meta())
 
     @classmethod
-    def load(cls, stem: str | Path) -> VirtualTestResult:
+    def from_file(cls, stem: str | Path) -> VirtualTestResult:
+        """Read a result written by `save` (`VirtualTestResult.load` is the same)."""
         stem = Path(stem)
         meta = json.loads(stem.with_suffix(".json").read_text())
         with np.load(stem.with_suffix(".npz")) as z:
             arrays = {k: z[k] for k in ARRAY_FIELDS}
+            arrays.update({k: z[k] for k in OPTIONAL_ARRAYS if k in z.files})
         return cls(**meta, **arrays)
 
     def station_index(self, k: int) -> int:
@@ -97,3 +110,9 @@ class VirtualTestResult:
             raise KeyError(f"station {k} not in this test (has {self.stations.min()}.."
                            f"{self.stations.max()})")
         return int(idx[0])
+
+
+# `load` is both a data field (the load at each step) and the documented class-level reader.
+# Attaching the reader after the dataclass is built keeps it from becoming the field's default;
+# on instances the field (instance attribute) wins, on the class the reader is found.
+VirtualTestResult.load = VirtualTestResult.from_file  # type: ignore[method-assign,assignment]

@@ -1,0 +1,48 @@
+"""Content-hash cache of virtual-test results (never solve the same test twice).
+
+Key = content_hash of (design in mm, FE settings, test name, linear flag, code version). The
+code version hashes the FE, mesh, section and design sources, so any change to the physics
+invalidates the cache. Files: `<cache_dir>/fe/<key>.json` + `.npz`, written atomically, the
+JSON last (its presence marks a complete entry). Partial results of a failed test go to
+`<key>.partial.json/.npz` and are never read back as a cache hit.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from twistbeam.fe.results import VirtualTestResult
+from twistbeam.io import content_hash
+
+
+def default_cache_dir() -> Path:
+    """$TWISTBEAM_CACHE, else ~/.cache/twistbeam."""
+    env = os.environ.get("TWISTBEAM_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "twistbeam"
+
+
+def cache_key(design_mm: dict, settings: dict, test: str, linear: bool, code_version: str) -> str:
+    return content_hash({"design_mm": design_mm, "settings": settings, "test": test,
+                         "linear": bool(linear), "code_version": code_version}, length=24)
+
+
+def stem(cache_dir: Path, key: str, partial: bool = False) -> Path:
+    return Path(cache_dir) / "fe" / (key + (".partial" if partial else ""))
+
+
+def lookup(cache_dir: Path, key: str) -> VirtualTestResult | None:
+    """The cached result, or None (missing or unreadable entries count as misses)."""
+    s = stem(cache_dir, key)
+    if not s.with_suffix(".json").exists():
+        return None
+    try:
+        return VirtualTestResult.from_file(s)
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def store(cache_dir: Path, key: str, result: VirtualTestResult, partial: bool = False) -> Path:
+    s = stem(cache_dir, key, partial)
+    result.save(s)
+    return s

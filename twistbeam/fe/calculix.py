@@ -1,0 +1,209 @@
+"""Independent cross-check of the twist test with CalculiX (`ccx`), when it is installed.
+
+Model: the same midline mesh extruded +-T/2 along the section normal into one layer of
+20-node bricks with reduced integration (C3D20R) through the thickness; each end face tied
+by `*RIGID BODY` to a reference node on the shear-centre axis (DESIGN.md section 7: shells
+with *RIGID BODY diverge under NLGEOM, S4R is far too stiff in torsion). The low-y end is
+fixed, the high-y rotation node turns about y to the target twist in `steps` increments,
+other DOFs per end condition. The moment is the reaction on the rotation node.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam.mesh import BeamMesh
+
+
+def ccx_path() -> str | None:
+    """Path of the CalculiX binary, or None."""
+    return shutil.which("ccx")
+
+
+@dataclass
+class CcxTwistResult:
+    """twist: end-to-end twist at each converged increment [rad]; moment: reaction moment
+    about y at the high-y rotation node [N m]; n_elements, n_nodes; wall_time [s]."""
+
+    twist: np.ndarray
+    moment: np.ndarray
+    n_elements: int
+    n_nodes: int
+    wall_time: float
+
+
+def _midline_normals(xz: np.ndarray) -> np.ndarray:
+    """Unit in-plane normals at the midline nodes (average of adjacent segment normals)."""
+    seg = np.diff(xz, axis=0)
+    seg /= np.linalg.norm(seg, axis=1)[:, None]
+    nseg = np.column_stack([-seg[:, 1], seg[:, 0]])
+    n = np.zeros_like(xz)
+    n[:-1] += nseg
+    n[1:] += nseg
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    # keep the wall thickness T across a kinked node (mitre), n . nseg = const
+    return n
+
+
+def brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, dict[tuple, int]]:
+    """(nodes (N, 3), C3D20 connectivity (E, 20) 0-based) of the extruded wall.
+
+    Grid indices (r, j, l): r = 0 .. 2 (rows - 1) along y (odd = mid rows), j = 0 .. 2 (across
+    nodes - 1) (odd = mid), l = 0, 1, 2 through the thickness. A 20-node element uses grid
+    points with at most one 'mid' index.
+    """
+    xz = mesh.midline_xz
+    nrm = _midline_normals(xz)
+    T = mesh.thickness
+    ys = mesh.row_y
+    y_half = np.concatenate([np.ravel(np.column_stack([ys[:-1], 0.5 * (ys[:-1] + ys[1:])])),
+                             ys[-1:]])
+    na = len(xz)
+    # across positions incl. midpoints (midline point halfway, normal averaged)
+    pts = []
+    nrms = []
+    for j in range(na):
+        pts.append(xz[j])
+        nrms.append(nrm[j])
+        if j < na - 1:
+            pts.append(0.5 * (xz[j] + xz[j + 1]))
+            m = nrm[j] + nrm[j + 1]
+            nrms.append(m / np.linalg.norm(m))
+    pts = np.array(pts)
+    nrms = np.array(nrms)
+    index: dict[tuple, int] = {}
+    coords = []
+    for r, y in enumerate(y_half):
+        for j in range(len(pts)):
+            for l in range(3):
+                mids = (r % 2) + (j % 2) + (l == 1)
+                if mids > 1:
+                    continue
+                off = (l - 1) * 0.5 * T
+                p = pts[j] + off * nrms[j]
+                index[(r, j, l)] = len(coords)
+                coords.append((p[0], y, p[1]))
+    coords = np.array(coords)
+    elems = []
+    nrow = len(ys) - 1
+    for er in range(nrow):
+        for ej in range(na - 1):
+            r0, r1, rm = 2 * er, 2 * er + 2, 2 * er + 1
+            j0, j1, jm = 2 * ej, 2 * ej + 2, 2 * ej + 1
+            # local xi = across, eta = along, zeta = thickness
+            c = [(r0, j0), (r0, j1), (r1, j1), (r1, j0)]
+            e = [index[(r, j, 0)] for r, j in c] + [index[(r, j, 2)] for r, j in c]
+            mids = [(r0, jm), (rm, j1), (r1, jm), (rm, j0)]
+            e += [index[(r, j, 0)] for r, j in mids] + [index[(r, j, 2)] for r, j in mids]
+            e += [index[(r, j, 1)] for r, j in c]
+            elems.append(e)
+    elems = np.array(elems)
+    # orientation: the corner frame (1-2) x (1-4) . (1-5) must be positive
+    a = coords[elems[0, 1]] - coords[elems[0, 0]]
+    b = coords[elems[0, 3]] - coords[elems[0, 0]]
+    cvec = coords[elems[0, 4]] - coords[elems[0, 0]]
+    if np.dot(np.cross(a, b), cvec) < 0:  # flip bottom/top faces
+        elems = elems[:, [4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11,
+                          16, 17, 18, 19]]
+    return coords, elems, index
+
+
+def run_ccx_twist(mesh: BeamMesh, twist: float, end_condition: str = "axially_free",
+                  steps: int = 4, workdir: Path | None = None,
+                  timeout: float = 900.0) -> CcxTwistResult:
+    """Solve the twist test in CalculiX; twist [rad] end-to-end; returns the moment curve."""
+    exe = ccx_path()
+    if exe is None:
+        raise RuntimeError("CalculiX 'ccx' is not on PATH")
+    coords, elems, _ = brick_mesh(mesh)
+    mat = mesh.section.material
+    sc = mesh.section.properties.shear_centre
+    y0, y1 = mesh.row_y[0], mesh.row_y[-1]
+    tol = 1e-9
+    end0 = np.flatnonzero(np.abs(coords[:, 1] - y0) < tol) + 1
+    end1 = np.flatnonzero(np.abs(coords[:, 1] - y1) < tol) + 1
+    n = len(coords)
+    refA, rotA, refB, rotB = n + 1, n + 2, n + 3, n + 4
+    lines = ["*HEADING", "twistbeam twist test cross-check", "*NODE"]
+    lines += [f"{i + 1}, {x:.12g}, {y:.12g}, {z:.12g}" for i, (x, y, z) in enumerate(coords)]
+    for tag, y in ((refA, y0), (rotA, y0), (refB, y1), (rotB, y1)):
+        lines.append(f"{tag}, {sc[0]:.12g}, {y:.12g}, {sc[1]:.12g}")
+    lines.append("*ELEMENT, TYPE=C3D20R, ELSET=EALL")
+    for k, e in enumerate(elems):
+        ids = [str(i + 1) for i in e]
+        lines.append(f"{k + 1}, " + ", ".join(ids[:15]) + ",")
+        lines.append(", ".join(ids[15:]))
+    for name, ids in (("END0", end0), ("END1", end1)):
+        lines.append(f"*NSET, NSET={name}")
+        lines += [", ".join(str(i) for i in ids[k:k + 12]) for k in range(0, len(ids), 12)]
+    lines += ["*MATERIAL, NAME=STEEL", "*ELASTIC", f"{mat.E:.12g}, {mat.nu:.12g}",
+              "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL",
+              f"*RIGID BODY, NSET=END0, REF NODE={refA}, ROT NODE={rotA}",
+              f"*RIGID BODY, NSET=END1, REF NODE={refB}, ROT NODE={rotB}",
+              "*BOUNDARY", f"{refA}, 1, 3", f"{rotA}, 1, 3"]
+    fixB = {"floating": [], "axially_free": [1, 3], "axially_fixed": [1, 2, 3]}[end_condition]
+    rotfixB = {"floating": [], "axially_free": [1, 3], "axially_fixed": [1, 3]}[end_condition]
+    lines += [f"{refB}, {d}, {d}" for d in fixB] + [f"{rotB}, {d}, {d}" for d in rotfixB]
+    dt = 1.0 / steps
+    lines += [f"*STEP, NLGEOM, INC={50 * steps}", "*STATIC, DIRECT" if False else "*STATIC",
+              f"{dt:.6g}, 1.0, {dt / 64:.6g}, {dt:.6g}",
+              "*BOUNDARY", f"{rotB}, 2, 2, {twist:.12g}",
+              "*NODE PRINT, NSET=ROTS, TOTALS=NO", "U, RF", "*END STEP"]
+    # node set for output
+    idx = lines.index("*MATERIAL, NAME=STEEL")
+    lines[idx:idx] = ["*NSET, NSET=ROTS", f"{rotA}, {rotB}"]
+    t0 = time.perf_counter()
+    own = workdir is None
+    wd = Path(tempfile.mkdtemp(prefix="twistbeam-ccx-")) if own else Path(workdir)
+    wd.mkdir(parents=True, exist_ok=True)
+    try:
+        (wd / "twist.inp").write_text("\n".join(lines) + "\n")
+        proc = subprocess.run([exe, "twist"], cwd=wd, capture_output=True, text=True,
+                              timeout=timeout, env={"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"})
+        dat = (wd / "twist.dat").read_text() if (wd / "twist.dat").exists() else ""
+        if proc.returncode != 0 or ("job finished" not in proc.stdout.lower() and not dat):
+            raise RuntimeError(f"ccx failed (rc {proc.returncode}): {proc.stdout[-800:]}")
+        tw, mo = _parse_dat(dat, rotA, rotB)
+    finally:
+        if own:
+            shutil.rmtree(wd, ignore_errors=True)
+    return CcxTwistResult(twist=tw, moment=mo, n_elements=len(elems), n_nodes=n,
+                          wall_time=time.perf_counter() - t0)
+
+
+def _parse_dat(dat: str, rotA: int, rotB: int) -> tuple[np.ndarray, np.ndarray]:
+    """End-to-end twist and moment per increment from the .dat NODE PRINT blocks."""
+    tw, mo = [0.0], [0.0]
+    blocks = dat.split("displacements (vx,vy,vz)")
+    for blk in blocks[1:]:
+        disp_part, _, rest = blk.partition("forces (fx,fy,fz)")
+        u = _rows(disp_part)
+        f = _rows(rest.split("displacements")[0])
+        if rotB in u and rotA in u and rotB in f:
+            tw.append(u[rotB][1] - u[rotA][1])
+            mo.append(-f[rotA][1] if rotA in f else f[rotB][1])
+    tw = np.array(tw)
+    mo = np.array(mo)
+    if len(tw) < 2 or not math.isfinite(mo[-1]):
+        raise RuntimeError("ccx: no converged increment found in the .dat file")
+    return tw, mo
+
+
+def _rows(text: str) -> dict[int, tuple[float, float, float]]:
+    out = {}
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) == 4:
+            try:
+                out[int(parts[0])] = (float(parts[1]), float(parts[2]), float(parts[3]))
+            except ValueError:
+                continue
+    return out

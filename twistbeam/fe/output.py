@@ -1,0 +1,91 @@
+"""Output for people: VTK files of the deformed beam per load step, moment-angle plots."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam.design import Design
+from twistbeam.fe.results import VirtualTestResult
+from twistbeam.mesh import BeamMesh, MeshSettings
+from twistbeam.section import Section
+
+
+def result_mesh(result: VirtualTestResult) -> BeamMesh:
+    """The BeamMesh a result was computed on (rebuilt from its design and settings)."""
+    d = result.design
+    design = Design.from_mm(d["L_upper"], d["L_lower"], d["T"], d["R"])
+    ms = MeshSettings(**result.settings["mesh"])
+    sec = Section(design)
+    return BeamMesh(sec, ms) if result.test == "twist" else BeamMesh.half(sec, ms)
+
+
+def write_vtk_steps(result: VirtualTestResult, out_dir: str | Path,
+                    scale: float = 1.0) -> list[Path]:
+    """One .vtu per converged step: displaced mesh with point data 'section_rotation' (the
+    ring-fit rotation vector of each node's row, interpolated in y between stations) [rad],
+    'node_rotation' (OpenSees nodal rotation DOFs) [rad] and 'displacement' [m]."""
+    if result.node_displacement is None:
+        raise ValueError(f"result of '{result.test}' has no node_displacement: cannot write VTK")
+    mesh = result_mesh(result)
+    out = Path(out_dir)
+    y_nodes = mesh.nodes[:, 1]
+    paths = []
+    for p in range(len(result.load)):
+        rot = np.column_stack([np.interp(y_nodes, result.station_y, result.rotation[p, :, c])
+                               for c in range(3)])
+        u = result.node_displacement[p]
+        name = f"{result.test}{'_linear' if result.linear else ''}_step{p:03d}"
+        paths.append(mesh.write_vtk(out / name, displacement=scale * u[:, :3], point_data={
+            "section_rotation": rot, "node_rotation": u[:, 3:], "displacement": u[:, :3]}))
+    return paths
+
+
+def end_twist(result: VirtualTestResult) -> np.ndarray:
+    """End-to-end twist (ring-fit rotation about y, last minus first station) [rad]."""
+    return result.rotation[:, -1, 1] - result.rotation[:, 0, 1]
+
+
+def hinge_angle(result: VirtualTestResult, k: int, axis: int = 1) -> np.ndarray:
+    """Distortion angle at hinge station k: rotation of the link mid-plane k+1 minus that of
+    k-1 (the two adjacent links) about `axis` [rad]."""
+    i0, i1 = result.station_index(k - 1), result.station_index(k + 1)
+    return result.rotation[:, i1, axis] - result.rotation[:, i0, axis]
+
+
+def plot_moment_angle(nonlinear: VirtualTestResult, linear: VirtualTestResult | None,
+                      path: str | Path, title: str = "") -> Path:
+    """Paper Figure 6 layout: twisting moment vs angle, nonlinear FE vs linear FE, for the
+    end-to-end twist and for the distortion angle of the middle hinge."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twistbeam.io import atomic_write_bytes
+
+    n = (len(nonlinear.stations) - 1) // 2
+    kmid = int(nonlinear.stations[n])
+    if kmid % 2:  # want an even station (hinge)
+        kmid += 1
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, (label, f) in zip(axes, [("end-to-end twist", end_twist),
+                                     (f"hinge angle at station {kmid}",
+                                      lambda r: hinge_angle(r, kmid))], strict=True):
+        ax.plot(np.degrees(f(nonlinear)), nonlinear.load, "o-", label="nonlinear FE")
+        if linear is not None:
+            ax.plot(np.degrees(f(linear)), linear.load, "s--", label="linear FE")
+        ax.set_xlabel(f"{label} [deg]")
+        ax.set_ylabel("moment about y [N m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.suptitle(title or "Moment-angle, twist test")
+    fig.tight_layout()
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+    return Path(path)

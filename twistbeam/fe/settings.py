@@ -1,0 +1,75 @@
+"""Settings of the FE virtual tests (JSON-serialisable, part of the cache key).
+
+Units: SI, except the twist angle which is given in degrees (named `_deg`).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from twistbeam.mesh import MeshSettings
+
+EndCondition = Literal["floating", "axially_free", "axially_fixed"]
+END_CONDITIONS: tuple[str, ...] = ("floating", "axially_free", "axially_fixed")
+
+
+class MeshSpec(BaseModel):
+    """The `twistbeam.mesh.MeshSettings` fields (defaults are the project's default mesh)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    n_links: int = Field(MeshSettings.n_links, ge=2)
+    along_per_half_link: int = Field(MeshSettings.along_per_half_link, ge=1)
+    across_lower: int = Field(MeshSettings.across_lower, ge=1)
+    across_arc: int = Field(MeshSettings.across_arc, ge=1)
+    across_upper: int = Field(MeshSettings.across_upper, ge=1)
+
+    def to_mesh_settings(self) -> MeshSettings:
+        return MeshSettings(**self.model_dump())
+
+
+class FESettings(BaseModel):
+    """Everything that defines a virtual test besides the design.
+
+    mesh: shell mesh density (see `twistbeam.mesh.MeshSettings`).
+    end_condition: restraint of the loaded (high-y) reference node in the twist test; the
+        low-y reference node is fully fixed (its rotation about y is the datum):
+        'floating'      -- loaded end free in ux, uy, uz, rx, rz (beam axis floats);
+        'axially_free'  -- loaded end free along y only (ux, uz, rx, rz fixed);
+        'axially_fixed' -- loaded end fixed in every DOF but the twist (the paper's literal
+                           "shear centres constrained to allow only rotation in y").
+        Default 'axially_free' is provisional: the suspension validation decides (docs/fe.md).
+    twist_deg: end-to-end twist reached by the twist test [deg].
+    twist_steps: equal displacement-controlled steps per sign.
+    twist_signs: 'both' solves +twist and -twist; 'auto' (default) solves both when the
+        section is asymmetric (L_upper != L_lower) and, for a symmetric one, builds the
+        negative branch as the exact mirror image z -> -z of the positive one (checked
+        against a solved negative branch in tests/test_fe.py); 'positive' solves + only.
+    bend_force: |F| of the Fx and Fz bending cases at the tip reference node [N].
+    bend_moment: |M| of the Mx and Mz bending cases [N m].
+    bend_steps: equal load-controlled steps of each bending case.
+    tol: Newton convergence tolerance on the energy increment du . R [J] (EnergyIncr).
+    max_iter: Newton iterations per attempt.
+    max_cuts: how many times a failed step may be halved before giving up.
+    tie_stiffness: E of the tie spokes as a multiple of the shell's E (their section is
+        20 mm x 20 mm); 1e4 changes the twist moment by < 1e-4 relative to 1e5 (docs/fe.md).
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    mesh: MeshSpec = MeshSpec()
+    end_condition: EndCondition = "axially_free"
+    twist_deg: float = Field(20.0, gt=0.0, le=60.0)
+    twist_steps: int = Field(4, ge=1)
+    twist_signs: Literal["auto", "both", "positive"] = "auto"
+    bend_force: float = Field(3000.0, gt=0.0)
+    bend_moment: float = Field(1500.0, gt=0.0)
+    bend_steps: int = Field(3, ge=1)
+    tol: float = Field(1e-9, gt=0.0)  # energy increment [J]
+    max_iter: int = Field(30, ge=1)
+    max_cuts: int = Field(6, ge=0)
+    tie_stiffness: float = Field(1e4, gt=0.0)
+
+    def key(self) -> dict:
+        """JSON-ready dict (the part of the cache key that comes from the settings)."""
+        return self.model_dump(mode="json")
