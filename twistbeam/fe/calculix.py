@@ -83,13 +83,13 @@ def brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, dict[tuple, int]
     coords = []
     for r, y in enumerate(y_half):
         for j in range(len(pts)):
-            for l in range(3):
-                mids = (r % 2) + (j % 2) + (l == 1)
+            for lay in range(3):
+                mids = (r % 2) + (j % 2) + (lay == 1)
                 if mids > 1:
                     continue
-                off = (l - 1) * 0.5 * T
+                off = (lay - 1) * 0.5 * T
                 p = pts[j] + off * nrms[j]
-                index[(r, j, l)] = len(coords)
+                index[(r, j, lay)] = len(coords)
                 coords.append((p[0], y, p[1]))
     coords = np.array(coords)
     elems = []
@@ -153,7 +153,7 @@ def run_ccx_twist(mesh: BeamMesh, twist: float, end_condition: str = "axially_fr
     rotfixB = {"floating": [], "axially_free": [1, 3], "axially_fixed": [1, 3]}[end_condition]
     lines += [f"{refB}, {d}, {d}" for d in fixB] + [f"{rotB}, {d}, {d}" for d in rotfixB]
     dt = 1.0 / steps
-    lines += [f"*STEP, NLGEOM, INC={50 * steps}", "*STATIC, DIRECT" if False else "*STATIC",
+    lines += [f"*STEP, NLGEOM, INC={50 * steps}", "*STATIC",
               f"{dt:.6g}, 1.0, {dt / 64:.6g}, {dt:.6g}",
               "*BOUNDARY", f"{rotB}, 2, 2, {twist:.12g}",
               "*NODE PRINT, NSET=ROTS, TOTALS=NO", "U, RF", "*END STEP"]
@@ -167,7 +167,8 @@ def run_ccx_twist(mesh: BeamMesh, twist: float, end_condition: str = "axially_fr
     try:
         (wd / "twist.inp").write_text("\n".join(lines) + "\n")
         proc = subprocess.run([exe, "twist"], cwd=wd, capture_output=True, text=True,
-                              timeout=timeout, env={"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"})
+                              timeout=timeout,
+                              env={"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"})
         dat = (wd / "twist.dat").read_text() if (wd / "twist.dat").exists() else ""
         if proc.returncode != 0 or ("job finished" not in proc.stdout.lower() and not dat):
             raise RuntimeError(f"ccx failed (rc {proc.returncode}): {proc.stdout[-800:]}")

@@ -93,17 +93,17 @@ def cantilever_tip(section: Section, length: float, case: str, load: float) -> d
     """
     p = section.properties
     E = section.material.E
-    l = length
+    ln = length
     # curvature from moments about x and z: M = E [[Ix, -Ixz], [-Ixz, Iz]] kappa form; for
     # the sign bookkeeping below only the symmetric case is used (Ixz ~ 0 is checked).
     if abs(p.Ixz) > 1e-6 * math.sqrt(p.Ix * p.Iz):
         raise ValueError("cantilever_tip: closed form implemented for Ixz = 0 (L_upper == L_lower)")
     if case == "bend_fz":   # +Fz at tip: w_z > 0, rotation about x positive (y x z = x)
-        return {"u": load * l**3 / (3 * E * p.Ix), "rot": load * l**2 / (2 * E * p.Ix)}
+        return {"u": load * ln**3 / (3 * E * p.Ix), "rot": load * ln**2 / (2 * E * p.Ix)}
     if case == "bend_mx":   # +Mx: rotation about +x, tip rises (+z)
-        return {"u": load * l**2 / (2 * E * p.Ix), "rot": load * l / (E * p.Ix)}
+        return {"u": load * ln**2 / (2 * E * p.Ix), "rot": load * ln / (E * p.Ix)}
     if case == "bend_fx":   # +Fx at tip: u_x > 0, rotation about z negative
-        return {"u": load * l**3 / (3 * E * p.Iz), "rot": -load * l**2 / (2 * E * p.Iz)}
+        return {"u": load * ln**3 / (3 * E * p.Iz), "rot": -load * ln**2 / (2 * E * p.Iz)}
     if case == "bend_mz":   # +Mz: rotation about +z, tip moves -x
-        return {"u": -load * l**2 / (2 * E * p.Iz), "rot": load * l / (E * p.Iz)}
+        return {"u": -load * ln**2 / (2 * E * p.Iz), "rot": load * ln / (E * p.Iz)}
     raise ValueError(f"case = {case!r}: rule 'bend_fx | bend_fz | bend_mx | bend_mz'")

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import openseespy.opensees as ops
 
-from twistbeam.fe.rotation import RigidFit, fit_rigid
+from twistbeam.fe.rotation import RigidFit, fit_rigid, fit_small
 from twistbeam.fe.ties import add_spokes
 from twistbeam.mesh import BeamMesh
 
@@ -60,9 +60,12 @@ class FEModel:
         return np.array([ops.nodeDisp(i + 1) for i in range(self.n_nodes)])
 
     def ring_fit(self, k: int, u: np.ndarray) -> RigidFit:
-        """Kabsch fit of station k's ring, current vs initial positions."""
+        """Kabsch fit of station k's ring, current vs initial positions (the linearised
+        least-squares rigid motion for the small-displacement run)."""
         idx = self.mesh.ring(k)
         X = self.mesh.nodes[idx]
+        if self.linear:
+            return fit_small(X, u[idx, :3])
         return fit_rigid(X, X + u[idx, :3])
 
     def cut_resultant(self, k: int, u: np.ndarray, fit: RigidFit) -> tuple[np.ndarray, np.ndarray]:

@@ -47,7 +47,8 @@ OPTIONAL_ARRAYS = ("node_displacement",)
 
 def _plain(v):
     """Deep copy of JSON-like metadata (dicts, lists, numbers)."""
-    return json.loads(json.dumps(v, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+    return json.loads(json.dumps(
+        v, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
 
 
 @dataclass
@@ -89,7 +90,8 @@ class VirtualTestResult:
         """Write `<stem>.npz` then `<stem>.json` atomically (the JSON marks completion)."""
         stem = Path(stem)
         arrays = {k: getattr(self, k) for k in ARRAY_FIELDS}
-        arrays.update({k: getattr(self, k) for k in OPTIONAL_ARRAYS if getattr(self, k) is not None})
+        arrays.update({k: getattr(self, k) for k in OPTIONAL_ARRAYS
+                       if getattr(self, k) is not None})
         atomic_write_npz(stem.with_suffix(".npz"), **arrays)
         atomic_write_json(stem.with_suffix(".json"), self.meta())
 

@@ -58,3 +58,27 @@ def fit_rigid(X: np.ndarray, x: np.ndarray) -> RigidFit:
     res = B - A @ R.T
     rms = float(np.sqrt(np.mean(np.sum(res**2, axis=1))))
     return RigidFit(R=R, rotvec=Rotation.from_matrix(R).as_rotvec(), c0=c0, c=c, residual=rms)
+
+
+def fit_small(X: np.ndarray, u: np.ndarray) -> RigidFit:
+    """Least-squares *infinitesimal* rigid motion u_i = t + w x (X_i - c0) of a ring.
+
+    For small-displacement (linear) runs, whose displacement field of a "rotation" is the
+    linearised one: the Kabsch fit of X + u would read atan(w) instead of w (4 % low at
+    20 deg). The returned rotvec is w; R is the rotation matrix of w (for applying the fit).
+    """
+    X = np.asarray(X, dtype=float)
+    u = np.asarray(u, dtype=float)
+    c0 = X.mean(axis=0)
+    A = X - c0
+    ub = u.mean(axis=0)
+    # u_i - ub = w x A_i = -A_i x w = -[A_i]_x w
+    rows = []
+    for a in A:
+        rows.append(np.array([[0.0, a[2], -a[1]], [-a[2], 0.0, a[0]], [a[1], -a[0], 0.0]]))
+    M = np.vstack(rows)
+    w, *_ = np.linalg.lstsq(M, (u - ub).ravel(), rcond=None)
+    res = (u - ub) - (M @ w).reshape(-1, 3)
+    rms = float(np.sqrt(np.mean(np.sum(res**2, axis=1))))
+    return RigidFit(R=Rotation.from_rotvec(w).as_matrix(), rotvec=w, c0=c0, c=c0 + ub,
+                    residual=rms)

@@ -65,13 +65,13 @@ def twist_figures(design: Design, settings: FESettings, cache_dir=None) -> dict:
 def bending_figures(design: Design, settings: FESettings, cache_dir=None) -> dict:
     """(c): tip displacement along the load and rotation about the bending axis vs EB."""
     sec = Section(design)
-    l = 0.5 * sec.template.length
+    half = 0.5 * sec.template.length
     tests = ["bend_fx", "bend_fz", "bend_mx", "bend_mz"]
     res = run_virtual_tests(design, settings, tests=tests, cache_dir=cache_dir)
     out = {}
     for t in tests:
         r = res[t]
-        ref = cf.cantilever_tip(sec, l, t, float(r.load[-1]))
+        ref = cf.cantilever_tip(sec, half, t, float(r.load[-1]))
         comp = 0 if t in ("bend_fx", "bend_mz") else 2
         axis = 2 if t in ("bend_fx", "bend_mz") else 0
         u = float(r.ref_displacement[-1, 1, comp])
@@ -197,8 +197,9 @@ def _markdown(f: dict) -> str:
         L.append(f"| {ec} | {t['K_fe']:.2f} | {t['K_cf_J_section']:.2f} | "
                  f"{_pct(t['K_fe'] / t['K_cf_J_section'] - 1)} | {t['K_cf_J_thin']:.2f} | "
                  f"{_pct(t['K_fe'] / t['K_cf_J_thin'] - 1)} | {t['GJ_over_L']:.2f} |")
-    L += ["", "The shell model's St Venant stiffness is the thin-walled one (sum b t^3 / 3 over the "
-          "midline): its free edges carry no boundary-layer correction, which sectionproperties' "
+    L += ["", "The shell model's St Venant stiffness is close to the thin-walled one (sum b t^3/3 "
+          "over the midline): its free edges carry no boundary-layer correction, which "
+          "sectionproperties' "
           "J includes. The thin-walled column is the like-for-like check.", "",
           "## (b) Stiffening ratio, secant at full twist / initial, vs Wagner", "",
           "| end condition | twist [deg] | moment [N m] | ratio FE | ratio Wagner | diff |",
@@ -240,5 +241,6 @@ def _markdown(f: dict) -> str:
     else:
         L.append(f"Moment at {c['twist_ccx_deg']:.2f} deg: CalculiX {c['moment_ccx_Nm']:.2f} N m, "
                  f"OpenSees {c['moment_opensees_Nm']:.2f} N m, difference "
-                 f"{_pct(c['difference'])} ({c['ccx_elements']} bricks, {c['ccx_wall_time_s']:.1f} s).")
+                 f"{_pct(c['difference'])} ({c['ccx_elements']} bricks, "
+                 f"{c['ccx_wall_time_s']:.1f} s).")
     return "\n".join(L) + "\n"

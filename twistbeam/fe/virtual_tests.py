@@ -10,10 +10,11 @@
   node, which carries +bend_force along x or z, or +bend_moment about x or z, ramped by load
   control in bend_steps equal steps.
 
-Newton with automatic step cutting: a failed step is halved (up to max_cuts times) and the
-step grows back after a success. If a step still fails, `FEConvergenceError` names the test,
-the load level reached and the design, and carries the partial result (every converged step,
-flagged `info['partial'] = True`), which `run_virtual_tests` saves next to the cache.
+Newton with automatic step cutting: a failed step is halved (up to max_cuts consecutive
+times, and never below 1/2^max_cuts of the nominal step) and grows back after a success.
+If a step still fails, `FEConvergenceError` names the test, the load level reached and the
+design, and carries the partial result (every converged step, flagged
+`info['partial'] = True`), which `run_virtual_tests` saves next to the cache.
 """
 
 from __future__ import annotations
@@ -149,8 +150,9 @@ def _drive(levels: list[float], current: Callable[[], float],
     """
     stats = {"attempts": 0, "converged": 0, "cuts": 0}
     for target in levels:
-        step = target - current()
-        cuts_here = 0
+        nominal = target - current()
+        step = nominal
+        cuts_here = 0  # consecutive failures
         while abs(target - current()) > 1e-12 * max(1.0, abs(target)):
             remaining = target - current()
             if abs(step) > abs(remaining):
@@ -161,11 +163,16 @@ def _drive(levels: list[float], current: Callable[[], float],
             if ok == 0:
                 stats["converged"] += 1
                 on_converged()
-                step *= 2.0  # grow back after a cut
+                cuts_here = 0
+                step = 2.0 * step if abs(2.0 * step) <= abs(nominal) else nominal  # grow back
             else:
                 cuts_here += 1
                 stats["cuts"] += 1
-                if cuts_here > settings.max_cuts:
+                # give up after max_cuts consecutive halvings, or once the step has shrunk
+                # below nominal / 2^max_cuts (no creeping towards the target in ever
+                # smaller steps)
+                if cuts_here > settings.max_cuts or (
+                        abs(step) * 0.5 < abs(nominal) * 0.5**settings.max_cuts * (1 - 1e-9)):
                     raise _StepFailedError(current(), target, stats)
                 step *= 0.5
     return stats
@@ -228,42 +235,55 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
                   "order": "load ascending; the unloaded state is at info['zero_index']",
                   "stats": {}}
     for sgn in signs:
-        model = build_model(mesh, linear=linear, tie_low=True, tie_high=True,
-                            tie_stiffness=settings.tie_stiffness)
-        a, b = model.ref_tags
-        ops.fix(a, 1, 1, 1, 1, 1, 1)
-        ops.fix(b, *TWIST_END_FIXITY[settings.end_condition])
-        ops.timeSeries("Linear", 1)
-        ops.pattern("Plain", 1, 1)
-        ops.load(b, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)  # unit moment: load factor = moment [N m]
-        _analysis(settings)
-        info["n_dof"] = model.n_dof()
-        rec = _Recorder(model)
-
-        def applied() -> np.ndarray:
-            return np.array([0.0, 0.0, 0.0, 0.0, ops.getLoadFactor(1), 0.0])
-
-        def on_conv(rec=rec, applied=applied) -> None:
-            rec.record(ops.getLoadFactor(1), np.vstack([np.zeros(6), applied()]))
-
-        rec.record(0.0, np.zeros((2, 6)))
-
-        def current(b=b) -> float:
-            return float(ops.nodeDisp(b, 5))
-
-        def set_incr(d: float, b=b) -> None:
-            ops.integrator("DisplacementControl", b, 5, d)
-
         levels = _levels(settings.twist_steps, sgn * theta, first_factor)
-        try:
-            stats = _drive(levels, current, set_incr, on_conv, settings)
-        except _StepFailedError as e:
-            branches.append(rec)
-            res = _merge_twist(design, settings, linear, mesh, branches, t0, info)
-            res.info["partial"] = True
-            raise FEConvergenceError("twist" + ("-linear" if linear else ""), design_mm(design),
-                                     np.degrees(e.reached), np.degrees(e.target), "deg twist",
-                                     res, f"{e.stats['cuts']} step cuts") from None
+        # 'restart': every level solved from the unloaded state in one step (elastic, so
+        # path independent); 'continuation': one ramp through all levels.
+        runs = ([[lv] for lv in levels] if settings.twist_path == "restart" and not linear
+                else [levels])
+        rec = None
+        stats = {"attempts": 0, "converged": 0, "cuts": 0}
+        for run_levels in runs:
+            model = build_model(mesh, linear=linear, tie_low=True, tie_high=True,
+                                tie_stiffness=settings.tie_stiffness)
+            a, b = model.ref_tags
+            ops.fix(a, 1, 1, 1, 1, 1, 1)
+            ops.fix(b, *TWIST_END_FIXITY[settings.end_condition])
+            ops.timeSeries("Linear", 1)
+            ops.pattern("Plain", 1, 1)
+            ops.load(b, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)  # unit moment: load factor = moment
+            _analysis(settings)
+            info["n_dof"] = model.n_dof()
+            if rec is None:
+                rec = _Recorder(model)
+                rec.record(0.0, np.zeros((2, 6)))
+            rec.model = model
+            final_only = len(run_levels) == 1 and len(runs) > 1
+            targets = set(run_levels)
+
+            def on_conv(rec=rec, b=b, final_only=final_only, targets=targets) -> None:
+                lam = ops.getLoadFactor(1)
+                if final_only and float(ops.nodeDisp(b, 5)) not in targets:
+                    return  # intermediate state of a cut restart step: not a requested level
+                rec.record(lam, np.vstack([np.zeros(6), [0.0, 0.0, 0.0, 0.0, lam, 0.0]]))
+
+            def current(b=b) -> float:
+                return float(ops.nodeDisp(b, 5))
+
+            def set_incr(d: float, b=b) -> None:
+                ops.integrator("DisplacementControl", b, 5, d)
+
+            try:
+                st = _drive(run_levels, current, set_incr, on_conv, settings)
+            except _StepFailedError as e:
+                branches.append(rec)
+                res = _merge_twist(design, settings, linear, mesh, branches, t0, info)
+                res.info["partial"] = True
+                raise FEConvergenceError("twist" + ("-linear" if linear else ""),
+                                         design_mm(design), np.degrees(e.reached),
+                                         np.degrees(e.target), "deg twist", res,
+                                         f"{e.stats['cuts']} step cuts") from None
+            for k in stats:
+                stats[k] += st[k]
         info["stats"]["+" if sgn > 0 else "-"] = stats
         branches.append(rec)
     if settings.twist_signs == "auto" and symmetric:
