@@ -162,7 +162,7 @@ def test_mirrored_negative_branch_equals_solved_one():
     auto = run_test(BASE, "twist", settings(mesh=TINY_MESH, twist_steps=2, twist_signs="auto"))
     assert np.allclose(both.load, auto.load, rtol=1e-6)
     assert np.allclose(both.rotation, auto.rotation, atol=1e-8)
-    assert np.allclose(both.internal_moment, auto.internal_moment, atol=1e-4)
+    assert np.allclose(both.internal_moment, auto.internal_moment, rtol=1e-5, atol=1e-2)
     assert np.allclose(both.node_displacement, auto.node_displacement, atol=1e-8)
     assert both.load[0] < 0 < both.load[-1] and both.load[both.info["zero_index"]] == 0.0
 

@@ -4,7 +4,7 @@ Key = content_hash of (design in mm, FE settings, test name, linear flag, code v
 code version hashes the FE, mesh, section and design sources, so any change to the physics
 invalidates the cache. Files: `<cache_dir>/fe/<key>.json` + `.npz`, written atomically, the
 JSON last (its presence marks a complete entry). Partial results of a failed test go to
-`<key>.partial.json/.npz` and are never read back as a cache hit.
+`<key>-partial.json/.npz` and are never read back as a cache hit.
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ def cache_key(design_mm: dict, settings: dict, test: str, linear: bool, code_ver
 
 
 def stem(cache_dir: Path, key: str, partial: bool = False) -> Path:
-    return Path(cache_dir) / "fe" / (key + (".partial" if partial else ""))
+    # no dot in the stem: the .json/.npz suffixes are added with Path.with_suffix
+    return Path(cache_dir) / "fe" / (key + ("-partial" if partial else ""))
 
 
 def lookup(cache_dir: Path, key: str) -> VirtualTestResult | None:

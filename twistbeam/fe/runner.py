@@ -39,7 +39,7 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
     settings: FESettings (default FESettings()); tests: subset of TEST_NAMES; cache_dir:
     default $TWISTBEAM_CACHE or ~/.cache/twistbeam; processes: parallel worker processes;
     linear: small-displacement run of the same model. Returns {test name: result}.
-    Raises FEConvergenceError (after saving the converged part as `<key>.partial.*` in the
+    Raises FEConvergenceError (after saving the converged part as `<key>-partial.*` in the
     cache folder, path in `.partial_path`) if a test fails; tests that converged are cached.
     """
     settings = settings or FESettings()

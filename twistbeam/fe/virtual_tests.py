@@ -257,14 +257,15 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
                 rec = _Recorder(model)
                 rec.record(0.0, np.zeros((2, 6)))
             rec.model = model
-            final_only = len(run_levels) == 1 and len(runs) > 1
-            targets = set(run_levels)
+            final_only = settings.twist_path == "restart" and not linear
 
-            def on_conv(rec=rec, b=b, final_only=final_only, targets=targets) -> None:
+            def record(rec=rec) -> None:
                 lam = ops.getLoadFactor(1)
-                if final_only and float(ops.nodeDisp(b, 5)) not in targets:
-                    return  # intermediate state of a cut restart step: not a requested level
                 rec.record(lam, np.vstack([np.zeros(6), [0.0, 0.0, 0.0, 0.0, lam, 0.0]]))
+
+            def on_conv(record=record, final_only=final_only) -> None:
+                if not final_only:  # restart mode records the requested level only (below)
+                    record()
 
             def current(b=b) -> float:
                 return float(ops.nodeDisp(b, 5))
@@ -282,6 +283,8 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
                                          design_mm(design), np.degrees(e.reached),
                                          np.degrees(e.target), "deg twist", res,
                                          f"{e.stats['cuts']} step cuts") from None
+            if final_only:
+                record()
             for k in stats:
                 stats[k] += st[k]
         info["stats"]["+" if sgn > 0 else "-"] = stats
