@@ -12,6 +12,7 @@ COMMAND_MODULES = [
     "twistbeam.cli.kc_cmd",
     "twistbeam.cli.app_cmd",
     "twistbeam.cli.lumped_cmd",
+    "twistbeam.cli.fe_cmd",
 ]
 
 
