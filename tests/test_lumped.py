@@ -24,7 +24,7 @@ from twistbeam.lumped import (
 from twistbeam.lumped.chain_statics import bending_tip, twist_end
 from twistbeam.lumped.hinges import hinge_angles, hinge_spans
 from twistbeam.lumped.synthetic import beam_theory_results
-from twistbeam.lumped.twist_fit import fit_eq1, fold_points, invert
+from twistbeam.lumped.twist_fit import fit_eq1, fold_branches, fold_points, invert
 from twistbeam.mesh import MeshSettings
 from twistbeam.section import Section
 
@@ -140,6 +140,40 @@ def test_eq1_fit_recovers_its_own_parameters():
 def test_fold_points_rejects_non_springs():
     with pytest.raises(ValueError, match="against its moment"):
         fold_points(np.array([0.0, 0.1, -0.2]), np.array([0.0, 1.0, 2.0]))
+
+
+def test_fold_points_roundoff_origin_is_not_a_violation():
+    """Real FE: the unloaded step carries round-off of either sign (measured theta 1e-63 rad
+    with M -3e-7 N m; -2e-17 rad with +1.8e-6 N m)."""
+    th = np.array([-2e-2, -1e-2, -2.07e-17, 1e-2, 2e-2])
+    m = np.array([-230.0, -110.0, 1.8e-6, 110.0, 230.0])
+    x, f = fold_points(th, m)
+    np.testing.assert_allclose(x, [0, 1e-2, 2e-2])
+    np.testing.assert_allclose(f, [0, 110, 230])
+    with pytest.raises(ValueError, match="against its moment"):   # a real violation still fails
+        fold_points(np.array([0.0, 1e-2, -1e-4]), np.array([0.0, 110.0, 5.0]))
+
+
+def test_fold_branches_averages_asymmetric_branches_at_equal_angle():
+    """Displacement control on an asymmetric section: the - branch reaches other angles and
+    moments than the +; each branch is its own monotone curve, averaged at equal angle."""
+    sp = TwistSpring(kind="eq1", k=500.0, a=8000.0, b=1.6, c1=0.004, c2=0.009)
+    tp = np.array([0.005, 0.010, 0.015, 0.0200])
+    tn = np.array([0.0049, 0.0099, 0.0149, 0.0201])      # slightly different angles
+    mp, mn = 1.01 * sp.moment(tp), 0.99 * sp.moment(tn)  # +-1 % branch asymmetry
+    fp = fold_branches(np.concatenate([-tn[::-1], [0.0], tp]),
+                       np.concatenate([-mn[::-1], [0.0], mp]))
+    assert fp.n_positive == 4 and fp.n_negative == 4
+    assert fp.common_angle == pytest.approx(0.0200)
+    assert np.all(np.diff(fp.x) > 0) and np.all(np.diff(fp.f) > 0)
+    # the average is the mid curve within the PCHIP interpolation error of 4 points across
+    # Eq. 1's kink at c1 (0.34 % at the first point)
+    np.testing.assert_allclose(fp.f[1:], sp.moment(fp.x[1:]), rtol=5e-3)
+    assert fp.asymmetry_max_rel == pytest.approx(0.02, rel=0.1)
+    assert fp.x[-1] == pytest.approx(0.0201)   # the longer branch's last point is kept
+    # pairing by |M| (the old rule) would have raised here; by load step it is 1 % off
+    with pytest.raises(ValueError, match="negative twist branch"):
+        fold_branches(np.array([-0.01, -0.02, -0.015]), np.array([-1.0, -3.0, -3.5]))
 
 
 def test_invert_is_inverse():

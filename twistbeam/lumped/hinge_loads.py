@@ -33,6 +33,13 @@ BENDING_TESTS: dict[str, tuple[str, int, str]] = {
 }
 
 
+def loaded_steps(load: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
+    """Mask of the loaded steps: |load| > rtol max|load| (the unloaded state carries solver
+    round-off, e.g. a reaction of 1e-6 N m in a 229 N m twist test)."""
+    q = np.abs(np.asarray(load, float))
+    return q > rtol * q.max()
+
+
 def n_links_of(result: VirtualTestResult) -> int:
     """Number of links n of the mesh a result was computed on: every test ends at the
     high-y end, station 2n."""

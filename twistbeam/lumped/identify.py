@@ -27,12 +27,13 @@ from twistbeam.lumped.chain_statics import bending_tip, twist_end
 from twistbeam.lumped.hinge_loads import (
     BENDING_TESTS,
     hinge_curves,
+    loaded_steps,
     n_links_of,
     secant_fit,
 )
 from twistbeam.lumped.hinges import end_to_end
 from twistbeam.lumped.mass import link_mass_properties
-from twistbeam.lumped.twist_fit import fit_eq1, fold_points, table_spring
+from twistbeam.lumped.twist_fit import FoldedPoints, fit_eq1, fold_branches, table_spring
 from twistbeam.section import Section
 
 REQUIRED_TESTS = ("twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz")
@@ -94,10 +95,15 @@ def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
 
 def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[float, float],
                  source: str = "statics"):
-    """Per hinge of the whole beam: folded (angle [rad], moment [N m]) points of the twist test,
-    and the HingeCurves they came from."""
+    """Per hinge of the whole beam: the folded twist-test points (`FoldedPoints`: angle [rad],
+    moment [N m], branch asymmetry), and the HingeCurves they came from."""
     cur = hinge_curves(results["twist"], n, ref_xz, source, "hinge")
-    pts = [fold_points(cur.angles[:, h, 1], cur.moments[:, h, 1]) for h in range(len(cur.spans))]
+    pts: list[FoldedPoints] = []
+    for h, sp in enumerate(cur.spans):
+        try:
+            pts.append(fold_branches(cur.angles[:, h, 1], cur.moments[:, h, 1]))
+        except ValueError as e:
+            raise ValueError(f"twist test, hinge {sp.i}: {e}") from None
     return pts, cur
 
 
@@ -140,7 +146,8 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
 
     pts, tcur = twist_points(results, n, ref_xz, s.moment_source)
     springs_eq1, springs_tab, res_eq1 = [], [], []
-    for x, f in pts:
+    for fp in pts:
+        x, f = fp.x, fp.f
         e, r = fit_eq1(x, f)
         springs_eq1.append(e)
         res_eq1.append(r.as_dict())
@@ -173,6 +180,11 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
         "twist_telescoping_max_rad": float(np.abs(sum_h - fe_end).max()),
         "eq1_fit_residual": res_eq1,
         "eq1_fit_residual_rms_max": float(max(r["rms"] for r in res_eq1)),
+        "twist_branches": {"n_positive": pts[0].n_positive, "n_negative": pts[0].n_negative},
+        # + vs - twist branch at equal hinge angle, |dM| / max|M| (0: one branch, or an
+        # exactly mirrored one); the odd spring is their average
+        "twist_branch_asymmetry": [fp.asymmetry_max_rel for fp in pts],
+        "twist_branch_asymmetry_max": float(max(fp.asymmetry_max_rel for fp in pts)),
         "bending_stiffness": {k: {c: v.tolist() for c, v in d.items()} for k, d in bend.items()},
     }
     for form in ("table", "eq1"):
@@ -205,7 +217,7 @@ def chain_twist_error(beam: LumpedBeam, moments: np.ndarray, fe_end: np.ndarray)
     """Chain (closed-form statics) end twist vs FE end twist at each loaded step:
     largest relative error [-] and largest absolute error [deg]."""
     m = np.asarray(moments, float)
-    sel = np.abs(m) > 0
+    sel = loaded_steps(m)
     ch = twist_end(beam, m[sel])
     fe = np.asarray(fe_end)[sel]
     return {"max_rel": float(np.max(np.abs(ch - fe) / np.abs(fe))),
@@ -218,7 +230,7 @@ def chain_bending_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult]
     out = {}
     for test, (_, comp, _) in BENDING_TESTS.items():
         r = results[test]
-        sel = np.abs(r.load) > 0
+        sel = loaded_steps(r.load)
         d, rot = bending_tip(beam, test, r.load[sel])
         dcomp = 2 if comp == 0 else 0
         fe_d = r.ref_displacement[sel, 1, dcomp]

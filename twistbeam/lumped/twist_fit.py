@@ -1,9 +1,10 @@
 """Twist (y) spring of one hinge from its moment-angle points: Eq. 1 fit or PCHIP table.
 
 Input: hinge angles theta_p [rad] and hinge moments M_p [N m] at the twist test's load steps.
-The spring is odd in theta (a prismatic beam's twist response is: mirroring the beam about
-its mid-plane turns +theta into -theta), so both branches are folded onto theta >= 0; where
-both signs were loaded, the two branches are averaged at equal |M|.
+The spring is odd in theta (the contract's TwistSpring is), so both branches are folded onto
+theta >= 0; where both signs were loaded, the two branches are averaged at equal angle (see
+`fold_branches`) and their difference is reported: for an asymmetric section the FE twist
+response is not exactly odd.
 """
 
 from __future__ import annotations
@@ -30,37 +31,109 @@ class FitResidual:
         return asdict(self)
 
 
-def fold_points(theta: np.ndarray, moment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Points (x >= 0, f >= 0) sorted by x, starting with (0, 0), duplicates merged.
+@dataclass(frozen=True)
+class FoldedPoints:
+    """Moment-angle points of one hinge folded onto theta >= 0.
 
-    theta [rad], moment [N m] (any signs, the unloaded state may be included). Points with
-    theta M < 0 (a hinge turning against its moment) raise: that is not a spring.
+    x [rad], f [N m]: strictly increasing, starting with (0, 0).
+    n_positive, n_negative: loaded points on the + and - twist branch.
+    common_angle: largest |theta| both branches reach [rad] (0 if only one branch).
+    asymmetry_max_rel: largest |M+(x) - M-(x)| / max|M| over the common range [-] (the
+        two branches compared at equal angle by interpolation; 0 if only one branch).
+    """
+
+    x: np.ndarray
+    f: np.ndarray
+    n_positive: int
+    n_negative: int
+    common_angle: float
+    asymmetry_max_rel: float
+
+
+def _branch(x: np.ndarray, f: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """One branch's loaded points (|theta|, |M|) sorted by angle; must be strictly monotone."""
+    o = np.argsort(x, kind="stable")
+    x, f = x[o], f[o]
+    if np.any(np.diff(x) <= 0) or np.any(np.diff(f) <= 0):
+        bad = int(np.flatnonzero((np.diff(x) <= 0) | (np.diff(f) <= 0))[0])
+        raise ValueError(f"{name} twist branch: points (theta {x[bad]:.6g}, M {f[bad]:.6g}) and "
+                         f"(theta {x[bad + 1]:.6g}, M {f[bad + 1]:.6g}) [rad, N m] are not "
+                         "strictly increasing: rule 'a twist spring is monotone'")
+    return x, f
+
+
+def _through_origin(x: np.ndarray, f: np.ndarray):
+    from scipy.interpolate import PchipInterpolator
+
+    return PchipInterpolator(np.concatenate([[0.0], x]), np.concatenate([[0.0], f]))
+
+
+def fold_branches(theta: np.ndarray, moment: np.ndarray, rtol: float = 1e-6) -> FoldedPoints:
+    """Fold a hinge's moment-angle points (any signs) onto one odd spring curve.
+
+    theta [rad], moment [N m] at the load steps (the unloaded state may be included).
+    - Round-off points: |M| <= rtol max|M| AND |theta| <= rtol max|theta| are the origin
+      (the unloaded step carries solver round-off of either sign).
+    - Any other point with theta M <= 0 (a hinge standing still under load, or turning
+      against its moment) raises: that is not a spring.
+    - The + and - branches are folded separately and each must be strictly increasing.
+    - Both branches present: they are averaged at equal angle (each branch interpolated
+      monotonically (PCHIP through the origin) at the shorter branch's angles); beyond the
+      shorter branch's range the longer branch's own points are kept, shifted by half the
+      branches' difference at the common end (the shorter branch continued parallel to the
+      longer one), so the curve stays continuous and monotone. Displacement control
+      of an asymmetric section gives slightly different angles and moments on the two
+      branches, so pairing them by load step or by |M| would be wrong.
     """
     th = np.asarray(theta, float).ravel()
     m = np.asarray(moment, float).ravel()
     if th.shape != m.shape:
         raise ValueError("theta and moment: rule 'same length'")
-    bad = (th * m < 0) & (np.abs(m) > 1e-9 * max(np.abs(m).max(), 1e-300))
+    if th.size == 0 or not (np.all(np.isfinite(th)) and np.all(np.isfinite(m))):
+        raise ValueError("theta and moment: rule 'finite, at least one loaded point'")
+    sm, st = float(np.abs(m).max()), float(np.abs(th).max())
+    if sm == 0 or st == 0:
+        raise ValueError("hinge: no loaded point (all moments or all angles zero): rule "
+                         "'a loaded twist test'")
+    origin = (np.abs(m) <= rtol * sm) & (np.abs(th) <= rtol * st)
+    th, m = th[~origin], m[~origin]
+    bad = th * m <= 0
     if np.any(bad):
         raise ValueError(f"hinge turns against its moment at {int(bad.sum())} load steps "
-                         f"(theta {th[bad][:3]} rad, M {m[bad][:3]} N m): rule 'theta M >= 0'")
-    keep = np.abs(m) > 0
-    x, f = np.abs(th[keep]), np.abs(m[keep])
-    # average the two branches at equal |M| (loads are usually symmetric +-M)
-    key = np.round(f / f.max(), 9)
-    ux = []
-    uf = []
-    for kv in np.unique(key):
-        s = key == kv
-        ux.append(x[s].mean())
-        uf.append(f[s].mean())
-    ux, uf = np.asarray(ux), np.asarray(uf)
-    order = np.argsort(ux)
-    ux, uf = ux[order], uf[order]
-    if np.any(np.diff(ux) <= 0) or np.any(np.diff(uf) <= 0):
-        raise ValueError("hinge moment-angle points are not strictly increasing: rule "
-                         "'a twist spring is monotone'")
-    return np.concatenate([[0.0], ux]), np.concatenate([[0.0], uf])
+                         f"(theta {th[bad][:3]} rad, M {m[bad][:3]} N m): rule 'theta M > 0 "
+                         f"away from the origin (|M| > {rtol:g} max|M| or |theta| > {rtol:g} "
+                         "max|theta|)'")
+    pos = th > 0
+    branches = [_branch(np.abs(th[s]), np.abs(m[s]), name)
+                for s, name in ((pos, "positive"), (~pos, "negative")) if np.any(s)]
+    npos, nneg = int(pos.sum()), int((~pos).sum())
+    if len(branches) == 1:
+        x, f = branches[0]
+        common, asym = 0.0, 0.0
+    else:
+        (xa, fa), (xb, fb) = sorted(branches, key=lambda b: b[0][-1])  # a: shorter reach
+        common = float(xa[-1])
+        fb_at_a = _through_origin(xb, fb)(xa)
+        fa_at_b = _through_origin(xa, fa)(xb[xb <= common])
+        asym = float(max(np.abs(fb_at_a - fa).max(),
+                         np.abs(fa_at_b - fb[xb <= common]).max(initial=0.0)) / sm)
+        # beyond the common range the shorter branch is continued parallel to the longer
+        # one (its offset at the common end kept), so the average stays continuous
+        beyond = xb > common
+        offset = 0.5 * (fb_at_a[-1] - fa[-1])
+        x = np.concatenate([xa, xb[beyond]])
+        f = np.concatenate([0.5 * (fa + fb_at_a), fb[beyond] - offset])
+        x, f = _branch(x, f, "averaged")
+    return FoldedPoints(x=np.concatenate([[0.0], x]), f=np.concatenate([[0.0], f]),
+                        n_positive=npos, n_negative=nneg, common_angle=common,
+                        asymmetry_max_rel=asym)
+
+
+def fold_points(theta: np.ndarray, moment: np.ndarray,
+                rtol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """(x >= 0, f >= 0) of `fold_branches`: sorted, starting with (0, 0)."""
+    fp = fold_branches(theta, moment, rtol)
+    return fp.x, fp.f
 
 
 def residual(spring: TwistSpring, x: np.ndarray, f: np.ndarray) -> FitResidual:

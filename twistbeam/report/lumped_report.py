@@ -20,7 +20,12 @@ from twistbeam.fe.results import VirtualTestResult
 from twistbeam.io import atomic_write_json, atomic_write_text
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.lumped.chain_statics import bending_tip, half_test_beam, twist_end
-from twistbeam.lumped.hinge_loads import BENDING_TESTS, hinge_curves, tangent_stiffness
+from twistbeam.lumped.hinge_loads import (
+    BENDING_TESTS,
+    hinge_curves,
+    loaded_steps,
+    tangent_stiffness,
+)
 from twistbeam.lumped.hinges import end_to_end
 from twistbeam.lumped.identify import (
     IdentifySettings,
@@ -42,7 +47,7 @@ def chain_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult],
     """Largest relative error over the loaded steps, per test and per chain solver."""
     out: dict = {}
     r = results["twist"]
-    sel = r.load != 0
+    sel = loaded_steps(r.load)
     fe_end = end_to_end(np.asarray(r.rotation, float))[sel, 1]
     row = {}
     for form in ("table", "eq1"):
@@ -59,7 +64,7 @@ def chain_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult],
     out["twist"] = row
     for test, (_, comp, _) in BENDING_TESTS.items():
         rb = results[test]
-        sel = rb.load != 0
+        sel = loaded_steps(rb.load)
         dcomp = 2 if comp == 0 else 0
         fe_d, fe_r = rb.ref_displacement[sel, 1, dcomp], rb.ref_displacement[sel, 1, 3 + comp]
         d, rot = bending_tip(beam, test, rb.load[sel])
