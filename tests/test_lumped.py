@@ -334,50 +334,140 @@ def test_exudyn_chain_reproduces_synthetic_tests(synth24):
         assert out.rotation[0] == pytest.approx(cr[0], rel=1e-4)
 
 
-# -- real FE (coarse shell mesh; n = 24 so that the chain's own discretisation error, 0.7 % in
-# bending for a uniform beam, leaves room for the 2 % criterion) -----------------------------------
+# -- real FE ----------------------------------------------------------------------------------
+# One coarse shell run aligned with n = 48 links (96 element rows, 3/2/3 across; ~8 s on 2
+# cores), seen as n = 12, 24, 48 by `restation`: every n is compared with the SAME FE
+# solution, so the convergence in n is the chain's own. Cache in a tmp dir (module scope).
+FE_NS = (12, 24, 48)
+
+
 @pytest.fixture(scope="module")
-def fe24(base, tmp_path_factory):
+def fe48(base, tmp_path_factory):
     fe = pytest.importorskip("twistbeam.fe.runner", reason="FE branch not merged yet")
     from twistbeam.fe import FESettings, MeshSpec
+    from twistbeam.lumped.restation import restation_all
 
     d, _ = base
-    s = FESettings(mesh=MeshSpec(n_links=24, across_lower=3, across_arc=2, across_upper=3))
-    res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe"))
-    beam = build_lumped_beam(d, res, IdentifySettings(n=24, fe=s.model_dump(mode="json")))
-    return res, beam
+    s = FESettings(mesh=MeshSpec(n_links=48, across_lower=3, across_arc=2, across_upper=3))
+    res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe"), processes=2)
+    out = {}
+    for n in FE_NS:
+        rn = restation_all(res, n)
+        out[n] = (rn, build_lumped_beam(d, rn, IdentifySettings(n=n)))
+    return out
+
+
+def _fe_shear_share(r) -> float:
+    """Share of the FE tip deflection [-] that is not the integral of the section rotations
+    (transverse shear of the walls: a rigid-link chain with rotational hinges cannot have it)."""
+    comp = 2 if r.test == "bend_fz" else 0
+    rc, sgn = (0, 1.0) if comp == 2 else (2, -1.0)
+    y, th = r.station_y, r.rotation[-1, :, rc]
+    w_rot = sgn * np.trapezoid(th, y)
+    w = r.ref_displacement[-1, 1, comp]
+    return float((w - w_rot) / w)
 
 
 @pytest.mark.fe
-def test_fe_twist_chain_within_1pct(fe24):
-    res, beam = fe24
+@pytest.mark.parametrize("n", FE_NS)
+def test_fe_twist_chain_within_1pct(fe48, n):
+    from twistbeam.lumped.hinge_loads import loaded_steps
     from twistbeam.lumped.hinges import end_to_end
 
+    res, beam = fe48[n]
     r = res["twist"]
-    sel = r.load != 0
+    sel = loaded_steps(r.load)
+    assert sel.sum() >= 8 and (r.load[sel] < 0).sum() >= 4   # both branches, every level
     fe_end = end_to_end(r.rotation)[sel, 1]
     assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=0.02)
     chain = twist_end(beam, r.load[sel])
-    assert np.max(np.abs(chain / fe_end - 1)) < 0.01
+    assert np.max(np.abs(chain / fe_end - 1)) < 0.01      # measured 0.03 % (table)
     d = beam.provenance["identification"]
     assert d["twist_telescoping_max_rad"] < 1e-3 * np.abs(fe_end).max()
-    assert d["twist_chain_error_eq1"]["max_rel"] < 0.02
+    assert d["twist_chain_error_eq1"]["max_rel"] < 0.01   # measured <= 0.31 %
+    # the FE twist spring stiffens (Wagner), so a linear spring would be wrong
+    h = beam.hinges[n // 2].twist
+    assert h.moment(h.angles[-1]) / h.angles[-1] > 1.02 * h.initial_stiffness
 
 
 @pytest.mark.fe
-def test_fe_bending_chain_within_2pct(fe24):
-    _, beam = fe24
+@pytest.mark.parametrize("n", (24, 48))
+def test_fe_bending_rotation_and_moment_deflection_within_2pct(fe48, n):
+    _, beam = fe48[n]
     errs = beam.provenance["identification"]["bending_chain_error"]
     for test, e in errs.items():
-        assert e["deflection_max_rel"] < 0.02, test
         assert e["rotation_max_rel"] < 0.02, test
+    for test in ("bend_mx", "bend_mz", "bend_fx"):
+        assert errs[test]["deflection_max_rel"] < 0.02, test
 
 
 @pytest.mark.fe
-def test_fe_statics_moment_agrees_with_fe_internal_moment(fe24, base):
+@pytest.mark.xfail(strict=True, reason="FE shell walls have transverse shear (Timoshenko); the "
+                   "chain's rotational hinges cannot: bend_fz tip deflection 4.7 % short at "
+                   "n = 24 (docs/lumped.md)")
+def test_fe_bend_fz_deflection_within_2pct(fe48):
+    _, beam = fe48[24]
+    assert beam.provenance["identification"]["bending_chain_error"]["bend_fz"][
+        "deflection_max_rel"] < 0.02
+
+
+@pytest.mark.fe
+def test_fe_force_case_deflection_gap_is_the_shear_deflection(fe48):
+    """The chain's force-case deflection error is the FE's shear share (w - int theta dy),
+    up to the chain's 1/n^2 discretisation: the physics the chain lacks, measured."""
+    from twistbeam.lumped.hinge_loads import loaded_steps
+
+    res, beam = fe48[48]
+    for test, comp in (("bend_fz", 2), ("bend_fx", 0)):
+        r = res[test]
+        shear = _fe_shear_share(r)
+        sel = loaded_steps(r.load)
+        dch, _ = bending_tip(beam, test, r.load[sel])
+        short = 1 - dch[-1] / r.ref_displacement[sel, 1, comp][-1]
+        assert shear > 0.01                          # measured 5.1 % (fz), 1.3 % (fx)
+        assert short == pytest.approx(shear, abs=0.004)
+
+
+@pytest.mark.fe
+def test_fe_chain_converges_with_n(fe48):
+    """Chain vs the same FE: the discretisation errors (force-case rotation, moment-case
+    deflection) fall ~1/n^2; the twist error stays at the table's round-off."""
+    worst = {}
+    for n in FE_NS:
+        e = fe48[n][1].provenance["identification"]["bending_chain_error"]
+        worst[n] = max(e["bend_fz"]["rotation_max_rel"], e["bend_fx"]["rotation_max_rel"],
+                       e["bend_mx"]["deflection_max_rel"], e["bend_mz"]["deflection_max_rel"])
+    assert worst[12] > 2 * worst[24] > 4 * worst[48]   # measured 3.03, 0.95, 0.43 %
+
+
+@pytest.mark.fe
+def test_fe_asymmetric_section_both_twist_branches(tmp_path_factory):
+    """L_upper != L_lower: both twist branches are solved, their angles and moments differ;
+    folding per branch and averaging at equal angle gives an odd spring within 1 % of both."""
+    fe = pytest.importorskip("twistbeam.fe.runner", reason="FE branch not merged yet")
+    from twistbeam.fe import FESettings, MeshSpec
+    from twistbeam.lumped.hinge_loads import loaded_steps
+    from twistbeam.lumped.hinges import end_to_end
+
+    d = Design.from_mm(60.0, 110.0, 4.0, 30.0)
+    s = FESettings(mesh=MeshSpec(n_links=12, along_per_half_link=2, across_lower=3,
+                                 across_arc=2, across_upper=3))
+    res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe_asym"), processes=2)
+    r = res["twist"]
+    assert "negative_branch" not in r.info            # solved, not mirrored
+    beam = build_lumped_beam(d, res, IdentifySettings(n=12))
+    diag = beam.provenance["identification"]
+    assert diag["twist_branch_asymmetry_max"] > 1e-3  # a real asymmetry was averaged
+    sel = loaded_steps(r.load)
+    fe_end = end_to_end(r.rotation)[sel, 1]
+    assert np.max(np.abs(twist_end(beam, r.load[sel]) / fe_end - 1)) < 0.01
+
+
+@pytest.mark.fe
+def test_fe_statics_moment_agrees_with_fe_internal_moment(fe48, base):
     from twistbeam.lumped.hinge_loads import station_moments
 
-    res, _ = fe24
+    res, _ = fe48[24]
     ref = tuple(base[1].properties.shear_centre)
     r = res["bend_mx"]
     if not np.all(np.isfinite(r.internal_moment)):
