@@ -30,14 +30,17 @@ class MeshSettings:
     along_per_half_link: element rows between two consecutive stations (>= 1).
     across_lower, across_arc, across_upper: elements across the lower straight leg, the
         apex arc and the upper straight leg (>= 1 each).
-    Defaults: 48 elements along 1.2 m (enough per DESIGN.md section 7) and 16 across.
+    Defaults: 48 elements along 1.2 m (enough per DESIGN.md section 7) and 24 across
+    (9-6-9), chosen by the FE convergence study (docs/fe.md): against 96 x 24 elements the
+    baseline's 20 deg twist moment is +0.04 % (6-4-6: +0.28 %), the Mz tip rotation -0.07 %
+    (6-4-6: +0.49 %), the linear twist stiffness +0.03 % (6-4-6: +0.32 %).
     """
 
     n_links: int = 24
     along_per_half_link: int = 1
-    across_lower: int = 6
-    across_arc: int = 4
-    across_upper: int = 6
+    across_lower: int = 9
+    across_arc: int = 6
+    across_upper: int = 9
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_links, int) or self.n_links < 2:

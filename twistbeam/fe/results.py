@@ -6,6 +6,11 @@ thing the identification stage reads from the FE.
 
 Station numbering is the whole-beam numbering of `twistbeam.mesh`: k = 0 .. 2n, y_k = -L/2 +
 k L / (2 n); even k are link boundaries (hinges), odd k link mid-planes. Beam frame, SI units.
+
+Step order: bending tests start at the unloaded state (index 0); the twist test holds both
+signs ordered by load ascending, the unloaded state at `info['zero_index']`. `load` of the
+twist test is the moment about y at the high-y reference node [N m] (the low-y node is the
+fixed datum). Linear runs measure ring rotations as the least-squares infinitesimal rotation.
 """
 
 from __future__ import annotations
