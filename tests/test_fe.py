@@ -196,3 +196,15 @@ def test_result_roundtrip(tmp_path):
     q = VirtualTestResult.load(tmp_path / "r")
     assert q.test == "bend_mz" and np.array_equal(q.rotation, r.rotation)
     assert np.array_equal(q.load, r.load) and q.settings == r.settings
+
+
+@pytest.mark.fe
+def test_asymmetric_section_solves_both_signs():
+    d = type(BASE).from_mm(100.0, 70.0, 5.0, 15.0)
+    r = run_test(d, "twist", settings(mesh=TINY_MESH, twist_steps=1, twist_signs="auto"))
+    assert set(r.info["stats"]) == {"+", "-"} and "negative_branch" not in r.info
+    assert r.load[0] < 0.0 == r.load[r.info["zero_index"]] < r.load[-1]
+    th = end_twist(r)
+    assert math.degrees(th[0]) == pytest.approx(-20.0, abs=1e-3)
+    # nearly odd (Wagner's term is odd) but solved, not assumed
+    assert -r.load[0] == pytest.approx(r.load[-1], rel=0.02)
