@@ -392,40 +392,59 @@ def test_fe_twist_chain_within_1pct(fe48, n):
 
 @pytest.mark.fe
 @pytest.mark.parametrize("n", (24, 48))
-def test_fe_bending_rotation_and_moment_deflection_within_2pct(fe48, n):
+def test_fe_bending_all_within_2pct(fe48, n):
+    """With the hinges' shear springs the chain also has the walls' shear compliance."""
     _, beam = fe48[n]
     errs = beam.provenance["identification"]["bending_chain_error"]
     for test, e in errs.items():
+        assert e["deflection_max_rel"] < 0.02, test   # n = 24: bend_fz 0.36 % (4.7 % without)
         assert e["rotation_max_rel"] < 0.02, test
-    for test in ("bend_mx", "bend_mz", "bend_fx"):
-        assert errs[test]["deflection_max_rel"] < 0.02, test
 
 
 @pytest.mark.fe
-@pytest.mark.xfail(strict=True, reason="FE shell walls have transverse shear (Timoshenko); the "
-                   "chain's rotational hinges cannot: bend_fz tip deflection 4.7 % short at "
-                   "n = 24 (docs/lumped.md)")
-def test_fe_bend_fz_deflection_within_2pct(fe48):
-    _, beam = fe48[24]
-    assert beam.provenance["identification"]["bending_chain_error"]["bend_fz"][
-        "deflection_max_rel"] < 0.02
-
-
-@pytest.mark.fe
-def test_fe_force_case_deflection_gap_is_the_shear_deflection(fe48):
-    """The chain's force-case deflection error is the FE's shear share (w - int theta dy),
-    up to the chain's 1/n^2 discretisation: the physics the chain lacks, measured."""
+def test_fe_force_case_deflection_gap_is_the_shear_deflection(fe48, base):
+    """Without shear springs (the paper's chain) the force-case deflection falls short by the
+    FE's shear share (w - int theta dy) -- which the thin-walled closed form predicts."""
     from twistbeam.lumped.hinge_loads import loaded_steps
+    from twistbeam.lumped.shear import shear_compliance
 
-    res, beam = fe48[48]
-    for test, comp in (("bend_fz", 2), ("bend_fx", 0)):
+    d, s = base
+    res, _ = fe48[48]
+    paper = build_lumped_beam(d, res, IdentifySettings(n=48, shear_springs=False))
+    p, E = s.properties, s.material.E
+    c = shear_compliance(s)
+    for test, comp, inertia, cc in (("bend_fz", 2, p.Ix, c["z"]), ("bend_fx", 0, p.Iz, c["x"])):
         r = res[test]
         shear = _fe_shear_share(r)
+        w_b, w_s = 0.6**3 / (3 * E * inertia), 0.6 * cc      # per unit force
+        assert shear == pytest.approx(w_s / (w_b + w_s), rel=0.1)   # 5.1 vs 5.4 %, 1.3 vs 1.4 %
         sel = loaded_steps(r.load)
-        dch, _ = bending_tip(beam, test, r.load[sel])
+        dch, _ = bending_tip(paper, test, r.load[sel])
         short = 1 - dch[-1] / r.ref_displacement[sel, 1, comp][-1]
-        assert shear > 0.01                          # measured 5.1 % (fz), 1.3 % (fx)
+        assert shear > 0.01
         assert short == pytest.approx(shear, abs=0.004)
+
+
+@pytest.mark.fe
+@pytest.mark.mbs
+def test_fe_beam_in_exudyn_equals_chain_statics(fe48):
+    """The identified beam (table twist springs, shear springs) in the Exudyn chain: end twist
+    and half-beam tip response equal the closed-form chain statics."""
+    from twistbeam.lumped.chain_statics import half_test_beam
+    from twistbeam.mbs.standalone import chain_bending, chain_twist
+
+    res, beam = fe48[24]
+    assert beam.hinges[3].translational is not None
+    r = res["twist"]
+    q = r.load[[0, -1]]
+    np.testing.assert_allclose(chain_twist(beam, q), twist_end(beam, q), rtol=1e-6)
+    hb = half_test_beam(beam)
+    for test, case in (("bend_fz", "fz"), ("bend_fx", "fx"), ("bend_mx", "mx")):
+        load = res[test].load[-1:]
+        out = chain_bending(hb, case, load)
+        d, rot = bending_tip(beam, test, load)
+        assert out.deflection[0] == pytest.approx(d[0], rel=1e-4), test
+        assert out.rotation[0] == pytest.approx(rot[0], rel=1e-4), test
 
 
 @pytest.mark.fe
@@ -438,6 +457,9 @@ def test_fe_chain_converges_with_n(fe48):
         worst[n] = max(e["bend_fz"]["rotation_max_rel"], e["bend_fx"]["rotation_max_rel"],
                        e["bend_mx"]["deflection_max_rel"], e["bend_mz"]["deflection_max_rel"])
     assert worst[12] > 2 * worst[24] > 4 * worst[48]   # measured 3.03, 0.95, 0.43 %
+    fz = [fe48[n][1].provenance["identification"]["bending_chain_error"]["bend_fz"][
+        "deflection_max_rel"] for n in FE_NS]
+    assert fz[0] > fz[1] > fz[2]                       # measured 1.88, 0.32, 0.01 %
 
 
 @pytest.mark.fe
@@ -450,8 +472,8 @@ def test_fe_asymmetric_section_both_twist_branches(tmp_path_factory):
     from twistbeam.lumped.hinges import end_to_end
 
     d = Design.from_mm(60.0, 110.0, 4.0, 30.0)
-    s = FESettings(mesh=MeshSpec(n_links=12, along_per_half_link=2, across_lower=3,
-                                 across_arc=2, across_upper=3))
+    s = FESettings(mesh=MeshSpec(n_links=12, along_per_half_link=2, across_lower=2,
+                                 across_arc=1, across_upper=2))
     res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe_asym"), processes=2)
     r = res["twist"]
     assert "negative_branch" not in r.info            # solved, not mirrored

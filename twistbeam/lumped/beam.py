@@ -150,6 +150,15 @@ class Hinge(BaseModel):
     twist_alternative: TwistSpring | None = Field(
         None, description="the other identified form of the same twist spring (eq1 when twist "
         "is a table and vice versa); not used by the models, kept for comparison/surrogates")
+    translational: Vec3 | None = Field(
+        None, description="translational springs of the hinge along its frame's x (shear), "
+        "y (axial), z (shear) [N/m]; None: a rigid ball joint (the paper's model)")
+
+    @model_validator(mode="after")
+    def _check_translational(self) -> Hinge:
+        if self.translational is not None and not all(v > 0 for v in self.translational):
+            raise ValueError(f"hinge translational = {self.translational}: rule 'all > 0 N/m'")
+        return self
 
 
 class LumpedBeam(BaseModel):

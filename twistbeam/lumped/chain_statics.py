@@ -10,6 +10,8 @@ the independent check of the same thing.
   hinge; tip rotation sum theta_i, tip deflection sum theta_i (y_tip - y_i). For even n the
   clamp is the whole beam's middle hinge, of which the half test holds one half: its
   stiffness in the half chain is twice the whole-beam value (see `hinges`).
+- Hinges with translational springs (`Hinge.translational`, shear along x, z): a tip force
+  also shears every hinge of the half chain by F / s, adding to the tip deflection.
 """
 
 from __future__ import annotations
@@ -45,15 +47,20 @@ def bending_tip(beam: LumpedBeam, case: str, loads: np.ndarray) -> tuple[np.ndar
         h = beam.hinges[sp.i]
         arm = y_tip - h.point[1]
         k = (h.kx if case in ("bend_fz", "bend_mx") else h.kz) / sp.full_beam_factor
+        tr = h.translational
         if case == "bend_fz":
             th = q * arm / k
             defl += th * arm
+            if tr is not None:
+                defl += q / (tr[2] / sp.full_beam_factor)
         elif case == "bend_mx":
             th = q / k
             defl += th * arm
         elif case == "bend_fx":
             th = -q * arm / k
             defl -= th * arm
+            if tr is not None:
+                defl += q / (tr[0] / sp.full_beam_factor)
         elif case == "bend_mz":
             th = q / k
             defl -= th * arm
@@ -66,7 +73,7 @@ def bending_tip(beam: LumpedBeam, case: str, loads: np.ndarray) -> tuple[np.ndar
 def half_test_beam(beam: LumpedBeam) -> LumpedBeam:
     """The beam as the half-beam bending test sees it: for even n the clamp sits on the middle
     hinge n/2 - 1, and the half test holds only the upper half of that hinge's span, so its
-    bending springs are twice the whole-beam values. Pass this to a half-chain model
+    bending (and translational) springs are twice the whole-beam values. Pass this to a half-chain model
     (e.g. `twistbeam.mbs.standalone.chain_bending`) that keeps the clamp hinge's springs."""
     b = beam.model_copy(deep=True)
     for sp in hinge_spans(beam.n, beam.n, 2 * beam.n):
@@ -74,4 +81,6 @@ def half_test_beam(beam: LumpedBeam) -> LumpedBeam:
             h = b.hinges[sp.i]
             h.kx /= sp.full_beam_factor
             h.kz /= sp.full_beam_factor
+            if h.translational is not None:
+                h.translational = [v / sp.full_beam_factor for v in h.translational]
     return b

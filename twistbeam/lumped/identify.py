@@ -31,8 +31,9 @@ from twistbeam.lumped.hinge_loads import (
     n_links_of,
     secant_fit,
 )
-from twistbeam.lumped.hinges import end_to_end
+from twistbeam.lumped.hinges import end_to_end, hinge_spans
 from twistbeam.lumped.mass import link_mass_properties
+from twistbeam.lumped.shear import shear_stiffness
 from twistbeam.lumped.twist_fit import FoldedPoints, fit_eq1, fold_branches, table_spring
 from twistbeam.section import Section
 
@@ -54,6 +55,10 @@ class IdentifySettings(BaseModel):
         cases agree exactly for a uniform Euler-Bernoulli beam, docs/lumped.md).
     moment_source: hinge moments from 'statics' of the applied loads (default) or the FE
         internal moments 'fe'.
+    shear_springs: give each hinge translational springs (x, z: transverse shear stiffness
+        from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
+        the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
+        rigid ball joints (the paper's model).
     fe: FE settings (`twistbeam.fe.FESettings` as a dict, or None for the FE defaults with
         the mesh aligned to n).
     """
@@ -66,6 +71,7 @@ class IdentifySettings(BaseModel):
     bending_average: Literal["mean", "force", "moment"] = "mean"
     bending_moment_at: Literal["hinge", "span_mean"] = "span_mean"
     moment_source: Literal["statics", "fe"] = "statics"
+    shear_springs: bool = True
     fe: dict[str, Any] | None = None
 
     @field_validator("n")
@@ -160,6 +166,12 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
 
     kx, kz = pick(bend["kx"]), pick(bend["kz"])
     L = section.template.length
+    trans = None
+    shear = shear_stiffness(results, n, section, ref_xz) if s.shear_springs else None
+    if shear is not None:
+        span_len = np.array([(sp.hi - sp.lo) * L / (2 * n) for sp in hinge_spans(n)])
+        axial = section.material.E * props.area / span_len
+        trans = np.column_stack([shear["sx"], axial, shear["sz"]])
     hinges = []
     for i in range(n - 1):
         y = -L / 2 + (i + 1) * L / n
@@ -167,7 +179,8 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
             else (springs_eq1[i], springs_tab[i])
         hinges.append(Hinge(point=[float(hinge_xz[0]), float(y), float(hinge_xz[1])],
                             kx=float(kx[i]), kz=float(kz[i]), twist=main,
-                            twist_alternative=alt))
+                            twist_alternative=alt,
+                            translational=None if trans is None else trans[i].tolist()))
     beam = LumpedBeam(n=n, length=L, hinge_placement=s.hinge_placement, links=links,
                       hinges=hinges)
 
@@ -186,6 +199,7 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
         "twist_branch_asymmetry": [fp.asymmetry_max_rel for fp in pts],
         "twist_branch_asymmetry_max": float(max(fp.asymmetry_max_rel for fp in pts)),
         "bending_stiffness": {k: {c: v.tolist() for c, v in d.items()} for k, d in bend.items()},
+        "shear_stiffness": None if shear is None else {k: v.tolist() for k, v in shear.items()},
     }
     for form in ("table", "eq1"):
         b = beam_with_twist_form(beam, form)
@@ -253,11 +267,14 @@ def identify(design: Design, settings: IdentifySettings | None = None, *,
 
 def fe_settings_for(s: IdentifySettings):
     """FESettings for an IdentifySettings: its `fe` dict (whose mesh n_links must equal n) or
-    the FE defaults with the mesh aligned to n."""
+    the FE defaults with the mesh aligned to n (and >= 48 element rows along the beam)."""
     from twistbeam.fe import FESettings, MeshSpec
 
     if s.fe is None:
-        return FESettings(mesh=MeshSpec(n_links=s.n))
+        # keep >= 48 element rows along the beam for every n (DESIGN.md section 7), as
+        # `twistbeam validate lumped` does
+        return FESettings(mesh=MeshSpec(n_links=s.n,
+                                        along_per_half_link=max(1, -(-24 // s.n))))
     fe = FESettings.model_validate(s.fe)
     if fe.mesh.n_links != s.n:
         raise ValueError(f"fe.mesh.n_links = {fe.mesh.n_links}: rule 'equal to n = {s.n}'")

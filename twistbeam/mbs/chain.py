@@ -3,7 +3,9 @@
 `add_lumped_beam(mbs, beam, origin)` adds the n rigid links of a `LumpedBeam` to an Exudyn
 `MainSystem` and joins every pair of neighbours at its hinge point by
 
-- an `ObjectJointSpherical` (exact ball joint, Lagrange multipliers), and
+- an `ObjectJointSpherical` (exact ball joint, Lagrange multipliers) -- unless the hinge has
+  translational springs (`Hinge.translational`: shear x, axial y, shear z [N/m], in the
+  connector's mid-frame), which then replace the joint -- and
 - an `ObjectConnectorRigidBodySpringDamper` carrying the three rotational springs: x and z
   linear (kx, kz), y the nonlinear `TwistSpring` (kind 'eq1' or 'table'), as an Exudyn
   *symbolic* user function (evaluated in C++; measured 1.8 ms vs 5.4 ms for the same
@@ -48,7 +50,8 @@ class ChainHandles:
     nodes, bodies: per link (index 0 = low-y end, link n-1 = high-y end).
     com_markers: per link, a MarkerBodyRigid at the link's mass centre (node position).
     hinge_markers: per hinge i, (marker on link i, marker on link i+1) at the hinge point.
-    joints: per hinge, the ObjectJointSpherical number (empty for penalty ball joints).
+    joints: per hinge, the ObjectJointSpherical number (empty for penalty ball joints and
+        for hinges with their own translational springs).
     joint_stiffness: 0 for exact spherical joints, else the penalty stiffness [N/m].
     springs: per hinge, the ObjectConnectorRigidBodySpringDamper number (rotational springs).
     origin: global position of the beam frame origin [m].
@@ -65,6 +68,8 @@ class ChainHandles:
     twist_kind: str
     joint_stiffness: float = 0.0
     table_sizes: list[int] = field(default_factory=list)
+    # per hinge: True if built with its own translational springs (no spherical joint)
+    elastic_joints: list[bool] = field(default_factory=list)
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
     _table_vars: list = field(default_factory=list, repr=False)
@@ -91,6 +96,8 @@ class ChainHandles:
         kinds = {h.twist.kind for h in beam.hinges}
         if kinds != {self.twist_kind}:
             return False
+        if [h.translational is not None for h in beam.hinges] != self.elastic_joints:
+            return False
         if self.twist_kind == "table":
             return [len(h.twist.angles) for h in beam.hinges] == self.table_sizes
         return True
@@ -106,7 +113,8 @@ class ChainHandles:
                              "and table sizes as the built chain' (rebuild the model)")
         for i, h in enumerate(beam.hinges):
             mbs.SetObjectParameter(self.springs[i], "stiffness",
-                                   _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness))
+                                   _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness,
+                                              h.translational))
             if self.twist_kind == "eq1":
                 mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
             else:
@@ -116,10 +124,13 @@ class ChainHandles:
                         var.SetValue(float(v))
 
 
-def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0) -> list[list[float]]:
-    # kt = 0: translations held by the spherical joint; kt > 0: penalty ball joint
+def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0,
+               translational: Sequence[float] | None = None) -> list[list[float]]:
+    # translational given: the hinge's own (shear, axial, shear) springs [N/m], no joint;
+    # else kt = 0: translations held by the spherical joint; kt > 0: penalty ball joint
     k0 = twist.k if twist.kind == "eq1" else float(_pchip_arrays(twist)[2][0])
-    return np.diag([kt, kt, kt, kx, k0, kz]).tolist()
+    tr = [kt, kt, kt] if translational is None else [float(v) for v in translational]
+    return np.diag([*tr, kx, k0, kz]).tolist()
 
 
 def _eq1_offset(t: TwistSpring) -> list[float]:
@@ -290,7 +301,9 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
                          f"chain ({handles.twist_kind!r})'")
     i = len(handles.springs)
     handles.hinge_markers.append((marker0, marker1))
-    if handles.joint_stiffness <= 0:
+    elastic = hinge.translational is not None
+    handles.elastic_joints.append(elastic)
+    if handles.joint_stiffness <= 0 and not elastic:
         handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
             markerNumbers=[marker0, marker1]))))
     if hinge.twist.kind == "eq1":
@@ -318,5 +331,6 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
         offset = [0.0] * 6
     handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
-                                                        handles.joint_stiffness),
+                                                        handles.joint_stiffness,
+                                                        hinge.translational),
         offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))

@@ -60,7 +60,8 @@ def _settings(steps: int):
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     s.staticSolver.newton.useModifiedNewton = True
     s.staticSolver.newton.relativeTolerance = 1e-10
-    s.staticSolver.newton.absoluteTolerance = 1e-9
+    s.staticSolver.newton.absoluteTolerance = 1e-6  # [N]: round-off of stiff hinge springs
+    # (translational springs ~1e9 N/m; as the suspension model)
     s.staticSolver.numberOfLoadSteps = steps
     s.staticSolver.verboseMode = 0
     s.solution.file.write = False
