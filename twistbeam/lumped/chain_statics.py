@@ -82,5 +82,6 @@ def half_test_beam(beam: LumpedBeam) -> LumpedBeam:
             h.kx /= sp.full_beam_factor
             h.kz /= sp.full_beam_factor
             if h.translational is not None:
-                h.translational = [v / sp.full_beam_factor for v in h.translational]
+                h.translational = [v / sp.full_beam_factor
+                                   for v in h.translational]
     return b

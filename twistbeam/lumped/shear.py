@@ -49,7 +49,8 @@ def axis_displacement(result: VirtualTestResult, ref_xz, ring_xz) -> np.ndarray:
     return np.asarray(result.translation, float) + rd - d
 
 
-def shear_displacements(result: VirtualTestResult, n: int, ref_xz, ring_xz) -> tuple[list, np.ndarray]:
+def shear_displacements(result: VirtualTestResult, n: int, ref_xz,
+                        ring_xz) -> tuple[list, np.ndarray]:
     """Per hinge span of a half-beam test: shear displacement (P, H, 3) [m] in the lo
     section's frame; returns (spans, displacements)."""
     st = list(np.asarray(result.stations).tolist())
