@@ -73,8 +73,9 @@ def bending_tip(beam: LumpedBeam, case: str, loads: np.ndarray) -> tuple[np.ndar
 def half_test_beam(beam: LumpedBeam) -> LumpedBeam:
     """The beam as the half-beam bending test sees it: for even n the clamp sits on the middle
     hinge n/2 - 1, and the half test holds only the upper half of that hinge's span, so its
-    bending (and translational) springs are twice the whole-beam values. Pass this to a half-chain model
-    (e.g. `twistbeam.mbs.standalone.chain_bending`) that keeps the clamp hinge's springs."""
+    bending (and translational) springs are twice the whole-beam values. Pass this to a
+    half-chain model (e.g. `twistbeam.mbs.standalone.chain_bending`) that keeps the clamp
+    hinge's springs."""
     b = beam.model_copy(deep=True)
     for sp in hinge_spans(beam.n, beam.n, 2 * beam.n):
         if sp.half:
