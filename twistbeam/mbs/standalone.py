@@ -28,7 +28,7 @@ from typing import Literal
 import numpy as np
 
 from twistbeam.lumped.beam import LumpedBeam
-from twistbeam.mbs.chain import ChainHandles, add_hinge, add_lumped_beam
+from twistbeam.mbs.chain import ChainHandles, add_hinge, add_lumped_beam, residual_tolerance
 
 BendCase = Literal["fx", "fz", "mx", "mz"]
 
@@ -53,15 +53,14 @@ class BendingResult:
         return self.tip_rotation[:, 2 if self.case in ("fx", "mz") else 0]
 
 
-def _settings(steps: int):
+def _settings(steps: int, abs_tol: float = 1e-6):
     import exudyn as exu
 
     s = exu.SimulationSettings()
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     s.staticSolver.newton.useModifiedNewton = True
     s.staticSolver.newton.relativeTolerance = 1e-10
-    s.staticSolver.newton.absoluteTolerance = 1e-6  # [N]: round-off of stiff hinge springs
-    # (translational springs ~1e9 N/m; as the suspension model)
+    s.staticSolver.newton.absoluteTolerance = abs_tol  # [N]: `residual_tolerance`
     s.staticSolver.numberOfLoadSteps = steps
     s.staticSolver.verboseMode = 0
     s.solution.file.write = False
@@ -107,15 +106,15 @@ def chain_twist(beam: LumpedBeam, moments: Sequence[float], *, steps: int = 10) 
     out = []
     for M in moments:
         mbs.SetLoadParameter(load, "loadVector", [0.0, float(M), 0.0])
-        _solve(mbs, steps)
+        _solve(mbs, steps, residual_tolerance(beam))
         R = [np.asarray(mbs.GetNodeOutput(h.nodes[k], exu.OutputVariableType.RotationMatrix))
              .reshape(3, 3) for k in (0, -1)]
         out.append(_relative_y_angle(R[0], R[1]))
     return np.array(out)
 
 
-def _solve(mbs, steps: int) -> None:
-    s = _settings(steps)
+def _solve(mbs, steps: int, abs_tol: float = 1e-6) -> None:
+    s = _settings(steps, abs_tol)
     mbs.SolveStatic(s)
 
 
@@ -162,7 +161,7 @@ def chain_bending(beam: LumpedBeam, case: BendCase, loads: Sequence[float], *,
         vec = [0.0, 0.0, 0.0]
         vec[axis] = float(P)
         mbs.SetLoadParameter(load, "loadVector", vec)
-        _solve(mbs, steps)
+        _solve(mbs, steps, residual_tolerance(beam))
         disp.append(mbs.GetObjectOutputBody(h.bodies[-1], exu.OutputVariableType.Displacement,
                                             localPosition=tip_local))
         rot.append(mbs.GetNodeOutput(h.nodes[-1], exu.OutputVariableType.Rotation))

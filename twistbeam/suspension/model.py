@@ -229,7 +229,10 @@ class SuspensionModel:
         s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         s.staticSolver.newton.useModifiedNewton = True
         s.staticSolver.newton.relativeTolerance = self.tolerance
-        s.staticSolver.newton.absoluteTolerance = 1e-6  # [N]: hinge stiffness round-off
+        # [N]: round-off of the stiffest hinge spring (1e-6 N, more with translational springs)
+        from twistbeam.mbs.chain import residual_tolerance
+
+        s.staticSolver.newton.absoluteTolerance = residual_tolerance(self.beam)
         s.staticSolver.numberOfLoadSteps = steps
         # fail fast instead of creeping with tiny adaptive steps
         s.staticSolver.minimumStepSize = 1e-3 / steps
