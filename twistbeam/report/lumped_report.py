@@ -117,6 +117,8 @@ def lumped_report(design: Design, out_dir: Path, results_fn: ResultsFn,
         summary["per_n"][n] = {"errors": errs, "eq1_fit_residual_rms_max":
                                diag["eq1_fit_residual_rms_max"],
                                "twist_telescoping_max_rad": diag["twist_telescoping_max_rad"],
+                               "twist_branch_asymmetry_max": diag["twist_branch_asymmetry_max"],
+                               "shear": diag.get("shear_stiffness"),
                                "seconds": time.perf_counter() - t0, "mass_kg": beam.mass}
     n0 = base_n if base_n in beams else ns[0]
     beam, res = beams[n0], res_n[n0]
@@ -210,6 +212,21 @@ def lumped_report(design: Design, out_dir: Path, results_fn: ResultsFn,
         lines.append(f"| {n} | {100 * p['eq1_fit_residual_rms_max']:.3f} % | "
                      f"{p['twist_telescoping_max_rad']:.2e} | {p['mass_kg']:.4f} | "
                      f"{p['seconds']:.1f} |")
+    from twistbeam.lumped.shear import shear_compliance
+
+    cf = shear_compliance(sec)
+    lines += ["", "Hinge shear springs: identified shear compliance per unit length (FE force "
+              "cases) vs the thin-walled closed form (Jourawski shear flow), and the twist "
+              "branch asymmetry (+ vs - branch at equal hinge angle, / max moment).", "",
+              "| n | c_x FE [1/N] | c_x closed form | c_z FE [1/N] | c_z closed form | "
+              "twist branch asymmetry |", "|---|---|---|---|---|---|"]
+    for n in ns:
+        p = summary["per_n"][n]
+        sh = p["shear"] or {}
+        cx, cz = sh.get("cx"), sh.get("cz")
+        lines.append(f"| {n} | {'-' if cx is None else f'{cx:.4g}'} | {cf['x']:.4g} | "
+                     f"{'-' if cz is None else f'{cz:.4g}'} | {cf['z']:.4g} | "
+                     f"{100 * p['twist_branch_asymmetry_max']:.3f} % |")
     lines += ["", f"![Fig. 6]({figs['fig6'].name})", "", f"![Fig. 8]({figs['fig8'].name})", "",
               f"![Fig. 9]({figs['fig9'].name})", ""]
     md = out_dir / "report.md"
