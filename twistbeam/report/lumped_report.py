@@ -53,8 +53,8 @@ def chain_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult],
     for form in ("table", "eq1"):
         b = beam_with_twist_form(beam, form)
         row[f"statics_{form}"] = _rel(twist_end(b, r.load[sel]), fe_end)
-        if use_mbs and form == "eq1":
-            # 'table' springs abort the interpreter in the Exudyn chain (mbs 609e39d): not run
+        if use_mbs:
+            # both forms: 'table' springs are named Exudyn scalars since mbs bc99033
             from twistbeam.mbs.standalone import chain_twist
 
             try:
