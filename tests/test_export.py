@@ -130,3 +130,16 @@ def test_cli_export(tmp_path, beam) -> None:
     (tmp_path / "bad.json").write_text("{}")
     r = CliRunner().invoke(app, ["export", "adm", "--beam", str(tmp_path / "bad.json")])
     assert r.exit_code == 2 and "not a valid LumpedBeam" in r.output
+
+
+def test_hinge_translational_springs_replace_the_ball_joint() -> None:
+    """A hinge with shear/axial springs (FE-identified beams) is a BUSHING with those K
+    (N/mm, marker x, y, z = beam x, -z, y) and no spherical joint."""
+    b = theory_lumped_beam(DESIGN_SPACE.baseline(), n=4)
+    b.hinges[1].translational = [6.0e8, 3.0e9, 7.0e8]   # N/m
+    text = to_adm(b)
+    assert len(re.findall(r"^JOINT/\d+, SPHERICAL", text, re.M)) == 2
+    flat = text.replace("\n, ", ", ")
+    bush = re.search(r"BUSHING/2, I = \d+, J = \d+, K = ([^,]+), ([^,]+), ([^,]+),", flat)
+    assert bush is not None
+    np.testing.assert_allclose([float(v) for v in bush.groups()], [6.0e5, 7.0e5, 3.0e6])

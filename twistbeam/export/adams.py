@@ -6,9 +6,11 @@ What is written (ADAMS units: mm, kg, N, s; angles in radians inside functions):
 - at every hinge a pair of coincident MARKERs (I on link i, J on link i+1) whose z axis is the
   beam axis (global +y): REULER = 0D, -90D, 0D (body 3-1-3) maps marker x -> global x,
   marker y -> global -z, marker z -> global y;
-- a JOINT/SPHERICAL (the ball joint);
-- a BUSHING with zero translational stiffness and rotational stiffness KT = kx (about marker x
-  = beam x, vertical bending), kz (about marker y = beam -z, fore-aft bending), 0 (twist);
+- a JOINT/SPHERICAL (the ball joint) and a BUSHING with zero translational stiffness -- or,
+  for a hinge with translational springs (`Hinge.translational`: shear x, axial y, shear z),
+  no joint and those as the BUSHING's K (marker x, y, z = beam x, -z, y) -- and rotational
+  stiffness KT = kx (about marker x = beam x, vertical bending), kz (about marker y =
+  beam -z, fore-aft bending), 0 (twist);
 - the nonlinear twist spring as SFORCE/ROTATION with FUNCTION = -AKISPL(AZ(I,J), 0, spline),
   a SPLINE of moment [N mm] vs angle [rad], odd-symmetric, sampled from the TwistSpring;
 - end MARKERs at the two beam ends (y = -L/2 on the first link, +L/2 on the last) for
@@ -141,10 +143,16 @@ def to_adm(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0
                                           f"REULER = {HINGE_REULER}"])
         out += _statement(f"MARKER/{mj}", [f"PART = {ids.part(i + 1)}", qp(hinge.point),
                                           f"REULER = {HINGE_REULER}"])
-        out.append(f"JOINT/{hid}, SPHERICAL, I = {mi}, J = {mj}")
         kx, kz = hinge.kx * M_TO_MM, hinge.kz * M_TO_MM  # N m/rad -> N mm/rad
+        if hinge.translational is None:
+            out.append(f"JOINT/{hid}, SPHERICAL, I = {mi}, J = {mj}")
+            k_tr = "K = 0, 0, 0"
+        else:
+            # shear x, axial y, shear z [N/m] -> marker x, y (= beam -z), z (= beam y) [N/mm]
+            sx, sy, sz = (v / M_TO_MM for v in hinge.translational)
+            k_tr = f"K = {_fmt(sx)}, {_fmt(sz)}, {_fmt(sy)}"
         out += _statement(f"BUSHING/{hid}", [
-            f"I = {mi}", f"J = {mj}", "K = 0, 0, 0", "C = 0, 0, 0",
+            f"I = {mi}", f"J = {mj}", k_tr, "C = 0, 0, 0",
             f"KT = {_fmt(kx)}, {_fmt(kz)}, 0",
             # light stiffness-proportional damping (1e-4 s) so that dynamic runs settle;
             # static and K&C runs are unaffected
