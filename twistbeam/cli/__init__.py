@@ -11,6 +11,7 @@ COMMAND_MODULES = [
     "twistbeam.cli.export_cmd",
     "twistbeam.cli.kc_cmd",
     "twistbeam.cli.app_cmd",
+    "twistbeam.cli.fe_cmd",
 ]
 
 
