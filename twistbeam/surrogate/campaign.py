@@ -1,0 +1,357 @@
+"""The surrogate's training campaign: identification of a LumpedBeam for every DOE sample.
+
+`run_campaign(designs, out_dir, identify_fn=fe_identify, processes=2, settings=...)` runs
+`identify_fn(design, settings, cache_dir=..., processes=...)` for every sample, in parallel over
+worker processes ('spawn' start method: OpenSees keeps global state per process, and a fresh
+interpreter per sample (`fresh_process=True`) means one sample's leftovers cannot touch the next).
+
+Layout of `out_dir`:
+
+    campaign.json            identify function, its settings (and their hash), code version
+    manifest.json            every sample: design (mm), normalised values, role, status,
+                             wall time, error, pid; rewritten after every finished sample
+    samples/<name>/beam.json the identified LumpedBeam (atomic write)
+    samples/<name>/status.json  written last by the worker: 'done' (beam.json complete) or
+                             'failed' with the error message and traceback
+
+Resume: a sample whose status.json says 'done' for the same design, with its beam.json present,
+is never recomputed; everything else (never started, interrupted, failed when
+`retry_failed=True`) is run. A killed run therefore loses at most the samples in flight.
+A sample that raises is recorded as 'failed' with its error and the others carry on; a worker
+process that dies (e.g. a crash inside a native solver) fails the samples it may have held.
+Restarting with a different identify function or settings is refused (the samples would mix).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import json
+import multiprocessing as mp
+import os
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from twistbeam import __version__
+from twistbeam.design import DESIGN_SPACE, Design, DesignError
+from twistbeam.io import atomic_write_json, content_hash
+from twistbeam.lumped.beam import LumpedBeam
+
+CAMPAIGN_SCHEMA = 1
+Role = Literal["train", "heldout"]
+IdentifyFn = Callable[..., LumpedBeam]
+
+
+class CampaignError(ValueError):
+    """The campaign directory or its inputs are inconsistent; the message says how."""
+
+
+# ---------------------------------------------------------------------------------------------
+# identification functions (top level, so that worker processes can import them)
+# ---------------------------------------------------------------------------------------------
+
+
+def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
+                processes: int = 1) -> LumpedBeam:
+    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`)."""
+    try:
+        from twistbeam.lumped.identify import identify
+    except ImportError as e:
+        raise CampaignError(f"FE identification is not available ({e}); it comes with the "
+                            "lumped module (issue 4)") from None
+    return identify(design, settings, cache_dir=cache_dir, processes=processes)
+
+
+def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
+                    processes: int = 1) -> LumpedBeam:
+    """The beam-theory LumpedBeam (`twistbeam.lumped.theory`), no FE: for testing the pipeline
+    and as a limit case. `settings` may carry `n` and `hinge_placement`."""
+    from twistbeam.lumped.theory import theory_lumped_beam
+
+    n = getattr(settings, "n", 24) if settings is not None else 24
+    hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
+        "shear_centre"
+    return theory_lumped_beam(design, n=n, hinge_placement=hp)
+
+
+IDENTIFY_FUNCTIONS: dict[str, IdentifyFn] = {"fe": fe_identify, "theory": theory_identify}
+
+
+def _fn_name(fn: IdentifyFn) -> str:
+    return f"{fn.__module__}.{fn.__qualname__}"
+
+
+def _settings_json(settings: Any) -> Any:
+    if settings is None:
+        return None
+    if hasattr(settings, "model_dump"):
+        return settings.model_dump(mode="json")
+    if dataclasses.is_dataclass(settings):
+        return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
+    return json.loads(json.dumps(settings, default=str))
+
+
+# ---------------------------------------------------------------------------------------------
+# samples
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CampaignSample:
+    """One design of the campaign: a directory name, its role and the design."""
+
+    name: str
+    role: Role
+    design: Design
+
+
+def standard_samples(heldout: int = 6, seed: int = 2006) -> list[CampaignSample]:
+    """The 25 Box-Behnken training samples (bb00..bb24) + `heldout` Latin-hypercube designs
+    (lhs00..), all checked feasible (`doe.designs_from_normalised`)."""
+    from twistbeam.surrogate.doe import box_behnken, designs_from_normalised, latin_hypercube
+
+    out = [CampaignSample(f"bb{i:02d}", "train", d) for i, d in
+           enumerate(designs_from_normalised(box_behnken(), label="Box-Behnken point"))]
+    if heldout:
+        out += [CampaignSample(f"lhs{i:02d}", "heldout", d) for i, d in enumerate(
+            designs_from_normalised(latin_hypercube(heldout, seed), label="held-out point"))]
+    return out
+
+
+def _as_samples(designs: Sequence[Design | CampaignSample]) -> list[CampaignSample]:
+    out = []
+    for i, d in enumerate(designs):
+        if isinstance(d, CampaignSample):
+            out.append(d)
+        elif isinstance(d, Design):
+            out.append(CampaignSample(f"s{i:03d}", "train", d))
+        else:
+            raise CampaignError(f"designs[{i}] = {d!r}: rule 'a Design or CampaignSample'")
+    names = [s.name for s in out]
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise CampaignError(f"sample names {sorted(dup)}: rule 'names are unique'")
+    for s in out:
+        if not s.name or "/" in s.name or s.name.startswith("."):
+            raise CampaignError(f"sample name {s.name!r}: rule 'a plain directory name'")
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the worker
+# ---------------------------------------------------------------------------------------------
+
+
+def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: IdentifyFn,
+             settings: Any, cache_dir: str | None, fe_processes: int) -> dict[str, Any]:
+    """Identify one sample, write beam.json then status.json (worker process)."""
+    d = Path(sample_dir)
+    design = Design(*design_m)
+    started = time.time()
+    t0 = time.perf_counter()
+    status: dict[str, Any] = {"name": name, "design_key": design.key(), "pid": os.getpid(),
+                              "started": _iso(started)}
+    try:
+        beam = identify_fn(design, settings, cache_dir=Path(cache_dir) if cache_dir else None,
+                           processes=fe_processes)
+        if not isinstance(beam, LumpedBeam):
+            raise TypeError(f"identify function returned {type(beam).__name__}, "
+                            "rule 'a LumpedBeam'")
+        beam.save(d / "beam.json")
+        status.update(status="done", error=None)
+    except Exception as e:
+        status.update(status="failed", error=f"{type(e).__name__}: {e}",
+                      traceback=traceback.format_exc())
+    status["wall_time_s"] = round(time.perf_counter() - t0, 4)
+    status["finished"] = _iso(time.time())
+    atomic_write_json(d / "status.json", status)
+    return status
+
+
+def _iso(t: float) -> str:
+    return _dt.datetime.fromtimestamp(t, _dt.UTC).isoformat(timespec="seconds")
+
+
+def _read_status(sample_dir: Path, design: Design) -> dict[str, Any] | None:
+    p = sample_dir / "status.json"
+    if not p.exists():
+        return None
+    try:
+        st = json.loads(p.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None  # unreadable: treat as not run (it is rewritten atomically when rerun)
+    if st.get("design_key") != design.key():
+        raise CampaignError(f"{sample_dir}: holds design {st.get('design_key')} but the campaign "
+                            f"asks for {design.key()} under the same name: rule 'one design per "
+                            "sample name' (use another --out directory)")
+    if st.get("status") == "done" and not (sample_dir / "beam.json").exists():
+        return None
+    return st
+
+
+# ---------------------------------------------------------------------------------------------
+# the runner
+# ---------------------------------------------------------------------------------------------
+
+
+def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path,
+                 identify_fn: IdentifyFn = fe_identify, processes: int = 2,
+                 settings: Any = None, *, cache_dir: str | Path | None = None,
+                 fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
+                 progress: bool = True) -> dict[str, Any]:
+    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json)."""
+    if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
+        raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
+    if not callable(identify_fn):
+        raise CampaignError(f"identify_fn = {identify_fn!r}: rule 'callable'")
+    samples = _as_samples(designs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    head = {"schema_version": CAMPAIGN_SCHEMA, "identify": _fn_name(identify_fn),
+            "settings": _settings_json(settings)}
+    head["settings_hash"] = content_hash(head["settings"])
+    cpath = out / "campaign.json"
+    if cpath.exists():
+        old = json.loads(cpath.read_text())
+        for k in ("schema_version", "identify", "settings_hash"):
+            if old.get(k) != head[k]:
+                raise CampaignError(f"{out}: campaign {k} = {old.get(k)!r}, this run has "
+                                    f"{head[k]!r}: rule 'a campaign directory holds one identify "
+                                    "function and settings' (use another --out directory)")
+        head = old
+    else:
+        head.update(created=_iso(time.time()), code_version=__version__)
+        atomic_write_json(cpath, head)
+
+    records: dict[str, dict[str, Any]] = {}
+    todo: list[CampaignSample] = []
+    for s in samples:
+        st = _read_status(out / "samples" / s.name, s.design)
+        if st is not None and (st["status"] == "done" or not retry_failed):
+            records[s.name] = st
+        else:
+            records[s.name] = {"status": "pending"}
+            todo.append(s)
+    t_start = time.perf_counter()
+    _write_manifest(out, head, samples, records, 0.0)
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(TextColumn("campaign"), BarColumn(), MofNCompleteColumn(),
+                   TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(),
+                   disable=not progress)
+    ctx = mp.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=min(processes, max(1, len(todo))), mp_context=ctx,
+                               max_tasks_per_child=1 if fresh_process else None)
+    failed = sum(r.get("status") == "failed" for r in records.values())
+    try:
+        with bar:
+            task = bar.add_task("campaign", total=len(samples), failed=failed,
+                                completed=len(samples) - len(todo))
+            futures = {pool.submit(_run_one, s.name, s.design.as_array().tolist(),
+                                   str(out / "samples" / s.name), identify_fn, settings,
+                                   str(cache_dir) if cache_dir else None, fe_processes): s
+                       for s in todo}
+            for s in todo:
+                (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
+            pending = set(futures)
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in done:
+                    s = futures[f]
+                    try:
+                        st = f.result()
+                    except BrokenProcessPool as e:
+                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                              "error": f"worker process died ({e}); rerun to retry",
+                              "wall_time_s": None}
+                        atomic_write_json(out / "samples" / s.name / "status.json", st)
+                    except Exception as e:  # pickling problems and the like
+                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                              "error": f"{type(e).__name__}: {e}", "wall_time_s": None}
+                        atomic_write_json(out / "samples" / s.name / "status.json", st)
+                    records[s.name] = st
+                    failed += st["status"] == "failed"
+                    bar.update(task, advance=1, failed=failed)
+                    _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+        raise
+    pool.shutdown(wait=True)
+    return _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+
+
+def _write_manifest(out: Path, head: dict, samples: list[CampaignSample],
+                    records: dict[str, dict], elapsed: float) -> dict[str, Any]:
+    rows = []
+    for s in samples:
+        r = records.get(s.name, {})
+        rows.append({
+            "name": s.name, "role": s.role, "design_mm": s.design.as_mm(),
+            "normalised": np.round(DESIGN_SPACE.to_normalised(s.design), 12).tolist(),
+            "status": r.get("status", "pending"), "wall_time_s": r.get("wall_time_s"),
+            "error": r.get("error"), "pid": r.get("pid"), "finished": r.get("finished"),
+            "beam": f"samples/{s.name}/beam.json" if r.get("status") == "done" else None})
+    counts = {k: sum(r["status"] == k for r in rows) for k in ("done", "failed", "pending")}
+    times = [r["wall_time_s"] for r in rows if r["status"] == "done" and r["wall_time_s"]]
+    man = {"campaign": head, "counts": counts,
+           "this_run_wall_time_s": round(elapsed, 3),
+           "sample_wall_time_s_sum": round(float(sum(times)), 3) if times else 0.0,
+           "samples": rows}
+    atomic_write_json(out / "manifest.json", man)
+    return man
+
+
+# ---------------------------------------------------------------------------------------------
+# reading a campaign
+# ---------------------------------------------------------------------------------------------
+
+
+def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
+                  allow_missing: bool = False):
+    """The finished samples of a campaign as `TrainingSample`s (optionally of one role).
+
+    A sample of that role that is not 'done' is an error naming it (a Box-Behnken design with a
+    hole is not the design the surrogate was validated on) unless `allow_missing`."""
+    from twistbeam.surrogate.model import TrainingSample
+
+    out = Path(out_dir)
+    mpath = out / "manifest.json"
+    if not mpath.exists():
+        raise CampaignError(f"{out}: no manifest.json: rule 'a campaign directory written by "
+                            "`twistbeam campaign`'")
+    man = json.loads(mpath.read_text())
+    res, missing = [], []
+    for r in man["samples"]:
+        if role is not None and r["role"] != role:
+            continue
+        if r["status"] != "done":
+            missing.append(f"{r['name']} ({r['status']}: {r.get('error')})")
+            continue
+        mm = r["design_mm"]
+        try:
+            design = Design.from_mm(mm["L_upper"], mm["L_lower"], mm["T"], mm["R"])
+        except DesignError as e:
+            raise CampaignError(f"{out}: sample {r['name']}: {e}") from None
+        res.append(TrainingSample(r["name"], design, LumpedBeam.load(out / r["beam"])))
+    if missing and not allow_missing:
+        raise CampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "
+                            + "; ".join(missing) + " -- rerun `twistbeam campaign` to retry them")
+    return res
+
+
+def campaign_info(out_dir: str | Path) -> dict[str, Any]:
+    """campaign.json of a campaign directory."""
+    p = Path(out_dir) / "campaign.json"
+    if not p.exists():
+        raise CampaignError(f"{out_dir}: no campaign.json: rule 'a campaign directory'")
+    return json.loads(p.read_text())

@@ -1,0 +1,79 @@
+"""Design of experiments for the surrogate campaign (paper section 3.4).
+
+- `box_behnken()`: the paper's 25-sample Box-Behnken design over the four normalised design
+  variables (L_upper, L_lower, T, R): the 24 edge midpoints of the [-1, 1]^4 box (two variables
+  at +-1, the other two at 0) plus one centre point, levels -1 / 0 / +1.
+- `latin_hypercube(n, seed)`: n seeded Latin-hypercube designs in [-1, 1]^4 (held-out test set).
+- `designs_from_normalised(u)`: physical `Design`s, each checked for feasibility and bounds.
+
+Feasibility over the box: the geometric rules of DESIGN.md section 3 are linear in the variables
+(L - R/tan(45 deg) >= 5 mm, T < R), and every corner of the box satisfies them (worst corner:
+L = 60 mm against R = 30 mm + 5 mm; T = 7 mm < R = 10 mm), so the whole box is feasible and every
+DOE point is too. The rules are checked anyway for every point: a point that violates one (a
+changed template or design space) raises `DesignError` naming the point, the variable and the
+rule before any computation starts -- it is never silently moved or dropped, because a
+Box-Behnken design with a hole is no longer the design the surrogate's accuracy was measured on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, DesignError, DesignSpace
+
+N_VARIABLES = len(VARIABLES)
+
+
+def box_behnken(center: int = 1) -> np.ndarray:
+    """Box-Behnken design in normalised variables, shape (24 + center, 4), levels -1/0/+1.
+
+    Rows are unique (pyDOE3 repeats the centre point `center` times; more than one centre point
+    makes no sense for a deterministic computer experiment, so center must be 1).
+    """
+    from pyDOE3 import bbdesign
+
+    if center != 1:
+        raise ValueError(f"center = {center}: rule 'center == 1' (a deterministic FE experiment "
+                         "gains nothing from repeated centre points; they would make the RBF "
+                         "interpolation matrix singular)")
+    u = np.asarray(bbdesign(N_VARIABLES, center=center), dtype=float)
+    if u.shape != (25, N_VARIABLES) or len(np.unique(u, axis=0)) != 25:
+        raise RuntimeError(f"pyDOE3 bbdesign(4, center=1) returned shape {u.shape} with "
+                           f"{len(np.unique(u, axis=0))} distinct rows; expected 25 distinct")
+    if not np.all(np.isin(u, (-1.0, 0.0, 1.0))):
+        raise RuntimeError("pyDOE3 bbdesign returned levels other than -1, 0, +1")
+    return u
+
+
+def latin_hypercube(n: int, seed: int = 2006) -> np.ndarray:
+    """n Latin-hypercube points in [-1, 1]^4 (scipy.stats.qmc, optimised for low discrepancy).
+
+    Deterministic for a given (n, seed). Shape (n, 4).
+    """
+    from scipy.stats import qmc
+
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ValueError(f"n = {n!r}: rule 'n is an integer >= 1'")
+    sampler = qmc.LatinHypercube(d=N_VARIABLES, seed=seed, optimization="random-cd")
+    return 2.0 * sampler.random(int(n)) - 1.0
+
+
+def designs_from_normalised(u: np.ndarray, space: DesignSpace = DESIGN_SPACE,
+                            label: str = "point") -> list[Design]:
+    """Physical designs of normalised rows u (N, 4); each is checked (feasibility, bounds).
+
+    Raises `DesignError` naming the first bad row, e.g. "point 7 (u = [...]): R = ... rule ...".
+    """
+    u = np.atleast_2d(np.asarray(u, dtype=float))
+    if u.ndim != 2 or u.shape[1] != N_VARIABLES:
+        raise DesignError(f"normalised designs of shape {u.shape}: rule 'shape (N, 4)'")
+    out = []
+    for i, row in enumerate(u):
+        try:
+            d = space.from_normalised(row)
+            space.check_bounds(d)
+        except DesignError as e:
+            shown = np.round(row, 6).tolist()
+            raise DesignError(f"{label} {i} (normalised {shown}): {e}") from None
+        out.append(d)
+    return out

@@ -1,0 +1,444 @@
+"""RBF surrogate: four normalised design variables -> the FE-identified `LumpedBeam`.
+
+The paper (section 3.4) trains radial-basis-function networks on 25 Box-Behnken samples to
+predict every lumped quantity. Here one `scipy.interpolate.RBFInterpolator` (kernel, polynomial
+degree and smoothing are `SurrogateSettings`) maps u in [-1, 1]^4 to the vector of all
+FE-dependent quantities of all hinges at once:
+
+- per hinge: kx, kz (bending springs) and the twist spring, either as its secant stiffness
+  M(theta)/theta on a fixed angle grid (`twist='grid'`, returned as a 'table' spring) or as the
+  five Eq. 1 parameters k, log a, b, c1, c2 (`twist='eq1'`, only if the training springs are
+  Eq. 1);
+- per hinge: the hinge point (x, y, z);
+- the link mass properties, either exactly from the section (`links='section'`: polygon
+  integrals, `twistbeam.surrogate.reference.exact_links`; checked against the training beams at
+  fit time) or interpolated like the rest (`links='rbf'`).
+
+Normalisation (`normalise`): 'ratio' interpolates each stiffness divided by its fast
+beam-theory reference value (E Ix / l, E Iz / l, thin-walled Wagner twist; see `reference`),
+'log' its logarithm, 'none' the raw value. The section dimensions enter stiffness as powers
+(Ix ~ T L^3, J ~ T^3 L), so the raw values vary by factors of 5-10 over the box; the ratio
+varies by a few per cent and is far easier to interpolate.
+
+`predict` runs no FE, reads no cache: it evaluates the interpolant and the closed-form section
+integrals (a few ms). The training data (the sample beams themselves), the settings, the schema
+version and the code version are stored in one JSON file; loading refits the interpolant
+(milliseconds for 25 samples). All SI units.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from twistbeam import __version__
+from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
+from twistbeam.io import atomic_write_text, content_hash
+from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
+from twistbeam.section import STEEL
+from twistbeam.surrogate.reference import exact_links, reference_stiffness
+
+SURROGATE_SCHEMA = 1
+FILE_KIND = "twistbeam-surrogate"
+SHIPPED_NAME = "surrogate.json"
+
+Kernel = Literal["thin_plate_spline", "cubic", "quintic", "linear", "multiquadric",
+                 "inverse_multiquadric", "inverse_quadratic", "gaussian"]
+_NEEDS_EPSILON = {"multiquadric", "inverse_multiquadric", "inverse_quadratic", "gaussian"}
+_MIN_DEGREE = {"thin_plate_spline": 1, "cubic": 1, "quintic": 2, "linear": 0,
+               "multiquadric": 0}
+
+
+class SurrogateError(ValueError):
+    """A surrogate cannot be built, loaded or evaluated as asked; the message says why."""
+
+
+class SurrogateSettings(BaseModel):
+    """How the surrogate interpolates (stored in the file; a mismatch on load is an error)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kernel: Kernel = Field("thin_plate_spline", description="RBFInterpolator kernel")
+    degree: int = Field(1, ge=-1, le=3, description="degree of the added polynomial")
+    smoothing: float = Field(0.0, ge=0.0, description="RBF smoothing (0 = interpolate)")
+    epsilon: float | None = Field(None, gt=0.0, description="shape parameter (some kernels)")
+    twist: Literal["grid", "eq1"] = Field(
+        "grid", description="twist spring as the secant stiffness on an angle grid, or Eq. 1 "
+        "parameters")
+    twist_grid_max_deg: float = Field(1.5, gt=0.0, le=20.0,
+                                      description="last hinge angle of the twist grid [deg]")
+    twist_grid_points: int = Field(13, ge=3, le=200,
+                                   description="grid points including theta = 0")
+    normalise: Literal["ratio", "log", "none"] = Field(
+        "ratio", description="interpolate stiffness / beam-theory reference, log, or raw")
+    links: Literal["section", "rbf"] = Field(
+        "section", description="link mass properties exactly from the section, or interpolated")
+
+    @model_validator(mode="after")
+    def _check(self) -> SurrogateSettings:
+        if self.kernel in _NEEDS_EPSILON and self.epsilon is None:
+            raise ValueError(f"kernel = {self.kernel!r}: rule 'this kernel needs epsilon'")
+        lo = _MIN_DEGREE.get(self.kernel, -1)
+        if self.degree < lo:
+            raise ValueError(f"degree = {self.degree} with kernel {self.kernel!r}: rule "
+                             f"'degree >= {lo}' (else the interpolant is not well posed)")
+        return self
+
+    def twist_grid(self) -> np.ndarray:
+        """The twist angle grid [rad], first point 0."""
+        return np.radians(np.linspace(0.0, self.twist_grid_max_deg, self.twist_grid_points))
+
+
+@dataclass(frozen=True)
+class TrainingSample:
+    """One campaign result: its name, design and identified LumpedBeam."""
+
+    name: str
+    design: Design
+    beam: LumpedBeam
+
+
+# ---------------------------------------------------------------------------------------------
+# features: beam -> vector (and back)
+# ---------------------------------------------------------------------------------------------
+
+
+def _fwd(y: np.ndarray, ref: np.ndarray | float, mode: str) -> np.ndarray:
+    if mode == "ratio":
+        return y / ref
+    if mode == "log":
+        return np.log(y)
+    return y
+
+
+def _inv(v: np.ndarray, ref: np.ndarray | float, mode: str) -> np.ndarray:
+    if mode == "ratio":
+        return v * ref
+    if mode == "log":
+        return np.exp(v)
+    return v
+
+
+def _ref_point(ref, placement: str, s: SurrogateSettings) -> np.ndarray:
+    """Reference hinge point (x, 0, z) [m]: the interpolant learns the offset from it."""
+    if s.normalise == "none":
+        return np.zeros(3)
+    x, z = ref.centroid if placement == "centroid" else ref.shear_centre
+    return np.array([x, 0.0, z])
+
+
+@dataclass(frozen=True)
+class _Layout:
+    n: int
+    length: float
+    hinge_placement: str
+
+    @property
+    def h(self) -> int:
+        return self.n - 1
+
+
+def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings) -> np.ndarray:
+    """The vector the RBF interpolates for one beam (see module docstring)."""
+    ref = reference_stiffness(design, beam.n)
+    kx = np.array([hg.kx for hg in beam.hinges])
+    kz = np.array([hg.kz for hg in beam.hinges])
+    parts = [_fwd(kx, ref.kx, s.normalise), _fwd(kz, ref.kz, s.normalise)]
+    if s.twist == "grid":
+        th = s.twist_grid()[1:]
+        sec = np.array([hg.twist.moment(th) / th for hg in beam.hinges])  # (h, G-1)
+        parts.append(_fwd(sec, ref.twist_secant(th)[None, :], s.normalise).ravel())
+    else:
+        rows = []
+        for i, hg in enumerate(beam.hinges):
+            t = hg.twist
+            if t.kind != "eq1":
+                raise SurrogateError(f"hinge {i}: twist spring kind {t.kind!r}: rule "
+                                     "\"twist='eq1' needs Eq. 1 training springs (use "
+                                     "twist='grid')\"")
+            rows.append([float(_fwd(np.array(t.k), ref.kt, s.normalise)), math.log(t.a), t.b,
+                         t.c1, t.c2])
+        parts.append(np.array(rows).ravel())
+    parts.append((np.array([hg.point for hg in beam.hinges])
+                  - _ref_point(ref, beam.hinge_placement, s)).ravel())
+    if s.links == "rbf":
+        parts.append(np.array([[lk.mass, *lk.com, *lk.inertia] for lk in beam.links]).ravel())
+    return np.concatenate(parts)
+
+
+def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: SurrogateSettings,
+                        provenance: dict) -> LumpedBeam:
+    h, n = lay.h, lay.n
+    ref = reference_stiffness(design, n)
+    o = 0
+    kx = _inv(v[o:o + h], ref.kx, s.normalise)
+    o += h
+    kz = _inv(v[o:o + h], ref.kz, s.normalise)
+    o += h
+    springs: list[TwistSpring] = []
+    if s.twist == "grid":
+        grid = s.twist_grid()
+        th = grid[1:]
+        g = len(th)
+        sec = _inv(v[o:o + h * g].reshape(h, g), ref.twist_secant(th)[None, :], s.normalise)
+        o += h * g
+        for i in range(h):
+            m = np.concatenate([[0.0], sec[i] * th])
+            if np.any(np.diff(m) <= 0):
+                raise SurrogateError(
+                    f"hinge {i}: the predicted twist moment curve is not increasing "
+                    f"({np.round(m, 3).tolist()} N m on {np.round(np.degrees(grid), 3).tolist()} "
+                    "deg) -- the design is too far from the training samples")
+            springs.append(TwistSpring(kind="table", angles=grid.tolist(), moments=m.tolist()))
+    else:
+        p = v[o:o + 5 * h].reshape(h, 5)
+        o += 5 * h
+        for i in range(h):
+            k = float(_inv(np.array(p[i, 0]), ref.kt, s.normalise))
+            try:
+                springs.append(TwistSpring(kind="eq1", k=k, a=math.exp(p[i, 1]), b=p[i, 2],
+                                           c1=p[i, 3], c2=p[i, 4]))
+            except ValidationError as e:
+                raise SurrogateError(f"hinge {i}: predicted Eq. 1 parameters are invalid: "
+                                     f"{e.errors()[0]['msg']}") from None
+    pts = v[o:o + 3 * h].reshape(h, 3) + _ref_point(ref, lay.hinge_placement, s)
+    o += 3 * h
+    if s.links == "rbf":
+        lv = v[o:o + 10 * n].reshape(n, 10)
+        o += 10 * n
+        ell = lay.length / n
+        from twistbeam.lumped.beam import Link
+
+        links = [Link(mass=lv[i, 0], com=lv[i, 1:4].tolist(), inertia=lv[i, 4:10].tolist(),
+                      y_start=-0.5 * lay.length + i * ell,
+                      y_end=-0.5 * lay.length + (i + 1) * ell) for i in range(n)]
+    else:
+        links = exact_links(design, n)
+    if o != len(v):
+        raise SurrogateError(f"internal: feature vector length {len(v)} != layout {o}")
+    for i in range(h):
+        if not (kx[i] > 0 and kz[i] > 0):
+            raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
+                                 "N m/rad: rule 'bending stiffness > 0' (too far from the "
+                                 "training samples)")
+    hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i])
+              for i in range(h)]
+    return LumpedBeam(n=n, length=lay.length, hinge_placement=lay.hinge_placement, links=links,
+                      hinges=hinges, provenance=provenance)
+
+
+# ---------------------------------------------------------------------------------------------
+# the surrogate
+# ---------------------------------------------------------------------------------------------
+
+
+class Surrogate:
+    """RBF surrogate fitted to campaign samples. Build with `fit`, `load` or `load_shipped`."""
+
+    def __init__(self, samples: list[TrainingSample], settings: SurrogateSettings,
+                 meta: dict[str, Any] | None = None, space: DesignSpace = DESIGN_SPACE) -> None:
+        self.settings = settings
+        self.samples = list(samples)
+        self.meta = dict(meta or {})
+        self.space = space
+        self._check_samples()
+        b0 = self.samples[0].beam
+        self.layout = _Layout(b0.n, b0.length, b0.hinge_placement)
+        self.u_train = np.array([space.to_normalised(s.design) for s in self.samples])
+        Y = np.array([_features(s.design, s.beam, settings) for s in self.samples])
+        from scipy.interpolate import RBFInterpolator
+
+        try:
+            self._rbf = RBFInterpolator(self.u_train, Y, kernel=settings.kernel,
+                                        degree=settings.degree, smoothing=settings.smoothing,
+                                        epsilon=settings.epsilon)
+        except (ValueError, np.linalg.LinAlgError) as e:
+            raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
+                                 f"samples with {settings.kernel}/degree {settings.degree}: {e}"
+                                 ) from None
+        self.id = content_hash({"settings": settings.model_dump(),
+                                "u": self.u_train.round(9), "y": Y.round(9)})
+
+    # -- construction ------------------------------------------------------------------------
+    @classmethod
+    def fit(cls, samples: list[TrainingSample], settings: SurrogateSettings | None = None,
+            meta: dict[str, Any] | None = None) -> Surrogate:
+        """Fit to training samples (each a design with its identified LumpedBeam)."""
+        return cls(samples, settings or SurrogateSettings(), meta)
+
+    def _check_samples(self) -> None:
+        s = self.samples
+        need = 6  # a degree-1 polynomial in 4 variables has 5 terms; one more to interpolate
+        if len(s) < need:
+            raise SurrogateError(f"{len(s)} training samples: rule 'at least {need} samples'")
+        b0 = s[0].beam
+        names = set()
+        for smp in s:
+            b = smp.beam
+            if smp.name in names:
+                raise SurrogateError(f"sample {smp.name!r}: rule 'sample names are unique'")
+            names.add(smp.name)
+            for f in ("n", "length", "hinge_placement"):
+                if getattr(b, f) != getattr(b0, f):
+                    raise SurrogateError(
+                        f"sample {smp.name!r}: {f} = {getattr(b, f)!r} but sample "
+                        f"{s[0].name!r} has {getattr(b0, f)!r}: rule 'all samples share {f}'")
+        if abs(b0.length - Template().length) > 1e-12:
+            raise SurrogateError(f"training beams have length {b0.length} m: rule 'length == "
+                                 f"template length {Template().length} m'")
+        u = np.array([self.space.to_normalised(x.design) for x in s])
+        if len(np.unique(u.round(9), axis=0)) != len(u):
+            raise SurrogateError("training designs: rule 'all designs distinct' (a repeated "
+                                 "design makes the interpolation matrix singular)")
+        if self.settings.links == "section":
+            # the exact section links must be what identification produced, else interpolate
+            for smp in s:
+                ex = exact_links(smp.design, b0.n)
+                for i, (a, e) in enumerate(zip(smp.beam.links, ex, strict=True)):
+                    va = np.array([a.mass, *a.com, *a.inertia])
+                    ve = np.array([e.mass, *e.com, *e.inertia])
+                    scale = np.array([e.mass, 0.05, 0.05, 0.05, *([max(e.inertia[:3])] * 6)])
+                    err = float(np.max(np.abs(va - ve) / scale))
+                    if err > 1e-6:
+                        raise SurrogateError(
+                            f"sample {smp.name!r} link {i}: identified mass properties differ "
+                            f"from the exact section values by {err:.2e} (relative): rule "
+                            "\"links='section' needs prismatic section links (use "
+                            "links='rbf')\"")
+
+    # -- evaluation --------------------------------------------------------------------------
+    def normalised(self, design: Design) -> np.ndarray:
+        return self.space.to_normalised(design)
+
+    def predict(self, design: Design, *, extrapolate: bool = False) -> LumpedBeam:
+        """The LumpedBeam of a design (no FE, no cache). A design outside the training box
+        raises `DesignError` unless `extrapolate=True` (then flagged in provenance)."""
+        if not isinstance(design, Design):
+            raise DesignError(f"design = {design!r}: rule 'a twistbeam.design.Design'")
+        u = self.normalised(design)
+        lo, hi = self.u_train.min(axis=0), self.u_train.max(axis=0)
+        outside = [(name, float(ui), float(a), float(b))
+                   for name, ui, a, b in zip(("L_upper", "L_lower", "T", "R"), u, lo, hi,
+                                             strict=True)
+                   if ui < a - 1e-9 or ui > b + 1e-9]
+        if outside and not extrapolate:
+            name, ui, a, b = outside[0]
+            raise DesignError(f"{name} = {ui:.4g} (normalised): rule '{a:g} <= {name} <= {b:g}' "
+                              "(surrogate training bounds; pass extrapolate=True to "
+                              "extrapolate)")
+        v = self._rbf(u[None, :])[0]
+        prov = {"source": "surrogate (twistbeam.surrogate)", "surrogate_id": self.id,
+                "design_mm": design.as_mm(), "normalised": u.round(12).tolist(),
+                "extrapolated": bool(outside), "code_version": __version__,
+                "training_source": self.meta.get("training_source"),
+                "settings": self.settings.model_dump()}
+        return _beam_from_features(design, v, self.layout, self.settings, prov)
+
+    def predict_normalised(self, u: np.ndarray | list[float], *,
+                           extrapolate: bool = False) -> LumpedBeam:
+        """`predict` for normalised variables u (4,)."""
+        return self.predict(self.space.from_normalised(u, enforce=not extrapolate),
+                            extrapolate=extrapolate)
+
+    # -- files -------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": FILE_KIND, "schema_version": SURROGATE_SCHEMA, "code_version": __version__,
+            "surrogate_id": self.id, "settings": self.settings.model_dump(), "meta": self.meta,
+            "design_space_mm": {"lower": (self.space.lower * 1e3).tolist(),
+                                "upper": (self.space.upper * 1e3).tolist()},
+            "material": {"E": STEEL.E, "nu": STEEL.nu, "rho": STEEL.rho},
+            "samples": [{"name": s.name, "design_m": s.design.as_array().tolist(),
+                         "beam": s.beam.model_dump(mode="json")} for s in self.samples],
+        }
+
+    def save(self, path: str | Path) -> Path:
+        """Write the surrogate (training data, settings, versions) as compact JSON, atomically."""
+        path = Path(path)
+        atomic_write_text(path, json.dumps(self.to_dict(), separators=(",", ":")) + "\n")
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, *, expect_settings: SurrogateSettings | None = None,
+             expect_meta: dict[str, Any] | None = None) -> Surrogate:
+        """Read a surrogate file. A newer/older schema, a different design space or material,
+        or settings / meta entries that differ from `expect_*` raise `SurrogateError`."""
+        path = Path(path)
+        try:
+            raw = json.loads(path.read_text())
+        except OSError as e:
+            raise SurrogateError(f"{path}: cannot read surrogate file ({e.strerror})") from None
+        except json.JSONDecodeError as e:
+            raise SurrogateError(f"{path}: not valid JSON: {e}") from None
+        if not isinstance(raw, dict) or raw.get("kind") != FILE_KIND:
+            kind = raw.get("kind") if isinstance(raw, dict) else type(raw).__name__
+            raise SurrogateError(f"{path}: kind = {kind!r}: rule 'kind == {FILE_KIND!r}' "
+                                 "(not a surrogate file)")
+        sv = raw.get("schema_version")
+        if not isinstance(sv, int) or sv != SURROGATE_SCHEMA:
+            why = ("written by a newer twistbeam; upgrade" if isinstance(sv, int)
+                   and sv > SURROGATE_SCHEMA else "an old format; regenerate it with "
+                   "`twistbeam train`")
+            raise SurrogateError(f"{path}: schema_version = {sv!r}: rule 'schema_version == "
+                                 f"{SURROGATE_SCHEMA}' ({why})")
+        try:
+            settings = SurrogateSettings.model_validate(raw["settings"])
+        except ValidationError as e:
+            raise SurrogateError(f"{path}: settings: {e.errors()[0]['loc']}: "
+                                 f"{e.errors()[0]['msg']}") from None
+        if expect_settings is not None and settings != expect_settings:
+            a, b = settings.model_dump(), expect_settings.model_dump()
+            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
+            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
+                                 "`twistbeam train` or use matching settings")
+        for k, v in (expect_meta or {}).items():
+            if raw.get("meta", {}).get(k) != v:
+                raise SurrogateError(f"{path}: meta {k} = {raw.get('meta', {}).get(k)!r}: rule "
+                                     f"'{k} == {v!r}' (surrogate built for other settings)")
+        space = DESIGN_SPACE
+        want = {"lower": (space.lower * 1e3).tolist(), "upper": (space.upper * 1e3).tolist()}
+        if not np.allclose(raw["design_space_mm"]["lower"], want["lower"]) or not np.allclose(
+                raw["design_space_mm"]["upper"], want["upper"]):
+            raise SurrogateError(f"{path}: design space {raw['design_space_mm']} mm: rule "
+                                 f"'equals the current design space {want} mm'")
+        mat = raw.get("material", {})
+        if mat != {"E": STEEL.E, "nu": STEEL.nu, "rho": STEEL.rho}:
+            raise SurrogateError(f"{path}: material {mat}: rule 'equals twistbeam.section.STEEL'")
+        samples = [TrainingSample(s["name"], Design(*s["design_m"]),
+                                  LumpedBeam.model_validate(s["beam"])) for s in raw["samples"]]
+        return cls(samples, settings, raw.get("meta", {}), space)
+
+
+def shipped_path() -> Path:
+    """Path of the shipped surrogate in the package data."""
+    return Path(str(resources.files("twistbeam") / "data" / SHIPPED_NAME))
+
+
+def load_shipped(expect_settings: SurrogateSettings | None = None) -> Surrogate:
+    """The surrogate shipped as package data (trained on the FE campaign)."""
+    p = shipped_path()
+    if not p.exists():
+        raise SurrogateError(f"no shipped surrogate at {p}: run `twistbeam campaign --out DIR` "
+                             "and `twistbeam train --campaign DIR` to create it")
+    return Surrogate.load(p, expect_settings=expect_settings)
+
+
+def leave_one_out(samples: list[TrainingSample], settings: SurrogateSettings | None = None,
+                  meta: dict | None = None) -> list[LumpedBeam]:
+    """For each sample, the prediction of a surrogate fitted to all the other samples.
+
+    A left-out Box-Behnken edge point lies on the training box's face, so it is inside the
+    bounds of the remaining samples except when it is the only one at a level; those
+    predictions extrapolate (flagged in provenance)."""
+    out = []
+    for i, smp in enumerate(samples):
+        sur = Surrogate.fit([s for j, s in enumerate(samples) if j != i], settings, meta)
+        out.append(sur.predict(smp.design, extrapolate=True))
+    return out

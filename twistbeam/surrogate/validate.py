@@ -1,0 +1,413 @@
+"""Validation of the surrogate (paper section 3.4, Table 1): leave-one-out and held-out designs.
+
+For every case -- each of the 25 training samples left out in turn (the surrogate refitted to the
+other 24) and each held-out design -- the LumpedBeam predicted by the surrogate is compared with
+the one identified for that design:
+
+1. lumped level: relative error of kx, kz per hinge, of the twist moment on an angle grid, of
+   the total mass, and the hinge-point offset;
+2. system level (needs the K&C stage, `twistbeam.suspension`): the opposite-stroke curves toe(s),
+   camber(s) [deg] and spindle x(s) [mm] of the left wheel with both beams, RMSE of the
+   difference over the stroke grid (the paper's Table 1: 0.0084, 0.0174, 0.0089, presumably deg,
+   deg and mm -- the units of its Figure 12), and the error of every case-study response
+   relative to max(|response|, floor) (DESIGN.md section 6).
+
+The report (markdown + PNG) also compares interpolation options (normalisation, kernel, twist
+representation, link mass properties) on the same cases, so every default is backed by numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.surrogate.model import (
+    Surrogate,
+    SurrogateError,
+    SurrogateSettings,
+    TrainingSample,
+)
+
+PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
+#: DESIGN.md section 6 floors; lateral camber compliance takes the compliance-steer floor.
+FLOORS = {"bump_toe_deg": 0.1, "rebound_toe_deg": 0.1, "bump_camber_deg": 0.5,
+          "rebound_camber_deg": 0.5, "roll_stiffness_Nm_per_deg": 10.0,
+          "lateral_steer_deg_per_kN": 0.02, "lateral_camber_deg_per_kN": 0.02}
+CHECK_ANGLES_DEG = np.linspace(0.05, 1.5, 30)
+
+
+# ---------------------------------------------------------------------------------------------
+# K&C backend (the suspension stage); injected so that the lumped part runs without it
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class KCBackend:
+    """`curves(beam)` -> {'stroke_mm', 'toe_deg', 'camber_deg', 'spindle_x_mm'} (left wheel,
+    opposite stroke); `responses(beam)` -> {name: value} (the case-study responses)."""
+
+    curves: Callable[[LumpedBeam], dict[str, np.ndarray]]
+    responses: Callable[[LumpedBeam], dict[str, float]]
+    name: str = "custom"
+
+
+def suspension_backend() -> KCBackend:
+    """The project's K&C tests (`twistbeam.suspension`, issue 5): raises ImportError if absent.
+
+    One SuspensionModel is built and `.update(beam)` is used for every further beam."""
+    from twistbeam.suspension import (
+        KCSettings,
+        SuspensionModel,
+        evaluate_responses,
+        opposite_stroke,
+    )
+
+    state: dict[str, Any] = {}
+
+    def curves(beam: LumpedBeam) -> dict[str, np.ndarray]:
+        model = state.get("model")
+        if model is None:
+            model = state["model"] = SuspensionModel(_baseline_template(), beam)
+        else:
+            model.update(beam)
+        return _stroke_arrays(opposite_stroke(model, KCSettings()))
+
+    def responses(beam: LumpedBeam) -> dict[str, float]:
+        r = evaluate_responses(beam)
+        d = r.model_dump() if hasattr(r, "model_dump") else dict(r)
+        return {k: float(d[k]) for k in FLOORS if k in d}
+
+    return KCBackend(curves, responses, "twistbeam.suspension")
+
+
+def _baseline_template():
+    from twistbeam import suspension
+
+    T = suspension.SuspensionTemplate
+    for name in ("baseline", "load_baseline", "default"):
+        f = getattr(T, name, None) or getattr(suspension, name, None)
+        if callable(f):
+            return f()
+    return T()
+
+
+def _stroke_arrays(r: Any) -> dict[str, np.ndarray]:
+    """Left-wheel curves from a StrokeResult, whatever its exact field names (mm, deg)."""
+    d = r.model_dump() if hasattr(r, "model_dump") else dict(vars(r))
+
+    def pick(*names: str) -> np.ndarray:
+        for n in names:
+            if n in d and d[n] is not None:
+                a = np.asarray(d[n], dtype=float)
+                return a[:, 0] if a.ndim == 2 else a
+        raise SurrogateError(f"StrokeResult has none of the fields {names}; fields: {sorted(d)}")
+
+    s = pick("stroke_mm", "stroke", "s_mm", "s")
+    if "stroke_mm" not in d and np.max(np.abs(s)) < 1.0:
+        s = s * 1e3  # metres
+    toe = pick("toe_left_deg", "toe_deg", "toe_left", "toe")
+    cam = pick("camber_left_deg", "camber_deg", "camber_left", "camber")
+    sx = pick("spindle_x_left_mm", "spindle_x_mm", "spindle_x_left", "spindle_x")
+    if not any(k.endswith("_mm") and k.startswith("spindle") for k in d):
+        sx = sx * 1e3
+    if not any(k.startswith("toe") and k.endswith("_deg") for k in d):
+        toe, cam = np.degrees(toe), np.degrees(cam)
+    return {"stroke_mm": s, "toe_deg": toe, "camber_deg": cam, "spindle_x_mm": sx}
+
+
+# ---------------------------------------------------------------------------------------------
+# errors of one case
+# ---------------------------------------------------------------------------------------------
+
+
+def lumped_errors(pred: LumpedBeam, truth: LumpedBeam) -> dict[str, float]:
+    """Lumped-level errors of a predicted beam: max over hinges of |rel. error| of kx, kz, twist
+    moment on CHECK_ANGLES_DEG; hinge point offset [mm]; |rel. error| of the mass."""
+    th = np.radians(CHECK_ANGLES_DEG)
+    ekx = max(abs(p.kx / t.kx - 1) for p, t in zip(pred.hinges, truth.hinges, strict=True))
+    ekz = max(abs(p.kz / t.kz - 1) for p, t in zip(pred.hinges, truth.hinges, strict=True))
+    etw = max(float(np.max(np.abs(p.twist.moment(th) / t.twist.moment(th) - 1)))
+              for p, t in zip(pred.hinges, truth.hinges, strict=True))
+    ehp = max(float(np.max(np.abs(np.subtract(p.point, t.point))))
+              for p, t in zip(pred.hinges, truth.hinges, strict=True))
+    eli = max(float(np.max(np.abs(np.subtract([p.mass, *p.inertia[:3]], [t.mass, *t.inertia[:3]])
+                                  / np.array([t.mass, *t.inertia[:3]]))))
+              for p, t in zip(pred.links, truth.links, strict=True))
+    return {"kx_rel": ekx, "kz_rel": ekz, "twist_rel": etw, "hinge_point_mm": ehp * 1e3,
+            "mass_rel": abs(pred.mass / truth.mass - 1), "link_props_rel": eli}
+
+
+def kc_errors(pred: LumpedBeam, truth: LumpedBeam, kc: KCBackend) -> dict[str, Any]:
+    """Stroke-curve RMSE (deg, deg, mm) and normalised response errors of one case."""
+    cp, ct = kc.curves(pred), kc.curves(truth)
+    out: dict[str, Any] = {}
+    for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
+        out[f"rmse_{k}"] = float(np.sqrt(np.mean((cp[k] - ct[k]) ** 2)))
+    rp, rt = kc.responses(pred), kc.responses(truth)
+    for k, fl in FLOORS.items():
+        if k in rt and k in rp:
+            out[f"resp_{k}"] = abs(rp[k] - rt[k]) / max(abs(rt[k]), fl)
+            out[f"value_{k}"] = rt[k]
+    out["curves"] = {"pred": cp, "truth": ct}
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the study
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Case:
+    name: str
+    kind: str  # 'loo' or 'heldout'
+    lumped: dict[str, float]
+    kc: dict[str, Any] | None = None
+    error: str | None = None
+
+
+@dataclass
+class Study:
+    settings: SurrogateSettings
+    cases: list[Case] = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+    def summary(self) -> dict[str, float]:
+        """Max of each error over all cases (RMSEs pooled over the cases: sqrt of mean MSE)."""
+        ok = [c for c in self.cases if c.error is None]
+        s: dict[str, float] = {}
+        if not ok:
+            return s
+        for k in ok[0].lumped:
+            s[f"max_{k}"] = max(c.lumped[k] for c in ok)
+        kcs = [c.kc for c in ok if c.kc]
+        if kcs:
+            for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
+                s[f"rmse_{k}"] = math.sqrt(float(np.mean([x[f"rmse_{k}"] ** 2 for x in kcs])))
+                s[f"max_case_rmse_{k}"] = max(x[f"rmse_{k}"] for x in kcs)
+            for k in FLOORS:
+                vals = [x[f"resp_{k}"] for x in kcs if f"resp_{k}" in x]
+                if vals:
+                    s[f"max_resp_{k}"] = max(vals)
+        s["failed_cases"] = float(len(self.cases) - len(ok))
+        return s
+
+
+def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
+              settings: SurrogateSettings, kc: KCBackend | None = None,
+              meta: dict | None = None) -> Study:
+    """LOO over `train` and prediction of each `heldout` design by the full surrogate."""
+    t0 = time.perf_counter()
+    st = Study(settings)
+    jobs: list[tuple[str, str, list[TrainingSample], TrainingSample]] = [
+        (s.name, "loo", [x for x in train if x is not s], s) for s in train]
+    jobs += [(s.name, "heldout", train, s) for s in heldout]
+    full = None
+    for name, kind, tr, target in jobs:
+        try:
+            if kind == "heldout":
+                full = full or Surrogate.fit(train, settings, meta)
+                sur = full
+            else:
+                sur = Surrogate.fit(tr, settings, meta)
+            pred = sur.predict(target.design, extrapolate=True)
+            case = Case(name, kind, lumped_errors(pred, target.beam))
+            if kc is not None:
+                case.kc = kc_errors(pred, target.beam, kc)
+        except (SurrogateError, ValueError) as e:
+            case = Case(name, kind, {}, error=f"{type(e).__name__}: {e}")
+        st.cases.append(case)
+    st.wall_time_s = time.perf_counter() - t0
+    return st
+
+
+def option_variants(base: SurrogateSettings, eq1_available: bool) -> dict[str, SurrogateSettings]:
+    """The interpolation options compared in the report (each differs from `base` in one)."""
+    v = {"default": base}
+    upd = {"normalise=log": {"normalise": "log"}, "normalise=none": {"normalise": "none"},
+           "kernel=thin_plate_spline": {"kernel": "thin_plate_spline"},
+           "kernel=cubic": {"kernel": "cubic"}, "kernel=quintic/degree 2":
+           {"kernel": "quintic", "degree": 2}, "links=rbf": {"links": "rbf"},
+           "links=section": {"links": "section"}}
+    if eq1_available:
+        upd["twist=eq1"] = {"twist": "eq1"}
+    for k, u in upd.items():
+        s = SurrogateSettings(**{**base.model_dump(), **u})
+        if s != base:
+            v[k] = s
+    return v
+
+
+# ---------------------------------------------------------------------------------------------
+# the report
+# ---------------------------------------------------------------------------------------------
+
+
+def _fmt(v: float | None, spec: str = ".3g") -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def validate_campaign(campaign_dir: str | Path,
+                      out_dir: str | Path = "results/validate-surrogate",
+                      settings: SurrogateSettings | None = None,
+                      kc: KCBackend | str | None = "auto",
+                      compare: bool = True) -> dict[str, Any]:
+    """Run the study on a campaign directory and write report.md, summary.json and PNGs.
+
+    kc='auto' uses `twistbeam.suspension` when it is importable (else the system-level part is
+    skipped and the report says so); None skips it; a `KCBackend` is used as given."""
+    from twistbeam.io import atomic_write_json, atomic_write_text
+    from twistbeam.surrogate.campaign import campaign_info, load_campaign
+
+    settings = settings or SurrogateSettings()
+    out = Path(out_dir)
+    info = campaign_info(campaign_dir)
+    train = load_campaign(campaign_dir, "train")
+    heldout = load_campaign(campaign_dir, "heldout", allow_missing=True)
+    kc_note = ""
+    if kc == "auto":
+        try:
+            kc = suspension_backend()
+        except ImportError as e:
+            kc, kc_note = None, f"K&C stage not available ({e}); system-level errors skipped."
+    meta = {"training_source": info.get("identify")}
+    main = run_study(train, heldout, settings, kc, meta)
+    eq1 = all(h.twist.kind == "eq1" for s in train for h in s.beam.hinges)
+    variants: dict[str, Study] = {"default": main}
+    if compare:
+        for name, vs in option_variants(settings, eq1).items():
+            if name != "default":
+                try:
+                    variants[name] = run_study(train, heldout, vs, kc, meta)
+                except SurrogateError as e:
+                    variants[name] = Study(vs, [Case("-", "-", {}, error=str(e))])
+    figs = _plots(main, variants, out)
+    summ = {name: {"settings": st.settings.model_dump(), "summary": st.summary(),
+                   "wall_time_s": round(st.wall_time_s, 3)} for name, st in variants.items()}
+    result = {"campaign": str(campaign_dir), "identify": info.get("identify"),
+              "n_train": len(train), "n_heldout": len(heldout), "kc": kc.name if kc else None,
+              "kc_note": kc_note, "paper_table1": PAPER_TABLE1, "studies": summ,
+              "cases": [{"name": c.name, "kind": c.kind, "lumped": c.lumped, "error": c.error,
+                         "kc": {k: v for k, v in (c.kc or {}).items() if k != "curves"}}
+                        for c in main.cases]}
+    atomic_write_json(out / "summary.json", result)
+    atomic_write_text(out / "report.md", _markdown(result, main, figs))
+    return result
+
+
+def _markdown(r: dict, main: Study, figs: list[str]) -> str:
+    L = ["# Surrogate validation", "",
+         f"Campaign `{r['campaign']}` (identification: `{r['identify']}`), {r['n_train']} "
+         f"training samples (leave-one-out), {r['n_heldout']} held-out designs.", ""]
+    if "theory" in str(r["identify"]):
+        L += ["**The samples are beam-theory LumpedBeams, not FE identifications**: the bending "
+              "springs are then exactly E I / l, so with normalise='ratio' their error is "
+              "round-off by construction. Only the FE campaign measures the surrogate.", ""]
+    L += [f"Settings: `{main.settings.model_dump()}`", ""]
+    if r["kc_note"]:
+        L += [f"*{r['kc_note']}*", ""]
+    L += ["## Per case (default settings)", "",
+          "| case | kind | kx | kz | twist M(theta) | hinge point [mm] | mass | toe RMSE [deg] | "
+          "camber RMSE [deg] | spindle x RMSE [mm] | worst response err |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in main.cases:
+        if c.error:
+            L.append(f"| {c.name} | {c.kind} | failed: {c.error} ||||||||")
+            continue
+        e, k = c.lumped, c.kc or {}
+        worst = max((v for kk, v in k.items() if kk.startswith("resp_")), default=None)
+        L.append(f"| {c.name} | {c.kind} | {e['kx_rel']:.2e} | {e['kz_rel']:.2e} | "
+                 f"{e['twist_rel']:.2e} | {e['hinge_point_mm']:.3f} | {e['mass_rel']:.1e} | "
+                 f"{_fmt(k.get('rmse_toe_deg'), '.2e')} | {_fmt(k.get('rmse_camber_deg'), '.2e')} "
+                 f"| {_fmt(k.get('rmse_spindle_x_mm'), '.2e')} | {_fmt(worst, '.2%')} |")
+    L += ["", "Lumped columns: max over hinges of the relative error (twist: over hinge angles "
+          f"{CHECK_ANGLES_DEG[0]:g}-{CHECK_ANGLES_DEG[-1]:g} deg), hinge point: max offset.", ""]
+    s = r["studies"]["default"]["summary"]
+    if "rmse_toe_deg" in s:
+        L += ["## Against the paper's Table 1 (RMSE pooled over all cases)", "",
+              "| response | this work | paper Table 1 | goal (paper / 2) | met |",
+              "|---|---|---|---|---|"]
+        for k, lab in (("toe_deg", "toe [deg]"), ("camber_deg", "camber [deg]"),
+                       ("spindle_x_mm", "spindle x [mm]")):
+            v, p = s[f"rmse_{k}"], PAPER_TABLE1[k]
+            L.append(f"| {lab} | {v:.2e} (worst case {s[f'max_case_rmse_{k}']:.2e}) | {p} | "
+                     f"{p / 2:.4g} | {'yes' if v <= p / 2 else 'NO'} |")
+        L += ["", "The paper gives no units; its Figure 12 plots toe and camber in degrees and "
+              "the spindle trajectory in millimetres, so deg, deg, mm are assumed.", "",
+              "## Case-study responses: max over cases of |error| / max(|response|, floor)", "",
+              "| response | floor | max error | goal 1 % met |", "|---|---|---|---|"]
+        for k, fl in FLOORS.items():
+            if f"max_resp_{k}" in s:
+                v = s[f"max_resp_{k}"]
+                L.append(f"| {k} | {fl} | {v:.3%} | {'yes' if v <= 0.01 else 'NO'} |")
+        L.append("")
+    L += ["## Interpolation options (max over all cases)", "",
+          "| option | kx | kz | twist | hinge point [mm] | link props | toe RMSE | camber RMSE | "
+          "spindle x RMSE | worst response | failed cases |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    cols = (("max_kx_rel", ".2e"), ("max_kz_rel", ".2e"), ("max_twist_rel", ".2e"),
+            ("max_hinge_point_mm", ".3f"), ("max_link_props_rel", ".1e"),
+            ("rmse_toe_deg", ".2e"), ("rmse_camber_deg", ".2e"), ("rmse_spindle_x_mm", ".2e"))
+    for name, st in r["studies"].items():
+        s = st["summary"]
+        worst = max((v for k, v in s.items() if k.startswith("max_resp_")), default=None)
+        cells = " | ".join(_fmt(s.get(k), f) for k, f in cols)
+        nfail = int(s.get("failed_cases", 0)) if s else "all"
+        L.append(f"| {name} | {cells} | {_fmt(worst, '.2%')} | {nfail} |")
+    L.append("")
+    L += [f"![{Path(f).stem}]({Path(f).name})" for f in figs]
+    return "\n".join(L) + "\n"
+
+
+def _plots(main: Study, variants: dict[str, Study], out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twistbeam.report.figures import save_figure
+
+    files = []
+    ok = [c for c in main.cases if c.error is None]
+    if ok:
+        fig, ax = plt.subplots(figsize=(10, 3.6))
+        x = np.arange(len(ok))
+        for j, (k, lab) in enumerate((("kx_rel", "kx"), ("kz_rel", "kz"),
+                                      ("twist_rel", "twist M"), ("mass_rel", "mass"))):
+            ax.bar(x + 0.2 * (j - 1.5), [max(c.lumped[k], 1e-16) for c in ok], 0.2, label=lab)
+        ax.set_yscale("log")
+        ax.set_xticks(x, [c.name for c in ok], rotation=90, fontsize=7)
+        ax.set_ylabel("max relative error")
+        ax.set_title("surrogate vs identified LumpedBeam (LOO and held-out)")
+        ax.legend(fontsize=7, ncol=4)
+        files.append(str(save_figure(fig, out / "lumped_errors.png")))
+    kcs = [c for c in ok if c.kc]
+    if kcs:
+        worst = max(kcs, key=lambda c: c.kc["rmse_camber_deg"])
+        cv = worst.kc["curves"]
+        fig, axs = plt.subplots(1, 3, figsize=(11, 3.2))
+        for a, k, lab in zip(axs, ("toe_deg", "camber_deg", "spindle_x_mm"),
+                             ("toe [deg]", "camber [deg]", "spindle x [mm]"), strict=True):
+            a.plot(cv["truth"]["stroke_mm"], cv["truth"][k], "k-", label="identified")
+            a.plot(cv["pred"]["stroke_mm"], cv["pred"][k], "r--", label="surrogate")
+            a.set_xlabel("left wheel stroke [mm]")
+            a.set_ylabel(lab)
+        axs[0].legend(fontsize=7)
+        fig.suptitle(f"opposite stroke, worst camber case {worst.name}")
+        files.append(str(save_figure(fig, out / "stroke_worst_case.png")))
+    names = [n for n, st in variants.items() if st.summary()]
+    if len(names) > 1:
+        fig, ax = plt.subplots(figsize=(8, 3.2))
+        vals = [variants[n].summary().get("max_twist_rel", np.nan) for n in names]
+        ax.barh(names, vals)
+        ax.set_xscale("log")
+        ax.set_xlabel("max relative error of the twist moment (all cases)")
+        files.append(str(save_figure(fig, out / "options_twist.png")))
+    return files
