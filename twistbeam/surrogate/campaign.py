@@ -17,8 +17,11 @@ Layout of `out_dir`:
 Resume: a sample whose status.json says 'done' for the same design, with its beam.json present,
 is never recomputed; everything else (never started, interrupted, failed when
 `retry_failed=True`) is run. A killed run therefore loses at most the samples in flight.
-A sample that raises is recorded as 'failed' with its error and the others carry on; a worker
-process that dies (e.g. a crash inside a native solver) fails the samples it may have held.
+A sample that raises is recorded as 'failed' with its error and the others carry on. A worker
+process that dies (e.g. a crash inside a native solver) breaks the pool; the samples it held
+are rerun one per process, so only the sample that really crashes is recorded as failed.
+`processes=1, fresh_process=False` runs everything in the calling process (debugging, cheap
+identify functions).
 Restarting with a different identify function or settings is refused (the samples would mix).
 """
 
@@ -248,46 +251,80 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     bar = Progress(TextColumn("campaign"), BarColumn(), MofNCompleteColumn(),
                    TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(),
                    disable=not progress)
-    ctx = mp.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(processes, max(1, len(todo))), mp_context=ctx,
-                               max_tasks_per_child=1 if fresh_process else None)
     failed = sum(r.get("status") == "failed" for r in records.values())
+    for s in todo:
+        (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
+    args = {s.name: (s.name, s.design.as_array().tolist(), str(out / "samples" / s.name),
+                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes)
+            for s in todo}
+
+    def finish(s: CampaignSample, st: dict[str, Any]) -> None:
+        nonlocal failed
+        records[s.name] = st
+        failed += st["status"] == "failed"
+        bar.update(task, advance=1, failed=failed)
+        _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+
+    with bar:
+        task = bar.add_task("campaign", total=len(samples), failed=failed,
+                            completed=len(samples) - len(todo))
+        try:
+            if not todo:
+                pass
+            elif processes == 1 and not fresh_process:
+                for s in todo:  # in this process (debugging, cheap identify functions)
+                    finish(s, _run_one(*args[s.name]))
+            else:
+                suspects = _run_pool(todo, args, processes, fresh_process, finish)
+                # A worker died and broke the pool: every sample it held is suspect. Rerun
+                # each alone in its own process, so only the one that really crashes fails.
+                for s in suspects:
+                    left = _run_pool([s], args, 1, True, finish)
+                    if left:
+                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                              "error": "worker process died (a crash in native code, e.g. the "
+                              "FE solver, or out of memory); rerun to retry",
+                              "wall_time_s": None, "finished": _iso(time.time())}
+                        atomic_write_json(out / "samples" / s.name / "status.json", st)
+                        finish(s, st)
+        except BaseException:
+            _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+            raise
+    return _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+
+
+def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int,
+              fresh_process: bool, finish: Callable[[CampaignSample, dict], None]
+              ) -> list[CampaignSample]:
+    """Run samples on a spawn process pool; returns those lost to a broken pool."""
+    ctx = mp.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=min(processes, len(todo)), mp_context=ctx,
+                               max_tasks_per_child=1 if fresh_process else None)
+    lost: list[CampaignSample] = []
     try:
-        with bar:
-            task = bar.add_task("campaign", total=len(samples), failed=failed,
-                                completed=len(samples) - len(todo))
-            futures = {pool.submit(_run_one, s.name, s.design.as_array().tolist(),
-                                   str(out / "samples" / s.name), identify_fn, settings,
-                                   str(cache_dir) if cache_dir else None, fe_processes): s
-                       for s in todo}
-            for s in todo:
-                (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
-            pending = set(futures)
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in done:
-                    s = futures[f]
-                    try:
-                        st = f.result()
-                    except BrokenProcessPool as e:
-                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
-                              "error": f"worker process died ({e}); rerun to retry",
-                              "wall_time_s": None}
-                        atomic_write_json(out / "samples" / s.name / "status.json", st)
-                    except Exception as e:  # pickling problems and the like
-                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
-                              "error": f"{type(e).__name__}: {e}", "wall_time_s": None}
-                        atomic_write_json(out / "samples" / s.name / "status.json", st)
-                    records[s.name] = st
-                    failed += st["status"] == "failed"
-                    bar.update(task, advance=1, failed=failed)
-                    _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+        futures = {pool.submit(_run_one, *args[s.name]): s for s in todo}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                s = futures[f]
+                try:
+                    st = f.result()
+                except BrokenProcessPool:
+                    st = _read_status(Path(args[s.name][2]), s.design)
+                    if st is None:
+                        lost.append(s)
+                        continue
+                except Exception as e:  # e.g. the identify function cannot be pickled
+                    st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                          "error": f"{type(e).__name__}: {e}", "wall_time_s": None}
+                    atomic_write_json(Path(args[s.name][2]) / "status.json", st)
+                finish(s, st)
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
-        _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
         raise
     pool.shutdown(wait=True)
-    return _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
+    return lost
 
 
 def _write_manifest(out: Path, head: dict, samples: list[CampaignSample],

@@ -363,6 +363,7 @@ class Surrogate:
         """Write the surrogate (training data, settings, versions) as compact JSON, atomically."""
         path = Path(path)
         atomic_write_text(path, json.dumps(self.to_dict(), separators=(",", ":")) + "\n")
+        path.chmod(0o644)  # package data must be world-readable (mkstemp creates 0600)
         return path
 
     @classmethod

@@ -1,0 +1,183 @@
+"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate` (issue 8)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from twistbeam.cli.app import UserError, app, console, user_errors, validate_app
+
+
+def _settings_from_options(kernel: str | None, normalise: str | None, twist: str | None,
+                           links: str | None, smoothing: float | None, settings_file: Path | None):
+    from pydantic import ValidationError
+
+    from twistbeam.surrogate.model import SurrogateSettings
+
+    base = {}
+    if settings_file is not None:
+        try:
+            base = json.loads(settings_file.read_text())
+        except (OSError, json.JSONDecodeError) as e:
+            raise UserError(f"{settings_file}: cannot read surrogate settings: {e}") from None
+    for k, v in (("kernel", kernel), ("normalise", normalise), ("twist", twist),
+                 ("links", links), ("smoothing", smoothing)):
+        if v is not None:
+            base[k] = v
+    try:
+        return SurrogateSettings(**base)
+    except ValidationError as e:
+        err = e.errors()[0]
+        raise UserError(f"surrogate settings: {'.'.join(map(str, err['loc']))} = "
+                        f"{err.get('input')!r}: {err['msg']}") from None
+
+
+def _identify_settings(identify: str, settings_file: Path | None):
+    if identify == "theory":
+        if settings_file is not None:
+            raise UserError("--identify-settings applies to --identify fe only")
+        return None
+    try:
+        from twistbeam.lumped.identify import IdentifySettings
+    except ImportError as e:
+        raise UserError(f"--identify fe needs twistbeam.lumped.identify (issue 4): {e}") from None
+    if settings_file is None:
+        return IdentifySettings()
+    try:
+        return IdentifySettings.model_validate(json.loads(settings_file.read_text()))
+    except (OSError, json.JSONDecodeError, ValueError) as e:
+        raise UserError(f"{settings_file}: invalid identify settings: {e}") from None
+
+
+@app.command()
+@user_errors
+def campaign(
+    out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
+    heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
+    seed: int = typer.Option(2006, "--seed", help="seed of the held-out designs"),
+    processes: int = typer.Option(2, "--processes", min=1, help="parallel sample processes"),
+    fe_processes: int = typer.Option(1, "--fe-processes", min=1,
+                                     help="processes inside one identification"),
+    identify: str = typer.Option("fe", "--identify",
+                                 help="'fe' (virtual tests + identification) or 'theory' "
+                                 "(beam theory, no FE: for testing the pipeline)"),
+    identify_settings: Path | None = typer.Option(None, "--identify-settings",
+                                                  help="IdentifySettings JSON (fe)"),
+    cache_dir: Path | None = typer.Option(None, "--cache-dir", help="FE result cache"),
+    limit: int | None = typer.Option(None, "--limit", min=1,
+                                     help="only the first N samples (quick checks)"),
+    retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
+                                      help="rerun samples that failed before"),
+) -> None:
+    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs."""
+    from twistbeam.surrogate.campaign import (
+        IDENTIFY_FUNCTIONS,
+        CampaignError,
+        run_campaign,
+        standard_samples,
+    )
+
+    if identify not in IDENTIFY_FUNCTIONS:
+        raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
+    settings = _identify_settings(identify, identify_settings)
+    samples = standard_samples(heldout, seed)[:limit]
+    try:
+        man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
+                           processes=processes, settings=settings, cache_dir=cache_dir,
+                           fe_processes=fe_processes, retry_failed=retry_failed)
+    except CampaignError as e:
+        raise UserError(str(e)) from None
+    c = man["counts"]
+    console.print(f"{out}: {c['done']} done, {c['failed']} failed, {c['pending']} pending; "
+                  f"this run {man['this_run_wall_time_s']:.1f} s wall, sum of sample times "
+                  f"{man['sample_wall_time_s_sum']:.1f} s")
+    bad = [r for r in man["samples"] if r["status"] != "done"]
+    for r in bad:
+        console.print(f"  [red]{r['name']}[/]: {r['status']}: {r['error']}", highlight=False)
+    if bad:
+        raise typer.Exit(1)
+
+
+@app.command()
+@user_errors
+def train(
+    campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
+    out: Path | None = typer.Option(None, "--out", help="surrogate file (default: the shipped "
+                                    "package data twistbeam/data/surrogate.json)"),
+    kernel: str | None = typer.Option(None, "--kernel"),
+    normalise: str | None = typer.Option(None, "--normalise", help="ratio | log | none"),
+    twist: str | None = typer.Option(None, "--twist", help="grid | eq1"),
+    links: str | None = typer.Option(None, "--links", help="section | rbf"),
+    smoothing: float | None = typer.Option(None, "--smoothing"),
+    settings_file: Path | None = typer.Option(None, "--settings", help="SurrogateSettings JSON"),
+) -> None:
+    """Fit the surrogate to a campaign's Box-Behnken samples and save it."""
+    from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
+    from twistbeam.surrogate.model import Surrogate, SurrogateError, shipped_path
+
+    settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
+    try:
+        info = campaign_info(campaign_dir)
+        samples = load_campaign(campaign_dir, "train")
+    except CampaignError as e:
+        raise UserError(str(e)) from None
+    target = out or shipped_path()
+    if target.resolve() == shipped_path().resolve() and info["identify"] != _fe_name():
+        raise UserError(f"{campaign_dir} was identified with {info['identify']}: rule 'the "
+                        "shipped surrogate is trained on the FE campaign' (give --out elsewhere)")
+    meta = {"training_source": info["identify"], "identify_settings": info.get("settings"),
+            "identify_settings_hash": info.get("settings_hash"),
+            "campaign_created": info.get("created"), "samples": len(samples)}
+    try:
+        sur = Surrogate.fit(samples, settings, meta)
+    except SurrogateError as e:
+        raise UserError(str(e)) from None
+    sur.save(target)
+    console.print(f"surrogate {sur.id} ({len(samples)} samples, {settings.kernel}, "
+                  f"normalise={settings.normalise}, twist={settings.twist}) -> {target} "
+                  f"({target.stat().st_size / 1024:.0f} KiB)")
+
+
+def _fe_name() -> str:
+    from twistbeam.surrogate.campaign import _fn_name, fe_identify
+
+    return _fn_name(fe_identify)
+
+
+@validate_app.command("surrogate")
+@user_errors
+def validate_surrogate(
+    campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
+    out: Path = typer.Option(Path("results/validate-surrogate"), "--out", help="report folder"),
+    kc: bool = typer.Option(True, "--kc/--no-kc", help="run the K&C comparison"),
+    compare: bool = typer.Option(True, "--compare/--no-compare",
+                                 help="also compare interpolation options"),
+    kernel: str | None = typer.Option(None, "--kernel"),
+    normalise: str | None = typer.Option(None, "--normalise"),
+    twist: str | None = typer.Option(None, "--twist"),
+    links: str | None = typer.Option(None, "--links"),
+    smoothing: float | None = typer.Option(None, "--smoothing"),
+    settings_file: Path | None = typer.Option(None, "--settings"),
+) -> None:
+    """Leave-one-out and held-out validation of the surrogate (report.md + PNGs)."""
+    from twistbeam.surrogate.campaign import CampaignError
+    from twistbeam.surrogate.validate import validate_campaign
+
+    settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
+    try:
+        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare)
+    except CampaignError as e:
+        raise UserError(str(e)) from None
+    s = r["studies"]["default"]["summary"]
+    console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
+                  f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "
+                  f"kz {s.get('max_kz_rel', float('nan')):.2e}")
+    if "rmse_toe_deg" in s:
+        console.print(f"RMSE toe {s['rmse_toe_deg']:.2e} deg, camber {s['rmse_camber_deg']:.2e} "
+                      f"deg, spindle x {s['rmse_spindle_x_mm']:.2e} mm (paper 0.0084, 0.0174, "
+                      "0.0089)")
+    elif r["kc_note"]:
+        console.print(r["kc_note"])
+    console.print(f"report: {out / 'report.md'}")
