@@ -239,11 +239,17 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
 # ---------------------------------------------------------------------------------------------
 
 
+def feature_matrix(samples: list[TrainingSample], settings: SurrogateSettings) -> np.ndarray:
+    """The interpolated vectors of the samples, (N, m)."""
+    return np.array([_features(s.design, s.beam, settings) for s in samples])
+
+
 class Surrogate:
     """RBF surrogate fitted to campaign samples. Build with `fit`, `load` or `load_shipped`."""
 
     def __init__(self, samples: list[TrainingSample], settings: SurrogateSettings,
-                 meta: dict[str, Any] | None = None, space: DesignSpace = DESIGN_SPACE) -> None:
+                 meta: dict[str, Any] | None = None, space: DesignSpace = DESIGN_SPACE,
+                 features: np.ndarray | None = None) -> None:
         self.settings = settings
         self.samples = list(samples)
         self.meta = dict(meta or {})
@@ -252,7 +258,7 @@ class Surrogate:
         b0 = self.samples[0].beam
         self.layout = _Layout(b0.n, b0.length, b0.hinge_placement)
         self.u_train = np.array([space.to_normalised(s.design) for s in self.samples])
-        Y = np.array([_features(s.design, s.beam, settings) for s in self.samples])
+        Y = feature_matrix(self.samples, settings) if features is None else features
         from scipy.interpolate import RBFInterpolator
 
         try:
@@ -269,9 +275,11 @@ class Surrogate:
     # -- construction ------------------------------------------------------------------------
     @classmethod
     def fit(cls, samples: list[TrainingSample], settings: SurrogateSettings | None = None,
-            meta: dict[str, Any] | None = None) -> Surrogate:
-        """Fit to training samples (each a design with its identified LumpedBeam)."""
-        return cls(samples, settings or SurrogateSettings(), meta)
+            meta: dict[str, Any] | None = None, features: np.ndarray | None = None
+            ) -> Surrogate:
+        """Fit to training samples (each a design with its identified LumpedBeam).
+        `features`: `feature_matrix(samples, settings)` if already computed (LOO loops)."""
+        return cls(samples, settings or SurrogateSettings(), meta, features=features)
 
     def _check_samples(self) -> None:
         s = self.samples
@@ -438,8 +446,11 @@ def leave_one_out(samples: list[TrainingSample], settings: SurrogateSettings | N
     A left-out Box-Behnken edge point lies on the training box's face, so it is inside the
     bounds of the remaining samples except when it is the only one at a level; those
     predictions extrapolate (flagged in provenance)."""
+    settings = settings or SurrogateSettings()
+    Y = feature_matrix(samples, settings)
     out = []
     for i, smp in enumerate(samples):
-        sur = Surrogate.fit([s for j, s in enumerate(samples) if j != i], settings, meta)
+        keep = [j for j in range(len(samples)) if j != i]
+        sur = Surrogate.fit([samples[j] for j in keep], settings, meta, features=Y[keep])
         out.append(sur.predict(smp.design, extrapolate=True))
     return out

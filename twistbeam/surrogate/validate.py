@@ -33,6 +33,7 @@ from twistbeam.surrogate.model import (
     SurrogateError,
     SurrogateSettings,
     TrainingSample,
+    feature_matrix,
 )
 
 PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
@@ -206,17 +207,18 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
     """LOO over `train` and prediction of each `heldout` design by the full surrogate."""
     t0 = time.perf_counter()
     st = Study(settings)
-    jobs: list[tuple[str, str, list[TrainingSample], TrainingSample]] = [
-        (s.name, "loo", [x for x in train if x is not s], s) for s in train]
-    jobs += [(s.name, "heldout", train, s) for s in heldout]
+    Y = feature_matrix(train, settings)
+    jobs: list[tuple[str, str, list[int], TrainingSample]] = [
+        (s.name, "loo", [j for j in range(len(train)) if j != i], s) for i, s in enumerate(train)]
+    jobs += [(s.name, "heldout", list(range(len(train))), s) for s in heldout]
     full = None
-    for name, kind, tr, target in jobs:
+    for name, kind, keep, target in jobs:
         try:
             if kind == "heldout":
-                full = full or Surrogate.fit(train, settings, meta)
+                full = full or Surrogate.fit(train, settings, meta, features=Y)
                 sur = full
             else:
-                sur = Surrogate.fit(tr, settings, meta)
+                sur = Surrogate.fit([train[j] for j in keep], settings, meta, features=Y[keep])
             pred = sur.predict(target.design, extrapolate=True)
             case = Case(name, kind, lumped_errors(pred, target.beam))
             if kc is not None:
