@@ -149,12 +149,24 @@ def test_infeasible_or_out_of_bounds_doe_point_is_named():
 @pytest.mark.parametrize("u", [[0, 0, 0, 0], [1, -1, 1, -1], [-1, 1, -1, 1]])
 def test_polygon_integrals_equal_sectionproperties(u):
     sec = Section(DESIGN_SPACE.from_normalised(u))
-    g, p = polygon_geometry(sec), sec.properties
+    g, p = polygon_geometry(sec, n_arc=48), sec.properties  # the polygon sectionproperties uses
     assert g.area == pytest.approx(p.area, rel=1e-10)
     assert g.centroid[0] == pytest.approx(p.centroid[0], rel=1e-10)
     assert g.Ix == pytest.approx(p.Ix, rel=1e-10)
     assert g.Iz == pytest.approx(p.Iz, rel=1e-10)
     assert g.Ixz == pytest.approx(p.Ixz, abs=1e-12 * p.Ix)
+
+
+@pytest.mark.parametrize("u", [[0, 0, 0, 0], [1, -1, 1, -1]])
+def test_exact_links_equal_the_identification_link_properties(u):
+    """The fine-polygon links equal `twistbeam.lumped.mass` (independent mesh quadrature)."""
+    from twistbeam.lumped.mass import link_mass_properties
+
+    d = DESIGN_SPACE.from_normalised(u)
+    for a, e in zip(link_mass_properties(Section(d), 24), exact_links(d, 24), strict=True):
+        assert a.mass == pytest.approx(e.mass, rel=1e-6)
+        np.testing.assert_allclose(a.com, e.com, atol=1e-8)
+        np.testing.assert_allclose(a.inertia, e.inertia, rtol=1e-6, atol=1e-6 * e.inertia[0])
 
 
 def test_thin_walled_shear_centre_limits():
@@ -319,23 +331,25 @@ def train(theory_campaign):
 
 def test_surrogate_reproduces_training_samples(train):
     sur = Surrogate.fit(train)
-    grid = sur.settings.twist_grid()[1:]
     for s in train:
         p = sur.predict(s.design)
         for hp, ht in zip(p.hinges, s.beam.hinges, strict=True):
+            grid = np.asarray(hp.twist.angles)
+            np.testing.assert_allclose(grid[-1], ht.twist.angles[-1], rtol=1e-9)
             assert hp.kx == pytest.approx(ht.kx, rel=1e-9)
             assert hp.kz == pytest.approx(ht.kz, rel=1e-9)
             np.testing.assert_allclose(hp.twist.moment(grid), ht.twist.moment(grid), rtol=1e-9)
             np.testing.assert_allclose(hp.point, ht.point, atol=1e-12)
         for lp, lt in zip(p.links, s.beam.links, strict=True):
-            assert lp.mass == pytest.approx(lt.mass, rel=1e-10)
-            np.testing.assert_allclose(lp.inertia, lt.inertia, rtol=1e-9, atol=1e-15)
+            # exact solid vs the 48-chord polygon of lumped.theory: 5e-5
+            assert lp.mass == pytest.approx(lt.mass, rel=1e-4)
+            np.testing.assert_allclose(lp.inertia, lt.inertia, rtol=2e-4, atol=1e-15)
         assert p.provenance["extrapolated"] is False
 
 
 def test_loo_accuracy_and_ratio_normalisation_beats_raw(train):
     """Measured: LOO twist-moment error 0.6 % with the ratio to beam theory, 36 % raw."""
-    th = np.radians(np.linspace(0.05, 1.5, 12))
+    th = np.radians(np.linspace(0.05, 1.5, 12))  # within the 3 deg range of the theory tables
 
     def worst(settings):
         loo = leave_one_out(train, settings)
@@ -365,14 +379,15 @@ def test_predict_runs_no_fe_and_needs_no_cache(train, tmp_path, monkeypatch):
 
 
 def test_save_load_roundtrip_and_bad_files(train, tmp_path):
-    sur = Surrogate.fit(train, SurrogateSettings(kernel="cubic"), meta={"training_source": "x"})
+    tps = SurrogateSettings(kernel="thin_plate_spline")
+    sur = Surrogate.fit(train, tps, meta={"training_source": "x"})
     path = sur.save(tmp_path / "s.json")
     assert oct(path.stat().st_mode & 0o777) == "0o644"
-    again = Surrogate.load(path, expect_settings=SurrogateSettings(kernel="cubic"))
+    again = Surrogate.load(path, expect_settings=tps)
     d = Design.from_mm(70, 100, 6.2, 25)
     assert again.predict(d).model_dump() == sur.predict(d).model_dump()
-    with pytest.raises(SurrogateError, match=r"other settings: kernel = 'cubic' \(expected "
-                       r"'thin_plate_spline'\)"):
+    with pytest.raises(SurrogateError, match=r"other settings: kernel = 'thin_plate_spline' "
+                       r"\(expected 'cubic'\)"):
         Surrogate.load(path, expect_settings=SurrogateSettings())
     with pytest.raises(SurrogateError, match="meta training_source"):
         Surrogate.load(path, expect_meta={"training_source": "fe"})
@@ -441,8 +456,8 @@ def test_cli_train_and_guard_on_shipped_file(theory_campaign, tmp_path):
         r.stderr.split())
     out = tmp_path / "s.json"
     r = subprocess.run([*cmd, "train", "--campaign", str(theory_campaign), "--out", str(out),
-                        "--kernel", "cubic"], env=env, capture_output=True, text=True)
+                        "--kernel", "thin_plate_spline"], env=env, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    sur = Surrogate.load(out, expect_settings=SurrogateSettings(kernel="cubic"))
+    sur = Surrogate.load(out, expect_settings=SurrogateSettings(kernel="thin_plate_spline"))
     assert sur.meta["training_source"].endswith("theory_identify")
     assert math.isfinite(sur.predict(DESIGN_SPACE.baseline()).mass)

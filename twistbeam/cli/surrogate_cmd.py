@@ -37,12 +37,13 @@ def _settings_from_options(kernel: str | None, normalise: str | None, twist: str
 def _identify_settings(identify: str, settings_file: Path | None):
     if identify == "theory":
         if settings_file is not None:
-            raise UserError("--identify-settings applies to --identify fe only")
+            raise UserError("--identify-settings applies to --identify fe / synthetic only")
         return None
     try:
         from twistbeam.lumped.identify import IdentifySettings
     except ImportError as e:
-        raise UserError(f"--identify fe needs twistbeam.lumped.identify (issue 4): {e}") from None
+        raise UserError(f"--identify {identify} needs twistbeam.lumped.identify (issue 4): {e}"
+                        ) from None
     if settings_file is None:
         return IdentifySettings()
     try:
@@ -61,8 +62,9 @@ def campaign(
     fe_processes: int = typer.Option(1, "--fe-processes", min=1,
                                      help="processes inside one identification"),
     identify: str = typer.Option("fe", "--identify",
-                                 help="'fe' (virtual tests + identification) or 'theory' "
-                                 "(beam theory, no FE: for testing the pipeline)"),
+                                 help="'fe' (virtual tests + identification); 'theory' "
+                                 "(beam-theory LumpedBeam) or 'synthetic' (identification of "
+                                 "closed-form virtual tests): no FE, for testing the pipeline"),
     identify_settings: Path | None = typer.Option(None, "--identify-settings",
                                                   help="IdentifySettings JSON (fe)"),
     cache_dir: Path | None = typer.Option(None, "--cache-dir", help="FE result cache"),

@@ -85,7 +85,24 @@ def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | N
     return theory_lumped_beam(design, n=n, hinge_placement=hp)
 
 
-IDENTIFY_FUNCTIONS: dict[str, IdentifyFn] = {"fe": fe_identify, "theory": theory_identify}
+def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
+                       processes: int = 1) -> LumpedBeam:
+    """The real identification (`build_lumped_beam`) applied to closed-form beam-theory virtual
+    tests (`twistbeam.lumped.synthetic`, warping restraint raising GJ by 30 % at the ends), no
+    FE: non-uniform hinges and both twist forms, for testing the surrogate pipeline."""
+    from twistbeam.lumped.identify import IdentifySettings, build_lumped_beam
+    from twistbeam.lumped.synthetic import beam_theory_results
+    from twistbeam.section import Section
+
+    s = settings if settings is not None else IdentifySettings()
+    results = beam_theory_results(Section(design), s.n, end_boost=0.3)
+    beam = build_lumped_beam(design, results, s)
+    beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
+    return beam
+
+
+IDENTIFY_FUNCTIONS: dict[str, IdentifyFn] = {"fe": fe_identify, "theory": theory_identify,
+                                             "synthetic": synthetic_identify}
 
 
 def _fn_name(fn: IdentifyFn) -> str:

@@ -65,16 +65,18 @@ class SurrogateSettings(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    kernel: Kernel = Field("thin_plate_spline", description="RBFInterpolator kernel")
+    kernel: Kernel = Field("cubic", description="RBFInterpolator kernel")
     degree: int = Field(1, ge=-1, le=3, description="degree of the added polynomial")
     smoothing: float = Field(0.0, ge=0.0, description="RBF smoothing (0 = interpolate)")
     epsilon: float | None = Field(None, gt=0.0, description="shape parameter (some kernels)")
     twist: Literal["grid", "eq1"] = Field(
         "grid", description="twist spring as the secant stiffness on an angle grid, or Eq. 1 "
         "parameters")
-    twist_grid_max_deg: float = Field(1.5, gt=0.0, le=20.0,
-                                      description="last hinge angle of the twist grid [deg]")
-    twist_grid_points: int = Field(13, ge=3, le=200,
+    twist_grid_max_deg: float | None = Field(
+        None, gt=0.0, le=20.0, description="last hinge angle of the twist grid [deg]; None: "
+        "a grid over each hinge's own identified angle range, the range itself interpolated "
+        "too (beyond it the table continues with its end slope, as identified tables do)")
+    twist_grid_points: int = Field(17, ge=3, le=200,
                                    description="grid points including theta = 0")
     normalise: Literal["ratio", "log", "none"] = Field(
         "ratio", description="interpolate stiffness / beam-theory reference, log, or raw")
@@ -91,9 +93,24 @@ class SurrogateSettings(BaseModel):
                              f"'degree >= {lo}' (else the interpolant is not well posed)")
         return self
 
-    def twist_grid(self) -> np.ndarray:
-        """The twist angle grid [rad], first point 0."""
-        return np.radians(np.linspace(0.0, self.twist_grid_max_deg, self.twist_grid_points))
+
+
+#: links='section' accepts identified links within this relative difference of the exact
+#: section links (lumped.mass agrees to 1e-7; lumped.theory's 48-chord polygon to 5e-5)
+LINKS_SECTION_TOL = 2e-4
+
+#: identified angle range assumed for an Eq. 1 training spring (its table range is unknown) [deg]
+EQ1_RANGE_DEG = 1.0
+
+
+def _identified_range(hg: Hinge) -> float:
+    """Largest hinge angle [rad] at which the twist spring was identified."""
+    t = hg.twist
+    return float(t.angles[-1]) if t.kind == "table" else math.radians(EQ1_RANGE_DEG)
+
+
+def _fractions(s: SurrogateSettings) -> np.ndarray:
+    return np.linspace(0.0, 1.0, s.twist_grid_points)
 
 
 @dataclass(frozen=True)
@@ -152,17 +169,22 @@ def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings) -> np.ndar
     kz = np.array([hg.kz for hg in beam.hinges])
     parts = [_fwd(kx, ref.kx, s.normalise), _fwd(kz, ref.kz, s.normalise)]
     if s.twist == "grid":
-        th = s.twist_grid()[1:]
-        sec = np.array([hg.twist.moment(th) / th for hg in beam.hinges])  # (h, G-1)
-        parts.append(_fwd(sec, ref.twist_secant(th)[None, :], s.normalise).ravel())
+        if s.twist_grid_max_deg is None:  # grid relative to each hinge's identified range
+            top = np.array([_identified_range(hg) for hg in beam.hinges])
+            parts.append(top)
+        else:
+            top = np.full(len(beam.hinges), math.radians(s.twist_grid_max_deg))
+        th = top[:, None] * _fractions(s)[None, 1:]
+        sec = np.array([hg.twist.moment(th[i]) / th[i] for i, hg in enumerate(beam.hinges)])
+        parts.append(_fwd(sec, ref.twist_secant(th), s.normalise).ravel())
     else:
         rows = []
         for i, hg in enumerate(beam.hinges):
-            t = hg.twist
-            if t.kind != "eq1":
-                raise SurrogateError(f"hinge {i}: twist spring kind {t.kind!r}: rule "
-                                     "\"twist='eq1' needs Eq. 1 training springs (use "
-                                     "twist='grid')\"")
+            t = _eq1_spring(hg)
+            if t is None:
+                raise SurrogateError(f"hinge {i}: twist spring kind {hg.twist.kind!r} and no Eq. 1 "
+                                     "alternative: rule \"twist='eq1' needs Eq. 1 training "
+                                     "springs (use twist='grid')\"")
             rows.append([float(_fwd(np.array(t.k), ref.kt, s.normalise)), math.log(t.a), t.b,
                          t.c1, t.c2])
         parts.append(np.array(rows).ravel())
@@ -171,6 +193,14 @@ def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings) -> np.ndar
     if s.links == "rbf":
         parts.append(np.array([[lk.mass, *lk.com, *lk.inertia] for lk in beam.links]).ravel())
     return np.concatenate(parts)
+
+
+def _eq1_spring(hg: Hinge) -> TwistSpring | None:
+    """The hinge's Eq. 1 spring: its twist spring, or the identified alternative form."""
+    if hg.twist.kind == "eq1":
+        return hg.twist
+    alt = getattr(hg, "twist_alternative", None)
+    return alt if alt is not None and alt.kind == "eq1" else None
 
 
 def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: SurrogateSettings,
@@ -184,13 +214,22 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
     o += h
     springs: list[TwistSpring] = []
     if s.twist == "grid":
-        grid = s.twist_grid()
-        th = grid[1:]
-        g = len(th)
-        sec = _inv(v[o:o + h * g].reshape(h, g), ref.twist_secant(th)[None, :], s.normalise)
+        if s.twist_grid_max_deg is None:
+            top = v[o:o + h]
+            o += h
+            if np.any(top <= 0):
+                raise SurrogateError(f"predicted twist angle ranges {top.tolist()} rad: rule "
+                                     "'> 0' (too far from the training samples)")
+        else:
+            top = np.full(h, math.radians(s.twist_grid_max_deg))
+        grids = top[:, None] * _fractions(s)[None, :]
+        th = grids[:, 1:]
+        g = th.shape[1]
+        sec = _inv(v[o:o + h * g].reshape(h, g), ref.twist_secant(th), s.normalise)
         o += h * g
         for i in range(h):
-            m = np.concatenate([[0.0], sec[i] * th])
+            grid = grids[i]
+            m = np.concatenate([[0.0], sec[i] * th[i]])
             if np.any(np.diff(m) <= 0):
                 raise SurrogateError(
                     f"hinge {i}: the predicted twist moment curve is not increasing "
@@ -278,7 +317,7 @@ class Surrogate:
             meta: dict[str, Any] | None = None, features: np.ndarray | None = None
             ) -> Surrogate:
         """Fit to training samples (each a design with its identified LumpedBeam).
-        `features`: `feature_matrix(samples, settings)` if already computed (LOO loops)."""
+        `features`: precomputed `feature_matrix(samples, settings)` (LOO loops)."""
         return cls(samples, settings or SurrogateSettings(), meta, features=features)
 
     def _check_samples(self) -> None:
@@ -314,7 +353,7 @@ class Surrogate:
                     ve = np.array([e.mass, *e.com, *e.inertia])
                     scale = np.array([e.mass, 0.05, 0.05, 0.05, *([max(e.inertia[:3])] * 6)])
                     err = float(np.max(np.abs(va - ve) / scale))
-                    if err > 1e-6:
+                    if err > LINKS_SECTION_TOL:
                         raise SurrogateError(
                             f"sample {smp.name!r} link {i}: identified mass properties differ "
                             f"from the exact section values by {err:.2e} (relative): rule "

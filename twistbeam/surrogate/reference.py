@@ -41,9 +41,9 @@ class PolygonGeometry:
     Ixz: float
 
 
-def polygon_geometry(section: Section) -> PolygonGeometry:
+def polygon_geometry(section: Section, n_arc: int = 1024) -> PolygonGeometry:
     """Exact area, centroid and central second moments of the section's wall polygon."""
-    P = section.wall_polygon()
+    P = section.wall_polygon(n_arc=n_arc)
     x, z = P[:, 0], P[:, 1]
     x1, z1 = np.roll(x, -1), np.roll(z, -1)
     c = x * z1 - x1 * z

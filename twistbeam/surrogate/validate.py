@@ -41,7 +41,8 @@ PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
 FLOORS = {"bump_toe_deg": 0.1, "rebound_toe_deg": 0.1, "bump_camber_deg": 0.5,
           "rebound_camber_deg": 0.5, "roll_stiffness_Nm_per_deg": 10.0,
           "lateral_steer_deg_per_kN": 0.02, "lateral_camber_deg_per_kN": 0.02}
-CHECK_ANGLES_DEG = np.linspace(0.05, 1.5, 30)
+#: twist moments are compared at these fractions of each truth spring's identified range
+CHECK_FRACTIONS = np.linspace(0.05, 1.0, 20)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -130,11 +131,16 @@ def _stroke_arrays(r: Any) -> dict[str, np.ndarray]:
 
 def lumped_errors(pred: LumpedBeam, truth: LumpedBeam) -> dict[str, float]:
     """Lumped-level errors of a predicted beam: max over hinges of |rel. error| of kx, kz, twist
-    moment on CHECK_ANGLES_DEG; hinge point offset [mm]; |rel. error| of the mass."""
-    th = np.radians(CHECK_ANGLES_DEG)
+    moment at CHECK_FRACTIONS of the identified angle range of each hinge; hinge point offset
+    [mm]; |rel. error| of the mass and of the link mass and inertias."""
+    from twistbeam.surrogate.model import _identified_range
+
+    def ang(hg):
+        return CHECK_FRACTIONS * _identified_range(hg)
+
     ekx = max(abs(p.kx / t.kx - 1) for p, t in zip(pred.hinges, truth.hinges, strict=True))
     ekz = max(abs(p.kz / t.kz - 1) for p, t in zip(pred.hinges, truth.hinges, strict=True))
-    etw = max(float(np.max(np.abs(p.twist.moment(th) / t.twist.moment(th) - 1)))
+    etw = max(float(np.max(np.abs(p.twist.moment(ang(t)) / t.twist.moment(ang(t)) - 1)))
               for p, t in zip(pred.hinges, truth.hinges, strict=True))
     ehp = max(float(np.max(np.abs(np.subtract(p.point, t.point))))
               for p, t in zip(pred.hinges, truth.hinges, strict=True))
@@ -233,7 +239,8 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
 def option_variants(base: SurrogateSettings, eq1_available: bool) -> dict[str, SurrogateSettings]:
     """The interpolation options compared in the report (each differs from `base` in one)."""
     v = {"default": base}
-    upd = {"normalise=log": {"normalise": "log"}, "normalise=none": {"normalise": "none"},
+    upd = {"twist grid fixed 0-1 deg": {"twist_grid_max_deg": 1.0},
+           "normalise=log": {"normalise": "log"}, "normalise=none": {"normalise": "none"},
            "kernel=thin_plate_spline": {"kernel": "thin_plate_spline"},
            "kernel=cubic": {"kernel": "cubic"}, "kernel=quintic/degree 2":
            {"kernel": "quintic", "degree": 2}, "links=rbf": {"links": "rbf"},
@@ -281,7 +288,9 @@ def validate_campaign(campaign_dir: str | Path,
             kc, kc_note = None, f"K&C stage not available ({e}); system-level errors skipped."
     meta = {"training_source": info.get("identify")}
     main = run_study(train, heldout, settings, kc, meta)
-    eq1 = all(h.twist.kind == "eq1" for s in train for h in s.beam.hinges)
+    from twistbeam.surrogate.model import _eq1_spring
+
+    eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
     variants: dict[str, Study] = {"default": main}
     if compare:
         for name, vs in option_variants(settings, eq1).items():
@@ -308,6 +317,11 @@ def _markdown(r: dict, main: Study, figs: list[str]) -> str:
     L = ["# Surrogate validation", "",
          f"Campaign `{r['campaign']}` (identification: `{r['identify']}`), {r['n_train']} "
          f"training samples (leave-one-out), {r['n_heldout']} held-out designs.", ""]
+    if "synthetic" in str(r["identify"]):
+        L += ["**The samples come from closed-form virtual tests (beam theory with warping "
+              "restraint at the ends) run through the real identification, not from FE.** They "
+              "test the surrogate machinery on realistic structure (non-uniform hinges, both "
+              "twist forms); only the FE campaign measures the surrogate.", ""]
     if "theory" in str(r["identify"]):
         L += ["**The samples are beam-theory LumpedBeams, not FE identifications**: the bending "
               "springs are then exactly E I / l, so with normalise='ratio' their error is "
@@ -329,8 +343,9 @@ def _markdown(r: dict, main: Study, figs: list[str]) -> str:
                  f"{e['twist_rel']:.2e} | {e['hinge_point_mm']:.3f} | {e['mass_rel']:.1e} | "
                  f"{_fmt(k.get('rmse_toe_deg'), '.2e')} | {_fmt(k.get('rmse_camber_deg'), '.2e')} "
                  f"| {_fmt(k.get('rmse_spindle_x_mm'), '.2e')} | {_fmt(worst, '.2%')} |")
-    L += ["", "Lumped columns: max over hinges of the relative error (twist: over hinge angles "
-          f"{CHECK_ANGLES_DEG[0]:g}-{CHECK_ANGLES_DEG[-1]:g} deg), hinge point: max offset.", ""]
+    L += ["", "Lumped columns: max over hinges of the relative error (twist moment: at "
+          f"{CHECK_FRACTIONS[0]:g}-{CHECK_FRACTIONS[-1]:g} of each hinge's identified angle "
+          "range), hinge point: max offset.", ""]
     s = r["studies"]["default"]["summary"]
     if "rmse_toe_deg" in s:
         L += ["## Against the paper's Table 1 (RMSE pooled over all cases)", "",
