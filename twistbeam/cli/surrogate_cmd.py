@@ -154,6 +154,9 @@ def validate_surrogate(
     campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
     out: Path = typer.Option(Path("results/validate-surrogate"), "--out", help="report folder"),
     kc: bool = typer.Option(True, "--kc/--no-kc", help="run the K&C comparison"),
+    kc_table_points: int | None = typer.Option(
+        None, "--kc-table-points", min=3, help="resample both beams' twist tables to N points "
+        "before the K&C runs (workaround for K&C models that cannot take long tables)"),
     compare: bool = typer.Option(True, "--compare/--no-compare",
                                  help="also compare interpolation options"),
     kernel: str | None = typer.Option(None, "--kernel"),
@@ -169,7 +172,8 @@ def validate_surrogate(
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
     try:
-        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare)
+        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
+                              kc_table_points)
     except CampaignError as e:
         raise UserError(str(e)) from None
     s = r["studies"]["default"]["summary"]

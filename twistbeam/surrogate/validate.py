@@ -52,76 +52,66 @@ CHECK_FRACTIONS = np.linspace(0.05, 1.0, 20)
 
 @dataclass
 class KCBackend:
-    """`curves(beam)` -> {'stroke_mm', 'toe_deg', 'camber_deg', 'spindle_x_mm'} (left wheel,
-    opposite stroke); `responses(beam)` -> {name: value} (the case-study responses)."""
+    """`evaluate(beam)` -> (curves, responses): curves = {'stroke_mm', 'toe_deg', 'camber_deg',
+    'spindle_x_mm'} of the left wheel in the opposite stroke; responses = {name: value}, the
+    case-study responses (names of `FLOORS`)."""
 
-    curves: Callable[[LumpedBeam], dict[str, np.ndarray]]
-    responses: Callable[[LumpedBeam], dict[str, float]]
+    evaluate: Callable[[LumpedBeam], tuple[dict[str, np.ndarray], dict[str, float]]]
     name: str = "custom"
 
 
 def suspension_backend() -> KCBackend:
-    """The project's K&C tests (`twistbeam.suspension`, issue 5): raises ImportError if absent.
-
-    One SuspensionModel is built and `.update(beam)` is used for every further beam."""
-    from twistbeam.suspension import (
+    """The project's K&C tests (`twistbeam.suspension`, issue 5) in the baseline template:
+    opposite stroke + lateral force on a freshly built SuspensionModel per beam (measured at kc
+    a3daf40: reusing one model via `.update()` after a lateral-force run changed a later
+    beam's bump toe by 0.026 deg, so no reuse here). Raises ImportError if the K&C stage is
+    absent."""
+    from twistbeam.suspension.kc import (
         KCSettings,
-        SuspensionModel,
-        evaluate_responses,
+        lateral_force,
         opposite_stroke,
+        responses_from,
     )
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.template import baseline_template
 
-    state: dict[str, Any] = {}
+    settings = KCSettings()
+    template = baseline_template()
 
-    def curves(beam: LumpedBeam) -> dict[str, np.ndarray]:
-        model = state.get("model")
-        if model is None:
-            model = state["model"] = SuspensionModel(_baseline_template(), beam)
-        else:
-            model.update(beam)
-        return _stroke_arrays(opposite_stroke(model, KCSettings()))
+    def evaluate(beam: LumpedBeam) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+        model = SuspensionModel(template, beam, contact_drop=settings.contact_drop)
+        stroke = opposite_stroke(model, settings)
+        lateral = lateral_force(model, settings)
+        resp = responses_from(beam, stroke, lateral, settings).model_dump()
+        w = stroke.wheels["left"]
+        curves = {"stroke_mm": np.asarray(stroke.stroke) * 1e3,
+                  "toe_deg": np.degrees(w.toe), "camber_deg": np.degrees(w.camber),
+                  "spindle_x_mm": np.asarray(w.spindle_x) * 1e3}
+        return curves, {k: float(resp[k]) for k in FLOORS if k in resp}
 
-    def responses(beam: LumpedBeam) -> dict[str, float]:
-        r = evaluate_responses(beam)
-        d = r.model_dump() if hasattr(r, "model_dump") else dict(r)
-        return {k: float(d[k]) for k in FLOORS if k in d}
-
-    return KCBackend(curves, responses, "twistbeam.suspension")
-
-
-def _baseline_template():
-    from twistbeam import suspension
-
-    T = suspension.SuspensionTemplate
-    for name in ("baseline", "load_baseline", "default"):
-        f = getattr(T, name, None) or getattr(suspension, name, None)
-        if callable(f):
-            return f()
-    return T()
+    return KCBackend(evaluate, "twistbeam.suspension (baseline template, KCSettings())")
 
 
-def _stroke_arrays(r: Any) -> dict[str, np.ndarray]:
-    """Left-wheel curves from a StrokeResult, whatever its exact field names (mm, deg)."""
-    d = r.model_dump() if hasattr(r, "model_dump") else dict(vars(r))
+def resample_tables(beam: LumpedBeam, points: int) -> LumpedBeam:
+    """A copy whose 'table' twist springs are resampled to `points` equally spaced angles over
+    the same range (PCHIP of the original). Workaround option for K&C runs that cannot take
+    long tables; applied to both beams of a comparison, so both see the same resampling."""
+    from twistbeam.lumped.beam import TwistSpring
 
-    def pick(*names: str) -> np.ndarray:
-        for n in names:
-            if n in d and d[n] is not None:
-                a = np.asarray(d[n], dtype=float)
-                return a[:, 0] if a.ndim == 2 else a
-        raise SurrogateError(f"StrokeResult has none of the fields {names}; fields: {sorted(d)}")
+    hinges = []
+    for h in beam.hinges:
+        t = h.twist
+        if t.kind == "table" and len(t.angles) != points:
+            a = np.linspace(0.0, t.angles[-1], points)
+            t = TwistSpring(kind="table", angles=a.tolist(), moments=t.moment(a).tolist())
+        hinges.append(h.model_copy(update={"twist": t}))
+    return beam.model_copy(update={"hinges": hinges})
 
-    s = pick("stroke_mm", "stroke", "s_mm", "s")
-    if "stroke_mm" not in d and np.max(np.abs(s)) < 1.0:
-        s = s * 1e3  # metres
-    toe = pick("toe_left_deg", "toe_deg", "toe_left", "toe")
-    cam = pick("camber_left_deg", "camber_deg", "camber_left", "camber")
-    sx = pick("spindle_x_left_mm", "spindle_x_mm", "spindle_x_left", "spindle_x")
-    if not any(k.endswith("_mm") and k.startswith("spindle") for k in d):
-        sx = sx * 1e3
-    if not any(k.startswith("toe") and k.endswith("_deg") for k in d):
-        toe, cam = np.degrees(toe), np.degrees(cam)
-    return {"stroke_mm": s, "toe_deg": toe, "camber_deg": cam, "spindle_x_mm": sx}
+
+def resampling_backend(kc: KCBackend, points: int) -> KCBackend:
+    """`kc` applied to `resample_tables(beam, points)`."""
+    return KCBackend(lambda b: kc.evaluate(resample_tables(b, points)),
+                     f"{kc.name}, twist tables resampled to {points} points")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -151,13 +141,14 @@ def lumped_errors(pred: LumpedBeam, truth: LumpedBeam) -> dict[str, float]:
             "mass_rel": abs(pred.mass / truth.mass - 1), "link_props_rel": eli}
 
 
-def kc_errors(pred: LumpedBeam, truth: LumpedBeam, kc: KCBackend) -> dict[str, Any]:
-    """Stroke-curve RMSE (deg, deg, mm) and normalised response errors of one case."""
-    cp, ct = kc.curves(pred), kc.curves(truth)
+def kc_errors(pred: LumpedBeam, truth: LumpedBeam, kc: KCBackend,
+              truth_eval: tuple[dict, dict] | None = None) -> dict[str, Any]:
+    """Stroke-curve RMSE (deg, deg, mm) and normalised response errors of one case
+    (`truth_eval`: `kc.evaluate(truth)` if already known)."""
+    (cp, rp), (ct, rt) = kc.evaluate(pred), truth_eval or kc.evaluate(truth)
     out: dict[str, Any] = {}
     for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
         out[f"rmse_{k}"] = float(np.sqrt(np.mean((cp[k] - ct[k]) ** 2)))
-    rp, rt = kc.responses(pred), kc.responses(truth)
     for k, fl in FLOORS.items():
         if k in rt and k in rp:
             out[f"resp_{k}"] = abs(rp[k] - rt[k]) / max(abs(rt[k]), fl)
@@ -209,8 +200,10 @@ class Study:
 
 def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
               settings: SurrogateSettings, kc: KCBackend | None = None,
-              meta: dict | None = None) -> Study:
-    """LOO over `train` and prediction of each `heldout` design by the full surrogate."""
+              meta: dict | None = None, truth_cache: dict[str, tuple] | None = None) -> Study:
+    """LOO over `train` and prediction of each `heldout` design by the full surrogate.
+    `truth_cache`: K&C results of the identified beams by sample name (filled as computed)."""
+    truth_cache = {} if truth_cache is None else truth_cache
     t0 = time.perf_counter()
     st = Study(settings)
     Y = feature_matrix(train, settings)
@@ -228,8 +221,10 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
             pred = sur.predict(target.design, extrapolate=True)
             case = Case(name, kind, lumped_errors(pred, target.beam))
             if kc is not None:
-                case.kc = kc_errors(pred, target.beam, kc)
-        except (SurrogateError, ValueError) as e:
+                if name not in truth_cache:
+                    truth_cache[name] = kc.evaluate(target.beam)
+                case.kc = kc_errors(pred, target.beam, kc, truth_cache[name])
+        except (SurrogateError, ValueError, RuntimeError) as e:  # incl. K&C solve failures
             case = Case(name, kind, {}, error=f"{type(e).__name__}: {e}")
         st.cases.append(case)
     st.wall_time_s = time.perf_counter() - t0
@@ -267,7 +262,8 @@ def validate_campaign(campaign_dir: str | Path,
                       out_dir: str | Path = "results/validate-surrogate",
                       settings: SurrogateSettings | None = None,
                       kc: KCBackend | str | None = "auto",
-                      compare: bool = True) -> dict[str, Any]:
+                      compare: bool = True, kc_table_points: int | None = None
+                      ) -> dict[str, Any]:
     """Run the study on a campaign directory and write report.md, summary.json and PNGs.
 
     kc='auto' uses `twistbeam.suspension` when it is importable (else the system-level part is
@@ -286,8 +282,11 @@ def validate_campaign(campaign_dir: str | Path,
             kc = suspension_backend()
         except ImportError as e:
             kc, kc_note = None, f"K&C stage not available ({e}); system-level errors skipped."
+    if kc is not None and kc_table_points:
+        kc = resampling_backend(kc, kc_table_points)
     meta = {"training_source": info.get("identify")}
-    main = run_study(train, heldout, settings, kc, meta)
+    truth: dict[str, tuple] = {}
+    main = run_study(train, heldout, settings, kc, meta, truth)
     from twistbeam.surrogate.model import _eq1_spring
 
     eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
@@ -296,7 +295,7 @@ def validate_campaign(campaign_dir: str | Path,
         for name, vs in option_variants(settings, eq1).items():
             if name != "default":
                 try:
-                    variants[name] = run_study(train, heldout, vs, kc, meta)
+                    variants[name] = run_study(train, heldout, vs, kc, meta, truth)
                 except SurrogateError as e:
                     variants[name] = Study(vs, [Case("-", "-", {}, error=str(e))])
     figs = _plots(main, variants, out)
