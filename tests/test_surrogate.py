@@ -461,3 +461,22 @@ def test_cli_train_and_guard_on_shipped_file(theory_campaign, tmp_path):
     sur = Surrogate.load(out, expect_settings=SurrogateSettings(kernel="thin_plate_spline"))
     assert sur.meta["training_source"].endswith("theory_identify")
     assert math.isfinite(sur.predict(DESIGN_SPACE.baseline()).mass)
+
+
+@pytest.mark.mbs
+def test_kc_backend_is_history_free_and_zero_for_training_samples(train):
+    """The validation's K&C backend: a beam gives the same curves whatever ran before, and the
+    surrogate's prediction of a training design gives zero curve error."""
+    from twistbeam.surrogate.validate import kc_errors, resampling_backend, suspension_backend
+
+    kc = resampling_backend(suspension_backend(), 5)
+    a, b = train[0].beam, train[7].beam
+    ca, _ = kc.evaluate(a)
+    cb, _ = kc.evaluate(b)
+    ca2, _ = kc.evaluate(a)
+    for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
+        np.testing.assert_array_equal(ca[k], ca2[k])
+        assert np.max(np.abs(ca[k] - cb[k])) > 1e-4  # the designs do differ
+    e = kc_errors(Surrogate.fit(train).predict(train[0].design), a, kc)
+    assert e["rmse_toe_deg"] < 1e-9 and e["rmse_camber_deg"] < 1e-9
+    assert e["rmse_spindle_x_mm"] < 1e-9

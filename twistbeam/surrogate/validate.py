@@ -130,14 +130,16 @@ def lumped_errors(pred: LumpedBeam, truth: LumpedBeam) -> dict[str, float]:
 
     ekx = max(abs(p.kx / t.kx - 1) for p, t in zip(pred.hinges, truth.hinges, strict=True))
     ekz = max(abs(p.kz / t.kz - 1) for p, t in zip(pred.hinges, truth.hinges, strict=True))
-    etw = max(float(np.max(np.abs(p.twist.moment(ang(t)) / t.twist.moment(ang(t)) - 1)))
-              for p, t in zip(pred.hinges, truth.hinges, strict=True))
+    tw = [np.abs(p.twist.moment(ang(t)) / t.twist.moment(ang(t)) - 1)
+          for p, t in zip(pred.hinges, truth.hinges, strict=True)]
+    etw = max(float(np.max(e)) for e in tw)
     ehp = max(float(np.max(np.abs(np.subtract(p.point, t.point))))
               for p, t in zip(pred.hinges, truth.hinges, strict=True))
     eli = max(float(np.max(np.abs(np.subtract([p.mass, *p.inertia[:3]], [t.mass, *t.inertia[:3]])
                                   / np.array([t.mass, *t.inertia[:3]]))))
               for p, t in zip(pred.links, truth.links, strict=True))
-    return {"kx_rel": ekx, "kz_rel": ekz, "twist_rel": etw, "hinge_point_mm": ehp * 1e3,
+    return {"kx_rel": ekx, "kz_rel": ekz, "twist_rel": etw,
+            "twist_rel_median": float(np.median(np.concatenate(tw))), "hinge_point_mm": ehp * 1e3,
             "mass_rel": abs(pred.mass / truth.mass - 1), "link_props_rel": eli}
 
 
@@ -365,10 +367,11 @@ def _markdown(r: dict, main: Study, figs: list[str]) -> str:
                 L.append(f"| {k} | {fl} | {v:.3%} | {'yes' if v <= 0.01 else 'NO'} |")
         L.append("")
     L += ["## Interpolation options (max over all cases)", "",
-          "| option | kx | kz | twist | hinge point [mm] | link props | toe RMSE | camber RMSE | "
-          "spindle x RMSE | worst response | failed cases |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| option | kx | kz | twist | twist (worst case median) | hinge point [mm] | link props "
+          "| toe RMSE | camber RMSE | spindle x RMSE | worst response | failed cases |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     cols = (("max_kx_rel", ".2e"), ("max_kz_rel", ".2e"), ("max_twist_rel", ".2e"),
+            ("max_twist_rel_median", ".2e"),
             ("max_hinge_point_mm", ".3f"), ("max_link_props_rel", ".1e"),
             ("rmse_toe_deg", ".2e"), ("rmse_camber_deg", ".2e"), ("rmse_spindle_x_mm", ".2e"))
     for name, st in r["studies"].items():
