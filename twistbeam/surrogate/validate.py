@@ -62,10 +62,10 @@ class KCBackend:
 
 def suspension_backend() -> KCBackend:
     """The project's K&C tests (`twistbeam.suspension`, issue 5) in the baseline template:
-    opposite stroke + lateral force on a freshly built SuspensionModel per beam (measured at kc
-    a3daf40: reusing one model via `.update()` after a lateral-force run changed a later
-    beam's bump toe by 0.026 deg, so no reuse here). Raises ImportError if the K&C stage is
-    absent."""
+    opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
+    result can depend on the order of the cases (at kc a3daf40 reusing one model via
+    `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed
+    at kc 1e57cc8). Raises ImportError if the K&C stage is absent."""
     from twistbeam.suspension.kc import (
         KCSettings,
         lateral_force,
