@@ -1,0 +1,271 @@
+"""Case studies of the optimisation: which K&C responses, their targets, weights and floors.
+
+A case file (JSON or TOML, validated by `CaseStudy`) lists responses by the field names of
+`twistbeam.suspension.Responses` (units in the names, e.g. ``bump_toe_deg``). Each has a target,
+either a number in the response's own unit or ``"baseline"`` (the baseline design's own
+response, computed with the same beam model as the run). The weight of each term of
+
+    f2 = sum_i w_i |r_i - target_i|                       (paper, Eq. 4)
+
+is ``weight`` if the file gives one, else w_i = 1 / max(|target_i|, floor_i), so that every term
+is a relative deviation and a near-zero target cannot blow its weight up. Default floors
+(DESIGN.md section 6), chosen by the response's kind:
+
+    toe 0.1 deg, camber 0.5 deg, roll stiffness 10 N m/deg, compliance (per kN) 0.02 deg/kN.
+
+(DESIGN.md names the 0.02 deg/kN floor for compliance steer; the same floor is used for lateral
+compliance camber, the other per-kN response.) Shipped cases live in
+``twistbeam/data/cases/``: ``paper`` and ``lightweight`` (the default).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from twistbeam.design import DesignError
+
+# The response names of the K&C contract (DESIGN.md / HELPERS.md interface of branch kc), with
+# their unit. `twistbeam.suspension.Responses` may offer more float fields; those are accepted
+# too when that module is importable.
+CONTRACT_RESPONSES: dict[str, str] = {
+    "bump_toe_deg": "deg",
+    "bump_camber_deg": "deg",
+    "rebound_toe_deg": "deg",
+    "rebound_camber_deg": "deg",
+    "roll_stiffness_Nm_per_deg": "N m/deg",
+    "lateral_steer_deg_per_kN": "deg/kN",
+    "lateral_camber_deg_per_kN": "deg/kN",
+}
+
+# Default floors by kind of response, in the response's unit (DESIGN.md section 6).
+DEFAULT_FLOORS: dict[str, float] = {
+    "toe": 0.1,  # deg
+    "camber": 0.5,  # deg
+    "roll_stiffness": 10.0,  # N m/deg
+    "compliance": 0.02,  # deg/kN
+}
+
+SHIPPED_CASES = ("lightweight", "paper")
+
+
+class CaseError(DesignError):
+    """A case file or case name is invalid; the message names the field, value and rule."""
+
+
+def response_kind(name: str) -> str | None:
+    """Kind of a response, from its name: 'toe', 'camber', 'roll_stiffness', 'compliance'.
+
+    Per-kN responses are compliances (lateral steer or camber per kN); otherwise the angle
+    kind comes from the name. None if the name does not tell.
+    """
+    if name.endswith("_per_kN"):
+        return "compliance"
+    if name.startswith("roll_stiffness"):
+        return "roll_stiffness"
+    if name.endswith("_deg") and "toe" in name:
+        return "toe"
+    if name.endswith("_deg") and "camber" in name:
+        return "camber"
+    return None
+
+
+def known_responses() -> dict[str, str]:
+    """Response names a case may use -> unit (contract names plus the Responses model's)."""
+    names = dict(CONTRACT_RESPONSES)
+    try:
+        from twistbeam.suspension import Responses  # type: ignore[attr-defined]
+    except ImportError:
+        return names
+    for fname, info in Responses.model_fields.items():
+        if info.annotation is float and fname not in names:
+            names[fname] = _unit_from_name(fname)
+    return names
+
+
+def _unit_from_name(name: str) -> str:
+    for suffix, unit in (("_deg_per_kN", "deg/kN"), ("_Nm_per_deg", "N m/deg"), ("_deg", "deg"),
+                         ("_mm", "mm"), ("_N_per_mm", "N/mm")):
+        if name.endswith(suffix):
+            return unit
+    return "?"
+
+
+class ResponseTerm(BaseModel):
+    """One term of f2: response name, target, and weight or floor."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(description="field name of twistbeam.suspension.Responses")
+    target: float | Literal["baseline"] = Field(
+        description="target in the response's unit, or 'baseline' (the baseline design's own "
+        "response with the same beam model)")
+    weight: float | None = Field(None, gt=0, description="explicit weight w_i [1/unit]; "
+                                 "default 1 / max(|target|, floor)")
+    floor: float | None = Field(None, gt=0, description="floor of the weight's denominator "
+                                "[unit]; default by kind (toe 0.1 deg, camber 0.5 deg, roll "
+                                "stiffness 10 N m/deg, compliance 0.02 deg/kN)")
+
+    @field_validator("name")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        names = known_responses()
+        if v not in names:
+            raise ValueError(f"unknown response {v!r}: rule 'one of {', '.join(names)}'")
+        return v
+
+    @field_validator("target")
+    @classmethod
+    def _finite(cls, v: float | str) -> float | str:
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"target = {v!r}: rule 'a finite number or \"baseline\"'")
+        return v
+
+    def floor_value(self) -> float:
+        """The floor used for the default weight [unit of the response]."""
+        if self.floor is not None:
+            return self.floor
+        kind = response_kind(self.name)
+        if kind is None:
+            raise CaseError(f"responses.{self.name}: no default floor for this response: rule "
+                            "'give floor or weight for responses other than toe, camber, roll "
+                            "stiffness and per-kN compliances'")
+        return DEFAULT_FLOORS[kind]
+
+
+class CaseStudy(BaseModel):
+    """A case study as stored in a case file (JSON or TOML)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    responses: list[ResponseTerm] = Field(min_length=1)
+
+    @field_validator("responses")
+    @classmethod
+    def _unique(cls, v: list[ResponseTerm]) -> list[ResponseTerm]:
+        seen: set[str] = set()
+        for t in v:
+            if t.name in seen:
+                raise ValueError(f"response {t.name!r} listed twice: rule 'each response once'")
+            seen.add(t.name)
+        for t in v:
+            if t.weight is None:
+                t.floor_value()  # raises CaseError with the rule before any computation
+        return v
+
+    @property
+    def response_names(self) -> list[str]:
+        return [t.name for t in self.responses]
+
+    @property
+    def needs_baseline(self) -> bool:
+        return any(t.target == "baseline" for t in self.responses)
+
+    def resolve(self, baseline_responses: Mapping[str, float] | None = None) -> ResolvedCase:
+        """Numeric targets and weights; 'baseline' targets need the baseline's responses."""
+        targets, weights = [], []
+        for t in self.responses:
+            if t.target == "baseline":
+                if baseline_responses is None:
+                    raise CaseError(f"responses.{t.name}: target 'baseline' needs the baseline "
+                                    "design's responses")
+                target = float(baseline_responses[t.name])
+            else:
+                target = float(t.target)
+            w = t.weight if t.weight is not None else 1.0 / max(abs(target), t.floor_value())
+            targets.append(target)
+            weights.append(float(w))
+        units = known_responses()
+        return ResolvedCase(name=self.name, description=self.description,
+                            names=self.response_names, targets=targets, weights=weights,
+                            units=[units[n] for n in self.response_names],
+                            target_source=["baseline" if t.target == "baseline" else "file"
+                                           for t in self.responses])
+
+
+class ResolvedCase(BaseModel):
+    """A case with numeric targets and weights: everything f2 needs (picklable, JSON)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str
+    description: str = ""
+    names: list[str]
+    targets: list[float]
+    weights: list[float]
+    units: list[str]
+    target_source: list[Literal["file", "baseline"]]
+
+    def terms(self, responses: Mapping[str, float]) -> list[float]:
+        """w_i |r_i - target_i| per response [-]."""
+        missing = [n for n in self.names if n not in responses]
+        if missing:
+            raise CaseError(f"responses {missing} missing from the K&C result: rule 'the "
+                            "responses model must compute every response the case names'")
+        return [w * abs(float(responses[n]) - t)
+                for n, t, w in zip(self.names, self.targets, self.weights, strict=True)]
+
+    def f2(self, responses: Mapping[str, float]) -> float:
+        """Weighted deviation from the targets, sum_i w_i |r_i - target_i| [-] (Eq. 4)."""
+        return float(sum(self.terms(responses)))
+
+
+def _format_errors(source: str, err: ValidationError) -> str:
+    lines = [f"{source}: invalid case file"]
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"]) or "(file)"
+        msg = e["msg"].removeprefix("Value error, ")
+        inp = e.get("input")
+        shown = "" if isinstance(inp, dict | list) else f" (got {inp!r})"
+        lines.append(f"  {loc}: {msg}{shown}")
+    return "\n".join(lines)
+
+
+def parse_case(raw: object, source: str = "case") -> CaseStudy:
+    """Validate a decoded case document; errors name the field, value and rule."""
+    try:
+        return CaseStudy.model_validate(raw)
+    except ValidationError as e:
+        raise CaseError(_format_errors(source, e)) from None
+
+
+def load_case_file(path: str | Path) -> CaseStudy:
+    """Read a case file (.json or .toml)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise CaseError(f"{path}: cannot read case file ({e.strerror})") from e
+    loader: Callable[[str], object] = (tomllib.loads if path.suffix.lower() == ".toml"
+                                       else json.loads)
+    try:
+        raw = loader(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
+        raise CaseError(f"{path}: not valid {path.suffix.lstrip('.').upper()}: {e}") from e
+    return parse_case(raw, str(path))
+
+
+def shipped_case_path(name: str) -> Path:
+    """Path of a shipped case file (twistbeam/data/cases/<name>.toml)."""
+    return Path(str(resources.files("twistbeam") / "data" / "cases" / f"{name}.toml"))
+
+
+def load_case(name_or_path: str | Path) -> CaseStudy:
+    """A shipped case by name ('lightweight', 'paper') or a case file by path."""
+    s = str(name_or_path)
+    if s in SHIPPED_CASES:
+        return load_case_file(shipped_case_path(s))
+    p = Path(s)
+    if p.suffix.lower() in (".json", ".toml") or p.exists():
+        return load_case_file(p)
+    raise CaseError(f"--case = {s!r}: rule 'one of {', '.join(SHIPPED_CASES)} or a .json/.toml "
+                    "case file'")

@@ -1,0 +1,268 @@
+"""The optimisation problem: normalised design -> (f1 mass, f2 deviation), evaluated in parallel.
+
+Variables: the four normalised design variables u in [-1, 1] (L_upper, L_lower, T, R;
+`twistbeam.design.DESIGN_SPACE`). Objectives (paper Eqs. 3-4): f1 = beam mass
+`LumpedBeam.mass` [kg], f2 = sum_i w_i |r_i - target_i| [-] (`ResolvedCase.f2`).
+
+Workers compute the *raw* evaluation (mass and responses) with their own beam model and
+responses model, built once per process from picklable factories (`models.py`); the parent
+turns raw evaluations into objectives. Raw evaluations are cached by the design (and
+appended to a JSONL file when given), so an interrupted run resumes by replaying the cache:
+a seeded NSGA-II asks for the same designs again.
+
+Infeasible geometry: every design inside the DESIGN.md box is geometrically feasible
+(`box_is_feasible` proves it on the binding corners), but if a design is infeasible or its
+evaluation fails (model error, solver failure), it is not dropped silently: it gets the
+constraint value g = 1 > 0 (pymoo treats g <= 0 as feasible; NSGA-II's constrained
+domination ranks it behind every feasible design), objectives set to `PENALTY`, and the error
+is kept in the record and counted in the report.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing as mp
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pymoo.core.problem import Problem
+
+from twistbeam.design import DESIGN_SPACE, MM, Design, DesignError, DesignSpace, Template
+from twistbeam.optimise.cases import ResolvedCase
+from twistbeam.optimise.models import (
+    BeamModel,
+    BeamModelFactory,
+    ResponsesFactory,
+    ResponsesModel,
+    responses_as_dict,
+)
+
+PENALTY = 1.0e6  # objective value of a failed / infeasible evaluation
+
+
+@dataclass
+class RawEvaluation:
+    """What a worker computes for one design: mass [kg], responses (unit in each name)."""
+
+    u: list[float]
+    mass_kg: float = math.nan
+    responses: dict[str, float] = field(default_factory=dict)
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+@dataclass
+class Evaluation:
+    """One evaluated design with its objectives. Variables normalised and in mm."""
+
+    u: list[float]
+    design_mm: dict[str, float]
+    mass_kg: float
+    responses: dict[str, float]
+    f1: float
+    f2: float
+    terms: list[float]
+    feasible: bool
+    error: str | None = None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def design_of(u: Sequence[float], space: DesignSpace = DESIGN_SPACE) -> Design:
+    """Physical design of normalised variables (raises DesignError if infeasible)."""
+    return space.from_normalised(np.asarray(u, dtype=float))
+
+
+def box_is_feasible(space: DesignSpace = DESIGN_SPACE, template: Template | None = None) -> bool:
+    """True if every design in the box satisfies the geometric rules of DESIGN.md section 3.
+
+    The rules are 'T < R' and 'R / tan(half angle) + margin <= each leg'; both are monotone in
+    each variable, so the binding designs are the corners (max T, min R) and (max R, min legs).
+    """
+    template = template or Template()
+    lo, hi = space.lower, space.upper
+    tangent = hi[3] / math.tan(template.half_angle)
+    return bool(hi[2] < lo[3] and tangent + template.min_straight <= min(lo[0], lo[1]))
+
+
+class Evaluator:
+    """Raw evaluation of designs with one beam model and one responses model (one process)."""
+
+    def __init__(self, beam_model: BeamModel, responses_model: ResponsesModel,
+                 space: DesignSpace = DESIGN_SPACE) -> None:
+        self.beam_model = beam_model
+        self.responses_model = responses_model
+        self.space = space
+
+    def beam(self, u: Sequence[float]):
+        return self.beam_model(design_of(u, self.space))
+
+    def __call__(self, u: Sequence[float]) -> RawEvaluation:
+        uu = [float(v) for v in u]
+        try:
+            beam = self.beam(uu)
+            resp = responses_as_dict(self.responses_model(beam))
+            bad = [k for k, v in resp.items() if not math.isfinite(v)]
+            if bad:
+                return RawEvaluation(uu, beam.mass, resp, f"non-finite responses {bad}")
+            return RawEvaluation(uu, float(beam.mass), resp)
+        except DesignError as e:
+            return RawEvaluation(uu, error=f"infeasible design: {e}")
+        except Exception as e:  # a solver failure must not kill the whole run; it is reported
+            return RawEvaluation(uu, error=f"{type(e).__name__}: {e}")
+
+
+_WORKER: Evaluator | None = None
+
+
+def _init_worker(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> None:
+    global _WORKER
+    _WORKER = Evaluator(beam_factory(), responses_factory())
+
+
+def _work(u: list[float]) -> RawEvaluation:
+    assert _WORKER is not None
+    return _WORKER(u)
+
+
+def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> str:
+    """Name of a (beam model, responses model) pair, for caches and reports."""
+    from twistbeam import __version__
+
+    def name(f: object) -> str:
+        return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
+
+    return f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}"
+
+
+def _key(u: Sequence[float]) -> tuple[float, ...]:
+    return tuple(round(float(v), 12) for v in u)
+
+
+class EvaluationPool:
+    """Raw evaluations over `processes` worker processes, with a cache (and JSONL file).
+
+    processes = 1 evaluates in this process. Use as a context manager (closes the pool).
+    """
+
+    def __init__(self, beam_factory: BeamModelFactory, responses_factory: ResponsesFactory,
+                 processes: int = 2, cache_file: Path | None = None) -> None:
+        if processes < 1:
+            raise DesignError(f"processes = {processes}: rule 'processes >= 1'")
+        self.tag = model_tag(beam_factory, responses_factory)
+        self.processes = processes
+        self.cache: dict[tuple[float, ...], RawEvaluation] = {}
+        self.cache_file = cache_file
+        self.n_computed = 0
+        self.n_cached = 0
+        if cache_file is not None and cache_file.exists():
+            self._load_cache(cache_file)
+        if processes == 1:
+            self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
+            self._pool = None
+        else:
+            self._local = None
+            methods = mp.get_all_start_methods()
+            ctx = mp.get_context("fork" if "fork" in methods else "spawn")
+            self._pool = ctx.Pool(processes, initializer=_init_worker,
+                                  initargs=(beam_factory, responses_factory))
+            # fail now, not in the middle of a generation, if a model cannot be built
+            # (the baseline design, which every run needs anyway)
+            base = [0.0, 0.0, 0.0, 0.0]
+            if _key(base) not in self.cache:
+                self.cache[_key(base)] = self._pool.apply(_work, (base,))
+                self.n_computed += 1
+                if self.cache_file is not None:
+                    self._append([self.cache[_key(base)]])
+
+    def _load_cache(self, path: Path) -> None:
+        for line in path.read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by an interrupt
+            if rec.get("tag") != self.tag:
+                continue
+            ev = RawEvaluation(rec["u"], rec["mass_kg"], rec["responses"], rec["error"])
+            self.cache[_key(ev.u)] = ev
+
+    def map(self, U: np.ndarray | Sequence[Sequence[float]]) -> list[RawEvaluation]:
+        """Raw evaluations of the rows of U (normalised designs), in order."""
+        rows = [[float(v) for v in u] for u in U]
+        todo = [u for u in dict.fromkeys(_key(u) for u in rows) if u not in self.cache]
+        if todo:
+            if self._pool is None:
+                new = [self._local(list(u)) for u in todo]
+            else:
+                chunk = max(1, len(todo) // (4 * self.processes))
+                new = self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
+            for u, ev in zip(todo, new, strict=True):
+                self.cache[u] = ev
+            self.n_computed += len(new)
+            if self.cache_file is not None:
+                self._append(new)
+        self.n_cached += len(rows) - len(todo)
+        return [self.cache[_key(u)] for u in rows]
+
+    def _append(self, evs: list[RawEvaluation]) -> None:
+        self.cache_file.parent.mkdir(parents=True, exist_ok=True)
+        with self.cache_file.open("a") as f:
+            for ev in evs:
+                f.write(json.dumps({"tag": self.tag, **asdict(ev)}) + "\n")
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+
+    def __enter__(self) -> EvaluationPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def score(raw: RawEvaluation, case: ResolvedCase, space: DesignSpace = DESIGN_SPACE
+          ) -> Evaluation:
+    """Objectives of a raw evaluation: f1 = mass [kg], f2 = weighted deviation [-]."""
+    try:
+        dmm = {k: v for k, v in design_of(raw.u, space).as_mm().items()}
+    except DesignError:
+        x = 0.5 * (space.lower + space.upper) + 0.5 * (space.upper - space.lower) * np.array(raw.u)
+        dmm = dict(zip(("L_upper", "L_lower", "T", "R"), (x / MM).tolist(), strict=True))
+    if not raw.ok:
+        return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, PENALTY, PENALTY,
+                          [], False, raw.error)
+    terms = case.terms(raw.responses)
+    return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, raw.mass_kg, float(sum(terms)),
+                      terms, True, None)
+
+
+class TwistBeamProblem(Problem):
+    """pymoo problem over the population at once (the pool maps over it).
+
+    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]), one inequality
+    constraint g = 0 for a valid evaluation, 1 for an infeasible or failed one.
+    """
+
+    def __init__(self, case: ResolvedCase, pool: EvaluationPool,
+                 space: DesignSpace = DESIGN_SPACE) -> None:
+        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
+        self.case = case
+        self.pool = pool
+        self.space = space
+        self.n_failed = 0
+
+    def _evaluate(self, X: np.ndarray, out: dict, *args: object, **kwargs: object) -> None:
+        evs = [score(r, self.case, self.space) for r in self.pool.map(X)]
+        self.n_failed += sum(not e.feasible for e in evs)
+        out["F"] = np.array([[e.f1, e.f2] for e in evs])
+        out["G"] = np.array([[0.0 if e.feasible else 1.0] for e in evs])

@@ -1,0 +1,163 @@
+"""NSGA-II on the twist-beam problem (pymoo) and its result object.
+
+`run_optimisation` resolves the case's targets on the baseline design (with the same beam and
+responses models), runs pymoo's NSGA-II (population 50, 50 generations by default, seeded,
+duplicates eliminated, pymoo's default SBX crossover and polynomial mutation) with the
+evaluations mapped over worker processes, and returns the final population, its
+non-dominated set (the paper's Figure 17 shows exactly these two) and the picks A, B, C.
+Same seed, same models, same settings -> the same front (evaluation order is preserved by the
+pool and every evaluation is deterministic).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from twistbeam.design import DesignError
+from twistbeam.optimise.cases import CaseStudy, ResolvedCase
+from twistbeam.optimise.models import BeamModelFactory, ResponsesFactory
+from twistbeam.optimise.pareto import Picks, non_dominated, pick
+from twistbeam.optimise.problem import (
+    Evaluation,
+    EvaluationPool,
+    TwistBeamProblem,
+    score,
+)
+
+BASELINE_U = [0.0, 0.0, 0.0, 0.0]
+
+
+class OptimiseSettings(BaseModel):
+    """NSGA-II settings (paper section 4.1: population 50, 50 generations)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    pop_size: int = Field(50, ge=4, description="population size")
+    n_gen: int = Field(50, ge=1, description="number of generations (the first is the "
+                       "random initial population)")
+    seed: int = Field(1, ge=0, description="random seed of NSGA-II")
+    processes: int = Field(2, ge=1, description="worker processes for the evaluations")
+
+
+@dataclass
+class OptimisationResult:
+    """Everything a report needs. `front` and `picks` index `population`."""
+
+    case: ResolvedCase
+    settings: OptimiseSettings
+    beam_model: str
+    responses_model: str
+    baseline: Evaluation
+    population: list[Evaluation]
+    front: np.ndarray
+    picks: Picks
+    wall_time_s: float
+    n_evaluations: int
+    n_cached: int
+    n_failed: int
+    model_tag: str
+
+    def pick(self, label: str) -> Evaluation:
+        return self.population[getattr(self.picks, label)]
+
+    @property
+    def front_evaluations(self) -> list[Evaluation]:
+        return [self.population[i] for i in self.front]
+
+
+class _Progress:
+    """pymoo callback: one rich progress step per generation, best f1/f2 in the text."""
+
+    def __init__(self, n_gen: int, enabled: bool) -> None:
+        from pymoo.core.callback import Callback
+
+        self.enabled = enabled
+        self.n_gen = n_gen
+        self._progress = None
+        outer = self
+
+        class _CB(Callback):
+            def notify(self, algorithm) -> None:
+                outer.step(algorithm)
+
+        self.callback = _CB()
+
+    def __enter__(self) -> _Progress:
+        if self.enabled:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+            )
+
+            self._progress = Progress(TextColumn("NSGA-II generation"), BarColumn(),
+                                      MofNCompleteColumn(), TimeElapsedColumn(),
+                                      TextColumn("{task.description}"))
+            self._progress.start()
+            self._task = self._progress.add_task("", total=self.n_gen)
+        return self
+
+    def step(self, algorithm) -> None:
+        if self._progress is None:
+            return
+        F = algorithm.pop.get("F")
+        G = algorithm.pop.get("G")
+        ok = (G[:, 0] <= 0) if G is not None else np.ones(len(F), bool)
+        text = (f"min mass {F[ok, 0].min():.3f} kg, min f2 {F[ok, 1].min():.4f}" if ok.any()
+                else "no feasible design yet")
+        self._progress.update(self._task, advance=1, description=text)
+
+    def __exit__(self, *exc: object) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
+                     responses_factory: ResponsesFactory, settings: OptimiseSettings | None = None,
+                     *, beam_model: str = "injected", responses_model: str = "injected",
+                     cache_file: Path | None = None, progress: bool = True
+                     ) -> OptimisationResult:
+    """Run NSGA-II on `case` with the given model factories (see `models.py`).
+
+    cache_file: JSONL of raw evaluations; an interrupted run with the same settings resumes
+    from it. Raises DesignError if the baseline design cannot be evaluated.
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.optimize import minimize
+
+    settings = settings or OptimiseSettings()
+    t0 = time.perf_counter()
+    with EvaluationPool(beam_factory, responses_factory, settings.processes,
+                        cache_file=cache_file) as pool:
+        base_raw = pool.map([BASELINE_U])[0]
+        if not base_raw.ok:
+            raise DesignError(f"the baseline design cannot be evaluated: {base_raw.error}")
+        resolved = case.resolve(base_raw.responses)
+        baseline = score(base_raw, resolved)
+        problem = TwistBeamProblem(resolved, pool)
+        algorithm = NSGA2(pop_size=settings.pop_size, eliminate_duplicates=True)
+        with _Progress(settings.n_gen, progress) as prog:
+            res = minimize(problem, algorithm, ("n_gen", settings.n_gen), seed=settings.seed,
+                           callback=prog.callback, verbose=False)
+        X = res.pop.get("X")
+        population = [score(r, resolved) for r in pool.map(X)]
+        n_eval, n_cached, tag = pool.n_computed, pool.n_cached, pool.tag
+    F = np.array([[e.f1, e.f2] for e in population])
+    feasible = np.array([e.feasible for e in population])
+    front = non_dominated(F, feasible)
+    if front.size == 0:
+        raise DesignError("no feasible design in the final population; see the errors in "
+                          "population.json")
+    front = front[np.argsort(F[front, 0], kind="stable")]
+    return OptimisationResult(
+        case=resolved, settings=settings, beam_model=beam_model,
+        responses_model=responses_model, baseline=baseline, population=population,
+        front=front, picks=pick(F, front), wall_time_s=time.perf_counter() - t0,
+        n_evaluations=n_eval, n_cached=n_cached, n_failed=problem.n_failed, model_tag=tag)
