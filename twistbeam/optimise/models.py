@@ -33,7 +33,7 @@ ResponsesFactory = Callable[[], ResponsesModel]
 BEAM_MODEL_NAMES = ("surrogate", "theory", "fe")
 
 
-class ModelUnavailable(DesignError):
+class ModelUnavailableError(DesignError):
     """A named model cannot be built (e.g. no shipped surrogate); the message says why."""
 
 
@@ -42,13 +42,16 @@ def surrogate_beam_model() -> BeamModel:
     try:
         from twistbeam.surrogate import load_shipped  # type: ignore[attr-defined]
     except ImportError as e:
-        raise ModelUnavailable(f"--beam-model surrogate: twistbeam.surrogate is not available "
-                               f"({e}); use --beam-model theory") from None
+        raise ModelUnavailableError(
+            f"--beam-model surrogate: twistbeam.surrogate is not available "
+            f"({e}); use --beam-model theory"
+        ) from None
     try:
         sur = load_shipped()
     except (OSError, ValueError) as e:
-        raise ModelUnavailable(f"--beam-model surrogate: no shipped surrogate ({e}); use "
-                               "--beam-model theory") from None
+        raise ModelUnavailableError(
+            f"--beam-model surrogate: no shipped surrogate ({e}); use --beam-model theory"
+        ) from None
     return sur.predict
 
 
@@ -64,8 +67,9 @@ def fe_beam_model() -> BeamModel:
     try:
         from twistbeam.lumped import identify  # type: ignore[attr-defined]
     except ImportError as e:
-        raise ModelUnavailable(f"--beam-model fe: twistbeam.lumped.identify is not available "
-                               f"({e})") from None
+        raise ModelUnavailableError(
+            f"--beam-model fe: twistbeam.lumped.identify is not available ({e})"
+        ) from None
     return identify
 
 
@@ -81,16 +85,20 @@ def beam_model_factory(name: str) -> BeamModelFactory:
     try:
         return BEAM_MODEL_FACTORIES[name]
     except KeyError:
-        raise ModelUnavailable(f"--beam-model = {name!r}: rule 'one of "
-                               f"{', '.join(BEAM_MODEL_NAMES)}'") from None
+        raise ModelUnavailableError(
+            f"--beam-model = {name!r}: rule 'one of {', '.join(BEAM_MODEL_NAMES)}'"
+        ) from None
 
 
 def responses_as_dict(r: Any) -> dict[str, float]:
     """Float fields of a Responses object (pydantic model or mapping) as a plain dict."""
     if hasattr(r, "model_dump"):
         r = r.model_dump()
-    return {k: float(v) for k, v in dict(r).items() if isinstance(v, int | float)
-            and not isinstance(v, bool)}
+    return {
+        k: float(v)
+        for k, v in dict(r).items()
+        if isinstance(v, int | float) and not isinstance(v, bool)
+    }
 
 
 @dataclass
@@ -111,6 +119,29 @@ def kc_responses() -> ResponsesModel:
     try:
         from twistbeam.suspension import evaluate_responses  # type: ignore[attr-defined]  # noqa: F401
     except ImportError as e:
-        raise ModelUnavailable(f"responses model 'kc': twistbeam.suspension.evaluate_responses "
-                               f"is not available ({e})") from None
+        raise ModelUnavailableError(
+            f"responses model 'kc': twistbeam.suspension.evaluate_responses is not available ({e})"
+        ) from None
     return KCResponses()
+
+
+def kc_stroke_curves():
+    """Callable LumpedBeam -> opposite-stroke curves of the left wheel, or None without kc.
+
+    Curves: stroke_mm, toe_deg, camber_deg, spindle_x_mm (arrays over the stroke grid).
+    """
+    try:
+        from twistbeam.suspension import (  # type: ignore[attr-defined]
+            SuspensionModel,
+            SuspensionTemplate,
+            opposite_stroke,
+        )
+    except ImportError:
+        return None
+
+    def curves(beam: LumpedBeam) -> dict:
+        from twistbeam.optimise.curves import stroke_curves
+
+        return stroke_curves(beam, SuspensionModel, SuspensionTemplate, opposite_stroke)
+
+    return curves

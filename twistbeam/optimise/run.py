@@ -28,6 +28,7 @@ from twistbeam.optimise.problem import (
     TwistBeamProblem,
     score,
 )
+from twistbeam.optimise.sensitivity import ResponseRange, response_ranges
 
 BASELINE_U = [0.0, 0.0, 0.0, 0.0]
 
@@ -56,11 +57,14 @@ class OptimisationResult:
     population: list[Evaluation]
     front: np.ndarray
     picks: Picks
-    wall_time_s: float
+    wall_time_s: float  # whole run: pool start, baseline, NSGA-II, range sample
+    ga_time_s: float  # NSGA-II alone (all its evaluations included)
     n_evaluations: int
     n_cached: int
     n_failed: int
     model_tag: str
+    ranges: list[ResponseRange] | None = None
+    range_sample: list[Evaluation] | None = None
 
     def pick(self, label: str) -> Evaluation:
         return self.population[getattr(self.picks, label)]
@@ -122,12 +126,14 @@ class _Progress:
 def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      responses_factory: ResponsesFactory, settings: OptimiseSettings | None = None,
                      *, beam_model: str = "injected", responses_model: str = "injected",
-                     cache_file: Path | None = None, progress: bool = True
-                     ) -> OptimisationResult:
+                     cache_file: Path | None = None, progress: bool = True,
+                     ranges: bool = True) -> OptimisationResult:
     """Run NSGA-II on `case` with the given model factories (see `models.py`).
 
     cache_file: JSONL of raw evaluations; an interrupted run with the same settings resumes
-    from it. Raises DesignError if the baseline design cannot be evaluated.
+    from it. ranges: also measure each response's range over the box
+    (`sensitivity.box_sample`, 41 designs) with the same models. Raises DesignError if the
+    baseline design cannot be evaluated.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
@@ -143,11 +149,17 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
         baseline = score(base_raw, resolved)
         problem = TwistBeamProblem(resolved, pool)
         algorithm = NSGA2(pop_size=settings.pop_size, eliminate_duplicates=True)
+        t_ga = time.perf_counter()
         with _Progress(settings.n_gen, progress) as prog:
             res = minimize(problem, algorithm, ("n_gen", settings.n_gen), seed=settings.seed,
                            callback=prog.callback, verbose=False)
+        t_ga = time.perf_counter() - t_ga
         X = res.pop.get("X")
         population = [score(r, resolved) for r in pool.map(X)]
+        rr = sample = None
+        if ranges:
+            rr, _, raws = response_ranges(pool, resolved, base_raw)
+            sample = [score(r, resolved) for r in raws]
         n_eval, n_cached, tag = pool.n_computed, pool.n_cached, pool.tag
     F = np.array([[e.f1, e.f2] for e in population])
     feasible = np.array([e.feasible for e in population])
@@ -159,5 +171,6 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
     return OptimisationResult(
         case=resolved, settings=settings, beam_model=beam_model,
         responses_model=responses_model, baseline=baseline, population=population,
-        front=front, picks=pick(F, front), wall_time_s=time.perf_counter() - t0,
-        n_evaluations=n_eval, n_cached=n_cached, n_failed=problem.n_failed, model_tag=tag)
+        front=front, picks=pick(F, front), wall_time_s=time.perf_counter() - t0, ga_time_s=t_ga,
+        n_evaluations=n_eval, n_cached=n_cached, n_failed=problem.n_failed, model_tag=tag,
+        ranges=rr, range_sample=sample)

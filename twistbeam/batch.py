@@ -1,0 +1,246 @@
+"""Batch mode: evaluate many designs from a file and write the results to a file.
+
+So that an external optimiser (the paper's iSIGHT) can drive twistbeam through file I/O.
+Formats (docs/batch.md):
+
+Input, by suffix:
+- ``.json``: one design object, a list of design objects, or ``{"designs": [...]}``. A design
+  object is the `twistbeam.design.DesignFile` format: ``units`` ('mm', 'm' or
+  'normalised'), ``L_upper``, ``L_lower``, ``T``, ``R``, optional ``name`` and
+  ``enforce_bounds``.
+- ``.csv``: a header row with ``L_upper,L_lower,T,R`` and optionally ``units`` (per row;
+  default 'mm'), ``name`` and ``enforce_bounds``; one design per row.
+Every design is validated before any computation; all problems are reported together, each
+naming the row (or list index), the field, the value and the rule.
+
+Output, by suffix (``.json`` or ``.csv``): per design its name, variables (normalised and mm),
+beam mass [kg] (f1), the responses (unit in each name), and, for a case study, f2 and its
+terms. A design whose evaluation fails gets ``error`` set and the others are still written.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, DesignError, DesignFile
+from twistbeam.io import atomic_write_json, atomic_write_text
+
+CSV_REQUIRED = VARIABLES
+CSV_OPTIONAL = ("units", "name", "enforce_bounds")
+MAX_ERRORS_SHOWN = 20
+
+
+class BatchInputError(DesignError):
+    """The batch input file is invalid; the message lists every problem found."""
+
+
+@dataclass(frozen=True)
+class BatchDesign:
+    """One validated design of a batch; `where` says where it came from (for messages)."""
+
+    name: str
+    design: Design
+    where: str
+
+
+def _pydantic_problems(where: str, err: ValidationError, raw: object) -> list[str]:
+    out = []
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"])
+        msg = e["msg"].removeprefix("Value error, ")
+        field = f"field {loc}" if loc else "design"
+        value = raw.get(loc, "(missing)") if isinstance(raw, dict) and loc else None
+        shown = "" if value is None else f", value {value!r}"
+        out.append(f"{where}, {field}{shown}: {msg}")
+    return out
+
+
+def _validate(where: str, raw: object, default_name: str) -> tuple[BatchDesign | None,
+                                                                    list[str]]:
+    if not isinstance(raw, dict):
+        return None, [f"{where}: value {raw!r}: rule 'a design object with units, L_upper, "
+                      "L_lower, T, R'"]
+    try:
+        df = DesignFile.model_validate(raw)
+    except ValidationError as e:
+        return None, _pydantic_problems(where, e, raw)
+    except DesignError as e:
+        return None, [f"{where}: {e}"]
+    return BatchDesign(df.name or default_name, df.to_design(), where), []
+
+
+def _raise(path: Path, problems: list[str]) -> None:
+    shown = problems[:MAX_ERRORS_SHOWN]
+    more = len(problems) - len(shown)
+    text = f"{path}: {len(problems)} problem(s) in the batch input, nothing was computed:\n  "
+    text += "\n  ".join(shown) + (f"\n  ... and {more} more" if more else "")
+    raise BatchInputError(text)
+
+
+def _json_designs(path: Path, text: str) -> list[tuple[str, object]]:
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise BatchInputError(f"{path}: not valid JSON: {e}") from None
+    if isinstance(doc, dict) and "designs" in doc:
+        extra = set(doc) - {"designs"}
+        if extra:
+            raise BatchInputError(f"{path}: unknown top-level key(s) {sorted(extra)}: rule "
+                                  "'only \"designs\"'")
+        doc = doc["designs"]
+        if not isinstance(doc, list):
+            raise BatchInputError(f"{path}: designs = {type(doc).__name__}: rule 'designs "
+                                  "is a list of design objects'")
+        return [(f"designs[{i}]", d) for i, d in enumerate(doc)]
+    if isinstance(doc, list):
+        return [(f"item [{i}]", d) for i, d in enumerate(doc)]
+    if isinstance(doc, dict):
+        return [("design", doc)]
+    raise BatchInputError(f"{path}: top level is {type(doc).__name__}: rule 'a design object, "
+                          "a list of them, or {\"designs\": [...]}'")
+
+
+def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
+    reader = csv.reader(io.StringIO(text))
+    try:
+        header = [h.strip() for h in next(reader)]
+    except StopIteration:
+        raise BatchInputError(f"{path}: empty CSV: rule 'a header row L_upper,L_lower,T,R"
+                              "[,units][,name]'") from None
+    missing = [c for c in CSV_REQUIRED if c not in header]
+    unknown = [c for c in header if c not in CSV_REQUIRED + CSV_OPTIONAL]
+    dup = sorted({c for c in header if header.count(c) > 1})
+    if missing or unknown or dup:
+        parts = []
+        if missing:
+            parts.append(f"missing column(s) {missing}")
+        if unknown:
+            parts.append(f"unknown column(s) {unknown}")
+        if dup:
+            parts.append(f"repeated column(s) {dup}")
+        raise BatchInputError(f"{path}: header {header}: {'; '.join(parts)}: rule 'columns "
+                              f"{', '.join(CSV_REQUIRED)} and optionally "
+                              f"{', '.join(CSV_OPTIONAL)}'")
+    out: list[tuple[str, object]] = []
+    for lineno, cells in enumerate(reader, start=2):
+        if not any(c.strip() for c in cells):
+            continue
+        where = f"row {len(out) + 1} (line {lineno})"
+        if len(cells) != len(header):
+            out.append((where, f"{len(cells)} cells for {len(header)} columns"))
+            continue
+        rec: dict[str, object] = {"units": "mm"}
+        for h, c in zip(header, cells, strict=True):
+            rec[h] = c.strip()
+        for h in CSV_REQUIRED:  # numbers: convert here so the message shows the cell text
+            with contextlib.suppress(ValueError):  # pydantic reports it with field and value
+                rec[h] = float(rec[h])
+        if "enforce_bounds" in rec:
+            rec["enforce_bounds"] = str(rec["enforce_bounds"]).lower() in ("1", "true", "yes")
+        if not rec.get("name"):
+            rec.pop("name", None)
+        out.append((where, rec))
+    return out
+
+
+def load_batch(path: str | Path) -> list[BatchDesign]:
+    """Read and validate a batch input file (.json or .csv); see the module docstring."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".json", ".csv"):
+        raise BatchInputError(f"{path}: suffix {suffix!r}: rule 'input is .json or .csv'")
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise BatchInputError(f"{path}: cannot read ({e.strerror})") from None
+    raws = _json_designs(path, text) if suffix == ".json" else _csv_designs(path, text)
+    if not raws:
+        raise BatchInputError(f"{path}: no designs: rule 'at least one design'")
+    designs, problems = [], []
+    for i, (where, raw) in enumerate(raws):
+        if isinstance(raw, str):  # a CSV row with the wrong cell count
+            problems.append(f"{where}: {raw}: rule 'one cell per header column'")
+            continue
+        d, errs = _validate(where, raw, default_name=f"design_{i + 1}")
+        problems += errs
+        if d is not None:
+            designs.append(d)
+    names = [d.name for d in designs]
+    dups = sorted({n for n in names if names.count(n) > 1})
+    if dups:
+        problems.append(f"name(s) {dups} used more than once: rule 'names are unique'")
+    if problems:
+        _raise(path, problems)
+    return designs
+
+
+def check_output_path(path: str | Path) -> Path:
+    """The output path, if its suffix is .json or .csv (checked before computing)."""
+    path = Path(path)
+    if path.suffix.lower() not in (".json", ".csv"):
+        raise BatchInputError(f"-o {path}: suffix {path.suffix!r}: rule 'output is .json or "
+                              ".csv'")
+    return path
+
+
+def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False
+                   ) -> list[dict]:
+    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`).
+
+    case: a `ResolvedCase` (f2 and its terms are added) or None.
+    """
+    from twistbeam.optimise.problem import EvaluationPool
+
+    U = [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
+    if isinstance(evaluator, EvaluationPool):
+        raws = evaluator.map(U)
+    else:
+        raws = []
+        for u in _maybe_progress(U, progress):
+            raws.append(evaluator(u))
+    records = []
+    for d, u, raw in zip(designs, U, raws, strict=True):
+        rec: dict[str, object] = {"name": d.name}
+        rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=True)})
+        rec.update({f"{n}_mm": v for n, v in d.design.as_mm().items()})
+        rec["mass_kg"] = raw.mass_kg
+        rec.update(raw.responses)
+        if case is not None and raw.ok:
+            terms = case.terms(raw.responses)
+            rec["f1_mass_kg"] = raw.mass_kg
+            rec["f2_deviation"] = float(sum(terms))
+            rec.update({f"term_{n}": t for n, t in zip(case.names, terms, strict=True)})
+        rec["error"] = raw.error or ""
+        records.append(rec)
+    return records
+
+
+def _maybe_progress(items, enabled: bool):
+    if not enabled:
+        yield from items
+        return
+    from rich.progress import track
+
+    yield from track(items, description="evaluating designs")
+
+
+def write_batch(path: str | Path, records: list[dict], meta: dict | None = None) -> Path:
+    """Write records as JSON ({"meta": ..., "results": [...]}) or CSV (flat rows)."""
+    path = check_output_path(path)
+    if path.suffix.lower() == ".json":
+        clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                  for k, v in r.items()} for r in records]
+        atomic_write_json(path, {"meta": meta or {}, "results": clean})
+    else:
+        from twistbeam.optimise.report import rows_to_csv
+
+        atomic_write_text(path, rows_to_csv(records))
+    return path

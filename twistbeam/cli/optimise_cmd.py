@@ -1,0 +1,157 @@
+"""`twistbeam optimise`, `twistbeam evaluate` (batch mode) and `twistbeam run` (the main job)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+
+BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
+                   "default), 'theory' (thin-walled beam theory, no FE), 'fe' (identified "
+                   "from nonlinear FE; minutes per design)")
+
+
+def picks_table(res) -> Table:
+    """Rich table of baseline, A, B, C (the paper's Table 3 plus mm and changes)."""
+    from twistbeam.optimise.report import pick_table
+
+    t = Table(title=f"case '{res.case.name}', beam model '{res.beam_model}': designs A, B, C",
+              header_style="bold")
+    for col in ("design", "f1 mass [kg]", "mass change", "f2", "f2 change", "T", "L_upper",
+                "L_lower", "R", "T / L_up / L_low / R [mm]"):
+        t.add_column(col, justify="right")
+    for r in pick_table(res):
+        t.add_row(r["design"], f"{r['f1_mass_kg']:.3f}", f"{r['mass_change_pct']:+.1f} %",
+                  f"{r['f2_deviation']:.4f}", f"{r['f2_change']:+.4f}", f"{r['T_norm']:+.3f}",
+                  f"{r['L_upper_norm']:+.3f}", f"{r['L_lower_norm']:+.3f}",
+                  f"{r['R_norm']:+.3f}",
+                  f"{r['T_mm']:.2f} / {r['L_upper_mm']:.1f} / {r['L_lower_mm']:.1f} / "
+                  f"{r['R_mm']:.1f}")
+    return t
+
+
+def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
+              processes: int, verify: bool, resume: bool, fallback_theory: bool) -> None:
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.models import (
+        ModelUnavailableError,
+        beam_model_factory,
+        kc_responses,
+        kc_stroke_curves,
+    )
+    from twistbeam.optimise.report import write_results
+    from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+    from twistbeam.optimise.verify import verify_picks
+
+    study = load_case(case)  # validated before any computation
+    settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
+    kc_responses()  # fails now, clearly, if the K&C model is missing
+    factory = beam_model_factory(beam_model)
+    try:
+        beam_fn = factory()
+    except ModelUnavailableError as e:
+        if not fallback_theory:
+            raise
+        err_console.print(f"[bold yellow]warning:[/] {e}\n  -> falling back to the beam-theory "
+                          "model (--beam-model theory); every output names the model used.")
+        beam_model = "theory"
+        factory = beam_model_factory("theory")
+        beam_fn = factory()
+    cache = out / "evaluations.jsonl"
+    if not resume:
+        cache.unlink(missing_ok=True)
+    console.print(f"case '{study.name}', beam model '{beam_model}', population "
+                  f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
+                  f"{settings.processes} processes")
+    res = run_optimisation(study, factory, kc_responses, settings, beam_model=beam_model,
+                           responses_model="kc (Exudyn K&C, evaluate_responses)",
+                           cache_file=cache, progress=True)
+    verification = None
+    if verify:
+        console.print("verifying A, B, C with the lumped model identified from their own FE "
+                      "(minutes per design) ...")
+        verification = verify_picks(res)
+    report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
+                           verification=verification)
+    console.print(picks_table(res))
+    console.print(f"NSGA-II {res.ga_time_s:.1f} s ({res.n_evaluations} evaluations computed, "
+                  f"{res.n_failed} failed); report: {report}")
+
+
+@app.command()
+@user_errors
+def optimise(
+    case: str = typer.Option("lightweight", "--case",
+                             help="'lightweight' (default), 'paper', or a case file .json/.toml"),
+    beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
+    out: Path | None = typer.Option(None, "-o", "--out",
+                                    help="output folder (default results/<case>)"),
+    pop_size: int = typer.Option(50, "--pop-size", help="NSGA-II population"),
+    n_gen: int = typer.Option(50, "--generations", help="NSGA-II generations"),
+    seed: int = typer.Option(1, "--seed", help="random seed"),
+    processes: int = typer.Option(2, "--processes", help="worker processes"),
+    verify: bool = typer.Option(False, "--verify/--no-verify",
+                                help="re-evaluate A, B, C with FE-identified lumped models"),
+    resume: bool = typer.Option(True, "--resume/--fresh",
+                                help="reuse evaluations cached in the output folder"),
+) -> None:
+    """NSGA-II on a case study: Pareto set, population, picks A/B/C, plots, markdown report."""
+    name = Path(case).stem if case.endswith((".json", ".toml")) else case
+    _optimise(case, beam_model, out or Path("results") / name, pop_size, n_gen, seed,
+              processes, verify, resume, fallback_theory=False)
+
+
+@app.command()
+@user_errors
+def run(
+    out: Path = typer.Option(Path("results/lightweight"), "-o", "--out", help="output folder"),
+    processes: int = typer.Option(2, "--processes", help="worker processes"),
+    verify: bool = typer.Option(False, "--verify/--no-verify",
+                                help="also verify A, B, C against their own FE (minutes)"),
+) -> None:
+    """The main job (`make run`): the 'lightweight' case on the shipped surrogate.
+
+    If no surrogate is shipped, it says so and uses the beam-theory model instead.
+    """
+    _optimise("lightweight", "surrogate", out, 50, 50, 1, processes, verify, resume=True,
+              fallback_theory=True)
+
+
+@app.command()
+@user_errors
+def evaluate(
+    input: Path = typer.Argument(..., help="designs: .json (DesignFile objects) or .csv"),
+    output: Path = typer.Option(..., "-o", "--output", help="results: .json or .csv"),
+    case: str | None = typer.Option(None, "--case",
+                                    help="also compute f1/f2 for this case study"),
+    beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
+    processes: int = typer.Option(1, "--processes", help="worker processes"),
+) -> None:
+    """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
+    from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.models import beam_model_factory, kc_responses
+    from twistbeam.optimise.problem import EvaluationPool
+
+    designs = load_batch(input)
+    check_output_path(output)
+    study = load_case(case) if case else None
+    kc_responses()
+    factory = beam_model_factory(beam_model)
+    with EvaluationPool(factory, kc_responses, processes) as pool:
+        resolved = None
+        if study is not None:
+            base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None
+            if base is not None and not base.ok:
+                raise UserError(f"baseline cannot be evaluated: {base.error}")
+            resolved = study.resolve(base.responses if base else None)
+        records = evaluate_batch(designs, pool, resolved)
+    meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
+            "case": resolved.model_dump() if resolved else None, "n_designs": len(records)}
+    write_batch(output, records, meta)
+    failed = sum(bool(r["error"]) for r in records)
+    console.print(f"{len(records)} designs evaluated ({failed} failed) with beam model "
+                  f"'{beam_model}': {output}")

@@ -1,0 +1,310 @@
+"""Write an optimisation result to a folder: tables (CSV + JSON), figures, markdown report.
+
+Files (all written atomically):
+  population.csv/.json  final NSGA-II population (normalised and mm variables, f1, f2,
+                        responses, pareto flag, error if any)
+  pareto.csv/.json      its non-dominated set, sorted by mass
+  picks.json            A, B, C and the baseline, with changes against the baseline
+  ranges.json           range of each response over the design box (if measured)
+  run.json              settings, models, timings, counts, resolved targets and weights
+  pareto.png            the paper's Figure 17: population, front darkened, baseline, A/B/C
+  section_<X>.png       section drawing of baseline, A, B, C
+  curves.png            opposite-stroke toe, camber, spindle x of baseline, A, B, C (if a
+                        curves model is given)
+  report.md             the markdown report
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam.design import VARIABLES
+from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.optimise.problem import Evaluation, design_of
+from twistbeam.optimise.run import OptimisationResult
+
+LABELS = ("A", "B", "C")
+PICK_MEANING = {"A": "minimum mass", "B": "minimum deviation", "C": "knee of the front"}
+# Curves: stroke [mm] -> dict of arrays, from the K&C opposite-stroke test
+CurvesFn = Callable[[object], Mapping[str, np.ndarray]]
+
+
+def evaluation_row(e: Evaluation, response_names: list[str], extra: dict | None = None) -> dict:
+    """Flat record of one evaluation (for CSV and JSON)."""
+    row: dict[str, object] = dict(extra or {})
+    for name, u in zip(VARIABLES, e.u, strict=True):
+        row[f"{name}_norm"] = u
+    for name in VARIABLES:
+        row[f"{name}_mm"] = e.design_mm[name]
+    row["f1_mass_kg"] = e.f1 if e.feasible else math.nan
+    row["f2_deviation"] = e.f2 if e.feasible else math.nan
+    row["feasible"] = e.feasible
+    for n in response_names:
+        row[n] = e.responses.get(n, math.nan)
+    for n in sorted(set(e.responses) - set(response_names)):
+        row[n] = e.responses[n]
+    row["error"] = e.error or ""
+    return row
+
+
+def rows_to_csv(rows: list[dict]) -> str:
+    """CSV text of flat records (union of keys, first-seen order)."""
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=keys, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+def pick_table(res: OptimisationResult) -> list[dict]:
+    """Rows baseline, A, B, C: objectives, changes against the baseline, variables."""
+    b = res.baseline
+    rows = []
+    for label, e in [("baseline", b)] + [(k, res.pick(k)) for k in LABELS]:
+        rows.append({
+            "design": label, "meaning": PICK_MEANING.get(label, "centre of the box"),
+            "f1_mass_kg": e.f1, "f2_deviation": e.f2,
+            "mass_change_pct": 100.0 * (e.f1 - b.f1) / b.f1,
+            "f2_change": e.f2 - b.f2,
+            **{f"{n}_norm": u for n, u in zip(VARIABLES, e.u, strict=True)},
+            **{f"{n}_mm": e.design_mm[n] for n in VARIABLES},
+            "responses": dict(e.responses), "terms": list(e.terms),
+        })
+    return rows
+
+
+def plot_pareto(res: OptimisationResult, path: Path) -> Path:
+    """The paper's Figure 17: final population, Pareto set darkened, baseline and A/B/C."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twistbeam.report.figures import save_figure
+
+    pop = [e for e in res.population if e.feasible]
+    front = res.front_evaluations
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    ax.plot([e.f1 for e in pop], [e.f2 for e in pop], "o", mfc="white", mec="0.45", ms=6,
+            label=f"last generation ({len(pop)})")
+    ax.plot([e.f1 for e in front], [e.f2 for e in front], "o", color="k", ms=6,
+            label=f"Pareto optimal ({len(front)})")
+    ax.plot(res.baseline.f1, res.baseline.f2, "*", color="crimson", ms=14,
+            label=f"baseline ({res.baseline.f1:.2f} kg, f2 = {res.baseline.f2:.3f})")
+    for k in LABELS:
+        e = res.pick(k)
+        ax.annotate(f"{k}", (e.f1, e.f2), xytext=(8, 8), textcoords="offset points",
+                    fontsize=11, fontweight="bold", color="tab:blue",
+                    arrowprops={"arrowstyle": "-", "color": "tab:blue"})
+    ax.set_xlabel("f1: beam mass [kg]")
+    ax.set_ylabel("f2: weighted deviation from targets [-]")
+    ax.set_title(f"case '{res.case.name}': NSGA-II population {res.settings.pop_size}, "
+                 f"generation {res.settings.n_gen}\nbeam model: {res.beam_model}", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+def plot_curves(curves: dict[str, Mapping[str, np.ndarray]], path: Path, title: str) -> Path:
+    """Opposite-stroke curves (toe, camber, spindle x vs stroke) of several designs."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twistbeam.report.figures import save_figure
+
+    panels = [("toe_deg", "toe [deg] (+ toe-in)"), ("camber_deg", "camber [deg] (+ out)"),
+              ("spindle_x_mm", "spindle x [mm] (+ fwd)")]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for label, c in curves.items():
+        style = {"color": "crimson", "lw": 2.2} if label == "baseline" else {"lw": 1.3}
+        for ax, (key, _) in zip(axes, panels, strict=True):
+            ax.plot(c["stroke_mm"], c[key], label=label, **style)
+    for ax, (_, ylabel) in zip(axes, panels, strict=True):
+        ax.set_xlabel("left wheel stroke s [mm] (+ bump; right wheel -s)")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path)
+
+
+def _fmt(v: float, nd: int = 4) -> str:
+    return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{nd}g}"
+
+
+def markdown_report(res: OptimisationResult, curves_ok: bool,
+                    verification: list[dict] | None = None) -> str:
+    """The report text (markdown)."""
+    c = res.case
+    lines = [f"# Optimisation: case `{c.name}`", "", c.description, "",
+             f"- beam model: **{res.beam_model}**; responses model: **{res.responses_model}**",
+             f"- NSGA-II: population {res.settings.pop_size}, {res.settings.n_gen} generations, "
+             f"seed {res.settings.seed}, {res.settings.processes} worker processes",
+             f"- evaluations computed: {res.n_evaluations} (served from cache: {res.n_cached}); "
+             f"failed or infeasible during the search: {res.n_failed}",
+             f"- wall time: NSGA-II {res.ga_time_s:.1f} s; whole run {res.wall_time_s:.1f} s "
+             "(paper: ~26 h with iSIGHT + ADAMS)", "",
+             "## Objectives", "",
+             "f1 = beam mass (sum of the link masses) [kg]; f2 = sum_i w_i |r_i - target_i| "
+             "with w_i = 1 / max(|target_i|, floor_i) unless given:", "",
+             "| response | unit | target | source | weight | baseline |",
+             "|---|---|---|---|---|---|"]
+    for n, u, t, s, w in zip(c.names, c.units, c.targets, c.target_source, c.weights,
+                             strict=True):
+        lines.append(f"| {n} | {u} | {_fmt(t)} | {s} | {_fmt(w)} | "
+                     f"{_fmt(res.baseline.responses[n])} |")
+    lines += ["", "## Pareto front (Figure 17)", "", "![Pareto](pareto.png)", "",
+              f"{len(res.front)} non-dominated designs in the final population of "
+              f"{len(res.population)}. Picks: A = minimum mass, B = minimum deviation, C = knee "
+              "(the front point farthest below the straight line A-B with both objectives "
+              f"normalised to the front's extent; distance {res.picks.knee_distance:.3f}).", "",
+              "## Designs A, B, C (Table 3)", "",
+              "| design | f1 mass [kg] | mass change | f2 | f2 change | T | L_upper | L_lower "
+              "| R | T, L_upper, L_lower, R [mm] |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in pick_table(res):
+        lines.append(
+            f"| {r['design']} | {r['f1_mass_kg']:.3f} | {r['mass_change_pct']:+.1f} % | "
+            f"{r['f2_deviation']:.4f} | {r['f2_change']:+.4f} | {r['T_norm']:+.3f} | "
+            f"{r['L_upper_norm']:+.3f} | {r['L_lower_norm']:+.3f} | {r['R_norm']:+.3f} | "
+            f"{r['T_mm']:.2f}, {r['L_upper_mm']:.1f}, {r['L_lower_mm']:.1f}, "
+            f"{r['R_mm']:.1f} |")
+    lines += ["", "(variables normalised to [-1, 1], listed in the paper's Table 3 order)", "",
+              "Responses of the picks:", "",
+              "| response | target | baseline | A | B | C |", "|---|---|---|---|---|---|"]
+    for n, t in zip(c.names, c.targets, strict=True):
+        vals = " | ".join(_fmt(res.pick(k).responses[n]) for k in LABELS)
+        lines.append(f"| {n} | {_fmt(t)} | {_fmt(res.baseline.responses[n])} | {vals} |")
+    lines += ["", "| section | baseline | A | B | C |", "|---|---|---|---|---|",
+              "| drawing | ![](section_baseline.png) | ![](section_A.png) | ![](section_B.png) "
+              "| ![](section_C.png) |", ""]
+    if curves_ok:
+        lines += ["Opposite-stroke curves (left wheel):", "", "![curves](curves.png)", ""]
+    else:
+        lines += ["(opposite-stroke curves not drawn: no curves model available)", ""]
+    if res.ranges:
+        lines += range_section(res)
+    if verification is not None:
+        lines += verification_section(verification)
+    return "\n".join(lines) + "\n"
+
+
+def range_section(res: OptimisationResult) -> list[str]:
+    """What the section can move: table and a plain statement."""
+    rr = res.ranges or []
+    lines = ["## What the section can move", "",
+             f"Each response over {len(res.range_sample or [])} designs (Box-Behnken 25 + the 16 "
+             "corners of the box), same models. 'span / scale' is (max - min) w, i.e. how "
+             "much that term of f2 can change at all; 'best |r - target|' is the closest any "
+             "sampled design gets.", "",
+             "| response | unit | target | baseline | min | max | span / scale | target in range "
+             "| best abs(r - target) | best term |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rr:
+        lines.append(f"| {r.name} | {r.unit} | {_fmt(r.target)} | {_fmt(r.baseline)} | "
+                     f"{_fmt(r.min)} | {_fmt(r.max)} | {r.weighted_span:.3f} | "
+                     f"{'yes' if r.target_inside else 'no'} | {_fmt(r.best_abs_deviation)} | "
+                     f"{r.weight * r.best_abs_deviation:.3f} |")
+    movable = [r.name for r in rr if r.weighted_span >= 0.05]
+    fixed = [r.name for r in rr if r.weighted_span < 0.05]
+    floor_f2 = sum(r.weight * r.best_abs_deviation for r in rr)
+    best = min(e.f2 for e in res.front_evaluations)
+    lines += ["", "In plain words:", "",
+              f"- The section moves {', '.join(movable) or 'none of the responses'} by at "
+              "least 5 % of its target scale over the box"
+              + (f"; {', '.join(fixed)} change(s) by less than 5 % of the target scale: they "
+                 "are set by the suspension hardpoints and bushings, not by the beam section."
+                 if fixed else "."),
+              f"- Lowest f2 reached: {best:.4f} on the Pareto front (baseline "
+              f"{res.baseline.f2:.4f}). Even if every response could reach its own best value "
+              f"over the sample independently, f2 could not drop below {floor_f2:.4f} "
+              "(sum of the best terms)."]
+    out_of_reach = [r for r in rr if not r.target_inside]
+    if out_of_reach:
+        lines.append("- Targets outside the range the section can reach on this vehicle: "
+                     + "; ".join(f"{r.name} target {_fmt(r.target)} vs reachable "
+                                 f"[{_fmt(r.min)}, {_fmt(r.max)}] {r.unit}"
+                                 for r in out_of_reach) + ".")
+    else:
+        lines.append("- Every target lies inside the range the section reaches on this "
+                     "vehicle.")
+    return [*lines, ""]
+
+
+def verification_section(rows: list[dict]) -> list[str]:
+    lines = ["## Verification of the picks", "",
+             "Each pick re-evaluated with the lumped model identified from its own nonlinear "
+             "FE (`twistbeam.lumped.identify`); error = optimisation beam model - FE.", "",
+             "| design | quantity | optimisation model | FE-identified | error | rel. error |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        for q in r["quantities"]:
+            rel = (q["error"] / q["fe"] * 100) if q["fe"] else math.nan
+            lines.append(f"| {r['design']} | {q['name']} | {_fmt(q['model'], 5)} | "
+                         f"{_fmt(q['fe'], 5)} | {_fmt(q['error'], 3)} | {_fmt(rel, 3)} % |")
+    return [*lines, ""]
+
+
+def write_results(res: OptimisationResult, out_dir: str | Path,
+                  curves_fn: CurvesFn | None = None, beam_fn: Callable | None = None,
+                  verification: list[dict] | None = None) -> Path:
+    """Write every file listed in the module docstring to out_dir; returns report.md's path.
+
+    beam_fn (design -> LumpedBeam, the run's beam model) and curves_fn (LumpedBeam ->
+    curves) together give the response curves; without them curves.png is skipped.
+    """
+    from twistbeam.report.section_plot import draw_section
+    from twistbeam.section import Section
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    names = res.case.names
+    front_set = set(int(i) for i in res.front)
+    pop_rows = [evaluation_row(e, names, {"index": i, "pareto": i in front_set})
+                for i, e in enumerate(res.population)]
+    front_rows = [evaluation_row(res.population[i], names, {"index": int(i)})
+                  for i in res.front]
+    atomic_write_text(out / "population.csv", rows_to_csv(pop_rows))
+    atomic_write_json(out / "population.json", pop_rows)
+    atomic_write_text(out / "pareto.csv", rows_to_csv(front_rows))
+    atomic_write_json(out / "pareto.json", front_rows)
+    atomic_write_json(out / "picks.json", pick_table(res))
+    if res.ranges:
+        atomic_write_json(out / "ranges.json", [r.as_dict() for r in res.ranges])
+    atomic_write_json(out / "run.json", {
+        "case": res.case.model_dump(), "settings": res.settings.model_dump(),
+        "beam_model": res.beam_model, "responses_model": res.responses_model,
+        "model_tag": res.model_tag, "wall_time_s": res.wall_time_s, "ga_time_s": res.ga_time_s,
+        "n_evaluations": res.n_evaluations, "n_cached": res.n_cached,
+        "n_failed": res.n_failed, "picks": res.picks.as_dict(),
+        "knee_distance": res.picks.knee_distance})
+    plot_pareto(res, out / "pareto.png")
+    designs = {"baseline": res.baseline, **{k: res.pick(k) for k in LABELS}}
+    for label, e in designs.items():
+        d = design_of(e.u)
+        draw_section(Section(d), out / f"section_{label}.png",
+                     title=f"{label}: {PICK_MEANING.get(label, 'baseline')}, "
+                     f"{e.f1:.2f} kg, f2 = {e.f2:.3f}")
+    curves_ok = False
+    if curves_fn is not None and beam_fn is not None:
+        curves = {label: curves_fn(beam_fn(design_of(e.u))) for label, e in designs.items()}
+        plot_curves(curves, out / "curves.png",
+                    f"opposite stroke, case '{res.case.name}', beam model {res.beam_model}")
+        atomic_write_json(out / "curves.json", {k: {kk: np.asarray(vv).tolist()
+                                                    for kk, vv in v.items()}
+                                                for k, v in curves.items()})
+        curves_ok = True
+    if verification is not None:
+        atomic_write_json(out / "verification.json", verification)
+    atomic_write_text(out / "report.md", markdown_report(res, curves_ok, verification))
+    return out / "report.md"

@@ -1,0 +1,41 @@
+"""Verification of the picks: re-evaluate A, B, C with the lumped model identified from each
+design's own nonlinear FE (`twistbeam.lumped.identify`) and report the error of the
+optimisation's beam model (normally the surrogate) on f1, f2 and every response.
+
+Error = optimisation model - FE-identified model, in the quantity's unit; the relative error
+is that over the FE value. Identification costs minutes per design (FE is cached by
+`run_virtual_tests`), so the main job skips it unless asked (`--verify`).
+"""
+
+from __future__ import annotations
+
+from twistbeam.optimise.models import (
+    BeamModelFactory,
+    ResponsesFactory,
+    fe_beam_model,
+    kc_responses,
+)
+from twistbeam.optimise.problem import Evaluator, score
+from twistbeam.optimise.run import OptimisationResult
+
+
+def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam_model,
+                 responses_factory: ResponsesFactory = kc_responses,
+                 labels: tuple[str, ...] = ("A", "B", "C")) -> list[dict]:
+    """Per pick: f1, f2 and responses from the run's model vs the FE-identified model."""
+    ev = Evaluator(fe_factory(), responses_factory())
+    rows = []
+    for label in labels:
+        e = res.pick(label)
+        raw = ev(e.u)
+        if not raw.ok:
+            rows.append({"design": label, "u": e.u, "error": raw.error, "quantities": []})
+            continue
+        fe = score(raw, res.case)
+        q = [{"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
+             {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]
+        for n in res.case.names:
+            q.append({"name": n, "model": e.responses[n], "fe": fe.responses[n],
+                      "error": e.responses[n] - fe.responses[n]})
+        rows.append({"design": label, "u": e.u, "error": None, "quantities": q})
+    return rows
