@@ -56,10 +56,13 @@ def _pydantic_problems(where: str, err: ValidationError, raw: object) -> list[st
     for e in err.errors():
         loc = ".".join(str(p) for p in e["loc"])
         msg = e["msg"].removeprefix("Value error, ")
-        field = f"field {loc}" if loc else "design"
-        value = raw.get(loc, "(missing)") if isinstance(raw, dict) and loc else None
-        shown = "" if value is None else f", value {value!r}"
-        out.append(f"{where}, {field}{shown}: {msg}")
+        if not loc:
+            out.append(f"{where}, design: {msg}")
+        elif e["type"] == "missing":
+            out.append(f"{where}, field {loc}: missing: rule 'field required'")
+        else:
+            value = raw.get(loc) if isinstance(raw, dict) else None
+            out.append(f"{where}, field {loc}, value {value!r}: {msg}")
     return out
 
 
