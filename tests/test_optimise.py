@@ -211,6 +211,26 @@ def test_interrupted_run_resumes_from_the_cache(tmp_path):
     assert again.n_evaluations <= 2  # only the cut record(s) recomputed
 
 
+def test_cache_of_other_models_is_discarded(tmp_path):
+    cache = tmp_path / "evaluations.jsonl"
+    with EvaluationPool(closed_form_beam_factory, standin_responses_factory, 1, cache) as pool:
+        pool.map([[0.5, 0.5, 0.5, 0.5]])
+    lines = cache.read_text().splitlines()
+    assert len(lines) == 2
+    # same tag, but a baseline that differs: as if the surrogate had been re-fitted
+    rec = json.loads(lines[0])
+    rec["mass_kg"] *= 1.01
+    cache.write_text("\n".join([json.dumps(rec), lines[1]]) + "\n")
+    with EvaluationPool(closed_form_beam_factory, standin_responses_factory, 1, cache) as pool:
+        assert pool.cache_discarded
+        pool.map([[0.5, 0.5, 0.5, 0.5]])
+        assert pool.n_computed == 2
+    with EvaluationPool(closed_form_beam_factory, standin_responses_factory, 1, cache) as pool:
+        assert not pool.cache_discarded
+        pool.map([[0.5, 0.5, 0.5, 0.5]])
+        assert pool.n_computed == 1  # the baseline only
+
+
 def test_pool_rejects_bad_process_count():
     with pytest.raises(DesignError, match="processes"):
         EvaluationPool(closed_form_beam_factory, standin_responses_factory, processes=0)

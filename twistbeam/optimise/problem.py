@@ -146,6 +146,18 @@ def _key(u: Sequence[float]) -> tuple[float, ...]:
     return tuple(round(float(v), 12) for v in u)
 
 
+BASELINE_KEY = (0.0, 0.0, 0.0, 0.0)
+
+
+def _same(a: RawEvaluation, b: RawEvaluation, rtol: float = 1e-12) -> bool:
+    """Two raw evaluations agree (same error state, mass and responses to rtol)."""
+    if a.ok != b.ok or set(a.responses) != set(b.responses):
+        return False
+    vals = [(a.mass_kg, b.mass_kg)] + [(a.responses[k], b.responses[k]) for k in a.responses]
+    return all(math.isclose(x, y, rel_tol=rtol, abs_tol=1e-15) or (math.isnan(x) and math.isnan(y))
+               for x, y in vals)
+
+
 class EvaluationPool:
     """Raw evaluations over `processes` worker processes, with a cache (and JSONL file).
 
@@ -162,8 +174,8 @@ class EvaluationPool:
         self.cache_file = cache_file
         self.n_computed = 0
         self.n_cached = 0
-        if cache_file is not None and cache_file.exists():
-            self._load_cache(cache_file)
+        self.cache_discarded = False
+        self._loaded_keys: set[tuple[float, ...]] = set()
         if processes == 1:
             self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
             self._pool = None
@@ -173,17 +185,35 @@ class EvaluationPool:
             ctx = mp.get_context("fork" if "fork" in methods else "spawn")
             self._pool = ctx.Pool(processes, initializer=_init_worker,
                                   initargs=(beam_factory, responses_factory))
-            # fail now, not in the middle of a generation, if a model cannot be built
-            # (the baseline design, which every run needs anyway)
-            base = [0.0, 0.0, 0.0, 0.0]
-            if _key(base) not in self.cache:
-                self.cache[_key(base)] = self._pool.apply(_work, (base,))
-                self.n_computed += 1
-                if self.cache_file is not None:
-                    self._append([self.cache[_key(base)]])
+        # The baseline is always computed afresh: it fails now, not in the middle of a
+        # generation, if a model cannot be built, and it fingerprints the models: a cache
+        # whose baseline differs (a re-fitted surrogate, changed K&C settings) is discarded.
+        base = self._compute([BASELINE_KEY])[0]
+        self.n_computed += 1
+        if cache_file is not None and cache_file.exists():
+            self._load_cache(cache_file)
+            old = self.cache.get(BASELINE_KEY)
+            if old is not None and not _same(old, base):
+                self.cache.clear()
+                self._loaded_keys.clear()
+                self.cache_discarded = True
+                cache_file.unlink()
+        self.cache[BASELINE_KEY] = base
+        if cache_file is not None and BASELINE_KEY not in self._loaded_keys:
+            self._append([base])
+
+    def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
+        if self._pool is None:
+            return [self._local(list(u)) for u in todo]
+        chunk = max(1, len(todo) // (4 * self.processes))
+        return self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
 
     def _load_cache(self, path: Path) -> None:
-        for line in path.read_text().splitlines():
+        text = path.read_text()
+        if text and not text.endswith("\n"):  # a record cut by an interrupt: drop it
+            text = text[: text.rfind("\n") + 1]
+            path.write_text(text)
+        for line in text.splitlines():
             try:
                 rec = json.loads(line)
             except json.JSONDecodeError:
@@ -192,17 +222,14 @@ class EvaluationPool:
                 continue
             ev = RawEvaluation(rec["u"], rec["mass_kg"], rec["responses"], rec["error"])
             self.cache[_key(ev.u)] = ev
+            self._loaded_keys.add(_key(ev.u))
 
     def map(self, U: np.ndarray | Sequence[Sequence[float]]) -> list[RawEvaluation]:
         """Raw evaluations of the rows of U (normalised designs), in order."""
         rows = [[float(v) for v in u] for u in U]
         todo = [u for u in dict.fromkeys(_key(u) for u in rows) if u not in self.cache]
         if todo:
-            if self._pool is None:
-                new = [self._local(list(u)) for u in todo]
-            else:
-                chunk = max(1, len(todo) // (4 * self.processes))
-                new = self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
+            new = self._compute(todo)
             for u, ev in zip(todo, new, strict=True):
                 self.cache[u] = ev
             self.n_computed += len(new)
