@@ -125,23 +125,32 @@ def kc_responses() -> ResponsesModel:
     return KCResponses()
 
 
-def kc_stroke_curves():
+def kc_stroke_curves(template: Any = None, settings: Any = None):
     """Callable LumpedBeam -> opposite-stroke curves of the left wheel, or None without kc.
 
-    Curves: stroke_mm, toe_deg, camber_deg, spindle_x_mm (arrays over the stroke grid).
+    Curves (arrays over the stroke grid): stroke_mm (left wheel, + bump; right wheel -s),
+    toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
     """
     try:
         from twistbeam.suspension import (  # type: ignore[attr-defined]
+            KCSettings,
             SuspensionModel,
-            SuspensionTemplate,
             opposite_stroke,
         )
+        from twistbeam.suspension.template import baseline_template  # type: ignore
     except ImportError:
         return None
 
     def curves(beam: LumpedBeam) -> dict:
-        from twistbeam.optimise.curves import stroke_curves
+        import numpy as np
 
-        return stroke_curves(beam, SuspensionModel, SuspensionTemplate, opposite_stroke)
+        st = settings or KCSettings()
+        model = SuspensionModel(template or baseline_template(), beam,
+                                contact_drop=st.contact_drop)
+        res = opposite_stroke(model, st)
+        left = res.wheels["left"]
+        return {"stroke_mm": np.asarray(res.stroke) * 1e3,
+                "toe_deg": np.degrees(left.toe), "camber_deg": np.degrees(left.camber),
+                "spindle_x_mm": np.asarray(left.spindle_x) * 1e3}
 
     return curves
