@@ -8,6 +8,7 @@ import importlib
 COMMAND_MODULES = [
     "twistbeam.cli.section_cmd",
     "twistbeam.cli.optimise_cmd",
+    "twistbeam.cli.lumped_cmd",
 ]
 
 
