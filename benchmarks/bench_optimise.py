@@ -1,7 +1,8 @@
 """Wall time of the full NSGA-II run (population 50 x 50 generations) on 2 worker processes.
 
 Goal: <= 30 s on 2 cores (the paper: ~26 h with iSIGHT + ADAMS). Case 'lightweight', beam
-model the shipped surrogate if there is one, else beam theory (named in the figures), the
+model the shipped surrogate if there is one, else 'surrogate-theory' (the same surrogate
+code trained on beam theory instead of FE; named in the figures), the
 Exudyn K&C responses. Also the cost of one evaluation, split into beam model and K&C,
 measured in the same run on one process.
 """
@@ -36,7 +37,7 @@ def run() -> dict[str, object]:
         ModelUnavailableError,
         kc_responses,
         surrogate_beam_model,
-        theory_beam_model,
+        surrogate_theory_beam_model,
     )
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
 
@@ -47,7 +48,8 @@ def run() -> dict[str, object]:
     try:
         beam_fn, factory, name = surrogate_beam_model(), surrogate_beam_model, "surrogate"
     except ModelUnavailableError:
-        beam_fn, factory, name = theory_beam_model(), theory_beam_model, "theory"
+        beam_fn, factory, name = (surrogate_theory_beam_model(), surrogate_theory_beam_model,
+                                  "surrogate-theory")
     costs = _one_eval_costs(beam_fn, responses_fn)
     settings = OptimiseSettings(pop_size=50, n_gen=50, seed=1, processes=2)
     res = run_optimisation(load_case("lightweight"), factory, kc_responses, settings,

@@ -239,7 +239,7 @@ def test_pool_rejects_bad_process_count():
 # -- the real pipeline (when the K&C model is present) ---------------------------------------
 def _kc_available() -> bool:
     try:
-        from twistbeam.suspension import evaluate_responses  # noqa: F401
+        from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
     except ImportError:
         return False
     return True

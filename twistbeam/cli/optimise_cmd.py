@@ -10,26 +10,36 @@ from rich.table import Table
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
-                   "default), 'theory' (thin-walled beam theory, no FE), 'fe' (identified "
+                   "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
+                   "FE), 'theory' (thin-walled beam theory, no FE; slow), 'fe' (identified "
                    "from nonlinear FE; minutes per design)")
 
 
 def picks_table(res) -> Table:
-    """Rich table of baseline, A, B, C (the paper's Table 3 plus mm and changes)."""
+    """Rich table of baseline, A, B, C as the paper's Table 3 (normalised variables)."""
     from twistbeam.optimise.report import pick_table
 
-    t = Table(title=f"case '{res.case.name}', beam model '{res.beam_model}': designs A, B, C",
+    t = Table(title=f"case '{res.case.name}', beam model '{res.beam_model}'",
               header_style="bold")
-    for col in ("design", "f1 mass [kg]", "mass change", "f2", "f2 change", "T", "L_upper",
-                "L_lower", "R", "T / L_up / L_low / R [mm]"):
-        t.add_column(col, justify="right")
+    for col in ("", "mass [kg]", "d mass", "f2", "d f2", "T", "L_upper", "L_lower", "R"):
+        t.add_column(col, justify="right", no_wrap=True)
     for r in pick_table(res):
-        t.add_row(r["design"], f"{r['f1_mass_kg']:.3f}", f"{r['mass_change_pct']:+.1f} %",
-                  f"{r['f2_deviation']:.4f}", f"{r['f2_change']:+.4f}", f"{r['T_norm']:+.3f}",
-                  f"{r['L_upper_norm']:+.3f}", f"{r['L_lower_norm']:+.3f}",
-                  f"{r['R_norm']:+.3f}",
-                  f"{r['T_mm']:.2f} / {r['L_upper_mm']:.1f} / {r['L_lower_mm']:.1f} / "
-                  f"{r['R_mm']:.1f}")
+        t.add_row(r["design"], f"{r['f1_mass_kg']:.3f}", f"{r['mass_change_pct']:+.1f}%",
+                  f"{r['f2_deviation']:.3f}", f"{r['f2_change']:+.3f}",
+                  *(f"{r[n + '_norm']:+.3f}" for n in ("T", "L_upper", "L_lower", "R")))
+    return t
+
+
+def picks_mm_table(res) -> Table:
+    """The same designs in mm."""
+    from twistbeam.optimise.report import pick_table
+
+    t = Table(title="the same designs [mm]", header_style="bold")
+    for col in ("", "T", "L_upper", "L_lower", "R"):
+        t.add_column(col, justify="right", no_wrap=True)
+    for r in pick_table(res):
+        t.add_row(r["design"], f"{r['T_mm']:.2f}", f"{r['L_upper_mm']:.1f}",
+                  f"{r['L_lower_mm']:.1f}", f"{r['R_mm']:.1f}")
     return t
 
 
@@ -55,10 +65,11 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     except ModelUnavailableError as e:
         if not fallback_theory:
             raise
-        err_console.print(f"[bold yellow]warning:[/] {e}\n  -> falling back to the beam-theory "
-                          "model (--beam-model theory); every output names the model used.")
-        beam_model = "theory"
-        factory = beam_model_factory("theory")
+        err_console.print(f"[bold yellow]warning:[/] {e}\n  -> falling back to "
+                          "--beam-model surrogate-theory (the surrogate trained on beam theory "
+                          "instead of FE); every output names the model used.")
+        beam_model = "surrogate-theory"
+        factory = beam_model_factory(beam_model)
         beam_fn = factory()
     cache = out / "evaluations.jsonl"
     if not resume:
@@ -77,6 +88,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
                            verification=verification)
     console.print(picks_table(res))
+    console.print(picks_mm_table(res))
     console.print(f"NSGA-II {res.ga_time_s:.1f} s ({res.n_evaluations} evaluations computed, "
                   f"{res.n_failed} failed); report: {report}")
 
@@ -114,7 +126,8 @@ def run(
 ) -> None:
     """The main job (`make run`): the 'lightweight' case on the shipped surrogate.
 
-    If no surrogate is shipped, it says so and uses the beam-theory model instead.
+    If no surrogate is shipped, it says so and uses 'surrogate-theory' (the surrogate trained
+    on beam theory instead of FE) instead.
     """
     _optimise("lightweight", "surrogate", out, 50, 50, 1, processes, verify, resume=True,
               fallback_theory=True)

@@ -1,7 +1,7 @@
 """Case studies of the optimisation: which K&C responses, their targets, weights and floors.
 
 A case file (JSON or TOML, validated by `CaseStudy`) lists responses by the field names of
-`twistbeam.suspension.Responses` (units in the names, e.g. ``bump_toe_deg``). Each has a target,
+`twistbeam.suspension.kc.Responses` (units in the names, e.g. ``bump_toe_deg``). Each has a target,
 either a number in the response's own unit or ``"baseline"`` (the baseline design's own
 response, computed with the same beam model as the run). The weight of each term of
 
@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from twistbeam.design import DesignError
 
 # The response names of the K&C contract (DESIGN.md / HELPERS.md interface of branch kc), with
-# their unit. `twistbeam.suspension.Responses` may offer more float fields; those are accepted
+# their unit. `twistbeam.suspension.kc.Responses` may offer more float fields; those are accepted
 # too when that module is importable.
 CONTRACT_RESPONSES: dict[str, str] = {
     "bump_toe_deg": "deg",
@@ -81,7 +81,7 @@ def known_responses() -> dict[str, str]:
     """Response names a case may use -> unit (contract names plus the Responses model's)."""
     names = dict(CONTRACT_RESPONSES)
     try:
-        from twistbeam.suspension import Responses  # type: ignore[attr-defined]
+        from twistbeam.suspension.kc import Responses
     except ImportError:
         return names
     for fname, info in Responses.model_fields.items():

@@ -6,31 +6,38 @@ model is not picklable) and reuses it for every design it evaluates:
 
 - beam model, ``Callable[[Design], LumpedBeam]``, named:
   ``surrogate`` -- the shipped RBF surrogate (`twistbeam.surrogate.load_shipped().predict`),
-  the production model; ``theory`` -- `twistbeam.lumped.theory.theory_lumped_beam`, thin-walled
-  beam theory, no FE (slower, ~0.15 s per design, because it runs sectionproperties);
+  the production model;
+  ``surrogate-theory`` -- the same surrogate code trained on beam theory instead of FE (fast;
+  for when no FE-trained surrogate is shipped);
+  ``theory`` -- `twistbeam.lumped.theory.theory_lumped_beam`, thin-walled beam theory, no FE
+  (about 0.6 s per design, because it runs sectionproperties);
   ``fe`` -- `twistbeam.lumped.identify`, the lumped model identified from the design's own
   nonlinear FE (minutes per design; used to verify picks).
 - responses model, ``Callable[[LumpedBeam], dict[str, float]]``, named ``kc`` -- the Exudyn
-  K&C tests, `twistbeam.suspension.evaluate_responses`.
+  K&C tests, `twistbeam.suspension.kc.evaluate_responses`.
 
 Factories are module-level callables (picklable by reference). Tests inject their own.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from twistbeam.design import Design, DesignError
-from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 
 BeamModel = Callable[[Design], LumpedBeam]
 ResponsesModel = Callable[[LumpedBeam], Mapping[str, float]]
 BeamModelFactory = Callable[[], BeamModel]
 ResponsesFactory = Callable[[], ResponsesModel]
 
-BEAM_MODEL_NAMES = ("surrogate", "theory", "fe")
+BEAM_MODEL_NAMES = ("surrogate", "surrogate-theory", "theory", "fe")
 
 
 class ModelUnavailableError(DesignError):
@@ -55,11 +62,91 @@ def surrogate_beam_model() -> BeamModel:
     return sur.predict
 
 
-def theory_beam_model() -> BeamModel:
-    """Thin-walled beam theory (no FE), `theory_lumped_beam` with its defaults (n = 24)."""
+# Twist-spring table used with the K&C model [deg]. Why not theory's own 13-point table: the
+# Exudyn symbolic PCHIP of branch kc (twistbeam.mbs.chain) crashes the process (heap
+# corruption in exudyn.symbolic) for tables of 9 or more points; 7 points work. These
+# non-uniform points reproduce Wagner's formula within 0.63 % over 0-3 deg on the box corners
+# (theory's uniform 13-point table: 1.5 %), measured in tests/test_optimise.py.
+KC_TABLE_ANGLES_DEG = (0.0, 0.1, 0.3, 0.6, 1.2, 2.0, 3.0)
+
+
+def wagner_coefficients(spring: TwistSpring) -> tuple[float, float]:
+    """(k1 [N m/rad], k3 [N m/rad^3]) of M = k1 theta + k3 theta^3 through a table's nodes.
+
+    Exact for the Wagner tables of `theory_lumped_beam` (their nodes lie on that cubic);
+    raises ValueError if the nodes are not on an odd cubic (then re-tabulating would change
+    the spring).
+    """
+    th = np.asarray(spring.angles, dtype=float)
+    m = np.asarray(spring.moments, dtype=float)
+    A = np.column_stack([th, th**3])
+    coef, *_ = np.linalg.lstsq(A, m, rcond=None)
+    if np.max(np.abs(A @ coef - m)) > 1e-9 * max(np.max(np.abs(m)), 1e-300):
+        raise ValueError("twist table is not an odd cubic: rule 'Wagner table'")
+    return float(coef[0]), float(coef[1])
+
+
+def theory_beam_for_kc(design: Design) -> LumpedBeam:
+    """`theory_lumped_beam(design)` with each twist table re-tabulated at KC_TABLE_ANGLES_DEG.
+
+    The same Wagner spring M = G J theta / l + E In theta^3 / (2 l^3), sampled at 7 points.
+    """
     from twistbeam.lumped.theory import theory_lumped_beam
 
-    return theory_lumped_beam
+    beam = theory_lumped_beam(design)
+    x = np.radians(KC_TABLE_ANGLES_DEG)
+    k1, k3 = wagner_coefficients(beam.hinges[0].twist)
+    spring = TwistSpring(kind="table", angles=x.tolist(), moments=(k1 * x + k3 * x**3).tolist())
+    hinges = [h.model_copy(update={"twist": spring}) for h in beam.hinges]
+    prov = dict(beam.provenance, twist_table_deg=list(KC_TABLE_ANGLES_DEG))
+    return beam.model_copy(update={"hinges": hinges, "provenance": prov})
+
+
+def theory_beam_model() -> BeamModel:
+    """Thin-walled beam theory (no FE), n = 24, twist table re-sampled (`theory_beam_for_kc`)."""
+    return theory_beam_for_kc
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get("TWISTBEAM_CACHE", Path.home() / ".cache" / "twistbeam"))
+
+
+def surrogate_theory_beam_model() -> BeamModel:
+    """The surrogate pipeline with FE replaced by beam theory (named 'surrogate-theory').
+
+    `twistbeam.surrogate.Surrogate` with its default settings, trained on the 25 Box-Behnken
+    designs whose LumpedBeams come from `theory_lumped_beam` instead of FE identification.
+    It costs what the production surrogate costs per prediction, so it measures the speed of
+    the real pipeline before an FE-trained surrogate is shipped; its physics is beam theory's.
+    Fitted once (about 15 s) and cached in $TWISTBEAM_CACHE (default ~/.cache/twistbeam),
+    keyed by the code version, the surrogate settings and the source of the theory module.
+    """
+    import inspect
+
+    from twistbeam import __version__
+    from twistbeam.io import content_hash
+    from twistbeam.lumped import theory
+    from twistbeam.surrogate import (
+        Surrogate,
+        SurrogateSettings,
+        TrainingSample,
+        box_behnken,
+        designs_from_normalised,
+    )
+
+    settings = SurrogateSettings()
+    key = content_hash({"v": __version__, "s": settings.model_dump(),
+                        "theory": inspect.getsource(theory)})
+    path = _cache_dir() / f"surrogate-theory-{key}.json"
+    if path.exists():
+        return Surrogate.load(path, expect_settings=settings).predict
+    designs = designs_from_normalised(box_behnken(), label="Box-Behnken point")
+    samples = [TrainingSample(f"bb{i:02d}", d, theory.theory_lumped_beam(d))
+               for i, d in enumerate(designs)]
+    sur = Surrogate.fit(samples, settings, meta={"training_source": "beam theory "
+                        "(twistbeam.lumped.theory), not FE"})
+    sur.save(path)
+    return sur.predict
 
 
 def fe_beam_model() -> BeamModel:
@@ -75,6 +162,7 @@ def fe_beam_model() -> BeamModel:
 
 BEAM_MODEL_FACTORIES: dict[str, BeamModelFactory] = {
     "surrogate": surrogate_beam_model,
+    "surrogate-theory": surrogate_theory_beam_model,
     "theory": theory_beam_model,
     "fe": fe_beam_model,
 }
@@ -109,18 +197,52 @@ class KCResponses:
     settings: Any = None
 
     def __call__(self, beam: LumpedBeam) -> dict[str, float]:
-        from twistbeam.suspension import evaluate_responses  # type: ignore[attr-defined]
+        from twistbeam.suspension.kc import evaluate_responses
 
+        beam = kc_safe_beam(beam)
         return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
+
+
+KC_MAX_TABLE_POINTS = 7
+
+
+def kc_safe_beam(beam: LumpedBeam) -> LumpedBeam:
+    """The beam with every twist table of more than 7 points re-sampled at 7 points.
+
+    Why: the Exudyn symbolic PCHIP of branch kc aborts the whole process (heap corruption in
+    exudyn.symbolic) for tables of 9 or more points, and an aborted pool worker would hang
+    the run. The 7 points span the table's range non-uniformly (KC_TABLE_ANGLES_DEG scaled),
+    denser near zero where the hinges work; moments come from the table's own PCHIP curve.
+    Tables of <= 7 points and 'eq1' springs are passed unchanged.
+    """
+    hinges = beam.hinges
+    if all(h.twist.kind != "table" or len(h.twist.angles) <= KC_MAX_TABLE_POINTS
+           for h in hinges):
+        return beam
+    frac = np.asarray(KC_TABLE_ANGLES_DEG) / KC_TABLE_ANGLES_DEG[-1]
+    memo: dict[int, TwistSpring] = {}
+    new = []
+    for h in hinges:
+        t = h.twist
+        if t.kind != "table" or len(t.angles) <= KC_MAX_TABLE_POINTS:
+            new.append(h)
+            continue
+        if id(t) not in memo:
+            x = frac * t.angles[-1]
+            memo[id(t)] = TwistSpring(kind="table", angles=x.tolist(),
+                                      moments=t.moment(x).tolist())
+        new.append(h.model_copy(update={"twist": memo[id(t)]}))
+    return beam.model_copy(update={"hinges": new})
 
 
 def kc_responses() -> ResponsesModel:
     """Factory of the K&C responses model (fails clearly if branch kc is not merged)."""
     try:
-        from twistbeam.suspension import evaluate_responses  # type: ignore[attr-defined]  # noqa: F401
+        from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
     except ImportError as e:
         raise ModelUnavailableError(
-            f"responses model 'kc': twistbeam.suspension.evaluate_responses is not available ({e})"
+            "responses model 'kc': twistbeam.suspension.kc.evaluate_responses is not "
+            f"available ({e})"
         ) from None
     return KCResponses()
 
@@ -132,12 +254,9 @@ def kc_stroke_curves(template: Any = None, settings: Any = None):
     toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
     """
     try:
-        from twistbeam.suspension import (  # type: ignore[attr-defined]
-            KCSettings,
-            SuspensionModel,
-            opposite_stroke,
-        )
-        from twistbeam.suspension.template import baseline_template  # type: ignore
+        from twistbeam.suspension.kc import KCSettings, opposite_stroke
+        from twistbeam.suspension.model import SuspensionModel
+        from twistbeam.suspension.template import baseline_template
     except ImportError:
         return None
 
@@ -145,12 +264,15 @@ def kc_stroke_curves(template: Any = None, settings: Any = None):
         import numpy as np
 
         st = settings or KCSettings()
-        model = SuspensionModel(template or baseline_template(), beam,
-                                contact_drop=st.contact_drop)
+        beam = kc_safe_beam(beam)
+        model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
         res = opposite_stroke(model, st)
         left = res.wheels["left"]
-        return {"stroke_mm": np.asarray(res.stroke) * 1e3,
-                "toe_deg": np.degrees(left.toe), "camber_deg": np.degrees(left.camber),
-                "spindle_x_mm": np.asarray(left.spindle_x) * 1e3}
+        return {
+            "stroke_mm": np.asarray(res.stroke) * 1e3,
+            "toe_deg": np.degrees(left.toe),
+            "camber_deg": np.degrees(left.camber),
+            "spindle_x_mm": np.asarray(left.spindle_x) * 1e3,
+        }
 
     return curves
