@@ -87,8 +87,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         verification = verify_picks(res)
     report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
                            verification=verification)
-    console.print(picks_table(res))
-    console.print(picks_mm_table(res))
+    width = max(console.width, 100)  # the table is 90 columns wide; do not truncate
+    console.print(picks_table(res), width=width)
+    console.print(picks_mm_table(res), width=width)
     console.print(f"NSGA-II {res.ga_time_s:.1f} s ({res.n_evaluations} evaluations computed, "
                   f"{res.n_failed} failed); report: {report}")
 

@@ -51,13 +51,14 @@ def surrogate_beam_model() -> BeamModel:
     except ImportError as e:
         raise ModelUnavailableError(
             f"--beam-model surrogate: twistbeam.surrogate is not available "
-            f"({e}); use --beam-model theory"
+            f"({e}); use --beam-model surrogate-theory or theory"
         ) from None
     try:
         sur = load_shipped()
     except (OSError, ValueError) as e:
         raise ModelUnavailableError(
-            f"--beam-model surrogate: no shipped surrogate ({e}); use --beam-model theory"
+            f"--beam-model surrogate: no shipped surrogate ({e}); use --beam-model "
+            "surrogate-theory or theory"
         ) from None
     return sur.predict
 

@@ -139,7 +139,29 @@ def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactor
     def name(f: object) -> str:
         return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
 
-    return f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}"
+    return (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
+            f"code {code_fingerprint()}")
+
+
+def code_fingerprint() -> str:
+    """Hash of the sources and data an evaluation depends on (modules upstream of optimise).
+
+    Part of the cache tag, so that a cache written by other code (a fixed K&C model, a new
+    surrogate file) is not replayed.
+    """
+    import hashlib
+
+    root = Path(__file__).resolve().parent.parent
+    files = sorted(p for sub in ("lumped", "mbs", "suspension", "surrogate", "fe")
+                   for p in (root / sub).rglob("*.py"))
+    files += [root / n for n in ("design.py", "section.py", "optimise/models.py")]
+    files += sorted((root / "data").glob("*.json"))
+    h = hashlib.sha256()
+    for p in files:
+        if p.exists():
+            h.update(str(p.relative_to(root)).encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def _key(u: Sequence[float]) -> tuple[float, ...]:
