@@ -7,8 +7,11 @@ import importlib
 # Command modules; each registers its commands on `app` / `validate_app` when imported.
 COMMAND_MODULES = [
     "twistbeam.cli.section_cmd",
-    "twistbeam.cli.optimise_cmd",
+    "twistbeam.cli.export_cmd",
+    "twistbeam.cli.kc_cmd",
     "twistbeam.cli.lumped_cmd",
+    # `twistbeam run` (the main job) is in optimise_cmd; run_cmd's placeholder is retired
+    "twistbeam.cli.optimise_cmd",
 ]
 
 
