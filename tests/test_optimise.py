@@ -295,3 +295,32 @@ def test_kc_safe_beam_resamples_long_tables_only():
     assert safe.angles[-1] == pytest.approx(x[-1])
     th = np.radians(np.linspace(0.01, 1.5, 500))
     assert np.max(np.abs(safe.moment(th) / long.moment(th) - 1)) < 0.01
+
+
+def _stiffer_beam_factory():
+    def beam(design):
+        b = closed_form_beam(design)
+        return b.model_copy(update={"hinges": [b.hinges[0].model_copy(
+            update={"kz": b.hinges[0].kz * 1.1})]})
+    return beam
+
+
+def test_verification_reports_model_minus_reference_errors(tmp_path):
+    from twistbeam.optimise.report import write_results
+    from twistbeam.optimise.verify import verify_picks
+
+    res = run_optimisation(load_case("lightweight"), closed_form_beam_factory,
+                           standin_responses_factory, SMALL, progress=False, ranges=False)
+    rows = verify_picks(res, fe_factory=_stiffer_beam_factory,
+                        responses_factory=standin_responses_factory)
+    assert [r["design"] for r in rows] == ["A", "B", "C"]
+    for r in rows:
+        q = {x["name"]: x for x in r["quantities"]}
+        assert q["f1_mass_kg"]["error"] == pytest.approx(0.0, abs=1e-12)  # same mass
+        e = res.pick(r["design"])
+        ref = _stiffer_beam_factory()(DESIGN_SPACE.from_normalised(np.array(e.u)))
+        want = standin_responses(ref)["lateral_steer_deg_per_kN"]
+        assert q["lateral_steer_deg_per_kN"]["fe"] == pytest.approx(want, rel=1e-12)
+        assert q["lateral_steer_deg_per_kN"]["error"] > 0  # softer model -> more steer
+    text = write_results(res, tmp_path, verification=rows).read_text()
+    assert "## Verification of the picks" in text
