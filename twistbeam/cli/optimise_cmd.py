@@ -87,9 +87,12 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         verification = verify_picks(res)
     report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
                            verification=verification)
-    width = max(console.width, 100)  # the table is 90 columns wide; do not truncate
-    console.print(picks_table(res), width=width)
-    console.print(picks_mm_table(res), width=width)
+    # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
+    from rich.console import Console
+
+    wide = Console(width=max(console.width, 100), file=console.file)
+    wide.print(picks_table(res))
+    wide.print(picks_mm_table(res))
     console.print(f"NSGA-II {res.ga_time_s:.1f} s ({res.n_evaluations} evaluations computed, "
                   f"{res.n_failed} failed); report: {report}")
 
