@@ -324,3 +324,15 @@ def test_verification_reports_model_minus_reference_errors(tmp_path):
         assert q["lateral_steer_deg_per_kN"]["error"] > 0  # softer model -> more steer
     text = write_results(res, tmp_path, verification=rows).read_text()
     assert "## Verification of the picks" in text
+
+
+def test_case_kc_settings_validated_and_passed_on():
+    c = load_case("paper-end")
+    assert c.kc == {"metric": "end"}
+    with pytest.raises(CaseError, match=r"kc\.metric = 'middle'"):
+        parse_case({"name": "x", "kc": {"metric": "middle"},
+                    "responses": [{"name": "bump_toe_deg", "target": 1.0}]})
+    from twistbeam.optimise.models import kc_responses, responses_factory_for
+
+    assert responses_factory_for({}) is kc_responses
+    assert responses_factory_for({"metric": "end"})().settings.metric == "end"

@@ -51,6 +51,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         beam_model_factory,
         kc_responses,
         kc_stroke_curves,
+        responses_factory_for,
     )
     from twistbeam.optimise.report import write_results
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
@@ -77,14 +78,16 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     console.print(f"case '{study.name}', beam model '{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
                   f"{settings.processes} processes")
-    res = run_optimisation(study, factory, kc_responses, settings, beam_model=beam_model,
-                           responses_model="kc (Exudyn K&C, evaluate_responses)",
+    responses = responses_factory_for(study.kc)
+    res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                           responses_model="kc (Exudyn K&C, evaluate_responses"
+                           + (f", settings {study.kc})" if study.kc else ")"),
                            cache_file=cache, progress=True)
     verification = None
     if verify:
         console.print("verifying A, B, C with the lumped model identified from their own FE "
                       "(minutes per design) ...")
-        verification = verify_picks(res)
+        verification = verify_picks(res, responses_factory=responses)
     report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
@@ -150,7 +153,7 @@ def evaluate(
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
     from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import beam_model_factory, kc_responses
+    from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
     designs = load_batch(input)
@@ -158,7 +161,8 @@ def evaluate(
     study = load_case(case) if case else None
     kc_responses()
     factory = beam_model_factory(beam_model)
-    with EvaluationPool(factory, kc_responses, processes) as pool:
+    responses = responses_factory_for(study.kc if study else {})
+    with EvaluationPool(factory, responses, processes) as pool:
         resolved = None
         if study is not None:
             base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None

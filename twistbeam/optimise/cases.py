@@ -15,7 +15,8 @@ is a relative deviation and a near-zero target cannot blow its weight up. Defaul
 
 (DESIGN.md names the 0.02 deg/kN floor for compliance steer; the same floor is used for lateral
 compliance camber, the other per-kN response.) Shipped cases live in
-``twistbeam/data/cases/``: ``paper`` and ``lightweight`` (the default).
+``twistbeam/data/cases/``: ``paper``, ``paper-end`` (the same targets on the values at
++-40 mm instead of the integral means) and ``lightweight`` (the default).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ DEFAULT_FLOORS: dict[str, float] = {
     "compliance": 0.02,  # deg/kN
 }
 
-SHIPPED_CASES = ("lightweight", "paper")
+SHIPPED_CASES = ("lightweight", "paper", "paper-end")
 
 
 class CaseError(DesignError):
@@ -148,6 +149,24 @@ class CaseStudy(BaseModel):
     name: str = Field(min_length=1)
     description: str = ""
     responses: list[ResponseTerm] = Field(min_length=1)
+    kc: dict[str, object] = Field(default_factory=dict, description="K&C settings for this "
+                                  "case (fields of twistbeam.suspension.kc.KCSettings, SI), "
+                                  "e.g. {metric = 'end'} for the values at +-40 mm")
+
+    @field_validator("kc")
+    @classmethod
+    def _kc_settings(cls, v: dict[str, object]) -> dict[str, object]:
+        try:
+            from twistbeam.suspension.kc import KCSettings
+        except ImportError:
+            return v
+        try:
+            KCSettings.model_validate(v)
+        except ValidationError as e:
+            err = e.errors()[0]
+            loc = ".".join(str(p) for p in err["loc"])
+            raise ValueError(f"kc.{loc} = {err.get('input')!r}: {err['msg']}") from None
+        return v
 
     @field_validator("responses")
     @classmethod

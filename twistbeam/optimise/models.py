@@ -236,6 +236,23 @@ def kc_safe_beam(beam: LumpedBeam) -> LumpedBeam:
     return beam.model_copy(update={"hinges": new})
 
 
+def kc_responses_with(settings: Mapping[str, Any]) -> ResponsesModel:
+    """Factory of the K&C responses model with non-default KCSettings (a case's ``kc``)."""
+    kc_responses()
+    from twistbeam.suspension.kc import KCSettings
+
+    return KCResponses(settings=KCSettings.model_validate(dict(settings)))
+
+
+def responses_factory_for(kc_settings: Mapping[str, Any]) -> ResponsesFactory:
+    """Picklable factory of the K&C responses with these settings (default if empty)."""
+    import functools
+
+    if not kc_settings:
+        return kc_responses
+    return functools.partial(kc_responses_with, dict(kc_settings))
+
+
 def kc_responses() -> ResponsesModel:
     """Factory of the K&C responses model (fails clearly if branch kc is not merged)."""
     try:
