@@ -138,3 +138,27 @@ def test_cli_reports_bad_input_before_computing(tmp_path):
     assert r.exit_code == 2
     assert "row 1 (line 2)" in r.output and "T > 0" in r.output
     assert not (tmp_path / "o.json").exists()
+
+
+@pytest.mark.mbs
+def test_cli_evaluate_real_pipeline_round_trip(tmp_path):
+    pytest.importorskip("twistbeam.suspension.kc")
+    from typer.testing import CliRunner
+
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+
+    for m in COMMAND_MODULES:
+        __import__(m)
+    src = _write(tmp_path / "in.json", json.dumps({"designs": [
+        {"name": "base", "units": "normalised", "L_upper": 0, "L_lower": 0, "T": 0, "R": 0},
+        {"name": "light", "units": "mm", "L_upper": 60, "L_lower": 60, "T": 4, "R": 20}]}))
+    out = tmp_path / "out.csv"
+    r = CliRunner().invoke(app, ["evaluate", str(src), "-o", str(out), "--case", "lightweight",
+                                 "--beam-model", "theory"])
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader(out.open()))
+    assert [x["name"] for x in rows] == ["base", "light"]
+    assert float(rows[0]["f2_deviation"]) == pytest.approx(0.0, abs=1e-12)
+    assert float(rows[1]["mass_kg"]) < 0.6 * float(rows[0]["mass_kg"])
+    assert float(rows[1]["roll_stiffness_Nm_per_deg"]) < float(rows[0]["roll_stiffness_Nm_per_deg"])
