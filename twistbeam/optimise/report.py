@@ -106,6 +106,11 @@ def plot_pareto(res: OptimisationResult, path: Path) -> Path:
         ax.annotate(f"{k}", (e.f1, e.f2), xytext=(8, 8), textcoords="offset points",
                     fontsize=11, fontweight="bold", color="tab:blue",
                     arrowprops={"arrowstyle": "-", "color": "tab:blue"})
+    f2s = [e.f2 for e in pop] + [res.baseline.f2]
+    if max(f2s) > 0 and (max(f2s) - min(f2s)) < 0.2 * max(f2s):
+        ax.text(0.02, 0.02, f"f2 axis zoomed: the whole population spans only "
+                f"{100 * (max(f2s) - min(f2s)) / max(f2s):.1f} % of f2", transform=ax.transAxes,
+                fontsize=8, color="crimson")
     ax.set_xlabel("f1: beam mass [kg]")
     ax.set_ylabel("f2: weighted deviation from targets [-]")
     ax.set_title(f"case '{res.case.name}': NSGA-II population {res.settings.pop_size}, "
