@@ -260,43 +260,6 @@ def test_real_pipeline_theory_beam_baseline_meets_its_own_targets():
     assert light.feasible and light.f1 < 0.7 * raw.mass_kg and light.f2 > 0.01
 
 
-# -- adapters between the beam models and the K&C model ----------------------------------------
-def test_theory_twist_table_resampled_for_kc_keeps_wagner_within_0p7_percent():
-    from twistbeam.lumped.theory import theory_lumped_beam
-    from twistbeam.optimise.models import KC_TABLE_ANGLES_DEG, theory_beam_for_kc
-    from twistbeam.section import STEEL, Section
-
-    for u in ([0, 0, 0, 0], [-1, -1, -1, 1], [1, 1, 1, -1]):
-        d = DESIGN_SPACE.from_normalised(np.array(u, float))
-        b = theory_beam_for_kc(d)
-        ref = theory_lumped_beam(d)
-        assert b.mass == pytest.approx(ref.mass, rel=1e-12)
-        assert b.hinges[3].kz == ref.hinges[3].kz
-        t = b.hinges[0].twist
-        assert len(t.angles) == len(KC_TABLE_ANGLES_DEG)
-        p = Section(d).properties
-        ell = 1.2 / 24
-        th = np.radians(np.linspace(0.001, 3.0, 2000))
-        wagner = STEEL.G * p.J * th / ell + STEEL.E * p.In_sc * th**3 / (2 * ell**3)
-        assert np.max(np.abs(t.moment(th) / wagner - 1)) < 0.007
-
-
-def test_kc_safe_beam_resamples_long_tables_only():
-    from twistbeam.lumped.beam import TwistSpring
-    from twistbeam.optimise.models import KC_MAX_TABLE_POINTS, kc_safe_beam
-
-    beam = closed_form_beam(DESIGN_SPACE.baseline())
-    assert kc_safe_beam(beam) is beam  # 3-point table: unchanged
-    x = np.radians(np.linspace(0, 1.5, 13))
-    long = TwistSpring(kind="table", angles=x.tolist(), moments=(900 * x + 4e5 * x**3).tolist())
-    b2 = beam.model_copy(update={"hinges": [beam.hinges[0].model_copy(update={"twist": long})]})
-    safe = kc_safe_beam(b2).hinges[0].twist
-    assert len(safe.angles) == KC_MAX_TABLE_POINTS
-    assert safe.angles[-1] == pytest.approx(x[-1])
-    th = np.radians(np.linspace(0.01, 1.5, 500))
-    assert np.max(np.abs(safe.moment(th) / long.moment(th) - 1)) < 0.01
-
-
 def _stiffer_beam_factory():
     def beam(design):
         b = closed_form_beam(design)

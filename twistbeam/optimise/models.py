@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from twistbeam.design import Design, DesignError
-from twistbeam.lumped.beam import LumpedBeam, TwistSpring
+from twistbeam.lumped.beam import LumpedBeam
 
 BeamModel = Callable[[Design], LumpedBeam]
 ResponsesModel = Callable[[LumpedBeam], Mapping[str, float]]
@@ -63,49 +63,11 @@ def surrogate_beam_model() -> BeamModel:
     return sur.predict
 
 
-# Twist-spring table used with the K&C model [deg]. Why not theory's own 13-point table: the
-# Exudyn symbolic PCHIP of branch kc (twistbeam.mbs.chain) crashes the process (heap
-# corruption in exudyn.symbolic) for tables of 9 or more points; 7 points work. These
-# non-uniform points reproduce Wagner's formula within 0.63 % over 0-3 deg on the box corners
-# (theory's uniform 13-point table: 1.5 %), measured in tests/test_optimise.py.
-KC_TABLE_ANGLES_DEG = (0.0, 0.1, 0.3, 0.6, 1.2, 2.0, 3.0)
-
-
-def wagner_coefficients(spring: TwistSpring) -> tuple[float, float]:
-    """(k1 [N m/rad], k3 [N m/rad^3]) of M = k1 theta + k3 theta^3 through a table's nodes.
-
-    Exact for the Wagner tables of `theory_lumped_beam` (their nodes lie on that cubic);
-    raises ValueError if the nodes are not on an odd cubic (then re-tabulating would change
-    the spring).
-    """
-    th = np.asarray(spring.angles, dtype=float)
-    m = np.asarray(spring.moments, dtype=float)
-    A = np.column_stack([th, th**3])
-    coef, *_ = np.linalg.lstsq(A, m, rcond=None)
-    if np.max(np.abs(A @ coef - m)) > 1e-9 * max(np.max(np.abs(m)), 1e-300):
-        raise ValueError("twist table is not an odd cubic: rule 'Wagner table'")
-    return float(coef[0]), float(coef[1])
-
-
-def theory_beam_for_kc(design: Design) -> LumpedBeam:
-    """`theory_lumped_beam(design)` with each twist table re-tabulated at KC_TABLE_ANGLES_DEG.
-
-    The same Wagner spring M = G J theta / l + E In theta^3 / (2 l^3), sampled at 7 points.
-    """
+def theory_beam_model() -> BeamModel:
+    """Thin-walled beam theory (no FE), n = 24 (`twistbeam.lumped.theory`)."""
     from twistbeam.lumped.theory import theory_lumped_beam
 
-    beam = theory_lumped_beam(design)
-    x = np.radians(KC_TABLE_ANGLES_DEG)
-    k1, k3 = wagner_coefficients(beam.hinges[0].twist)
-    spring = TwistSpring(kind="table", angles=x.tolist(), moments=(k1 * x + k3 * x**3).tolist())
-    hinges = [h.model_copy(update={"twist": spring}) for h in beam.hinges]
-    prov = dict(beam.provenance, twist_table_deg=list(KC_TABLE_ANGLES_DEG))
-    return beam.model_copy(update={"hinges": hinges, "provenance": prov})
-
-
-def theory_beam_model() -> BeamModel:
-    """Thin-walled beam theory (no FE), n = 24, twist table re-sampled (`theory_beam_for_kc`)."""
-    return theory_beam_for_kc
+    return theory_lumped_beam
 
 
 def _cache_dir() -> Path:
@@ -200,40 +162,7 @@ class KCResponses:
     def __call__(self, beam: LumpedBeam) -> dict[str, float]:
         from twistbeam.suspension.kc import evaluate_responses
 
-        beam = kc_safe_beam(beam)
         return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
-
-
-KC_MAX_TABLE_POINTS = 7
-
-
-def kc_safe_beam(beam: LumpedBeam) -> LumpedBeam:
-    """The beam with every twist table of more than 7 points re-sampled at 7 points.
-
-    Why: the Exudyn symbolic PCHIP of branch kc aborts the whole process (heap corruption in
-    exudyn.symbolic) for tables of 9 or more points, and an aborted pool worker would hang
-    the run. The 7 points span the table's range non-uniformly (KC_TABLE_ANGLES_DEG scaled),
-    denser near zero where the hinges work; moments come from the table's own PCHIP curve.
-    Tables of <= 7 points and 'eq1' springs are passed unchanged.
-    """
-    hinges = beam.hinges
-    if all(h.twist.kind != "table" or len(h.twist.angles) <= KC_MAX_TABLE_POINTS
-           for h in hinges):
-        return beam
-    frac = np.asarray(KC_TABLE_ANGLES_DEG) / KC_TABLE_ANGLES_DEG[-1]
-    memo: dict[int, TwistSpring] = {}
-    new = []
-    for h in hinges:
-        t = h.twist
-        if t.kind != "table" or len(t.angles) <= KC_MAX_TABLE_POINTS:
-            new.append(h)
-            continue
-        if id(t) not in memo:
-            x = frac * t.angles[-1]
-            memo[id(t)] = TwistSpring(kind="table", angles=x.tolist(),
-                                      moments=t.moment(x).tolist())
-        new.append(h.model_copy(update={"twist": memo[id(t)]}))
-    return beam.model_copy(update={"hinges": new})
 
 
 def kc_responses_with(settings: Mapping[str, Any]) -> ResponsesModel:
@@ -279,10 +208,8 @@ def kc_stroke_curves(template: Any = None, settings: Any = None):
         return None
 
     def curves(beam: LumpedBeam) -> dict:
-        import numpy as np
 
         st = settings or KCSettings()
-        beam = kc_safe_beam(beam)
         model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
         res = opposite_stroke(model, st)
         left = res.wheels["left"]
