@@ -1,0 +1,223 @@
+"""The two injectable models of an evaluation: beam model and responses model.
+
+One evaluation is design -> beam model -> LumpedBeam -> responses model -> responses. Both are
+built by zero-argument *factories* so that each worker process builds its own (the multibody
+model is not picklable) and reuses it for every design it evaluates:
+
+- beam model, ``Callable[[Design], LumpedBeam]``, named:
+  ``surrogate`` -- the shipped RBF surrogate (`twistbeam.surrogate.load_shipped().predict`),
+  the production model;
+  ``surrogate-theory`` -- the same surrogate code trained on beam theory instead of FE (fast;
+  for when no FE-trained surrogate is shipped);
+  ``theory`` -- `twistbeam.lumped.theory.theory_lumped_beam`, thin-walled beam theory, no FE
+  (about 0.6 s per design, because it runs sectionproperties);
+  ``fe`` -- `twistbeam.lumped.identify`, the lumped model identified from the design's own
+  nonlinear FE (minutes per design; used to verify picks).
+- responses model, ``Callable[[LumpedBeam], dict[str, float]]``, named ``kc`` -- the Exudyn
+  K&C tests, `twistbeam.suspension.kc.evaluate_responses`.
+
+Factories are module-level callables (picklable by reference). Tests inject their own.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from twistbeam.design import Design, DesignError
+from twistbeam.lumped.beam import LumpedBeam
+
+BeamModel = Callable[[Design], LumpedBeam]
+ResponsesModel = Callable[[LumpedBeam], Mapping[str, float]]
+BeamModelFactory = Callable[[], BeamModel]
+ResponsesFactory = Callable[[], ResponsesModel]
+
+BEAM_MODEL_NAMES = ("surrogate", "surrogate-theory", "theory", "fe")
+
+
+class ModelUnavailableError(DesignError):
+    """A named model cannot be built (e.g. no shipped surrogate); the message says why."""
+
+
+def surrogate_beam_model() -> BeamModel:
+    """The shipped surrogate's predict (production beam model)."""
+    try:
+        from twistbeam.surrogate import load_shipped  # type: ignore[attr-defined]
+    except ImportError as e:
+        raise ModelUnavailableError(
+            f"--beam-model surrogate: twistbeam.surrogate is not available "
+            f"({e}); use --beam-model surrogate-theory or theory"
+        ) from None
+    try:
+        sur = load_shipped()
+    except (OSError, ValueError) as e:
+        raise ModelUnavailableError(
+            f"--beam-model surrogate: no shipped surrogate ({e}); use --beam-model "
+            "surrogate-theory or theory"
+        ) from None
+    return sur.predict
+
+
+def theory_beam_model() -> BeamModel:
+    """Thin-walled beam theory (no FE), n = 24 (`twistbeam.lumped.theory`)."""
+    from twistbeam.lumped.theory import theory_lumped_beam
+
+    return theory_lumped_beam
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get("TWISTBEAM_CACHE", Path.home() / ".cache" / "twistbeam"))
+
+
+def surrogate_theory_beam_model() -> BeamModel:
+    """The surrogate pipeline with FE replaced by beam theory (named 'surrogate-theory').
+
+    `twistbeam.surrogate.Surrogate` with its default settings, trained on the 25 Box-Behnken
+    designs whose LumpedBeams come from `theory_lumped_beam` instead of FE identification.
+    It costs what the production surrogate costs per prediction, so it measures the speed of
+    the real pipeline before an FE-trained surrogate is shipped; its physics is beam theory's.
+    Fitted once (about 15 s) and cached in $TWISTBEAM_CACHE (default ~/.cache/twistbeam),
+    keyed by the code version, the surrogate settings and the source of the theory module.
+    """
+    import inspect
+
+    from twistbeam import __version__
+    from twistbeam.io import content_hash
+    from twistbeam.lumped import theory
+    from twistbeam.surrogate import (
+        Surrogate,
+        SurrogateSettings,
+        TrainingSample,
+        box_behnken,
+        designs_from_normalised,
+    )
+
+    settings = SurrogateSettings()
+    key = content_hash({"v": __version__, "s": settings.model_dump(),
+                        "theory": inspect.getsource(theory)})
+    path = _cache_dir() / f"surrogate-theory-{key}.json"
+    if path.exists():
+        return Surrogate.load(path, expect_settings=settings).predict
+    designs = designs_from_normalised(box_behnken(), label="Box-Behnken point")
+    samples = [TrainingSample(f"bb{i:02d}", d, theory.theory_lumped_beam(d))
+               for i, d in enumerate(designs)]
+    sur = Surrogate.fit(samples, settings, meta={"training_source": "beam theory "
+                        "(twistbeam.lumped.theory), not FE"})
+    sur.save(path)
+    return sur.predict
+
+
+def fe_beam_model() -> BeamModel:
+    """The lumped model identified from the design's own nonlinear FE (slow; cached by FE)."""
+    try:
+        from twistbeam.lumped import identify  # type: ignore[attr-defined]
+    except ImportError as e:
+        raise ModelUnavailableError(
+            f"--beam-model fe: twistbeam.lumped.identify is not available ({e})"
+        ) from None
+    return identify
+
+
+BEAM_MODEL_FACTORIES: dict[str, BeamModelFactory] = {
+    "surrogate": surrogate_beam_model,
+    "surrogate-theory": surrogate_theory_beam_model,
+    "theory": theory_beam_model,
+    "fe": fe_beam_model,
+}
+
+
+def beam_model_factory(name: str) -> BeamModelFactory:
+    """Factory of a named beam model ('surrogate', 'theory', 'fe')."""
+    try:
+        return BEAM_MODEL_FACTORIES[name]
+    except KeyError:
+        raise ModelUnavailableError(
+            f"--beam-model = {name!r}: rule 'one of {', '.join(BEAM_MODEL_NAMES)}'"
+        ) from None
+
+
+def responses_as_dict(r: Any) -> dict[str, float]:
+    """Float fields of a Responses object (pydantic model or mapping) as a plain dict."""
+    if hasattr(r, "model_dump"):
+        r = r.model_dump()
+    return {
+        k: float(v)
+        for k, v in dict(r).items()
+        if isinstance(v, int | float) and not isinstance(v, bool)
+    }
+
+
+@dataclass
+class KCResponses:
+    """The K&C responses of the baseline suspension (Exudyn), `evaluate_responses` per beam."""
+
+    template: Any = None
+    settings: Any = None
+
+    def __call__(self, beam: LumpedBeam) -> dict[str, float]:
+        from twistbeam.suspension.kc import evaluate_responses
+
+        return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
+
+
+def kc_responses_with(settings: Mapping[str, Any]) -> ResponsesModel:
+    """Factory of the K&C responses model with non-default KCSettings (a case's ``kc``)."""
+    kc_responses()
+    from twistbeam.suspension.kc import KCSettings
+
+    return KCResponses(settings=KCSettings.model_validate(dict(settings)))
+
+
+def responses_factory_for(kc_settings: Mapping[str, Any]) -> ResponsesFactory:
+    """Picklable factory of the K&C responses with these settings (default if empty)."""
+    import functools
+
+    if not kc_settings:
+        return kc_responses
+    return functools.partial(kc_responses_with, dict(kc_settings))
+
+
+def kc_responses() -> ResponsesModel:
+    """Factory of the K&C responses model (fails clearly if branch kc is not merged)."""
+    try:
+        from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
+    except ImportError as e:
+        raise ModelUnavailableError(
+            "responses model 'kc': twistbeam.suspension.kc.evaluate_responses is not "
+            f"available ({e})"
+        ) from None
+    return KCResponses()
+
+
+def kc_stroke_curves(template: Any = None, settings: Any = None):
+    """Callable LumpedBeam -> opposite-stroke curves of the left wheel, or None without kc.
+
+    Curves (arrays over the stroke grid): stroke_mm (left wheel, + bump; right wheel -s),
+    toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
+    """
+    try:
+        from twistbeam.suspension.kc import KCSettings, opposite_stroke
+        from twistbeam.suspension.model import SuspensionModel
+        from twistbeam.suspension.template import baseline_template
+    except ImportError:
+        return None
+
+    def curves(beam: LumpedBeam) -> dict:
+
+        st = settings or KCSettings()
+        model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
+        res = opposite_stroke(model, st)
+        left = res.wheels["left"]
+        return {
+            "stroke_mm": np.asarray(res.stroke) * 1e3,
+            "toe_deg": np.degrees(left.toe),
+            "camber_deg": np.degrees(left.camber),
+            "spindle_x_mm": np.asarray(left.spindle_x) * 1e3,
+        }
+
+    return curves
