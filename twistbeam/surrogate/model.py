@@ -156,6 +156,7 @@ class _Layout:
     n: int
     length: float
     hinge_placement: str
+    translational: bool = False  # hinges carry shear/axial springs (interpolated as logs)
 
     @property
     def h(self) -> int:
@@ -190,6 +191,9 @@ def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings) -> np.ndar
         parts.append(np.array(rows).ravel())
     parts.append((np.array([hg.point for hg in beam.hinges])
                   - _ref_point(ref, beam.hinge_placement, s)).ravel())
+    if beam.hinges[0].translational is not None:
+        # shear and axial hinge springs [N/m] span decades over the box: interpolate logs
+        parts.append(np.log(np.array([hg.translational for hg in beam.hinges])).ravel())
     if s.links == "rbf":
         parts.append(np.array([[lk.mass, *lk.com, *lk.inertia] for lk in beam.links]).ravel())
     return np.concatenate(parts)
@@ -249,6 +253,10 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
                                      f"{e.errors()[0]['msg']}") from None
     pts = v[o:o + 3 * h].reshape(h, 3) + _ref_point(ref, lay.hinge_placement, s)
     o += 3 * h
+    trans = None
+    if lay.translational:
+        trans = np.exp(v[o:o + 3 * h].reshape(h, 3))
+        o += 3 * h
     if s.links == "rbf":
         lv = v[o:o + 10 * n].reshape(n, 10)
         o += 10 * n
@@ -267,7 +275,8 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
             raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
                                  "N m/rad: rule 'bending stiffness > 0' (too far from the "
                                  "training samples)")
-    hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i])
+    hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i],
+                    translational=None if trans is None else trans[i].tolist())
               for i in range(h)]
     return LumpedBeam(n=n, length=lay.length, hinge_placement=lay.hinge_placement, links=links,
                       hinges=hinges, provenance=provenance)
@@ -295,7 +304,8 @@ class Surrogate:
         self.space = space
         self._check_samples()
         b0 = self.samples[0].beam
-        self.layout = _Layout(b0.n, b0.length, b0.hinge_placement)
+        self.layout = _Layout(b0.n, b0.length, b0.hinge_placement,
+                              b0.hinges[0].translational is not None)
         self.u_train = np.array([space.to_normalised(s.design) for s in self.samples])
         Y = feature_matrix(self.samples, settings) if features is None else features
         from scipy.interpolate import RBFInterpolator
@@ -332,6 +342,9 @@ class Surrogate:
             if smp.name in names:
                 raise SurrogateError(f"sample {smp.name!r}: rule 'sample names are unique'")
             names.add(smp.name)
+            if (b.hinges[0].translational is None) != (b0.hinges[0].translational is None):
+                raise SurrogateError(f"sample {smp.name!r}: rule 'all samples have hinge "
+                                     "translational springs, or none has'")
             for f in ("n", "length", "hinge_placement"):
                 if getattr(b, f) != getattr(b0, f):
                     raise SurrogateError(
