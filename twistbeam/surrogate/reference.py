@@ -8,7 +8,8 @@ slow inside an optimiser loop. The surrogate needs, per design, in well under a 
   integrals are exact, so they equal sectionproperties' geometric properties of the same polygon
   to round-off (checked in tests/test_surrogate.py);
 - physics-based reference stiffnesses that normalise the interpolated quantities (the RBF then
-  only has to learn a slowly varying ratio): E Ix / l and E Iz / l for the bending springs, and
+  only has to learn a slowly varying ratio): E Ix c / l and E Iz c / l for the bending springs
+  (c = 1 - Ixz^2 / (Ix Iz), the unsymmetric-bending factor), and
   the thin-walled Wagner twist moment G J_tw theta / l + E In theta^3 / (2 l^3) with
   J_tw = midline length T^3 / 3 and In about the thin-walled shear centre (exactness is not
   needed for a normalisation, smoothness and speed are); and a reference hinge point (the
@@ -171,7 +172,12 @@ def reference_stiffness(design: Design, n: int, template: Template | None = None
     sc = thin_walled_shear_centre(section)
     ip, i4 = polar_moments(section, sc)
     In = i4 - ip * ip / g.area
-    return ReferenceStiffness(kx=material.E * g.Ix / ell, kz=material.E * g.Iz / ell,
+    # Apparent bending stiffness of an unsymmetric section loaded about one axis with the other
+    # rotation free, E (Ix - Ixz^2/Iz): the identified hinge springs follow it (baseline 1.0,
+    # legs 110/60 mm 0.49), so the ratio the RBF learns stays near 1 over the box.
+    coupling = 1.0 - g.Ixz**2 / (g.Ix * g.Iz)
+    return ReferenceStiffness(kx=material.E * g.Ix * coupling / ell,
+                              kz=material.E * g.Iz * coupling / ell,
                               kt=material.G * section.thin_walled_J() / ell,
                               kt3=material.E * In / (2.0 * ell**3), shear_centre=sc,
                               centroid=g.centroid)
