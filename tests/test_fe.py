@@ -172,10 +172,10 @@ def test_calculix_agrees(cache):
     """(e) the twist moment at 20 deg agrees with CalculiX C3D20R + *RIGID BODY within 2 %."""
     if ccx_path() is None:
         pytest.skip("CalculiX 'ccx' not on PATH: the independent cross-check is skipped")
-    s = settings(twist_steps=2)
+    s = settings(twist_steps=2, end_condition="axially_free")
     nl = runner.run_virtual_tests(BASE, s, tests=["twist"], cache_dir=cache)["twist"]
     c = run_ccx_twist(BeamMesh(Section(BASE), TEST_MESH.to_mesh_settings()),
-                      math.radians(20.0), "axially_free", steps=2)
+                      math.radians(20.0), s.end_condition, steps=2)
     assert c.twist[-1] == pytest.approx(math.radians(20.0), rel=1e-6)
     assert nl.load[-1] == pytest.approx(c.moment[-1], rel=0.02)
 

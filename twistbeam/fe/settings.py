@@ -39,7 +39,10 @@ class FESettings(BaseModel):
         'axially_free'  -- loaded end free along y only (ux, uz, rx, rz fixed);
         'axially_fixed' -- loaded end fixed in every DOF but the twist (the paper's literal
                            "shear centres constrained to allow only rotation in y").
-        Default 'axially_free' is provisional: the suspension validation decides (docs/fe.md).
+        Default 'floating', chosen against the full nonlinear FE of the suspension (issue 6,
+        docs/decisions.md): in the car the beam ends sit on arms in soft bushings that do not
+        restrain the beam axis; roll-stiffness error of the lumped model vs the full FE,
+        floating / axially_free / axially_fixed: +0.34 / +0.93 / +1.75 % (heavy design).
     twist_deg: end-to-end twist reached by the twist test [deg].
     twist_steps: equal displacement-controlled steps per sign.
     twist_signs: 'both' solves +twist and -twist; 'auto' (default) solves both when the
@@ -62,7 +65,7 @@ class FESettings(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     mesh: MeshSpec = MeshSpec()
-    end_condition: EndCondition = "axially_free"
+    end_condition: EndCondition = "floating"
     twist_deg: float = Field(20.0, gt=0.0, le=60.0)
     twist_steps: int = Field(4, ge=1)
     twist_signs: Literal["auto", "both", "positive"] = "auto"
