@@ -7,6 +7,7 @@ import importlib
 # Command modules; each registers its commands on `app` / `validate_app` when imported.
 COMMAND_MODULES = [
     "twistbeam.cli.section_cmd",
+    "twistbeam.cli.reference_cmd",
 ]
 
 

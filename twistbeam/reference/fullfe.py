@@ -28,6 +28,7 @@ OpenSees has one global model per process: every test wipes and rebuilds it.
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Literal
@@ -138,8 +139,8 @@ class FullSuspensionFE:
         E = self.material.E * self.settings.rigid_factor
         r = 0.02
         A = np.pi * r**2
-        I = np.pi * r**4 / 4
-        return self._elastic(i, j, A, E, E / 2.6, 2 * I, I, I)
+        Ib = np.pi * r**4 / 4
+        return self._elastic(i, j, A, E, E / 2.6, 2 * Ib, Ib, Ib)
 
     def build(self) -> dict:
         """Build the model in OpenSees' global domain; returns the node map per side."""
@@ -207,7 +208,7 @@ class FullSuspensionFE:
         vecxz = [-s, 0.0, c]
         ys = np.linspace(-0.5 * L, 0.5 * L, self.settings.n_elements + 1)
         ids = [self._node(self._beam_axis_point(y)) for y in ys]
-        for i, j in zip(ids[:-1], ids[1:], strict=True):
+        for i, j in itertools.pairwise(ids):
             self._elastic(i, j, p.area, mat.E, mat.G, p.J, Iy=I_about_1, Iz=I_about_2,
                           vecxz=vecxz)
         return ids[0], ids[-1]
