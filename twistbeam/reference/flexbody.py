@@ -143,7 +143,7 @@ class ExudynAxle:
         s.staticSolver.verboseMode = 0
         s.displayStatistics = False
         s.displayComputationTime = False
-        s.solutionSettings.writeSolutionToFile = False
+        s.solutionSettings.writeSolutionToFile = False  # (no file output)
 
     def _fix(self, m0: int, m1: int) -> None:
         import exudyn.itemInterface as ei  # noqa: N813
