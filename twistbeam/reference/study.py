@@ -172,7 +172,8 @@ def plot(res: StudyResult, path: Path, test: str = "opposite") -> Path:
     for ax in axs.flat:
         ax.grid(alpha=0.3)
     axs[0, 0].legend(fontsize=8)
-    fig.suptitle(f"{test} stroke, design {res.design_mm} mm")
+    dm = ", ".join(f"{k} {v:.4g}" for k, v in res.design_mm.items())
+    fig.suptitle(f"{test} stroke, design (mm): {dm}")
     return save_figure(fig, path)
 
 
