@@ -89,3 +89,43 @@ def test_update_reuses_chain():
         h.update(mbs, b3)
     pos = mbs.GetNodeParameter(h.nodes[0], "referenceCoordinates")[:3]
     np.testing.assert_allclose(pos, np.add(b1.links[0].com, (0.15, 0, 0)))
+
+
+def test_pchip_slopes_match_scipy():
+    from scipy.interpolate import PchipInterpolator
+
+    from twistbeam.mbs.chain import pchip_slopes
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x = np.concatenate([[0.0], np.cumsum(rng.uniform(0.1, 1.0, 7))])
+        y = np.concatenate([[0.0], np.cumsum(rng.uniform(-0.2, 1.0, 7))])
+        np.testing.assert_allclose(pchip_slopes(x, y), PchipInterpolator(x, y).derivative()(x),
+                                   rtol=1e-12, atol=1e-12)
+
+
+def test_symbolic_table_curve_matches_twistspring():
+    """The cubic-coefficient form used in the symbolic function reproduces TwistSpring.moment
+    inside the table and on the linear extension."""
+    from twistbeam.mbs.chain import _table_coefficients
+
+    t = _nonlinear_springs()["table"]
+    xs, c0, c1, c2, c3 = _table_coefficients(t)
+    x = np.linspace(0, 0.06, 400)
+    j = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, len(xs) - 1)
+    u = x - xs[j]
+    f = c0[j] + u * (c1[j] + u * (c2[j] + u * c3[j]))
+    np.testing.assert_allclose(f, t.moment(x), rtol=1e-10, atol=1e-9)
+
+
+def test_long_table_twist_spring():
+    """Tables of 8+ points (a named symbolic Vector of that size crashed Exudyn 1.13.6): the
+    chain with a 30-point stiffening table matches (n-1) theta(M)."""
+    ang = np.linspace(0.0, 0.03, 30)
+    spring = TwistSpring(kind="table", angles=ang.tolist(),
+                         moments=(1.4e4 * ang * (1 + 40 * ang)).tolist())
+    b = beam_theory_beam(n=8, twist=spring)
+    M = np.array([60.0, 300.0])
+    tw = _standalone().chain_twist(b, M, steps=10)
+    theta = [brentq(lambda x, m=m: float(spring.moment(x)) - m, 0, 0.2) for m in M]
+    np.testing.assert_allclose(tw, (b.n - 1) * np.array(theta), rtol=1e-6)
