@@ -16,22 +16,40 @@ def suspension(
     normalised: str | None = typer.Option(
         None, "--normalised", help="normalised L_upper,L_lower,T,R in [-1, 1]"),
     coarse: bool = typer.Option(False, "--coarse", help="coarse shell mesh (quick check)"),
-    step_mm: float = typer.Option(2.0, "--step-mm", help="stroke grid [mm]"),
+    step_mm: float = typer.Option(2.0, "--step-mm", help="stroke grid [mm] (divides 40)"),
     n_modes: int = typer.Option(12, "--modes", help="fixed-interface modes of the flexible body"),
+    n: int = typer.Option(24, "--n", help="links of the lumped beam"),
+    hinge_placement: str = typer.Option("shear_centre", "--hinge-placement",
+                                        help="shear_centre | centroid"),
+    twist_form: str = typer.Option("table", "--twist-form", help="table | eq1"),
+    beam: str = typer.Option("identified", "--beam", help="identified (FE) | theory"),
+    beam_fe: bool = typer.Option(True, "--beam-fe/--no-beam-fe",
+                                 help="also run the beam-element FE"),
     out: Path = typer.Option(Path("results/validate_suspension"), "-o", "--out",
                              help="report directory"),
 ) -> None:
     """Run opposite/parallel stroke and lateral force with the lumped, flexible-body and full
     FE models; write the Figure 12/13 report (markdown + PNG + JSON)."""
     from twistbeam.cli.app import UserError
-    from twistbeam.reference.study import run_study, write_report
+    from twistbeam.lumped.identify import IdentifySettings
+    from twistbeam.mesh import MeshSettings
+    from twistbeam.reference.study import COARSE_MESH, run_study, write_report
+    from twistbeam.suspension.kc import KCSettings
 
     if not 0.1 <= step_mm <= 40.0:
         raise UserError(f"--step-mm = {step_mm}: rule '0.1 <= step <= 40 mm'")
     if n_modes < 0:
         raise UserError(f"--modes = {n_modes}: rule 'modes >= 0'")
+    if beam not in ("identified", "theory"):
+        raise UserError(f"--beam = {beam!r}: rule 'identified or theory'")
+    try:
+        kc = KCSettings(stroke_step=step_mm * 1e-3)
+        ids = IdentifySettings(n=n, hinge_placement=hinge_placement, twist_form=twist_form)
+    except ValueError as e:
+        raise UserError(str(e)) from None
     d = resolve_design(design, normalised)
-    res = run_study(d, coarse=coarse, step=step_mm * 1e-3, n_modes=n_modes,
+    res = run_study(d, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc, n_modes=n_modes,
+                    identify_settings=ids, beam=beam, beam_fe=beam_fe,
                     progress=lambda m: console.print(f"[cyan]running[/] {m}"))
     md = write_report(res, out)
     console.print(md.read_text())

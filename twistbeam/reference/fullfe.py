@@ -1,45 +1,61 @@
 """Full nonlinear FE of the twist-beam suspension in OpenSees (the validation "truth").
 
-The axle of `SuspensionGeometry`: per side, the trailing arm, spindle and beam-end weld form one
-rigid body, modelled as a star of very stiff corotational elastic beams (exact under large
-rotation, unlike OpenSees `rigidLink`, DESIGN.md section 7) from the spindle mount to the pivot,
-the wheel centre, the spring seat, the beam end and the contact patch. The beam between the
-arms is either
-  - 'shell': the corotational ASDShellQ4 shell model of `twistbeam.fe` (the same model as the
-    virtual tests), its end rings tied to reference nodes that join the arm stars, or
-  - 'beam_elements': a chain of corotational elasticBeamColumn elements with the section's
-    EA, EI (principal axes), GJ on the shear-centre (or centroid) axis -- the "beam-element FE",
-    a second reference with the same suspension but beam-theory physics (no Wagner stiffening).
-Pivot bushings are zeroLength elements from a fixed ground node with six uncoupled springs in
-the bushing frame (-orient axis, radial 1). zeroLength's frame is fixed in space (set from the
-initial geometry, never rotated) and its deformation is the plain difference of the two nodes'
-displacement and rotation DOFs; with one node on the ground this is the bushing frame attached to
-the body side, and the arm's rotation about the bushing axis (up to ~5 deg at 40 mm stroke)
-enters the torsion spring as an angle, the conical/radial parts stay small (see
-docs/validation.md). Coil springs: zeroLength, vertical (global z) only, between a ground node
-and the arm seat: a long vertical coil whose line of action does not tilt.
-Wheel-centre strokes are prescribed on the vertical DOF only (x, y and rotations free); the
-vertical reaction is the wheel-centre force. Toe and camber come from the spindle's spin axis,
-the current vector from the spindle mount to the wheel centre (both nodes of the rigid star), so
-they are exact under large rotation and use the definitions of `twistbeam.reference.curves`.
+The suspension is `twistbeam.suspension.SuspensionTemplate` (the same input as the lumped
+multibody model). The model is built in the *beam frame* (vehicle coordinates minus the
+template's `beam_origin`, axes parallel), so that the shell beam is exactly the virtual tests'
+model: `twistbeam.fe.model.build_model` (corotational ASDShellQ4 on `BeamMesh`, both end rings
+tied to reference nodes on the shear-centre axis by stiff corotational spokes,
+`twistbeam.fe.ties`). Every response used (rotations, displacements, forces) is independent of
+that translation.
 
-OpenSees has one global model per process: every test wipes and rebuilds it.
+Per side, the trailing arm, spindle and beam-end weld form one rigid body: a star of very stiff
+corotational elastic beams (exact under large rotation, unlike OpenSees `rigidLink`, DESIGN.md
+section 7) from the spindle mount to the pivot, the wheel centre, the spring seat, the beam's
+end reference node and the contact patch (`contact_drop` below the wheel centre). Alternative
+beam ('beam_elements'): a chain of corotational elasticBeamColumn elements with the section's
+EA, principal EI and GJ on the shear-centre axis -- beam-theory physics (no Wagner stiffening,
+no warping restraint) in the same suspension, a check of the assembly.
+
+Pivot bushings: zeroLength from a fixed ground node, six uncoupled springs in the template's
+bushing frame (`-orient` local x = bushing axis, local y). zeroLength's frame is set once and
+never rotates, and its deformation is the difference of the two nodes' DOFs (rotations:
+OpenSees' accumulated rotation DOFs). With one node on the ground this is a bushing frame fixed
+to the body -- the same as Exudyn's non-intrinsic RigidBodySpringDamper with both markers in the
+bushing frame (`twistbeam.suspension.model`) for the torsional part (the arm turns about the
+bushing axis, up to ~5 deg at 40 mm); the conical/radial parts stay small (second-order
+difference). Coil springs: zeroLength along the template's (vertical) spring direction only.
+Wheel-centre strokes: non-zero `sp` on the vertical DOF (x, y, rotations free); the vertical
+reaction is the driver's force on the wheel centre. Toe and camber: `twistbeam.suspension.kc
+.wheel_angles` of the arm rotation, the Kabsch fit of the arm star's six nodes
+(`twistbeam.fe.rotation.fit_rigid`; exact for a rigid star). Results are kc's `StrokeResult`
+and `LateralResult`, like the multibody models.
+
+OpenSees has one global model per process: every branch of a test wipes and rebuilds it.
 """
 
 from __future__ import annotations
 
 import itertools
-import time
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Literal
 
 import numpy as np
 
 from twistbeam.design import Design
-from twistbeam.mesh import MeshSettings
-from twistbeam.reference.curves import LateralCurves, StrokeCurves, toe_camber
-from twistbeam.reference.geometry import SuspensionGeometry, baseline_geometry
+from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.section import STEEL, Material, Section
+from twistbeam.suspension.kc import (
+    KCSettings,
+    LateralResult,
+    StrokeResult,
+    WheelCurves,
+    wheel_angles,
+)
+from twistbeam.suspension.model import SIDES
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+
+STAR_POINTS = ("spindle_mount", "pivot", "wheel_centre", "seat", "beam_end", "contact")
 
 
 class FullFEError(RuntimeError):
@@ -50,24 +66,23 @@ class FullFEError(RuntimeError):
 class FullFESettings:
     """Settings of the full-suspension FE.
 
-    beam: 'shell' (twistbeam.fe shell model) or 'beam_elements' (elasticBeamColumn chain).
+    beam: 'shell' (the `twistbeam.fe` shell model) or 'beam_elements' (elasticBeamColumn chain).
     mesh: shell mesh (beam='shell'). n_elements: beam elements along the beam.
-    axis: line of the beam elements, 'shear_centre' or 'centroid'.
-    substeps: load steps per output grid point; max_cuts: step halvings before giving up.
+    substeps: load steps per stroke-grid interval; max_cuts: step halvings before giving up.
     tol: Newton tolerance on the displacement increment norm [m / rad].
-    rigid_factor: E of the rigid-body spokes relative to steel (a rigidity check: x10 must not
-        change the responses).
+    rigid_factor: E of the arm-star spokes relative to steel (x10 must not change results).
+    tie_stiffness: E of the beam-end tie spokes relative to steel (as `FESettings`).
     """
 
     beam: Literal["shell", "beam_elements"] = "shell"
     mesh: MeshSettings = field(default_factory=MeshSettings)
     n_elements: int = 48
-    axis: Literal["shear_centre", "centroid"] = "shear_centre"
     substeps: int = 1
     max_cuts: int = 6
     tol: float = 1e-9
     max_iter: int = 30
     rigid_factor: float = 1e4
+    tie_stiffness: float = 1e4
 
     def __post_init__(self) -> None:
         if self.beam not in ("shell", "beam_elements"):
@@ -84,10 +99,10 @@ class FullFESettings:
 
 
 class _Tags:
-    """Consecutive OpenSees tags per kind."""
+    """Consecutive OpenSees tags per kind, starting after `start[kind]`."""
 
-    def __init__(self) -> None:
-        self._n: dict[str, int] = {}
+    def __init__(self, start: dict[str, int] | None = None) -> None:
+        self._n: dict[str, int] = dict(start or {})
 
     def __call__(self, kind: str) -> int:
         self._n[kind] = self._n.get(kind, 0) + 1
@@ -101,25 +116,34 @@ def _perp(axis: np.ndarray) -> list[float]:
 
 
 class FullSuspensionFE:
-    """Builder and K&C tests of the full-suspension FE for one beam design.
+    """Builder and K&C tests of the full-suspension FE for one beam design (SI units)."""
 
-    Units SI. Each public test method builds a fresh OpenSees model, runs, and returns curves.
-    """
-
-    def __init__(self, design: Design, geometry: SuspensionGeometry | None = None,
-                 settings: FullFESettings | None = None, material: Material = STEEL) -> None:
+    def __init__(self, design: Design, template: SuspensionTemplate | None = None,
+                 settings: FullFESettings | None = None, material: Material = STEEL,
+                 contact_drop: float = 0.3) -> None:
         self.design = design
-        self.geometry = geometry or baseline_geometry()
+        self.template = template or baseline_template()
         self.settings = settings or FullFESettings()
         self.material = material
         self.section = Section(design, material=material)
+        self.contact_drop = contact_drop
+        L = self.section.template.length
+        if abs(L - self.template.beam_length) > 1e-6:
+            raise ValueError(f"beam length = {L} m: rule 'equal to the template's beam_length "
+                             f"= {self.template.beam_length} m'")
+        self.origin = np.asarray(self.template.beam_origin, dtype=float)
+
+    @property
+    def model_name(self) -> str:
+        return "full_fe" if self.settings.beam == "shell" else "beam_fe"
 
     # -- model ------------------------------------------------------------------------------
-    def _node(self, p) -> int:
+    def _node(self, p_vehicle) -> int:
+        """A node at a vehicle-frame point (built in the beam frame)."""
         import openseespy.opensees as ops
 
         t = self._t("node")
-        ops.node(t, *map(float, p))
+        ops.node(t, *map(float, np.asarray(p_vehicle, dtype=float) - self.origin))
         return t
 
     def _elastic(self, i: int, j: int, A: float, E: float, G: float, J: float, Iy: float,
@@ -142,104 +166,111 @@ class FullSuspensionFE:
         Ib = np.pi * r**4 / 4
         return self._elastic(i, j, A, E, E / 2.6, 2 * Ib, Ib, Ib)
 
-    def build(self) -> dict:
-        """Build the model in OpenSees' global domain; returns the node map per side."""
+    def build(self) -> dict[str, dict[str, int]]:
+        """Build the model in OpenSees' global domain; returns the star node tags per side."""
         import openseespy.opensees as ops
 
-        ops.wipe()
-        ops.model("basic", "-ndm", 3, "-ndf", 6)
-        self._t = _Tags()
-        g = self.geometry
-        ends = self._build_beam()           # (right end node, left end node)
-        nodes = {}
-        for side, end in zip((g.right, g.left), ends, strict=True):
-            n = {k: self._node(getattr(side, k)) for k in
-                 ("arm_end", "pivot", "wheel_centre", "spring_point", "contact_patch")}
-            n["beam_end"] = end
-            for k in ("pivot", "wheel_centre", "spring_point", "beam_end"):
-                self._spoke(n["arm_end"], n[k])
-            self._spoke(n["wheel_centre"], n["contact_patch"])
+        ends = self._build_beam()           # (low-y = right end node, high-y = left end node)
+        t = self.template
+        nodes: dict[str, dict[str, int]] = {}
+        for name, end in zip(("right", "left"), ends, strict=True):
+            side = t.sides[name]
+            wc = np.asarray(side.wheel_centre)
+            n = {"spindle_mount": self._node(side.spindle_mount),
+                 "pivot": self._node(side.pivot.centre),
+                 "wheel_centre": self._node(wc),
+                 "seat": self._node(side.spring.seat),
+                 "beam_end": end,
+                 "contact": self._node(wc - np.array([0.0, 0.0, self.contact_drop]))}
+            for k in ("pivot", "wheel_centre", "seat", "beam_end"):
+                self._spoke(n["spindle_mount"], n[k])
+            self._spoke(n["wheel_centre"], n["contact"])
             # bushing: ground node at the centre, six springs in the bushing frame
-            b = side.bushing
+            b = side.pivot
             gb = self._node(b.centre)
             ops.fix(gb, 1, 1, 1, 1, 1, 1)
             mats = []
-            for kval in b.stiffness6():
+            for kval in (*b.translational, *b.rotational):
                 m = self._t("mat")
                 ops.uniaxialMaterial("Elastic", m, float(kval))
                 mats.append(m)
             ops.element("zeroLength", self._t("ele"), gb, n["pivot"], "-mat", *mats,
                         "-dir", 1, 2, 3, 4, 5, 6, "-orient", *b.frame[0], *b.frame[1])
-            # coil spring: vertical only
-            gs = self._node(side.spring_point)
+            # coil spring along its direction only
+            spr = side.spring
+            gs = self._node(spr.seat)
             ops.fix(gs, 1, 1, 1, 1, 1, 1)
             m = self._t("mat")
-            ops.uniaxialMaterial("Elastic", m, float(g.spring_rate))
-            ops.element("zeroLength", self._t("ele"), gs, n["spring_point"], "-mat", m,
-                        "-dir", 3)
-            nodes[side.name] = n
+            ops.uniaxialMaterial("Elastic", m, float(spr.rate))
+            d = np.asarray(spr.direction, dtype=float)
+            y = np.cross(d, _perp(d) if abs(d[2]) < 0.9 else [1.0, 0.0, 0.0])
+            ops.element("zeroLength", self._t("ele"), gs, n["seat"], "-mat", m, "-dir", 1,
+                        "-orient", *d.tolist(), *(y / np.linalg.norm(y)).tolist())
+            nodes[name] = n
         self.nodes = nodes
+        self._star0 = {name: np.array([ops.nodeCoord(n[k]) for k in STAR_POINTS])
+                       for name, n in nodes.items()}
         return nodes
 
-    def _beam_axis_point(self, y: float) -> np.ndarray:
-        p = self.section.properties
-        ax, az = p.shear_centre if self.settings.axis == "shear_centre" else p.centroid
-        o = self.geometry.beam_origin
-        return np.array([o[0] + ax, o[1] + y, o[2] + az])
-
     def _build_beam(self) -> tuple[int, int]:
+        import openseespy.opensees as ops
+
         if self.settings.beam == "beam_elements":
+            ops.wipe()
+            ops.model("basic", "-ndm", 3, "-ndf", 6)
+            self._t = _Tags()
             return self._build_beam_elements()
-        return self._build_shell_beam()
+        from twistbeam.fe.model import build_model
+
+        mesh = BeamMesh(self.section, self.settings.mesh)
+        fe = build_model(mesh, linear=False, tie_low=True, tie_high=True,
+                         tie_stiffness=self.settings.tie_stiffness)
+        self.shell = fe
+        n_spokes = sum(len(s) for s in fe.spoke_tags)
+        # build_model used node tags 1..N+2, element tags 1..E+spokes, geomTransf 1 and 2
+        self._t = _Tags({"node": fe.n_nodes + 2, "ele": fe.n_shells + n_spokes,
+                         "transf": 2, "mat": 0})
+        return int(fe.ref_tags[0]), int(fe.ref_tags[1])
 
     def _build_beam_elements(self) -> tuple[int, int]:
-        """Corotational elasticBeamColumn chain; principal axes of (Ix, Iz, Ixz)."""
+        """Corotational elasticBeamColumn chain on the shear-centre axis, principal axes."""
         p = self.section.properties
         mat = self.material
-        L = self.geometry.beam_length
-        # principal second moments in the section plane (x fwd, z up); angle of axis 1 from x
+        L = self.template.beam_length
         Ixx, Izz, Ixz = p.Ix, p.Iz, p.Ixz   # Ix = int z^2 (bending about x), Iz = int x^2
         phi = 0.5 * np.arctan2(-2 * Ixz, Ixx - Izz)
         c, s = np.cos(phi), np.sin(phi)
         I_about_1 = Ixx * c**2 + Izz * s**2 - 2 * Ixz * s * c   # about axis (c, 0, s)
         I_about_2 = Ixx * s**2 + Izz * c**2 + 2 * Ixz * s * c   # about axis (-s, 0, c)
-        # local x = +y (global); vecxz = axis 2 direction -> local z = axis 2, local y = axis 1
-        # check: local y = z cross x = (-s,0,c) x (0,1,0) = (-c, 0, -s) (= -axis 1, fine)
-        vecxz = [-s, 0.0, c]
+        vecxz = [-s, 0.0, c]       # local z = axis 2, local y = -axis 1
         ys = np.linspace(-0.5 * L, 0.5 * L, self.settings.n_elements + 1)
-        ids = [self._node(self._beam_axis_point(y)) for y in ys]
+        sc = p.shear_centre
+        ids = [self._node(self.origin + np.array([sc[0], y, sc[1]])) for y in ys]
         for i, j in itertools.pairwise(ids):
             self._elastic(i, j, p.area, mat.E, mat.G, p.J, Iy=I_about_1, Iz=I_about_2,
                           vecxz=vecxz)
         return ids[0], ids[-1]
 
-    def _build_shell_beam(self) -> tuple[int, int]:
-        from twistbeam.reference import shellbeam
-
-        return shellbeam.build_shell_beam(self)
-
     # -- analysis ---------------------------------------------------------------------------
-    def _analysis(self, dlam: float) -> None:
+    def _analysis(self) -> None:
         import openseespy.opensees as ops
 
         ops.wipeAnalysis()
-        # sp constraints with non-zero values need Transformation (Plain assumes zero);
-        # there are no MP constraints, so its partly-fixed-master problem does not arise
+        # non-zero sp values need Transformation ('Plain' silently assumes them zero); the
+        # spokes are elements, so there is no partly fixed MP master (DESIGN.md section 7)
         ops.constraints("Transformation")
         ops.numberer("RCM")
         ops.system("UmfPack")
         ops.test("NormDispIncr", self.settings.tol, self.settings.max_iter, 0)
         ops.algorithm("Newton")
-        ops.integrator("LoadControl", dlam)
+        ops.integrator("LoadControl", 1.0)
         ops.analysis("Static")
 
     def _advance(self, dlam: float, what: str, lam0: float) -> None:
         """Advance the load factor by dlam with step cutting."""
         import openseespy.opensees as ops
 
-        done = 0.0
-        step = dlam
-        cuts = 0
+        done, step, cuts = 0.0, dlam, 0
         while done < dlam * (1 - 1e-12):
             step = min(step, dlam - done)
             ops.integrator("LoadControl", step)
@@ -253,35 +284,36 @@ class FullSuspensionFE:
                                   f"(design {self.design.as_mm()} mm)")
             step *= 0.5
 
-    def _pos(self, n: int) -> np.ndarray:
+    def _record(self) -> dict[str, tuple[np.ndarray, np.ndarray, float]]:
+        """Per side: arm rotation matrix (3, 3), wheel-centre displacement (3,) [m], driver
+        force on the wheel centre along z [N] (+ up)."""
         import openseespy.opensees as ops
 
-        return np.array(ops.nodeCoord(n)) + np.array(ops.nodeDisp(n)[:3])
+        from twistbeam.fe.rotation import fit_rigid
 
-    def _wheel_state(self, side) -> tuple[float, float, float]:
-        n = self.nodes[side.name]
-        axis = self._pos(n["wheel_centre"]) - self._pos(n["arm_end"])
-        toe, cam = toe_camber(axis, side.sign)
-        x = self._pos(n["wheel_centre"])[0] - side.wheel_centre[0]
-        return toe, cam, x
+        ops.reactions()
+        out = {}
+        for name, n in self.nodes.items():
+            X = self._star0[name]
+            x = X + np.array([ops.nodeDisp(n[k])[:3] for k in STAR_POINTS])
+            R = fit_rigid(X, x).R
+            u = np.asarray(ops.nodeDisp(n["wheel_centre"])[:3])
+            # nodeReaction = support reaction on the structure = the driver's force
+            out[name] = (R, u, float(ops.nodeReaction(n["wheel_centre"], 3)))
+        return out
 
-    def _stroke_branch(self, s_target: np.ndarray, signs: tuple[int, int], what: str):
-        """Solve from design position to the strokes s_target (monotone, from 0).
-
-        signs: stroke sign of (left, right) relative to s. Returns arrays per point.
-        """
+    def _branch(self, s_target: np.ndarray, sign_right: float, what: str) -> list[dict]:
+        """Solve from design position through the strokes s_target (monotone from 0)."""
         import openseespy.opensees as ops
 
-        g = self.geometry
         self.build()
         s_end = float(s_target[-1])
         ops.timeSeries("Linear", 1)
         ops.pattern("Plain", 1, 1)
-        for side, sg in zip((g.left, g.right), signs, strict=True):
-            ops.sp(self.nodes[side.name]["wheel_centre"], 3, sg * s_end)
-        self._analysis(1.0)
-        out = []
-        lam = 0.0
+        ops.sp(self.nodes["left"]["wheel_centre"], 3, s_end)
+        ops.sp(self.nodes["right"]["wheel_centre"], 3, sign_right * s_end)
+        self._analysis()
+        out, lam = [], 0.0
         for s in s_target:
             target = float(s / s_end) if s_end != 0 else 0.0
             if target > lam:
@@ -289,61 +321,62 @@ class FullSuspensionFE:
                 for _ in range(self.settings.substeps):
                     self._advance(sub, what, lam)
                     lam += sub
-            ops.reactions()
-            row = []
-            for side in (g.left, g.right):
-                toe, cam, x = self._wheel_state(side)
-                # nodeReaction is the support reaction on the structure = driver force
-                fz = ops.nodeReaction(self.nodes[side.name]["wheel_centre"], 3)
-                row.append((toe, cam, x, fz))
-            out.append(row)
-        return np.array(out)      # (P, 2, 4)
+            out.append(self._record())
+        return out
 
-    def stroke(self, test: Literal["opposite", "parallel"], s_max: float = 0.040,
-               step: float = 0.002) -> StrokeCurves:
-        """Opposite (left +s, right -s) or parallel (both +s) stroke over [-s_max, s_max]."""
+    def _curves(self, rows: list[dict]) -> dict[str, WheelCurves]:
+        wheels = {}
+        for name in SIDES:
+            side = self.template.sides[name]
+            R = np.array([r[name][0] for r in rows])
+            u = np.array([r[name][1] for r in rows])
+            fz = np.array([r[name][2] for r in rows])
+            toe, cam = wheel_angles(R, np.asarray(side.spin_axis),
+                                    1.0 if name == "left" else -1.0)
+            wheels[name] = WheelCurves(toe=toe, camber=cam, spindle_x=u[:, 0], wc_y=u[:, 1],
+                                       wc_z=u[:, 2], force_z=fz)
+        return wheels
+
+    def stroke(self, test: Literal["opposite", "parallel"],
+               settings: KCSettings | None = None) -> StrokeResult:
+        """Opposite (left +s, right -s) or parallel (both +s) stroke over kc's grid; each
+        direction solved from the design position (elastic: path independent)."""
         if test not in ("opposite", "parallel"):
             raise ValueError(f"test = {test!r}: rule 'opposite or parallel'")
-        if not (0 < step <= s_max):
-            raise ValueError(f"step = {step}: rule '0 < step <= s_max = {s_max}'")
-        t0 = time.perf_counter()
-        npos = round(s_max / step)
+        k = settings or KCSettings()
+        s_max = k.stroke_max
+        npos = round(s_max / k.stroke_step)
         sp = np.linspace(0.0, s_max, npos + 1)
-        signs = (1, -1) if test == "opposite" else (1, 1)
-        up = self._stroke_branch(sp, signs, f"{test} stroke to +{s_max * 1e3:g} mm")
-        down = self._stroke_branch(-sp, signs, f"{test} stroke to -{s_max * 1e3:g} mm")
-        s = np.concatenate([-sp[::-1], sp[1:]])
-        data = np.concatenate([down[::-1], up[1:]])
-        return StrokeCurves(
-            test=test, model="full_fe" if self.settings.beam == "shell" else "beam_fe", s=s,
-            toe=data[:, :, 0], camber=data[:, :, 1], spindle_x=data[:, :, 2], fz=data[:, :, 3],
-            track=self.geometry.track, wall_time=time.perf_counter() - t0,
-            info={"settings": self.settings.as_dict(), "design_mm": self.design.as_mm()})
+        sr = -1.0 if test == "opposite" else 1.0
+        up = self._branch(sp, sr, f"{test} stroke to +{s_max * 1e3:g} mm")
+        down = self._branch(-sp, sr, f"{test} stroke to -{s_max * 1e3:g} mm")
+        rows = down[::-1] + up[1:]
+        return StrokeResult(test=test, stroke=np.concatenate([-sp[::-1], sp[1:]]),
+                            wheels=self._curves(rows), track=self.template.track)
 
-    def lateral(self, case: Literal["same", "opposite"] = "same",
-                force: float = 1000.0) -> LateralCurves:
-        """Lateral force at the contact patches, wheel centres held vertically (linear range:
-        one load step, the response per newton)."""
+    def lateral(self, settings: KCSettings | None = None) -> LateralResult:
+        """kc's lateral-force test: design position, wheel centres held vertically only, force
+        F along y at the contact patches; 'same' (+F both) and 'opposite' (left -F, right +F).
+        One load step (the test is in the linear range)."""
         import openseespy.opensees as ops
 
-        if case not in ("same", "opposite"):
-            raise ValueError(f"case = {case!r}: rule 'same or opposite'")
-        t0 = time.perf_counter()
-        g = self.geometry
-        self.build()
-        for side in g.sides:
-            ops.fix(self.nodes[side.name]["wheel_centre"], 0, 0, 1, 0, 0, 0)
-        ops.timeSeries("Linear", 1)
-        ops.pattern("Plain", 1, 1)
-        for side in g.sides:
-            fy = force if (case == "same" or side.sign > 0) else -force
-            ops.load(self.nodes[side.name]["contact_patch"], 0.0, fy, 0.0, 0.0, 0.0, 0.0)
-        self._analysis(1.0)
-        self._advance(1.0, f"lateral force ({case})", 0.0)
-        toe = np.zeros(2)
-        cam = np.zeros(2)
-        for i, side in enumerate((g.left, g.right)):
-            toe[i], cam[i], _ = self._wheel_state(side)
-        return LateralCurves(case=case, model="full_fe" if self.settings.beam == "shell"
-                             else "beam_fe", force=force, toe_per_N=toe / force,
-                             camber_per_N=cam / force, wall_time=time.perf_counter() - t0)
+        k = settings or KCSettings()
+        F = k.lateral_force
+        out = LateralResult(force=F)
+        for case, loads in (("same", (F, F)), ("opposite", (-F, F))):
+            self.build()
+            for name in SIDES:
+                ops.fix(self.nodes[name]["wheel_centre"], 0, 0, 1, 0, 0, 0)
+            ops.timeSeries("Linear", 1)
+            ops.pattern("Plain", 1, 1)
+            for name, fy in zip(SIDES, loads, strict=True):
+                ops.load(self.nodes[name]["contact"], 0.0, float(fy), 0.0, 0.0, 0.0, 0.0)
+            self._analysis()
+            self._advance(1.0, f"lateral force ({case})", 0.0)
+            out.cases[case] = self._curves([self._record()])
+        return out
+
+
+def roll_stiffness_Nm_per_deg(res: StrokeResult) -> float:
+    """Secant roll stiffness at +stroke_max [N m/deg]."""
+    return res.roll_stiffness() * math.pi / 180.0

@@ -1,16 +1,23 @@
 """The validation study (paper section 3.3, Figures 12-13): lumped vs flexible vs full FE.
 
-`run_study(design, ...)` runs the opposite stroke, the parallel stroke and the lateral force
-tests (same and opposite direction) with the three models in one process, measures each model's
-wall time for the same sweep, and computes per response the RMSE and maximum error of the lumped
-and of the flexible model against the full nonlinear FE. `write_report` writes markdown, PNG and
-JSON. Times: the model's build in the solver plus the K&C sweep; the offline steps (FE virtual
-tests and identification for the lumped beam, the shell matrices and Craig-Bampton reduction for
-the flexible body) are reported separately.
+`run_study(design, ...)` runs kc's K&C sweep -- opposite stroke, parallel stroke, lateral force
+(same and opposite direction) -- with
+  - 'lumped': the FE-identified `LumpedBeam` (`twistbeam.lumped.identify`) in kc's
+    `SuspensionModel` with kc's `opposite_stroke` / `parallel_stroke` / `lateral_force` (the
+    production fast path);
+  - 'flexible': `FlexibleSuspensionModel` (Craig-Bampton shell beam) with the same functions;
+  - 'full_fe': `FullSuspensionFE` (nonlinear shell FE of the whole suspension, the truth);
+  - 'beam_fe' (optional): the full FE with beam elements instead of shells;
+in one process, measures each model's wall time for the same sweep (model build included), and
+computes per response the RMSE and maximum error against the full FE. All models return kc's
+`StrokeResult` / `LateralResult`. Offline steps (virtual tests + identification for the lumped
+beam, shell matrices + reduction for the flexible body) are timed separately.
+`write_report` writes markdown, PNG and JSON.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,130 +25,185 @@ from pathlib import Path
 import numpy as np
 
 from twistbeam.design import Design
+from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
-from twistbeam.reference.curves import LateralCurves, StrokeCurves
-from twistbeam.reference.geometry import SuspensionGeometry, baseline_geometry
+from twistbeam.suspension.kc import KCSettings, LateralResult, StrokeResult
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 COARSE_MESH = MeshSettings(n_links=12, along_per_half_link=1, across_lower=3, across_arc=2,
                            across_upper=3)
 RESPONSES = ("toe", "camber", "spindle_x", "roll_moment")
 UNITS = {"toe": ("deg", np.degrees), "camber": ("deg", np.degrees),
          "spindle_x": ("mm", lambda v: 1e3 * v), "roll_moment": ("N m", lambda v: v)}
+MODELS = ("lumped", "flexible", "full_fe", "beam_fe")
+LARGE_STROKE = 0.030  # [m]: "large stroke" = |s| >= 30 mm
 
 
-def lumped_beam_for(design: Design, n: int = 24, hinge_placement: str = "shear_centre"):
-    """The lumped beam: FE-identified (`twistbeam.lumped.identify`) when that stage exists,
-    else beam theory; twist springs in Eq. 1 form. Returns (beam, source)."""
-    from twistbeam.reference.springs import with_eq1_springs
+def response(r: StrokeResult, name: str) -> np.ndarray:
+    """Left-wheel response (roll moment: the axle's) of a stroke test, SI."""
+    if name == "roll_moment":
+        return r.roll_moment()
+    return getattr(r.wheels["left"], name)
 
-    try:
-        from twistbeam.lumped import identify as _id  # noqa: F401
-        from twistbeam.lumped.identify import IdentifySettings, identify
-        beam = identify(design, IdentifySettings(n=n, hinge_placement=hinge_placement))
-        source = "FE-identified (twistbeam.lumped.identify)"
-    except ImportError:
+
+def kc_errors(res: dict, ref: dict, test: str = "opposite") -> dict[str, dict[str, float]]:
+    """Errors of one model's results `res` against `ref` (both {'opposite', 'parallel':
+    StrokeResult, 'lateral': LateralResult}): per response RMSE, max and large-stroke max
+    error, SI and % of the reference's peak-to-peak; roll stiffness and lateral metrics
+    relative errors [%]."""
+    a_r, b_r = res[test], ref[test]
+    if not np.allclose(a_r.stroke, b_r.stroke):
+        raise ValueError("stroke grids differ: rule 'same KCSettings grid for both models'")
+    big = np.abs(b_r.stroke) >= LARGE_STROKE - 1e-9
+    out: dict[str, dict[str, float]] = {}
+    for r in RESPONSES if test == "opposite" else RESPONSES[:3]:
+        a, b = response(a_r, r), response(b_r, r)
+        e = a - b
+        ptp = float(np.ptp(b))
+        rmse = float(np.sqrt(np.mean(e**2)))
+        emax = float(np.max(np.abs(e)))
+        ebig = float(np.max(np.abs(e[big])))
+        out[r] = {"rmse": rmse, "max": emax, "large_stroke_max": ebig, "ptp": ptp,
+                  "rmse_pct": 100 * rmse / ptp, "max_pct": 100 * emax / ptp,
+                  "large_stroke_max_pct": 100 * ebig / ptp}
+    if test == "opposite":
+        k, kr = a_r.roll_stiffness(), b_r.roll_stiffness()
+        out["roll_stiffness"] = {"value": k * math.pi / 180, "ref": kr * math.pi / 180,
+                                 "err_pct": 100 * (k - kr) / kr}
+        ml, mr = res["lateral"].metrics(), ref["lateral"].metrics()
+        for q in ("lateral_steer_deg_per_kN", "lateral_camber_deg_per_kN",
+                  "lateral_opposite_toe_deg_per_kN", "lateral_opposite_camber_deg_per_kN"):
+            out[q] = {"value": ml[q], "ref": mr[q], "err_pct": 100 * (ml[q] - mr[q]) / mr[q]}
+    return out
+
+
+def run_kc_sweep(model, kc: KCSettings) -> dict:
+    """kc's sweep on a SuspensionModel (or subclass): opposite, parallel, lateral."""
+    from twistbeam.suspension.kc import lateral_force, opposite_stroke, parallel_stroke
+
+    return {"opposite": opposite_stroke(model, kc), "parallel": parallel_stroke(model, kc),
+            "lateral": lateral_force(model, kc)}
+
+
+def run_fe_sweep(fe, kc: KCSettings) -> dict:
+    """The same sweep with a FullSuspensionFE."""
+    return {"opposite": fe.stroke("opposite", kc), "parallel": fe.stroke("parallel", kc),
+            "lateral": fe.lateral(kc)}
+
+
+def lumped_sweep(beam: LumpedBeam, template: SuspensionTemplate, kc: KCSettings,
+                 model=None) -> tuple[dict, float, object]:
+    """(results, wall time [s] incl. build, model) of the lumped beam; `model` reused via
+    update() if given (the time then excludes the build)."""
+    from twistbeam.suspension.model import SuspensionModel
+
+    t0 = time.perf_counter()
+    if model is None:
+        model = SuspensionModel(template, beam, contact_drop=kc.contact_drop)
+    else:
+        model.update(beam)
+    res = run_kc_sweep(model, kc)
+    return res, time.perf_counter() - t0, model
+
+
+def lumped_beam_for(design: Design, identify_settings=None, beam: str = "identified",
+                    cache_dir=None) -> tuple[LumpedBeam, str]:
+    """The lumped beam of the study: FE-identified (`twistbeam.lumped.identify`, FE results
+    cached) or, beam='theory', thin-walled beam theory. Returns (beam, description)."""
+    from twistbeam.lumped.identify import IdentifySettings, identify
+
+    s = identify_settings or IdentifySettings()
+    if beam == "theory":
         from twistbeam.lumped.theory import theory_lumped_beam
 
-        beam = theory_lumped_beam(design, n=n, hinge_placement=hinge_placement)
-        source = "beam theory (twistbeam.lumped.theory; identification not available)"
-    return with_eq1_springs(beam), source
-
-
-def response(c: StrokeCurves, name: str) -> np.ndarray:
-    """Left-wheel response (roll moment: axle) of a stroke test, SI."""
-    if name == "roll_moment":
-        return c.roll_moment
-    return getattr(c, name)[:, 0]
+        return (theory_lumped_beam(design, n=s.n, hinge_placement=s.hinge_placement),
+                "beam theory (twistbeam.lumped.theory)")
+    if beam != "identified":
+        raise ValueError(f"beam = {beam!r}: rule 'identified or theory'")
+    b = identify(design, s, cache_dir=cache_dir)
+    fe = b.provenance.get("fe_settings", {})
+    return b, (f"FE-identified (n = {s.n}, hinges at {s.hinge_placement}, twist spring "
+               f"{s.twist_form}, twist-test end condition {fe.get('end_condition')}, FE mesh "
+               f"{fe.get('mesh')})")
 
 
 @dataclass
 class StudyResult:
     design_mm: dict
-    curves: dict[str, dict[str, StrokeCurves]]      # model -> test -> curves
-    lateral: dict[str, dict[str, LateralCurves]]    # model -> case -> curves
-    times: dict[str, float]                         # model -> K&C wall time [s]
-    offline: dict[str, float]                       # preprocessing wall times [s]
+    results: dict[str, dict]          # model -> {'opposite', 'parallel', 'lateral'}
+    times: dict[str, float]           # model -> K&C sweep wall time incl. build [s]
+    offline: dict[str, float]         # preprocessing wall times [s]
     info: dict = field(default_factory=dict)
 
     def errors(self, model: str, test: str = "opposite") -> dict[str, dict[str, float]]:
-        """RMSE and max error vs the full FE per response, SI and % of the FE peak-to-peak."""
-        ref = self.curves["full_fe"][test]
-        c = self.curves[model][test]
-        out = {}
-        for r in RESPONSES:
-            a, b = response(c, r), response(ref, r)
-            e = a - b
-            ptp = float(np.ptp(b))
-            rmse = float(np.sqrt(np.mean(e**2)))
-            out[r] = {"rmse": rmse, "max": float(np.max(np.abs(e))), "ptp": ptp,
-                      "rmse_pct": 100 * rmse / ptp if ptp > 0 else float("nan"),
-                      "max_pct": 100 * float(np.max(np.abs(e))) / ptp if ptp > 0 else
-                      float("nan")}
-        k, kr = c.roll_stiffness(), ref.roll_stiffness()
-        out["roll_stiffness"] = {"value": k, "ref": kr, "err_pct": 100 * (k - kr) / kr}
-        for q in ("toe", "camber"):
-            v = getattr(self.lateral[model]["same"], f"{q}_per_N")[0]
-            vr = getattr(self.lateral["full_fe"]["same"], f"{q}_per_N")[0]
-            out[f"lateral_{q}"] = {"value": v, "ref": vr, "err_pct": 100 * (v - vr) / vr}
-        return out
+        return kc_errors(self.results[model], self.results["full_fe"], test)
+
+    @property
+    def models(self) -> list[str]:
+        return [m for m in MODELS if m in self.results]
 
 
-def run_study(design: Design, geometry: SuspensionGeometry | None = None, *,
-              coarse: bool = False, step: float = 0.002, s_max: float = 0.040,
-              n_modes: int = 12, n: int = 24, hinge_placement: str = "shear_centre",
-              progress=None) -> StudyResult:
-    """Run the three models on the same K&C tests (see module docstring)."""
+def run_study(design: Design, template: SuspensionTemplate | None = None, *,
+              mesh: MeshSettings | None = None, kc: KCSettings | None = None,
+              n_modes: int = 12, identify_settings=None, beam: str = "identified",
+              beam_fe: bool = True, cache_dir=None, progress=None) -> StudyResult:
+    """Run the models on the same K&C sweep (see the module docstring).
+
+    mesh: shell mesh of the full FE and the flexible body (default: the project's default
+    mesh); kc: stroke grid etc. (default KCSettings(), 2 mm over +-40 mm); identify_settings:
+    the lumped beam's identification (default IdentifySettings()).
+    """
     from twistbeam.reference.craig_bampton import reduce_beam
-    from twistbeam.reference.flexbody import ExudynAxle
+    from twistbeam.reference.flexbody import FlexibleSuspensionModel
     from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
     from twistbeam.section import STEEL, Section
 
-    geometry = geometry or baseline_geometry()
-    mesh_settings = COARSE_MESH if coarse else MeshSettings()
+    template = template or baseline_template()
+    mesh = mesh or MeshSettings()
+    kc = kc or KCSettings()
     say = progress or (lambda msg: None)
-    curves: dict = {}
-    lateral: dict = {}
+    results: dict = {}
     times: dict = {}
     offline: dict = {}
 
-    def sweep(name, model):
-        t0 = time.perf_counter()
-        curves[name] = {t: model.stroke(t, s_max, step) for t in ("opposite", "parallel")}
-        lateral[name] = {c: model.lateral(c) for c in ("same", "opposite")}
-        times[name] = time.perf_counter() - t0
-
-    say("lumped model")
+    say("lumped beam (identification; FE virtual tests from the cache or run now)")
     t0 = time.perf_counter()
-    beam, source = lumped_beam_for(design, n, hinge_placement)
-    offline["lumped_beam"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    lm = ExudynAxle(geometry, lumped=beam)
-    build_l = time.perf_counter() - t0
-    sweep("lumped", lm)
-    times["lumped"] += build_l
+    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir)
+    offline["lumped_identification"] = time.perf_counter() - t0
+    say("lumped model (kc SuspensionModel)")
+    results["lumped"], times["lumped"], lm = lumped_sweep(lb, template, kc)
+    # the production path reuses the built model for the next design (update())
+    _, times["lumped_reused"], _ = lumped_sweep(lb, template, kc, model=lm)
 
     say("flexible body (Craig-Bampton)")
     t0 = time.perf_counter()
-    cb = reduce_beam(BeamMesh(Section(design), mesh_settings), STEEL, n_modes)
+    cb = reduce_beam(BeamMesh(Section(design), mesh), STEEL, n_modes)
     offline["craig_bampton"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    fm = ExudynAxle(geometry, flexible=cb)
-    build_f = time.perf_counter() - t0
-    sweep("flexible", fm)
-    times["flexible"] += build_f
+    fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)
+    results["flexible"] = run_kc_sweep(fm, kc)
+    times["flexible"] = time.perf_counter() - t0
 
-    say("full nonlinear FE")
-    sweep("full_fe", FullSuspensionFE(design, geometry, FullFESettings(beam="shell",
-                                                                       mesh=mesh_settings)))
-    say("beam-element FE")
-    sweep("beam_fe", FullSuspensionFE(design, geometry, FullFESettings(beam="beam_elements",
-                                                                       n_elements=2 * n)))
-    return StudyResult(design_mm=design.as_mm(), curves=curves, lateral=lateral, times=times,
-                       offline=offline,
-                       info={"lumped_source": source, "mesh": mesh_settings.__dict__,
-                             "n_modes": n_modes, "n": n, "hinge_placement": hinge_placement,
-                             "step_mm": step * 1e3, "s_max_mm": s_max * 1e3,
-                             "cb_frequencies_Hz": cb.frequencies.tolist()})
+    say("full nonlinear FE (shell)")
+    t0 = time.perf_counter()
+    fe = FullSuspensionFE(design, template, FullFESettings(beam="shell", mesh=mesh),
+                          contact_drop=kc.contact_drop)
+    results["full_fe"] = run_fe_sweep(fe, kc)
+    times["full_fe"] = time.perf_counter() - t0
+    if beam_fe:
+        say("beam-element FE")
+        t0 = time.perf_counter()
+        fb = FullSuspensionFE(design, template,
+                              FullFESettings(beam="beam_elements", n_elements=48),
+                              contact_drop=kc.contact_drop)
+        results["beam_fe"] = run_fe_sweep(fb, kc)
+        times["beam_fe"] = time.perf_counter() - t0
+    return StudyResult(design_mm=design.as_mm(), results=results, times=times, offline=offline,
+                       info={"lumped_source": source, "mesh": mesh.__dict__,
+                             "n_modes": n_modes, "kc": kc.model_dump(),
+                             "flexible_retries": fm.retries, "lumped_retries": lm.retries,
+                             "cb_frequencies_Hz": cb.frequencies.tolist(),
+                             "lumped_beam": lb.model_dump(mode="json")})
 
 
 MODEL_STYLE = {"full_fe": ("k-", "full FE (shell)"), "beam_fe": ("k:", "beam-element FE"),
@@ -149,7 +211,8 @@ MODEL_STYLE = {"full_fe": ("k-", "full FE (shell)"), "beam_fe": ("k:", "beam-ele
 
 
 def plot(res: StudyResult, path: Path, test: str = "opposite") -> Path:
-    """Figure 12 layout (toe, camber, spindle x vs stroke) plus roll moment vs roll angle."""
+    """Figure 12 layout (toe, camber, spindle x vs stroke) plus roll moment vs roll angle
+    (opposite) and the errors against the full FE."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -157,62 +220,91 @@ def plot(res: StudyResult, path: Path, test: str = "opposite") -> Path:
 
     from twistbeam.report.figures import save_figure
 
-    fig, axs = plt.subplots(2, 2, figsize=(10, 7.5))
-    for model, (style, label) in MODEL_STYLE.items():
-        c = res.curves[model][test]
-        s = c.s * 1e3
-        for ax, r in zip(axs.flat[:3], ("toe", "camber", "spindle_x"), strict=True):
-            unit, f = UNITS[r]
-            ax.plot(s, f(response(c, r)), style, label=label)
-            ax.set_xlabel("left wheel stroke [mm]")
-            ax.set_ylabel(f"left {r.replace('_', ' ')} [{unit}]")
-        axs[1, 1].plot(np.degrees(c.roll_angle), c.roll_moment, style, label=label)
-    axs[1, 1].set_xlabel("roll angle [deg]")
-    axs[1, 1].set_ylabel("roll moment [N m]")
+    fig, axs = plt.subplots(2, 4, figsize=(16, 7.5))
+    ref = res.results["full_fe"][test]
+    for model in res.models:
+        style, label = MODEL_STYLE[model]
+        r = res.results[model][test]
+        s = r.stroke * 1e3
+        for j, q in enumerate(("toe", "camber", "spindle_x")):
+            unit, f = UNITS[q]
+            axs[0, j].plot(s, f(response(r, q)), style, label=label)
+            axs[0, j].set_ylabel(f"left {q.replace('_', ' ')} [{unit}]")
+            if model != "full_fe":
+                axs[1, j].plot(s, f(response(r, q) - response(ref, q)), style, label=label)
+                axs[1, j].set_ylabel(f"{q.replace('_', ' ')} - full FE [{unit}]")
+            for ax in (axs[0, j], axs[1, j]):
+                ax.set_xlabel("left wheel stroke [mm]")
+        if test == "opposite":
+            axs[0, 3].plot(np.degrees(r.roll_angle()), r.roll_moment(), style, label=label)
+            if model != "full_fe":
+                axs[1, 3].plot(np.degrees(r.roll_angle()), r.roll_moment() - ref.roll_moment(),
+                               style, label=label)
+    axs[0, 3].set_xlabel("roll angle [deg]")
+    axs[0, 3].set_ylabel("roll moment [N m]")
+    axs[1, 3].set_xlabel("roll angle [deg]")
+    axs[1, 3].set_ylabel("roll moment - full FE [N m]")
     for ax in axs.flat:
         ax.grid(alpha=0.3)
     axs[0, 0].legend(fontsize=8)
     dm = ", ".join(f"{k} {v:.4g}" for k, v in res.design_mm.items())
     fig.suptitle(f"{test} stroke, design (mm): {dm}")
+    fig.tight_layout()
     return save_figure(fig, path)
 
 
 def report_markdown(res: StudyResult, png: str) -> str:
+    kc = res.info["kc"]
     lines = ["# Suspension validation: lumped vs flexible body vs full nonlinear FE\n",
-             f"Design (mm): {res.design_mm}. Lumped beam: {res.info['lumped_source']}, "
-             f"n = {res.info['n']}, hinges at {res.info['hinge_placement']}, Eq. 1 springs. "
+             f"Design (mm): {res.design_mm}. Lumped beam: {res.info['lumped_source']}. "
              f"Flexible: Craig-Bampton, 6 static + {res.info['n_modes']} fixed-interface modes. "
-             f"Shell mesh {res.info['mesh']}. Grid {res.info['step_mm']:g} mm over "
-             f"+-{res.info['s_max_mm']:g} mm.\n", f"![responses]({png})\n",
+             f"Shell mesh (full FE and flexible) {res.info['mesh']}. Grid "
+             f"{kc['stroke_step'] * 1e3:g} mm over +-{kc['stroke_max'] * 1e3:g} mm.\n",
+             f"![responses]({png})\n",
              "## Errors against the full FE (opposite stroke, left wheel; roll moment of the axle)"
-             "\n", "| response | unit | FE peak-to-peak | model | RMSE | RMSE % p-p | max error |"
-             " max % p-p |", "|---|---|---|---|---|---|---|---|"]
-    for model in ("lumped", "flexible", "beam_fe"):
-        e = res.errors(model)
-        for r in RESPONSES:
-            unit, f = UNITS[r]
-            d = e[r]
+             "\n", f"Large stroke: |s| >= {LARGE_STROKE * 1e3:g} mm.\n",
+             "| response | unit | FE p-p | model | RMSE | RMSE % p-p | max err | max % p-p | "
+             "max err, large stroke |", "|---|---|---|---|---|---|---|---|---|"]
+    others = [m for m in res.models if m != "full_fe"]
+    for r in RESPONSES:
+        unit, f = UNITS[r]
+        for model in others:
+            d = res.errors(model)[r]
             lines.append(f"| {r} | {unit} | {f(d['ptp']):.4g} | {model} | {f(d['rmse']):.3g} | "
-                         f"{d['rmse_pct']:.2f} | {f(d['max']):.3g} | {d['max_pct']:.2f} |")
-    lines += ["", "| quantity | full FE | lumped | err % | flexible | err % | beam FE | err % |",
-              "|---|---|---|---|---|---|---|---|"]
-    el, ef, eb = res.errors("lumped"), res.errors("flexible"), res.errors("beam_fe")
-    conv = {"roll_stiffness": ("N m/deg", np.pi / 180),
-            "lateral_toe": ("deg/kN", 180 / np.pi * 1e3),
-            "lateral_camber": ("deg/kN", 180 / np.pi * 1e3)}
-    for q, (unit, f) in conv.items():
-        lines.append(f"| {q} [{unit}] | {el[q]['ref'] * f:.4g} | {el[q]['value'] * f:.4g} | "
-                     f"{el[q]['err_pct']:.2f} | {ef[q]['value'] * f:.4g} | {ef[q]['err_pct']:.2f}"
-                     f" | {eb[q]['value'] * f:.4g} | {eb[q]['err_pct']:.2f} |")
+                         f"{d['rmse_pct']:.2f} | {f(d['max']):.3g} | {d['max_pct']:.2f} | "
+                         f"{f(d['large_stroke_max']):.3g} |")
+    head = "| quantity | full FE | " + " | ".join(f"{m} | err %" for m in others) + " |"
+    lines += ["", head, "|---|---|" + "---|---|" * len(others)]
+    units = {"roll_stiffness": "N m/deg"}
+    for q in ("roll_stiffness", "lateral_steer_deg_per_kN", "lateral_camber_deg_per_kN",
+              "lateral_opposite_toe_deg_per_kN", "lateral_opposite_camber_deg_per_kN"):
+        e0 = res.errors(others[0])[q]
+        row = f"| {q}{' [' + units[q] + ']' if q in units else ''} | {e0['ref']:.4g} | "
+        row += " | ".join(f"{res.errors(m)[q]['value']:.4g} | {res.errors(m)[q]['err_pct']:+.2f}"
+                          for m in others)
+        lines.append(row + " |")
+    lines += ["", "Parallel stroke (RMSE % p-p): " + "; ".join(
+        f"{m}: " + ", ".join(f"{r} {res.errors(m, 'parallel')[r]['rmse_pct']:.2f}"
+                             for r in RESPONSES[:3]) for m in others)]
     t = res.times
     lines += ["", "## Wall time for the same K&C sweep (opposite + parallel stroke, lateral same + "
-              "opposite), measured in this run\n", "| model | time [s] | / lumped |",
-              "|---|---|---|"]
-    for m in ("lumped", "flexible", "full_fe", "beam_fe"):
+              "opposite; model build included), measured in this run\n",
+              "| model | time [s] | / lumped |", "|---|---|---|"]
+    for m in res.models:
         lines.append(f"| {m} | {t[m]:.3g} | {t[m] / t['lumped']:.1f} |")
+    lines.append(f"| lumped, built model reused (`update`) | {t['lumped_reused']:.3g} | "
+                 f"{t['lumped_reused'] / t['lumped']:.2f} |")
     lines.append("\nOffline (not in the times above): " + ", ".join(
         f"{k} {v:.3g} s" for k, v in res.offline.items()))
     return "\n".join(lines) + "\n"
+
+
+def _jsonable(r) -> dict:
+    if isinstance(r, StrokeResult):
+        return {k: np.asarray(v).tolist() for k, v in r.table().items()}
+    if isinstance(r, LateralResult):
+        return {"table": r.table(), "metrics": r.metrics()}
+    raise TypeError(type(r))
 
 
 def write_report(res: StudyResult, out_dir: Path) -> Path:
@@ -225,10 +317,10 @@ def write_report(res: StudyResult, out_dir: Path) -> Path:
     plot(res, out_dir / "suspension_parallel.png", "parallel")
     md = out_dir / "validation_suspension.md"
     atomic_write_text(md, report_markdown(res, "suspension_opposite.png"))
+    others = [m for m in res.models if m != "full_fe"]
     atomic_write_json(out_dir / "validation_suspension.json", {
         "design_mm": res.design_mm, "times_s": res.times, "offline_s": res.offline,
-        "info": res.info, "errors": {m: res.errors(m) for m in ("lumped", "flexible",
-                                                                  "beam_fe")},
-        "curves": {m: {t: c.to_dict() for t, c in v.items()} for m, v in res.curves.items()},
-        "lateral": {m: {t: c.to_dict() for t, c in v.items()} for m, v in res.lateral.items()}})
+        "info": res.info,
+        "errors": {m: {t: res.errors(m, t) for t in ("opposite", "parallel")} for m in others},
+        "results": {m: {t: _jsonable(r) for t, r in v.items()} for m, v in res.results.items()}})
     return md

@@ -94,13 +94,10 @@ class SuspensionModel:
             ObjectConnectorCoordinate,
             ObjectConnectorRigidBodySpringDamper,
             ObjectGround,
-            ObjectJointGeneric,
             SensorNode,
             SensorObject,
         )
         from exudyn.utilities import RigidBodyInertia
-
-        from twistbeam.mbs.chain import add_lumped_beam
 
         esym = exu.symbolic
         t = self.template
@@ -109,8 +106,7 @@ class SuspensionModel:
         ground = mbs.AddObject(ObjectGround())
         n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
         m_ground_coord = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
-        self.chain = add_lumped_beam(mbs, beam, origin=t.beam_origin,
-                                     joint_stiffness=self.joint_stiffness)
+        self._add_beam(mbs, beam)
         # named symbolic variables of the stroke path (changed per test, no re-recording)
         self._path = {"scale": esym.Real("path_scale", 1.0), "ramp": esym.Real("path_ramp", 1.0)}
         self.arm_nodes, self.arm_bodies, self.drivers, self.loads = {}, {}, {}, {}
@@ -152,12 +148,7 @@ class SuspensionModel:
             mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
                 markerNumbers=[mg, ma], stiffness=np.diag([0, 0, spr.rate, 0, 0, 0]).tolist(),
                 useIntrinsicFormulation=False))
-            # weld the beam's end link to the arm (at the end link's mass centre)
-            link = 0 if name == "right" else beam.n - 1
-            p = np.asarray(t.beam_origin) + np.asarray(beam.links[link].com)
-            mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=(p - wc).tolist()))
-            mbs.AddObject(ObjectJointGeneric(markerNumbers=[mw, self.chain.com_markers[link]],
-                                             constrainedAxes=[1, 1, 1, 1, 1, 1]))
+            self._weld_beam(mbs, name, body, wc)
             # wheel-centre stroke driver on the node's z coordinate
             v0 = esym.Real(f"v0_{name}", 0.0)
             dv = esym.Real(f"dv_{name}", 0.0)
@@ -188,9 +179,29 @@ class SuspensionModel:
                                                         outputVariableType=ovt.Force))),
             }
         mbs.Assemble()
+        self.build_count += 1
+
+    # -- the beam (overridden by models with another beam, e.g. a flexible body) -------------
+    def _add_beam(self, mbs, beam: LumpedBeam) -> None:
+        """Add the lumped beam's links and hinges (`twistbeam.mbs.chain`)."""
+        from twistbeam.mbs.chain import add_lumped_beam
+
+        self.chain = add_lumped_beam(mbs, beam, origin=self.template.beam_origin,
+                                     joint_stiffness=self.joint_stiffness)
         self._built_links = list(beam.links)
         self._hinge_points = [h.point for h in beam.hinges]
-        self.build_count += 1
+
+    def _weld_beam(self, mbs, name: str, body: int, wc: np.ndarray) -> None:
+        """Weld the beam's end on side `name` to the arm `body` (node at the wheel centre wc):
+        the end link, at its mass centre, all six axes."""
+        from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
+
+        beam = self.beam
+        link = 0 if name == "right" else beam.n - 1
+        p = np.asarray(self.template.beam_origin) + np.asarray(beam.links[link].com)
+        mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=(p - wc).tolist()))
+        mbs.AddObject(ObjectJointGeneric(markerNumbers=[mw, self.chain.com_markers[link]],
+                                         constrainedAxes=[1, 1, 1, 1, 1, 1]))
 
     # -- reuse -------------------------------------------------------------------------------
     def update(self, beam: LumpedBeam) -> bool:
