@@ -7,28 +7,15 @@ import pytest
 
 from twistbeam.design import DESIGN_SPACE
 from twistbeam.mesh import BeamMesh
-from twistbeam.reference.curves import toe_camber
 from twistbeam.reference.study import COARSE_MESH
 from twistbeam.section import STEEL, Section
+from twistbeam.suspension.kc import KCSettings
 
-
-def _rot(axis: str, a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return {"x": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
-            "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[axis]
-
-
-def test_toe_camber_definitions():
-    a = np.radians(2.0)
-    # left wheel turned clockwise seen from above (front towards the car centre) = toe-in
-    assert toe_camber(_rot("z", -a) @ [0, 1, 0], +1)[0] == pytest.approx(a)
-    assert toe_camber(_rot("z", +a) @ [0, -1, 0], -1)[0] == pytest.approx(a)
-    # rigid axle rolled about x by +a (left up): left top leans inward (negative camber),
-    # right wheel (down) also negative camber: top leans towards +y, i.e. inward
-    assert toe_camber(_rot("x", a) @ [0, 1, 0], +1)[1] == pytest.approx(-a)
-    assert toe_camber(_rot("x", a) @ [0, -1, 0], -1)[1] == pytest.approx(+a)
-    # the axis' sense does not matter
-    assert toe_camber(-(_rot("x", a) @ [0, 1, 0]), +1)[1] == pytest.approx(-a)
+SMALL = KCSettings(stroke_max=0.010, stroke_step=0.010)
+# CI tolerances of the coarse study (lumped vs full FE, both on COARSE_MESH), docs/validation.md
+TOL_RMSE_PCT = {"toe": 10.0, "camber": 1.0, "spindle_x": 2.0, "roll_moment": 2.0}
+TOL_ROLL_PCT = 2.0
+TOL_STEER_PCT = 5.0
 
 
 @pytest.fixture(scope="module")
@@ -74,61 +61,92 @@ def test_craig_bampton_static_exact_and_frequencies(coarse_cb):
 @pytest.mark.fe
 @pytest.mark.mbs
 def test_beam_element_fe_matches_lumped_theory_small_stroke():
-    """Same physics (beam theory) in two solvers: OpenSees beam elements vs Exudyn lumped."""
+    """Same physics (beam theory) in two solvers: OpenSees beam elements vs kc's Exudyn
+    SuspensionModel with the beam-theory lumped beam (checks both suspension assemblies)."""
     from twistbeam.lumped.theory import theory_lumped_beam
-    from twistbeam.reference.flexbody import ExudynAxle
     from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
-    from twistbeam.reference.springs import with_eq1_springs
+    from twistbeam.suspension import SuspensionModel, baseline_template, opposite_stroke
 
     d = DESIGN_SPACE.baseline()
     fe = FullSuspensionFE(d, settings=FullFESettings(beam="beam_elements", n_elements=24))
-    c_fe = fe.stroke("opposite", s_max=0.010, step=0.010)
-    lm = ExudynAxle(lumped=with_eq1_springs(theory_lumped_beam(d)))
-    c_l = lm.stroke("opposite", s_max=0.010, step=0.010)
-    assert np.allclose(c_l.camber, c_fe.camber, atol=np.radians(2e-3))
-    assert np.allclose(c_l.toe, c_fe.toe, atol=np.radians(2e-3))
-    assert np.allclose(c_l.spindle_x, c_fe.spindle_x, atol=2e-5)
-    assert c_l.roll_stiffness(0.01) == pytest.approx(c_fe.roll_stiffness(0.01), rel=0.01)
+    r_fe = fe.stroke("opposite", SMALL)
+    r_l = opposite_stroke(SuspensionModel(baseline_template(), theory_lumped_beam(d)), SMALL)
+    assert np.allclose(r_fe.stroke, r_l.stroke)
+    for name in ("left", "right"):
+        a, b = r_l.wheels[name], r_fe.wheels[name]
+        assert np.allclose(a.camber, b.camber, atol=np.radians(2e-3))
+        assert np.allclose(a.toe, b.toe, atol=np.radians(2e-3))
+        assert np.allclose(a.spindle_x, b.spindle_x, atol=2e-5)
+    assert r_l.roll_stiffness() == pytest.approx(r_fe.roll_stiffness(), rel=0.01)
     # stiff arm spokes really are rigid: 10x stiffer changes nothing
     fe10 = FullSuspensionFE(d, settings=FullFESettings(beam="beam_elements", n_elements=24,
                                                        rigid_factor=1e5))
-    c10 = fe10.stroke("opposite", s_max=0.010, step=0.010)
-    assert np.allclose(c10.toe, c_fe.toe, atol=np.radians(1e-4))
-    # left/right mirror symmetry of the opposite stroke
-    # (left at +s is the mirror image of right at +s, which is at -s of the left stroke)
-    assert np.allclose(c_fe.camber[:, 0], c_fe.camber[::-1, 1], atol=np.radians(1e-4))
-    assert np.allclose(c_fe.toe[:, 0], c_fe.toe[::-1, 1], atol=np.radians(1e-4))
+    r10 = fe10.stroke("opposite", SMALL)
+    assert np.allclose(r10.wheels["left"].toe, r_fe.wheels["left"].toe, atol=np.radians(1e-4))
+    # left/right mirror symmetry of the opposite stroke (left at +s mirrors right at -s)
+    w = r_fe.wheels
+    assert np.allclose(w["left"].camber, w["right"].camber[::-1], atol=np.radians(1e-4))
+    assert np.allclose(w["left"].toe, w["right"].toe[::-1], atol=np.radians(1e-4))
 
 
 @pytest.mark.fe
 def test_full_fe_rigid_axle_camber_limit():
-    """With a very stiff beam the opposite-stroke camber tends to the rigid-axle value
-    -asin(2 s / track) only if the bushings allow the axle to roll freely; here we check the
-    beam-element FE converges and is bounded by it (camber between 0 and the rigid limit)."""
+    """The opposite-stroke camber of the left wheel at +40 mm lies between 0 and the rigid-axle
+    value -asin(80 mm / track) (the beam twists, the axle does not roll as a rigid body), and
+    bump needs an upward driver force."""
     from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
 
     d = DESIGN_SPACE.baseline()
-    c = FullSuspensionFE(d, settings=FullFESettings(beam="beam_elements", n_elements=12)) \
-        .stroke("opposite", s_max=0.040, step=0.040)
-    limit = -np.arcsin(0.080 / c.track)
-    assert limit < c.camber[-1, 0] < 0.0
-    assert c.fz[-1, 0] > 0 > c.fz[-1, 1]        # bump needs an upward force
+    r = FullSuspensionFE(d, settings=FullFESettings(beam="beam_elements", n_elements=12)) \
+        .stroke("opposite", KCSettings(stroke_step=0.040))
+    limit = -np.arcsin(0.080 / r.track)
+    assert limit < r.wheels["left"].camber[-1] < 0.0
+    assert r.wheels["left"].force_z[-1] > 0 > r.wheels["right"].force_z[-1]
+
+
+def _coarse_identify():
+    from twistbeam.fe import FESettings, MeshSpec
+    from twistbeam.lumped.identify import IdentifySettings
+
+    return IdentifySettings(n=COARSE_MESH.n_links,
+                            fe=FESettings(mesh=MeshSpec(**COARSE_MESH.__dict__)).model_dump())
+
+
+@pytest.fixture(scope="module")
+def coarse_study(tmp_path_factory):
+    from twistbeam.reference.study import run_study
+
+    return run_study(DESIGN_SPACE.baseline(), mesh=COARSE_MESH,
+                     kc=KCSettings(stroke_step=0.010), n_modes=6,
+                     identify_settings=_coarse_identify(), beam_fe=False,
+                     cache_dir=tmp_path_factory.mktemp("fe_cache"))
 
 
 @pytest.mark.fe
 @pytest.mark.mbs
-def test_coarse_study_lumped_within_tolerances(tmp_path):
-    """Short coarse-mesh study; tolerances established in docs/validation.md."""
-    from twistbeam.reference.study import run_study, write_report
+def test_coarse_study_lumped_within_tolerances(coarse_study, tmp_path):
+    """Short coarse-mesh study: the FE-identified lumped model (identified on the same coarse
+    shell mesh as the full FE) against the full FE; tolerances from docs/validation.md."""
+    from twistbeam.reference.study import write_report
 
-    res = run_study(DESIGN_SPACE.baseline(), coarse=True, step=0.020, n_modes=6)
+    res = coarse_study
     md = write_report(res, tmp_path)
     assert md.exists() and (tmp_path / "suspension_opposite.png").exists()
     e = res.errors("lumped")
-    assert e["camber"]["rmse_pct"] < 1.0
-    assert e["spindle_x"]["rmse_pct"] < 2.0
-    assert e["roll_moment"]["rmse_pct"] < 2.0
-    assert e["toe"]["rmse_pct"] < 10.0
-    assert abs(e["roll_stiffness"]["err_pct"]) < 3.0
-    assert abs(e["lateral_toe"]["err_pct"]) < 15.0
-    assert res.times["full_fe"] > 10 * res.times["lumped"]
+    for r, tol in TOL_RMSE_PCT.items():
+        assert e[r]["rmse_pct"] < tol, (r, e[r]["rmse_pct"])
+    assert abs(e["roll_stiffness"]["err_pct"]) < TOL_ROLL_PCT
+    assert abs(e["lateral_steer_deg_per_kN"]["err_pct"]) < TOL_STEER_PCT
+    assert res.times["full_fe"] > 50 * res.times["lumped"]
+
+
+@pytest.mark.fe
+@pytest.mark.mbs
+def test_flexible_body_reproduces_linear_shell_lateral_test(coarse_study):
+    """The lateral-force test is in the linear range, and the flexible body is the reduced
+    linear shell (static part exact): its lateral compliance must equal the nonlinear shell
+    FE's (independent assembly and solver) to well under 1 %."""
+    e = coarse_study.errors("flexible")
+    assert abs(e["lateral_steer_deg_per_kN"]["err_pct"]) < 0.5
+    assert abs(e["lateral_camber_deg_per_kN"]["err_pct"]) < 1.0
+    assert abs(e["lateral_opposite_toe_deg_per_kN"]["err_pct"]) < 2.0
