@@ -13,8 +13,10 @@ from twistbeam.suspension.kc import KCSettings
 
 SMALL = KCSettings(stroke_max=0.010, stroke_step=0.010)
 # CI tolerances of the coarse study (lumped vs full FE, both on COARSE_MESH), docs/validation.md
-TOL_RMSE_PCT = {"toe": 10.0, "camber": 1.0, "spindle_x": 2.0, "roll_moment": 2.0}
-TOL_ROLL_PCT = 2.0
+# (measured: toe 3.82, camber 0.07, spindle x 0.23, roll moment 0.12 % p-p; roll stiffness
+# +0.45 %, lateral steer -3.1 % with n = 12; the 2 % goals hold at the default mesh, n = 24)
+TOL_RMSE_PCT = {"toe": 5.0, "camber": 0.5, "spindle_x": 1.0, "roll_moment": 1.0}
+TOL_ROLL_PCT = 1.0
 TOL_STEER_PCT = 5.0
 
 
@@ -137,6 +139,9 @@ def test_coarse_study_lumped_within_tolerances(coarse_study, tmp_path):
         assert e[r]["rmse_pct"] < tol, (r, e[r]["rmse_pct"])
     assert abs(e["roll_stiffness"]["err_pct"]) < TOL_ROLL_PCT
     assert abs(e["lateral_steer_deg_per_kN"]["err_pct"]) < TOL_STEER_PCT
+    # lumped better than the flexible body on spindle x at large stroke (0.42 vs 0.97 % p-p)
+    ef = res.errors("flexible")
+    assert e["spindle_x"]["large_stroke_max"] < ef["spindle_x"]["large_stroke_max"]
     assert res.times["full_fe"] > 50 * res.times["lumped"]
 
 

@@ -171,6 +171,10 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
     lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir)
     offline["lumped_identification"] = time.perf_counter() - t0
     say("lumped model (kc SuspensionModel)")
+    # warm-up (imports, Exudyn's first symbolic user functions): not part of a model's time
+    lumped_sweep(lb, template, kc)
+    import exudyn.FEM  # noqa: F401  (the flexible body's import, likewise outside its time)
+
     results["lumped"], times["lumped"], lm = lumped_sweep(lb, template, kc)
     # the production path reuses the built model for the next design (update())
     _, times["lumped_reused"], _ = lumped_sweep(lb, template, kc, model=lm)
