@@ -22,6 +22,9 @@ def suspension(
     hinge_placement: str = typer.Option("shear_centre", "--hinge-placement",
                                         help="shear_centre | centroid"),
     twist_form: str = typer.Option("table", "--twist-form", help="table | eq1"),
+    end_condition: str | None = typer.Option(
+        None, "--end-condition", help="twist-test end condition of the lumped beam's FE "
+        "(floating | axially_free | axially_fixed; default: FESettings' default)"),
     beam: str = typer.Option("identified", "--beam", help="identified (FE) | theory"),
     beam_fe: bool = typer.Option(True, "--beam-fe/--no-beam-fe",
                                  help="also run the beam-element FE"),
@@ -44,7 +47,13 @@ def suspension(
         raise UserError(f"--beam = {beam!r}: rule 'identified or theory'")
     try:
         kc = KCSettings(stroke_step=step_mm * 1e-3)
-        ids = IdentifySettings(n=n, hinge_placement=hinge_placement, twist_form=twist_form)
+        fe = None
+        if end_condition is not None:
+            from twistbeam.fe import FESettings, MeshSpec
+
+            fe = FESettings(mesh=MeshSpec(n_links=n), end_condition=end_condition).model_dump()
+        ids = IdentifySettings(n=n, hinge_placement=hinge_placement, twist_form=twist_form,
+                               fe=fe)
     except ValueError as e:
         raise UserError(str(e)) from None
     d = resolve_design(design, normalised)
