@@ -28,6 +28,9 @@ def suspension(
     beam: str = typer.Option("identified", "--beam", help="identified (FE) | theory"),
     beam_fe: bool = typer.Option(True, "--beam-fe/--no-beam-fe",
                                  help="also run the beam-element FE"),
+    decisions: bool = typer.Option(False, "--decisions", help="also compare lumped beams "
+                                   "differing in one modelling choice (hinge placement, twist "
+                                   "form, end condition, n = 12/24/48) against the same full FE"),
     out: Path = typer.Option(Path("results/validate_suspension"), "-o", "--out",
                              help="report directory"),
 ) -> None:
@@ -62,4 +65,18 @@ def suspension(
                     progress=lambda m: console.print(f"[cyan]running[/] {m}"))
     md = write_report(res, out)
     console.print(md.read_text())
+    if decisions:
+        from twistbeam.io import atomic_write_json, atomic_write_text
+        from twistbeam.reference.decisions import (
+            compare_variants,
+            decisions_markdown,
+            variant_beams,
+        )
+
+        beams = variant_beams(d, ids, progress=lambda m: console.print(f"[cyan]running[/] {m}"))
+        err = compare_variants(res.results["full_fe"], beams, kc=kc)
+        text = decisions_markdown(err)
+        atomic_write_text(out / "decisions.md", "# Modelling choices vs the full FE\n\n" + text)
+        atomic_write_json(out / "decisions.json", err)
+        console.print(text)
     console.print(f"report: {md}")
