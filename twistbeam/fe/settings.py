@@ -39,10 +39,11 @@ class FESettings(BaseModel):
         'axially_free'  -- loaded end free along y only (ux, uz, rx, rz fixed);
         'axially_fixed' -- loaded end fixed in every DOF but the twist (the paper's literal
                            "shear centres constrained to allow only rotation in y").
-        Default 'floating', chosen against the full nonlinear FE of the suspension (issue 6,
-        docs/decisions.md): in the car the beam ends sit on arms in soft bushings that do not
-        restrain the beam axis; roll-stiffness error of the lumped model vs the full FE,
-        floating / axially_free / axially_fixed: +0.34 / +0.93 / +1.75 % (heavy design).
+        Default 'axially_free' (docs/decisions.md): the suspension validation found 'floating'
+        closer to the full-suspension FE in roll stiffness (+0.34 vs +0.93 %, heavy design),
+        but with a floating twist test the identified chain's end twist misses the FE by
+        1.9 % at 20 deg (the free beam also bends while it twists, and the hinge twist angles
+        no longer add up to the end rotation), which fails the identification's 1 % rule.
     twist_deg: end-to-end twist reached by the twist test [deg].
     twist_steps: equal displacement-controlled steps per sign.
     twist_signs: 'both' solves +twist and -twist; 'auto' (default) solves both when the
@@ -65,7 +66,7 @@ class FESettings(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid")
     mesh: MeshSpec = MeshSpec()
-    end_condition: EndCondition = "floating"
+    end_condition: EndCondition = "axially_free"
     twist_deg: float = Field(20.0, gt=0.0, le=60.0)
     twist_steps: int = Field(4, ge=1)
     twist_signs: Literal["auto", "both", "positive"] = "auto"

@@ -128,7 +128,9 @@ def residual_tolerance(beam: LumpedBeam, floor: float = 1e-6) -> float:
     """Newton absolute residual tolerance [N] for a model holding `beam`: the round-off of
     its stiffest spring, k eps ~ 1e-15 k (a 7.5e9 N/m axial hinge spring of n = 48 leaves
     ~1e-6 N of residual noise), and never below `floor` (the rotational springs' level)."""
-    k = max((max(h.translational) for h in beam.hinges if h.translational is not None),
+    # a model may hold another beam kind (the flexible body): then only the floor applies
+    hinges = getattr(beam, "hinges", None) or []
+    k = max((max(h.translational) for h in hinges if h.translational is not None),
             default=0.0)
     return max(floor, 1e-14 * k)
 
