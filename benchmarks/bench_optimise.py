@@ -35,14 +35,16 @@ def run() -> dict[str, object]:
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
-        kc_responses,
+        responses_factory_for,
         surrogate_beam_model,
         surrogate_theory_beam_model,
     )
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
 
+    case = load_case("lightweight")
+    responses_factory = responses_factory_for(case.kc)  # the case's K&C settings, as `run`
     try:
-        responses_fn = kc_responses()
+        responses_fn = responses_factory()
     except ModelUnavailableError as e:
         return {"skipped": f"no K&C responses model: {e}"}
     try:
@@ -52,11 +54,12 @@ def run() -> dict[str, object]:
                                   "surrogate-theory")
     costs = _one_eval_costs(beam_fn, responses_fn)
     settings = OptimiseSettings(pop_size=50, n_gen=50, seed=1, processes=2)
-    res = run_optimisation(load_case("lightweight"), factory, kc_responses, settings,
+    res = run_optimisation(case, factory, responses_factory, settings,
                            beam_model=name, progress=False, ranges=False)
     return {
         "beam_model": name,
         "case": "lightweight",
+        "kc_settings": dict(case.kc),
         "population_x_generations": "50 x 50",
         "processes": 2,
         "cores_on_machine": os.cpu_count(),
