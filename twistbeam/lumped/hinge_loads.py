@@ -49,6 +49,11 @@ def n_links_of(result: VirtualTestResult) -> int:
     return last // 2
 
 
+# load-controlled bending tests: what is applied at the high-y reference node, along which axis
+APPLIED_AXIS = {"bend_fx": ("force", 0), "bend_fz": ("force", 2), "bend_mx": ("moment", 0),
+                "bend_mz": ("moment", 2)}
+
+
 def tip_load(result: VirtualTestResult) -> tuple[np.ndarray, np.ndarray]:
     """Force (P, 3) [N] and moment (P, 3) [N m] applied TO the beam at the high-y node.
 
@@ -60,6 +65,14 @@ def tip_load(result: VirtualTestResult) -> tuple[np.ndarray, np.ndarray]:
     """
     F = np.asarray(result.ref_reaction[:, 1, :3], float)
     M = np.asarray(result.ref_reaction[:, 1, 3:], float)
+    if result.test in APPLIED_AXIS:
+        # Bending tests are load-controlled: the applied tip load is exactly `load` along the
+        # test's axis. The recorded ref_reaction of a free loaded node is post-processed and
+        # was found wrong for asymmetric sections (3000 N applied, 858 N recorded for legs
+        # 86.4/84.5 mm, while the displacements match 3000 N), so it is not used here.
+        kind, axis = APPLIED_AXIS[result.test]
+        F, M = np.zeros_like(F), np.zeros_like(M)
+        (F if kind == "force" else M)[:, axis] = np.asarray(result.load, float)
     u = np.asarray(result.ref_displacement[:, 1, :3], float)
     r = np.asarray(result.ref_displacement[:, 1, 3:], float)
     if result.test == "twist":   # the low-y end carries -M: use the relative twist
