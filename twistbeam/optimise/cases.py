@@ -239,14 +239,9 @@ class ResolvedCase(BaseModel):
 
 
 def _format_errors(source: str, err: ValidationError) -> str:
-    lines = [f"{source}: invalid case file"]
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"]) or "(file)"
-        msg = e["msg"].removeprefix("Value error, ")
-        inp = e.get("input")
-        shown = "" if isinstance(inp, dict | list) else f" (got {inp!r})"
-        lines.append(f"  {loc}: {msg}{shown}")
-    return "\n".join(lines)
+    from twistbeam.io import format_validation_error
+
+    return format_validation_error(f"{source}: invalid case file", err)
 
 
 def parse_case(raw: object, source: str = "case") -> CaseStudy:
