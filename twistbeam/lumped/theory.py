@@ -28,17 +28,23 @@ def prismatic_links(section: Section, n: int) -> list[Link]:
     Ixz = rho l Ixz (product, int x z dm), Ixy = Iyz = 0 (symmetric about the link's mid-plane).
     """
     p = section.properties
-    rho = section.material.rho
-    L = section.template.length
-    ell = L / n
-    m = rho * p.area * ell
-    cx, cz = p.centroid
-    inertia = [rho * ell * p.Ix + m * ell**2 / 12.0, rho * ell * (p.Ix + p.Iz),
-               rho * ell * p.Iz + m * ell**2 / 12.0, 0.0, 0.0, rho * ell * p.Ixz]
+    return links_from_geometry(p.area, p.centroid, p.Ix, p.Iz, p.Ixz, section.material.rho,
+                               section.template.length, n)
+
+
+def links_from_geometry(area: float, centroid: tuple[float, float], Ix: float, Iz: float,
+                        Ixz: float, rho: float, length: float, n: int) -> list[Link]:
+    """The prismatic links of `prismatic_links` from section geometry: area [m^2], centroid
+    (x, z) [m], central Ix, Iz, Ixz [m^4], density [kg/m^3], beam length [m]."""
+    ell = length / n
+    m = rho * area * ell
+    cx, cz = centroid
+    inertia = [rho * ell * Ix + m * ell**2 / 12.0, rho * ell * (Ix + Iz),
+               rho * ell * Iz + m * ell**2 / 12.0, 0.0, 0.0, rho * ell * Ixz]
     links = []
     for i in range(n):
-        y0 = -0.5 * L + i * ell
-        links.append(Link(mass=m, com=[cx, y0 + 0.5 * ell, cz], inertia=inertia,
+        y0 = -0.5 * length + i * ell
+        links.append(Link(mass=m, com=[cx, y0 + 0.5 * ell, cz], inertia=list(inertia),
                           y_start=y0, y_end=y0 + ell))
     return links
 

@@ -79,16 +79,10 @@ def _exact_links(design: Design, n: int, template: Template | None,
                  material: Material) -> tuple[Link, ...]:
     section = Section(design, template or Template(), material)
     g = polygon_geometry(section)
-    rho = material.rho
-    L = section.template.length
-    ell = L / n
-    m = rho * g.area * ell
-    cx, cz = g.centroid
-    inertia = [rho * ell * g.Ix + m * ell**2 / 12.0, rho * ell * (g.Ix + g.Iz),
-               rho * ell * g.Iz + m * ell**2 / 12.0, 0.0, 0.0, rho * ell * g.Ixz]
-    return tuple(Link(mass=m, com=[cx, -0.5 * L + (i + 0.5) * ell, cz], inertia=inertia,
-                      y_start=-0.5 * L + i * ell, y_end=-0.5 * L + (i + 1) * ell)
-                 for i in range(n))
+    from twistbeam.lumped.theory import links_from_geometry
+
+    return tuple(links_from_geometry(g.area, g.centroid, g.Ix, g.Iz, g.Ixz, material.rho,
+                                     section.template.length, n))
 
 
 def thin_walled_shear_centre(section: Section, n: int = 48) -> tuple[float, float]:
