@@ -24,6 +24,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from twistbeam.errors import InputError
 from twistbeam.io import format_validation_error
 
 VARIABLES: tuple[str, ...] = ("L_upper", "L_lower", "T", "R")
@@ -31,7 +32,7 @@ VARIABLES: tuple[str, ...] = ("L_upper", "L_lower", "T", "R")
 MM = 1e-3  # metres per millimetre
 
 
-class DesignError(ValueError):
+class DesignError(InputError):
     """A design violates a rule; the message names the variable, its value and the rule."""
 
 

@@ -15,10 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from twistbeam.errors import InputError
 from twistbeam.section import Section
 
 
-class MeshError(ValueError):
+class MeshError(InputError):
     """Bad mesh settings; the message names the setting, its value and the rule."""
 
 

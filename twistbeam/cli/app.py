@@ -7,6 +7,8 @@ printed as one clear message and exit with status 2, before any long computation
 
 from __future__ import annotations
 
+from twistbeam.errors import InputError
+
 import functools
 from collections.abc import Callable
 from pathlib import Path
@@ -31,7 +33,7 @@ console = Console()
 err_console = Console(stderr=True, soft_wrap=True)
 
 
-class UserError(Exception):
+class UserError(InputError):
     """An input problem the user can fix; printed without a traceback."""
 
 

@@ -25,6 +25,7 @@ from collections.abc import Callable
 import numpy as np
 import openseespy.opensees as ops
 
+from twistbeam.errors import SolverError
 from twistbeam.design import Design
 from twistbeam.fe.model import FEModel, build_model
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
@@ -48,7 +49,7 @@ TWIST_END_FIXITY: dict[str, tuple[int, ...]] = {
 }
 
 
-class FEConvergenceError(RuntimeError):
+class FEConvergenceError(SolverError):
     """A virtual test did not converge even after step cutting.
 
     test, design (mm), level_reached and target (load-control: fraction of the full load;

@@ -42,6 +42,7 @@ from typing import Literal
 
 import numpy as np
 
+from twistbeam.errors import SolverError
 from twistbeam.design import Design
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.section import STEEL, Material, Section
@@ -58,7 +59,7 @@ from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 STAR_POINTS = ("spindle_mount", "pivot", "wheel_centre", "seat", "beam_end", "contact")
 
 
-class FullFEError(RuntimeError):
+class FullFEError(SolverError):
     """The full-suspension FE did not converge; names the test and the load level reached."""
 
 

@@ -43,6 +43,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from twistbeam.errors import InputError
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError
 from twistbeam.io import atomic_write_json, content_hash
@@ -53,7 +54,7 @@ Role = Literal["train", "heldout"]
 IdentifyFn = Callable[..., LumpedBeam]
 
 
-class CampaignError(ValueError):
+class CampaignError(InputError):
     """The campaign directory or its inputs are inconsistent; the message says how."""
 
 

@@ -38,6 +38,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from twistbeam.errors import InputError
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
 from twistbeam.io import atomic_write_text, content_hash
@@ -56,7 +57,7 @@ _MIN_DEGREE = {"thin_plate_spline": 1, "cubic": 1, "quintic": 2, "linear": 0,
                "multiquadric": 0}
 
 
-class SurrogateError(ValueError):
+class SurrogateError(InputError):
     """A surrogate cannot be built, loaded or evaluated as asked; the message says why."""
 
 

@@ -27,13 +27,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from twistbeam.errors import SolverError
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.suspension.template import SuspensionTemplate
 
 SIDES = ("left", "right")
 
 
-class KCSolveError(RuntimeError):
+class KCSolveError(SolverError):
     """The static solver did not reach a load step (names the test and the point)."""
 
 

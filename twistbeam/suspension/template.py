@@ -23,6 +23,8 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from twistbeam.errors import InputError
+
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
 
@@ -32,7 +34,7 @@ ROT_K = {"N m/deg": 180.0 / math.pi, "N m/rad": 1.0}
 MIRROR_TOL = 1e-6  # [m] and [-] (unit vectors)
 
 
-class TemplateError(ValueError):
+class TemplateError(InputError):
     """A suspension file or template that breaks a rule (message names field, value, rule)."""
 
 
