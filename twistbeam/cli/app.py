@@ -7,8 +7,6 @@ printed as one clear message and exit with status 2, before any long computation
 
 from __future__ import annotations
 
-from twistbeam.errors import InputError
-
 import functools
 from collections.abc import Callable
 from pathlib import Path
@@ -16,6 +14,8 @@ from typing import Any
 
 import typer
 from rich.console import Console
+
+from twistbeam.errors import InputError
 
 app = typer.Typer(
     help="Design the torsion beam of a twist-beam rear suspension: section, nonlinear shell FE "

@@ -25,8 +25,8 @@ from collections.abc import Callable
 import numpy as np
 import openseespy.opensees as ops
 
-from twistbeam.errors import SolverError
 from twistbeam.design import Design
+from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
 from twistbeam.fe.settings import FESettings

@@ -42,8 +42,8 @@ from typing import Literal
 
 import numpy as np
 
-from twistbeam.errors import SolverError
 from twistbeam.design import Design
+from twistbeam.errors import SolverError
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.section import STEEL, Material, Section
 from twistbeam.suspension.kc import (

@@ -43,9 +43,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from twistbeam.errors import InputError
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError
+from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
 

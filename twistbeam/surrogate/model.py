@@ -38,9 +38,9 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from twistbeam.errors import InputError
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
+from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_text, content_hash
 from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
 from twistbeam.section import STEEL
