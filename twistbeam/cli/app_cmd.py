@@ -1,50 +1,67 @@
-"""`twistbeam app`: the interactive design explorer."""
+"""`twistbeam app`: the web app (Dash + Plotly) on a local address."""
 
 from __future__ import annotations
 
-import os
+import socket
+import threading
+import time
 from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors
+from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+
+
+def _check_port(host: str, port: int) -> None:
+    if not 1 <= port <= 65535:
+        raise UserError(f"--port = {port}: rule '1 <= port <= 65535'")
+    try:
+        with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as s:
+            s.bind((host, port))
+    except OSError as e:
+        raise UserError(f"--host {host} --port {port}: cannot listen there ({e.strerror}): "
+                        "rule 'a free port on an address of this machine' (try --port 0 "
+                        "for any free port)") from None
 
 
 @app.command("app")
 @user_errors
 def app_command(
-    beam_model: str = typer.Option("auto", "--beam-model",
-                                   help="auto (shipped surrogate, else theory) | theory"),
-    normalised: str | None = typer.Option(None, "--normalised",
-                                          help="start design, normalised a,b,c,d"),
-    snapshot: Path | None = typer.Option(None, "--snapshot",
-                                         help="render the view to this PNG instead of a window"),
+    host: str = typer.Option("127.0.0.1", "--host",
+                             help="address to listen on (default: this machine only)"),
+    port: int = typer.Option(8050, "--port", help="TCP port (0: any free port)"),
     out: Path = typer.Option(Path("results/app"), "-o", "--out",
-                             help="where the Save button writes"),
+                             help="folder of the app's jobs (kept across restarts)"),
+    snapshot: Path | None = typer.Option(
+        None, "--snapshot", help="render the page to this PNG in the system Chromium and "
+        "exit (no server left running)"),
 ) -> None:
-    """Explore designs interactively: sliders -> section, K&C curves, responses vs baseline."""
-    from twistbeam import app as explorer_mod
+    """The design app in the browser: section, 3-D suspension, K&C vs baseline, optimise,
+    FE verify, export. Serves on 127.0.0.1 unless --host says otherwise."""
+    from twistbeam.webapp import create_app, serve
+    from twistbeam.webapp import snapshot as take_snapshot
+    from twistbeam.webapp.server import free_port, is_loopback
 
-    if beam_model not in ("auto", "theory"):
-        raise UserError(f"--beam-model = {beam_model!r}: rule 'auto or theory'")
-    model = name = None
-    if beam_model == "theory":
-        from twistbeam.lumped.theory import theory_lumped_beam
-
-        model, name = theory_lumped_beam, "beam theory"
-    start = None
-    if normalised is not None:
-        from twistbeam.design import parse_normalised
-
-        start = parse_normalised(normalised)
+    if snapshot is not None:
+        host, port = "127.0.0.1", free_port()
+    elif port == 0:
+        port = free_port(host)
+    _check_port(host, port)
+    if not is_loopback(host):
+        err_console.print(f"[bold yellow]warning:[/] --host {host} exposes the app to other "
+                          "machines on the network; it has no login and runs jobs on this "
+                          "machine", highlight=False)
+    web = create_app(out)
+    url = f"http://{'[' + host + ']' if ':' in host else host}:{port}/"
     if snapshot is None:
-        if not os.environ.get("DISPLAY") and os.name != "nt":
-            raise UserError("no display (DISPLAY is not set): run it on a desktop, or use "
-                            "--snapshot view.png to render the explorer to a file")
-        import matplotlib
-
-        matplotlib.use("TkAgg")
-        explorer_mod.run_window(model, name, out, start=start)
+        console.print(f"twistbeam app: {url}  (Ctrl+C to stop)", highlight=False)
+        serve(web, host, port)
         return
-    ex = explorer_mod.Explorer(model, name, out, start=start)
-    console.print(f"explorer view: {ex.snapshot(snapshot)}")
+    threading.Thread(target=serve, args=(web, host, port), daemon=True).start()
+    for _ in range(100):  # wait for the server to accept connections
+        try:
+            socket.create_connection((host, port), timeout=0.2).close()
+            break
+        except OSError:
+            time.sleep(0.1)
+    console.print(f"app view: {take_snapshot(url, snapshot)}")

@@ -12,6 +12,7 @@ pool and every evaluation is deterministic).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,6 +32,10 @@ from twistbeam.optimise.problem import (
 from twistbeam.optimise.sensitivity import ResponseRange, response_ranges
 
 BASELINE_U = [0.0, 0.0, 0.0, 0.0]
+
+#: called after every generation with (generation 1.., X (P, 4) normalised designs,
+#: F (P, 2) objectives f1 [kg], f2 [-], feasible (P,) bool) of the current population
+GenerationHook = Callable[[int, np.ndarray, np.ndarray, np.ndarray], None]
 
 
 class OptimiseSettings(BaseModel):
@@ -77,11 +82,13 @@ class OptimisationResult:
 class _Progress:
     """pymoo callback: one rich progress step per generation, best f1/f2 in the text."""
 
-    def __init__(self, n_gen: int, enabled: bool) -> None:
+    def __init__(self, n_gen: int, enabled: bool, hook: GenerationHook | None = None) -> None:
         from pymoo.core.callback import Callback
 
         self.enabled = enabled
         self.n_gen = n_gen
+        self.hook = hook
+        self._gen = 0
         self._progress = None
         outer = self
 
@@ -109,11 +116,15 @@ class _Progress:
         return self
 
     def step(self, algorithm) -> None:
-        if self._progress is None:
-            return
         F = algorithm.pop.get("F")
         G = algorithm.pop.get("G")
         ok = (G[:, 0] <= 0) if G is not None else np.ones(len(F), bool)
+        self._gen += 1
+        if self.hook is not None:
+            self.hook(self._gen, np.asarray(algorithm.pop.get("X"), float), np.asarray(F, float),
+                      np.asarray(ok, bool))
+        if self._progress is None:
+            return
         text = (f"min mass {F[ok, 0].min():.3f} kg, min f2 {F[ok, 1].min():.4f}" if ok.any()
                 else "no feasible design yet")
         self._progress.update(self._task, advance=1, description=text)
@@ -127,13 +138,15 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      responses_factory: ResponsesFactory, settings: OptimiseSettings | None = None,
                      *, beam_model: str = "injected", responses_model: str = "injected",
                      cache_file: Path | None = None, progress: bool = True,
-                     ranges: bool = True) -> OptimisationResult:
+                     ranges: bool = True, on_generation: GenerationHook | None = None
+                     ) -> OptimisationResult:
     """Run NSGA-II on `case` with the given model factories (see `models.py`).
 
     cache_file: JSONL of raw evaluations; an interrupted run with the same settings resumes
     from it. ranges: also measure each response's range over the box
-    (`sensitivity.box_sample`, 41 designs) with the same models. Raises DesignError if the
-    baseline design cannot be evaluated.
+    (`sensitivity.box_sample`, 41 designs) with the same models. on_generation: called after
+    every generation with the current population (live progress, e.g. the web app's Pareto
+    plot). Raises DesignError if the baseline design cannot be evaluated.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
@@ -150,7 +163,7 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
         problem = TwistBeamProblem(resolved, pool)
         algorithm = NSGA2(pop_size=settings.pop_size, eliminate_duplicates=True)
         t_ga = time.perf_counter()
-        with _Progress(settings.n_gen, progress) as prog:
+        with _Progress(settings.n_gen, progress, on_generation) as prog:
             res = minimize(problem, algorithm, ("n_gen", settings.n_gen), seed=settings.seed,
                            callback=prog.callback, verbose=False)
         t_ga = time.perf_counter() - t_ga

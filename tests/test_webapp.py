@@ -1,0 +1,200 @@
+"""The web app in a real browser (system Chromium through Playwright) against a real
+`twistbeam app` server process: slider -> responses, a bad value -> inline message, a tiny
+optimisation -> click a Pareto point -> the design view, .adm download. Screenshots go to
+$TWISTBEAM_SCREENSHOTS (docs/img to refresh the docs' pictures) or the test's tmp folder.
+Plus the job store (restart, cancel) and the CLI's checks without a browser."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.webapp_server import app_server, browser_missing, chromium_page
+
+pytestmark = pytest.mark.mbs
+
+
+@pytest.fixture(scope="module")
+def shots(tmp_path_factory) -> Path:
+    d = os.environ.get("TWISTBEAM_SCREENSHOTS")
+    return Path(d) if d else tmp_path_factory.mktemp("shots")
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    why = browser_missing()
+    if why:
+        pytest.skip(why)
+    out = tmp_path_factory.mktemp("app")
+    with app_server(out) as (url, proc), chromium_page() as page:
+        page.goto(url)
+        page.wait_for_selector("#resp-beam_mass_kg", timeout=60_000)
+        yield page, url, out, proc
+
+
+def _text(page, sel: str) -> str:
+    return page.locator(sel).inner_text()
+
+
+def _inputs(page) -> dict[str, float]:
+    out = {}
+    for name in ("L_upper", "L_lower", "T", "R"):
+        sel = f'[id=\'{{"name":"{name}","type":"var-input"}}\']'
+        out[name] = float(page.locator(sel).input_value())
+    return out
+
+
+def _wait_change(page, sel: str, old: str, timeout: float = 20.0) -> str:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        now = _text(page, sel)
+        if now != old:
+            return now
+        page.wait_for_timeout(50)
+    raise AssertionError(f"{sel} did not change from {old!r}")
+
+
+def test_slider_moves_responses(served, shots) -> None:
+    page, *_ = served
+    mass0 = float(_text(page, "#resp-beam_mass_kg"))
+    roll0 = float(_text(page, "#resp-roll_stiffness_Nm_per_deg"))
+    assert mass0 == pytest.approx(8.363, abs=0.01)  # the baseline beam (docs/surrogate.md)
+    track = page.locator('[id=\'{"name":"T","type":"var-slider"}\'] .dash-slider-track')
+    box = track.bounding_box()
+    page.mouse.click(box["x"] + 0.1 * box["width"], box["y"] + box["height"] / 2)
+    mass = float(_wait_change(page, "#resp-beam_mass_kg", f"{mass0:.4g}"))
+    roll = float(_text(page, "#resp-roll_stiffness_Nm_per_deg"))
+    T = _inputs(page)["T"]
+    assert 4.0 <= T < 5.0  # a tenth along 4..7 mm
+    # mass of a thin wall scales with T (area = midline x T): the independent check
+    assert mass / mass0 == pytest.approx(T / 5.5, rel=0.01)
+    assert roll < roll0  # thinner wall: softer twist, less roll stiffness
+    page.screenshot(path=str(shots / "webapp_design.png"), full_page=True)
+
+
+def test_bad_value_shows_rule(served, shots) -> None:
+    page, *_ = served
+    before = _text(page, "#responses-table")
+    sel = '[id=\'{"name":"T","type":"var-input"}\']'
+    page.fill(sel, "9")
+    page.press(sel, "Enter")
+    page.wait_for_selector("#design-message.error", timeout=10_000)
+    msg = _text(page, "#design-message")
+    assert "T = 9 mm" in msg and "rule" in msg and "7 mm" in msg, msg
+    assert "Traceback" not in page.content()
+    assert page.locator(sel).evaluate("e => e.closest('.invalid') !== null")  # marked
+    assert _text(page, "#responses-table") == before  # the last good design stays shown
+    page.screenshot(path=str(shots / "webapp_bad_value.png"))
+    page.fill(sel, "abc")
+    page.press(sel, "Enter")
+    page.wait_for_function("document.querySelector('#design-message').innerText"
+                           ".includes('must be a number')", timeout=10_000)
+    page.fill(sel, "6.5")  # the server is alive and takes the next good value
+    page.press(sel, "Enter")
+    page.wait_for_selector("#design-message.ok", timeout=10_000)
+    assert "T 6.50" in _text(page, "#design-message")
+
+
+def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
+    page, _url, out, _ = served
+    message_before = _text(page, "#design-message")
+    page.click("#tabs >> text=Optimise")
+    page.fill("#opt-pop", "8")
+    page.fill("#opt-gen", "2")
+    page.click("#opt-run")
+    page.wait_for_function("document.querySelector('#opt-status').innerText"
+                           ".startsWith('done')", timeout=90_000)
+    assert page.locator("#picks-table").is_visible()
+    assert re.search(r"\bA\b", _text(page, "#picks-table"))
+    page.screenshot(path=str(shots / "webapp_optimise.png"), full_page=True)
+    (job,) = [p for p in (out / "jobs").iterdir() if "optimise" in p.name]
+    result = json.loads((job / "result.json").read_text())
+    assert len(result["population"]) == 8 and result["front"]
+    # click the first non-dominated point: plotly picks the point under the mouse
+    pt = page.locator("#pareto-graph .scatterlayer .trace .point").first
+    box = pt.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)  # plotly takes the clicked point from its hover state
+    page.wait_for_timeout(300)
+    page.mouse.click(x, y)
+    page.wait_for_selector("#section-graph", timeout=10_000)  # back in the Design tab
+    _wait_change(page, "#design-message", message_before)  # the loaded design is evaluated
+    page.wait_for_timeout(200)
+    shown = _inputs(page)
+    designs = [e["design_mm"] for e in result["population"]]
+    # the inputs show the clicked design itself (2 decimals of mm), not a slider-snapped one
+    assert any(all(math.isclose(shown[k], d[k], abs_tol=0.0051) for k in shown)
+               for d in designs), (shown, designs)
+
+
+def test_download_adm(served, tmp_path) -> None:
+    page, *_ = served
+    page.click("#tabs >> text=Design")
+    with page.expect_download(timeout=20_000) as dl:
+        page.click("#export-adm")
+    path = tmp_path / dl.value.suggested_filename
+    dl.value.save_as(path)
+    text = path.read_text()
+    assert path.suffix == ".adm"
+    # the dataset of the design shown, written independently here with the library
+    from twistbeam.design import Design
+    from twistbeam.export.adams import to_adm
+    from twistbeam.surrogate import load_shipped
+    from twistbeam.suspension.template import baseline_template
+
+    d = Design.from_mm(*_inputs(page).values())
+    want = to_adm(load_shipped().predict(d), origin=tuple(baseline_template().beam_origin),
+                  title="twistbeam lumped-compliance torsion beam: twistbeam_design")
+    # the inputs show 2 decimals of mm: compare the structure and the part count
+    assert text.count("PART/") == want.count("PART/") > 0
+    assert text.splitlines()[0] == want.splitlines()[0] and text.rstrip().endswith("END")
+
+
+# -- the job store without a browser ---------------------------------------------------------
+
+
+def test_jobs_survive_restart_and_cancel(tmp_path) -> None:
+    from twistbeam.webapp.jobs import JobStore, OptimiseParams
+
+    store = JobStore(tmp_path / "jobs")
+    big = store.submit("optimise", OptimiseParams(pop_size=50, n_gen=50))
+    t0 = time.monotonic()
+    while store.status(big).state == "queued" and time.monotonic() - t0 < 60:
+        time.sleep(0.1)
+    assert store.status(big).state == "running"
+    pid = store.status(big).pid
+    st = store.cancel(big)
+    assert st.state == "cancelled"
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+    # a new store on the same folder (a server restart) sees the job as it was left
+    again = JobStore(tmp_path / "jobs")
+    assert [s.id for s in again.jobs()] == [big]
+    assert again.status(big).state == "cancelled"
+    # a job whose process vanished without finishing is reported, not left 'running'
+    d = tmp_path / "jobs" / big
+    (d / "status.json").write_text(json.dumps({"state": "running", "pid": pid}))
+    assert again.status(big).state == "interrupted"
+
+
+def test_cli_app_rejects_bad_port_and_warns_on_exposure() -> None:
+    import importlib
+
+    from typer.testing import CliRunner
+
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+    from twistbeam.webapp.server import is_loopback
+
+    for m in COMMAND_MODULES:
+        importlib.import_module(m)
+    r = CliRunner().invoke(app, ["app", "--port", "70000"])
+    assert r.exit_code == 2 and "--port = 70000" in r.output and "rule" in r.output
+    assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.5")

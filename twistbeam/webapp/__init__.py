@@ -1,0 +1,23 @@
+"""The twistbeam web app (the paper's Flexsus GUI, Figure 16, as a local Dash + Plotly app).
+
+One package on top of the library: it calls `twistbeam.*` and nothing in the library imports
+it (only the CLI, `twistbeam app`). Modules, one job each:
+
+- `variables`: the design variables shown as sliders (from the design space) and parsing of
+  typed values into a `Design` (errors are the library's `DesignError` messages);
+- `engine`: the live evaluation on the shipped surrogate (design -> LumpedBeam -> Exudyn K&C
+  -> responses, deformed suspension at a chosen stroke), one reused multibody model;
+- `shapes`: 3-D geometry of the suspension (arms, beam, bushings, springs, wheels);
+- `figures`: Plotly figures (section, suspension, K&C curves, Pareto, verification);
+- `exports`: the downloadable files of the current design;
+- `jobs`: background jobs (optimisation, FE verification) in their own processes, persisted
+  under ``results/app/jobs``; `worker` is the process that runs one;
+- `layout`, `callbacks`: the Dash page and its callbacks; `server`: `create_app`, `serve`,
+  `snapshot`.
+"""
+
+from __future__ import annotations
+
+from twistbeam.webapp.server import create_app, serve, snapshot
+
+__all__ = ["create_app", "serve", "snapshot"]

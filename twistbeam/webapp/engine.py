@@ -1,0 +1,161 @@
+"""Live evaluation of one design for the app: beam model -> LumpedBeam -> Exudyn K&C.
+
+One `DesignEngine` per server holds the beam model (the shipped surrogate by default), the
+suspension template, the K&C settings and one `SuspensionModel` that is reused for every
+design (`SuspensionModel.update`, no rebuild), so a slider change costs one surrogate
+prediction (~2 ms) and three static solves (~25 ms). Dash serves callbacks from several
+threads; the Exudyn model is not thread-safe, so every solve holds the engine's lock.
+All values SI.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from twistbeam.design import DESIGN_SPACE, Design, DesignSpace
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.suspension.kc import (
+    KCSettings,
+    LateralResult,
+    StrokeResult,
+    lateral_force,
+    opposite_stroke,
+    responses_from,
+)
+from twistbeam.suspension.model import SIDES, SuspensionModel
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+
+BeamModel = Callable[[Design], LumpedBeam]
+
+
+def shipped_beam_model() -> tuple[BeamModel, str]:
+    """The shipped FE-trained surrogate's predict, with its name (raises SurrogateError)."""
+    from twistbeam.surrogate import load_shipped
+
+    sur = load_shipped()
+    return sur.predict, f"shipped surrogate ({sur.meta.get('samples', '?')} FE samples)"
+
+
+@dataclass
+class DesignResult:
+    """One evaluated design: its beam, opposite-stroke and lateral tests, scalar responses
+    (float fields of `Responses`, units in the names)."""
+
+    design: Design
+    beam: LumpedBeam
+    stroke: StrokeResult
+    lateral: LateralResult
+    responses: dict[str, float]
+
+
+@dataclass
+class PoseState:
+    """Solved pose of the suspension: per arm and per beam link the node position [m] and
+    rotation matrix (3, 3), and the node reference positions they move from [m]."""
+
+    stroke: float  # left wheel-centre stroke [m] (right: -stroke for roll, +stroke parallel)
+    mode: str
+    arm_pos: dict[str, np.ndarray]
+    arm_rot: dict[str, np.ndarray]
+    arm_ref: dict[str, np.ndarray]
+    link_pos: np.ndarray  # (n, 3)
+    link_rot: np.ndarray  # (n, 3, 3)
+    link_ref: np.ndarray  # (n, 3)
+
+
+class DesignEngine:
+    """Evaluates designs for the app (see the module docstring)."""
+
+    def __init__(self, beam_model: BeamModel | None = None, model_name: str | None = None,
+                 template: SuspensionTemplate | None = None,
+                 settings: KCSettings | None = None, space: DesignSpace = DESIGN_SPACE,
+                 cache_size: int = 64) -> None:
+        if beam_model is None:
+            beam_model, model_name = shipped_beam_model()
+        self.beam_model = beam_model
+        self.model_name = model_name or getattr(beam_model, "__name__", "custom beam model")
+        self.template = template or baseline_template()
+        self.settings = settings or KCSettings()
+        self.space = space
+        self._lock = threading.Lock()
+        self._model: SuspensionModel | None = None
+        self._cache: OrderedDict[tuple, DesignResult] = OrderedDict()
+        self._cache_size = cache_size
+        self.baseline = self.evaluate(space.baseline())
+
+    # -- evaluation --------------------------------------------------------------------------
+    def _use(self, beam: LumpedBeam) -> SuspensionModel:
+        if self._model is None:
+            self._model = SuspensionModel(self.template, beam,
+                                          contact_drop=self.settings.contact_drop)
+        else:
+            self._model.update(beam)
+        return self._model
+
+    def evaluate(self, design: Design) -> DesignResult:
+        """The design's beam, K&C tests and responses (cached per design)."""
+        key = tuple(design.key().values())
+        with self._lock:
+            hit = self._cache.get(key)
+            if hit is not None:
+                self._cache.move_to_end(key)
+                return hit
+            beam = self.beam_model(design)
+            model = self._use(beam)
+            stroke = opposite_stroke(model, self.settings)
+            lateral = lateral_force(model, self.settings)
+            r = responses_from(beam, stroke, lateral, self.settings).model_dump()
+            res = DesignResult(design, beam, stroke, lateral,
+                               {k: float(v) for k, v in r.items()
+                                if isinstance(v, float) and not isinstance(v, bool)})
+            self._cache[key] = res
+            if len(self._cache) > self._cache_size:
+                self._cache.popitem(last=False)
+            return res
+
+    def evaluate_beam(self, beam: LumpedBeam) -> tuple[StrokeResult, dict[str, float]]:
+        """K&C of a given beam (e.g. one identified from FE) in the same suspension."""
+        with self._lock:
+            model = self._use(beam)
+            stroke = opposite_stroke(model, self.settings)
+            lateral = lateral_force(model, self.settings)
+        r = responses_from(beam, stroke, lateral, self.settings).model_dump()
+        return stroke, {k: float(v) for k, v in r.items()
+                        if isinstance(v, float) and not isinstance(v, bool)}
+
+    def pose(self, result: DesignResult, stroke: float, mode: str = "opposite") -> PoseState:
+        """Solve the suspension with the design's beam at a wheel stroke [m] ('opposite':
+        left +s, right -s, i.e. roll; 'parallel': both +s) and read every body's pose."""
+        import exudyn as exu
+
+        if mode not in ("opposite", "parallel"):
+            raise ValueError(f"mode = {mode!r}: rule 'opposite or parallel'")
+        ovt = exu.OutputVariableType
+        with self._lock:
+            model = self._use(result.beam)
+            ramp = max(1, math.ceil(abs(stroke) / self.settings.stroke_step))
+            sign = -1.0 if mode == "opposite" else 1.0
+            model.solve((stroke, 0.0, 1), (sign * stroke, 0.0, 1), ramp=ramp,
+                        test=f"{mode} stroke {stroke * 1e3:.0f} mm")
+            mbs = model.mbs
+            arm_pos, arm_rot, arm_ref = {}, {}, {}
+            for name in SIDES:
+                node = model.arm_nodes[name]
+                arm_pos[name] = np.asarray(mbs.GetNodeOutput(node, ovt.Position))
+                arm_rot[name] = np.asarray(mbs.GetNodeOutput(node, ovt.RotationMatrix)
+                                           ).reshape(3, 3)
+                arm_ref[name] = np.asarray(self.template.sides[name].wheel_centre, float)
+            nodes = model.chain.nodes
+            link_pos = np.array([mbs.GetNodeOutput(n, ovt.Position) for n in nodes])
+            link_rot = np.array([np.reshape(mbs.GetNodeOutput(n, ovt.RotationMatrix), (3, 3))
+                                 for n in nodes])
+            origin = np.asarray(self.template.beam_origin, float)
+            # the link nodes sit where the model was first built (`update` moves no node)
+            link_ref = np.array([origin + np.asarray(lk.com) for lk in model._built_links])
+        return PoseState(stroke, mode, arm_pos, arm_rot, arm_ref, link_pos, link_rot, link_ref)

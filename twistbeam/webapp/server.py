@@ -1,0 +1,81 @@
+"""`create_app` builds the Dash app on a `DesignEngine` and a `JobStore`; `serve` runs it on
+a local address; `snapshot` renders the page to a PNG in the system Chromium."""
+
+from __future__ import annotations
+
+import ipaddress
+import logging
+import socket
+from pathlib import Path
+
+from dash import Dash
+
+from twistbeam.webapp.engine import BeamModel, DesignEngine
+from twistbeam.webapp.jobs import JobStore
+from twistbeam.webapp.layout import page
+from twistbeam.webapp.variables import variable_specs
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+
+
+def create_app(out_dir: Path = Path("results/app"), beam_model: BeamModel | None = None,
+               model_name: str | None = None) -> Dash:
+    """The app: design view on the beam model (default: the shipped surrogate), jobs kept in
+    ``out_dir/jobs``."""
+    from twistbeam.webapp.callbacks import register
+
+    engine = DesignEngine(beam_model, model_name)
+    store = JobStore(Path(out_dir) / "jobs")
+    specs = variable_specs(engine.space)
+    app = Dash(__name__, title="twistbeam", update_title=None,
+               suppress_callback_exceptions=False,
+               assets_folder=str(Path(__file__).with_name("assets")))
+    app.layout = page(specs, engine.model_name)
+    register(app, engine, specs, store)
+    app._twistbeam = {"engine": engine, "store": store}  # type: ignore[attr-defined]
+    return app
+
+
+def is_loopback(host: str) -> bool:
+    """True if `host` names only this machine (127.0.0.0/8, ::1, localhost)."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return int(s.getsockname()[1])
+
+
+def serve(app: Dash, host: str = "127.0.0.1", port: int = 8050) -> None:
+    """Run the app's (threaded, single-process) server until interrupted."""
+    logging.getLogger("werkzeug").setLevel(logging.WARNING)
+    app.run(host=host, port=port, debug=False, threaded=True)
+
+
+def snapshot(url: str, path: Path, width: int = 1500, height: int = 1250,
+             wait_for: str = "#responses-table") -> Path:
+    """Load `url` in the system Chromium (Playwright) and save a full-page PNG."""
+    from playwright.sync_api import sync_playwright
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            page_ = browser.new_page(viewport={"width": width, "height": height})
+            page_.goto(url)
+            page_.wait_for_selector(wait_for, timeout=60_000)
+            page_.wait_for_timeout(800)  # let plotly finish drawing the 3-D scene
+            page_.screenshot(path=str(path), full_page=True)
+        finally:
+            browser.close()
+    return path

@@ -1,0 +1,105 @@
+"""Tables of the app as Dash HTML: responses against the baseline, picks A/B/C, FE vs model.
+
+Rows are built from the responses' field names (units in the names, `Responses`), so new
+response fields (e.g. stresses) appear with their own name when no label is given here."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+from dash import html
+
+#: (field, label, unit) in display order; fields not listed follow under their own name
+RESPONSE_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("beam_mass_kg", "beam mass", "kg"),
+    ("bump_toe_deg", "bump toe (mean 0..+40 mm)", "deg"),
+    ("rebound_toe_deg", "rebound toe (mean -40..0 mm)", "deg"),
+    ("bump_camber_deg", "bump camber", "deg"),
+    ("rebound_camber_deg", "rebound camber", "deg"),
+    ("roll_stiffness_Nm_per_deg", "roll stiffness", "N m/deg"),
+    ("lateral_steer_deg_per_kN", "lateral compliance steer", "deg/kN"),
+    ("lateral_camber_deg_per_kN", "lateral compliance camber", "deg/kN"),
+    ("lateral_opposite_toe_deg_per_kN", "opposite lateral, toe", "deg/kN"),
+    ("lateral_opposite_camber_deg_per_kN", "opposite lateral, camber", "deg/kN"),
+    ("bump_toe_end_deg", "toe at +40 mm", "deg"),
+    ("rebound_toe_end_deg", "toe at -40 mm", "deg"),
+    ("bump_camber_end_deg", "camber at +40 mm", "deg"),
+    ("rebound_camber_end_deg", "camber at -40 mm", "deg"),
+)
+#: fields not shown (duplicates of the rows above)
+HIDDEN = {"bump_toe_mean_deg", "bump_camber_mean_deg", "rebound_toe_mean_deg",
+          "rebound_camber_mean_deg"}
+
+UNIT_SUFFIXES = (("_Nm_per_deg", "N m/deg"), ("_deg_per_kN", "deg/kN"), ("_deg", "deg"),
+                 ("_kg", "kg"), ("_MPa", "MPa"), ("_mm", "mm"), ("_N", "N"))
+
+
+def _unit(name: str) -> str:
+    return next((u for s, u in UNIT_SUFFIXES if name.endswith(s)), "")
+
+
+def fmt(v: float | None, nd: int = 4) -> str:
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v:.{nd}g}"
+
+
+def change(v: float, vb: float) -> tuple[str, str]:
+    """Absolute and relative change against the baseline, as text."""
+    d = v - vb
+    rel = f"{100.0 * d / abs(vb):+.1f} %" if abs(vb) > 1e-12 else "-"
+    return f"{d:+.3g}", rel
+
+
+def response_rows(resp: Mapping[str, float]) -> list[tuple[str, str, str]]:
+    rows = [r for r in RESPONSE_ROWS if r[0] in resp]
+    known = {r[0] for r in rows} | HIDDEN
+    rows += [(k, k, _unit(k)) for k in resp if k not in known]
+    return rows
+
+
+def responses_table(resp: Mapping[str, float], base: Mapping[str, float],
+                    table_id: str = "responses-table") -> html.Table:
+    """Design vs baseline with the change; a cell per value, ids for tests."""
+    head = html.Tr([html.Th(h) for h in ("response", "unit", "design", "baseline",
+                                          "change", "change %")])
+    body = []
+    for key, label, unit in response_rows(resp):
+        v, vb = resp[key], base.get(key, math.nan)
+        d, rel = change(v, vb) if math.isfinite(vb) else ("-", "-")
+        body.append(html.Tr([html.Td(label), html.Td(unit),
+                             html.Td(fmt(v), id=f"resp-{key}", className="num"),
+                             html.Td(fmt(vb), className="num"), html.Td(d, className="num"),
+                             html.Td(rel, className="num")]))
+    return html.Table([html.Thead(head), html.Tbody(body)], id=table_id, className="grid")
+
+
+def picks_table(rows: Sequence[Mapping], variables: Sequence[str]) -> html.Table:
+    """Baseline and picks A, B, C: mass, f2, their changes and the variables in mm."""
+    head = html.Tr([html.Th(h) for h in ("design", "meaning", "mass [kg]", "mass change",
+                                          "f2 [-]", "f2 change",
+                                          *(f"{n} [mm]" for n in variables))])
+    body = []
+    for r in rows:
+        body.append(html.Tr([
+            html.Td(r["design"]), html.Td(r.get("meaning", "")),
+            html.Td(fmt(r["f1_mass_kg"])), html.Td(f"{r['mass_change_pct']:+.1f} %"),
+            html.Td(fmt(r["f2_deviation"])), html.Td(f"{r['f2_change']:+.3f}"),
+            *(html.Td(f"{r[f'{n}_mm']:.2f}") for n in variables)]))
+    return html.Table([html.Thead(head), html.Tbody(body)], id="picks-table", className="grid")
+
+
+def compare_table(fe: Mapping[str, float], model: Mapping[str, float],
+                  model_name: str) -> html.Table:
+    """FE-identified beam vs the beam model, per response, with the model's error."""
+    head = html.Tr([html.Th(h) for h in ("response", "unit", "FE-identified", model_name,
+                                          "model - FE", "rel.")])
+    body = []
+    for key, label, unit in response_rows(fe):
+        a, b = fe[key], model.get(key, math.nan)
+        d, rel = change(b, a) if math.isfinite(b) else ("-", "-")
+        body.append(html.Tr([html.Td(label), html.Td(unit), html.Td(fmt(a), className="num"),
+                             html.Td(fmt(b), className="num"), html.Td(d, className="num"),
+                             html.Td(rel, className="num")]))
+    return html.Table([html.Thead(head), html.Tbody(body)], id="verify-table", className="grid")

@@ -1,0 +1,164 @@
+"""The process that runs one app job: ``python -m twistbeam.webapp.worker JOB_DIR``.
+
+Reads ``spec.json``, writes ``status.json`` (running -> done / failed), ``progress.json`` as it
+goes and ``result.json`` at the end (all atomic). A user-fixable problem (a bad case, an
+infeasible design, a failed FE analysis) ends the job as 'failed' with the library's one-line
+message; anything else as 'failed' with 'internal error' and the traceback in ``log.txt``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam.design import Design
+from twistbeam.errors import TwistbeamError
+from twistbeam.io import atomic_write_json
+from twistbeam.webapp.jobs import (
+    JobProgress,
+    JobSpec,
+    JobStatus,
+    JobStore,
+    OptimiseParams,
+    VerifyParams,
+)
+
+
+def _progress(d: Path, p: JobProgress) -> None:
+    atomic_write_json(d / "progress.json", p.model_dump(mode="json"))
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _eval_row(e) -> dict:
+    return {"u": [float(v) for v in e.u], "design_mm": e.design_mm, "f1": _finite(e.f1),
+            "f2": _finite(e.f2), "feasible": bool(e.feasible),
+            "responses": e.responses, "error": e.error}
+
+
+def run_optimise(d: Path, p: OptimiseParams) -> dict:
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.models import beam_model_factory, responses_factory_for
+    from twistbeam.optimise.pareto import non_dominated
+    from twistbeam.optimise.report import pick_table
+    from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+
+    study = load_case(p.case)
+    settings = OptimiseSettings(pop_size=p.pop_size, n_gen=p.n_gen, seed=p.seed, processes=1)
+    _progress(d, JobProgress(fraction=0.0, text=f"case '{study.name}': evaluating the baseline"))
+
+    def hook(gen: int, X: np.ndarray, F: np.ndarray, ok: np.ndarray) -> None:
+        front = non_dominated(F, ok).tolist()
+        pop = [{"u": X[i].tolist(), "f1": _finite(F[i, 0]), "f2": _finite(F[i, 1]),
+                "feasible": bool(ok[i])} for i in range(len(F))]
+        best = f"min mass {F[ok, 0].min():.3f} kg" if ok.any() else "no feasible design yet"
+        _progress(d, JobProgress(fraction=gen / p.n_gen, population=pop, front=front,
+                                 text=f"generation {gen} / {p.n_gen}: {best}"))
+
+    res = run_optimisation(study, beam_model_factory(p.beam_model),
+                           responses_factory_for(study.kc), settings, beam_model=p.beam_model,
+                           responses_model="kc", cache_file=d / "evaluations.jsonl",
+                           progress=False, ranges=False, on_generation=hook)
+    rows = pick_table(res)
+    for r in rows:
+        r["f1_mass_kg"], r["f2_deviation"] = _finite(r["f1_mass_kg"]), _finite(r["f2_deviation"])
+    return {
+        "case": res.case.name, "responses": list(res.case.names),
+        "settings": res.settings.model_dump(), "beam_model": res.beam_model,
+        "population": [_eval_row(e) for e in res.population],
+        "front": [int(i) for i in res.front], "picks": res.picks.as_dict(),
+        "baseline": _eval_row(res.baseline), "pick_table": rows,
+        "ga_time_s": res.ga_time_s, "n_evaluations": res.n_evaluations,
+        "n_failed": res.n_failed,
+    }
+
+
+def _identify_settings(level: str):
+    from twistbeam.fe import FESettings, MeshSpec
+    from twistbeam.lumped.identify import IdentifySettings
+
+    if level == "coarse":
+        fe = FESettings(mesh=MeshSpec(n_links=12, along_per_half_link=2, across_lower=2,
+                                      across_arc=1, across_upper=2))
+        return IdentifySettings(n=12, fe=fe.model_dump(mode="json"))
+    from twistbeam.surrogate import load_shipped
+
+    return IdentifySettings.model_validate(load_shipped().meta["identify_settings"])
+
+
+def _curves(stroke) -> dict:
+    w = stroke.wheels["left"]
+    return {"stroke_mm": (stroke.stroke * 1e3).tolist(),
+            "toe_deg": np.degrees(w.toe).tolist(), "camber_deg": np.degrees(w.camber).tolist(),
+            "spindle_x_mm": (w.spindle_x * 1e3).tolist(),
+            "roll_angle_deg": np.degrees(stroke.roll_angle()).tolist(),
+            "roll_moment_Nm": stroke.roll_moment().tolist()}
+
+
+def run_verify(d: Path, p: VerifyParams) -> dict:
+    from twistbeam.fe import run_virtual_tests
+    from twistbeam.lumped.identify import REQUIRED_TESTS, build_lumped_beam, fe_settings_for
+    from twistbeam.optimise.models import beam_model_factory
+    from twistbeam.webapp.engine import DesignEngine
+
+    design = Design(*p.design_m)
+    ident = _identify_settings(p.fe_level)
+    fe = fe_settings_for(ident)
+    steps = len(REQUIRED_TESTS) + 2
+    results = {}
+    for i, test in enumerate(REQUIRED_TESTS):
+        _progress(d, JobProgress(fraction=i / steps, text=f"FE virtual test {test} "
+                                 f"({i + 1} of {len(REQUIRED_TESTS)}, {p.fe_level} mesh)"))
+        results.update(run_virtual_tests(design, fe, tests=[test], processes=1))
+    _progress(d, JobProgress(fraction=len(REQUIRED_TESTS) / steps,
+                             text="identifying the lumped model from the FE results"))
+    fe_beam = build_lumped_beam(design, results, ident)
+    fe_beam.save(d / "beam_fe.json")
+    _progress(d, JobProgress(fraction=(steps - 1) / steps, text="K&C tests of both beams"))
+    engine = DesignEngine(beam_model_factory(p.beam_model)(), p.beam_model)
+    model_res = engine.evaluate(design)
+    fe_stroke, fe_resp = engine.evaluate_beam(fe_beam)
+    return {"design_mm": design.as_mm(), "fe_level": p.fe_level,
+            "identify_settings": ident.model_dump(mode="json"),
+            "beam_model": p.beam_model,
+            "model": {"curves": _curves(model_res.stroke), "responses": model_res.responses},
+            "fe": {"curves": _curves(fe_stroke), "responses": fe_resp,
+                   "beam_file": "beam_fe.json"}}
+
+
+def main(argv: list[str]) -> int:
+    d = Path(argv[0])
+    spec = JobSpec.model_validate_json((d / "spec.json").read_text())
+    import os
+
+    JobStore._write_status(d, JobStatus(state="running", pid=os.getpid()))
+    try:
+        if spec.kind == "optimise" and spec.optimise is not None:
+            result = run_optimise(d, spec.optimise)
+        elif spec.kind == "verify" and spec.verify is not None:
+            result = run_verify(d, spec.verify)
+        else:
+            raise TwistbeamError(f"job kind = {spec.kind!r} without its parameters")
+    except TwistbeamError as e:
+        JobStore._write_status(d, JobStatus(state="failed", pid=os.getpid(), message=str(e)))
+        return 2
+    except Exception as e:  # not a user error: keep the traceback in the log, say so
+        traceback.print_exc()
+        JobStore._write_status(d, JobStatus(state="failed", pid=os.getpid(),
+                                            message=f"internal error: {type(e).__name__}: {e} "
+                                            f"(traceback in {d / 'log.txt'})"))
+        return 1
+    atomic_write_json(d / "result.json", result)
+    _progress(d, JobProgress(fraction=1.0, text="done"))
+    JobStore._write_status(d, JobStatus(state="done", pid=os.getpid(), message="finished"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
