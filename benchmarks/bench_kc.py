@@ -1,6 +1,6 @@
 """K&C speed: one design evaluation of the baseline lumped model (opposite stroke on the 41-point
 grid + the lateral-force test, same and opposite), build and solve timed separately, and with
-model reuse (`SuspensionModel.update`). Goal (DESIGN.md 7 / issue 5): <= 20 ms per evaluation
+model reuse (`SuspensionModel.update`). Goal (docs/suspension.md): <= 20 ms per evaluation
 on one core. Beams (n = 24): the beam-theory baseline of tests/beam_theory.py with a linear
 twist spring as 'eq1' and as a 5-point 'table', and twistbeam.lumped.theory's Wagner beam
 (13-point table)."""

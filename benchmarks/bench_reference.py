@@ -6,8 +6,8 @@ Mesh: the coarse study mesh (12 x 8 shells around) and a 5 mm grid by default, s
 benchmark takes ~1 min; `run(coarse=False)` uses the default mesh. The lumped model is kc's
 SuspensionModel with kc's test functions (the production fast path), timed with its build and,
 separately, with the built model reused (`update`). Offline steps (virtual tests +
-identification, Craig-Bampton reduction) are reported, not included. Goals (issue 6): lumped
->= 5x faster than the flexible body, >= 500x faster than the full FE.
+identification, Craig-Bampton reduction) are reported, not included. Goals (docs/validation.md):
+lumped >= 5x faster than the flexible body, >= 500x faster than the full FE.
 """
 
 from __future__ import annotations

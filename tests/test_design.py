@@ -63,7 +63,8 @@ def test_normalised_round_trip() -> None:
 
 
 def test_every_box_corner_is_feasible() -> None:
-    # The DESIGN.md bounds never put the arc past a leg: R_max / tan 45 = 30 < 60 - margin.
+    # The design box (docs/conventions.md §3) never puts the arc past a leg:
+    # R_max / tan 45 = 30 < 60 - margin.
     for bits in np.ndindex(2, 2, 2, 2):
         DESIGN_SPACE.from_normalised(2 * np.array(bits) - 1.0)
 

@@ -255,7 +255,8 @@ def test_evaluate_responses_fields(kc):
 
 @mbs
 def test_integral_means_converged_on_2mm_grid(kc):
-    """DESIGN.md 6: the 2 mm grid's trapezoidal means agree with a 0.5 mm grid within 1e-4 deg."""
+    """docs/conventions.md §6: the 2 mm grid's trapezoidal means agree with a 0.5 mm grid
+    within 1e-4 deg."""
     m = _model(beam_theory_beam())
     a = kc.opposite_stroke(m, kc.KCSettings()).kinematic_metrics()
     b = kc.opposite_stroke(m, kc.KCSettings(stroke_step=0.0005)).kinematic_metrics()

@@ -1,4 +1,4 @@
-"""Identification of the lumped-compliance linkage model (issue 4).
+"""Identification of the lumped-compliance linkage model (docs/lumped.md).
 
 Closed-form tests use beam-theory virtual tests (`twistbeam.lumped.synthetic`): Wagner's
 large-twist law and the Euler-Bernoulli cantilever, where the right answer is known. Real FE

@@ -1,4 +1,7 @@
-"""Reference models of issue 6: full-suspension FE, Craig-Bampton flexible body, the study."""
+"""Reference models: full-suspension FE, Craig-Bampton flexible body, the study.
+
+See docs/validation.md.
+"""
 
 from __future__ import annotations
 

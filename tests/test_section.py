@@ -1,4 +1,4 @@
-"""Cross-section properties vs thin-walled closed forms (DESIGN.md section 3)."""
+"""Cross-section properties vs thin-walled closed forms (docs/conventions.md §3)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def baseline() -> Section:
 
 
 def test_baseline_figures(baseline: Section) -> None:
-    """The DESIGN.md baseline, measured independently when the project was planned."""
+    """The baseline of docs/conventions.md §3, measured independently (coarser mesh)."""
     p = baseline.properties
     assert p.area * 1e6 == pytest.approx(887.8, abs=0.1)
     assert p.mass_per_length * 1.2 == pytest.approx(8.36, abs=0.01)

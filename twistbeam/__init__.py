@@ -1,6 +1,6 @@
 """twistbeam: torsion-beam rear suspension design with a lumped-compliance linkage model.
 
-Pipeline (DESIGN.md section 1): Design -> Section -> BeamMesh -> virtual tests (nonlinear shell
+Pipeline (docs/conventions.md §1): Design -> Section -> BeamMesh -> virtual tests (nonlinear shell
 FE) -> identification -> LumpedBeam -> suspension (multibody) -> K&C tests -> surrogate ->
 optimiser. Units are SI inside the code.
 """

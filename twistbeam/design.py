@@ -40,7 +40,7 @@ class DesignError(InputError):
 class Template:
     """Fixed (non-design) parameters of the section and beam.
 
-    included_angle: angle between the two legs [rad] (DESIGN.md: 90 deg).
+    included_angle: angle between the two legs [rad] (docs/conventions.md §3: 90 deg).
     length: beam length along y [m].
     min_straight: margin by which each leg must be longer than the arc's tangent length [m],
         so that every leg keeps a straight part that can be meshed.
@@ -98,7 +98,7 @@ class Design:
 
 
 def check_feasible(d: Design, template: Template | None = None) -> None:
-    """Raise `DesignError` naming the first violated geometric rule (DESIGN.md section 3)."""
+    """Raise `DesignError` naming the first violated geometric rule (docs/conventions.md §3)."""
     template = template or Template()
     for name in VARIABLES:
         value = getattr(d, name)
@@ -134,7 +134,7 @@ class Bounds:
 
 @dataclass(frozen=True)
 class DesignSpace:
-    """Box bounds of the design variables (DESIGN.md section 3) and the [-1, 1] mapping."""
+    """Box bounds of the design variables (docs/conventions.md §3) and the [-1, 1] mapping."""
 
     L_upper: Bounds = Bounds(60 * MM, 110 * MM)
     L_lower: Bounds = Bounds(60 * MM, 110 * MM)
@@ -214,7 +214,7 @@ class DesignFile(BaseModel):
     T: float
     R: float
     enforce_bounds: bool = Field(
-        True, description="Reject designs outside the design space (DESIGN.md section 3)."
+        True, description="Reject designs outside the design space (docs/conventions.md §3)."
     )
     name: str | None = None
 

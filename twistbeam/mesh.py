@@ -1,7 +1,7 @@
 """Structured quadrilateral shell mesh of the beam's midline surface.
 
 Beam coordinates: x forward, y along the beam, z up; origin on the virtual-apex line at the
-beam's mid-length (the vehicle places this line, DESIGN.md section 4). The mesh is the
+beam's mid-length (the vehicle places this line, docs/conventions.md §4). The mesh is the
 section midline swept along y. Node rows along y include every *station*: the boundaries and
 the mid-planes of the n links, y_k = -L/2 + k L / (2 n), k = 0 .. 2n. Even k are link
 boundaries (hinges), odd k are link mid-planes.
@@ -31,7 +31,7 @@ class MeshSettings:
     along_per_half_link: element rows between two consecutive stations (>= 1).
     across_lower, across_arc, across_upper: elements across the lower straight leg, the
         apex arc and the upper straight leg (>= 1 each).
-    Defaults: 48 elements along 1.2 m (enough per DESIGN.md section 7) and 24 across
+    Defaults: 48 elements along 1.2 m (enough per docs/conventions.md §7) and 24 across
     (9-6-9), chosen by the FE convergence study (docs/fe.md): against 96 x 24 elements the
     baseline's 20 deg twist moment is +0.04 % (6-4-6: +0.28 %), the Mz tip rotation -0.07 %
     (6-4-6: +0.49 %), the linear twist stiffness +0.03 % (6-4-6: +0.32 %).

@@ -1,6 +1,6 @@
 """The open-V torsion-beam cross-section: midline geometry and section properties.
 
-Section coordinates (DESIGN.md section 3): x forward, z up, origin at the virtual apex (the
+Section coordinates (docs/conventions.md §3): x forward, z up, origin at the virtual apex (the
 intersection of the two legs' midlines). The V opens forward (+x); the upper leg rises at
 +half_angle, the lower leg falls at -half_angle, and a circular arc of midline radius R,
 tangent to both legs, rounds the apex. Wall thickness T is constant.

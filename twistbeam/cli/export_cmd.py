@@ -20,7 +20,7 @@ def export_adm(
     origin_mm: str = typer.Option(
         "150,0,0", "--origin-mm",
         help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
-        "[mm]; default: the DESIGN.md baseline vehicle"),
+        "[mm]; default: the baseline vehicle of docs/conventions.md §4"),
 ) -> None:
     """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
     from pydantic import ValidationError

@@ -85,7 +85,7 @@ def validate_lumped(
             raw = json.loads(fe_settings.read_text())
             raw.setdefault("mesh", {})["n_links"] = n
             fe = type(fe).model_validate(raw)
-        # keep >= 48 element rows along the beam for every n (DESIGN.md section 7)
+        # keep >= 48 element rows along the beam for every n (docs/conventions.md §7)
         mesh = fe.mesh.model_copy(update={"along_per_half_link": max(
             fe.mesh.along_per_half_link, math.ceil(24 / n))})
         fe = fe.model_copy(update={"mesh": mesh})

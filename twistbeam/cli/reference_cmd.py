@@ -1,4 +1,7 @@
-"""`twistbeam validate suspension`: lumped vs flexible body vs full nonlinear FE (issue 6)."""
+"""`twistbeam validate suspension`: lumped vs flexible body vs full nonlinear FE.
+
+See docs/validation.md.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate` (issue 8)."""
+"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate` (docs/surrogate.md)."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 Model: the same midline mesh extruded +-T/2 along the section normal into one layer of
 20-node bricks with reduced integration (C3D20R) through the thickness; each end face tied
-by `*RIGID BODY` to a reference node on the shear-centre axis (DESIGN.md section 7: shells
+by `*RIGID BODY` to a reference node on the shear-centre axis (docs/conventions.md §7: shells
 with *RIGID BODY diverge under NLGEOM, S4R is far too stiff in torsion). The low-y end is
 fixed, the high-y rotation node turns about y to the target twist in `steps` increments,
 other DOFs per end condition. The moment is the reaction on the rotation node.

@@ -6,7 +6,7 @@ node index + 1; element tag = quad index + 1.
 
 End ties (ties.py): every node of a tied end ring is joined to the end's reference node, which
 sits on the shear-centre axis, by a stiff elastic beam "spoke" with a corotational geometric
-transformation. Unlike OpenSees' `rigidLink` (small rotation only, DESIGN.md section 7) this
+transformation. Unlike OpenSees' `rigidLink` (small rotation only, docs/conventions.md §7) this
 stays rigid under large rotation. Constraint handler 'Plain' (no multi-point constraints).
 
 OpenSees keeps global state, so one process builds one model at a time (`ops.wipe()` first).

@@ -1,6 +1,6 @@
 """Typed results of one nonlinear FE virtual test, and their storage (JSON + NPZ).
 
-A `VirtualTestResult` holds the raw curves of one virtual test (DESIGN.md section 5) at every
+A `VirtualTestResult` holds the raw curves of one virtual test (docs/conventions.md §5) at every
 converged load step, with the settings and code version that produced it. It is the only
 thing the identification stage reads from the FE.
 

@@ -1,6 +1,6 @@
 """Best-fit rigid motion of a station ring (Kabsch / orthogonal Procrustes) and its residual.
 
-The section rotation at a station (DESIGN.md section 5) is the rotation R and translation t
+The section rotation at a station (docs/conventions.md §5) is the rotation R and translation t
 minimising sum_i |R (X_i - c0) + c - x_i|^2 over the ring's nodes, X_i initial and x_i current
 positions, c0 and c their centroids. It is a property of the ring's deformed shape, not of any
 single node's rotation DOF. The RMS distance of the nodes from the fitted rigid motion measures

@@ -4,7 +4,7 @@ Each node of an end ring is joined to the reference node by an `elasticBeamColum
 'Corotational' geometric transformation (a 'Linear' one for the linear run). A spoke couples
 all six DOFs of its ring node to the reference node like a rigid arm, and its corotational
 formulation keeps that true for large rotations, which OpenSees' `rigidLink` does not
-(DESIGN.md section 7: -6.5 % torque at 20 deg). Spokes lie in the end plane y = const, so the
+(docs/conventions.md §7: -6.5 % torque at 20 deg). Spokes lie in the end plane y = const, so the
 beam y axis is never parallel to a spoke and serves as every spoke's vecxz.
 
 The spoke section is a 20 mm square of E = tie_stiffness x E_steel: stiff enough that the tie

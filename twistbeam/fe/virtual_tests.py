@@ -1,4 +1,4 @@
-"""The five virtual tests (DESIGN.md section 5) and the load-stepping driver.
+"""The five virtual tests (docs/conventions.md §5) and the load-stepping driver.
 
 - 'twist': whole beam; the low-y reference node is fixed in all six DOFs, the high-y one turns
   about y under displacement control (DisplacementControl on its ry DOF with a unit reference

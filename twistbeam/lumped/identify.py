@@ -271,7 +271,7 @@ def fe_settings_for(s: IdentifySettings):
     from twistbeam.fe import FESettings, MeshSpec
 
     if s.fe is None:
-        # keep >= 48 element rows along the beam for every n (DESIGN.md section 7), as
+        # keep >= 48 element rows along the beam for every n (docs/conventions.md §7), as
         # `twistbeam validate lumped` does
         return FESettings(mesh=MeshSpec(n_links=s.n,
                                         along_per_half_link=max(1, -(-24 // s.n))))

@@ -1,4 +1,4 @@
-"""The lumped chain alone in Exudyn, loaded like each FE virtual test (DESIGN.md section 5).
+"""The lumped chain alone in Exudyn, loaded like each FE virtual test (docs/conventions.md §5).
 
 Twist (`chain_twist`): the whole chain; each end link is held at its reference point, the
 point of the hinge axis in the end plane y = -L/2 or +L/2 (x, z of the nearest hinge), as the

@@ -9,12 +9,12 @@ response, computed with the same beam model as the run). The weight of each term
 
 is ``weight`` if the file gives one, else w_i = 1 / max(|target_i|, floor_i), so that every term
 is a relative deviation and a near-zero target cannot blow its weight up. Default floors
-(DESIGN.md section 6), chosen by the response's kind:
+(docs/conventions.md §6), chosen by the response's kind:
 
     toe 0.1 deg, camber 0.5 deg, roll stiffness 10 N m/deg, compliance (per kN) 0.02 deg/kN.
 
-(DESIGN.md names the 0.02 deg/kN floor for compliance steer; the same floor is used for lateral
-compliance camber, the other per-kN response.) Shipped cases live in
+(docs/conventions.md §6 names the 0.02 deg/kN floor for compliance steer; the same floor is
+used for lateral compliance camber, the other per-kN response.) Shipped cases live in
 ``twistbeam/data/cases/``: ``paper``, ``paper-end`` (the same targets on the values at
 +-40 mm instead of the integral means) and ``lightweight`` (the default).
 """
@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from twistbeam.design import DesignError
 
-# The response names of the K&C contract (DESIGN.md / HELPERS.md interface of branch kc), with
+# The response names of the K&C stage (`twistbeam.suspension.kc.Responses`), with
 # their unit. `twistbeam.suspension.kc.Responses` may offer more float fields; those are accepted
 # too when that module is importable.
 CONTRACT_RESPONSES: dict[str, str] = {
@@ -46,7 +46,7 @@ CONTRACT_RESPONSES: dict[str, str] = {
     "lateral_camber_deg_per_kN": "deg/kN",
 }
 
-# Default floors by kind of response, in the response's unit (DESIGN.md section 6).
+# Default floors by kind of response, in the response's unit (docs/conventions.md §6).
 DEFAULT_FLOORS: dict[str, float] = {
     "toe": 0.1,  # deg
     "camber": 0.5,  # deg

@@ -10,7 +10,7 @@ turns raw evaluations into objectives. Raw evaluations are cached by the design 
 appended to a JSONL file when given), so an interrupted run resumes by replaying the cache:
 a seeded NSGA-II asks for the same designs again.
 
-Infeasible geometry: every design inside the DESIGN.md box is geometrically feasible
+Infeasible geometry: every design inside the design box (docs/conventions.md §3) is feasible
 (`box_is_feasible` proves it on the binding corners), but if a design is infeasible or its
 evaluation fails (model error, solver failure), it is not dropped silently: it gets the
 constraint value g = 1 > 0 (pymoo treats g <= 0 as feasible; NSGA-II's constrained
@@ -81,7 +81,7 @@ def design_of(u: Sequence[float], space: DesignSpace = DESIGN_SPACE) -> Design:
 
 
 def box_is_feasible(space: DesignSpace = DESIGN_SPACE, template: Template | None = None) -> bool:
-    """True if every design in the box satisfies the geometric rules of DESIGN.md section 3.
+    """True if every design in the box satisfies the geometric rules of docs/conventions.md §3.
 
     The rules are 'T < R' and 'R / tan(half angle) + margin <= each leg'; both are monotone in
     each variable, so the binding designs are the corners (max T, min R) and (max R, min legs).

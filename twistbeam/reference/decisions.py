@@ -1,4 +1,4 @@
-"""The open modelling choices settled against the full-suspension FE (issue 6, decisions).
+"""The open modelling choices settled against the full-suspension FE (docs/decisions.md).
 
 For one design and one full-FE truth (`study.run_study`'s 'full_fe' results), identify lumped
 beams that differ in one choice at a time from the base `IdentifySettings`, run each in kc's

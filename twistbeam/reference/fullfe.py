@@ -9,12 +9,12 @@ tied to reference nodes on the shear-centre axis by stiff corotational spokes,
 that translation.
 
 Per side, the trailing arm, spindle and beam-end weld form one rigid body: a star of very stiff
-corotational elastic beams (exact under large rotation, unlike OpenSees `rigidLink`, DESIGN.md
-section 7) from the spindle mount to the pivot, the wheel centre, the spring seat, the beam's
-end reference node and the contact patch (`contact_drop` below the wheel centre). Alternative
-beam ('beam_elements'): a chain of corotational elasticBeamColumn elements with the section's
-EA, principal EI and GJ on the shear-centre axis -- beam-theory physics (no Wagner stiffening,
-no warping restraint) in the same suspension, a check of the assembly.
+corotational elastic beams (exact under large rotation, unlike OpenSees `rigidLink`,
+docs/conventions.md §7) from the spindle mount to the pivot, the wheel centre, the spring seat,
+the beam's end reference node and the contact patch (`contact_drop` below the wheel centre).
+Alternative beam ('beam_elements'): a chain of corotational elasticBeamColumn elements with the
+section's EA, principal EI and GJ on the shear-centre axis -- beam-theory physics (no Wagner
+stiffening, no warping restraint) in the same suspension, a check of the assembly.
 
 Pivot bushings: zeroLength from a fixed ground node, six uncoupled springs in the template's
 bushing frame (`-orient` local x = bushing axis, local y). zeroLength's frame is set once and
@@ -258,7 +258,7 @@ class FullSuspensionFE:
 
         ops.wipeAnalysis()
         # non-zero sp values need Transformation ('Plain' silently assumes them zero); the
-        # spokes are elements, so there is no partly fixed MP master (DESIGN.md section 7)
+        # spokes are elements, so there is no partly fixed MP master (docs/conventions.md §7)
         ops.constraints("Transformation")
         ops.numberer("RCM")
         ops.system("UmfPack")

@@ -6,7 +6,7 @@
 - `latin_hypercube(n, seed)`: n seeded Latin-hypercube designs in [-1, 1]^4 (held-out test set).
 - `designs_from_normalised(u)`: physical `Design`s, each checked for feasibility and bounds.
 
-Feasibility over the box: the geometric rules of DESIGN.md section 3 are linear in the variables
+Feasibility over the box: the geometric rules of docs/conventions.md §3 are linear in the variables
 (L - R/tan(45 deg) >= 5 mm, T < R), and every corner of the box satisfies them (worst corner:
 L = 60 mm against R = 30 mm + 5 mm; T = 7 mm < R = 10 mm), so the whole box is feasible and every
 DOE point is too. The rules are checked anyway for every point: a point that violates one (a

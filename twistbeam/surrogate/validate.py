@@ -10,7 +10,7 @@ the one identified for that design:
    camber(s) [deg] and spindle x(s) [mm] of the left wheel with both beams, RMSE of the
    difference over the stroke grid (the paper's Table 1: 0.0084, 0.0174, 0.0089, presumably deg,
    deg and mm -- the units of its Figure 12), and the error of every case-study response
-   relative to max(|response|, floor) (DESIGN.md section 6).
+   relative to max(|response|, floor) (docs/conventions.md §6).
 
 The report (markdown + PNG) also compares interpolation options (normalisation, kernel, twist
 representation, link mass properties) on the same cases, so every default is backed by numbers.
@@ -37,7 +37,7 @@ from twistbeam.surrogate.model import (
 )
 
 PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
-#: DESIGN.md section 6 floors; lateral camber compliance takes the compliance-steer floor.
+#: docs/conventions.md §6 floors; lateral camber compliance takes the compliance-steer floor.
 FLOORS = {"bump_toe_deg": 0.1, "rebound_toe_deg": 0.1, "bump_camber_deg": 0.5,
           "rebound_camber_deg": 0.5, "roll_stiffness_Nm_per_deg": 10.0,
           "lateral_steer_deg_per_kN": 0.02, "lateral_camber_deg_per_kN": 0.02}
@@ -61,7 +61,7 @@ class KCBackend:
 
 
 def suspension_backend() -> KCBackend:
-    """The project's K&C tests (`twistbeam.suspension`, issue 5) in the baseline template:
+    """The project's K&C tests (`twistbeam.suspension`, docs/suspension.md), baseline template:
     opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
     result can depend on the order of the cases (at kc a3daf40 reusing one model via
     `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed

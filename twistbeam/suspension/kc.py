@@ -1,6 +1,6 @@
-"""K&C tests on the SuspensionModel and the metrics derived from them (DESIGN.md section 6).
+"""K&C tests on the SuspensionModel and the metrics derived from them (docs/conventions.md §6).
 
-Signs (DESIGN.md section 2): toe + = toe-in; camber + = top of the wheel outward; both from
+Signs (docs/conventions.md §2): toe + = toe-in; camber + = top of the wheel outward; both from
 the wheel's spin axis relative to the design position. Stroke s: wheel-centre z, + up. Spindle
 x: wheel-centre x displacement, + forward. Wheel-centre force: the driver's vertical force on
 the wheel centre, + up.

@@ -13,7 +13,7 @@ are welded to the arms (ObjectJointGeneric, all six axes). Elements:
 - lateral loads: a fixed-direction force at the contact patch (a point fixed to the wheel,
   `contact_drop` below the wheel centre at design position).
 No gravity. One SolveStatic per test: every grid point is a load step (optionally with
-substeps), recorded by sensors. Fast settings (DESIGN.md section 7): Rxyz nodes, EigenSparse,
+substeps), recorded by sensors. Fast settings (docs/conventions.md §7): Rxyz nodes, EigenSparse,
 modified Newton.
 
 Reuse: `update(beam)` sets new hinge springs and hinge points in the built model when n and

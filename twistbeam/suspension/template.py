@@ -1,5 +1,5 @@
 """SuspensionTemplate: the hardpoints, bushings, coil springs and beam placement of a twist-beam
-rear suspension (DESIGN.md section 4 is the shipped baseline,
+rear suspension (docs/conventions.md §4 is the shipped baseline,
 `twistbeam/data/baseline_suspension.json`).
 
 Vehicle axes ISO 8855 (x forward, y left, z up), origin midway between the wheel centres.
@@ -326,6 +326,6 @@ def load_template(path: str | Path) -> SuspensionTemplate:
 
 
 def baseline_template() -> SuspensionTemplate:
-    """The shipped baseline vehicle (DESIGN.md section 4)."""
+    """The shipped baseline vehicle (docs/conventions.md §4)."""
     return load_template(Path(__file__).resolve().parent.parent / "data" /
                          "baseline_suspension.json")
