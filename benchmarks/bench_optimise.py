@@ -43,10 +43,7 @@ def run() -> dict[str, object]:
 
     case = load_case("lightweight")
     responses_factory = responses_factory_for(case.kc)  # the case's K&C settings, as `run`
-    try:
-        responses_fn = responses_factory()
-    except ModelUnavailableError as e:
-        return {"skipped": f"no K&C responses model: {e}"}
+    responses_fn = responses_factory()
     try:
         beam_fn, factory, name = surrogate_beam_model(), surrogate_beam_model, "surrogate"
     except ModelUnavailableError:
@@ -59,7 +56,7 @@ def run() -> dict[str, object]:
     return {
         "beam_model": name,
         "case": "lightweight",
-        "kc_settings": dict(case.kc),
+        "kc_settings": case.kc_overrides,
         "population_x_generations": "50 x 50",
         "processes": 2,
         "cores_on_machine": os.cpu_count(),

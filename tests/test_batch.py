@@ -142,7 +142,6 @@ def test_cli_reports_bad_input_before_computing(tmp_path):
 
 @pytest.mark.mbs
 def test_cli_evaluate_real_pipeline_round_trip(tmp_path):
-    pytest.importorskip("twistbeam.suspension.kc")
     from typer.testing import CliRunner
 
     from twistbeam.cli import COMMAND_MODULES

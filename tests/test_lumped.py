@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from twistbeam.design import DESIGN_SPACE, Design
+from twistbeam.fe.runner import run_virtual_tests
 from twistbeam.lumped import (
     IdentifySettings,
     LumpedBeam,
@@ -343,13 +344,12 @@ FE_NS = (12, 24, 48)
 
 @pytest.fixture(scope="module")
 def fe48(base, tmp_path_factory):
-    fe = pytest.importorskip("twistbeam.fe.runner", reason="FE branch not merged yet")
     from twistbeam.fe import FESettings, MeshSpec
     from twistbeam.lumped.restation import restation_all
 
     d, _ = base
     s = FESettings(mesh=MeshSpec(n_links=48, across_lower=3, across_arc=2, across_upper=3))
-    res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe"), processes=2)
+    res = run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe"), processes=2)
     out = {}
     for n in FE_NS:
         rn = restation_all(res, n)
@@ -466,7 +466,6 @@ def test_fe_chain_converges_with_n(fe48):
 def test_fe_asymmetric_section_both_twist_branches(tmp_path_factory):
     """L_upper != L_lower: both twist branches are solved, their angles and moments differ;
     folding per branch and averaging at equal angle gives an odd spring within 1 % of both."""
-    fe = pytest.importorskip("twistbeam.fe.runner", reason="FE branch not merged yet")
     from twistbeam.fe import FESettings, MeshSpec
     from twistbeam.lumped.hinge_loads import loaded_steps
     from twistbeam.lumped.hinges import end_to_end
@@ -474,7 +473,7 @@ def test_fe_asymmetric_section_both_twist_branches(tmp_path_factory):
     d = Design.from_mm(60.0, 110.0, 4.0, 30.0)
     s = FESettings(mesh=MeshSpec(n_links=12, along_per_half_link=2, across_lower=2,
                                  across_arc=1, across_upper=2))
-    res = fe.run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe_asym"), processes=2)
+    res = run_virtual_tests(d, s, cache_dir=tmp_path_factory.mktemp("fe_asym"), processes=2)
     r = res["twist"]
     assert "negative_branch" not in r.info            # solved, not mirrored
     beam = build_lumped_beam(d, res, IdentifySettings(n=12))

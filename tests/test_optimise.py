@@ -37,6 +37,7 @@ from twistbeam.optimise.problem import (
     score,
 )
 from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+from twistbeam.suspension.kc import KCSettings
 
 SMALL = OptimiseSettings(pop_size=12, n_gen=6, seed=3, processes=1)
 
@@ -236,18 +237,8 @@ def test_pool_rejects_bad_process_count():
         EvaluationPool(closed_form_beam_factory, standin_responses_factory, processes=0)
 
 
-# -- the real pipeline (when the K&C model is present) ---------------------------------------
-def _kc_available() -> bool:
-    try:
-        from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
+# -- the real pipeline ------------------------------------------------------------------------
 @pytest.mark.mbs
-@pytest.mark.skipif(not _kc_available(), reason="twistbeam.suspension.evaluate_responses "
-                    "not merged yet")
 def test_real_pipeline_theory_beam_baseline_meets_its_own_targets():
     from twistbeam.optimise.models import kc_responses, theory_beam_model
 
@@ -291,11 +282,13 @@ def test_verification_reports_model_minus_reference_errors(tmp_path):
 
 def test_case_kc_settings_validated_and_passed_on():
     c = load_case("paper-end")
-    assert c.kc == {"metric": "end"}
-    with pytest.raises(CaseError, match=r"kc\.metric = 'middle'"):
+    assert c.kc_overrides == {"metric": "end"}
+    assert isinstance(c.kc, KCSettings) and c.kc.metric == "end"
+    with pytest.raises(CaseError, match=r"kc\.metric.*'middle'"):
         parse_case({"name": "x", "kc": {"metric": "middle"},
                     "responses": [{"name": "bump_toe_deg", "target": 1.0}]})
     from twistbeam.optimise.models import kc_responses, responses_factory_for
 
-    assert responses_factory_for({}) is kc_responses
-    assert responses_factory_for({"metric": "end"})().settings.metric == "end"
+    assert responses_factory_for(None) is kc_responses
+    assert responses_factory_for(KCSettings()) is kc_responses
+    assert responses_factory_for(KCSettings(metric="end"))().settings.metric == "end"

@@ -49,7 +49,6 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.models import (
         ModelUnavailableError,
         beam_model_factory,
-        kc_responses,
         kc_stroke_curves,
         responses_factory_for,
     )
@@ -59,7 +58,6 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 
     study = load_case(case)  # validated before any computation
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
-    kc_responses()  # fails now, clearly, if the K&C model is missing
     factory = beam_model_factory(beam_model)
     try:
         beam_fn = factory()
@@ -81,7 +79,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     responses = responses_factory_for(study.kc)
     res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
                            responses_model="kc (Exudyn K&C, evaluate_responses"
-                           + (f", settings {study.kc})" if study.kc else ")"),
+                           + (f", settings {study.kc_overrides})" if study.kc_overrides else ")"),
                            cache_file=cache, progress=True)
     verification = None
     if verify:
@@ -153,15 +151,14 @@ def evaluate(
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
     from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
+    from twistbeam.optimise.models import beam_model_factory, responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
     designs = load_batch(input)
     check_output_path(output)
     study = load_case(case) if case else None
-    kc_responses()
     factory = beam_model_factory(beam_model)
-    responses = responses_factory_for(study.kc if study else {})
+    responses = responses_factory_for(study.kc if study else None)
     with EvaluationPool(factory, responses, processes) as pool:
         resolved = None
         if study is not None:

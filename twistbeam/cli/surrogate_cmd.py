@@ -39,11 +39,8 @@ def _identify_settings(identify: str, settings_file: Path | None):
         if settings_file is not None:
             raise UserError("--identify-settings applies to --identify fe / synthetic only")
         return None
-    try:
-        from twistbeam.lumped.identify import IdentifySettings
-    except ImportError as e:
-        raise UserError(f"--identify {identify} needs twistbeam.lumped.identify (issue 4): {e}"
-                        ) from None
+    from twistbeam.lumped.identify import IdentifySettings  # lazy: CLI start-up time
+
     if settings_file is None:
         return IdentifySettings()
     try:

@@ -31,11 +31,11 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from twistbeam.design import DesignError
+from twistbeam.errors import InputError
+from twistbeam.suspension.kc import KCSettings, Responses
 
-# The response names of the K&C stage (`twistbeam.suspension.kc.Responses`), with
-# their unit. `twistbeam.suspension.kc.Responses` may offer more float fields; those are accepted
-# too when that module is importable.
+# The response names of the K&C stage (`twistbeam.suspension.kc.Responses`) the shipped cases
+# use, with their unit. Every other float field of `Responses` is accepted too.
 CONTRACT_RESPONSES: dict[str, str] = {
     "bump_toe_deg": "deg",
     "bump_camber_deg": "deg",
@@ -57,7 +57,7 @@ DEFAULT_FLOORS: dict[str, float] = {
 SHIPPED_CASES = ("lightweight", "paper", "paper-end")
 
 
-class CaseError(DesignError):
+class CaseError(InputError):
     """A case file or case name is invalid; the message names the field, value and rule."""
 
 
@@ -81,10 +81,6 @@ def response_kind(name: str) -> str | None:
 def known_responses() -> dict[str, str]:
     """Response names a case may use -> unit (contract names plus the Responses model's)."""
     names = dict(CONTRACT_RESPONSES)
-    try:
-        from twistbeam.suspension.kc import Responses
-    except ImportError:
-        return names
     for fname, info in Responses.model_fields.items():
         if info.annotation is float and fname not in names:
             names[fname] = _unit_from_name(fname)
@@ -149,24 +145,14 @@ class CaseStudy(BaseModel):
     name: str = Field(min_length=1)
     description: str = ""
     responses: list[ResponseTerm] = Field(min_length=1)
-    kc: dict[str, object] = Field(default_factory=dict, description="K&C settings for this "
-                                  "case (fields of twistbeam.suspension.kc.KCSettings, SI), "
-                                  "e.g. {metric = 'end'} for the values at +-40 mm")
+    kc: KCSettings = Field(default_factory=KCSettings, description="K&C settings for this "
+                           "case (twistbeam.suspension.kc.KCSettings, SI), e.g. "
+                           "{metric = 'end'} for the values at +-40 mm")
 
-    @field_validator("kc")
-    @classmethod
-    def _kc_settings(cls, v: dict[str, object]) -> dict[str, object]:
-        try:
-            from twistbeam.suspension.kc import KCSettings
-        except ImportError:
-            return v
-        try:
-            KCSettings.model_validate(v)
-        except ValidationError as e:
-            err = e.errors()[0]
-            loc = ".".join(str(p) for p in err["loc"])
-            raise ValueError(f"kc.{loc} = {err.get('input')!r}: {err['msg']}") from None
-        return v
+    @property
+    def kc_overrides(self) -> dict[str, object]:
+        """The K&C settings this case sets (the others are KCSettings' defaults)."""
+        return self.kc.model_dump(exclude_unset=True)
 
     @field_validator("responses")
     @classmethod

@@ -29,8 +29,15 @@ from typing import Any
 
 import numpy as np
 
-from twistbeam.design import Design, DesignError
+from twistbeam.design import Design
+from twistbeam.errors import InputError
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.identify import identify
+from twistbeam.lumped.theory import theory_lumped_beam
+from twistbeam.surrogate.model import load_shipped
+from twistbeam.suspension.kc import KCSettings, evaluate_responses, opposite_stroke
+from twistbeam.suspension.model import SuspensionModel
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 BeamModel = Callable[[Design], LumpedBeam]
 ResponsesModel = Callable[[LumpedBeam], Mapping[str, float]]
@@ -40,19 +47,12 @@ ResponsesFactory = Callable[[], ResponsesModel]
 BEAM_MODEL_NAMES = ("surrogate", "surrogate-theory", "theory", "fe")
 
 
-class ModelUnavailableError(DesignError):
-    """A named model cannot be built (e.g. no shipped surrogate); the message says why."""
+class ModelUnavailableError(InputError):
+    """A named model cannot be built (unknown name, no shipped surrogate); says why."""
 
 
 def surrogate_beam_model() -> BeamModel:
     """The shipped surrogate's predict (production beam model)."""
-    try:
-        from twistbeam.surrogate import load_shipped  # type: ignore[attr-defined]
-    except ImportError as e:
-        raise ModelUnavailableError(
-            f"--beam-model surrogate: twistbeam.surrogate is not available "
-            f"({e}); use --beam-model surrogate-theory or theory"
-        ) from None
     try:
         sur = load_shipped()
     except (OSError, ValueError) as e:
@@ -65,8 +65,6 @@ def surrogate_beam_model() -> BeamModel:
 
 def theory_beam_model() -> BeamModel:
     """Thin-walled beam theory (no FE), n = 24 (`twistbeam.lumped.theory`)."""
-    from twistbeam.lumped.theory import theory_lumped_beam
-
     return theory_lumped_beam
 
 
@@ -114,12 +112,6 @@ def surrogate_theory_beam_model() -> BeamModel:
 
 def fe_beam_model() -> BeamModel:
     """The lumped model identified from the design's own nonlinear FE (slow; cached by FE)."""
-    try:
-        from twistbeam.lumped import identify  # type: ignore[attr-defined]
-    except ImportError as e:
-        raise ModelUnavailableError(
-            f"--beam-model fe: twistbeam.lumped.identify is not available ({e})"
-        ) from None
     return identify
 
 
@@ -156,59 +148,43 @@ def responses_as_dict(r: Any) -> dict[str, float]:
 class KCResponses:
     """The K&C responses of the baseline suspension (Exudyn), `evaluate_responses` per beam."""
 
-    template: Any = None
-    settings: Any = None
+    template: SuspensionTemplate | None = None
+    settings: KCSettings | None = None
 
     def __call__(self, beam: LumpedBeam) -> dict[str, float]:
-        from twistbeam.suspension.kc import evaluate_responses
-
         return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
 
 
-def kc_responses_with(settings: Mapping[str, Any]) -> ResponsesModel:
+def kc_responses_with(settings: KCSettings) -> ResponsesModel:
     """Factory of the K&C responses model with non-default KCSettings (a case's ``kc``)."""
-    kc_responses()
-    from twistbeam.suspension.kc import KCSettings
-
-    return KCResponses(settings=KCSettings.model_validate(dict(settings)))
+    return KCResponses(settings=settings)
 
 
-def responses_factory_for(kc_settings: Mapping[str, Any]) -> ResponsesFactory:
-    """Picklable factory of the K&C responses with these settings (default if empty)."""
+def responses_factory_for(kc_settings: KCSettings | None) -> ResponsesFactory:
+    """Picklable factory of the K&C responses with these settings (default if None or if
+    they equal the defaults)."""
     import functools
 
-    if not kc_settings:
+    if kc_settings is None or kc_settings == KCSettings():
         return kc_responses
-    return functools.partial(kc_responses_with, dict(kc_settings))
+    return functools.partial(kc_responses_with, kc_settings)
 
 
 def kc_responses() -> ResponsesModel:
-    """Factory of the K&C responses model (fails clearly if branch kc is not merged)."""
-    try:
-        from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
-    except ImportError as e:
-        raise ModelUnavailableError(
-            "responses model 'kc': twistbeam.suspension.kc.evaluate_responses is not "
-            f"available ({e})"
-        ) from None
+    """Factory of the K&C responses model with default KCSettings."""
     return KCResponses()
 
 
-def kc_stroke_curves(template: Any = None, settings: Any = None):
-    """Callable LumpedBeam -> opposite-stroke curves of the left wheel, or None without kc.
+def kc_stroke_curves(template: SuspensionTemplate | None = None,
+                     settings: KCSettings | None = None
+                     ) -> Callable[[LumpedBeam], dict[str, np.ndarray]]:
+    """Callable LumpedBeam -> opposite-stroke curves of the left wheel.
 
     Curves (arrays over the stroke grid): stroke_mm (left wheel, + bump; right wheel -s),
     toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
     """
-    try:
-        from twistbeam.suspension.kc import KCSettings, opposite_stroke
-        from twistbeam.suspension.model import SuspensionModel
-        from twistbeam.suspension.template import baseline_template
-    except ImportError:
-        return None
 
-    def curves(beam: LumpedBeam) -> dict:
-
+    def curves(beam: LumpedBeam) -> dict[str, np.ndarray]:
         st = settings or KCSettings()
         model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
         res = opposite_stroke(model, st)

@@ -48,6 +48,7 @@ from twistbeam.design import DESIGN_SPACE, Design, DesignError
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.identify import identify
 
 CAMPAIGN_SCHEMA = 1
 Role = Literal["train", "heldout"]
@@ -66,11 +67,6 @@ class CampaignError(InputError):
 def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
                 processes: int = 1) -> LumpedBeam:
     """FE virtual tests + identification (`twistbeam.lumped.identify.identify`)."""
-    try:
-        from twistbeam.lumped.identify import identify
-    except ImportError as e:
-        raise CampaignError(f"FE identification is not available ({e}); it comes with the "
-                            "lumped module (issue 4)") from None
     return identify(design, settings, cache_dir=cache_dir, processes=processes)
 
 

@@ -27,14 +27,22 @@ from typing import Any
 
 import numpy as np
 
-from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.lumped.beam import LumpedBeam, TwistSpring
+from twistbeam.report.figures import save_figure
+from twistbeam.surrogate.campaign import campaign_info, load_campaign
 from twistbeam.surrogate.model import (
     Surrogate,
     SurrogateError,
     SurrogateSettings,
     TrainingSample,
+    _eq1_spring,
+    _identified_range,
     feature_matrix,
 )
+from twistbeam.suspension.kc import KCSettings, lateral_force, opposite_stroke, responses_from
+from twistbeam.suspension.model import SuspensionModel
+from twistbeam.suspension.template import baseline_template
 
 PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
 #: docs/conventions.md §6 floors; lateral camber compliance takes the compliance-steer floor.
@@ -63,18 +71,9 @@ class KCBackend:
 def suspension_backend() -> KCBackend:
     """The project's K&C tests (`twistbeam.suspension`, docs/suspension.md), baseline template:
     opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
-    result can depend on the order of the cases (at kc a3daf40 reusing one model via
+    result can depend on the order of the cases (at commit a3daf40 reusing one model via
     `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed
-    at kc 1e57cc8). Raises ImportError if the K&C stage is absent."""
-    from twistbeam.suspension.kc import (
-        KCSettings,
-        lateral_force,
-        opposite_stroke,
-        responses_from,
-    )
-    from twistbeam.suspension.model import SuspensionModel
-    from twistbeam.suspension.template import baseline_template
-
+    at commit 1e57cc8)."""
     settings = KCSettings()
     template = baseline_template()
 
@@ -96,8 +95,6 @@ def resample_tables(beam: LumpedBeam, points: int) -> LumpedBeam:
     """A copy whose 'table' twist springs are resampled to `points` equally spaced angles over
     the same range (PCHIP of the original). Workaround option for K&C runs that cannot take
     long tables; applied to both beams of a comparison, so both see the same resampling."""
-    from twistbeam.lumped.beam import TwistSpring
-
     hinges = []
     for h in beam.hinges:
         t = h.twist
@@ -123,7 +120,6 @@ def lumped_errors(pred: LumpedBeam, truth: LumpedBeam) -> dict[str, float]:
     """Lumped-level errors of a predicted beam: max over hinges of |rel. error| of kx, kz, twist
     moment at CHECK_FRACTIONS of the identified angle range of each hinge; hinge point offset
     [mm]; |rel. error| of the mass and of the link mass and inertias."""
-    from twistbeam.surrogate.model import _identified_range
 
     def ang(hg):
         return CHECK_FRACTIONS * _identified_range(hg)
@@ -268,29 +264,22 @@ def validate_campaign(campaign_dir: str | Path,
                       ) -> dict[str, Any]:
     """Run the study on a campaign directory and write report.md, summary.json and PNGs.
 
-    kc='auto' uses `twistbeam.suspension` when it is importable (else the system-level part is
-    skipped and the report says so); None skips it; a `KCBackend` is used as given."""
-    from twistbeam.io import atomic_write_json, atomic_write_text
-    from twistbeam.surrogate.campaign import campaign_info, load_campaign
+    kc='auto' uses `twistbeam.suspension` (`suspension_backend`); None skips the system-level
+    part (the report says so); a `KCBackend` is used as given."""
 
     settings = settings or SurrogateSettings()
     out = Path(out_dir)
     info = campaign_info(campaign_dir)
     train = load_campaign(campaign_dir, "train")
     heldout = load_campaign(campaign_dir, "heldout", allow_missing=True)
-    kc_note = ""
     if kc == "auto":
-        try:
-            kc = suspension_backend()
-        except ImportError as e:
-            kc, kc_note = None, f"K&C stage not available ({e}); system-level errors skipped."
+        kc = suspension_backend()
+    kc_note = "" if kc is not None else "No K&C backend given: system-level errors skipped."
     if kc is not None and kc_table_points:
         kc = resampling_backend(kc, kc_table_points)
     meta = {"training_source": info.get("identify")}
     truth: dict[str, tuple] = {}
     main = run_study(train, heldout, settings, kc, meta, truth)
-    from twistbeam.surrogate.model import _eq1_spring
-
     eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
     variants: dict[str, Study] = {"default": main}
     if compare:
@@ -390,8 +379,6 @@ def _plots(main: Study, variants: dict[str, Study], out: Path) -> list[str]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from twistbeam.report.figures import save_figure
 
     files = []
     ok = [c for c in main.cases if c.error is None]
