@@ -22,6 +22,7 @@ import numpy as np
 from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, save_design
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.section import Section
+from twistbeam.suspension.model import SuspensionModel
 
 BeamModel = Callable[[Design], LumpedBeam]
 
@@ -79,7 +80,7 @@ class Explorer:
         self.out_dir = Path(out_dir)
         self.template = baseline_template()
         self.settings = KCSettings()
-        self._model = None
+        self._model: SuspensionModel | None = None
         self.baseline = self.evaluate(DESIGN_SPACE.baseline())
         self.current = self.baseline if start is None else self.evaluate(start)
         self.message = ""
@@ -229,5 +230,5 @@ def run_window(beam_model: BeamModel | None = None, model_name: str | None = Non
 
     fig = plt.figure(figsize=(14, 8))
     explorer = Explorer(beam_model, model_name, out_dir, figure=fig, start=start)
-    fig._twistbeam_explorer = explorer  # keep widgets alive while the window is open
+    fig._twistbeam_explorer = explorer  # type: ignore[attr-defined]  # keep widgets alive while the window is open
     plt.show()

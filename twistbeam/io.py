@@ -46,7 +46,8 @@ def atomic_write_json(path: str | Path, obj: Any) -> None:
 def atomic_write_npz(path: str | Path, **arrays: np.ndarray) -> None:
     """Write a compressed NPZ archive atomically."""
     buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
+    named: dict[str, Any] = dict(arrays)  # numpy's stub types **kwds too narrowly
+    np.savez_compressed(buf, **named)
     atomic_write_bytes(path, buf.getvalue())
 
 

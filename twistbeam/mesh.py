@@ -67,13 +67,13 @@ class BeamMesh:
 
     section: Section
     settings: MeshSettings = MeshSettings()
-    k_first: int | None = None
-    k_last: int | None = None
+    k_first: int = 0
+    k_last: int = -1  # -1: the last station, 2n
 
     def __post_init__(self) -> None:
         n2 = 2 * self.settings.n_links
-        kf = 0 if self.k_first is None else self.k_first
-        kl = n2 if self.k_last is None else self.k_last
+        kf = self.k_first
+        kl = n2 if self.k_last == -1 else self.k_last
         if not (0 <= kf < kl <= n2):
             raise MeshError(f"stations {kf}..{kl}: rule '0 <= k_first < k_last <= 2 n = {n2}'")
         object.__setattr__(self, "k_first", kf)

@@ -67,9 +67,9 @@ def kc(
     except ValueError as e:
         raise UserError(str(e)) from None
     if test == "lateral":
-        res = kcm.lateral_force(model, settings)
-        metrics = res.metrics()
-        paths = kcm.write_results(out, lateral=res, metrics=metrics)
+        lat = kcm.lateral_force(model, settings)
+        metrics = lat.metrics()
+        paths = kcm.write_results(out, lateral=lat, metrics=metrics)
     else:
         fn = kcm.opposite_stroke if test == "opposite" else kcm.parallel_stroke
         res = fn(model, settings)

@@ -68,19 +68,19 @@ def brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, dict[tuple, int]
                              ys[-1:]])
     na = len(xz)
     # across positions incl. midpoints (midline point halfway, normal averaged)
-    pts = []
-    nrms = []
+    pts_l: list[np.ndarray] = []
+    nrms_l: list[np.ndarray] = []
     for j in range(na):
-        pts.append(xz[j])
-        nrms.append(nrm[j])
+        pts_l.append(xz[j])
+        nrms_l.append(nrm[j])
         if j < na - 1:
-            pts.append(0.5 * (xz[j] + xz[j + 1]))
+            pts_l.append(0.5 * (xz[j] + xz[j + 1]))
             m = nrm[j] + nrm[j + 1]
-            nrms.append(m / np.linalg.norm(m))
-    pts = np.array(pts)
-    nrms = np.array(nrms)
+            nrms_l.append(m / np.linalg.norm(m))
+    pts = np.array(pts_l)
+    nrms = np.array(nrms_l)
     index: dict[tuple, int] = {}
-    coords = []
+    coords_l: list[tuple[float, float, float]] = []
     for r, y in enumerate(y_half):
         for j in range(len(pts)):
             for lay in range(3):
@@ -89,10 +89,10 @@ def brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, dict[tuple, int]
                     continue
                 off = (lay - 1) * 0.5 * T
                 p = pts[j] + off * nrms[j]
-                index[(r, j, lay)] = len(coords)
-                coords.append((p[0], y, p[1]))
-    coords = np.array(coords)
-    elems = []
+                index[(r, j, lay)] = len(coords_l)
+                coords_l.append((p[0], y, p[1]))
+    coords = np.array(coords_l)
+    elems_l: list[list[int]] = []
     nrow = len(ys) - 1
     for er in range(nrow):
         for ej in range(na - 1):
@@ -101,11 +101,11 @@ def brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, dict[tuple, int]
             # local xi = across, eta = along, zeta = thickness
             c = [(r0, j0), (r0, j1), (r1, j1), (r1, j0)]
             e = [index[(r, j, 0)] for r, j in c] + [index[(r, j, 2)] for r, j in c]
-            mids = [(r0, jm), (rm, j1), (r1, jm), (rm, j0)]
-            e += [index[(r, j, 0)] for r, j in mids] + [index[(r, j, 2)] for r, j in mids]
+            mid_rj = [(r0, jm), (rm, j1), (r1, jm), (rm, j0)]
+            e += [index[(r, j, 0)] for r, j in mid_rj] + [index[(r, j, 2)] for r, j in mid_rj]
             e += [index[(r, j, 1)] for r, j in c]
-            elems.append(e)
-    elems = np.array(elems)
+            elems_l.append(e)
+    elems = np.array(elems_l)
     # orientation: the corner frame (1-2) x (1-4) . (1-5) must be positive
     a = coords[elems[0, 1]] - coords[elems[0, 0]]
     b = coords[elems[0, 3]] - coords[elems[0, 0]]
@@ -141,9 +141,9 @@ def run_ccx_twist(mesh: BeamMesh, twist: float, end_condition: str = "axially_fr
         ids = [str(i + 1) for i in e]
         lines.append(f"{k + 1}, " + ", ".join(ids[:15]) + ",")
         lines.append(", ".join(ids[15:]))
-    for name, ids in (("END0", end0), ("END1", end1)):
+    for name, nset in (("END0", end0), ("END1", end1)):
         lines.append(f"*NSET, NSET={name}")
-        lines += [", ".join(str(i) for i in ids[k:k + 12]) for k in range(0, len(ids), 12)]
+        lines += [", ".join(str(i) for i in nset[k:k + 12]) for k in range(0, len(nset), 12)]
     lines += ["*MATERIAL, NAME=STEEL", "*ELASTIC", f"{mat.E:.12g}, {mat.nu:.12g}",
               "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL",
               f"*RIGID BODY, NSET=END0, REF NODE={refA}, ROT NODE={rotA}",
@@ -162,7 +162,7 @@ def run_ccx_twist(mesh: BeamMesh, twist: float, end_condition: str = "axially_fr
     lines[idx:idx] = ["*NSET, NSET=ROTS", f"{rotA}, {rotB}"]
     t0 = time.perf_counter()
     own = workdir is None
-    wd = Path(tempfile.mkdtemp(prefix="twistbeam-ccx-")) if own else Path(workdir)
+    wd = Path(tempfile.mkdtemp(prefix="twistbeam-ccx-")) if workdir is None else Path(workdir)
     wd.mkdir(parents=True, exist_ok=True)
     try:
         (wd / "twist.inp").write_text("\n".join(lines) + "\n")
@@ -182,17 +182,17 @@ def run_ccx_twist(mesh: BeamMesh, twist: float, end_condition: str = "axially_fr
 
 def _parse_dat(dat: str, rotA: int, rotB: int) -> tuple[np.ndarray, np.ndarray]:
     """End-to-end twist and moment per increment from the .dat NODE PRINT blocks."""
-    tw, mo = [0.0], [0.0]
+    tw_l, mo_l = [0.0], [0.0]
     blocks = dat.split("displacements (vx,vy,vz)")
     for blk in blocks[1:]:
         disp_part, _, rest = blk.partition("forces (fx,fy,fz)")
         u = _rows(disp_part)
         f = _rows(rest.split("displacements")[0])
         if rotB in u and rotA in u and rotB in f:
-            tw.append(u[rotB][1] - u[rotA][1])
-            mo.append(-f[rotA][1] if rotA in f else f[rotB][1])
-    tw = np.array(tw)
-    mo = np.array(mo)
+            tw_l.append(u[rotB][1] - u[rotA][1])
+            mo_l.append(-f[rotA][1] if rotA in f else f[rotB][1])
+    tw = np.array(tw_l)
+    mo = np.array(mo_l)
     if len(tw) < 2 or not math.isfinite(mo[-1]):
         raise RuntimeError("ccx: no converged increment found in the .dat file")
     return tw, mo

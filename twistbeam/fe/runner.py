@@ -9,6 +9,7 @@ from __future__ import annotations
 import multiprocessing as mp
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 from twistbeam.design import Design
 from twistbeam.fe import cache
@@ -53,9 +54,10 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
     cdir = Path(cache_dir) if cache_dir is not None else cache.default_cache_dir()
     version = code_version()
     dmm = design_mm(design)
-    keys = {t: cache.cache_key(dmm, settings.key(), t, linear, version) for t in tests}
+    keys: dict[str, str] = {t: cache.cache_key(dmm, settings.key(), t, linear, version)
+                            for t in tests}
     out: dict[str, VirtualTestResult] = {}
-    todo = []
+    todo: list[TestName] = []
     for t in tests:
         hit = cache.lookup(cdir, keys[t])
         if hit is not None:
@@ -79,9 +81,10 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
             failure = failure or err
 
     if jobs:
+        results: Iterable[tuple[str, VirtualTestResult | None, FEConvergenceError | None]]
+        pool: Any = None  # multiprocessing.pool.Pool when parallel
         if processes == 1 or len(jobs) == 1:
             results = map(_worker, jobs)
-            pool = None
         else:
             pool = mp.get_context("spawn").Pool(min(processes, len(jobs)))
             results = pool.imap_unordered(_worker, jobs)

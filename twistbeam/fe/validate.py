@@ -19,6 +19,7 @@ from twistbeam.design import Design
 from twistbeam.fe import closed_form as cf
 from twistbeam.fe.calculix import ccx_path, run_ccx_twist
 from twistbeam.fe.output import end_twist, plot_moment_angle, write_vtk_steps
+from twistbeam.fe.results import TestName
 from twistbeam.fe.runner import run_virtual_tests
 from twistbeam.fe.settings import END_CONDITIONS, FESettings, MeshSpec
 from twistbeam.io import atomic_write_json, atomic_write_text
@@ -66,7 +67,7 @@ def bending_figures(design: Design, settings: FESettings, cache_dir=None) -> dic
     """(c): tip displacement along the load and rotation about the bending axis vs EB."""
     sec = Section(design)
     half = 0.5 * sec.template.length
-    tests = ["bend_fx", "bend_fz", "bend_mx", "bend_mz"]
+    tests: list[TestName] = ["bend_fx", "bend_fz", "bend_mx", "bend_mz"]
     res = run_virtual_tests(design, settings, tests=tests, cache_dir=cache_dir)
     out = {}
     for t in tests:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import openseespy.opensees as ops
@@ -66,7 +67,7 @@ class FEConvergenceError(SolverError):
         self.unit = unit
         self.partial = partial
         self.detail = detail
-        self.partial_path = None
+        self.partial_path: Path | None = None
         dstr = ", ".join(f"{k} {v:g} mm" for k, v in design.items())
         super().__init__(
             f"FE test '{test}' did not converge: reached {level_reached:.6g} of {target:.6g} "
@@ -120,9 +121,9 @@ class _Recorder:
             fint[i], mint[i] = m.cut_resultant(int(k), u, fit)
         disp, reac = m.ref_state()
         reac = np.where(np.isnan(reac), reac, reac + applied)
-        row = dict(load=np.float64(load), rotation=rot, translation=tr, fit_residual=res,
-                   internal_force=fint, internal_moment=mint, ref_displacement=disp,
-                   ref_reaction=reac)
+        row: dict[str, np.ndarray] = dict(
+            load=np.asarray(load, dtype=float), rotation=rot, translation=tr, fit_residual=res,
+            internal_force=fint, internal_moment=mint, ref_displacement=disp, ref_reaction=reac)
         if self.keep_nodes:
             row["node_displacement"] = u
         self.rows.append(row)
@@ -241,7 +242,7 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
         # path independent); 'continuation': one ramp through all levels.
         runs = ([[lv] for lv in levels] if settings.twist_path == "restart" and not linear
                 else [levels])
-        rec = None
+        rec: _Recorder | None = None
         stats = {"attempts": 0, "converged": 0, "cuts": 0}
         for run_levels in runs:
             model = build_model(mesh, linear=linear, tie_low=True, tie_high=True,
@@ -289,6 +290,7 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
             for k in stats:
                 stats[k] += st[k]
         info["stats"]["+" if sgn > 0 else "-"] = stats
+        assert rec is not None  # runs is never empty
         branches.append(rec)
     if settings.twist_signs == "auto" and symmetric:
         branches.append(_mirrored(branches[0], mesh))

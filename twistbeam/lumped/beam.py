@@ -18,6 +18,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+from scipy.interpolate import PchipInterpolator
 
 SCHEMA_VERSION = 1
 
@@ -56,11 +57,12 @@ class TwistSpring(BaseModel):
                 if getattr(self, name) is None:
                     raise ValueError(f"twist spring eq1: {name} missing: rule 'eq1 needs k, a, b, "
                                      "c1, c2'")
-            if not self.k > 0:
+            k, a, _, c1, c2 = self.eq1_parameters
+            if not k > 0:
                 raise ValueError(f"twist spring: k = {self.k}: rule 'k > 0'")
-            if not self.a > 0:
+            if not a > 0:
                 raise ValueError(f"twist spring: a = {self.a}: rule 'a > 0'")
-            if not 0 < self.c1 < self.c2:
+            if not 0 < c1 < c2:
                 raise ValueError(f"twist spring: c1 = {self.c1}, c2 = {self.c2}: rule "
                                  "'0 < c1 < c2'")
         else:
@@ -75,6 +77,21 @@ class TwistSpring(BaseModel):
         return self
 
     # -- evaluation --------------------------------------------------------------------------
+    @property
+    def eq1_parameters(self) -> tuple[float, float, float, float, float]:
+        """(k, a, b, c1, c2) of an 'eq1' spring (units as the fields)."""
+        k, a, b, c1, c2 = self.k, self.a, self.b, self.c1, self.c2
+        if k is None or a is None or b is None or c1 is None or c2 is None:
+            raise ValueError(f"twist spring of kind {self.kind!r} has no Eq. 1 parameters")
+        return k, a, b, c1, c2
+
+    @property
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """(angles [rad], moments [N m]) of a 'table' spring."""
+        if self.angles is None or self.moments is None:
+            raise ValueError(f"twist spring of kind {self.kind!r} has no table")
+        return np.asarray(self.angles, dtype=float), np.asarray(self.moments, dtype=float)
+
     def moment(self, theta: float | np.ndarray) -> np.ndarray:
         """Spring moment [N m] at hinge angle theta [rad] (odd in theta)."""
         th = np.asarray(theta, dtype=float)
@@ -85,8 +102,8 @@ class TwistSpring(BaseModel):
         th = np.abs(np.asarray(theta, dtype=float))
         if self.kind == "table":
             # beyond the table the curve continues with its end slope
-            return self._pchip().derivative()(np.minimum(th, self.angles[-1]))
-        k, a, b, c1, c2 = self.k, self.a, self.b, self.c1, self.c2
+            return self._pchip().derivative()(np.minimum(th, self.table[0][-1]))
+        k, a, b, c1, c2 = self.eq1_parameters
         x = np.maximum(th, 1e-300)
         lin = np.full_like(x, k)
         pw = a * b * x ** (b - 1.0)
@@ -96,21 +113,18 @@ class TwistSpring(BaseModel):
 
     def _f(self, x: np.ndarray) -> np.ndarray:
         if self.kind == "table":
-            xa = np.asarray(self.angles)
-            ma = np.asarray(self.moments)
+            xa, ma = self.table
             p = self._pchip()
             slope_end = float(p.derivative()(xa[-1]))
             inside = p(np.minimum(x, xa[-1]))
             return np.where(x <= xa[-1], inside, ma[-1] + slope_end * (x - xa[-1]))
-        k, a, b, c1, c2 = self.k, self.a, self.b, self.c1, self.c2
+        k, a, b, c1, c2 = self.eq1_parameters
         w = (x - c1) / (c2 - c1)
         power = a * np.power(x, b)
         return np.where(x < c1, k * x, np.where(x < c2, (1 - w) * k * x + w * power, power))
 
-    def _pchip(self):
-        from scipy.interpolate import PchipInterpolator
-
-        return PchipInterpolator(np.asarray(self.angles), np.asarray(self.moments))
+    def _pchip(self) -> PchipInterpolator:
+        return PchipInterpolator(*self.table)
 
     @property
     def initial_stiffness(self) -> float:

@@ -28,7 +28,7 @@ def twist_end(beam: LumpedBeam, moments: np.ndarray) -> np.ndarray:
     end, -M at the low-y end)."""
     m = np.asarray(moments, float)
     guess = 0.1
-    return sum(invert(h.twist, m, guess) for h in beam.hinges)
+    return np.sum([invert(h.twist, m, guess) for h in beam.hinges], axis=0)
 
 
 def bending_tip(beam: LumpedBeam, case: str, loads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

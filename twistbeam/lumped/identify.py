@@ -26,6 +26,8 @@ from twistbeam.lumped.beam import Hinge, LumpedBeam
 from twistbeam.lumped.chain_statics import bending_tip, twist_end
 from twistbeam.lumped.hinge_loads import (
     BENDING_TESTS,
+    MomentAt,
+    MomentSource,
     hinge_curves,
     loaded_steps,
     n_links_of,
@@ -69,8 +71,8 @@ class IdentifySettings(BaseModel):
     hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
     twist_form: Literal["eq1", "table"] = "table"
     bending_average: Literal["mean", "force", "moment"] = "mean"
-    bending_moment_at: Literal["hinge", "span_mean"] = "span_mean"
-    moment_source: Literal["statics", "fe"] = "statics"
+    bending_moment_at: MomentAt = "span_mean"
+    moment_source: MomentSource = "statics"
     shear_springs: bool = True
     fe: dict[str, Any] | None = None
 
@@ -100,7 +102,7 @@ def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
 
 
 def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[float, float],
-                 source: str = "statics"):
+                 source: MomentSource = "statics"):
     """Per hinge of the whole beam: the folded twist-test points (`FoldedPoints`: angle [rad],
     moment [N m], branch asymmetry), and the HingeCurves they came from."""
     cur = hinge_curves(results["twist"], n, ref_xz, source, "hinge")
@@ -114,8 +116,8 @@ def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[fl
 
 
 def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
-                      ref_xz: tuple[float, float], source: str = "statics",
-                      at: str = "hinge") -> dict[str, dict[str, np.ndarray]]:
+                      ref_xz: tuple[float, float], source: MomentSource = "statics",
+                      at: MomentAt = "hinge") -> dict[str, dict[str, np.ndarray]]:
     """Whole-beam bending stiffness per hinge [N m/rad]: {'kx'|'kz': {'force'|'moment': (n-1,)}}.
 
     Identified on the half beam's hinges and mirrored (hinge j <-> n - 2 - j); the clamp hinge
@@ -146,7 +148,7 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
     n = s.n
     section = Section(design)
     props = section.properties
-    ref_xz = tuple(props.shear_centre)   # the FE station reference axis (contract)
+    ref_xz = props.shear_centre   # the FE station reference axis (contract)
     hinge_xz = props.shear_centre if s.hinge_placement == "shear_centre" else props.centroid
     links = link_mass_properties(section, n)
 

@@ -45,8 +45,10 @@ def _section_points(section: Section, mesh: BeamMesh) -> tuple[np.ndarray, np.nd
     centre = np.array([R / math.sin(a), 0.0]) if section.apex == "arc" else None
     nq = max(len(gs), len(ga)) * len(gt)
     for p0, p1, part in zip(ml.points[:-1], ml.points[1:], ml.part, strict=True):
-        pts, w = [], []
+        pts: list[np.ndarray] = []
+        w: list[float] = []
         if part == "arc":
+            assert centre is not None  # arc segments exist only with a rounded apex
             phi0 = math.atan2(*(p0 - centre)[::-1])
             phi1 = math.atan2(*(p1 - centre)[::-1])
             dphi = (phi1 - phi0 + math.pi) % (2.0 * math.pi) - math.pi  # short way round

@@ -9,6 +9,7 @@ the convergence in n is the chain's own, not mixed with the FE's mesh convergenc
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +30,8 @@ def restation(result: VirtualTestResult, n: int) -> VirtualTestResult:
     step = n_fine // n
     st = np.asarray(result.stations)
     keep = np.flatnonzero(st % step == 0)
-    upd = {"stations": st[keep] // step, "station_y": np.asarray(result.station_y)[keep]}
+    upd: dict[str, Any] = {"stations": st[keep] // step,
+                           "station_y": np.asarray(result.station_y)[keep]}
     for name in _PER_STATION:
         upd[name] = np.asarray(getattr(result, name))[:, keep]
     info = dict(result.info)

@@ -14,10 +14,10 @@ import math
 
 import numpy as np
 
-from twistbeam.fe.results import VirtualTestResult
+from twistbeam.fe.results import TestName, VirtualTestResult
 
 
-def _result(test: str, stations, station_y, load, rotation, translation, ref_disp, ref_reac,
+def _result(test: TestName, stations, station_y, load, rotation, translation, ref_disp, ref_reac,
             internal_moment, internal_force, info) -> VirtualTestResult:
     P, S = rotation.shape[:2]
     return VirtualTestResult(
@@ -83,7 +83,7 @@ def twist_test(n: int, length: float, GJ: float, c3: float, end_twist_deg: float
                    {"GJ": GJ, "c3": c3, "end_boost": end_boost, "T_max": T_max})
 
 
-def bending_test(case: str, n: int, length: float, EI: float, load_max: float,
+def bending_test(case: TestName, n: int, length: float, EI: float, load_max: float,
                  steps: int = 5) -> VirtualTestResult:
     """Half-beam cantilever (stations n..2n, clamped at y = 0) under a tip load.
 

@@ -187,6 +187,7 @@ def fit_eq1(x: np.ndarray, f: np.ndarray) -> tuple[TwistSpring, FitResidual]:
                             bounds=(lb, ub), xtol=1e-10, ftol=1e-10, max_nfev=400)
         if best is None or sol.cost < best.cost:
             best = sol
+    assert best is not None  # the loop ran at least once
     b, c1, d = best.x
     k, a = np.maximum(_ka(best.x, xs, fs), 1e-12)
     spring = TwistSpring(kind="eq1", k=float(k * fm / xm), a=float(a * fm / xm**b), b=float(b),

@@ -99,7 +99,7 @@ class ChainHandles:
         if [h.translational is not None for h in beam.hinges] != self.elastic_joints:
             return False
         if self.twist_kind == "table":
-            return [len(h.twist.angles) for h in beam.hinges] == self.table_sizes
+            return [len(h.twist.table[0]) for h in beam.hinges] == self.table_sizes
         return True
 
     def update(self, mbs, beam: LumpedBeam) -> None:
@@ -147,7 +147,8 @@ def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0,
 def _eq1_offset(t: TwistSpring) -> list[float]:
     # the 'offset' vector is unused by the connector when a user function is given; it carries
     # the Eq. 1 parameters to the shared symbolic function, so updates need no re-recording
-    return [t.a, t.b, t.c1, t.c2, 0.0, 0.0]
+    _, a, b, c1, c2 = t.eq1_parameters
+    return [a, b, c1, c2, 0.0, 0.0]
 
 
 def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -267,7 +268,7 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
     from exudyn.itemInterface import MarkerBodyRigid
     from exudyn.utilities import RigidBodyInertia
 
-    origin = np.asarray(origin, dtype=float).reshape(3)
+    origin_v = np.asarray(origin, dtype=float).reshape(3)
     kinds = {h.twist.kind for h in beam.hinges}
     if len(kinds) != 1:
         raise ValueError(f"LumpedBeam twist springs: kinds {sorted(kinds)}: rule 'all hinges "
@@ -277,7 +278,7 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
     for link in beam.links:
         com = np.asarray(link.com, dtype=float)
         d = mbs.CreateRigidBody(
-            referencePosition=(origin + com).tolist(),
+            referencePosition=(origin_v + com).tolist(),
             inertia=RigidBodyInertia(mass=link.mass, inertiaTensor=link.inertia_tensor()),
             nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
         nodes.append(int(d["nodeNumber"]))
@@ -285,7 +286,7 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
         com_markers.append(int(mbs.AddMarker(MarkerBodyRigid(bodyNumber=d["bodyNumber"],
                                                               localPosition=[0.0, 0.0, 0.0]))))
     handles = ChainHandles(nodes=nodes, bodies=bodies, com_markers=com_markers, hinge_markers=[],
-                           joints=[], springs=[], origin=origin, twist_kind=kind,
+                           joints=[], springs=[], origin=origin_v, twist_kind=kind,
                            joint_stiffness=float(joint_stiffness))
     for i, h in enumerate(beam.hinges):
         p = np.asarray(h.point, dtype=float)

@@ -73,7 +73,8 @@ def _relative_y_angle(R0: np.ndarray, R1: np.ndarray) -> float:
     return float(np.arcsin(np.clip(A[0, 2], -1.0, 1.0)))
 
 
-def chain_twist(beam: LumpedBeam, moments: Sequence[float], *, steps: int = 10) -> np.ndarray:
+def chain_twist(beam: LumpedBeam, moments: Sequence[float] | np.ndarray, *,
+                steps: int = 10) -> np.ndarray:
     """End-to-end twist [rad] of the chain under opposite end moments `moments` [N m] about y.
 
     Positive M twists the high-y end positively about +y relative to the low-y end.

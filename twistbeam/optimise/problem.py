@@ -26,6 +26,7 @@ import multiprocessing as mp
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pymoo.core.problem import Problem
@@ -200,7 +201,7 @@ class EvaluationPool:
         self._loaded_keys: set[tuple[float, ...]] = set()
         if processes == 1:
             self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
-            self._pool = None
+            self._pool: Any = None
         else:
             self._local = None
             methods = mp.get_all_start_methods()
@@ -226,6 +227,7 @@ class EvaluationPool:
 
     def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
         if self._pool is None:
+            assert self._local is not None  # one of the two is always set
             return [self._local(list(u)) for u in todo]
         chunk = max(1, len(todo) // (4 * self.processes))
         return self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
@@ -261,6 +263,8 @@ class EvaluationPool:
         return [self.cache[_key(u)] for u in rows]
 
     def _append(self, evs: list[RawEvaluation]) -> None:
+        if self.cache_file is None:
+            return
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
         with self.cache_file.open("a") as f:
             for ev in evs:

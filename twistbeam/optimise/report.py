@@ -26,13 +26,14 @@ import numpy as np
 
 from twistbeam.design import VARIABLES
 from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.optimise.problem import Evaluation, design_of
 from twistbeam.optimise.run import OptimisationResult
 
 LABELS = ("A", "B", "C")
 PICK_MEANING = {"A": "minimum mass", "B": "minimum deviation", "C": "knee of the front"}
 # Curves: stroke [mm] -> dict of arrays, from the K&C opposite-stroke test
-CurvesFn = Callable[[object], Mapping[str, np.ndarray]]
+CurvesFn = Callable[[LumpedBeam], Mapping[str, np.ndarray]]
 
 
 def evaluation_row(e: Evaluation, response_names: list[str], extra: dict | None = None) -> dict:

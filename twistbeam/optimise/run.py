@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -82,7 +83,7 @@ class _Progress:
 
         self.enabled = enabled
         self.n_gen = n_gen
-        self._progress = None
+        self._progress: Any = None  # rich.progress.Progress once started
         outer = self
 
         class _CB(Callback):

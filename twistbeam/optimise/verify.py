@@ -21,10 +21,10 @@ from twistbeam.optimise.run import OptimisationResult
 
 def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam_model,
                  responses_factory: ResponsesFactory = kc_responses,
-                 labels: tuple[str, ...] = ("A", "B", "C")) -> list[dict]:
+                 labels: tuple[str, ...] = ("A", "B", "C")) -> list[dict[str, object]]:
     """Per pick: f1, f2 and responses from the run's model vs the FE-identified model."""
     ev = Evaluator(fe_factory(), responses_factory())
-    rows = []
+    rows: list[dict[str, object]] = []
     for label in labels:
         e = res.pick(label)
         raw = ev(e.u)
@@ -32,8 +32,9 @@ def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam
             rows.append({"design": label, "u": e.u, "error": raw.error, "quantities": []})
             continue
         fe = score(raw, res.case)
-        q = [{"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
-             {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]
+        q: list[dict[str, object]] = [
+            {"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
+            {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]
         for n in res.case.names:
             q.append({"name": n, "model": e.responses[n], "fe": fe.responses[n],
                       "error": e.responses[n] - fe.responses[n]})

@@ -15,6 +15,8 @@ SI units.
 
 from __future__ import annotations
 
+from typing import Any, cast
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -59,7 +61,9 @@ class FlexibleSuspensionModel(SuspensionModel):
 
     def __init__(self, template: SuspensionTemplate, cb: CraigBamptonBeam, *,
                  contact_drop: float = 0.3, tolerance: float = 1e-6) -> None:
-        super().__init__(template, cb, contact_drop=contact_drop, tolerance=tolerance)
+        # SuspensionModel builds any beam through `_add_beam`; here the beam is modal
+        super().__init__(template, cast(Any, cb), contact_drop=contact_drop,
+                         tolerance=tolerance)
 
     def _check_beam(self, beam) -> None:
         L = float(np.ptp(beam.nodes[:, 1]))
@@ -70,7 +74,7 @@ class FlexibleSuspensionModel(SuspensionModel):
     def update(self, beam) -> bool:
         raise NotImplementedError("FlexibleSuspensionModel: build a new model for a new beam")
 
-    def _add_beam(self, mbs, cb: CraigBamptonBeam) -> None:
+    def _add_beam(self, mbs: Any, cb: Any) -> None:  # cb: CraigBamptonBeam
         import exudyn.itemInterface as ei  # noqa: N813
         from exudyn.FEM import ObjectFFRFreducedOrderInterface
 

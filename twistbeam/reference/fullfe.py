@@ -231,7 +231,9 @@ class FullSuspensionFE:
         # build_model used node tags 1..N+2, element tags 1..E+spokes, geomTransf 1 and 2
         self._t = _Tags({"node": fe.n_nodes + 2, "ele": fe.n_shells + n_spokes,
                          "transf": 2, "mat": 0})
-        return int(fe.ref_tags[0]), int(fe.ref_tags[1])
+        low, high = fe.ref_tags
+        assert low is not None and high is not None  # both ends tied above
+        return int(low), int(high)
 
     def _build_beam_elements(self) -> tuple[int, int]:
         """Corotational elasticBeamColumn chain on the shear-centre axis, principal axes."""

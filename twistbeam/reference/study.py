@@ -19,8 +19,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -28,13 +30,15 @@ from twistbeam.design import Design
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.suspension.kc import KCSettings, LateralResult, StrokeResult
+from twistbeam.suspension.model import SuspensionModel
 from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 COARSE_MESH = MeshSettings(n_links=12, along_per_half_link=1, across_lower=3, across_arc=2,
                            across_upper=3)
 RESPONSES = ("toe", "camber", "spindle_x", "roll_moment")
-UNITS = {"toe": ("deg", np.degrees), "camber": ("deg", np.degrees),
-         "spindle_x": ("mm", lambda v: 1e3 * v), "roll_moment": ("N m", lambda v: v)}
+UNITS: dict[str, tuple[str, Callable[[Any], Any]]] = {
+    "toe": ("deg", np.degrees), "camber": ("deg", np.degrees),
+    "spindle_x": ("mm", lambda v: 1e3 * v), "roll_moment": ("N m", lambda v: v)}
 MODELS = ("lumped", "flexible", "full_fe", "beam_fe")
 LARGE_STROKE = 0.030  # [m]: "large stroke" = |s| >= 30 mm
 
@@ -92,11 +96,10 @@ def run_fe_sweep(fe, kc: KCSettings) -> dict:
 
 
 def lumped_sweep(beam: LumpedBeam, template: SuspensionTemplate, kc: KCSettings,
-                 model=None) -> tuple[dict, float, object]:
+                 model: SuspensionModel | None = None
+                 ) -> tuple[dict, float, SuspensionModel]:
     """(results, wall time [s] incl. build, model) of the lumped beam; `model` reused via
     update() if given (the time then excludes the build)."""
-    from twistbeam.suspension.model import SuspensionModel
-
     t0 = time.perf_counter()
     if model is None:
         model = SuspensionModel(template, beam, contact_drop=kc.contact_drop)

@@ -32,10 +32,11 @@ from twistbeam.lumped.identify import (
     beam_with_twist_form,
     build_lumped_beam,
 )
+from twistbeam.mbs.standalone import BendCase
 from twistbeam.section import Section
 
 ResultsFn = Callable[[int, bool], dict[str, VirtualTestResult]]
-MBS_CASE = {"bend_fz": "fz", "bend_mx": "mx", "bend_fx": "fx", "bend_mz": "mz"}
+MBS_CASE: dict[str, BendCase] = {"bend_fz": "fz", "bend_mx": "mx", "bend_fx": "fx", "bend_mz": "mz"}
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -49,7 +50,7 @@ def chain_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult],
     r = results["twist"]
     sel = loaded_steps(r.load)
     fe_end = end_to_end(np.asarray(r.rotation, float))[sel, 1]
-    row = {}
+    row: dict[str, float | str] = {}
     for form in ("table", "eq1"):
         b = beam_with_twist_form(beam, form)
         row[f"statics_{form}"] = _rel(twist_end(b, r.load[sel]), fe_end)
@@ -123,7 +124,7 @@ def lumped_report(design: Design, out_dir: Path, results_fn: ResultsFn,
     n0 = base_n if base_n in beams else ns[0]
     beam, res = beams[n0], res_n[n0]
     sec = Section(design)
-    ref_xz = tuple(sec.properties.shear_centre)
+    ref_xz = sec.properties.shear_centre
     figs = {}
     # Figure 6: moment-angle at a hinge, nonlinear vs linear FE, with the identified springs
     tcur = hinge_curves(res["twist"], n0, ref_xz)

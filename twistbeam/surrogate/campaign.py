@@ -77,8 +77,9 @@ def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | N
     from twistbeam.lumped.theory import theory_lumped_beam
 
     n = getattr(settings, "n", 24) if settings is not None else 24
-    hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
-        "shear_centre"
+    hp: Literal["centroid", "shear_centre"] = (
+        getattr(settings, "hinge_placement", "shear_centre") if settings is not None
+        else "shear_centre")
     return theory_lumped_beam(design, n=n, hinge_placement=hp)
 
 
@@ -111,7 +112,7 @@ def _settings_json(settings: Any) -> Any:
         return None
     if hasattr(settings, "model_dump"):
         return settings.model_dump(mode="json")
-    if dataclasses.is_dataclass(settings):
+    if dataclasses.is_dataclass(settings) and not isinstance(settings, type):
         return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
     return json.loads(json.dumps(settings, default=str))
 
@@ -325,10 +326,11 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
                 try:
                     st = f.result()
                 except BrokenProcessPool:
-                    st = _read_status(Path(args[s.name][2]), s.design)
-                    if st is None:
+                    read = _read_status(Path(args[s.name][2]), s.design)
+                    if read is None:
                         lost.append(s)
                         continue
+                    st = read
                 except Exception as e:  # e.g. the identify function cannot be pickled
                     st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
                           "error": f"{type(e).__name__}: {e}", "wall_time_s": None}

@@ -107,7 +107,7 @@ EQ1_RANGE_DEG = 1.0
 def _identified_range(hg: Hinge) -> float:
     """Largest hinge angle [rad] at which the twist spring was identified."""
     t = hg.twist
-    return float(t.angles[-1]) if t.kind == "table" else math.radians(EQ1_RANGE_DEG)
+    return float(t.table[0][-1]) if t.kind == "table" else math.radians(EQ1_RANGE_DEG)
 
 
 def _fractions(s: SurrogateSettings) -> np.ndarray:
@@ -187,8 +187,8 @@ def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings) -> np.ndar
                 raise SurrogateError(f"hinge {i}: twist spring kind {hg.twist.kind!r} and no Eq. 1 "
                                      "alternative: rule \"twist='eq1' needs Eq. 1 training "
                                      "springs (use twist='grid')\"")
-            rows.append([float(_fwd(np.array(t.k), ref.kt, s.normalise)), math.log(t.a), t.b,
-                         t.c1, t.c2])
+            k, a, b, c1, c2 = t.eq1_parameters
+            rows.append([float(_fwd(np.array(k), ref.kt, s.normalise)), math.log(a), b, c1, c2])
         parts.append(np.array(rows).ravel())
     parts.append((np.array([hg.point for hg in beam.hinges])
                   - _ref_point(ref, beam.hinge_placement, s)).ravel())

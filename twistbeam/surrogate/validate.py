@@ -98,8 +98,8 @@ def resample_tables(beam: LumpedBeam, points: int) -> LumpedBeam:
     hinges = []
     for h in beam.hinges:
         t = h.twist
-        if t.kind == "table" and len(t.angles) != points:
-            a = np.linspace(0.0, t.angles[-1], points)
+        if t.kind == "table" and len(t.table[0]) != points:
+            a = np.linspace(0.0, t.table[0][-1], points)
             t = TwistSpring(kind="table", angles=a.tolist(), moments=t.moment(a).tolist())
         hinges.append(h.model_copy(update={"twist": t}))
     return beam.model_copy(update={"hinges": hinges})
@@ -232,7 +232,7 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
 def option_variants(base: SurrogateSettings, eq1_available: bool) -> dict[str, SurrogateSettings]:
     """The interpolation options compared in the report (each differs from `base` in one)."""
     v = {"default": base}
-    upd = {"twist grid fixed 0-1 deg": {"twist_grid_max_deg": 1.0},
+    upd: dict[str, dict[str, object]] = {"twist grid fixed 0-1 deg": {"twist_grid_max_deg": 1.0},
            "normalise=log": {"normalise": "log"}, "normalise=none": {"normalise": "none"},
            "kernel=thin_plate_spline": {"kernel": "thin_plate_spline"},
            "kernel=cubic": {"kernel": "cubic"}, "kernel=quintic/degree 2":
@@ -272,7 +272,9 @@ def validate_campaign(campaign_dir: str | Path,
     info = campaign_info(campaign_dir)
     train = load_campaign(campaign_dir, "train")
     heldout = load_campaign(campaign_dir, "heldout", allow_missing=True)
-    if kc == "auto":
+    if isinstance(kc, str):
+        if kc != "auto":
+            raise ValueError(f"kc = {kc!r}: rule \"'auto', None or a KCBackend\"")
         kc = suspension_backend()
     kc_note = "" if kc is not None else "No K&C backend given: system-level errors skipped."
     if kc is not None and kc_table_points:
@@ -341,19 +343,19 @@ def _markdown(r: dict, main: Study, figs: list[str]) -> str:
         L += ["## Against the paper's Table 1 (RMSE pooled over all cases)", "",
               "| response | this work | paper Table 1 | goal (paper / 2) | met |",
               "|---|---|---|---|---|"]
-        for k, lab in (("toe_deg", "toe [deg]"), ("camber_deg", "camber [deg]"),
-                       ("spindle_x_mm", "spindle x [mm]")):
-            v, p = s[f"rmse_{k}"], PAPER_TABLE1[k]
-            L.append(f"| {lab} | {v:.2e} (worst case {s[f'max_case_rmse_{k}']:.2e}) | {p} | "
+        for key, lab in (("toe_deg", "toe [deg]"), ("camber_deg", "camber [deg]"),
+                         ("spindle_x_mm", "spindle x [mm]")):
+            v, p = s[f"rmse_{key}"], PAPER_TABLE1[key]
+            L.append(f"| {lab} | {v:.2e} (worst case {s[f'max_case_rmse_{key}']:.2e}) | {p} | "
                      f"{p / 2:.4g} | {'yes' if v <= p / 2 else 'NO'} |")
         L += ["", "The paper gives no units; its Figure 12 plots toe and camber in degrees and "
               "the spindle trajectory in millimetres, so deg, deg, mm are assumed.", "",
               "## Case-study responses: max over cases of |error| / max(|response|, floor)", "",
               "| response | floor | max error | goal 1 % met |", "|---|---|---|---|"]
-        for k, fl in FLOORS.items():
-            if f"max_resp_{k}" in s:
-                v = s[f"max_resp_{k}"]
-                L.append(f"| {k} | {fl} | {v:.3%} | {'yes' if v <= 0.01 else 'NO'} |")
+        for key, fl in FLOORS.items():
+            if f"max_resp_{key}" in s:
+                v = s[f"max_resp_{key}"]
+                L.append(f"| {key} | {fl} | {v:.3%} | {'yes' if v <= 0.01 else 'NO'} |")
         L.append("")
     L += ["## Interpolation options (max over all cases)", "",
           "| option | kx | kz | twist | twist (worst case median) | hinge point [mm] | link props "
@@ -396,8 +398,8 @@ def _plots(main: Study, variants: dict[str, Study], out: Path) -> list[str]:
         files.append(str(save_figure(fig, out / "lumped_errors.png")))
     kcs = [c for c in ok if c.kc]
     if kcs:
-        worst = max(kcs, key=lambda c: c.kc["rmse_camber_deg"])
-        cv = worst.kc["curves"]
+        worst = max(kcs, key=lambda c: (c.kc or {})["rmse_camber_deg"])
+        cv = (worst.kc or {})["curves"]
         fig, axs = plt.subplots(1, 3, figsize=(11, 3.2))
         for a, k, lab in zip(axs, ("toe_deg", "camber_deg", "spindle_x_mm"),
                              ("toe [deg]", "camber [deg]", "spindle x [mm]"), strict=True):

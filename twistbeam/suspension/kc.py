@@ -219,7 +219,7 @@ class LateralResult:
 
 
 def _stroke(model: SuspensionModel, settings: KCSettings, sign_right: float,
-            test: str) -> StrokeResult:
+            test: Literal["opposite", "parallel"]) -> StrokeResult:
     s = settings.grid
     P, ds = len(s), settings.stroke_step
     raw = model.solve((s[0], ds, P), (sign_right * s[0], sign_right * ds, P),
@@ -256,10 +256,12 @@ def scaled_twist(beam: LumpedBeam, factor: float) -> LumpedBeam:
     for h in beam.hinges:
         t = h.twist
         if t.kind == "eq1":
-            tw = t.model_copy(update={"k": t.k * factor, "a": t.a * factor})
+            k, a, _, _, _ = t.eq1_parameters
+            tw = t.model_copy(update={"k": k * factor, "a": a * factor})
         else:
-            tw = TwistSpring(kind="table", angles=t.angles,
-                             moments=[m * factor for m in t.moments])
+            angles, moments = t.table
+            tw = TwistSpring(kind="table", angles=angles.tolist(),
+                             moments=(moments * factor).tolist())
         hinges.append(h.model_copy(update={"twist": tw}))
     return beam.model_copy(update={"hinges": hinges})
 
@@ -373,7 +375,7 @@ def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
                        stroke.table() if stroke else None),
                       ("lateral_force" if lateral else None,
                        lateral.table() if lateral else None)):
-        if name is None:
+        if name is None or tab is None:
             continue
         cols = list(tab)
         n = len(tab[cols[0]])

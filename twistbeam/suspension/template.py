@@ -258,12 +258,19 @@ class SuspensionTemplate(BaseModel):
     # -- derived geometry --------------------------------------------------------------------
     @property
     def sides(self) -> dict[str, Side]:
-        return {"left": self.left, "right": self.right}
+        return {"left": self.left, "right": self.right_side}
+
+    @property
+    def right_side(self) -> Side:
+        """The right side (always present after validation: given or mirrored)."""
+        if self.right is None:
+            raise ValueError("right: missing: rule 'right side required when mirror = false'")
+        return self.right
 
     @property
     def track(self) -> float:
         """Wheel-centre track [m]."""
-        return float(self.left.wheel_centre[1] - self.right.wheel_centre[1])
+        return float(self.left.wheel_centre[1] - self.right_side.wheel_centre[1])
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | Path, units: Literal["mm", "SI"] = "mm") -> None:
