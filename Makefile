@@ -1,6 +1,6 @@
 # twistbeam: two commands do all set-up on a fresh machine.
 #   make run   - create .venv, install, run the main job on the shipped defaults
-#   make test  - create/update .venv, install, run the test suite
+#   make test  - create/update .venv, install, run ruff, mypy, import-linter and the tests
 #   make bench - run the benchmarks (writes benchmarks/results/)
 PY      ?= python3
 VENV    := .venv
@@ -26,8 +26,9 @@ sysdeps:
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install -q -e '.[dev]'
+# constraints.txt pins the versions the README's figures were measured with
+$(STAMP): pyproject.toml constraints.txt | $(BIN)/python
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[dev]'
 	@touch $(STAMP)
 
 run: sysdeps $(STAMP)
@@ -35,6 +36,8 @@ run: sysdeps $(STAMP)
 
 test: sysdeps $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/mypy
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
 bench: sysdeps $(STAMP)
