@@ -116,7 +116,7 @@ def test_hinge_angles_sum_to_end_to_end_twist(synth24):
     ang = hinge_angles(r.rotation, r.stations, hinge_spans(24))
     np.testing.assert_allclose(ang[:, :, 1].sum(axis=1), r.rotation[:, -1, 1] - r.rotation[:, 0, 1],
                                atol=1e-14)
-    assert beam.provenance["identification"]["twist_telescoping_max_rad"] < 1e-12
+    assert beam.provenance.diagnostics().twist_telescoping_max_rad < 1e-12
 
 
 def test_rigid_rotation_gives_zero_hinge_angles():
@@ -192,9 +192,9 @@ def test_twist_chain_matches_beam_theory_within_1pct(base, synth24):
     assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=1e-6)
     chain = twist_end(beam, r.load[sel])
     assert np.max(np.abs(chain / fe_end - 1)) < 1e-6     # table: exact at the FE points
-    diag = beam.provenance["identification"]
-    assert diag["twist_chain_error_eq1"]["max_rel"] < 0.01
-    assert diag["eq1_fit_residual_rms_max"] < 0.01
+    diag = beam.provenance.diagnostics()
+    assert diag.twist_chain_error_eq1.max_rel < 0.01
+    assert diag.eq1_fit_residual_rms_max < 0.01
     # between the FE points: the table's interpolation vs the closed form
     from twistbeam.lumped.synthetic import twist_test
 
@@ -219,8 +219,8 @@ def test_twist_spring_stiffens_like_wagner(base, synth24):
 def test_bending_chain_matches_cantilever(base, n, tol):
     _d, s = base
     _res, beam = synth_beam(base, n)
-    errs = beam.provenance["identification"]["bending_chain_error"]
-    worst = max(max(e.values()) for e in errs.values())
+    errs = beam.provenance.diagnostics().bending_chain_error
+    worst = max(max(e.deflection_max_rel, e.rotation_max_rel) for e in errs.values())
     assert worst < tol
     if n == 24:
         assert worst < 0.02   # the issue's 2 % at the baseline n
@@ -236,8 +236,8 @@ def test_bending_chain_converges_with_n(base):
     worst = []
     for n in (12, 24, 48):
         b = synth_beam(base, n)[1]
-        e = b.provenance["identification"]["bending_chain_error"]
-        worst.append(max(max(v.values()) for v in e.values()))
+        e = b.provenance.diagnostics().bending_chain_error
+        worst.append(max(max(v.deflection_max_rel, v.rotation_max_rel) for v in e.values()))
     assert worst[0] > worst[1] > worst[2]
     assert worst[0] / worst[2] > 10  # ~ 1/n^2
 
@@ -257,8 +257,8 @@ def test_paper_average_worse_than_span_mean(base):
     res = beam_theory_results(s, 24)
     paper = build_lumped_beam(d, res, IdentifySettings(n=24, bending_moment_at="hinge"))
     ours = build_lumped_beam(d, res, IdentifySettings(n=24))
-    ep = paper.provenance["identification"]["bending_chain_error"]["bend_mx"]["rotation_max_rel"]
-    eo = ours.provenance["identification"]["bending_chain_error"]["bend_mx"]["rotation_max_rel"]
+    ep = paper.provenance.diagnostics().bending_chain_error["bend_mx"].rotation_max_rel
+    eo = ours.provenance.diagnostics().bending_chain_error["bend_mx"].rotation_max_rel
     assert ep == pytest.approx(0.018, abs=0.002)
     assert eo < 1e-9
 
@@ -382,9 +382,9 @@ def test_fe_twist_chain_within_1pct(fe48, n):
     assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=0.02)
     chain = twist_end(beam, r.load[sel])
     assert np.max(np.abs(chain / fe_end - 1)) < 0.01      # measured 0.03 % (table)
-    d = beam.provenance["identification"]
-    assert d["twist_telescoping_max_rad"] < 1e-3 * np.abs(fe_end).max()
-    assert d["twist_chain_error_eq1"]["max_rel"] < 0.01   # measured <= 0.31 %
+    d = beam.provenance.diagnostics()
+    assert d.twist_telescoping_max_rad < 1e-3 * np.abs(fe_end).max()
+    assert d.twist_chain_error_eq1.max_rel < 0.01   # measured <= 0.31 %
     # the FE twist spring stiffens (Wagner), so a linear spring would be wrong
     h = beam.hinges[n // 2].twist
     assert h.moment(h.angles[-1]) / h.angles[-1] > 1.02 * h.initial_stiffness
@@ -395,10 +395,10 @@ def test_fe_twist_chain_within_1pct(fe48, n):
 def test_fe_bending_all_within_2pct(fe48, n):
     """With the hinges' shear springs the chain also has the walls' shear compliance."""
     _, beam = fe48[n]
-    errs = beam.provenance["identification"]["bending_chain_error"]
+    errs = beam.provenance.diagnostics().bending_chain_error
     for test, e in errs.items():
-        assert e["deflection_max_rel"] < 0.02, test   # n = 24: bend_fz 0.36 % (4.7 % without)
-        assert e["rotation_max_rel"] < 0.02, test
+        assert e.deflection_max_rel < 0.02, test   # n = 24: bend_fz 0.36 % (4.7 % without)
+        assert e.rotation_max_rel < 0.02, test
 
 
 @pytest.mark.fe
@@ -453,12 +453,12 @@ def test_fe_chain_converges_with_n(fe48):
     deflection) fall ~1/n^2; the twist error stays at the table's round-off."""
     worst = {}
     for n in FE_NS:
-        e = fe48[n][1].provenance["identification"]["bending_chain_error"]
-        worst[n] = max(e["bend_fz"]["rotation_max_rel"], e["bend_fx"]["rotation_max_rel"],
-                       e["bend_mx"]["deflection_max_rel"], e["bend_mz"]["deflection_max_rel"])
+        e = fe48[n][1].provenance.diagnostics().bending_chain_error
+        worst[n] = max(e["bend_fz"].rotation_max_rel, e["bend_fx"].rotation_max_rel,
+                       e["bend_mx"].deflection_max_rel, e["bend_mz"].deflection_max_rel)
     assert worst[12] > 2 * worst[24] > 4 * worst[48]   # measured 3.03, 0.95, 0.43 %
-    fz = [fe48[n][1].provenance["identification"]["bending_chain_error"]["bend_fz"][
-        "deflection_max_rel"] for n in FE_NS]
+    fz = [fe48[n][1].provenance.diagnostics().bending_chain_error["bend_fz"].deflection_max_rel
+          for n in FE_NS]
     assert fz[0] > fz[1] > fz[2]                       # measured 1.88, 0.32, 0.01 %
 
 
@@ -477,8 +477,8 @@ def test_fe_asymmetric_section_both_twist_branches(tmp_path_factory):
     r = res["twist"]
     assert "negative_branch" not in r.info            # solved, not mirrored
     beam = build_lumped_beam(d, res, IdentifySettings(n=12))
-    diag = beam.provenance["identification"]
-    assert diag["twist_branch_asymmetry_max"] > 1e-3  # a real asymmetry was averaged
+    diag = beam.provenance.diagnostics()
+    assert diag.twist_branch_asymmetry_max > 1e-3  # a real asymmetry was averaged
     sel = loaded_steps(r.load)
     fe_end = end_to_end(r.rotation)[sel, 1]
     assert np.max(np.abs(twist_end(beam, r.load[sel]) / fe_end - 1)) < 0.01

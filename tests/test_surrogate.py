@@ -344,7 +344,7 @@ def test_surrogate_reproduces_training_samples(train):
             # exact solid vs the 48-chord polygon of lumped.theory: 5e-5
             assert lp.mass == pytest.approx(lt.mass, rel=1e-4)
             np.testing.assert_allclose(lp.inertia, lt.inertia, rtol=2e-4, atol=1e-15)
-        assert p.provenance["extrapolated"] is False
+        assert p.provenance.surrogate.extrapolated is False
 
 
 def test_loo_accuracy_and_ratio_normalisation_beats_raw(train):
@@ -374,7 +374,7 @@ def test_predict_runs_no_fe_and_needs_no_cache(train, tmp_path, monkeypatch):
     path = Surrogate.fit(train).save(tmp_path / "s.json")
     sur = Surrogate.load(path)
     b = sur.predict(Design.from_mm(95, 70, 4.5, 14))
-    assert b.provenance["source"].startswith("surrogate")
+    assert b.provenance.source.startswith("surrogate")
     assert not (tmp_path / "no-such-cache").exists() and not (tmp_path / "no-home").exists()
 
 
@@ -413,7 +413,7 @@ def test_bounds_and_bad_inputs(train):
     with pytest.raises(DesignError, match=r"L_upper = 1.2 \(normalised\).*training bounds"):
         sur.predict(outside)
     b = sur.predict(outside, extrapolate=True)
-    assert b.provenance["extrapolated"] is True
+    assert b.provenance.surrogate.extrapolated is True
     with pytest.raises(DesignError, match="Design"):
         sur.predict((0.08, 0.08, 0.005, 0.02))
     with pytest.raises(SurrogateError, match="at least 6"):

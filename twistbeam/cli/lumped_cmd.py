@@ -43,12 +43,12 @@ def identify(
     d = resolve_design(design, normalised)
     beam = run(d, s, cache_dir=cache_dir, processes=processes)
     beam.save(out)
-    diag = beam.provenance["identification"]
+    diag = beam.provenance.diagnostics()
     console.print(f"LumpedBeam n = {beam.n}, mass {beam.mass:.4f} kg -> {out}")
     console.print("chain vs FE end twist, worst load step: table "
-                  f"{100 * diag['twist_chain_error_table']['max_rel']:.3f} %, eq1 "
-                  f"{100 * diag['twist_chain_error_eq1']['max_rel']:.3f} %; Eq. 1 fit residual "
-                  f"(worst hinge RMS) {100 * diag['eq1_fit_residual_rms_max']:.3f} %")
+                  f"{100 * diag.twist_chain_error_table.max_rel:.3f} %, eq1 "
+                  f"{100 * diag.twist_chain_error_eq1.max_rel:.3f} %; Eq. 1 fit residual "
+                  f"(worst hinge RMS) {100 * diag.eq1_fit_residual_rms_max:.3f} %")
     k = beam.hinges[beam.n // 2].kx
     console.print(f"middle hinge kx = {k * math.pi / 180:.1f} N m/deg")
 

@@ -6,18 +6,18 @@ from pathlib import Path
 
 import numpy as np
 
-from twistbeam.design import Design
 from twistbeam.fe.results import VirtualTestResult
-from twistbeam.mesh import BeamMesh, MeshSettings
+from twistbeam.mesh import BeamMesh
 from twistbeam.section import Section
 
 
 def result_mesh(result: VirtualTestResult) -> BeamMesh:
     """The BeamMesh a result was computed on (rebuilt from its design and settings)."""
-    d = result.design
-    design = Design.from_mm(d["L_upper"], d["L_lower"], d["T"], d["R"])
-    ms = MeshSettings(**result.settings["mesh"])
-    sec = Section(design)
+    if result.design is None or result.settings is None:
+        raise ValueError(f"{result.test}: not a shell-FE result (no design or FE settings): "
+                         "rule 'only FE results have a mesh'")
+    ms = result.settings.mesh.to_mesh_settings()
+    sec = Section(result.design)
     return BeamMesh(sec, ms) if result.test == "twist" else BeamMesh.half(sec, ms)
 
 

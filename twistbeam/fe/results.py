@@ -22,6 +22,8 @@ from typing import Literal
 
 import numpy as np
 
+from twistbeam.design import Design
+from twistbeam.fe.settings import FESettings
 from twistbeam.io import atomic_write_json, atomic_write_npz
 
 TestName = Literal["twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz"]
@@ -50,6 +52,11 @@ ARRAY_FIELDS = (
 OPTIONAL_ARRAYS = ("node_displacement",)
 
 
+def design_mm(design: Design) -> dict[str, float]:
+    """The design in mm, rounded to 1e-9 mm (the form stored in files and cache keys)."""
+    return {k: round(getattr(design, k) * 1e3, 9) for k in ("L_upper", "L_lower", "T", "R")}
+
+
 def _plain(v):
     """Deep copy of JSON-like metadata (dicts, lists, numbers)."""
     return json.loads(json.dumps(
@@ -61,15 +68,16 @@ class VirtualTestResult:
     """Raw curves of one virtual test.
 
     test: which test ('twist', 'bend_fx', 'bend_fz', 'bend_mx', 'bend_mz').
-    design: the design in mm (L_upper, L_lower, T, R).
-    settings: FE settings used (mesh, end condition, steps, tolerances), JSON-serialisable.
+    design: the design (stored in mm); None for closed-form stand-ins not tied to a section.
+    settings: the FESettings used (mesh, end condition, steps, tolerances); None for results
+        that did not come from the shell FE (closed-form stand-ins, `twistbeam.lumped.synthetic`).
     code_version: twistbeam version that produced the result.
     linear: True for a small-displacement (linear) run of the same model.
     """
 
     test: TestName
-    design: dict[str, float]
-    settings: dict
+    design: Design | None
+    settings: FESettings | None
     code_version: str
     linear: bool
     stations: np.ndarray
@@ -88,7 +96,10 @@ class VirtualTestResult:
                                                  # (ux uy uz [m], accumulated rotations [rad])
 
     def meta(self) -> dict:
+        """The JSON part: everything but the arrays (design in mm, settings as a dict)."""
         d = {k: v for k, v in self.__dict__.items() if k not in ARRAY_FIELDS + OPTIONAL_ARRAYS}
+        d["design"] = None if self.design is None else design_mm(self.design)
+        d["settings"] = None if self.settings is None else self.settings.key()
         return {k: _plain(v) for k, v in d.items()}
 
     def save(self, stem: str | Path) -> None:
@@ -105,6 +116,10 @@ class VirtualTestResult:
         """Read a result written by `save` (`VirtualTestResult.load` is the same)."""
         stem = Path(stem)
         meta = json.loads(stem.with_suffix(".json").read_text())
+        mm, fs = meta.get("design"), meta.get("settings")
+        meta["design"] = None if mm is None else Design.from_mm(
+            mm["L_upper"], mm["L_lower"], mm["T"], mm["R"])
+        meta["settings"] = None if fs is None else FESettings.model_validate(fs)
         with np.load(stem.with_suffix(".npz")) as z:
             arrays = {k: z[k] for k in ARRAY_FIELDS}
             arrays.update({k: z[k] for k in OPTIONAL_ARRAYS if k in z.files})

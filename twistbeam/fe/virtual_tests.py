@@ -29,7 +29,7 @@ import openseespy.opensees as ops
 from twistbeam.design import Design
 from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
-from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
+from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult, design_mm
 from twistbeam.fe.settings import FESettings
 from twistbeam.mesh import BeamMesh
 from twistbeam.section import Section
@@ -92,10 +92,6 @@ def code_version() -> str:
         h.update(f.name.encode())
         h.update(f.read_bytes())
     return f"{__version__}+{h.hexdigest()[:10]}"
-
-
-def design_mm(design: Design) -> dict[str, float]:
-    return {k: round(getattr(design, k) * 1e3, 9) for k in ("L_upper", "L_lower", "T", "R")}
 
 
 class _Recorder:
@@ -192,7 +188,7 @@ def _result(test: TestName, design: Design, settings: FESettings, linear: bool, 
             rec: _Recorder, t0: float, info: dict) -> VirtualTestResult:
     data = rec.stacked()
     return VirtualTestResult(
-        test=test, design=design_mm(design), settings=settings.key(), code_version=code_version(),
+        test=test, design=design, settings=settings, code_version=code_version(),
         linear=linear, stations=mesh.stations.copy(), station_y=mesh.station_y(mesh.stations),
         wall_time=time.perf_counter() - t0, info=info, **data)
 

@@ -20,6 +20,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy.interpolate import PchipInterpolator
 
+from twistbeam.lumped.provenance import Provenance
+
 SCHEMA_VERSION = 1
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -187,8 +189,9 @@ class LumpedBeam(BaseModel):
     hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
     links: list[Link]
     hinges: list[Hinge]
-    provenance: dict = Field(default_factory=dict,
-                             description="design, settings and code version that produced it")
+    provenance: Provenance = Field(default_factory=Provenance,
+                                   description="design, settings and code version that "
+                                   "produced it")
 
     @model_validator(mode="after")
     def _check(self) -> LumpedBeam:

@@ -14,15 +14,12 @@ is, so kx and kz are the same for both hinge placements.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 
 from twistbeam.fe.results import VirtualTestResult
 from twistbeam.lumped.hinges import HingeSpan, hinge_angles, hinge_spans
-
-MomentSource = Literal["statics", "fe"]
-MomentAt = Literal["hinge", "span_mean"]
+from twistbeam.lumped.settings import MomentAt, MomentSource
 
 # which spring each bending test identifies, and the component (0 = x, 2 = z)
 BENDING_TESTS: dict[str, tuple[str, int, str]] = {

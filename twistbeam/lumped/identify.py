@@ -14,20 +14,18 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 import twistbeam
 from twistbeam.design import Design
 from twistbeam.fe.results import VirtualTestResult
+from twistbeam.fe.settings import FESettings, MeshSpec
 from twistbeam.lumped.beam import Hinge, LumpedBeam
 from twistbeam.lumped.chain_statics import bending_tip, twist_end
 from twistbeam.lumped.hinge_loads import (
     BENDING_TESTS,
-    MomentAt,
-    MomentSource,
     hinge_curves,
     loaded_steps,
     n_links_of,
@@ -35,53 +33,13 @@ from twistbeam.lumped.hinge_loads import (
 )
 from twistbeam.lumped.hinges import end_to_end, hinge_spans
 from twistbeam.lumped.mass import link_mass_properties
+from twistbeam.lumped.provenance import Identification, Provenance
+from twistbeam.lumped.settings import IdentifySettings, MomentAt, MomentSource
 from twistbeam.lumped.shear import shear_stiffness
 from twistbeam.lumped.twist_fit import FoldedPoints, fit_eq1, fold_branches, table_spring
 from twistbeam.section import Section
 
 REQUIRED_TESTS = ("twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz")
-
-
-class IdentifySettings(BaseModel):
-    """How the lumped model is identified.
-
-    n: number of links (>= 2; the FE mesh stations are aligned with them).
-    hinge_placement: hinge points on the 'shear_centre' axis (default: the twist axis of an
-        open section) or at the 'centroid' (the paper's geometric centre).
-    twist_form: which twist spring is stored as Hinge.twist: 'table' (PCHIP through the FE
-        points; default, reproduces the FE better, see docs/lumped.md) or 'eq1' (paper Eq. 1).
-    bending_average: hinge bending stiffness from the 'mean' of the force- and moment-case
-        stiffness (paper Figure 8, default), or the 'force' or 'moment' case alone.
-    bending_moment_at: the force case's hinge moment taken at the 'hinge' point (paper) or
-        as the 'span_mean' over the hinge's span (default; makes the force and moment
-        cases agree exactly for a uniform Euler-Bernoulli beam, docs/lumped.md).
-    moment_source: hinge moments from 'statics' of the applied loads (default) or the FE
-        internal moments 'fe'.
-    shear_springs: give each hinge translational springs (x, z: transverse shear stiffness
-        from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
-        the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
-        rigid ball joints (the paper's model).
-    fe: FE settings (`twistbeam.fe.FESettings` as a dict, or None for the FE defaults with
-        the mesh aligned to n).
-    """
-
-    model_config = ConfigDict(extra="forbid")
-
-    n: int = Field(24, ge=2, description="number of links")
-    hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
-    twist_form: Literal["eq1", "table"] = "table"
-    bending_average: Literal["mean", "force", "moment"] = "mean"
-    bending_moment_at: MomentAt = "span_mean"
-    moment_source: MomentSource = "statics"
-    shear_springs: bool = True
-    fe: dict[str, Any] | None = None
-
-    @field_validator("n")
-    @classmethod
-    def _n_int(cls, v: int) -> int:
-        if v < 2:
-            raise ValueError(f"n = {v}: rule 'n >= 2'")
-        return v
 
 
 def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
@@ -207,14 +165,10 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
         b = beam_with_twist_form(beam, form)
         diag[f"twist_chain_error_{form}"] = chain_twist_error(b, load_t, fe_end)
     diag["bending_chain_error"] = chain_bending_errors(beam, results)
-    beam.provenance = {
-        "design_mm": design.as_mm(),
-        "identify_settings": s.model_dump(),
-        "fe_settings": rt.settings,
-        "fe_code_version": rt.code_version,
-        "code_version": twistbeam.__version__,
-        "identification": diag,
-    }
+    beam.provenance = Provenance(
+        design_mm=design.as_mm(), identify_settings=s, fe_settings=rt.settings,
+        fe_code_version=rt.code_version, code_version=twistbeam.__version__,
+        identification=Identification.model_validate(diag))
     return beam
 
 
@@ -259,7 +213,7 @@ def chain_bending_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult]
 def identify(design: Design, settings: IdentifySettings | None = None, *,
              cache_dir=None, processes: int = 1) -> LumpedBeam:
     """Run (or take from the cache) the five nonlinear virtual tests and identify the beam."""
-    from twistbeam.fe import run_virtual_tests
+    from twistbeam.fe.runner import run_virtual_tests  # lazy: loads OpenSeesPy
 
     s = settings or IdentifySettings()
     fe_settings = fe_settings_for(s)
@@ -267,17 +221,13 @@ def identify(design: Design, settings: IdentifySettings | None = None, *,
     return build_lumped_beam(design, results, s)
 
 
-def fe_settings_for(s: IdentifySettings):
-    """FESettings for an IdentifySettings: its `fe` dict (whose mesh n_links must equal n) or
-    the FE defaults with the mesh aligned to n (and >= 48 element rows along the beam)."""
-    from twistbeam.fe import FESettings, MeshSpec
-
+def fe_settings_for(s: IdentifySettings) -> FESettings:
+    """FESettings for an IdentifySettings: its `fe` (whose mesh has n links, checked when the
+    settings were built) or the FE defaults with the mesh aligned to n (and >= 48 element rows
+    along the beam)."""
     if s.fe is None:
         # keep >= 48 element rows along the beam for every n (docs/conventions.md §7), as
         # `twistbeam validate lumped` does
         return FESettings(mesh=MeshSpec(n_links=s.n,
                                         along_per_half_link=max(1, -(-24 // s.n))))
-    fe = FESettings.model_validate(s.fe)
-    if fe.mesh.n_links != s.n:
-        raise ValueError(f"fe.mesh.n_links = {fe.mesh.n_links}: rule 'equal to n = {s.n}'")
-    return fe
+    return s.fe

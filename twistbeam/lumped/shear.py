@@ -32,10 +32,10 @@ from twistbeam.section import Section
 SHEAR_TESTS: dict[str, int] = {"bend_fx": 0, "bend_fz": 2}
 
 
-def ring_centre_xz(section: Section, mesh: dict) -> np.ndarray:
+def ring_centre_xz(section: Section, mesh: MeshSettings) -> np.ndarray:
     """(x, z) [m] of the mean of a station ring's nodes (the point whose translation the FE
     stores; `twistbeam.fe.rotation`)."""
-    m = BeamMesh(section, MeshSettings(**mesh))
+    m = BeamMesh(section, mesh)
     c = m.nodes[m.ring(0)].mean(axis=0)
     return np.array([c[0], c[2]])
 
@@ -94,8 +94,8 @@ def shear_stiffness(results: dict[str, VirtualTestResult], n: int, section: Sect
     out: dict[str, np.ndarray] = {}
     for test, comp in SHEAR_TESTS.items():
         r = results[test]
-        mesh = r.settings.get("mesh")
-        ring_xz = ref_xz if mesh is None else ring_centre_xz(section, mesh)
+        ring_xz = (ref_xz if r.settings is None
+                   else ring_centre_xz(section, r.settings.mesh.to_mesh_settings()))
         _, dsp = shear_displacements(r, n, ref_xz, ring_xz)
         F, _ = tip_load(r)
         sel = loaded_steps(r.load)

@@ -21,7 +21,7 @@ def _result(test: TestName, stations, station_y, load, rotation, translation, re
             internal_moment, internal_force, info) -> VirtualTestResult:
     P, S = rotation.shape[:2]
     return VirtualTestResult(
-        test=test, design={}, settings={"synthetic": info}, code_version="synthetic",
+        test=test, design=None, settings=None, code_version="synthetic",
         linear=False, stations=np.asarray(stations), station_y=np.asarray(station_y),
         load=np.asarray(load, float), rotation=rotation, translation=translation,
         fit_residual=np.zeros((P, S)), internal_moment=internal_moment,

@@ -124,10 +124,11 @@ def lumped_beam_for(design: Design, identify_settings=None, beam: str = "identif
     if beam != "identified":
         raise ValueError(f"beam = {beam!r}: rule 'identified or theory'")
     b = identify(design, s, cache_dir=cache_dir)
-    fe = b.provenance.get("fe_settings", {})
+    fe = b.provenance.fe_settings
     return b, (f"FE-identified (n = {s.n}, hinges at {s.hinge_placement}, twist spring "
-               f"{s.twist_form}, twist-test end condition {fe.get('end_condition')}, FE mesh "
-               f"{fe.get('mesh')})")
+               f"{s.twist_form}, twist-test end condition "
+               f"{fe.end_condition if fe else None}, FE mesh "
+               f"{fe.mesh.model_dump() if fe else None})")
 
 
 @dataclass

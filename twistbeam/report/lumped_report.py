@@ -114,12 +114,13 @@ def lumped_report(design: Design, out_dir: Path, results_fn: ResultsFn,
         beam = build_lumped_beam(design, res, s)
         beams[n], res_n[n] = beam, res
         errs = chain_errors(beam, res, use_mbs)
-        diag = beam.provenance["identification"]
+        diag = beam.provenance.diagnostics()
         summary["per_n"][n] = {"errors": errs, "eq1_fit_residual_rms_max":
-                               diag["eq1_fit_residual_rms_max"],
-                               "twist_telescoping_max_rad": diag["twist_telescoping_max_rad"],
-                               "twist_branch_asymmetry_max": diag["twist_branch_asymmetry_max"],
-                               "shear": diag.get("shear_stiffness"),
+                               diag.eq1_fit_residual_rms_max,
+                               "twist_telescoping_max_rad": diag.twist_telescoping_max_rad,
+                               "twist_branch_asymmetry_max": diag.twist_branch_asymmetry_max,
+                               "shear": None if diag.shear_stiffness is None
+                               else diag.shear_stiffness.model_dump(),
                                "seconds": time.perf_counter() - t0, "mass_kg": beam.mass}
     n0 = base_n if base_n in beams else ns[0]
     beam, res = beams[n0], res_n[n0]

@@ -95,7 +95,7 @@ def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path 
     s = settings if settings is not None else IdentifySettings()
     results = beam_theory_results(Section(design), s.n, end_boost=0.3)
     beam = build_lumped_beam(design, results, s)
-    beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
+    beam.provenance.source = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
     return beam
 
 

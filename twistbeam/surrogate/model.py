@@ -43,6 +43,7 @@ from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Tem
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_text, content_hash
 from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
+from twistbeam.lumped.provenance import Provenance, SurrogatePrediction
 from twistbeam.section import STEEL
 from twistbeam.surrogate.reference import exact_links, reference_stiffness
 
@@ -209,7 +210,7 @@ def _eq1_spring(hg: Hinge) -> TwistSpring | None:
 
 
 def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: SurrogateSettings,
-                        provenance: dict) -> LumpedBeam:
+                        provenance: Provenance) -> LumpedBeam:
     h, n = lay.h, lay.n
     ref = reference_stiffness(design, n)
     o = 0
@@ -395,11 +396,13 @@ class Surrogate:
                               "(surrogate training bounds; pass extrapolate=True to "
                               "extrapolate)")
         v = self._rbf(u[None, :])[0]
-        prov = {"source": "surrogate (twistbeam.surrogate)", "surrogate_id": self.id,
-                "design_mm": design.as_mm(), "normalised": u.round(12).tolist(),
-                "extrapolated": bool(outside), "code_version": __version__,
-                "training_source": self.meta.get("training_source"),
-                "settings": self.settings.model_dump()}
+        prov = Provenance(
+            source="surrogate (twistbeam.surrogate)", design_mm=design.as_mm(),
+            code_version=__version__,
+            surrogate=SurrogatePrediction(
+                surrogate_id=self.id, normalised=u.round(12).tolist(),
+                extrapolated=bool(outside), training_source=self.meta.get("training_source"),
+                settings=self.settings.model_dump()))
         return _beam_from_features(design, v, self.layout, self.settings, prov)
 
     def predict_normalised(self, u: np.ndarray | list[float], *,
