@@ -1,6 +1,6 @@
 # twistbeam: two commands do all set-up on a fresh machine.
 #   make run   - create .venv, install, run the main job on the shipped defaults
-#   make test  - create/update .venv, install, run the test suite
+#   make test  - create/update .venv, install, run ruff, mypy, import-linter and the tests
 #   make bench - run the benchmarks (writes benchmarks/results/)
 PY      ?= python3
 VENV    := .venv
@@ -8,7 +8,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 SYSLIBS := libblas3 liblapack3
 
-.PHONY: run test bench lint sysdeps clean-cache
+.PHONY: run test bench lint sysdeps chromium clean-cache
 
 # OpenSeesPy's Linux binary links against the system BLAS/LAPACK; without them
 # `import openseespy` fails with an unhelpful message, so check first.
@@ -23,21 +23,35 @@ sysdeps:
 	  { echo "twistbeam: apt-get failed. Run: apt-get install -y$$missing"; exit 1; }; \
 	fi
 
+# The web app's browser tests and latency benchmark drive the system Chromium (Playwright
+# cannot download a browser here): Debian package `chromium`, /usr/bin/chromium.
+chromium:
+	@[ -x /usr/bin/chromium ] || { \
+	  echo "twistbeam: the web app's browser tests need the Debian package chromium - installing it"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; elif command -v sudo >/dev/null; then SUDO="sudo"; else \
+	    echo "twistbeam: cannot install chromium (not root, no sudo). Run: apt-get install -y chromium"; exit 1; fi; \
+	  $$SUDO apt-get install -y chromium >/dev/null 2>&1 || \
+	  { $$SUDO apt-get update >/dev/null 2>&1 && $$SUDO apt-get install -y chromium >/dev/null; } || \
+	  { echo "twistbeam: apt-get failed. Run: apt-get install -y chromium"; exit 1; }; }
+
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install -q -e '.[dev]'
+# constraints.txt pins the versions the README's figures were measured with
+$(STAMP): pyproject.toml constraints.txt | $(BIN)/python
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[dev]'
 	@touch $(STAMP)
 
 run: sysdeps $(STAMP)
 	$(BIN)/twistbeam run
 
-test: sysdeps $(STAMP)
+test: sysdeps chromium $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/mypy
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
-bench: sysdeps $(STAMP)
+bench: sysdeps chromium $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
 lint: $(STAMP)

@@ -1,4 +1,4 @@
-"""The five virtual tests (DESIGN.md section 5) and the load-stepping driver.
+"""The five virtual tests (docs/conventions.md §5) and the load-stepping driver.
 
 - 'twist': whole beam; the low-y reference node is fixed in all six DOFs, the high-y one turns
   about y under displacement control (DisplacementControl on its ry DOF with a unit reference
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import openseespy.opensees as ops
@@ -28,7 +29,7 @@ import openseespy.opensees as ops
 from twistbeam.design import Design
 from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
-from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
+from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult, design_mm
 from twistbeam.fe.settings import FESettings
 from twistbeam.mesh import BeamMesh
 from twistbeam.section import Section
@@ -66,7 +67,7 @@ class FEConvergenceError(SolverError):
         self.unit = unit
         self.partial = partial
         self.detail = detail
-        self.partial_path = None
+        self.partial_path: Path | None = None
         dstr = ", ".join(f"{k} {v:g} mm" for k, v in design.items())
         super().__init__(
             f"FE test '{test}' did not converge: reached {level_reached:.6g} of {target:.6g} "
@@ -93,10 +94,6 @@ def code_version() -> str:
     return f"{__version__}+{h.hexdigest()[:10]}"
 
 
-def design_mm(design: Design) -> dict[str, float]:
-    return {k: round(getattr(design, k) * 1e3, 9) for k in ("L_upper", "L_lower", "T", "R")}
-
-
 class _Recorder:
     """Collects the measurements of every converged state."""
 
@@ -120,9 +117,9 @@ class _Recorder:
             fint[i], mint[i] = m.cut_resultant(int(k), u, fit)
         disp, reac = m.ref_state()
         reac = np.where(np.isnan(reac), reac, reac + applied)
-        row = dict(load=np.float64(load), rotation=rot, translation=tr, fit_residual=res,
-                   internal_force=fint, internal_moment=mint, ref_displacement=disp,
-                   ref_reaction=reac)
+        row: dict[str, np.ndarray] = dict(
+            load=np.asarray(load, dtype=float), rotation=rot, translation=tr, fit_residual=res,
+            internal_force=fint, internal_moment=mint, ref_displacement=disp, ref_reaction=reac)
         if self.keep_nodes:
             row["node_displacement"] = u
         self.rows.append(row)
@@ -191,7 +188,7 @@ def _result(test: TestName, design: Design, settings: FESettings, linear: bool, 
             rec: _Recorder, t0: float, info: dict) -> VirtualTestResult:
     data = rec.stacked()
     return VirtualTestResult(
-        test=test, design=design_mm(design), settings=settings.key(), code_version=code_version(),
+        test=test, design=design, settings=settings, code_version=code_version(),
         linear=linear, stations=mesh.stations.copy(), station_y=mesh.station_y(mesh.stations),
         wall_time=time.perf_counter() - t0, info=info, **data)
 
@@ -241,7 +238,7 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
         # path independent); 'continuation': one ramp through all levels.
         runs = ([[lv] for lv in levels] if settings.twist_path == "restart" and not linear
                 else [levels])
-        rec = None
+        rec: _Recorder | None = None
         stats = {"attempts": 0, "converged": 0, "cuts": 0}
         for run_levels in runs:
             model = build_model(mesh, linear=linear, tie_low=True, tie_high=True,
@@ -289,6 +286,7 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
             for k in stats:
                 stats[k] += st[k]
         info["stats"]["+" if sgn > 0 else "-"] = stats
+        assert rec is not None  # runs is never empty
         branches.append(rec)
     if settings.twist_signs == "auto" and symmetric:
         branches.append(_mirrored(branches[0], mesh))

@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -89,7 +90,7 @@ class _Progress:
         self.n_gen = n_gen
         self.hook = hook
         self._gen = 0
-        self._progress = None
+        self._progress: Any = None  # rich.progress.Progress once started
         outer = self
 
         class _CB(Callback):

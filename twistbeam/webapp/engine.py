@@ -79,7 +79,8 @@ class DesignEngine:
         if beam_model is None:
             beam_model, model_name = shipped_beam_model()
         self.beam_model = beam_model
-        self.model_name = model_name or getattr(beam_model, "__name__", "custom beam model")
+        self.model_name: str = model_name or str(getattr(beam_model, "__name__",
+                                                         "custom beam model"))
         self.template = template or baseline_template()
         self.settings = settings or KCSettings()
         self.space = space

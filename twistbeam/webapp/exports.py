@@ -36,7 +36,8 @@ def beam_file(result: DesignResult, name: str = "design") -> ExportFile:
 
 def adm_file(result: DesignResult, template: SuspensionTemplate,
              name: str = "design") -> ExportFile:
-    text = to_adm(result.beam, origin=tuple(template.beam_origin),
+    x, y, z = template.beam_origin
+    text = to_adm(result.beam, origin=(x, y, z),
                   title=f"twistbeam lumped-compliance torsion beam: {name}")
     return ExportFile(f"{name}.adm", text, "text/plain")
 

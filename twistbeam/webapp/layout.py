@@ -29,7 +29,7 @@ def _variable_card(s: VariableSpec) -> html.Div:
                 tooltip={"placement": "bottom", "always_visible": False})),
             dcc.Input(id={"type": "var-input", "name": s.name}, type="text",
                       value=f"{s.baseline:.{max(2, s.decimals)}f}", debounce=True,
-                      className="var-input", inputMode="decimal", autoComplete="off"),
+                      className="var-input", autoComplete="off"),
         ]),
         html.Div(f"bounds {fmt.format(s.lower)} .. {fmt.format(s.upper)} {s.unit}",
                  className="var-bounds"),

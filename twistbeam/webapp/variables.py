@@ -72,7 +72,12 @@ def parse_value(spec: VariableSpec, raw: object) -> float:
     if isinstance(raw, bool):
         raise DesignError(f"{spec.name} = {raw!r}: rule '{spec.name} must be a number'")
     try:
-        v = float(raw.strip().replace(",", ".")) if isinstance(raw, str) else float(raw)
+        if isinstance(raw, str):
+            v = float(raw.strip().replace(",", "."))
+        elif isinstance(raw, int | float):
+            v = float(raw)
+        else:
+            raise TypeError(type(raw).__name__)
     except (TypeError, ValueError):
         raise DesignError(f"{spec.name} = {raw!r}: rule '{spec.name} must be a number "
                           f"in {spec.unit}'") from None

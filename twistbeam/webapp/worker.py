@@ -86,7 +86,7 @@ def _identify_settings(level: str):
     if level == "coarse":
         fe = FESettings(mesh=MeshSpec(n_links=12, along_per_half_link=2, across_lower=2,
                                       across_arc=1, across_upper=2))
-        return IdentifySettings(n=12, fe=fe.model_dump(mode="json"))
+        return IdentifySettings(n=12, fe=fe)
     from twistbeam.surrogate import load_shipped
 
     return IdentifySettings.model_validate(load_shipped().meta["identify_settings"])
