@@ -110,7 +110,7 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     page.click("#opt-run")
     page.wait_for_function("document.querySelector('#opt-status').innerText"
                            ".startsWith('done')", timeout=90_000)
-    assert page.locator("#picks-table").is_visible()
+    page.wait_for_selector("#picks-table", timeout=10_000)
     assert re.search(r"\bA\b", _text(page, "#picks-table"))
     page.screenshot(path=str(shots / "webapp_optimise.png"), full_page=True)
     (job,) = [p for p in (out / "jobs").iterdir() if "optimise" in p.name]

@@ -1,66 +1,80 @@
-"""Plotly figures of the app. Inputs are library objects; lengths on screen in mm, angles in
-deg. Every figure keeps `uirevision` so that a redraw keeps the user's zoom and 3-D camera."""
+"""Plotly figures of the app, as plain figure dicts (the JSON Plotly draws): building them
+with `plotly.graph_objects` validates every property and costs 10-20x more than the whole
+K&C evaluation, which matters for a live update. Inputs are library objects; lengths on
+screen in mm, angles in deg. Every figure keeps `uirevision` so that a redraw keeps the
+user's zoom and 3-D camera."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
-import plotly.graph_objects as go
-from plotly.subplots import make_subplots
 
 from twistbeam.design import Design
 from twistbeam.section import Section
 from twistbeam.suspension.kc import StrokeResult
 from twistbeam.webapp.shapes import SuspensionShape
 
+Figure = dict[str, Any]
+
 DESIGN_COLOUR = "#1f77b4"
 BASE_COLOUR = "#9a9a9a"
 FE_COLOUR = "#d62728"
-MARGIN = {"l": 50, "r": 10, "t": 40, "b": 40}
+MARGIN = {"l": 55, "r": 10, "t": 40, "b": 40}
+GRID = "#e5e5e5"
+BASE_LAYOUT: dict[str, Any] = {"paper_bgcolor": "white", "plot_bgcolor": "white",
+                               "font": {"size": 11}, "hovermode": "closest"}
+
+
+def _axis(title: str, **kw: Any) -> dict[str, Any]:
+    return {"title": {"text": title}, "gridcolor": GRID, "zeroline": False, **kw}
+
+
+def _closed(p: np.ndarray) -> tuple[list[float], list[float]]:
+    return np.append(p[:, 0], p[0, 0]).tolist(), np.append(p[:, 1], p[0, 1]).tolist()
 
 
 def section_figure(design: Design, baseline: Design | None = None,
-                   hinge_xz: tuple[float, float] | None = None) -> go.Figure:
+                   hinge_xz: tuple[float, float] | None = None) -> Figure:
     """The wall outline [mm] with centroid (exact polygon integrals) and shear centre (thin-
-    walled theory), the baseline outline dashed, and the surrogate beam's hinge axis."""
+    walled theory), the baseline outline dashed, and the beam model's hinge axis."""
     from twistbeam.surrogate.reference import polygon_geometry, thin_walled_shear_centre
 
-    fig = go.Figure()
+    data: list[dict[str, Any]] = []
     if baseline is not None:
-        pb = Section(baseline).wall_polygon() * 1e3
-        fig.add_trace(go.Scatter(x=np.append(pb[:, 0], pb[0, 0]), y=np.append(pb[:, 1], pb[0, 1]),
-                                 mode="lines", name="baseline", hoverinfo="skip",
-                                 line={"color": BASE_COLOUR, "dash": "dash", "width": 1}))
+        x, y = _closed(Section(baseline).wall_polygon() * 1e3)
+        data.append({"type": "scatter", "x": x, "y": y, "mode": "lines", "name": "baseline",
+                     "hoverinfo": "skip",
+                     "line": {"color": BASE_COLOUR, "dash": "dash", "width": 1}})
     sec = Section(design)
-    p = sec.wall_polygon() * 1e3
-    fig.add_trace(go.Scatter(x=np.append(p[:, 0], p[0, 0]), y=np.append(p[:, 1], p[0, 1]),
-                             fill="toself", mode="lines", name="section", hoverinfo="skip",
-                             line={"color": DESIGN_COLOUR, "width": 1.5},
-                             fillcolor="rgba(31,119,180,0.35)"))
+    x, y = _closed(sec.wall_polygon() * 1e3)
+    data.append({"type": "scatter", "x": x, "y": y, "fill": "toself", "mode": "lines",
+                 "name": "section", "hoverinfo": "skip",
+                 "line": {"color": DESIGN_COLOUR, "width": 1.5},
+                 "fillcolor": "rgba(31,119,180,0.35)"})
     c = polygon_geometry(sec).centroid
     s = thin_walled_shear_centre(sec)
-    fig.add_trace(go.Scatter(x=[c[0] * 1e3], y=[c[1] * 1e3], mode="markers", name="centroid",
-                             marker={"symbol": "circle-cross-open", "size": 12,
-                                     "color": "black"},
-                             hovertemplate="centroid x %{x:.2f} mm, z %{y:.2f} mm"))
-    fig.add_trace(go.Scatter(x=[s[0] * 1e3], y=[s[1] * 1e3], mode="markers",
-                             name="shear centre", marker={"symbol": "x", "size": 11,
-                                                          "color": FE_COLOUR},
-                             hovertemplate="shear centre x %{x:.2f} mm, z %{y:.2f} mm"))
+    data.append({"type": "scatter", "x": [c[0] * 1e3], "y": [c[1] * 1e3], "mode": "markers",
+                 "name": "centroid",
+                 "marker": {"symbol": "circle-cross-open", "size": 12, "color": "black"},
+                 "hovertemplate": "centroid x %{x:.2f} mm, z %{y:.2f} mm<extra></extra>"})
+    data.append({"type": "scatter", "x": [s[0] * 1e3], "y": [s[1] * 1e3], "mode": "markers",
+                 "name": "shear centre (thin-walled)",
+                 "marker": {"symbol": "x", "size": 11, "color": FE_COLOUR},
+                 "hovertemplate": "shear centre x %{x:.2f} mm, z %{y:.2f} mm<extra></extra>"})
     if hinge_xz is not None:
-        fig.add_trace(go.Scatter(x=[hinge_xz[0] * 1e3], y=[hinge_xz[1] * 1e3], mode="markers",
-                                 name="hinge axis (beam model)",
-                                 marker={"symbol": "diamond-open", "size": 9, "color": "#2ca02c"},
-                                 hovertemplate="hinge axis x %{x:.2f} mm, z %{y:.2f} mm"))
-    fig.update_layout(title={"text": "section (x forward, z up)", "x": 0.02}, margin=MARGIN,
-                      xaxis={"title": "x [mm]", "zeroline": False},
-                      yaxis={"title": "z [mm]", "scaleanchor": "x", "scaleratio": 1,
-                             "zeroline": False},
-                      legend={"orientation": "h", "y": -0.18, "font": {"size": 10}},
-                      uirevision="section", template="plotly_white")
-    return fig
+        data.append({"type": "scatter", "x": [hinge_xz[0] * 1e3], "y": [hinge_xz[1] * 1e3],
+                     "mode": "markers", "name": "hinge axis (beam model)",
+                     "marker": {"symbol": "diamond-open", "size": 9, "color": "#2ca02c"},
+                     "hovertemplate": "hinge axis x %{x:.2f} mm, z %{y:.2f} mm<extra></extra>"})
+    layout = {**BASE_LAYOUT, "title": {"text": "section (x forward, z up)", "x": 0.02},
+              "margin": MARGIN, "xaxis": _axis("x [mm]"),
+              "yaxis": _axis("z [mm]", scaleanchor="x", scaleratio=1),
+              "legend": {"orientation": "h", "y": -0.18, "font": {"size": 10}},
+              "uirevision": "section"}
+    return {"data": data, "layout": layout}
 
 
 GROUP_STYLE = {
@@ -72,43 +86,64 @@ GROUP_STYLE = {
 }
 
 
-def _lines_trace(shape: SuspensionShape, groups: Sequence[str], name: str, style: dict,
-                 opacity: float = 1.0) -> go.Scatter3d:
+def _lines_trace(shape: SuspensionShape, groups: Sequence[str], name: str,
+                 style: dict[str, Any]) -> dict[str, Any]:
     xs: list[float | None] = []
     ys: list[float | None] = []
     zs: list[float | None] = []
     for ln in shape.lines:
         if ln.group in groups:
-            xs += [*ln.points[:, 0].tolist(), None]
-            ys += [*ln.points[:, 1].tolist(), None]
-            zs += [*ln.points[:, 2].tolist(), None]
-    return go.Scatter3d(x=xs, y=ys, z=zs, mode="lines", name=name, line=style,
-                        opacity=opacity, hoverinfo="skip")
+            p = np.round(ln.points, 2)
+            xs += [*p[:, 0].tolist(), None]
+            ys += [*p[:, 1].tolist(), None]
+            zs += [*p[:, 2].tolist(), None]
+    return {"type": "scatter3d", "x": xs, "y": ys, "z": zs, "mode": "lines", "name": name,
+            "line": style, "hoverinfo": "skip"}
 
 
 def suspension_figure(deformed: SuspensionShape, reference: SuspensionShape | None,
-                      title: str) -> go.Figure:
+                      title: str) -> Figure:
     """3-D view: every part in its solved pose, the design position in light grey."""
-    fig = go.Figure()
+    data = []
     if reference is not None:
-        fig.add_trace(_lines_trace(reference, tuple(GROUP_STYLE), "design position",
-                                   {"color": "#c8c8c8", "width": 2}))
+        data.append(_lines_trace(reference, tuple(GROUP_STYLE), "design position",
+                                 {"color": "#c8c8c8", "width": 2}))
     for group, style in GROUP_STYLE.items():
-        fig.add_trace(_lines_trace(deformed, (group,), group, style))
+        data.append(_lines_trace(deformed, (group,), group, style))
     symbols = {"bushing": "diamond", "spring mount": "square", "wheel centre": "circle"}
     for name, pts in deformed.markers.items():
-        fig.add_trace(go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers",
-                                   name=name, marker={"size": 4, "symbol": symbols.get(name,
-                                                                                       "circle")},
-                                   hovertemplate=name + " (%{x:.0f}, %{y:.0f}, %{z:.0f}) mm"))
-    fig.update_layout(
-        title={"text": title, "x": 0.02}, margin={"l": 0, "r": 0, "t": 40, "b": 0},
-        scene={"aspectmode": "data", "xaxis": {"title": "x [mm]"},
-               "yaxis": {"title": "y [mm]"}, "zaxis": {"title": "z [mm]"},
-               "camera": {"eye": {"x": -1.25, "y": 1.05, "z": 0.75}}},
-        legend={"font": {"size": 10}, "y": 0.5}, uirevision="suspension",
-        template="plotly_white")
-    return fig
+        p = np.round(pts, 2)
+        data.append({"type": "scatter3d", "x": p[:, 0].tolist(), "y": p[:, 1].tolist(),
+                     "z": p[:, 2].tolist(), "mode": "markers", "name": name,
+                     "marker": {"size": 4, "symbol": symbols.get(name, "circle")},
+                     "hovertemplate": name + " (%{x:.0f}, %{y:.0f}, %{z:.0f}) mm<extra></extra>"})
+    layout = {**BASE_LAYOUT, "title": {"text": title, "x": 0.02},
+              "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+              "scene": {"aspectmode": "data", "xaxis": {"title": {"text": "x [mm]"}},
+                        "yaxis": {"title": {"text": "y [mm]"}},
+                        "zaxis": {"title": {"text": "z [mm]"}},
+                        "camera": {"eye": {"x": -1.25, "y": 1.05, "z": 0.75}}},
+              "legend": {"font": {"size": 10}, "y": 0.5}, "uirevision": "suspension"}
+    return {"data": data, "layout": layout}
+
+
+# 2 x 2 subplot grid: axis suffix -> (x domain, y domain)
+CELLS = {"": ([0.0, 0.44], [0.58, 1.0]), "2": ([0.56, 1.0], [0.58, 1.0]),
+         "3": ([0.0, 0.44], [0.0, 0.42]), "4": ([0.56, 1.0], [0.0, 0.42])}
+
+
+def _grid_layout(titles: Sequence[str], xtitles: Sequence[str], ytitles: Sequence[str],
+                 uirevision: str) -> dict[str, Any]:
+    layout: dict[str, Any] = {**BASE_LAYOUT, "margin": {"l": 60, "r": 10, "t": 40, "b": 50},
+                              "legend": {"orientation": "h", "y": 1.12, "x": 0.0},
+                              "uirevision": uirevision, "annotations": [], "shapes": []}
+    for (k, (dx, dy)), t, xt, yt in zip(CELLS.items(), titles, xtitles, ytitles, strict=True):
+        layout[f"xaxis{k}"] = _axis(xt, domain=dx, anchor=f"y{k}")
+        layout[f"yaxis{k}"] = _axis(yt, domain=dy, anchor=f"x{k}")
+        layout["annotations"].append({"text": t, "x": sum(dx) / 2, "y": dy[1], "xref": "paper",
+                                      "yref": "paper", "xanchor": "center", "yanchor": "bottom",
+                                      "showarrow": False, "font": {"size": 13}})
+    return layout
 
 
 CURVES = (
@@ -116,123 +151,108 @@ CURVES = (
     ("camber", "camber [deg]", 180.0 / math.pi),
     ("spindle_x", "spindle x [mm]", 1e3),
 )
+KC_TITLES = ("toe, left wheel", "camber, left wheel", "spindle x, left wheel", "roll moment")
+KC_X = ("left wheel stroke [mm]",) * 3 + ("roll angle [deg]",)
+
+
+def _curve(x: Any, y: Any, name: str, axis: str, colour: str, dash: str, legend: bool,
+           hover: str) -> dict[str, Any]:
+    return {"type": "scatter", "x": np.round(np.asarray(x, float), 6).tolist(),
+            "y": np.round(np.asarray(y, float), 8).tolist(), "mode": "lines", "name": name,
+            "legendgroup": name, "showlegend": legend, "xaxis": f"x{axis}",
+            "yaxis": f"y{axis}", "line": {"color": colour, "dash": dash, "width": 2},
+            "hovertemplate": hover + "<extra></extra>"}
 
 
 def kc_figure(curves: Sequence[tuple[str, StrokeResult, str, str]],
-              stroke_mark: float | None = None) -> go.Figure:
+              stroke_mark: float | None = None) -> Figure:
     """Opposite-stroke K&C of the left wheel: toe, camber, spindle x vs stroke and the roll
     moment vs roll angle; `curves`: (name, result, colour, dash) each."""
-    fig = make_subplots(rows=2, cols=2, horizontal_spacing=0.12, vertical_spacing=0.16,
-                        subplot_titles=("toe, left wheel", "camber, left wheel",
-                                        "spindle x, left wheel", "roll moment"))
-    cells = ((1, 1), (1, 2), (2, 1))
-    for k, (name, res, colour, dash) in enumerate(curves):
+    layout = _grid_layout(KC_TITLES, KC_X, [c[1] for c in CURVES] + ["M [N m]"], "kc")
+    data = []
+    for name, res, colour, dash in curves:
         s = res.stroke * 1e3
         w = res.wheels["left"]
-        for (attr, label, scale), (r, c) in zip(CURVES, cells, strict=True):
-            fig.add_trace(go.Scatter(x=s, y=getattr(w, attr) * scale, name=name,
-                                     legendgroup=name, showlegend=(attr == "toe"),
-                                     line={"color": colour, "dash": dash, "width": 2},
-                                     hovertemplate=f"{name}: %{{y:.4g}} at %{{x:.0f}} mm"),
-                          row=r, col=c)
-            fig.update_yaxes(title_text=label, row=r, col=c)
-        fig.add_trace(go.Scatter(x=np.degrees(res.roll_angle()), y=res.roll_moment(),
-                                 name=name, legendgroup=name, showlegend=False,
-                                 line={"color": colour, "dash": dash, "width": 2},
-                                 hovertemplate=f"{name}: %{{y:.0f}} N m at %{{x:.2f}} deg"),
-                      row=2, col=2)
-        del k
-    for r, c in cells:
-        fig.update_xaxes(title_text="left wheel stroke [mm]", row=r, col=c)
-        if stroke_mark is not None:
-            fig.add_vline(x=stroke_mark * 1e3, line={"color": "#bbbbbb", "width": 1},
-                          row=r, col=c)
-    fig.update_xaxes(title_text="roll angle [deg]", row=2, col=2)
-    fig.update_yaxes(title_text="M [N m]", row=2, col=2)
-    fig.update_layout(margin={"l": 60, "r": 10, "t": 40, "b": 50}, uirevision="kc",
-                      legend={"orientation": "h", "y": 1.12, "x": 0.0},
-                      template="plotly_white", font={"size": 11})
-    return fig
+        for (attr, _label, scale), axis in zip(CURVES, ("", "2", "3"), strict=True):
+            data.append(_curve(s, getattr(w, attr) * scale, name, axis, colour, dash,
+                               attr == "toe", f"{name}: %{{y:.4g}} at %{{x:.0f}} mm"))
+        data.append(_curve(np.degrees(res.roll_angle()), res.roll_moment(), name, "4", colour,
+                           dash, False, f"{name}: %{{y:.0f}} N m at %{{x:.2f}} deg"))
+    if stroke_mark is not None:
+        for axis in ("", "2", "3"):
+            layout["shapes"].append({"type": "line", "xref": f"x{axis}",
+                                     "yref": f"y{axis} domain", "x0": stroke_mark * 1e3,
+                                     "x1": stroke_mark * 1e3, "y0": 0, "y1": 1,
+                                     "line": {"color": "#bbbbbb", "width": 1}})
+    return {"data": data, "layout": layout}
 
 
 def pareto_figure(population: Sequence[dict], front: Sequence[int], picks: dict[str, int],
-                  baseline: dict | None, title: str) -> go.Figure:
+                  baseline: dict | None, title: str) -> Figure:
     """f1 (mass) vs f2 (deviation) of the population; the non-dominated set joined; A/B/C
     and the baseline labelled. Every point carries its normalised design in customdata."""
-    fig = go.Figure()
+    data = []
     feas = [i for i, e in enumerate(population) if e.get("feasible", True)]
     fr = set(front)
+    hover = "mass %{x:.3f} kg, f2 %{y:.4f}<extra>click to load</extra>"
+
+    def pts(idx: Sequence[int]) -> dict[str, Any]:
+        return {"x": [population[i]["f1"] for i in idx], "y": [population[i]["f2"] for i in idx],
+                "customdata": [population[i]["u"] for i in idx]}
+
     other = [i for i in feas if i not in fr]
     if other:
-        fig.add_trace(go.Scatter(
-            x=[population[i]["f1"] for i in other], y=[population[i]["f2"] for i in other],
-            mode="markers", name="population", customdata=[population[i]["u"] for i in other],
-            marker={"color": "#aec7e8", "size": 8},
-            hovertemplate="mass %{x:.3f} kg, f2 %{y:.4f}<extra>click to load</extra>"))
+        data.append({"type": "scatter", "mode": "markers", "name": "population",
+                     "marker": {"color": "#aec7e8", "size": 8}, "hovertemplate": hover,
+                     **pts(other)})
     if front:
-        fig.add_trace(go.Scatter(
-            x=[population[i]["f1"] for i in front], y=[population[i]["f2"] for i in front],
-            mode="lines+markers", name="non-dominated", customdata=[population[i]["u"]
-                                                                    for i in front],
-            marker={"color": DESIGN_COLOUR, "size": 10}, line={"width": 1},
-            hovertemplate="mass %{x:.3f} kg, f2 %{y:.4f}<extra>click to load</extra>"))
+        data.append({"type": "scatter", "mode": "lines+markers", "name": "non-dominated",
+                     "marker": {"color": DESIGN_COLOUR, "size": 10}, "line": {"width": 1},
+                     "hovertemplate": hover, **pts(front)})
     if picks:
         labels = list(picks)
-        fig.add_trace(go.Scatter(
-            x=[population[picks[k]]["f1"] for k in labels],
-            y=[population[picks[k]]["f2"] for k in labels], mode="markers+text",
-            text=labels, textposition="top right", name="picks A/B/C",
-            customdata=[population[picks[k]]["u"] for k in labels],
-            marker={"color": FE_COLOUR, "size": 13, "symbol": "star"},
-            hovertemplate="%{text}: mass %{x:.3f} kg, f2 %{y:.4f}<extra>click to load</extra>"))
+        data.append({"type": "scatter", "mode": "markers+text", "text": labels,
+                     "textposition": "top right", "name": "picks A/B/C",
+                     "marker": {"color": FE_COLOUR, "size": 13, "symbol": "star"},
+                     "hovertemplate": "%{text}: " + hover,
+                     **pts([picks[k] for k in labels])})
     if baseline is not None:
-        fig.add_trace(go.Scatter(x=[baseline["f1"]], y=[baseline["f2"]], mode="markers+text",
-                                 text=["baseline"], textposition="bottom right",
-                                 name="baseline", customdata=[baseline["u"]],
-                                 marker={"color": "black", "size": 11, "symbol": "x"}))
-    fig.update_layout(title={"text": title, "x": 0.02}, margin=MARGIN,
-                      xaxis={"title": "f1 = beam mass [kg]"},
-                      yaxis={"title": "f2 = weighted K&C deviation [-]"},
-                      clickmode="event", uirevision="pareto", template="plotly_white",
-                      legend={"orientation": "h", "y": -0.2})
-    return fig
+        data.append({"type": "scatter", "x": [baseline["f1"]], "y": [baseline["f2"]],
+                     "mode": "markers+text", "text": ["baseline"],
+                     "textposition": "bottom right", "name": "baseline",
+                     "customdata": [baseline["u"]],
+                     "marker": {"color": "black", "size": 11, "symbol": "x"}})
+    layout = {**BASE_LAYOUT, "title": {"text": title, "x": 0.02}, "margin": MARGIN,
+              "xaxis": _axis("f1 = beam mass [kg]"),
+              "yaxis": _axis("f2 = weighted K&C deviation [-]"),
+              "clickmode": "event", "uirevision": "pareto",
+              "legend": {"orientation": "h", "y": -0.2}}
+    return {"data": data, "layout": layout}
 
 
-def empty_figure(text: str) -> go.Figure:
-    fig = go.Figure()
-    fig.add_annotation(text=text, showarrow=False, x=0.5, y=0.5, xref="paper", yref="paper",
-                       font={"size": 13, "color": "#777"})
-    fig.update_layout(xaxis={"visible": False}, yaxis={"visible": False}, margin=MARGIN,
-                      template="plotly_white")
-    return fig
+def empty_figure(text: str) -> Figure:
+    return {"data": [], "layout": {
+        **BASE_LAYOUT, "margin": MARGIN, "xaxis": {"visible": False},
+        "yaxis": {"visible": False},
+        "annotations": [{"text": text, "showarrow": False, "x": 0.5, "y": 0.5, "xref": "paper",
+                         "yref": "paper", "font": {"size": 13, "color": "#777"}}]}}
 
 
 VERIFY_CURVES = (("toe_deg", "toe [deg]"), ("camber_deg", "camber [deg]"),
                  ("spindle_x_mm", "spindle x [mm]"))
 
 
-def verify_figure(fe: dict, model: dict, model_name: str) -> go.Figure:
+def verify_figure(fe: dict, model: dict, model_name: str) -> Figure:
     """FE-identified beam vs the beam model: opposite-stroke curves (left wheel) and roll
     moment; `fe`, `model`: curve dicts of the verification job (mm, deg, N m)."""
-    fig = make_subplots(rows=2, cols=2, horizontal_spacing=0.12, vertical_spacing=0.16,
-                        subplot_titles=("toe, left wheel", "camber, left wheel",
-                                        "spindle x, left wheel", "roll moment"))
-    cells = ((1, 1), (1, 2), (2, 1))
+    layout = _grid_layout(KC_TITLES, KC_X, [c[1] for c in VERIFY_CURVES] + ["M [N m]"],
+                          "verify")
+    data = []
     for name, cur, colour, dash in (("FE-identified", fe, FE_COLOUR, "solid"),
                                     (model_name, model, DESIGN_COLOUR, "dash")):
-        for (key, label), (r, c) in zip(VERIFY_CURVES, cells, strict=True):
-            fig.add_trace(go.Scatter(x=cur["stroke_mm"], y=cur[key], name=name,
-                                     legendgroup=name, showlegend=(key == "toe_deg"),
-                                     line={"color": colour, "dash": dash, "width": 2}),
-                          row=r, col=c)
-            fig.update_yaxes(title_text=label, row=r, col=c)
-            fig.update_xaxes(title_text="left wheel stroke [mm]", row=r, col=c)
-        fig.add_trace(go.Scatter(x=cur["roll_angle_deg"], y=cur["roll_moment_Nm"], name=name,
-                                 legendgroup=name, showlegend=False,
-                                 line={"color": colour, "dash": dash, "width": 2}),
-                      row=2, col=2)
-    fig.update_xaxes(title_text="roll angle [deg]", row=2, col=2)
-    fig.update_yaxes(title_text="M [N m]", row=2, col=2)
-    fig.update_layout(margin={"l": 60, "r": 10, "t": 40, "b": 50}, template="plotly_white",
-                      legend={"orientation": "h", "y": 1.12}, font={"size": 11})
-    return fig
+        for (key, _label), axis in zip(VERIFY_CURVES, ("", "2", "3"), strict=True):
+            data.append(_curve(cur["stroke_mm"], cur[key], name, axis, colour, dash,
+                               key == "toe_deg", f"{name}: %{{y:.4g}} at %{{x:.0f}} mm"))
+        data.append(_curve(cur["roll_angle_deg"], cur["roll_moment_Nm"], name, "4", colour,
+                           dash, False, f"{name}: %{{y:.0f}} N m at %{{x:.2f}} deg"))
+    return {"data": data, "layout": layout}

@@ -1,0 +1,107 @@
+"""Web app latency in the browser: a slider released -> every plot of the design view redrawn.
+
+A real `twistbeam app` server (subprocess, shipped surrogate) and the system Chromium
+(Playwright, headless). Each of `changes` slider releases (cycling over the four section
+sliders, every release at a new position so no result comes from the engine's cache) is timed
+in the page: from the `pointerup` that commits the slider to the last `plotly_afterplot` of
+the section, 3-D suspension and K&C graphs. Also the server round trip of each update
+(Resource Timing of `_dash-update-component`). Goal (docs/webapp.md): median <= 300 ms.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+GRAPHS = ("section-graph", "suspension-graph", "kc-graph")
+
+INSTALL = """(ids) => {
+  window.__tb = {t0: null, done: {}};
+  document.addEventListener('pointerup', () => {
+    window.__tb.t0 = performance.now(); window.__tb.done = {};
+  }, true);
+  for (const id of ids) {
+    const gd = document.querySelector('#' + id + ' .js-plotly-plot');
+    gd.on('plotly_afterplot', () => {
+      if (window.__tb.t0 !== null) window.__tb.done[id] = performance.now();
+    });
+  }
+  performance.clearResourceTimings();
+  performance.setResourceTimingBufferSize(10000);
+}"""
+
+
+def _load() -> float:
+    return round(os.getloadavg()[0], 2)
+
+
+def run(changes: int = 20) -> dict:
+    from tests.webapp_server import app_server, browser_missing, chromium_page
+
+    why = browser_missing()
+    if why:
+        return {"skipped": why}
+    names = ("T", "L_upper", "R", "L_lower")
+    load0 = _load()
+    lat, rtt = [], []
+    per_graph: dict[str, list[float]] = {}
+    with tempfile.TemporaryDirectory() as tmp, app_server(Path(tmp)) as (url, _), \
+            chromium_page() as page:
+        page.goto(url)
+        page.wait_for_selector("#resp-beam_mass_kg", timeout=60_000)
+        page.wait_for_timeout(1000)
+        page.evaluate(INSTALL, list(GRAPHS))
+        for i in range(changes + 1):  # the first change warms up the browser and server
+            name = names[i % len(names)]
+            track = page.locator(f'[id=\'{{"name":"{name}","type":"var-slider"}}\'] '
+                                 ".dash-slider-track")
+            box = track.bounding_box()
+            frac = 0.08 + 0.84 * ((i * 0.37) % 1.0)
+            before = page.locator("#responses-table").inner_text()
+            page.mouse.click(box["x"] + frac * box["width"], box["y"] + box["height"] / 2)
+            page.wait_for_function(
+                "ids => ids.every(id => window.__tb.done[id] !== undefined)",
+                arg=list(GRAPHS), timeout=20_000)
+            t = page.evaluate("() => Math.max(...Object.values(window.__tb.done)) "
+                              "- window.__tb.t0")
+            if page.locator("#responses-table").inner_text() == before:
+                raise RuntimeError(f"change {i}: the responses did not change")
+            if i > 0:
+                lat.append(float(t))
+                per = page.evaluate("() => Object.fromEntries(Object.entries(window.__tb.done)"
+                                    ".map(([k, v]) => [k, v - window.__tb.t0]))")
+                for k, v in per.items():
+                    per_graph.setdefault(k, []).append(float(v))
+            page.wait_for_timeout(150)
+        for e in page.evaluate("() => performance.getEntriesByType('resource')"
+                               ".filter(e => e.name.includes('_dash-update-component'))"
+                               ".map(e => e.duration)"):
+            rtt.append(float(e))
+    lat.sort()
+    return {
+        "changes": changes,
+        "latency_median_ms": round(statistics.median(lat), 1),
+        "latency_p90_ms": round(lat[int(0.9 * (len(lat) - 1))], 1),
+        "latency_max_ms": round(max(lat), 1),
+        "latency_min_ms": round(min(lat), 1),
+        "update_request_median_ms": round(statistics.median(rtt), 1) if rtt else None,
+        "graph_done_median_ms": {k: round(statistics.median(v), 1)
+                                 for k, v in per_graph.items()},
+        "goal_median_ms": 300.0,
+        "goal_met": statistics.median(lat) <= 300.0,
+        # other processes share the cores: the 1-minute load average before and after
+        "load_average_1min": [load0, _load()], "cores": os.cpu_count(),
+        "browser": "system Chromium, headless, --disable-gpu (software WebGL for the 3-D view)",
+    }
+
+
+if __name__ == "__main__":
+    import json
+
+    print(json.dumps(run(), indent=2))
