@@ -123,13 +123,14 @@ def suspension_figure(deformed: SuspensionShape, reference: SuspensionShape | No
                         "yaxis": {"title": {"text": "y [mm]"}},
                         "zaxis": {"title": {"text": "z [mm]"}},
                         "camera": {"eye": {"x": -1.25, "y": 1.05, "z": 0.75}}},
-              "legend": {"font": {"size": 10}, "y": 0.5}, "uirevision": "suspension"}
+              "legend": {"font": {"size": 10}, "orientation": "h", "y": 0.0, "x": 0.0},
+              "uirevision": "suspension"}
     return {"data": data, "layout": layout}
 
 
 # 2 x 2 subplot grid: axis suffix -> (x domain, y domain)
-CELLS = {"": ([0.0, 0.44], [0.58, 1.0]), "2": ([0.56, 1.0], [0.58, 1.0]),
-         "3": ([0.0, 0.44], [0.0, 0.42]), "4": ([0.56, 1.0], [0.0, 0.42])}
+CELLS = {"": ([0.0, 0.44], [0.6, 1.0]), "2": ([0.56, 1.0], [0.6, 1.0]),
+         "3": ([0.0, 0.44], [0.0, 0.38]), "4": ([0.56, 1.0], [0.0, 0.38])}
 
 
 def _grid_layout(titles: Sequence[str], xtitles: Sequence[str], ytitles: Sequence[str],
@@ -152,7 +153,8 @@ CURVES = (
     ("spindle_x", "spindle x [mm]", 1e3),
 )
 KC_TITLES = ("toe, left wheel", "camber, left wheel", "spindle x, left wheel", "roll moment")
-KC_X = ("left wheel stroke [mm]",) * 3 + ("roll angle [deg]",)
+# the top row shares the bottom-left's stroke axis title (no room between the rows)
+KC_X = ("", "", "left wheel stroke [mm]", "roll angle [deg]")
 
 
 def _curve(x: Any, y: Any, name: str, axis: str, colour: str, dash: str, legend: bool,
