@@ -66,6 +66,22 @@ class Template:
         """Half the included angle [rad]: each leg's angle to the horizontal."""
         return 0.5 * self.included_angle
 
+    def key(self) -> dict[str, float]:
+        """A stable, rounded representation for cache keys and files: length [mm],
+        included angle [deg], min_straight [mm] (1e-6 mm / 1e-9 deg)."""
+        return {"length_mm": round(self.length / MM, 6),
+                "included_angle_deg": round(math.degrees(self.included_angle), 9),
+                "min_straight_mm": round(self.min_straight / MM, 6)}
+
+    @classmethod
+    def from_key(cls, d: dict[str, float]) -> Template:
+        """Inverse of `key` (missing entries take the defaults)."""
+        t = cls()
+        return cls(included_angle=math.radians(d.get("included_angle_deg",
+                                                     math.degrees(t.included_angle))),
+                   length=d.get("length_mm", t.length / MM) * MM,
+                   min_straight=d.get("min_straight_mm", t.min_straight / MM) * MM)
+
 
 @dataclass(frozen=True)
 class Design:

@@ -13,6 +13,7 @@ COMMAND_MODULES = [
     "twistbeam.cli.lumped_cmd",
     "twistbeam.cli.kc_cmd",
     "twistbeam.cli.app_cmd",
+    "twistbeam.cli.vehicle_cmd",
     "twistbeam.cli.surrogate_cmd",
     # `twistbeam run` (the main job) is in optimise_cmd; run_cmd's placeholder is retired
     "twistbeam.cli.optimise_cmd",

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, user_errors, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam, resolve_vehicle
 
 
 def _settings_from_options(kernel: str | None, normalise: str | None, twist: str | None,
@@ -72,8 +73,10 @@ def campaign(
                                      help="only the first N samples (quick checks)"),
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs."""
+    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs, on the
+    vehicle's beam length."""
     from twistbeam.surrogate.campaign import (
         IDENTIFY_FUNCTIONS,
         CampaignError,
@@ -83,12 +86,15 @@ def campaign(
 
     if identify not in IDENTIFY_FUNCTIONS:
         raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
+    vehicle, beam = resolve_beam(suspension)
     settings = _identify_settings(identify, identify_settings)
     samples = standard_samples(heldout, seed)[:limit]
+    console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm")
     try:
         man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
                            processes=processes, settings=settings, cache_dir=cache_dir,
-                           fe_processes=fe_processes, retry_failed=retry_failed)
+                           fe_processes=fe_processes, retry_failed=retry_failed,
+                           template=beam, vehicle=vehicle.name)
     except CampaignError as e:
         raise UserError(str(e)) from None
     c = man["counts"]

@@ -1,6 +1,7 @@
 """Content-hash cache of virtual-test results (never solve the same test twice).
 
-Key = content_hash of (design in mm, FE settings, test name, linear flag, code version). The
+Key = content_hash of (design in mm, beam geometry (`Template.key()`: length, included
+angle), FE settings, test name, linear flag, code version). The
 code version hashes the FE, mesh, section and design sources, so any change to the physics
 invalidates the cache. Files: `<cache_dir>/fe/<key>.json` + `.npz`, written atomically, the
 JSON last (its presence marks a complete entry). Partial results of a failed test go to
@@ -22,9 +23,15 @@ def default_cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "twistbeam"
 
 
-def cache_key(design_mm: dict, settings: dict, test: str, linear: bool, code_version: str) -> str:
-    return content_hash({"design_mm": design_mm, "settings": settings, "test": test,
-                         "linear": bool(linear), "code_version": code_version}, length=24)
+def cache_key(design_mm: dict, settings: dict, test: str, linear: bool, code_version: str,
+              beam: dict[str, float] | None = None) -> str:
+    """Content hash of everything that defines one virtual test; `beam` is the beam geometry
+    (`twistbeam.design.Template.key()`, default the baseline's)."""
+    from twistbeam.design import Template
+
+    return content_hash({"design_mm": design_mm, "beam": beam or Template().key(),
+                         "settings": settings, "test": test, "linear": bool(linear),
+                         "code_version": code_version}, length=24)
 
 
 def stem(cache_dir: Path, key: str, partial: bool = False) -> Path:

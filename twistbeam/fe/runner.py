@@ -10,7 +10,7 @@ import multiprocessing as mp
 from collections.abc import Iterable
 from pathlib import Path
 
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.fe import cache
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
 from twistbeam.fe.settings import FESettings
@@ -22,23 +22,25 @@ SOLVE_COUNT = {"n": 0}
 
 
 def _worker(args: tuple) -> tuple[str, VirtualTestResult | None, FEConvergenceError | None]:
-    design, test, settings_json, linear = args
+    design, test, settings_json, linear, template = args
     settings = FESettings.model_validate_json(settings_json)
     try:
-        return test, run_test(design, test, settings, linear), None
+        return test, run_test(design, test, settings, linear, template=template), None
     except FEConvergenceError as e:
         return test, None, e
 
 
 def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
                       tests: Iterable[TestName] = TEST_NAMES, cache_dir: Path | None = None,
-                      processes: int = 1, linear: bool = False,
-                      progress: bool = False) -> dict[str, VirtualTestResult]:
+                      processes: int = 1, linear: bool = False, progress: bool = False,
+                      template: Template | None = None) -> dict[str, VirtualTestResult]:
     """Run (or read from the cache) the requested virtual tests of a design.
 
     settings: FESettings (default FESettings()); tests: subset of TEST_NAMES; cache_dir:
     default $TWISTBEAM_CACHE or ~/.cache/twistbeam; processes: parallel worker processes;
-    linear: small-displacement run of the same model. Returns {test name: result}.
+    linear: small-displacement run of the same model; template: the beam geometry (length,
+    included angle; default `Template()`, the baseline's 1.2 m beam), part of the cache key.
+    Returns {test name: result}.
     Raises FEConvergenceError (after saving the converged part as `<key>-partial.*` in the
     cache folder, path in `.partial_path`) if a test fails; tests that converged are cached.
     """
@@ -53,7 +55,9 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
     cdir = Path(cache_dir) if cache_dir is not None else cache.default_cache_dir()
     version = code_version()
     dmm = design_mm(design)
-    keys = {t: cache.cache_key(dmm, settings.key(), t, linear, version) for t in tests}
+    template = template or Template()
+    keys = {t: cache.cache_key(dmm, settings.key(), t, linear, version, template.key())
+            for t in tests}
     out: dict[str, VirtualTestResult] = {}
     todo = []
     for t in tests:
@@ -64,7 +68,7 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
             todo.append(t)
     # longest first (the twist test) so the pool finishes evenly
     todo.sort(key=lambda t: t != "twist")
-    jobs = [(design, t, settings.model_dump_json(), linear) for t in todo]
+    jobs = [(design, t, settings.model_dump_json(), linear, template) for t in todo]
     failure: FEConvergenceError | None = None
 
     def handle(test: str, res: VirtualTestResult | None, err: FEConvergenceError | None) -> None:

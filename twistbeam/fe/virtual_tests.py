@@ -25,7 +25,7 @@ from collections.abc import Callable
 import numpy as np
 import openseespy.opensees as ops
 
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
@@ -190,6 +190,7 @@ class _StepFailedError(Exception):
 def _result(test: TestName, design: Design, settings: FESettings, linear: bool, mesh: BeamMesh,
             rec: _Recorder, t0: float, info: dict) -> VirtualTestResult:
     data = rec.stacked()
+    info = {**info, "beam": mesh.section.template.key()}
     return VirtualTestResult(
         test=test, design=design_mm(design), settings=settings.key(), code_version=code_version(),
         linear=linear, stations=mesh.stations.copy(), station_y=mesh.station_y(mesh.stations),
@@ -197,16 +198,18 @@ def _result(test: TestName, design: Design, settings: FESettings, linear: bool, 
 
 
 def run_test(design: Design, test: TestName, settings: FESettings, linear: bool = False,
-             *, first_step_factor: float = 1.0) -> VirtualTestResult:
+             *, template: Template | None = None,
+             first_step_factor: float = 1.0) -> VirtualTestResult:
     """Solve one virtual test in this process (wipes OpenSees' global model).
 
-    first_step_factor multiplies the first step (> 1 forces a too-large first step; used to
-    exercise step cutting in the tests).
+    template: the beam geometry (length, included angle; default `Template()`, the baseline
+    car's 1.2 m beam); the mesh spans that length. first_step_factor multiplies the first step
+    (> 1 forces a too-large first step; used to exercise step cutting in the tests).
     """
     if test not in TEST_NAMES:
         raise ValueError(f"test = {test!r}: rule 'one of {', '.join(TEST_NAMES)}'")
     t0 = time.perf_counter()
-    section = Section(design)
+    section = Section(design, template or Template())
     ms = settings.mesh.to_mesh_settings()
     if test == "twist":
         return _run_twist(design, section, ms, settings, linear, t0, first_step_factor)

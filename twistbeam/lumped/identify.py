@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 import twistbeam
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.fe.results import VirtualTestResult
 from twistbeam.lumped.beam import Hinge, LumpedBeam
 from twistbeam.lumped.chain_statics import bending_tip, twist_end
@@ -99,6 +99,16 @@ def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
                              "nonlinear virtual tests'")
 
 
+def _check_length(results: dict[str, VirtualTestResult], template: Template) -> None:
+    """The virtual tests' stations must end at y = L/2 of the template's beam."""
+    for name, r in results.items():
+        y_end = float(np.max(r.station_y))
+        if abs(y_end - 0.5 * template.length) > 1e-9:
+            raise ValueError(f"results[{name!r}]: computed on a beam of length "
+                             f"{2 * y_end:.6g} m: rule 'equal to the template length "
+                             f"{template.length:.6g} m'")
+
+
 def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[float, float],
                  source: str = "statics"):
     """Per hinge of the whole beam: the folded twist-test points (`FoldedPoints`: angle [rad],
@@ -139,12 +149,18 @@ def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
 
 
 def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
-                      settings: IdentifySettings | None = None) -> LumpedBeam:
-    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run)."""
+                      settings: IdentifySettings | None = None,
+                      template: Template | None = None) -> LumpedBeam:
+    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run).
+
+    template: the beam geometry the results were computed on (default `Template()`); the
+    results' station positions must span its length."""
     s = settings or IdentifySettings()
+    template = template or Template()
     _check_results(results, s.n)
+    _check_length(results, template)
     n = s.n
-    section = Section(design)
+    section = Section(design, template)
     props = section.properties
     ref_xz = tuple(props.shear_centre)   # the FE station reference axis (contract)
     hinge_xz = props.shear_centre if s.hinge_placement == "shear_centre" else props.centroid
@@ -255,14 +271,21 @@ def chain_bending_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult]
 
 
 def identify(design: Design, settings: IdentifySettings | None = None, *,
-             cache_dir=None, processes: int = 1) -> LumpedBeam:
-    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam."""
+             cache_dir=None, processes: int = 1, template: Template | None = None) -> LumpedBeam:
+    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam.
+
+    template: the beam geometry (length from the vehicle, included angle); default
+    `Template()`, the baseline car's 1.2 m beam."""
     from twistbeam.fe import run_virtual_tests
 
     s = settings or IdentifySettings()
+    template = template or Template()
     fe_settings = fe_settings_for(s)
-    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes)
-    return build_lumped_beam(design, results, s)
+    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes,
+                                template=template)
+    beam = build_lumped_beam(design, results, s, template)
+    beam.provenance["beam"] = template.key()
+    return beam
 
 
 def fe_settings_for(s: IdentifySettings):

@@ -44,7 +44,7 @@ from typing import Any, Literal
 import numpy as np
 
 from twistbeam import __version__
-from twistbeam.design import DESIGN_SPACE, Design, DesignError
+from twistbeam.design import DESIGN_SPACE, Design, DesignError, Template
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
@@ -64,18 +64,20 @@ class CampaignError(InputError):
 
 
 def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                processes: int = 1) -> LumpedBeam:
-    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`)."""
+                processes: int = 1, template: Template | None = None) -> LumpedBeam:
+    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`) on the beam
+    geometry `template` (default `Template()`)."""
     try:
         from twistbeam.lumped.identify import identify
     except ImportError as e:
         raise CampaignError(f"FE identification is not available ({e}); it comes with the "
                             "lumped module (issue 4)") from None
-    return identify(design, settings, cache_dir=cache_dir, processes=processes)
+    return identify(design, settings, cache_dir=cache_dir, processes=processes,
+                    template=template)
 
 
 def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                    processes: int = 1) -> LumpedBeam:
+                    processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """The beam-theory LumpedBeam (`twistbeam.lumped.theory`), no FE: for testing the pipeline
     and as a limit case. `settings` may carry `n` and `hinge_placement`."""
     from twistbeam.lumped.theory import theory_lumped_beam
@@ -83,11 +85,11 @@ def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | N
     n = getattr(settings, "n", 24) if settings is not None else 24
     hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
         "shear_centre"
-    return theory_lumped_beam(design, n=n, hinge_placement=hp)
+    return theory_lumped_beam(design, n=n, hinge_placement=hp, template=template)
 
 
 def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                       processes: int = 1) -> LumpedBeam:
+                       processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """The real identification (`build_lumped_beam`) applied to closed-form beam-theory virtual
     tests (`twistbeam.lumped.synthetic`, warping restraint raising GJ by 30 % at the ends), no
     FE: non-uniform hinges and both twist forms, for testing the surrogate pipeline."""
@@ -96,8 +98,9 @@ def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path 
     from twistbeam.section import Section
 
     s = settings if settings is not None else IdentifySettings()
-    results = beam_theory_results(Section(design), s.n, end_boost=0.3)
-    beam = build_lumped_beam(design, results, s)
+    template = template or Template()
+    results = beam_theory_results(Section(design, template), s.n, end_boost=0.3)
+    beam = build_lumped_beam(design, results, s, template)
     beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
     return beam
 
@@ -172,7 +175,8 @@ def _as_samples(designs: Sequence[Design | CampaignSample]) -> list[CampaignSamp
 
 
 def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: IdentifyFn,
-             settings: Any, cache_dir: str | None, fe_processes: int) -> dict[str, Any]:
+             settings: Any, cache_dir: str | None, fe_processes: int,
+             template: Template | None = None) -> dict[str, Any]:
     """Identify one sample, write beam.json then status.json (worker process)."""
     d = Path(sample_dir)
     design = Design(*design_m)
@@ -182,7 +186,7 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
                               "started": _iso(started)}
     try:
         beam = identify_fn(design, settings, cache_dir=Path(cache_dir) if cache_dir else None,
-                           processes=fe_processes)
+                           processes=fe_processes, template=template or Template())
         if not isinstance(beam, LumpedBeam):
             raise TypeError(f"identify function returned {type(beam).__name__}, "
                             "rule 'a LumpedBeam'")
@@ -227,8 +231,13 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  identify_fn: IdentifyFn = fe_identify, processes: int = 2,
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
-                 progress: bool = True) -> dict[str, Any]:
-    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json)."""
+                 progress: bool = True, template: Template | None = None,
+                 vehicle: str | None = None) -> dict[str, Any]:
+    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
+
+    template: the beam geometry every sample is identified on (default `Template()`, the
+    baseline's 1.2 m beam; a vehicle's comes from `SuspensionTemplate.beam_template()`),
+    recorded in campaign.json as `beam`; vehicle: the vehicle's name, recorded for reports."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     if not callable(identify_fn):
@@ -236,20 +245,22 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     samples = _as_samples(designs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    template = template or Template()
     head = {"schema_version": CAMPAIGN_SCHEMA, "identify": _fn_name(identify_fn),
-            "settings": _settings_json(settings)}
+            "settings": _settings_json(settings), "beam": template.key()}
     head["settings_hash"] = content_hash(head["settings"])
     cpath = out / "campaign.json"
     if cpath.exists():
         old = json.loads(cpath.read_text())
-        for k in ("schema_version", "identify", "settings_hash"):
+        old.setdefault("beam", Template().key())  # written before beam geometry was recorded
+        for k in ("schema_version", "identify", "settings_hash", "beam"):
             if old.get(k) != head[k]:
                 raise CampaignError(f"{out}: campaign {k} = {old.get(k)!r}, this run has "
                                     f"{head[k]!r}: rule 'a campaign directory holds one identify "
                                     "function and settings' (use another --out directory)")
         head = old
     else:
-        head.update(created=_iso(time.time()), code_version=__version__)
+        head.update(created=_iso(time.time()), code_version=__version__, vehicle=vehicle)
         atomic_write_json(cpath, head)
 
     records: dict[str, dict[str, Any]] = {}
@@ -273,7 +284,8 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
     args = {s.name: (s.name, s.design.as_array().tolist(), str(out / "samples" / s.name),
-                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes)
+                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes,
+                     template)
             for s in todo}
 
     def finish(s: CampaignSample, st: dict[str, Any]) -> None:

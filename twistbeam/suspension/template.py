@@ -23,6 +23,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from twistbeam.design import Template
 from twistbeam.errors import InputError
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -208,7 +209,12 @@ class SuspensionTemplate(BaseModel):
     mirror: True requires the right side to be the mirror image of the left (y -> -y); the
     right side may then be omitted and is generated.
     beam_origin: where the beam frame origin (virtual-apex line at mid-length) sits [m].
-    beam_length: the beam length the template expects [m] (checked against the LumpedBeam).
+    beam_length: the beam length [m]: the FE virtual tests, the mesh, the identified and the
+        surrogate LumpedBeam all use it (`beam_template()`); the beam ends (y = +-L/2 about
+        beam_origin) are welded to the arms at the spindle mounts.
+    cg_height, wheelbase: optional vehicle data [m] (centre-of-mass height above the wheel
+        centres' ground plane, wheelbase) for the anti-lift / anti-squat figures of the K&C
+        suite; not used by the static K&C tests.
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -218,6 +224,8 @@ class SuspensionTemplate(BaseModel):
     mirror: bool = True
     beam_origin: Vec3 = Field(description="[m]")
     beam_length: float = Field(gt=0, description="[m]")
+    cg_height: float | None = Field(None, gt=0, description="centre-of-mass height [m]")
+    wheelbase: float | None = Field(None, gt=0, description="wheelbase [m]")
     left: Side
     right: Side | None = None
 
@@ -233,8 +241,9 @@ class SuspensionTemplate(BaseModel):
         fl = LENGTH[units.length]
         if isinstance(d.get("beam_origin"), list):
             d["beam_origin"] = [float(x) * fl for x in d["beam_origin"]]
-        if isinstance(d.get("beam_length"), int | float):
-            d["beam_length"] = float(d["beam_length"]) * fl
+        for key in ("beam_length", "cg_height", "wheelbase"):
+            if isinstance(d.get(key), int | float) and not isinstance(d.get(key), bool):
+                d[key] = float(d[key]) * fl
         for side in ("left", "right"):
             if isinstance(d.get(side), dict):
                 d[side] = _to_si(d[side], units)
@@ -265,6 +274,12 @@ class SuspensionTemplate(BaseModel):
         """Wheel-centre track [m]."""
         return float(self.left.wheel_centre[1] - self.right.wheel_centre[1])
 
+    def beam_template(self) -> Template:
+        """The beam geometry of this vehicle (`twistbeam.design.Template`): its beam length,
+        the section template's included angle and leg margin. This is what the FE virtual
+        tests, the identification and a surrogate are bound to."""
+        return Template(length=self.beam_length)
+
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | Path, units: Literal["mm", "SI"] = "mm") -> None:
         """Write JSON atomically, in mm / N/mm / N m/deg (default) or SI."""
@@ -280,7 +295,9 @@ class SuspensionTemplate(BaseModel):
         d["units"] = {"length": "mm", "translational_stiffness": "N/mm",
                       "rotational_stiffness": "N m/deg"}
         d["beam_origin"] = [x * fl for x in d["beam_origin"]]
-        d["beam_length"] *= fl
+        for key in ("beam_length", "cg_height", "wheelbase"):
+            if d.get(key) is not None:
+                d[key] *= fl
         for side in ("left", "right"):
             s = d[side]
             for k in ("wheel_centre", "spindle_mount"):
@@ -314,14 +331,28 @@ def template_from_dict(data: dict, source: str = "template") -> SuspensionTempla
 
 
 def load_template(path: str | Path) -> SuspensionTemplate:
-    """Read and validate a suspension JSON file (TemplateError names field, value, rule)."""
+    """Read and validate a suspension (vehicle) file, JSON or TOML by suffix (TemplateError
+    names field, value, rule)."""
+    import tomllib
+
     path = Path(path)
+    toml = path.suffix.lower() == ".toml"
     try:
-        data = json.loads(path.read_text())
+        text = path.read_text()
+        data = tomllib.loads(text) if toml else json.loads(text)
     except FileNotFoundError:
         raise TemplateError(f"suspension file {path}: not found") from None
+    except IsADirectoryError:
+        raise TemplateError(f"suspension file {path}: is a directory") from None
+    except OSError as e:
+        raise TemplateError(f"suspension file {path}: cannot read ({e.strerror})") from None
     except json.JSONDecodeError as e:
         raise TemplateError(f"suspension file {path}: not valid JSON ({e})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise TemplateError(f"suspension file {path}: not valid TOML ({e})") from None
+    if not isinstance(data, dict):
+        raise TemplateError(f"suspension file {path}: top level is {type(data).__name__}: "
+                            "rule 'an object of template fields'")
     return template_from_dict(data, f"file {path}")
 
 
