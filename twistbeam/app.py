@@ -68,7 +68,9 @@ class Explorer:
 
     def __init__(self, beam_model: BeamModel | None = None, model_name: str | None = None,
                  out_dir: Path = Path("results/app"), figure=None,
-                 start: Design | None = None) -> None:
+                 start: Design | None = None, template=None) -> None:
+        """template: the vehicle (SuspensionTemplate; None: the shipped baseline car); the
+        beam model must give beams of its beam length."""
         from twistbeam.suspension.kc import KCSettings
         from twistbeam.suspension.template import baseline_template
 
@@ -77,7 +79,7 @@ class Explorer:
         self.beam_model = beam_model
         self.model_name = model_name or getattr(beam_model, "__name__", "custom")
         self.out_dir = Path(out_dir)
-        self.template = baseline_template()
+        self.template = template if template is not None else baseline_template()
         self.settings = KCSettings()
         self._model = None
         self.baseline = self.evaluate(DESIGN_SPACE.baseline())
@@ -223,11 +225,13 @@ class Explorer:
 
 
 def run_window(beam_model: BeamModel | None = None, model_name: str | None = None,
-               out_dir: Path = Path("results/app"), start: Design | None = None) -> None:
+               out_dir: Path = Path("results/app"), start: Design | None = None,
+               template=None) -> None:
     """Open the explorer in an interactive window (blocks until it is closed)."""
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(14, 8))
-    explorer = Explorer(beam_model, model_name, out_dir, figure=fig, start=start)
+    explorer = Explorer(beam_model, model_name, out_dir, figure=fig, start=start,
+                        template=template)
     fig._twistbeam_explorer = explorer  # keep widgets alive while the window is open
     plt.show()

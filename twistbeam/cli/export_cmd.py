@@ -17,23 +17,32 @@ app.add_typer(export_app, name="export")
 def export_adm(
     beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
     out: Path = typer.Option(Path("results/twistbeam.adm"), "-o", "--out", help=".adm file"),
-    origin_mm: str = typer.Option(
-        "150,0,0", "--origin-mm",
+    origin_mm: str | None = typer.Option(
+        None, "--origin-mm",
         help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
-        "[mm]; default: the DESIGN.md baseline vehicle"),
+        "[mm]; default: the vehicle's beam_origin (baseline: 150,0,0)"),
+    suspension: Path | None = typer.Option(
+        None, "--suspension", help="vehicle file: places the beam at its beam_origin and "
+        "checks the beam length (default: the shipped baseline car)"),
 ) -> None:
     """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
     from pydantic import ValidationError
 
+    from twistbeam.cli.vehicle_cmd import resolve_vehicle
     from twistbeam.export.adams import write_adm
     from twistbeam.lumped.beam import LumpedBeam
 
-    try:
-        origin = [float(v) * 1e-3 for v in origin_mm.split(",")]
-    except ValueError:
-        raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'") from None
-    if len(origin) != 3:
-        raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'")
+    vehicle = resolve_vehicle(suspension)
+    if origin_mm is None:
+        origin = list(vehicle.beam_origin)
+    else:
+        try:
+            origin = [float(v) * 1e-3 for v in origin_mm.split(",")]
+        except ValueError:
+            raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'"
+                            ) from None
+        if len(origin) != 3:
+            raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'")
     from twistbeam.io import format_validation_error
 
     try:
@@ -43,5 +52,9 @@ def export_adm(
         raise UserError(msg) from None
     except (OSError, ValueError) as e:
         raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
-    path = write_adm(lb, out, origin=tuple(origin))
+    if abs(lb.length - vehicle.beam_length) > 1e-6:
+        raise UserError(f"{beam}: length = {lb.length * 1e3:g} mm: rule 'equal to vehicle "
+                        f"{vehicle.name!r} beam_length = {vehicle.beam_length * 1e3:g} mm' "
+                        "(identify it with --suspension of that vehicle)")
+    path = write_adm(lb, out, origin=(origin[0], origin[1], origin[2]))
     console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}")

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam
 
 
 def _settings(settings_file: Path | None, end_condition: str | None, coarse: bool):
@@ -41,15 +42,20 @@ def fe(
     linear: bool = typer.Option(False, "--linear", help="small-displacement run"),
     out: Path = typer.Option(Path("results/fe"), "-o", "--out", help="output folder"),
     vtk: bool = typer.Option(False, "--vtk", help="write VTK files of every step"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Run the five FE virtual tests of a design (cached) and save results, plot and VTK."""
+    """Run the five FE virtual tests of a design (cached) and save results, plot and VTK; the
+    beam spans the vehicle's beam length."""
     from twistbeam.fe import FEConvergenceError, run_virtual_tests
     from twistbeam.fe.output import end_twist, plot_moment_angle, write_vtk_steps
 
     d = resolve_design(design, normalised)
     s = _settings(settings, end_condition, False)
+    vehicle, beam = resolve_beam(suspension)
+    console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm")
     try:
-        res = run_virtual_tests(d, s, processes=processes, linear=linear, progress=True)
+        res = run_virtual_tests(d, s, processes=processes, linear=linear, progress=True,
+                                template=beam)
     except FEConvergenceError as e:
         raise UserError(f"{e} (partial result saved to {e.partial_path})") from None
     for name, r in res.items():
@@ -58,7 +64,8 @@ def fe(
                       f"{r.info.get('load_unit', '')}, solve {r.wall_time:.1f} s")
     tw = res.get("twist")
     if tw is not None:
-        lin = None if linear else run_virtual_tests(d, s, tests=["twist"], linear=True)["twist"]
+        lin = None if linear else run_virtual_tests(d, s, tests=["twist"], linear=True,
+                                                    template=beam)["twist"]
         plot_moment_angle(tw, lin, out / "moment_angle.png")
         import numpy as np
 

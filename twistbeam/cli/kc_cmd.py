@@ -27,6 +27,10 @@ def _load_inputs(beam: Path, suspension: Path | None):
         tpl = load_template(suspension) if suspension else baseline_template()
     except TemplateError as e:
         raise UserError(str(e)) from None
+    if abs(lb.length - tpl.beam_length) > 1e-6:
+        raise UserError(f"beam file {beam}: length = {lb.length * 1e3:g} mm: rule 'equal to "
+                        f"the suspension's beam_length = {tpl.beam_length * 1e3:g} mm' (identify "
+                        "the beam with --suspension of that vehicle)")
     return lb, tpl
 
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam
 
 
 def _settings(n: int, hinges: str, twist_form: str, fe_json: Path | None):
@@ -35,16 +36,20 @@ def identify(
     fe_settings: Path | None = typer.Option(None, "--fe-settings", help="FESettings JSON"),
     cache_dir: Path | None = typer.Option(None, help="FE result cache"),
     processes: int = typer.Option(1, help="parallel FE processes"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Run (or take from the FE cache) the virtual tests and write the identified LumpedBeam."""
+    """Run (or take from the FE cache) the virtual tests and write the identified LumpedBeam
+    (on the vehicle's beam length)."""
     from twistbeam.lumped.identify import identify as run
 
     s = _settings(n, hinges, twist_form, fe_settings)
     d = resolve_design(design, normalised)
-    beam = run(d, s, cache_dir=cache_dir, processes=processes)
+    vehicle, geo = resolve_beam(suspension)
+    beam = run(d, s, cache_dir=cache_dir, processes=processes, template=geo)
     beam.save(out)
     diag = beam.provenance["identification"]
-    console.print(f"LumpedBeam n = {beam.n}, mass {beam.mass:.4f} kg -> {out}")
+    console.print(f"LumpedBeam n = {beam.n}, length {beam.length * 1e3:g} mm (vehicle "
+                  f"{vehicle.name!r}), mass {beam.mass:.4f} kg -> {out}")
     console.print("chain vs FE end twist, worst load step: table "
                   f"{100 * diag['twist_chain_error_table']['max_rel']:.3f} %, eq1 "
                   f"{100 * diag['twist_chain_error_eq1']['max_rel']:.3f} %; Eq. 1 fit residual "

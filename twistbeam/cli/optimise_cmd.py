@@ -8,6 +8,7 @@ import typer
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
                    "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
@@ -44,11 +45,11 @@ def picks_mm_table(res) -> Table:
 
 
 def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
-              processes: int, verify: bool, resume: bool, fallback_theory: bool) -> None:
+              processes: int, verify: bool, resume: bool, fallback_theory: bool,
+              suspension: Path | None = None, surrogate: Path | None = None) -> None:
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
-        beam_model_factory,
         kc_responses,
         kc_stroke_curves,
         responses_factory_for,
@@ -60,7 +61,8 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     study = load_case(case)  # validated before any computation
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
     kc_responses()  # fails now, clearly, if the K&C model is missing
-    factory = beam_model_factory(beam_model)
+    vm = vehicle_models(suspension, surrogate)  # vehicle checked before any work
+    factory = vm.beam_factory(beam_model)
     try:
         beam_fn = factory()
     except ModelUnavailableError as e:
@@ -70,15 +72,17 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                           "--beam-model surrogate-theory (the surrogate trained on beam theory "
                           "instead of FE); every output names the model used.")
         beam_model = "surrogate-theory"
-        factory = beam_model_factory(beam_model)
+        factory = vm.beam_factory(beam_model)
         beam_fn = factory()
     cache = out / "evaluations.jsonl"
     if not resume:
         cache.unlink(missing_ok=True)
-    console.print(f"case '{study.name}', beam model '{beam_model}', population "
+    console.print(f"vehicle '{vm.vehicle.name}' (beam {vm.beam.length * 1e3:g} mm, track "
+                  f"{vm.vehicle.track * 1e3:g} mm); case '{study.name}', beam model "
+                  f"'{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
                   f"{settings.processes} processes")
-    responses = responses_factory_for(study.kc)
+    responses = responses_factory_for(study.kc, vm.kc_vehicle)
     res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
                            responses_model="kc (Exudyn K&C, evaluate_responses"
                            + (f", settings {study.kc})" if study.kc else ")"),
@@ -87,8 +91,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     if verify:
         console.print("verifying A, B, C with the lumped model identified from their own FE "
                       "(minutes per design) ...")
-        verification = verify_picks(res, responses_factory=responses)
-    report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
+        verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
+                                    responses_factory=responses)
+    report = write_results(res, out, curves_fn=kc_stroke_curves(vm.kc_vehicle), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
     from rich.console import Console
@@ -116,11 +121,14 @@ def optimise(
                                 help="re-evaluate A, B, C with FE-identified lumped models"),
     resume: bool = typer.Option(True, "--resume/--fresh",
                                 help="reuse evaluations cached in the output folder"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
 ) -> None:
     """NSGA-II on a case study: Pareto set, population, picks A/B/C, plots, markdown report."""
     name = Path(case).stem if case.endswith((".json", ".toml")) else case
     _optimise(case, beam_model, out or Path("results") / name, pop_size, n_gen, seed,
-              processes, verify, resume, fallback_theory=False)
+              processes, verify, resume, fallback_theory=False, suspension=suspension,
+              surrogate=surrogate)
 
 
 @app.command()
@@ -149,19 +157,24 @@ def evaluate(
                                     help="also compute f1/f2 for this case study"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     processes: int = typer.Option(1, "--processes", help="worker processes"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
 ) -> None:
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
     from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
+    from twistbeam.optimise.models import kc_responses, responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
     designs = load_batch(input)
     check_output_path(output)
     study = load_case(case) if case else None
     kc_responses()
-    factory = beam_model_factory(beam_model)
-    responses = responses_factory_for(study.kc if study else {})
+    vm = vehicle_models(suspension, surrogate)
+    factory = vm.beam_factory(beam_model)
+    if beam_model == "surrogate":
+        factory()  # a surrogate that does not fit the vehicle is refused here, before work
+    responses = responses_factory_for(study.kc if study else {}, vm.kc_vehicle)
     with EvaluationPool(factory, responses, processes) as pool:
         resolved = None
         if study is not None:
@@ -171,6 +184,8 @@ def evaluate(
             resolved = study.resolve(base.responses if base else None)
         records = evaluate_batch(designs, pool, resolved)
     meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
+            "vehicle": vm.vehicle.name, "vehicle_file": str(suspension) if suspension else None,
+            "beam": vm.beam.key(),
             "case": resolved.model_dump() if resolved else None, "n_designs": len(records)}
     write_batch(output, records, meta)
     failed = sum(bool(r["error"]) for r in records)

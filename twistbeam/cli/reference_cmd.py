@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import console, resolve_design, user_errors, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_vehicle
 
 
 @validate_app.command("suspension")
@@ -33,6 +34,7 @@ def suspension(
                                    "form, end condition, n = 12/24/48) against the same full FE"),
     out: Path = typer.Option(Path("results/validate_suspension"), "-o", "--out",
                              help="report directory"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
     """Run opposite/parallel stroke and lateral force with the lumped, flexible-body and full
     FE models; write the Figure 12/13 report (markdown + PNG + JSON)."""
@@ -60,7 +62,9 @@ def suspension(
     except ValueError as e:
         raise UserError(str(e)) from None
     d = resolve_design(design, normalised)
-    res = run_study(d, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc, n_modes=n_modes,
+    vehicle = resolve_vehicle(suspension)
+    res = run_study(d, vehicle, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc,
+                    n_modes=n_modes,
                     identify_settings=ids, beam=beam, beam_fe=beam_fe,
                     progress=lambda m: console.print(f"[cyan]running[/] {m}"))
     md = write_report(res, out)
@@ -73,8 +77,9 @@ def suspension(
             variant_beams,
         )
 
-        beams = variant_beams(d, ids, progress=lambda m: console.print(f"[cyan]running[/] {m}"))
-        err = compare_variants(res.results["full_fe"], beams, kc=kc)
+        beams = variant_beams(d, ids, progress=lambda m: console.print(f"[cyan]running[/] {m}"),
+                              template=vehicle.beam_template())
+        err = compare_variants(res.results["full_fe"], beams, vehicle, kc=kc)
         text = decisions_markdown(err)
         atomic_write_text(out / "decisions.md", "# Modelling choices vs the full FE\n\n" + text)
         atomic_write_json(out / "decisions.json", err)

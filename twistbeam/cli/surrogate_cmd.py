@@ -120,8 +120,12 @@ def train(
     links: str | None = typer.Option(None, "--links", help="section | rbf"),
     smoothing: float | None = typer.Option(None, "--smoothing"),
     settings_file: Path | None = typer.Option(None, "--settings", help="SurrogateSettings JSON"),
+    suspension: Path | None = typer.Option(
+        None, "--suspension", help="vehicle the surrogate is for: its beam must be the "
+        "campaign's (default: take the beam geometry from the campaign)"),
 ) -> None:
-    """Fit the surrogate to a campaign's Box-Behnken samples and save it."""
+    """Fit the surrogate to a campaign's Box-Behnken samples and save it (it records the beam
+    geometry it was trained for)."""
     from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
     from twistbeam.surrogate.model import Surrogate, SurrogateError, shipped_path
 
@@ -131,15 +135,32 @@ def train(
         samples = load_campaign(campaign_dir, "train")
     except CampaignError as e:
         raise UserError(str(e)) from None
+    from twistbeam.design import Template
+
+    try:
+        beam = Template.from_key(info.get("beam") or Template().key())
+    except ValueError as e:
+        raise UserError(f"{campaign_dir}/campaign.json: beam {info.get('beam')}: {e}") from None
+    if suspension is not None:
+        _, want = resolve_beam(suspension)
+        if want != beam:
+            raise UserError(f"{campaign_dir}: campaign beam {beam.key()} vs vehicle "
+                            f"{suspension} beam {want.key()}: rule 'train on a campaign run "
+                            f"with --suspension {suspension}'")
     target = out or shipped_path()
+    if target.resolve() == shipped_path().resolve() and beam != Template():
+        raise UserError(f"{campaign_dir}: beam length {beam.length * 1e3:g} mm: rule 'the "
+                        "shipped surrogate is the baseline car's (1200 mm beam)' (give --out, "
+                        "e.g. beside the vehicle file as <vehicle>.surrogate.json)")
     if target.resolve() == shipped_path().resolve() and info["identify"] != _fe_name():
         raise UserError(f"{campaign_dir} was identified with {info['identify']}: rule 'the "
                         "shipped surrogate is trained on the FE campaign' (give --out elsewhere)")
     meta = {"training_source": info["identify"], "identify_settings": info.get("settings"),
             "identify_settings_hash": info.get("settings_hash"),
-            "campaign_created": info.get("created"), "samples": len(samples)}
+            "campaign_created": info.get("created"), "samples": len(samples),
+            "vehicle": info.get("vehicle")}
     try:
-        sur = Surrogate.fit(samples, settings, meta)
+        sur = Surrogate.fit(samples, settings, meta, template=beam)
     except SurrogateError as e:
         raise UserError(str(e)) from None
     sur.save(target)
@@ -171,15 +192,18 @@ def validate_surrogate(
     links: str | None = typer.Option(None, "--links"),
     smoothing: float | None = typer.Option(None, "--smoothing"),
     settings_file: Path | None = typer.Option(None, "--settings"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Leave-one-out and held-out validation of the surrogate (report.md + PNGs)."""
+    """Leave-one-out and held-out validation of the surrogate (report.md + PNGs), K&C on the
+    vehicle the campaign was run for."""
     from twistbeam.surrogate.campaign import CampaignError
     from twistbeam.surrogate.validate import validate_campaign
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
+    vehicle = resolve_vehicle(suspension) if suspension is not None else None
     try:
         r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                              kc_table_points)
+                              kc_table_points, vehicle=vehicle)
     except CampaignError as e:
         raise UserError(str(e)) from None
     s = r["studies"]["default"]["summary"]

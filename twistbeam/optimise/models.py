@@ -16,7 +16,10 @@ model is not picklable) and reuses it for every design it evaluates:
 - responses model, ``Callable[[LumpedBeam], dict[str, float]]``, named ``kc`` -- the Exudyn
   K&C tests, `twistbeam.suspension.kc.evaluate_responses`.
 
-Factories are module-level callables (picklable by reference). Tests inject their own.
+Factories are module-level callables (picklable by reference), or `functools.partial`s of
+them bound to a vehicle's beam geometry (`twistbeam.design.Template`) and suspension template:
+`beam_model_factory(name, template=...)`, `responses_factory_for(kc, vehicle=...)`. With no
+vehicle they model the shipped baseline car. Tests inject their own.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from twistbeam.design import Design, DesignError
+from twistbeam.design import Design, DesignError, Template
 from twistbeam.lumped.beam import LumpedBeam
 
 BeamModel = Callable[[Design], LumpedBeam]
@@ -44,8 +47,13 @@ class ModelUnavailableError(DesignError):
     """A named model cannot be built (e.g. no shipped surrogate); the message says why."""
 
 
-def surrogate_beam_model() -> BeamModel:
-    """The shipped surrogate's predict (production beam model)."""
+def surrogate_beam_model(template: Template | None = None, surrogate_file: str | None = None,
+                         vehicle: str = "the baseline car",
+                         vehicle_file: str | None = None) -> BeamModel:
+    """The surrogate's predict (production beam model): `surrogate_file`, else the shipped
+    one. It is refused (`ModelUnavailableError` naming both beam geometries and the commands
+    that train a matching surrogate) unless it was trained for `template` (default
+    `Template()`, the baseline's beam)."""
     try:
         from twistbeam.surrogate import load_shipped  # type: ignore[attr-defined]
     except ImportError as e:
@@ -53,28 +61,41 @@ def surrogate_beam_model() -> BeamModel:
             f"--beam-model surrogate: twistbeam.surrogate is not available "
             f"({e}); use --beam-model surrogate-theory or theory"
         ) from None
+    from twistbeam.surrogate import Surrogate
+
     try:
-        sur = load_shipped()
+        sur = Surrogate.load(surrogate_file) if surrogate_file else load_shipped()
     except (OSError, ValueError) as e:
+        if surrogate_file:
+            raise ModelUnavailableError(f"--surrogate {surrogate_file}: {e}") from None
         raise ModelUnavailableError(
             f"--beam-model surrogate: no shipped surrogate ({e}); use --beam-model "
             "surrogate-theory or theory"
         ) from None
+    try:
+        sur.check_beam(template or Template(), vehicle, vehicle_file)
+    except ValueError as e:
+        raise ModelUnavailableError(str(e)) from None
     return sur.predict
 
 
-def theory_beam_model() -> BeamModel:
-    """Thin-walled beam theory (no FE), n = 24 (`twistbeam.lumped.theory`)."""
+def theory_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
+    """Thin-walled beam theory (no FE), n = 24 (`twistbeam.lumped.theory`), on the beam
+    geometry `template` (default the baseline's)."""
+    import functools
+
     from twistbeam.lumped.theory import theory_lumped_beam
 
-    return theory_lumped_beam
+    if template is None:
+        return theory_lumped_beam
+    return functools.partial(theory_lumped_beam, template=template)
 
 
 def _cache_dir() -> Path:
     return Path(os.environ.get("TWISTBEAM_CACHE", Path.home() / ".cache" / "twistbeam"))
 
 
-def surrogate_theory_beam_model() -> BeamModel:
+def surrogate_theory_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
     """The surrogate pipeline with FE replaced by beam theory (named 'surrogate-theory').
 
     `twistbeam.surrogate.Surrogate` with its default settings, trained on the 25 Box-Behnken
@@ -82,7 +103,8 @@ def surrogate_theory_beam_model() -> BeamModel:
     It costs what the production surrogate costs per prediction, so it measures the speed of
     the real pipeline before an FE-trained surrogate is shipped; its physics is beam theory's.
     Fitted once (about 15 s) and cached in $TWISTBEAM_CACHE (default ~/.cache/twistbeam),
-    keyed by the code version, the surrogate settings and the source of the theory module.
+    keyed by the code version, the surrogate settings, the source of the theory module and
+    the beam geometry `template` (default the baseline's).
     """
     import inspect
 
@@ -98,29 +120,38 @@ def surrogate_theory_beam_model() -> BeamModel:
     )
 
     settings = SurrogateSettings()
-    key = content_hash({"v": __version__, "s": settings.model_dump(),
-                        "theory": inspect.getsource(theory)})
+    tpl = template or Template()
+    parts: dict[str, Any] = {"v": __version__, "s": settings.model_dump(),
+                             "theory": inspect.getsource(theory)}
+    if tpl != Template():  # the baseline's cache file keeps its name
+        parts["beam"] = tpl.key()
+    key = content_hash(parts)
     path = _cache_dir() / f"surrogate-theory-{key}.json"
     if path.exists():
         return Surrogate.load(path, expect_settings=settings).predict
     designs = designs_from_normalised(box_behnken(), label="Box-Behnken point")
-    samples = [TrainingSample(f"bb{i:02d}", d, theory.theory_lumped_beam(d))
+    samples = [TrainingSample(f"bb{i:02d}", d, theory.theory_lumped_beam(d, template=tpl))
                for i, d in enumerate(designs)]
     sur = Surrogate.fit(samples, settings, meta={"training_source": "beam theory "
-                        "(twistbeam.lumped.theory), not FE"})
+                        "(twistbeam.lumped.theory), not FE"}, template=tpl)
     sur.save(path)
     return sur.predict
 
 
-def fe_beam_model() -> BeamModel:
-    """The lumped model identified from the design's own nonlinear FE (slow; cached by FE)."""
+def fe_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
+    """The lumped model identified from the design's own nonlinear FE on the beam geometry
+    `template` (slow; cached by FE)."""
+    import functools
+
     try:
         from twistbeam.lumped import identify  # type: ignore[attr-defined]
     except ImportError as e:
         raise ModelUnavailableError(
             f"--beam-model fe: twistbeam.lumped.identify is not available ({e})"
         ) from None
-    return identify
+    if template is None:
+        return identify
+    return functools.partial(identify, template=template)
 
 
 BEAM_MODEL_FACTORIES: dict[str, BeamModelFactory] = {
@@ -131,14 +162,31 @@ BEAM_MODEL_FACTORIES: dict[str, BeamModelFactory] = {
 }
 
 
-def beam_model_factory(name: str) -> BeamModelFactory:
-    """Factory of a named beam model ('surrogate', 'theory', 'fe')."""
+def beam_model_factory(name: str, *, template: Template | None = None,
+                       surrogate_file: str | Path | None = None, vehicle: str | None = None,
+                       vehicle_file: str | Path | None = None) -> BeamModelFactory:
+    """Factory of a named beam model ('surrogate', 'surrogate-theory', 'theory', 'fe'), bound
+    to a vehicle's beam geometry `template` when given (a picklable partial). `surrogate_file`
+    (only for 'surrogate'): the surrogate to use instead of the shipped one."""
+    import functools
+
     try:
-        return BEAM_MODEL_FACTORIES[name]
+        f = BEAM_MODEL_FACTORIES[name]
     except KeyError:
         raise ModelUnavailableError(
             f"--beam-model = {name!r}: rule 'one of {', '.join(BEAM_MODEL_NAMES)}'"
         ) from None
+    if surrogate_file is not None and name != "surrogate":
+        raise ModelUnavailableError(f"--surrogate {surrogate_file}: rule 'only with "
+                                    f"--beam-model surrogate' (got {name!r})")
+    if template is None and surrogate_file is None:
+        return f
+    kw: dict[str, Any] = {"template": template}
+    if name == "surrogate":
+        kw.update(surrogate_file=None if surrogate_file is None else str(surrogate_file),
+                  vehicle=vehicle or "the vehicle",
+                  vehicle_file=None if vehicle_file is None else str(vehicle_file))
+    return functools.partial(f, **kw)
 
 
 def responses_as_dict(r: Any) -> dict[str, float]:
@@ -154,7 +202,8 @@ def responses_as_dict(r: Any) -> dict[str, float]:
 
 @dataclass
 class KCResponses:
-    """The K&C responses of the baseline suspension (Exudyn), `evaluate_responses` per beam."""
+    """The K&C responses of a suspension (Exudyn), `evaluate_responses` per beam; `template`:
+    the vehicle's SuspensionTemplate (None: the shipped baseline car)."""
 
     template: Any = None
     settings: Any = None
@@ -165,25 +214,29 @@ class KCResponses:
         return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
 
 
-def kc_responses_with(settings: Mapping[str, Any]) -> ResponsesModel:
-    """Factory of the K&C responses model with non-default KCSettings (a case's ``kc``)."""
+def kc_responses_with(settings: Mapping[str, Any], vehicle: Any = None) -> ResponsesModel:
+    """Factory of the K&C responses model with non-default KCSettings (a case's ``kc``) on the
+    vehicle `vehicle` (a SuspensionTemplate; None: the baseline car)."""
     kc_responses()
     from twistbeam.suspension.kc import KCSettings
 
-    return KCResponses(settings=KCSettings.model_validate(dict(settings)))
+    return KCResponses(template=vehicle, settings=KCSettings.model_validate(dict(settings)))
 
 
-def responses_factory_for(kc_settings: Mapping[str, Any]) -> ResponsesFactory:
-    """Picklable factory of the K&C responses with these settings (default if empty)."""
+def responses_factory_for(kc_settings: Mapping[str, Any], vehicle: Any = None
+                          ) -> ResponsesFactory:
+    """Picklable factory of the K&C responses with these settings (default if empty) on the
+    vehicle `vehicle` (a SuspensionTemplate; None: the baseline car)."""
     import functools
 
-    if not kc_settings:
+    if not kc_settings and vehicle is None:
         return kc_responses
-    return functools.partial(kc_responses_with, dict(kc_settings))
+    return functools.partial(kc_responses_with, dict(kc_settings), vehicle)
 
 
-def kc_responses() -> ResponsesModel:
-    """Factory of the K&C responses model (fails clearly if branch kc is not merged)."""
+def kc_responses(vehicle: Any = None) -> ResponsesModel:
+    """Factory of the K&C responses model (fails clearly if branch kc is not merged);
+    `vehicle`: a SuspensionTemplate (None: the baseline car)."""
     try:
         from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
     except ImportError as e:
@@ -191,7 +244,7 @@ def kc_responses() -> ResponsesModel:
             "responses model 'kc': twistbeam.suspension.kc.evaluate_responses is not "
             f"available ({e})"
         ) from None
-    return KCResponses()
+    return KCResponses(template=vehicle)
 
 
 def kc_stroke_curves(template: Any = None, settings: Any = None):

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.suspension.kc import KCSettings
 from twistbeam.suspension.template import SuspensionTemplate
@@ -28,9 +28,11 @@ SUMMARY = ("toe", "camber", "spindle_x", "roll_moment")
 
 def variant_beams(design: Design, base=None, *, n_values: Sequence[int] = (12, 24, 48),
                   end_conditions: Sequence[str] = END_CONDITIONS, cache_dir=None,
-                  progress: Callable[[str], None] | None = None) -> dict[str, LumpedBeam]:
+                  progress: Callable[[str], None] | None = None,
+                  template: Template | None = None) -> dict[str, LumpedBeam]:
     """Lumped beams differing from `base` (IdentifySettings; default IdentifySettings()) in
-    one choice each; keys name the choice. FE results come from the cache or are run."""
+    one choice each; keys name the choice. FE results come from the cache or are run, on the
+    beam geometry `template` (default the baseline's)."""
     from twistbeam.fe import run_virtual_tests
     from twistbeam.lumped.identify import IdentifySettings, build_lumped_beam, fe_settings_for
     from twistbeam.lumped.restation import restation_all
@@ -39,21 +41,22 @@ def variant_beams(design: Design, base=None, *, n_values: Sequence[int] = (12, 2
     base = base or IdentifySettings()
     fe0 = fe_settings_for(base)
     say(f"virtual tests, base settings (end condition {fe0.end_condition})")
-    res0 = run_virtual_tests(design, fe0, cache_dir=cache_dir)
+    res0 = run_virtual_tests(design, fe0, cache_dir=cache_dir, template=template)
     beams: dict[str, LumpedBeam] = {}
     for hp in ("shear_centre", "centroid"):
         for tf in ("table", "eq1"):
             s = base.model_copy(update={"hinge_placement": hp, "twist_form": tf})
             beams[f"hinge {hp}, twist {tf}, end {fe0.end_condition}, n {base.n}"] = \
-                build_lumped_beam(design, res0, s)
+                build_lumped_beam(design, res0, s, template)
     for ec in end_conditions:
         if ec == fe0.end_condition:
             continue
         say(f"twist test, end condition {ec}")
         tw = run_virtual_tests(design, fe0.model_copy(update={"end_condition": ec}),
-                               tests=("twist",), cache_dir=cache_dir)["twist"]
+                               tests=("twist",), cache_dir=cache_dir,
+                               template=template)["twist"]
         beams[f"hinge {base.hinge_placement}, twist {base.twist_form}, end {ec}, n {base.n}"] = \
-            build_lumped_beam(design, {**res0, "twist": tw}, base)
+            build_lumped_beam(design, {**res0, "twist": tw}, base, template)
     for n in n_values:
         if n == base.n:
             continue
@@ -61,16 +64,16 @@ def variant_beams(design: Design, base=None, *, n_values: Sequence[int] = (12, 2
         if base.n % n == 0:
             beams[f"hinge {base.hinge_placement}, twist {base.twist_form}, end "
                   f"{fe0.end_condition}, n {n} (restationed)"] = \
-                build_lumped_beam(design, restation_all(res0, n), s)
+                build_lumped_beam(design, restation_all(res0, n), s, template)
         else:
             from twistbeam.fe import FESettings
 
             fe_n = fe0.model_copy(update={"mesh": fe0.mesh.model_copy(update={"n_links": n})})
             FESettings.model_validate(fe_n.model_dump())
             say(f"virtual tests, n = {n} (FE mesh aligned to n)")
-            res_n = run_virtual_tests(design, fe_n, cache_dir=cache_dir)
+            res_n = run_virtual_tests(design, fe_n, cache_dir=cache_dir, template=template)
             beams[f"hinge {base.hinge_placement}, twist {base.twist_form}, end "
-                  f"{fe0.end_condition}, n {n}"] = build_lumped_beam(design, res_n, s)
+                  f"{fe0.end_condition}, n {n}"] = build_lumped_beam(design, res_n, s, template)
     return beams
 
 

@@ -126,7 +126,8 @@ class FullSuspensionFE:
         self.template = template or baseline_template()
         self.settings = settings or FullFESettings()
         self.material = material
-        self.section = Section(design, material=material)
+        # the shell beam spans the vehicle's beam length
+        self.section = Section(design, self.template.beam_template(), material=material)
         self.contact_drop = contact_drop
         L = self.section.template.length
         if abs(L - self.template.beam_length) > 1e-6:

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.suspension.kc import KCSettings, LateralResult, StrokeResult
@@ -107,20 +107,22 @@ def lumped_sweep(beam: LumpedBeam, template: SuspensionTemplate, kc: KCSettings,
 
 
 def lumped_beam_for(design: Design, identify_settings=None, beam: str = "identified",
-                    cache_dir=None) -> tuple[LumpedBeam, str]:
+                    cache_dir=None, template: Template | None = None) -> tuple[LumpedBeam, str]:
     """The lumped beam of the study: FE-identified (`twistbeam.lumped.identify`, FE results
-    cached) or, beam='theory', thin-walled beam theory. Returns (beam, description)."""
+    cached) or, beam='theory', thin-walled beam theory, on the beam geometry `template`
+    (default the baseline's). Returns (beam, description)."""
     from twistbeam.lumped.identify import IdentifySettings, identify
 
     s = identify_settings or IdentifySettings()
     if beam == "theory":
         from twistbeam.lumped.theory import theory_lumped_beam
 
-        return (theory_lumped_beam(design, n=s.n, hinge_placement=s.hinge_placement),
+        return (theory_lumped_beam(design, n=s.n, hinge_placement=s.hinge_placement,
+                                   template=template),
                 "beam theory (twistbeam.lumped.theory)")
     if beam != "identified":
         raise ValueError(f"beam = {beam!r}: rule 'identified or theory'")
-    b = identify(design, s, cache_dir=cache_dir)
+    b = identify(design, s, cache_dir=cache_dir, template=template)
     fe = b.provenance.get("fe_settings", {})
     return b, (f"FE-identified (n = {s.n}, hinges at {s.hinge_placement}, twist spring "
                f"{s.twist_form}, twist-test end condition {fe.get('end_condition')}, FE mesh "
@@ -168,7 +170,8 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
 
     say("lumped beam (identification; FE virtual tests from the cache or run now)")
     t0 = time.perf_counter()
-    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir)
+    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir,
+                                 template.beam_template())
     offline["lumped_identification"] = time.perf_counter() - t0
     say("lumped model (kc SuspensionModel)")
     # warm-up (imports, Exudyn's first symbolic user functions): not part of a model's time
@@ -181,7 +184,7 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
 
     say("flexible body (Craig-Bampton)")
     t0 = time.perf_counter()
-    cb = reduce_beam(BeamMesh(Section(design), mesh), STEEL, n_modes)
+    cb = reduce_beam(BeamMesh(Section(design, template.beam_template()), mesh), STEEL, n_modes)
     offline["craig_bampton"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -158,15 +158,24 @@ class _Layout:
     length: float
     hinge_placement: str
     translational: bool = False  # hinges carry shear/axial springs (interpolated as logs)
+    template: Template = field(default_factory=Template)  # beam geometry (length == `length`)
 
     @property
     def h(self) -> int:
         return self.n - 1
 
 
-def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings) -> np.ndarray:
-    """The vector the RBF interpolates for one beam (see module docstring)."""
-    ref = reference_stiffness(design, beam.n)
+def _beam_template(beam: LumpedBeam, template: Template | None) -> Template:
+    """The beam geometry of a training beam: `template`, else the default section template
+    with the beam's length."""
+    return template if template is not None else Template(length=beam.length)
+
+
+def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings,
+              template: Template | None = None) -> np.ndarray:
+    """The vector the RBF interpolates for one beam (see module docstring); `template`: the
+    beam geometry (default: the section template with the beam's length)."""
+    ref = reference_stiffness(design, beam.n, _beam_template(beam, template))
     kx = np.array([hg.kx for hg in beam.hinges])
     kz = np.array([hg.kz for hg in beam.hinges])
     parts = [_fwd(kx, ref.kx, s.normalise), _fwd(kz, ref.kz, s.normalise)]
@@ -211,7 +220,7 @@ def _eq1_spring(hg: Hinge) -> TwistSpring | None:
 def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: SurrogateSettings,
                         provenance: dict) -> LumpedBeam:
     h, n = lay.h, lay.n
-    ref = reference_stiffness(design, n)
+    ref = reference_stiffness(design, n, lay.template)
     o = 0
     kx = _inv(v[o:o + h], ref.kx, s.normalise)
     o += h
@@ -268,7 +277,7 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
                       y_start=-0.5 * lay.length + i * ell,
                       y_end=-0.5 * lay.length + (i + 1) * ell) for i in range(n)]
     else:
-        links = exact_links(design, n)
+        links = exact_links(design, n, lay.template)
     if o != len(v):
         raise SurrogateError(f"internal: feature vector length {len(v)} != layout {o}")
     for i in range(h):
@@ -288,9 +297,10 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
 # ---------------------------------------------------------------------------------------------
 
 
-def feature_matrix(samples: list[TrainingSample], settings: SurrogateSettings) -> np.ndarray:
-    """The interpolated vectors of the samples, (N, m)."""
-    return np.array([_features(s.design, s.beam, settings) for s in samples])
+def feature_matrix(samples: list[TrainingSample], settings: SurrogateSettings,
+                   template: Template | None = None) -> np.ndarray:
+    """The interpolated vectors of the samples, (N, m); template: their beam geometry."""
+    return np.array([_features(s.design, s.beam, settings, template) for s in samples])
 
 
 class Surrogate:
@@ -298,17 +308,22 @@ class Surrogate:
 
     def __init__(self, samples: list[TrainingSample], settings: SurrogateSettings,
                  meta: dict[str, Any] | None = None, space: DesignSpace = DESIGN_SPACE,
-                 features: np.ndarray | None = None) -> None:
+                 features: np.ndarray | None = None, template: Template | None = None) -> None:
         self.settings = settings
         self.samples = list(samples)
         self.meta = dict(meta or {})
         self.space = space
+        if not self.samples:
+            raise SurrogateError("0 training samples: rule 'at least 6 samples'")
+        #: the beam geometry the surrogate was trained for (length from the training beams)
+        self.template = _beam_template(self.samples[0].beam, template)
         self._check_samples()
         b0 = self.samples[0].beam
         self.layout = _Layout(b0.n, b0.length, b0.hinge_placement,
-                              b0.hinges[0].translational is not None)
+                              b0.hinges[0].translational is not None, self.template)
         self.u_train = np.array([space.to_normalised(s.design) for s in self.samples])
-        Y = feature_matrix(self.samples, settings) if features is None else features
+        Y = (feature_matrix(self.samples, settings, self.template) if features is None
+             else features)
         from scipy.interpolate import RBFInterpolator
 
         try:
@@ -319,17 +334,23 @@ class Surrogate:
             raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
                                  f"samples with {settings.kernel}/degree {settings.degree}: {e}"
                                  ) from None
-        self.id = content_hash({"settings": settings.model_dump(),
-                                "u": self.u_train.round(9), "y": Y.round(9)})
+        key: dict[str, Any] = {"settings": settings.model_dump(), "u": self.u_train.round(9),
+                               "y": Y.round(9)}
+        if self.template != Template():  # the baseline's ids stay as they were
+            key["beam"] = self.template.key()
+        self.id = content_hash(key)
 
     # -- construction ------------------------------------------------------------------------
     @classmethod
     def fit(cls, samples: list[TrainingSample], settings: SurrogateSettings | None = None,
-            meta: dict[str, Any] | None = None, features: np.ndarray | None = None
-            ) -> Surrogate:
+            meta: dict[str, Any] | None = None, features: np.ndarray | None = None,
+            template: Template | None = None) -> Surrogate:
         """Fit to training samples (each a design with its identified LumpedBeam).
-        `features`: precomputed `feature_matrix(samples, settings)` (LOO loops)."""
-        return cls(samples, settings or SurrogateSettings(), meta, features=features)
+        `features`: precomputed `feature_matrix(samples, settings, template)` (LOO loops);
+        template: the beam geometry of the training beams (default: the section template
+        with their length)."""
+        return cls(samples, settings or SurrogateSettings(), meta, features=features,
+                   template=template)
 
     def _check_samples(self) -> None:
         s = self.samples
@@ -351,9 +372,9 @@ class Surrogate:
                     raise SurrogateError(
                         f"sample {smp.name!r}: {f} = {getattr(b, f)!r} but sample "
                         f"{s[0].name!r} has {getattr(b0, f)!r}: rule 'all samples share {f}'")
-        if abs(b0.length - Template().length) > 1e-12:
+        if abs(b0.length - self.template.length) > 1e-9:
             raise SurrogateError(f"training beams have length {b0.length} m: rule 'length == "
-                                 f"template length {Template().length} m'")
+                                 f"beam template length {self.template.length} m'")
         u = np.array([self.space.to_normalised(x.design) for x in s])
         if len(np.unique(u.round(9), axis=0)) != len(u):
             raise SurrogateError("training designs: rule 'all designs distinct' (a repeated "
@@ -361,7 +382,7 @@ class Surrogate:
         if self.settings.links == "section":
             # the exact section links must be what identification produced, else interpolate
             for smp in s:
-                ex = exact_links(smp.design, b0.n)
+                ex = exact_links(smp.design, b0.n, self.template)
                 for i, (a, e) in enumerate(zip(smp.beam.links, ex, strict=True)):
                     va = np.array([a.mass, *a.com, *a.inertia])
                     ve = np.array([e.mass, *e.com, *e.inertia])
@@ -416,6 +437,7 @@ class Surrogate:
             "design_space_mm": {"lower": (self.space.lower * 1e3).tolist(),
                                 "upper": (self.space.upper * 1e3).tolist()},
             "material": {"E": STEEL.E, "nu": STEEL.nu, "rho": STEEL.rho},
+            "beam_geometry": self.template.key(),
             "samples": [{"name": s.name, "design_m": s.design.as_array().tolist(),
                          "beam": s.beam.model_dump(mode="json")} for s in self.samples],
         }
@@ -475,7 +497,36 @@ class Surrogate:
             raise SurrogateError(f"{path}: material {mat}: rule 'equals twistbeam.section.STEEL'")
         samples = [TrainingSample(s["name"], Design(*s["design_m"]),
                                   LumpedBeam.model_validate(s["beam"])) for s in raw["samples"]]
-        return cls(samples, settings, raw.get("meta", {}), space)
+        geo = raw.get("beam_geometry")  # absent in files written before it was recorded
+        try:
+            template = Template.from_key(geo) if isinstance(geo, dict) else None
+        except (DesignError, TypeError) as e:
+            raise SurrogateError(f"{path}: beam_geometry {geo}: {e}") from None
+        sur = cls(samples, settings, raw.get("meta", {}), space, template=template)
+        sur.path = path
+        return sur
+
+    #: the file the surrogate was loaded from (None if fitted in this process)
+    path: Path | None = None
+
+    def check_beam(self, template: Template, vehicle: str = "the vehicle",
+                   vehicle_file: str | Path | None = None) -> None:
+        """Refuse a vehicle whose beam geometry (`SuspensionTemplate.beam_template()`) differs
+        from the one the surrogate was trained for: `SurrogateError` naming both values and
+        the commands that train a matching surrogate. Surrogates are reusable across vehicles
+        with the same beam (length, included angle, material): hardpoints, bushings and
+        springs do not enter the FE virtual tests."""
+        mine, theirs = self.template.key(), template.key()
+        diff = [f"{k} = {mine[k]:g} (surrogate) vs {theirs[k]:g} ({vehicle})"
+                for k in mine if abs(mine[k] - theirs[k]) > 1e-6]
+        if diff:
+            src = f"surrogate {self.path}" if self.path is not None else "surrogate"
+            vf = str(vehicle_file) if vehicle_file is not None else "VEHICLE.json"
+            raise SurrogateError(
+                f"{src} was trained for another beam: {'; '.join(diff)}: rule 'the surrogate's "
+                f"beam geometry equals the vehicle's'; train a matching one with `twistbeam "
+                f"campaign --suspension {vf} --out DIR` then `twistbeam train --campaign DIR "
+                f"--out SURROGATE.json`")
 
 
 def shipped_path() -> Path:
@@ -493,17 +544,19 @@ def load_shipped(expect_settings: SurrogateSettings | None = None) -> Surrogate:
 
 
 def leave_one_out(samples: list[TrainingSample], settings: SurrogateSettings | None = None,
-                  meta: dict | None = None) -> list[LumpedBeam]:
+                  meta: dict | None = None, template: Template | None = None
+                  ) -> list[LumpedBeam]:
     """For each sample, the prediction of a surrogate fitted to all the other samples.
 
     A left-out Box-Behnken edge point lies on the training box's face, so it is inside the
     bounds of the remaining samples except when it is the only one at a level; those
     predictions extrapolate (flagged in provenance)."""
     settings = settings or SurrogateSettings()
-    Y = feature_matrix(samples, settings)
+    Y = feature_matrix(samples, settings, template)
     out = []
     for i, smp in enumerate(samples):
         keep = [j for j in range(len(samples)) if j != i]
-        sur = Surrogate.fit([samples[j] for j in keep], settings, meta, features=Y[keep])
+        sur = Surrogate.fit([samples[j] for j in keep], settings, meta, features=Y[keep],
+                            template=template)
         out.append(sur.predict(smp.design, extrapolate=True))
     return out

@@ -60,8 +60,9 @@ class KCBackend:
     name: str = "custom"
 
 
-def suspension_backend() -> KCBackend:
-    """The project's K&C tests (`twistbeam.suspension`, issue 5) in the baseline template:
+def suspension_backend(template: Any = None) -> KCBackend:
+    """The project's K&C tests (`twistbeam.suspension`) on the vehicle `template` (a
+    SuspensionTemplate; None: the baseline car):
     opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
     result can depend on the order of the cases (at kc a3daf40 reusing one model via
     `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed
@@ -76,7 +77,8 @@ def suspension_backend() -> KCBackend:
     from twistbeam.suspension.template import baseline_template
 
     settings = KCSettings()
-    template = baseline_template()
+    name = "baseline template" if template is None else f"vehicle {template.name!r}"
+    template = template or baseline_template()
 
     def evaluate(beam: LumpedBeam) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         model = SuspensionModel(template, beam, contact_drop=settings.contact_drop)
@@ -89,7 +91,23 @@ def suspension_backend() -> KCBackend:
                   "spindle_x_mm": np.asarray(w.spindle_x) * 1e3}
         return curves, {k: float(resp[k]) for k in FLOORS if k in resp}
 
-    return KCBackend(evaluate, "twistbeam.suspension (baseline template, KCSettings())")
+    return KCBackend(evaluate, f"twistbeam.suspension ({name}, KCSettings())")
+
+
+def _check_campaign_beam(campaign_dir: str | Path, info: dict[str, Any], vehicle: Any) -> None:
+    """The campaign's beam geometry (campaign.json `beam`) must be the vehicle's."""
+    from twistbeam.design import Template
+    from twistbeam.surrogate.campaign import CampaignError
+
+    have = info.get("beam") or Template().key()
+    want = (vehicle.beam_template() if vehicle is not None else Template()).key()
+    diff = [f"{k} = {have[k]:g} (campaign) vs {want[k]:g} (vehicle)" for k in want
+            if abs(have.get(k, want[k]) - want[k]) > 1e-6]
+    if diff:
+        who = "the baseline car" if vehicle is None else f"vehicle {vehicle.name!r}"
+        raise CampaignError(f"{campaign_dir}: campaign beam does not fit {who}: "
+                            f"{'; '.join(diff)}: rule 'validate on the vehicle the campaign was "
+                            "run for' (give --suspension FILE of that vehicle)")
 
 
 def resample_tables(beam: LumpedBeam, points: int) -> LumpedBeam:
@@ -264,24 +282,27 @@ def validate_campaign(campaign_dir: str | Path,
                       out_dir: str | Path = "results/validate-surrogate",
                       settings: SurrogateSettings | None = None,
                       kc: KCBackend | str | None = "auto",
-                      compare: bool = True, kc_table_points: int | None = None
-                      ) -> dict[str, Any]:
+                      compare: bool = True, kc_table_points: int | None = None,
+                      vehicle: Any = None) -> dict[str, Any]:
     """Run the study on a campaign directory and write report.md, summary.json and PNGs.
 
     kc='auto' uses `twistbeam.suspension` when it is importable (else the system-level part is
-    skipped and the report says so); None skips it; a `KCBackend` is used as given."""
+    skipped and the report says so); None skips it; a `KCBackend` is used as given.
+    vehicle: the SuspensionTemplate of the K&C comparison (None: the baseline car); its beam
+    must be the campaign's (`CampaignError` naming both otherwise)."""
     from twistbeam.io import atomic_write_json, atomic_write_text
     from twistbeam.surrogate.campaign import campaign_info, load_campaign
 
     settings = settings or SurrogateSettings()
     out = Path(out_dir)
     info = campaign_info(campaign_dir)
+    _check_campaign_beam(campaign_dir, info, vehicle)
     train = load_campaign(campaign_dir, "train")
     heldout = load_campaign(campaign_dir, "heldout", allow_missing=True)
     kc_note = ""
     if kc == "auto":
         try:
-            kc = suspension_backend()
+            kc = suspension_backend(vehicle)
         except ImportError as e:
             kc, kc_note = None, f"K&C stage not available ({e}); system-level errors skipped."
     if kc is not None and kc_table_points:
