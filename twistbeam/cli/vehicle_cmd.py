@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from twistbeam.cli.app import UserError, app
+from twistbeam.cli.app import UserError, app, console, user_errors
 
 if TYPE_CHECKING:
     from twistbeam.design import Template
@@ -101,3 +101,129 @@ def vehicle_models(suspension: Path | None, surrogate: Path | None = None) -> Ve
         raise UserError(f"--surrogate {surrogate}: file not found")
     return VehicleModels(t, t.beam_template(), suspension,
                          surrogate if surrogate is not None else default_surrogate(suspension))
+
+
+@vehicle_app.command("new")
+@user_errors
+def vehicle_new(
+    hardpoints: Path = typer.Option(..., "--hardpoints", help="hardpoint CSV: name,x,y,z [mm], "
+                                    "left side (hpl_/plain), right side (hpr_) optional"),
+    properties: Path = typer.Option(..., "--properties", help="properties TOML: bushing and "
+                                    "coil rates, arm mass, alignment, cg height, wheelbase"),
+    out: Path = typer.Option(..., "-o", "--out", help="vehicle file to write (.json or .toml)"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing file"),
+) -> None:
+    """Build a vehicle file from a hardpoint table and a properties file (geometry checked)."""
+    from twistbeam.suspension.template import TemplateError
+    from twistbeam.vehicle.hardpoints import load_hardpoints
+
+    if out.suffix.lower() not in (".json", ".toml"):
+        raise UserError(f"-o {out}: rule 'a .json or .toml file'")
+    if out.exists() and not force:
+        raise UserError(f"-o {out}: exists: rule 'a new file' (give --force to overwrite)")
+    try:
+        t = load_hardpoints(hardpoints, properties)
+    except TemplateError as e:
+        raise UserError(str(e)) from None
+    save_vehicle(t, out)
+    console.print(f"vehicle {t.name!r}: track {t.track * 1e3:g} mm, beam {t.beam_length * 1e3:g}"
+                  f" mm at x = {t.beam_origin[0] * 1e3:g} mm -> {out}")
+
+
+def save_vehicle(t: SuspensionTemplate, path: Path) -> None:
+    """Write a vehicle file, JSON or TOML by suffix (mm, N/mm, N m/deg), atomically."""
+    if path.suffix.lower() == ".toml":
+        from twistbeam.io import atomic_write_text
+
+        atomic_write_text(path, toml_text(t.to_dict("mm")))
+    else:
+        t.save(path)
+
+
+def toml_text(d: dict) -> str:
+    """A minimal TOML writer for the template dict (tables, arrays, numbers, strings)."""
+    import json
+
+    def val(v) -> str:
+        if isinstance(v, bool):
+            return str(v).lower()
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return repr(float(v))
+
+    lines: list[str] = []
+
+    def table(prefix: str, obj: dict) -> None:
+        scalars = {k: v for k, v in obj.items() if not isinstance(v, dict) and v is not None}
+        subs = {k: v for k, v in obj.items() if isinstance(v, dict)}
+        if prefix:
+            lines.append(f"\n[{prefix}]")
+        lines.extend(f"{k} = {val(v)}" for k, v in scalars.items())
+        for k, v in subs.items():
+            table(f"{prefix}.{k}" if prefix else k, v)
+
+    table("", d)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+@vehicle_app.command("show")
+@user_errors
+def vehicle_show(
+    vehicle: Path = typer.Argument(..., help="vehicle file (.json / .toml)"),
+    png: Path | None = typer.Option(None, "--png", help="plan/side-view PNG (default: "
+                                    "results/<vehicle stem>.png)"),
+) -> None:
+    """Print a vehicle's hardpoints, rates and derived geometry; draw its plan and side view."""
+    from rich.table import Table
+
+    from twistbeam.vehicle.plot import plot_vehicle
+
+    t = resolve_vehicle(vehicle)
+    assert t.right is not None
+    tab = Table(title=f"{t.name} ({vehicle})", header_style="bold")
+    for col in ("hardpoint [mm]", "left x", "y", "z", "right x", "y", "z"):
+        tab.add_column(col, justify="right" if col != "hardpoint [mm]" else "left")
+    half = 0.5 * t.beam_length
+    o = t.beam_origin
+    rows = [("wheel centre", t.left.wheel_centre, t.right.wheel_centre),
+            ("spindle mount", t.left.spindle_mount, t.right.spindle_mount),
+            ("pivot bushing", t.left.pivot.centre, t.right.pivot.centre),
+            ("bushing axis (unit)", [v / 1e3 for v in t.left.pivot.frame[0]],
+             [v / 1e3 for v in t.right.pivot.frame[0]]),
+            ("spring seat", t.left.spring.seat, t.right.spring.seat),
+            ("beam end", [o[0], o[1] + half, o[2]], [o[0], o[1] - half, o[2]])]
+    for name, a, b in rows:
+        tab.add_row(name, *(f"{1e3 * v:.4g}" for v in [*a, *b]))
+    console.print(tab)
+    import math
+
+    bl = t.left.pivot
+    ang = math.degrees(math.atan2(bl.frame[0][0], bl.frame[0][1]))
+    info = Table(title="rates and derived geometry", header_style="bold")
+    info.add_column("quantity")
+    info.add_column("value", justify="right")
+    info.add_column("unit")
+    for q, v, u in (
+            ("track (wheel centres)", f"{t.track * 1e3:g}", "mm"),
+            ("beam length", f"{t.beam_length * 1e3:g}", "mm"),
+            ("beam origin", ", ".join(f"{1e3 * x:g}" for x in o), "mm"),
+            ("pivot height above wheel centre",
+             f"{(bl.centre[2] - t.left.wheel_centre[2]) * 1e3:g}", "mm"),
+            ("arm length, pivot to wheel centre (x)",
+             f"{(bl.centre[0] - t.left.wheel_centre[0]) * 1e3:g}", "mm"),
+            ("bushing axis angle in plan (from y, + outboard end forward)", f"{ang:.2f}", "deg"),
+            ("bushing axial / radial", " / ".join(f"{x * 1e-3:g}" for x in bl.translational),
+             "N/mm"),
+            ("bushing torsional / conical",
+             " / ".join(f"{x * math.pi / 180:g}" for x in bl.rotational), "N m/deg"),
+            ("coil spring rate", f"{t.left.spring.rate * 1e-3:g}", "N/mm"),
+            ("arm mass", f"{t.left.arm_mass:g}", "kg"),
+            ("cg height", "-" if t.cg_height is None else f"{t.cg_height * 1e3:g}", "mm"),
+            ("wheelbase", "-" if t.wheelbase is None else f"{t.wheelbase * 1e3:g}", "mm")):
+        info.add_row(q, v, u)
+    console.print(info)
+    target = png or Path("results") / (vehicle.stem + ".png")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    console.print(f"plan/side view: {plot_vehicle(t, target)}")
