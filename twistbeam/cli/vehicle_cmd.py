@@ -125,7 +125,10 @@ def vehicle_new(
         t = load_hardpoints(hardpoints, properties)
     except TemplateError as e:
         raise UserError(str(e)) from None
-    save_vehicle(t, out)
+    try:
+        save_vehicle(t, out)
+    except OSError as e:
+        raise UserError(f"-o {out}: cannot write ({e.strerror or e})") from None
     console.print(f"vehicle {t.name!r}: track {t.track * 1e3:g} mm, beam {t.beam_length * 1e3:g}"
                   f" mm at x = {t.beam_origin[0] * 1e3:g} mm -> {out}")
 

@@ -185,8 +185,14 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
     status: dict[str, Any] = {"name": name, "design_key": design.key(), "pid": os.getpid(),
                               "started": _iso(started)}
     try:
+        kw: dict[str, Any] = {}
+        if _takes_template(identify_fn):
+            kw["template"] = template or Template()
+        elif template is not None and template != Template():
+            raise TypeError(f"identify function {_fn_name(identify_fn)} takes no 'template': "
+                            "rule 'a campaign on another beam needs template=...'")
         beam = identify_fn(design, settings, cache_dir=Path(cache_dir) if cache_dir else None,
-                           processes=fe_processes, template=template or Template())
+                           processes=fe_processes, **kw)
         if not isinstance(beam, LumpedBeam):
             raise TypeError(f"identify function returned {type(beam).__name__}, "
                             "rule 'a LumpedBeam'")
@@ -199,6 +205,17 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
     status["finished"] = _iso(time.time())
     atomic_write_json(d / "status.json", status)
     return status
+
+
+def _takes_template(fn: IdentifyFn) -> bool:
+    """Whether an identify function accepts the beam geometry (`template=`)."""
+    import inspect
+
+    try:
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == "template" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def _iso(t: float) -> str:

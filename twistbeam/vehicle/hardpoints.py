@@ -40,7 +40,6 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from twistbeam.io import format_validation_error
 from twistbeam.suspension.template import SuspensionTemplate, TemplateError, template_from_dict
 from twistbeam.vehicle.checks import VehicleError, check_vehicle
 
@@ -214,7 +213,15 @@ def parse_properties(text: str, source: str = "properties") -> VehicleProperties
     try:
         return VehicleProperties.model_validate(raw)
     except ValidationError as e:
-        raise HardpointError(format_validation_error(source, e)) from None
+        parts = []
+        for err in e.errors():
+            loc = ".".join(str(x) for x in err["loc"]) or "(top level)"
+            if err["type"] == "missing":
+                parts.append(f"field '{loc}' missing")
+            else:
+                parts.append(f"field '{loc}' = {err.get('input')!r}: "
+                             f"{err['msg'].removeprefix('Value error, ')}")
+        raise HardpointError(f"{source}: " + "; ".join(parts)) from None
 
 
 def read_properties(path: str | Path) -> VehicleProperties:
