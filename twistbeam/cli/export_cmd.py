@@ -20,7 +20,8 @@ def export_adm(
     origin_mm: str | None = typer.Option(
         None, "--origin-mm",
         help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
-        "[mm]; default: the vehicle's beam_origin (baseline: 150,0,0)"),
+        "[mm]; default: the vehicle's beam_origin (baseline vehicle of docs/conventions.md "
+        "§4: 150,0,0)"),
     suspension: Path | None = typer.Option(
         None, "--suspension", help="vehicle file: places the beam at its beam_origin and "
         "checks the beam length (default: the shipped baseline car)"),

@@ -50,7 +50,6 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
-        kc_responses,
         kc_stroke_curves,
         responses_factory_for,
     )
@@ -60,7 +59,6 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 
     study = load_case(case)  # validated before any computation
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
-    kc_responses()  # fails now, clearly, if the K&C model is missing
     vm = vehicle_models(suspension, surrogate)  # vehicle checked before any work
     factory = vm.beam_factory(beam_model)
     try:
@@ -85,7 +83,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     responses = responses_factory_for(study.kc, vm.kc_vehicle)
     res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
                            responses_model="kc (Exudyn K&C, evaluate_responses"
-                           + (f", settings {study.kc})" if study.kc else ")"),
+                           + (f", settings {study.kc_overrides})" if study.kc_overrides else ")"),
                            cache_file=cache, progress=True)
     verification = None
     if verify:
@@ -163,18 +161,17 @@ def evaluate(
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
     from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import kc_responses, responses_factory_for
+    from twistbeam.optimise.models import responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
     designs = load_batch(input)
     check_output_path(output)
     study = load_case(case) if case else None
-    kc_responses()
     vm = vehicle_models(suspension, surrogate)
     factory = vm.beam_factory(beam_model)
     if beam_model == "surrogate":
         factory()  # a surrogate that does not fit the vehicle is refused here, before work
-    responses = responses_factory_for(study.kc if study else {}, vm.kc_vehicle)
+    responses = responses_factory_for(study.kc if study else None, vm.kc_vehicle)
     with EvaluationPool(factory, responses, processes) as pool:
         resolved = None
         if study is not None:

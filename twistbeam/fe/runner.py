@@ -9,6 +9,7 @@ from __future__ import annotations
 import multiprocessing as mp
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 from twistbeam.design import Design, Template
 from twistbeam.fe import cache
@@ -56,10 +57,10 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
     version = code_version()
     dmm = design_mm(design)
     template = template or Template()
-    keys = {t: cache.cache_key(dmm, settings.key(), t, linear, version, template.key())
-            for t in tests}
+    keys: dict[str, str] = {t: cache.cache_key(dmm, settings.key(), t, linear, version,
+                                               template.key()) for t in tests}
     out: dict[str, VirtualTestResult] = {}
-    todo = []
+    todo: list[TestName] = []
     for t in tests:
         hit = cache.lookup(cdir, keys[t])
         if hit is not None:
@@ -83,9 +84,10 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
             failure = failure or err
 
     if jobs:
+        results: Iterable[tuple[str, VirtualTestResult | None, FEConvergenceError | None]]
+        pool: Any = None  # multiprocessing.pool.Pool when parallel
         if processes == 1 or len(jobs) == 1:
             results = map(_worker, jobs)
-            pool = None
         else:
             pool = mp.get_context("spawn").Pool(min(processes, len(jobs)))
             results = pool.imap_unordered(_worker, jobs)

@@ -32,8 +32,15 @@ from typing import Any
 
 import numpy as np
 
-from twistbeam.design import Design, DesignError, Template
+from twistbeam.design import Design, Template
+from twistbeam.errors import InputError
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.identify import identify
+from twistbeam.lumped.theory import theory_lumped_beam
+from twistbeam.surrogate.model import Surrogate, load_shipped
+from twistbeam.suspension.kc import KCSettings, evaluate_responses, opposite_stroke
+from twistbeam.suspension.model import SuspensionModel
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 BeamModel = Callable[[Design], LumpedBeam]
 ResponsesModel = Callable[[LumpedBeam], Mapping[str, float]]
@@ -43,8 +50,8 @@ ResponsesFactory = Callable[[], ResponsesModel]
 BEAM_MODEL_NAMES = ("surrogate", "surrogate-theory", "theory", "fe")
 
 
-class ModelUnavailableError(DesignError):
-    """A named model cannot be built (e.g. no shipped surrogate); the message says why."""
+class ModelUnavailableError(InputError):
+    """A named model cannot be built (unknown name, no shipped surrogate); says why."""
 
 
 def surrogate_beam_model(template: Template | None = None, surrogate_file: str | None = None,
@@ -54,15 +61,6 @@ def surrogate_beam_model(template: Template | None = None, surrogate_file: str |
     one. It is refused (`ModelUnavailableError` naming both beam geometries and the commands
     that train a matching surrogate) unless it was trained for `template` (default
     `Template()`, the baseline's beam)."""
-    try:
-        from twistbeam.surrogate import load_shipped  # type: ignore[attr-defined]
-    except ImportError as e:
-        raise ModelUnavailableError(
-            f"--beam-model surrogate: twistbeam.surrogate is not available "
-            f"({e}); use --beam-model surrogate-theory or theory"
-        ) from None
-    from twistbeam.surrogate import Surrogate
-
     try:
         sur = Surrogate.load(surrogate_file) if surrogate_file else load_shipped()
     except (OSError, ValueError) as e:
@@ -83,8 +81,6 @@ def theory_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
     """Thin-walled beam theory (no FE), n = 24 (`twistbeam.lumped.theory`), on the beam
     geometry `template` (default the baseline's)."""
     import functools
-
-    from twistbeam.lumped.theory import theory_lumped_beam
 
     if template is None:
         return theory_lumped_beam
@@ -143,12 +139,6 @@ def fe_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
     `template` (slow; cached by FE)."""
     import functools
 
-    try:
-        from twistbeam.lumped import identify  # type: ignore[attr-defined]
-    except ImportError as e:
-        raise ModelUnavailableError(
-            f"--beam-model fe: twistbeam.lumped.identify is not available ({e})"
-        ) from None
     if template is None:
         return identify
     return functools.partial(identify, template=template)
@@ -205,63 +195,47 @@ class KCResponses:
     """The K&C responses of a suspension (Exudyn), `evaluate_responses` per beam; `template`:
     the vehicle's SuspensionTemplate (None: the shipped baseline car)."""
 
-    template: Any = None
-    settings: Any = None
+    template: SuspensionTemplate | None = None
+    settings: KCSettings | None = None
 
     def __call__(self, beam: LumpedBeam) -> dict[str, float]:
-        from twistbeam.suspension.kc import evaluate_responses
-
         return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
 
 
-def kc_responses_with(settings: Mapping[str, Any], vehicle: Any = None) -> ResponsesModel:
+def kc_responses_with(settings: KCSettings | None,
+                      vehicle: SuspensionTemplate | None = None) -> ResponsesModel:
     """Factory of the K&C responses model with non-default KCSettings (a case's ``kc``) on the
-    vehicle `vehicle` (a SuspensionTemplate; None: the baseline car)."""
-    kc_responses()
-    from twistbeam.suspension.kc import KCSettings
-
-    return KCResponses(template=vehicle, settings=KCSettings.model_validate(dict(settings)))
+    vehicle `vehicle` (None: the baseline car)."""
+    return KCResponses(template=vehicle, settings=settings)
 
 
-def responses_factory_for(kc_settings: Mapping[str, Any], vehicle: Any = None
-                          ) -> ResponsesFactory:
-    """Picklable factory of the K&C responses with these settings (default if empty) on the
-    vehicle `vehicle` (a SuspensionTemplate; None: the baseline car)."""
+def responses_factory_for(kc_settings: KCSettings | None,
+                          vehicle: SuspensionTemplate | None = None) -> ResponsesFactory:
+    """Picklable factory of the K&C responses with these settings (default if None or if
+    they equal the defaults) on the vehicle `vehicle` (None: the baseline car)."""
     import functools
 
-    if not kc_settings and vehicle is None:
+    if (kc_settings is None or kc_settings == KCSettings()) and vehicle is None:
         return kc_responses
-    return functools.partial(kc_responses_with, dict(kc_settings), vehicle)
+    return functools.partial(kc_responses_with, kc_settings, vehicle)
 
 
-def kc_responses(vehicle: Any = None) -> ResponsesModel:
-    """Factory of the K&C responses model (fails clearly if branch kc is not merged);
-    `vehicle`: a SuspensionTemplate (None: the baseline car)."""
-    try:
-        from twistbeam.suspension.kc import evaluate_responses  # noqa: F401
-    except ImportError as e:
-        raise ModelUnavailableError(
-            "responses model 'kc': twistbeam.suspension.kc.evaluate_responses is not "
-            f"available ({e})"
-        ) from None
+def kc_responses(vehicle: SuspensionTemplate | None = None) -> ResponsesModel:
+    """Factory of the K&C responses model with default KCSettings on the vehicle `vehicle`
+    (None: the baseline car)."""
     return KCResponses(template=vehicle)
 
 
-def kc_stroke_curves(template: Any = None, settings: Any = None):
-    """Callable LumpedBeam -> opposite-stroke curves of the left wheel, or None without kc.
+def kc_stroke_curves(template: SuspensionTemplate | None = None,
+                     settings: KCSettings | None = None
+                     ) -> Callable[[LumpedBeam], dict[str, np.ndarray]]:
+    """Callable LumpedBeam -> opposite-stroke curves of the left wheel.
 
     Curves (arrays over the stroke grid): stroke_mm (left wheel, + bump; right wheel -s),
     toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
     """
-    try:
-        from twistbeam.suspension.kc import KCSettings, opposite_stroke
-        from twistbeam.suspension.model import SuspensionModel
-        from twistbeam.suspension.template import baseline_template
-    except ImportError:
-        return None
 
-    def curves(beam: LumpedBeam) -> dict:
-
+    def curves(beam: LumpedBeam) -> dict[str, np.ndarray]:
         st = settings or KCSettings()
         model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
         res = opposite_stroke(model, st)

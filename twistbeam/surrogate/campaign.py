@@ -48,6 +48,7 @@ from twistbeam.design import DESIGN_SPACE, Design, DesignError, Template
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.identify import identify
 
 CAMPAIGN_SCHEMA = 1
 Role = Literal["train", "heldout"]
@@ -67,11 +68,6 @@ def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None 
                 processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """FE virtual tests + identification (`twistbeam.lumped.identify.identify`) on the beam
     geometry `template` (default `Template()`)."""
-    try:
-        from twistbeam.lumped.identify import identify
-    except ImportError as e:
-        raise CampaignError(f"FE identification is not available ({e}); it comes with the "
-                            "lumped module (issue 4)") from None
     return identify(design, settings, cache_dir=cache_dir, processes=processes,
                     template=template)
 
@@ -83,8 +79,9 @@ def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | N
     from twistbeam.lumped.theory import theory_lumped_beam
 
     n = getattr(settings, "n", 24) if settings is not None else 24
-    hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
-        "shear_centre"
+    hp: Literal["centroid", "shear_centre"] = (
+        getattr(settings, "hinge_placement", "shear_centre") if settings is not None
+        else "shear_centre")
     return theory_lumped_beam(design, n=n, hinge_placement=hp, template=template)
 
 
@@ -101,7 +98,7 @@ def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path 
     template = template or Template()
     results = beam_theory_results(Section(design, template), s.n, end_boost=0.3)
     beam = build_lumped_beam(design, results, s, template)
-    beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
+    beam.provenance.source = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
     return beam
 
 
@@ -118,7 +115,7 @@ def _settings_json(settings: Any) -> Any:
         return None
     if hasattr(settings, "model_dump"):
         return settings.model_dump(mode="json")
-    if dataclasses.is_dataclass(settings):
+    if dataclasses.is_dataclass(settings) and not isinstance(settings, type):
         return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
     return json.loads(json.dumps(settings, default=str))
 
@@ -358,10 +355,11 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
                 try:
                     st = f.result()
                 except BrokenProcessPool:
-                    st = _read_status(Path(args[s.name][2]), s.design)
-                    if st is None:
+                    read = _read_status(Path(args[s.name][2]), s.design)
+                    if read is None:
                         lost.append(s)
                         continue
+                    st = read
                 except Exception as e:  # e.g. the identify function cannot be pickled
                     st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
                           "error": f"{type(e).__name__}: {e}", "wall_time_s": None}

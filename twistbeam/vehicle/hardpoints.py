@@ -109,7 +109,7 @@ def parse_hardpoints(text: str, source: str = "hardpoints") -> HardpointTable:
                                  "hardpoint once per side'")
         sides[side][name] = (xyz[0], xyz[1], xyz[2])
     for side in ("left", "right"):
-        pts = sides[side]  # type: ignore[index]
+        pts = sides[side]
         if side == "right" and not pts:
             continue
         missing = [n for n in REQUIRED if n not in pts]
