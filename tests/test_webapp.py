@@ -198,3 +198,22 @@ def test_cli_app_rejects_bad_port_and_warns_on_exposure() -> None:
     assert r.exit_code == 2 and "--port = 70000" in r.output and "rule" in r.output
     assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
     assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.5")
+
+
+def test_cli_app_refuses_a_surrogate_that_does_not_fit_the_vehicle(tmp_path) -> None:
+    """A vehicle with another beam and no surrogate of its own: refused before serving."""
+    import importlib
+
+    from typer.testing import CliRunner
+
+    from tests.test_vehicle import _vehicle
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+
+    for m in COMMAND_MODULES:
+        importlib.import_module(m)
+    car = tmp_path / "car.json"
+    _vehicle().save(car)
+    r = CliRunner().invoke(app, ["app", "--port", "0", "--suspension", str(car)])
+    assert r.exit_code == 2, r.output
+    assert "1200 (surrogate) vs 1180" in r.output and "twistbeam campaign" in r.output

@@ -10,6 +10,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP
 
 
 def _check_port(host: str, port: int) -> None:
@@ -35,12 +36,16 @@ def app_command(
     snapshot: Path | None = typer.Option(
         None, "--snapshot", help="render the page to this PNG in the system Chromium and "
         "exit (no server left running)"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
 ) -> None:
     """The design app in the browser: section, 3-D suspension, K&C vs baseline, optimise,
     FE verify, export. Serves on 127.0.0.1 unless --host says otherwise."""
+    from twistbeam.errors import TwistbeamError
     from twistbeam.webapp import create_app, serve
     from twistbeam.webapp import snapshot as take_snapshot
     from twistbeam.webapp.server import free_port, is_loopback
+    from twistbeam.webapp.vehicle import VehicleChoice
 
     if snapshot is not None:
         host, port = "127.0.0.1", free_port()
@@ -51,7 +56,13 @@ def app_command(
         err_console.print(f"[bold yellow]warning:[/] --host {host} exposes the app to other "
                           "machines on the network; it has no login and runs jobs on this "
                           "machine", highlight=False)
-    web = create_app(out)
+    for p, opt in ((suspension, "--suspension"), (surrogate, "--surrogate")):
+        if p is not None and not p.exists():
+            raise UserError(f"{opt} {p}: file not found")
+    try:  # the vehicle and its surrogate are checked (and a mismatch refused) before serving
+        web = create_app(out, vehicle=VehicleChoice.of(suspension, surrogate))
+    except TwistbeamError as e:
+        raise UserError(str(e)) from None
     url = f"http://{'[' + host + ']' if ':' in host else host}:{port}/"
     if snapshot is None:
         console.print(f"twistbeam app: {url}  (Ctrl+C to stop)", highlight=False)

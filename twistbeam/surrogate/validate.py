@@ -27,10 +27,11 @@ from typing import Any
 
 import numpy as np
 
+from twistbeam.design import Template
 from twistbeam.io import atomic_write_json, atomic_write_text
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.report.figures import save_figure
-from twistbeam.surrogate.campaign import campaign_info, load_campaign
+from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
 from twistbeam.surrogate.model import (
     Surrogate,
     SurrogateError,
@@ -42,7 +43,7 @@ from twistbeam.surrogate.model import (
 )
 from twistbeam.suspension.kc import KCSettings, lateral_force, opposite_stroke, responses_from
 from twistbeam.suspension.model import SuspensionModel
-from twistbeam.suspension.template import baseline_template
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
 #: docs/conventions.md §6 floors; lateral camber compliance takes the compliance-steer floor.
@@ -68,14 +69,16 @@ class KCBackend:
     name: str = "custom"
 
 
-def suspension_backend() -> KCBackend:
-    """The project's K&C tests (`twistbeam.suspension`, docs/suspension.md), baseline template:
+def suspension_backend(template: SuspensionTemplate | None = None) -> KCBackend:
+    """The project's K&C tests (`twistbeam.suspension`, docs/suspension.md) on the vehicle
+    `template` (None: the baseline car):
     opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
     result can depend on the order of the cases (at commit a3daf40 reusing one model via
     `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed
     at commit 1e57cc8)."""
     settings = KCSettings()
-    template = baseline_template()
+    name = "baseline template" if template is None else f"vehicle {template.name!r}"
+    template = template or baseline_template()
 
     def evaluate(beam: LumpedBeam) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         model = SuspensionModel(template, beam, contact_drop=settings.contact_drop)
@@ -88,7 +91,21 @@ def suspension_backend() -> KCBackend:
                   "spindle_x_mm": np.asarray(w.spindle_x) * 1e3}
         return curves, {k: float(resp[k]) for k in FLOORS if k in resp}
 
-    return KCBackend(evaluate, "twistbeam.suspension (baseline template, KCSettings())")
+    return KCBackend(evaluate, f"twistbeam.suspension ({name}, KCSettings())")
+
+
+def _check_campaign_beam(campaign_dir: str | Path, info: dict[str, Any],
+                         vehicle: SuspensionTemplate | None) -> None:
+    """The campaign's beam geometry (campaign.json `beam`) must be the vehicle's."""
+    have = info.get("beam") or Template().key()
+    want = (vehicle.beam_template() if vehicle is not None else Template()).key()
+    diff = [f"{k} = {have[k]:g} (campaign) vs {want[k]:g} (vehicle)" for k in want
+            if abs(have.get(k, want[k]) - want[k]) > 1e-6]
+    if diff:
+        who = "the baseline car" if vehicle is None else f"vehicle {vehicle.name!r}"
+        raise CampaignError(f"{campaign_dir}: campaign beam does not fit {who}: "
+                            f"{'; '.join(diff)}: rule 'validate on the vehicle the campaign was "
+                            "run for' (give --suspension FILE of that vehicle)")
 
 
 def resample_tables(beam: LumpedBeam, points: int) -> LumpedBeam:
@@ -260,22 +277,25 @@ def validate_campaign(campaign_dir: str | Path,
                       out_dir: str | Path = "results/validate-surrogate",
                       settings: SurrogateSettings | None = None,
                       kc: KCBackend | str | None = "auto",
-                      compare: bool = True, kc_table_points: int | None = None
-                      ) -> dict[str, Any]:
+                      compare: bool = True, kc_table_points: int | None = None,
+                      vehicle: SuspensionTemplate | None = None) -> dict[str, Any]:
     """Run the study on a campaign directory and write report.md, summary.json and PNGs.
 
     kc='auto' uses `twistbeam.suspension` (`suspension_backend`); None skips the system-level
-    part (the report says so); a `KCBackend` is used as given."""
+    part (the report says so); a `KCBackend` is used as given.
+    vehicle: the SuspensionTemplate of the K&C comparison (None: the baseline car); its beam
+    must be the campaign's (`CampaignError` naming both otherwise)."""
 
     settings = settings or SurrogateSettings()
     out = Path(out_dir)
     info = campaign_info(campaign_dir)
+    _check_campaign_beam(campaign_dir, info, vehicle)
     train = load_campaign(campaign_dir, "train")
     heldout = load_campaign(campaign_dir, "heldout", allow_missing=True)
     if isinstance(kc, str):
         if kc != "auto":
             raise ValueError(f"kc = {kc!r}: rule \"'auto', None or a KCBackend\"")
-        kc = suspension_backend()
+        kc = suspension_backend(vehicle)
     kc_note = "" if kc is not None else "No K&C backend given: system-level errors skipped."
     if kc is not None and kc_table_points:
         kc = resampling_backend(kc, kc_table_points)

@@ -21,6 +21,7 @@ from twistbeam.webapp.exports import export
 from twistbeam.webapp.jobs import FINAL_STATES, JobStore, OptimiseParams, VerifyParams
 from twistbeam.webapp.shapes import suspension_shape
 from twistbeam.webapp.variables import VariableSpec, design_from_display, display_values
+from twistbeam.webapp.vehicle import VehicleChoice
 
 log = logging.getLogger("twistbeam.webapp")
 SLIDER = {"type": "var-slider", "name": ALL}
@@ -39,7 +40,7 @@ def _internal(e: Exception) -> str:
 
 
 def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
-             store: JobStore) -> None:
+             store: JobStore, vehicle: VehicleChoice) -> None:
     names = [s.name for s in specs]
     base = engine.baseline
     base_shape = None
@@ -188,7 +189,8 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             for field, v in (("population", pop), ("generations", gen), ("seed", seed)):
                 if v is None:
                     raise DesignError(f"{field} = (empty): rule 'a whole number'")
-            params = OptimiseParams(case=case, pop_size=pop, n_gen=gen, seed=seed)
+            params = OptimiseParams(case=case, pop_size=pop, n_gen=gen, seed=seed,
+                                    vehicle=vehicle)
             job = store.submit("optimise", params)
             return job_options("optimise"), job, ""
         except ValidationError as e:
@@ -208,7 +210,7 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             if not current:
                 raise DesignError("design: rule 'a feasible design in the Design tab'")
             job = store.submit("verify", VerifyParams(design_m=current["design_m"],
-                                                      fe_level=level))
+                                                      fe_level=level, vehicle=vehicle))
             return job_options("verify"), job, ""
         except TwistbeamError as e:
             return no_update, no_update, str(e)

@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json
+from twistbeam.webapp.vehicle import VehicleChoice
 
 JobKind = Literal["optimise", "verify"]
 JobState = Literal["queued", "running", "done", "failed", "cancelled", "interrupted"]
@@ -45,6 +46,7 @@ class OptimiseParams(BaseModel):
     n_gen: int = Field(10, ge=1, le=400, description="NSGA-II generations")
     seed: int = Field(1, ge=0)
     beam_model: str = Field("surrogate", description="twistbeam.optimise.models name")
+    vehicle: VehicleChoice = Field(default_factory=VehicleChoice)
 
 
 class VerifyParams(BaseModel):
@@ -56,6 +58,7 @@ class VerifyParams(BaseModel):
         "coarse", description="coarse: 12 links, coarse shell mesh (about a minute); "
         "standard: the identification settings of the shipped surrogate (minutes)")
     beam_model: str = Field("surrogate", description="twistbeam.optimise.models name")
+    vehicle: VehicleChoice = Field(default_factory=VehicleChoice)
 
 
 class JobSpec(BaseModel):

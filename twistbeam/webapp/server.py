@@ -14,6 +14,7 @@ from twistbeam.webapp.engine import BeamModel, DesignEngine
 from twistbeam.webapp.jobs import JobStore
 from twistbeam.webapp.layout import page
 from twistbeam.webapp.variables import variable_specs
+from twistbeam.webapp.vehicle import VehicleChoice
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
@@ -22,19 +23,29 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
 
 
 def create_app(out_dir: Path = Path("results/app"), beam_model: BeamModel | None = None,
-               model_name: str | None = None) -> Dash:
-    """The app: design view on the beam model (default: the shipped surrogate), jobs kept in
-    ``out_dir/jobs``."""
+               model_name: str | None = None, vehicle: VehicleChoice | None = None) -> Dash:
+    """The app on a vehicle (default: the shipped baseline car and surrogate): design view on
+    `beam_model` (default: the vehicle's surrogate, refused with `SurrogateError` if trained
+    for another beam), jobs kept in ``out_dir/jobs`` and bound to the same vehicle."""
     from twistbeam.webapp.callbacks import register
 
-    engine = DesignEngine(beam_model, model_name)
+    vehicle = vehicle or VehicleChoice()
+    template = vehicle.template()
+    if beam_model is None:
+        sur = vehicle.surrogate()
+        beam_model = sur.predict
+        model_name = (f"shipped surrogate ({sur.meta.get('samples', '?')} FE samples)"
+                      if vehicle.surrogate_file is None else
+                      f"surrogate {Path(vehicle.surrogate_file).name}")
+    model_name = f"{model_name}, vehicle '{template.name}'"
+    engine = DesignEngine(beam_model, model_name, template=template)
     store = JobStore(Path(out_dir) / "jobs")
     specs = variable_specs(engine.space)
     app = Dash(__name__, title="twistbeam", update_title=None,
                suppress_callback_exceptions=False,
                assets_folder=str(Path(__file__).with_name("assets")))
     app.layout = page(specs, engine.model_name)
-    register(app, engine, specs, store)
+    register(app, engine, specs, store, vehicle)
     app._twistbeam = {"engine": engine, "store": store}  # type: ignore[attr-defined]
     return app
 

@@ -44,7 +44,7 @@ def _eval_row(e) -> dict:
 
 def run_optimise(d: Path, p: OptimiseParams) -> dict:
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import beam_model_factory, responses_factory_for
+    from twistbeam.optimise.models import responses_factory_for
     from twistbeam.optimise.pareto import non_dominated
     from twistbeam.optimise.report import pick_table
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
@@ -61,8 +61,9 @@ def run_optimise(d: Path, p: OptimiseParams) -> dict:
         _progress(d, JobProgress(fraction=gen / p.n_gen, population=pop, front=front,
                                  text=f"generation {gen} / {p.n_gen}: {best}"))
 
-    res = run_optimisation(study, beam_model_factory(p.beam_model),
-                           responses_factory_for(study.kc), settings, beam_model=p.beam_model,
+    res = run_optimisation(study, p.vehicle.beam_factory(p.beam_model),
+                           responses_factory_for(study.kc, p.vehicle.kc_vehicle()), settings,
+                           beam_model=p.beam_model,
                            responses_model="kc", cache_file=d / "evaluations.jsonl",
                            progress=False, ranges=False, on_generation=hook)
     rows = pick_table(res)
@@ -104,9 +105,10 @@ def _curves(stroke) -> dict:
 def run_verify(d: Path, p: VerifyParams) -> dict:
     from twistbeam.fe import run_virtual_tests
     from twistbeam.lumped.identify import REQUIRED_TESTS, build_lumped_beam, fe_settings_for
-    from twistbeam.optimise.models import beam_model_factory
     from twistbeam.webapp.engine import DesignEngine
 
+    vehicle = p.vehicle.template()
+    beam_template = vehicle.beam_template()
     design = Design(*p.design_m)
     ident = _identify_settings(p.fe_level)
     fe = fe_settings_for(ident)
@@ -115,13 +117,15 @@ def run_verify(d: Path, p: VerifyParams) -> dict:
     for i, test in enumerate(REQUIRED_TESTS):
         _progress(d, JobProgress(fraction=i / steps, text=f"FE virtual test {test} "
                                  f"({i + 1} of {len(REQUIRED_TESTS)}, {p.fe_level} mesh)"))
-        results.update(run_virtual_tests(design, fe, tests=[test], processes=1))
+        results.update(run_virtual_tests(design, fe, tests=[test], processes=1,
+                                         template=beam_template))
     _progress(d, JobProgress(fraction=len(REQUIRED_TESTS) / steps,
                              text="identifying the lumped model from the FE results"))
-    fe_beam = build_lumped_beam(design, results, ident)
+    fe_beam = build_lumped_beam(design, results, ident, template=beam_template)
     fe_beam.save(d / "beam_fe.json")
     _progress(d, JobProgress(fraction=(steps - 1) / steps, text="K&C tests of both beams"))
-    engine = DesignEngine(beam_model_factory(p.beam_model)(), p.beam_model)
+    engine = DesignEngine(p.vehicle.beam_factory(p.beam_model)(), p.beam_model,
+                          template=vehicle)
     model_res = engine.evaluate(design)
     fe_stroke, fe_resp = engine.evaluate_beam(fe_beam)
     return {"design_mm": design.as_mm(), "fe_level": p.fe_level,
