@@ -55,6 +55,9 @@ def run(changes: int = 20) -> dict:
             chromium_page() as page:
         page.goto(url)
         page.wait_for_selector("#resp-beam_mass_kg", timeout=60_000)
+        page.wait_for_function("ids => ids.every(id => document.querySelector("
+                               "'#' + id + ' .js-plotly-plot') !== null)", arg=list(GRAPHS),
+                               timeout=60_000)
         page.wait_for_timeout(1000)
         page.evaluate(INSTALL, list(GRAPHS))
         for i in range(changes + 1):  # the first change warms up the browser and server
