@@ -156,6 +156,41 @@ def test_download_adm(served, tmp_path) -> None:
     assert text.splitlines()[0] == want.splitlines()[0] and text.rstrip().endswith("END")
 
 
+def test_vehicle_upload_used_or_refused(served, tmp_path) -> None:
+    """A vehicle file whose beam the shipped surrogate does not fit is refused with the
+    library's message; one with the baseline beam and stiffer coil springs is used: the roll
+    stiffness rises, the beam mass does not change."""
+    from importlib import resources
+
+    from twistbeam.suspension.template import baseline_template
+
+    page, *_ = served
+    page.click("#tabs >> text=Design")
+    page.click("#baseline-button")
+    page.wait_for_function("document.querySelector('#resp-beam_mass_kg').innerText === '8.363'",
+                           timeout=10_000)
+    upload = "#vehicle-upload input[type=file]"
+    estate = Path(str(resources.files("twistbeam") / "data" / "vehicles" / "midsize_estate.json"))
+    page.set_input_files(upload, str(estate))
+    page.wait_for_selector("#vehicle-message.error", timeout=20_000)
+    msg = _text(page, "#vehicle-message")
+    assert "not loaded" in msg and "1200 (surrogate) vs 1350" in msg, msg
+    roll0 = float(_text(page, "#resp-roll_stiffness_Nm_per_deg"))
+    d = baseline_template().model_dump()
+    d["name"] = "stiff springs"
+    for side in ("left", "right"):
+        if d.get(side):
+            d[side]["spring"]["rate"] *= 2.0
+    car = tmp_path / "stiff.json"
+    car.write_text(json.dumps(d))
+    page.set_input_files(upload, str(car))
+    page.wait_for_selector("#vehicle-message.ok", timeout=20_000)
+    assert "stiff springs" in _text(page, "#vehicle-info")
+    roll = float(_wait_change(page, "#resp-roll_stiffness_Nm_per_deg", f"{roll0:.4g}"))
+    assert roll > roll0
+    assert _text(page, "#resp-beam_mass_kg") == "8.363"
+
+
 # -- the job store without a browser ---------------------------------------------------------
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 from dash import ALL, Dash, Input, Output, State, ctx, dcc, no_update
@@ -15,6 +16,7 @@ from dash.exceptions import PreventUpdate
 
 from twistbeam.design import VARIABLES, Design, DesignError
 from twistbeam.errors import TwistbeamError
+from twistbeam.suspension.template import SuspensionTemplate
 from twistbeam.webapp import figures, tables
 from twistbeam.webapp.engine import DesignEngine
 from twistbeam.webapp.exports import export
@@ -34,6 +36,34 @@ def _field_of(message: str, names: Sequence[str]) -> str | None:
     return head if head in names else None
 
 
+def vehicle_text(t: SuspensionTemplate) -> str:
+    return (f"{t.name}: track {t.track * 1e3:.0f} mm, beam {t.beam_length * 1e3:.0f} mm at "
+            f"x = {t.beam_origin[0] * 1e3:.0f} mm")
+
+
+def save_upload(contents: str, filename: str, folder: Path) -> VehicleChoice:
+    """Write an uploaded vehicle file (Dash's base64 data URL) under `folder`; the choice of
+    it (its sibling surrogate does not travel with an upload: the shipped surrogate)."""
+    import base64
+    import re
+
+    name = Path(str(filename or "vehicle.json")).name
+    suffix = Path(name).suffix.lower()
+    if suffix not in (".json", ".toml"):
+        raise DesignError(f"vehicle file = {name!r}: rule 'a .json or .toml vehicle file' "
+                          "(build one from a hardpoint table with `twistbeam vehicle new`)")
+    try:
+        raw = base64.b64decode(str(contents).split(",", 1)[1])
+    except (IndexError, ValueError):
+        raise DesignError(f"vehicle file = {name!r}: rule 'a readable upload'") from None
+    safe = re.sub(r"[^A-Za-z0-9_.-]", "_", Path(name).stem)[:60] or "vehicle"
+    from twistbeam.io import atomic_write_bytes
+
+    path = folder / f"{safe}{suffix}"
+    atomic_write_bytes(path, raw)
+    return VehicleChoice(vehicle_file=str(path))
+
+
 def _internal(e: Exception) -> str:
     log.exception("internal error in a callback")
     return f"internal error: {type(e).__name__}: {e} (details in the server log)"
@@ -42,8 +72,8 @@ def _internal(e: Exception) -> str:
 def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
              store: JobStore, vehicle: VehicleChoice) -> None:
     names = [s.name for s in specs]
-    base = engine.baseline
-    base_shape = None
+    # the vehicle the jobs use: replaced (not mutated) when another vehicle is loaded
+    state = {"vehicle": vehicle}
 
     def fmt_inputs(vals: Sequence[float]) -> list[str]:
         return [f"{v:.{max(2, s.decimals)}f}" for v, s in zip(vals, specs, strict=True)]
@@ -73,11 +103,12 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
         Output("current-design", "data"),
         Input(SLIDER, "value"), Input(INPUT, "value"), Input("stroke-slider", "value"),
         Input("stroke-mode", "value"), Input("load-design", "data"),
-        Input("baseline-button", "n_clicks"),
+        Input("baseline-button", "n_clicks"), Input("vehicle-info", "children"),
         State("current-design", "data"),
     )
-    def update_design(slider_vals, input_vals, stroke_mm, mode, loaded, _reset, current):
-        nonlocal base_shape
+    def update_design(slider_vals, input_vals, stroke_mm, mode, loaded, _reset, _vehicle,
+                      current):
+        base = engine.baseline
         trig = ctx.triggered_id
         ok_class = ["var-input"] * len(specs)
         keep = [no_update] * len(specs)  # a wildcard output needs one entry per component
@@ -95,7 +126,7 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                 d = engine.space.baseline()
                 vals = display_values(d, specs)
                 sliders_out, inputs_out = vals, fmt_inputs(vals)
-            elif trig in ("stroke-slider", "stroke-mode") and current:
+            elif trig in ("stroke-slider", "stroke-mode", "vehicle-info") and current:
                 d = Design(*current["design_m"])
             elif isinstance(trig, dict) and same_as_current(slider_vals, current):
                 raise PreventUpdate
@@ -106,8 +137,6 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             stroke = float(stroke_mm or 0.0) * 1e-3
             pose = engine.pose(res, stroke, mode or "opposite")
             shape = suspension_shape(engine.template, d, res.beam, pose)
-            if base_shape is None:
-                base_shape = suspension_shape(engine.template, base.design, base.beam)
             ref = suspension_shape(engine.template, d, res.beam)
             h = res.beam.hinges[len(res.beam.hinges) // 2].point
             sec = figures.section_figure(d, base.design, (h[0], h[2]))
@@ -150,6 +179,28 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
         except Exception as e:
             return no_update, _internal(e)
 
+    @app.callback(Output("vehicle-info", "children"), Output("vehicle-message", "children"),
+                  Output("vehicle-message", "className"), Output("model-name", "children"),
+                  Input("vehicle-upload", "contents"), State("vehicle-upload", "filename"),
+                  prevent_initial_call=True)
+    def load_vehicle_file(contents, filename):
+        """A vehicle file from the browser: checked, its surrogate checked against its beam
+        (refused with the library's message), then used by the design view and new jobs."""
+        try:
+            choice = save_upload(contents, filename, store.root.parent / "vehicles")
+            sur = choice.surrogate()
+            template = choice.template()
+            name = (f"surrogate {Path(choice.surrogate_file).name}" if choice.surrogate_file
+                    else "shipped surrogate") + f", vehicle '{template.name}'"
+            engine.switch(template, sur.predict, name)
+            state["vehicle"] = choice
+            return (vehicle_text(template), f"loaded {filename}", "message ok",
+                    f"beam model: {name}")
+        except TwistbeamError as e:
+            return no_update, f"not loaded: {e}", "message error", no_update
+        except Exception as e:
+            return no_update, _internal(e), "message error", no_update
+
     # -- jobs (optimise and verify share the progress / list machinery) ----------------------
     def job_options(kind: str) -> list[dict]:
         out = []
@@ -190,7 +241,7 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                 if v is None:
                     raise DesignError(f"{field} = (empty): rule 'a whole number'")
             params = OptimiseParams(case=case, pop_size=pop, n_gen=gen, seed=seed,
-                                    vehicle=vehicle)
+                                    vehicle=state["vehicle"])
             job = store.submit("optimise", params)
             return job_options("optimise"), job, ""
         except ValidationError as e:
@@ -210,7 +261,8 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             if not current:
                 raise DesignError("design: rule 'a feasible design in the Design tab'")
             job = store.submit("verify", VerifyParams(design_m=current["design_m"],
-                                                      fe_level=level, vehicle=vehicle))
+                                                      fe_level=level,
+                                                      vehicle=state["vehicle"]))
             return job_options("verify"), job, ""
         except TwistbeamError as e:
             return no_update, no_update, str(e)

@@ -90,6 +90,18 @@ class DesignEngine:
         self._cache_size = cache_size
         self.baseline = self.evaluate(space.baseline())
 
+    def switch(self, template: SuspensionTemplate, beam_model: BeamModel,
+               model_name: str) -> None:
+        """Use another vehicle and beam model from now on (a new multibody model and
+        baseline; nothing cached from the old vehicle survives)."""
+        with self._lock:
+            self.template = template
+            self.beam_model = beam_model
+            self.model_name = model_name
+            self._model = None
+            self._cache.clear()
+        self.baseline = self.evaluate(self.space.baseline())
+
     # -- evaluation --------------------------------------------------------------------------
     def _use(self, beam: LumpedBeam) -> SuspensionModel:
         if self._model is None:

@@ -36,7 +36,7 @@ def _variable_card(s: VariableSpec) -> html.Div:
     ])
 
 
-def design_tab(specs: Sequence[VariableSpec], model_name: str) -> html.Div:
+def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> html.Div:
     controls = html.Div(className="controls", children=[
         html.H3("section variables"),
         *[_variable_card(s) for s in specs],
@@ -58,6 +58,11 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str) -> html.Div:
             html.Button("K&C CSV", id="export-kc", className="button"),
         ]),
         dcc.Download(id="download"),
+        html.H3("vehicle"),
+        html.Div(vehicle, id="vehicle-info", className="small-label"),
+        dcc.Upload(id="vehicle-upload", className="upload", multiple=False,
+                   children=html.Div(["load a vehicle file (.json / .toml)"])),
+        html.Div(id="vehicle-message", className="message", role="alert"),
         html.Div(f"beam model: {model_name}", className="model-name", id="model-name"),
     ])
     views = html.Div(className="views", children=[
@@ -140,7 +145,7 @@ def verify_tab() -> html.Div:
     return html.Div(id="page-verify", className="design hidden", children=[controls, views])
 
 
-def page(specs: Sequence[VariableSpec], model_name: str) -> html.Div:
+def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> html.Div:
     return html.Div(className="page", children=[
         html.Div(className="header", children=[
             html.Span("twistbeam", className="brand"),
@@ -153,5 +158,5 @@ def page(specs: Sequence[VariableSpec], model_name: str) -> html.Div:
         dcc.Tabs(id="tabs", value="design", children=[
             dcc.Tab(label=label, value=value, id=f"tab-{value}")
             for value, label in TABS]),
-        design_tab(specs, model_name), optimise_tab(), verify_tab(),
+        design_tab(specs, model_name, vehicle), optimise_tab(), verify_tab(),
     ])

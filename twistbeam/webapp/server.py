@@ -44,7 +44,9 @@ def create_app(out_dir: Path = Path("results/app"), beam_model: BeamModel | None
     app = Dash(__name__, title="twistbeam", update_title=None,
                suppress_callback_exceptions=False,
                assets_folder=str(Path(__file__).with_name("assets")))
-    app.layout = page(specs, engine.model_name)
+    from twistbeam.webapp.callbacks import vehicle_text
+
+    app.layout = page(specs, engine.model_name, vehicle_text(template))
     register(app, engine, specs, store, vehicle)
     app._twistbeam = {"engine": engine, "store": store}  # type: ignore[attr-defined]
     return app
