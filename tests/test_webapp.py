@@ -252,3 +252,93 @@ def test_cli_app_refuses_a_surrogate_that_does_not_fit_the_vehicle(tmp_path) -> 
     r = CliRunner().invoke(app, ["app", "--port", "0", "--suspension", str(car)])
     assert r.exit_code == 2, r.output
     assert "1200 (surrogate) vs 1180" in r.output and "twistbeam campaign" in r.output
+
+
+# -- the engine, shapes and exports without a browser ----------------------------------------
+
+
+@pytest.fixture(scope="module")
+def engine():
+    from twistbeam.webapp.engine import DesignEngine
+
+    return DesignEngine()
+
+
+def test_pose_follows_the_imposed_stroke_and_arms_stay_rigid(engine) -> None:
+    import numpy as np
+
+    from twistbeam.webapp.shapes import exaggerate, suspension_shape
+
+    res = engine.baseline
+    for mode, right in (("opposite", -1.0), ("parallel", 1.0)):
+        pose = engine.pose(res, 0.04, mode)
+        dz = {s: pose.arm_pos[s][2] - pose.arm_ref[s][2] for s in ("left", "right")}
+        assert dz["left"] == pytest.approx(0.04, abs=1e-9)  # the wheel-centre driver
+        assert dz["right"] == pytest.approx(0.04 * right, abs=1e-9)
+        shape = suspension_shape(engine.template, res.design, res.beam, pose)
+        ref = suspension_shape(engine.template, res.design, res.beam)
+        for a, b in zip(shape.lines, ref.lines, strict=True):
+            if a.group in ("arm", "wheel") and a.group == b.group:
+                # pivot -> wheel centre: one rigid body, its length unchanged [mm]
+                la = np.linalg.norm(a.points[-1] - a.points[0])
+                lb = np.linalg.norm(b.points[-1] - b.points[0])
+                assert la == pytest.approx(lb, abs=1e-6)
+        big = exaggerate(shape, ref, 5.0)
+        k = next(i for i, ln in enumerate(shape.lines) if ln.group == "arm")
+        np.testing.assert_allclose(big.lines[k].points - ref.lines[k].points,
+                                   5.0 * (shape.lines[k].points - ref.lines[k].points))
+
+
+def test_exports_read_back(engine, tmp_path) -> None:
+    import csv
+    import io
+
+    from twistbeam.design import DESIGN_SPACE, load_design
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.webapp.exports import export
+
+    d = DESIGN_SPACE.from_normalised([0.3, -0.2, 0.5, -0.4])
+    res = engine.evaluate(d)
+    f = export("design", res, engine.template)
+    (tmp_path / f.filename).write_text(f.content)
+    back = load_design(tmp_path / f.filename)
+    assert back.as_array() == pytest.approx(d.as_array(), abs=1e-12)
+    assert LumpedBeam.model_validate_json(export("beam", res, engine.template).content) == res.beam
+    rows = list(csv.DictReader(io.StringIO(export("kc", res, engine.template).content)))
+    assert len(rows) == 41 and float(rows[-1]["stroke_left_mm"]) == pytest.approx(40.0)
+    assert float(rows[-1]["left_toe_deg"]) == pytest.approx(
+        math.degrees(res.stroke.wheels["left"].toe[-1]), rel=1e-8)
+    adm = export("adm", res, engine.template).content
+    parts = [ln for ln in adm.splitlines() if ln.startswith("PART/")]
+    assert adm.rstrip().endswith("END") and len(parts) == res.beam.n + 1  # links + ground
+
+
+@pytest.mark.fe
+def test_verify_job_identifies_the_design_from_coarse_fe(tmp_path, monkeypatch) -> None:
+    """The Verify tab's job on an asymmetric design, coarse FE (about 20-50 s): progress
+    reaches the end, the FE-identified beam has the exact section mass, and its K&C agree with
+    the surrogate's (trained on the finer FE) within a few per cent."""
+    from twistbeam.design import Design
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.section import STEEL, Section
+    from twistbeam.surrogate.reference import polygon_geometry
+    from twistbeam.webapp.jobs import JobStore, VerifyParams
+
+    monkeypatch.setenv("TWISTBEAM_CACHE", str(tmp_path / "fe-cache"))
+    store = JobStore(tmp_path / "jobs")
+    d = Design(0.07, 0.09, 0.005, 0.015)
+    job = store.submit("verify", VerifyParams(design_m=d.as_array().tolist(), fe_level="coarse"))
+    t0 = time.monotonic()
+    while store.status(job).state not in ("done", "failed", "interrupted"):
+        assert time.monotonic() - t0 < 400, store.progress(job).text
+        time.sleep(0.5)
+    assert store.status(job).state == "done", store.status(job).message
+    assert store.progress(job).fraction == 1.0
+    r = store.result(job)
+    beam = LumpedBeam.load(store.dir(job) / r["fe"]["beam_file"])
+    g = polygon_geometry(Section(d))
+    assert beam.mass == pytest.approx(g.area * STEEL.rho * 1.2, rel=1e-4)
+    fe, model = r["fe"]["responses"], r["model"]["responses"]
+    assert fe["roll_stiffness_Nm_per_deg"] == pytest.approx(
+        model["roll_stiffness_Nm_per_deg"], rel=0.03)
+    assert len(r["fe"]["curves"]["toe_deg"]) == 41

@@ -21,7 +21,7 @@ from twistbeam.webapp import figures, tables
 from twistbeam.webapp.engine import DesignEngine
 from twistbeam.webapp.exports import export
 from twistbeam.webapp.jobs import FINAL_STATES, JobStore, OptimiseParams, VerifyParams
-from twistbeam.webapp.shapes import suspension_shape
+from twistbeam.webapp.shapes import exaggerate, suspension_shape
 from twistbeam.webapp.variables import VariableSpec, design_from_display, display_values
 from twistbeam.webapp.vehicle import VehicleChoice
 
@@ -102,12 +102,13 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
         Output("kc-graph", "figure"), Output("responses", "children"),
         Output("current-design", "data"),
         Input(SLIDER, "value"), Input(INPUT, "value"), Input("stroke-slider", "value"),
-        Input("stroke-mode", "value"), Input("load-design", "data"),
+        Input("stroke-mode", "value"), Input("stroke-scale", "value"),
+        Input("load-design", "data"),
         Input("baseline-button", "n_clicks"), Input("vehicle-info", "children"),
         State("current-design", "data"),
     )
-    def update_design(slider_vals, input_vals, stroke_mm, mode, loaded, _reset, _vehicle,
-                      current):
+    def update_design(slider_vals, input_vals, stroke_mm, mode, scale, loaded, _reset,
+                      _vehicle, current):
         base = engine.baseline
         trig = ctx.triggered_id
         ok_class = ["var-input"] * len(specs)
@@ -126,7 +127,8 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                 d = engine.space.baseline()
                 vals = display_values(d, specs)
                 sliders_out, inputs_out = vals, fmt_inputs(vals)
-            elif trig in ("stroke-slider", "stroke-mode", "vehicle-info") and current:
+            elif trig in ("stroke-slider", "stroke-mode", "stroke-scale",
+                          "vehicle-info") and current:
                 d = Design(*current["design_m"])
             elif isinstance(trig, dict) and same_as_current(slider_vals, current):
                 raise PreventUpdate
@@ -138,10 +140,13 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             pose = engine.pose(res, stroke, mode or "opposite")
             shape = suspension_shape(engine.template, d, res.beam, pose)
             ref = suspension_shape(engine.template, d, res.beam)
+            k = float(scale or 1)
+            shape = exaggerate(shape, ref, k)
             h = res.beam.hinges[len(res.beam.hinges) // 2].point
             sec = figures.section_figure(d, base.design, (h[0], h[2]))
             sus = figures.suspension_figure(
-                shape, ref, f"suspension at {mode} stroke {stroke * 1e3:+.0f} mm (true scale)")
+                shape, ref, f"suspension at {mode} stroke {stroke * 1e3:+.0f} mm "
+                + ("(true scale)" if k == 1 else f"(displacements x {k:g})"))
             kc = figures.kc_figure([("baseline", base.stroke, figures.BASE_COLOUR, "dash"),
                                     ("design", res.stroke, figures.DESIGN_COLOUR, "solid")],
                                    stroke_mark=stroke)

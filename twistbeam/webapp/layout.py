@@ -50,6 +50,10 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> 
                    value=STROKE_MAX_MM, allow_direct_input=False,
                    marks={v: f"{v:+.0f}" for v in (-40, -20, 0, 20, 40)}),
         html.Div("left wheel stroke [mm]", className="var-bounds"),
+        dcc.RadioItems(id="stroke-scale", value=1, inline=True,
+                       options=[{"label": " true scale", "value": 1},
+                                {"label": " displacements x 5", "value": 5},
+                                {"label": " x 10", "value": 10}]),
         html.H3("export the current design"),
         html.Div(className="buttons", children=[
             html.Button("design file", id="export-design", className="button"),

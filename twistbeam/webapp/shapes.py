@@ -35,6 +35,21 @@ class SuspensionShape:
     markers: dict[str, np.ndarray] = field(default_factory=dict)  # group -> (N, 3) [mm]
 
 
+def exaggerate(deformed: SuspensionShape, reference: SuspensionShape,
+               factor: float) -> SuspensionShape:
+    """Displacements from `reference` scaled by `factor` (both shapes of one design, built
+    by `suspension_shape`, so their lines correspond one to one). Drawing only: the rigid
+    motions stop being rigid for factor != 1."""
+    if factor == 1.0:
+        return deformed
+    out = SuspensionShape()
+    for d, r in zip(deformed.lines, reference.lines, strict=True):
+        out.lines.append(Polyline(d.group, r.points + factor * (d.points - r.points)))
+    for k, v in deformed.markers.items():
+        out.markers[k] = reference.markers[k] + factor * (v - reference.markers[k])
+    return out
+
+
 def _arm_map(pose: PoseState | None, side: str):
     if pose is None:
         return lambda p: np.asarray(p, float)
