@@ -75,6 +75,11 @@ def test_slider_moves_responses(served, shots) -> None:
     # mass of a thin wall scales with T (area = midline x T): the independent check
     assert mass / mass0 == pytest.approx(T / 5.5, rel=0.01)
     assert roll < roll0  # thinner wall: softer twist, less roll stiffness
+    page.click("#stroke-scale >> text=displacements x 5")
+    page.wait_for_selector("#suspension-graph .gtitle >> text=/displacements x 5/",
+                           timeout=10_000)
+    page.mouse.move(5, 5)  # no tooltip in the picture
+    page.wait_for_timeout(300)
     page.screenshot(path=str(shots / "webapp_design.png"), full_page=True)
 
 
