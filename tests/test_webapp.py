@@ -180,6 +180,14 @@ def test_vehicle_upload_used_or_refused(served, tmp_path) -> None:
     page.wait_for_selector("#vehicle-message.error", timeout=20_000)
     msg = _text(page, "#vehicle-message")
     assert "not loaded" in msg and "1200 (surrogate) vs 1350" in msg, msg
+    # the same vehicle as a hardpoint table + properties: built, then refused the same way
+    data = estate.parent
+    page.set_input_files(upload, [str(data / "midsize_estate_hardpoints.csv"),
+                                  str(data / "midsize_estate_properties.toml")])
+    page.wait_for_function("document.querySelector('#vehicle-message').innerText !== "
+                           f"{json.dumps(msg)}", timeout=20_000)
+    msg2 = _text(page, "#vehicle-message")
+    assert "not loaded" in msg2 and "1200 (surrogate) vs 1350" in msg2, msg2
     roll0 = float(_text(page, "#resp-roll_stiffness_Nm_per_deg"))
     d = baseline_template().model_dump()
     d["name"] = "stiff springs"

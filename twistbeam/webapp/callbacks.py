@@ -41,27 +41,46 @@ def vehicle_text(t: SuspensionTemplate) -> str:
             f"x = {t.beam_origin[0] * 1e3:.0f} mm")
 
 
-def save_upload(contents: str, filename: str, folder: Path) -> VehicleChoice:
-    """Write an uploaded vehicle file (Dash's base64 data URL) under `folder`; the choice of
-    it (its sibling surrogate does not travel with an upload: the shipped surrogate)."""
+def _write_upload(contents: str, filename: str, folder: Path) -> Path:
+    """Write one uploaded file (Dash's base64 data URL) under `folder`, name sanitised."""
     import base64
     import re
 
+    from twistbeam.io import atomic_write_bytes
+
     name = Path(str(filename or "vehicle.json")).name
-    suffix = Path(name).suffix.lower()
-    if suffix not in (".json", ".toml"):
-        raise DesignError(f"vehicle file = {name!r}: rule 'a .json or .toml vehicle file' "
-                          "(build one from a hardpoint table with `twistbeam vehicle new`)")
     try:
         raw = base64.b64decode(str(contents).split(",", 1)[1])
     except (IndexError, ValueError):
-        raise DesignError(f"vehicle file = {name!r}: rule 'a readable upload'") from None
+        raise DesignError(f"file = {name!r}: rule 'a readable upload'") from None
     safe = re.sub(r"[^A-Za-z0-9_.-]", "_", Path(name).stem)[:60] or "vehicle"
-    from twistbeam.io import atomic_write_bytes
-
-    path = folder / f"{safe}{suffix}"
+    path = folder / f"{safe}{Path(name).suffix.lower()}"
     atomic_write_bytes(path, raw)
-    return VehicleChoice(vehicle_file=str(path))
+    return path
+
+
+def save_upload(contents: Sequence[str], filenames: Sequence[str],
+                folder: Path) -> VehicleChoice:
+    """The vehicle of an upload: one vehicle file (.json / .toml), or a hardpoint table (.csv)
+    with its properties (.toml), built into a vehicle file (`twistbeam.vehicle.hardpoints`)
+    beside them. The vehicle's own surrogate does not travel with an upload: the shipped
+    surrogate is used, and refused if it does not fit the beam."""
+    names = [Path(str(f)).name for f in filenames]
+    suffixes = sorted(Path(n).suffix.lower() for n in names)
+    if suffixes not in ([".json"], [".toml"], [".csv", ".toml"]):
+        raise DesignError(f"files = {names}: rule 'one vehicle file (.json / .toml), or a "
+                          "hardpoint table (.csv) and its properties (.toml)'")
+    paths = [_write_upload(c, n, folder) for c, n in zip(contents, names, strict=True)]
+    if len(paths) == 1:
+        return VehicleChoice(vehicle_file=str(paths[0]))
+    from twistbeam.vehicle.hardpoints import load_hardpoints
+
+    csv = next(p for p in paths if p.suffix == ".csv")
+    props = next(p for p in paths if p.suffix == ".toml")
+    t = load_hardpoints(csv, props)
+    out = csv.with_name(csv.stem + "_vehicle.json")
+    t.save(out)
+    return VehicleChoice(vehicle_file=str(out))
 
 
 def _internal(e: Exception) -> str:
@@ -192,17 +211,19 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
         """A vehicle file from the browser: checked, its surrogate checked against its beam
         (refused with the library's message), then used by the design view and new jobs."""
         try:
-            choice = save_upload(contents, filename, store.root.parent / "vehicles")
+            choice = save_upload(list(contents or []), list(filename or []),
+                                 store.root.parent / "vehicles")
             sur = choice.surrogate()
             template = choice.template()
             name = (f"surrogate {Path(choice.surrogate_file).name}" if choice.surrogate_file
                     else "shipped surrogate") + f", vehicle '{template.name}'"
             engine.switch(template, sur.predict, name)
             state["vehicle"] = choice
-            return (vehicle_text(template), f"loaded {filename}", "message ok",
+            return (vehicle_text(template), f"loaded {', '.join(filename)}", "message ok",
                     f"beam model: {name}")
         except TwistbeamError as e:
-            return no_update, f"not loaded: {e}", "message error", no_update
+            files = ", ".join(str(f) for f in (filename or []))
+            return no_update, f"not loaded ({files}): {e}", "message error", no_update
         except Exception as e:
             return no_update, _internal(e), "message error", no_update
 

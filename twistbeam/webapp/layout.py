@@ -64,8 +64,9 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> 
         dcc.Download(id="download"),
         html.H3("vehicle"),
         html.Div(vehicle, id="vehicle-info", className="small-label"),
-        dcc.Upload(id="vehicle-upload", className="upload", multiple=False,
-                   children=html.Div(["load a vehicle file (.json / .toml)"])),
+        dcc.Upload(id="vehicle-upload", className="upload", multiple=True,
+                   children=html.Div(["load a vehicle file (.json / .toml), or a hardpoint "
+                                      "table (.csv) with its properties (.toml)"])),
         html.Div(id="vehicle-message", className="message", role="alert"),
         html.Div(f"beam model: {model_name}", className="model-name", id="model-name"),
     ])
