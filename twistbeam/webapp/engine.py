@@ -152,7 +152,9 @@ class DesignEngine:
         ovt = exu.OutputVariableType
         with self._lock:
             model = self._use(result.beam)
-            ramp = max(1, math.ceil(abs(stroke) / self.settings.stroke_step))
+            # elastic and quasi-static: the pose does not depend on the load path, so 10 mm
+            # load steps are enough (the solver retries with a gentler ramp if needed)
+            ramp = max(1, math.ceil(abs(stroke) / 0.01))
             sign = -1.0 if mode == "opposite" else 1.0
             model.solve((stroke, 0.0, 1), (sign * stroke, 0.0, 1), ramp=ramp,
                         test=f"{mode} stroke {stroke * 1e3:.0f} mm")
