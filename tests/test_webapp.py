@@ -110,6 +110,14 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     page, _url, out, _ = served
     message_before = _text(page, "#design-message")
     page.click("#tabs >> text=Optimise")
+    page.fill("#opt-pop", "2")  # below NSGA-II's minimum: refused before any job starts
+    page.click("#opt-run")
+    page.wait_for_function("document.querySelector('#opt-message').innerText.length > 0",
+                           timeout=10_000)
+    msg = _text(page, "#opt-message")
+    assert "pop_size" in msg and ">= 4" in msg.replace("greater than or equal to", ">=") \
+        and "got 2" in msg, msg
+    assert not (out / "jobs").exists() or not any((out / "jobs").iterdir())
     page.fill("#opt-pop", "8")
     page.fill("#opt-gen", "2")
     page.click("#opt-run")

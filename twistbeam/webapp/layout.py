@@ -104,14 +104,16 @@ def optimise_tab() -> html.Div:
         html.Label("case study", className="small-label"),
         dcc.Dropdown(id="opt-case", value="lightweight", clearable=False,
                      options=[{"label": c, "value": c} for c in SHIPPED_CASES]),
+        # no min/max on the inputs: the browser would send an out-of-range value as empty;
+        # the job parameters' own rules name the field and the bound instead
         html.Label("population", className="small-label"),
-        dcc.Input(id="opt-pop", type="number", value=24, min=4, max=400, step=1,
+        dcc.Input(id="opt-pop", type="number", value=24, step=1,
                   className="num-input"),
         html.Label("generations", className="small-label"),
-        dcc.Input(id="opt-gen", type="number", value=10, min=1, max=400, step=1,
+        dcc.Input(id="opt-gen", type="number", value=10, step=1,
                   className="num-input"),
         html.Label("seed", className="small-label"),
-        dcc.Input(id="opt-seed", type="number", value=1, min=0, step=1, className="num-input"),
+        dcc.Input(id="opt-seed", type="number", value=1, step=1, className="num-input"),
         *_job_controls("opt", "run optimisation"),
         html.Div(id="opt-message", className="message", role="alert"),
     ])
