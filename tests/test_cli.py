@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import importlib
+import math
+import re
 
+import pytest
 from typer.testing import CliRunner
 
 from twistbeam.cli import COMMAND_MODULES
@@ -33,9 +36,18 @@ def test_section_command_prints_and_draws(tmp_path) -> None:
 def test_section_command_reads_design_file(tmp_path) -> None:
     f = tmp_path / "d.toml"
     f.write_text('units = "mm"\nL_upper = 100\nL_lower = 70\nT = 6\nR = 15\n')
-    r = runner.invoke(app, ["section", "--design", str(f), "-o", str(tmp_path / "s.png")])
+    r = runner.invoke(app, ["section", "--design", str(f), "-o", str(tmp_path / "s.png")],
+                      terminal_width=200)
     assert r.exit_code == 0, r.output
-    assert "100" in r.output
+    rows = {m.group(1).strip(): float(m.group(2)) for m in re.finditer(
+        r"[│|]\s*([^│|]+?)\s*[│|]\s*([-+0-9.e]+)\s*[│|]", r.output)}
+    # the file's values, not the baseline's
+    assert (rows["L_upper"], rows["L_lower"], rows["T"], rows["R"]) == (100, 70, 6, 15)
+    # constant wall: area = midline length x T, midline = (L_u - R) + (L_l - R) + R pi / 2
+    # for the 90 deg V (tangent length R / tan 45 deg = R), independent of sectionproperties
+    midline = (100 - 15) + (70 - 15) + 15 * math.pi / 2
+    assert rows["midline length"] == pytest.approx(midline, rel=1e-4)
+    assert rows["area A"] == pytest.approx(midline * 6, rel=2e-3)
 
 
 def test_bad_design_exits_2_with_rule(tmp_path) -> None:

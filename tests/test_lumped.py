@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -510,4 +511,8 @@ def test_cli_identify_rejects_bad_n_before_any_fe(tmp_path):
         importlib.import_module(m)
     r = CliRunner().invoke(app, ["identify", "--n", "1", "-o", str(tmp_path / "b.json")])
     assert r.exit_code == 2
-    assert "n" in r.output and not (tmp_path / "b.json").exists()
+    out = " ".join(r.output.split())
+    # names the field n, its value 1 and the rule n >= 2 (whatever the wording of the rule)
+    assert re.search(r"\bn\b", out) and re.search(r"\b1\b", out), out
+    assert re.search(r"(>=|greater than or equal to) 2", out), out
+    assert "Traceback" not in out and not (tmp_path / "b.json").exists()

@@ -50,12 +50,23 @@ def test_half_beam_and_end_sets(section) -> None:
 
 
 def test_quads_are_consistently_oriented(section) -> None:
+    """Every quad's normal lies in the section plane and points to the same side of the
+    midline as the midline's own left normal (from the section's midline polygon, not from
+    the mesh's node order)."""
     mesh = BeamMesh(section, MeshSettings(n_links=4))
     p = mesh.nodes[mesh.quads]
     normals = np.cross(p[:, 1] - p[:, 0], p[:, 3] - p[:, 0])
-    # all normals of one across column point the same way along the beam
-    first = normals[:: mesh.settings.across]
-    assert np.all(np.einsum("ij,j->i", first, first[0]) > 0)
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    assert np.abs(normals[:, 1]).max() < 1e-9  # a prismatic surface: normals have no y part
+    ml = np.asarray(section.midline().points)  # (x, z) along the midline
+    seg_mid = 0.5 * (ml[1:] + ml[:-1])
+    tang = np.diff(ml, axis=0)
+    left = np.column_stack([-tang[:, 1], tang[:, 0]])  # midline tangent turned +90 deg in x-z
+    left /= np.linalg.norm(left, axis=1)[:, None]
+    centre = p.mean(axis=1)[:, [0, 2]]
+    nearest = np.argmin(np.linalg.norm(centre[:, None, :] - seg_mid[None], axis=2), axis=1)
+    side = np.einsum("ij,ij->i", normals[:, [0, 2]], left[nearest])
+    assert np.all(side > 0.5) or np.all(side < -0.5), (side.min(), side.max())
 
 
 def test_bad_settings_are_named() -> None:

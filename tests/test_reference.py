@@ -145,7 +145,7 @@ def test_coarse_study_lumped_within_tolerances(coarse_study, tmp_path):
     # lumped better than the flexible body on spindle x at large stroke (0.42 vs 0.97 % p-p)
     ef = res.errors("flexible")
     assert e["spindle_x"]["large_stroke_max"] < ef["spindle_x"]["large_stroke_max"]
-    assert res.times["full_fe"] > 50 * res.times["lumped"]
+    # speed (lumped vs flexible body vs full FE) is measured in benchmarks/bench_reference.py
 
 
 @pytest.mark.fe

@@ -191,18 +191,18 @@ def test_campaign_parallel_manifest_and_beams(tmp_path):
     samples = _designs(4)
     man = run_campaign(samples, tmp_path / "c", identify_fn=cheap_identify, processes=2,
                        settings={"log": str(log), "sleep": 1.0}, progress=False)
-    assert man["counts"] == {"done": 4, "failed": 0, "pending": 0}
+    assert man.counts.model_dump() == {"done": 4, "failed": 0, "pending": 0}
     calls = sorted(_calls(log), key=lambda c: c["t0"])
     assert len(calls) == 4
     # two processes: some samples ran at the same time
     assert any(calls[i + 1]["t0"] < calls[i]["t1"] for i in range(3))
-    row = man["samples"][0]
+    row = man.samples[0].model_dump()
     assert set(row) >= {"name", "design_mm", "normalised", "status", "wall_time_s", "error"}
     assert row["wall_time_s"] >= 1.0
     b = LumpedBeam.load(tmp_path / "c" / row["beam"])
     assert b.model_dump() == fast_beam(samples[0].design).model_dump()
     on_disk = json.loads((tmp_path / "c" / "manifest.json").read_text())
-    assert on_disk["counts"] == man["counts"]
+    assert on_disk["counts"] == man.counts.model_dump()
 
 
 def test_resume_after_interrupt_recomputes_nothing_finished(tmp_path):
@@ -216,16 +216,16 @@ def test_resume_after_interrupt_recomputes_nothing_finished(tmp_path):
         run_campaign(samples, out, identify_fn=cheap_identify, processes=1,
                      fresh_process=False, settings=settings, progress=False)
     assert len(_calls(log)) == 2
-    man = json.loads((out / "manifest.json").read_text())
-    assert [r["status"] for r in man["samples"]] == ["done", "done", "pending", "pending",
-                                                     "pending"]
+    on_disk = json.loads((out / "manifest.json").read_text())
+    assert [r["status"] for r in on_disk["samples"]] == ["done", "done", "pending", "pending",
+                                                         "pending"]
     # a torn write of the interrupted sample (beam file, no status) is not trusted
     (out / "samples" / samples[2].name / "beam.json").write_text("{garbage")
     first = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("samples/*/beam.json")}
     flag.unlink()
     man = run_campaign(samples, out, identify_fn=cheap_identify, processes=2, settings=settings,
                        progress=False)
-    assert man["counts"]["done"] == 5
+    assert man.counts.done == 5
     calls = _calls(log)
     assert len(calls) == 5  # 2 before + exactly the 3 unfinished ones
     assert sorted(tuple(c["design"].values()) for c in calls) == sorted(
@@ -263,7 +263,7 @@ def test_killed_campaign_process_resumes_without_recomputing(tmp_path):
     n_before = len(_calls(log))
     man = run_campaign(_designs(6), out, identify_fn=cheap_identify, processes=2,
                        settings=settings, progress=False)
-    assert man["counts"]["done"] == 6
+    assert man.counts.done == 6
     assert len(_calls(log)) - n_before == 6 - len(done_before)
 
 
@@ -274,8 +274,8 @@ def test_failing_sample_is_isolated_and_retried(tmp_path):
     settings = {"fail": [bad]}
     man = run_campaign(samples, out, identify_fn=cheap_identify, processes=2, settings=settings,
                        progress=False)
-    st = {r["name"]: r for r in man["samples"]}
-    assert man["counts"] == {"done": 3, "failed": 1, "pending": 0}
+    st = {r.name: r.model_dump() for r in man.samples}
+    assert man.counts.model_dump() == {"done": 3, "failed": 1, "pending": 0}
     assert st["c1"]["status"] == "failed"
     assert "ValueError: deliberate failure" in st["c1"]["error"]
     assert "Traceback" in json.loads((out / "samples/c1/status.json").read_text())["traceback"]
@@ -285,7 +285,7 @@ def test_failing_sample_is_isolated_and_retried(tmp_path):
     # keep-failed: nothing rerun; retry: only c1 rerun (still failing here)
     man = run_campaign(samples, out, identify_fn=cheap_identify, processes=2, settings=settings,
                        retry_failed=False, progress=False)
-    assert man["counts"]["failed"] == 1
+    assert man.counts.failed == 1
     # a different settings dict is refused
     with pytest.raises(CampaignError, match="settings_hash"):
         run_campaign(samples, out, identify_fn=cheap_identify, settings={}, progress=False)
@@ -296,9 +296,9 @@ def test_crashing_worker_fails_only_its_sample(tmp_path):
     crash = list(samples[2].design.key().values())
     man = run_campaign(samples, tmp_path / "c", identify_fn=cheap_identify, processes=2,
                        settings={"crash": [crash]}, progress=False)
-    st = {r["name"]: r["status"] for r in man["samples"]}
+    st = {r.name: r.status for r in man.samples}
     assert st == {"c0": "done", "c1": "done", "c2": "failed", "c3": "done"}
-    assert "worker process died" in man["samples"][2]["error"]
+    assert "worker process died" in man.samples[2].error
 
 
 def test_campaign_rejects_bad_inputs(tmp_path):

@@ -88,13 +88,13 @@ def campaign(
                            fe_processes=fe_processes, retry_failed=retry_failed)
     except CampaignError as e:
         raise UserError(str(e)) from None
-    c = man["counts"]
-    console.print(f"{out}: {c['done']} done, {c['failed']} failed, {c['pending']} pending; "
-                  f"this run {man['this_run_wall_time_s']:.1f} s wall, sum of sample times "
-                  f"{man['sample_wall_time_s_sum']:.1f} s")
-    bad = [r for r in man["samples"] if r["status"] != "done"]
+    c = man.counts
+    console.print(f"{out}: {c.done} done, {c.failed} failed, {c.pending} pending; "
+                  f"this run {man.this_run_wall_time_s:.1f} s wall, sum of sample times "
+                  f"{man.sample_wall_time_s_sum:.1f} s")
+    bad = [r for r in man.samples if r.status != "done"]
     for r in bad:
-        console.print(f"  [red]{r['name']}[/]: {r['status']}: {r['error']}", highlight=False)
+        console.print(f"  [red]{r.name}[/]: {r.status}: {r.error}", highlight=False)
     if bad:
         raise typer.Exit(1)
 
@@ -123,12 +123,12 @@ def train(
     except CampaignError as e:
         raise UserError(str(e)) from None
     target = out or shipped_path()
-    if target.resolve() == shipped_path().resolve() and info["identify"] != _fe_name():
-        raise UserError(f"{campaign_dir} was identified with {info['identify']}: rule 'the "
+    if target.resolve() == shipped_path().resolve() and info.identify != _fe_name():
+        raise UserError(f"{campaign_dir} was identified with {info.identify}: rule 'the "
                         "shipped surrogate is trained on the FE campaign' (give --out elsewhere)")
-    meta = {"training_source": info["identify"], "identify_settings": info.get("settings"),
-            "identify_settings_hash": info.get("settings_hash"),
-            "campaign_created": info.get("created"), "samples": len(samples)}
+    meta = {"training_source": info.identify, "identify_settings": info.settings,
+            "identify_settings_hash": info.settings_hash,
+            "campaign_created": info.created, "samples": len(samples)}
     try:
         sur = Surrogate.fit(samples, settings, meta)
     except SurrogateError as e:

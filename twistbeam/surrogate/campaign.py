@@ -49,9 +49,18 @@ from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.lumped.identify import identify
+from twistbeam.surrogate.manifest import (
+    CampaignHead,
+    Counts,
+    Manifest,
+    ManifestError,
+    ManifestSample,
+    Role,
+    read_head,
+    read_manifest,
+)
 
 CAMPAIGN_SCHEMA = 1
-Role = Literal["train", "heldout"]
 IdentifyFn = Callable[..., LumpedBeam]
 
 
@@ -224,7 +233,7 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  identify_fn: IdentifyFn = fe_identify, processes: int = 2,
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
-                 progress: bool = True) -> dict[str, Any]:
+                 progress: bool = True) -> Manifest:
     """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json)."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
@@ -233,21 +242,26 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     samples = _as_samples(designs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    head = {"schema_version": CAMPAIGN_SCHEMA, "identify": _fn_name(identify_fn),
-            "settings": _settings_json(settings)}
-    head["settings_hash"] = content_hash(head["settings"])
+    sjson = _settings_json(settings)
+    head = CampaignHead(schema_version=CAMPAIGN_SCHEMA, identify=_fn_name(identify_fn),
+                        settings=sjson, settings_hash=content_hash(sjson))
     cpath = out / "campaign.json"
     if cpath.exists():
-        old = json.loads(cpath.read_text())
+        try:
+            old = read_head(cpath)
+        except ManifestError as e:
+            raise CampaignError(str(e)) from None
         for k in ("schema_version", "identify", "settings_hash"):
-            if old.get(k) != head[k]:
-                raise CampaignError(f"{out}: campaign {k} = {old.get(k)!r}, this run has "
-                                    f"{head[k]!r}: rule 'a campaign directory holds one identify "
-                                    "function and settings' (use another --out directory)")
+            if getattr(old, k) != getattr(head, k):
+                raise CampaignError(f"{out}: campaign {k} = {getattr(old, k)!r}, this run has "
+                                    f"{getattr(head, k)!r}: rule 'a campaign directory holds "
+                                    "one identify function and settings' (use another --out "
+                                    "directory)")
         head = old
     else:
-        head.update(created=_iso(time.time()), code_version=__version__)
-        atomic_write_json(cpath, head)
+        head = head.model_copy(update={"created": _iso(time.time()),
+                                       "code_version": __version__})
+        atomic_write_json(cpath, head.model_dump(mode="json"))
 
     records: dict[str, dict[str, Any]] = {}
     todo: list[CampaignSample] = []
@@ -343,24 +357,23 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
     return lost
 
 
-def _write_manifest(out: Path, head: dict, samples: list[CampaignSample],
-                    records: dict[str, dict], elapsed: float) -> dict[str, Any]:
+def _write_manifest(out: Path, head: CampaignHead, samples: list[CampaignSample],
+                    records: dict[str, dict], elapsed: float) -> Manifest:
     rows = []
     for s in samples:
         r = records.get(s.name, {})
-        rows.append({
-            "name": s.name, "role": s.role, "design_mm": s.design.as_mm(),
-            "normalised": np.round(DESIGN_SPACE.to_normalised(s.design), 12).tolist(),
-            "status": r.get("status", "pending"), "wall_time_s": r.get("wall_time_s"),
-            "error": r.get("error"), "pid": r.get("pid"), "finished": r.get("finished"),
-            "beam": f"samples/{s.name}/beam.json" if r.get("status") == "done" else None})
-    counts = {k: sum(r["status"] == k for r in rows) for k in ("done", "failed", "pending")}
-    times = [r["wall_time_s"] for r in rows if r["status"] == "done" and r["wall_time_s"]]
-    man = {"campaign": head, "counts": counts,
-           "this_run_wall_time_s": round(elapsed, 3),
-           "sample_wall_time_s_sum": round(float(sum(times)), 3) if times else 0.0,
-           "samples": rows}
-    atomic_write_json(out / "manifest.json", man)
+        rows.append(ManifestSample(
+            name=s.name, role=s.role, design_mm=s.design.as_mm(),
+            normalised=np.round(DESIGN_SPACE.to_normalised(s.design), 12).tolist(),
+            status=r.get("status", "pending"), wall_time_s=r.get("wall_time_s"),
+            error=r.get("error"), pid=r.get("pid"), finished=r.get("finished"),
+            beam=f"samples/{s.name}/beam.json" if r.get("status") == "done" else None))
+    counts = Counts(**{k: sum(r.status == k for r in rows) for k in ("done", "failed", "pending")})
+    times = [r.wall_time_s for r in rows if r.status == "done" and r.wall_time_s]
+    man = Manifest(campaign=head, counts=counts, this_run_wall_time_s=round(elapsed, 3),
+                   sample_wall_time_s_sum=round(float(sum(times)), 3) if times else 0.0,
+                   samples=rows)
+    man.save(out / "manifest.json")
     return man
 
 
@@ -378,33 +391,31 @@ def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
     from twistbeam.surrogate.model import TrainingSample
 
     out = Path(out_dir)
-    mpath = out / "manifest.json"
-    if not mpath.exists():
-        raise CampaignError(f"{out}: no manifest.json: rule 'a campaign directory written by "
-                            "`twistbeam campaign`'")
-    man = json.loads(mpath.read_text())
+    try:
+        man = read_manifest(out / "manifest.json")
+    except ManifestError as e:
+        raise CampaignError(str(e)) from None
     res, missing = [], []
-    for r in man["samples"]:
-        if role is not None and r["role"] != role:
+    for r in man.samples:
+        if role is not None and r.role != role:
             continue
-        if r["status"] != "done":
-            missing.append(f"{r['name']} ({r['status']}: {r.get('error')})")
+        if r.status != "done" or r.beam is None:
+            missing.append(f"{r.name} ({r.status}: {r.error})")
             continue
-        mm = r["design_mm"]
         try:
-            design = Design.from_mm(mm["L_upper"], mm["L_lower"], mm["T"], mm["R"])
+            design = r.design()
         except DesignError as e:
-            raise CampaignError(f"{out}: sample {r['name']}: {e}") from None
-        res.append(TrainingSample(r["name"], design, LumpedBeam.load(out / r["beam"])))
+            raise CampaignError(f"{out}: sample {r.name}: {e}") from None
+        res.append(TrainingSample(r.name, design, LumpedBeam.load(out / r.beam)))
     if missing and not allow_missing:
         raise CampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "
                             + "; ".join(missing) + " -- rerun `twistbeam campaign` to retry them")
     return res
 
 
-def campaign_info(out_dir: str | Path) -> dict[str, Any]:
-    """campaign.json of a campaign directory."""
-    p = Path(out_dir) / "campaign.json"
-    if not p.exists():
-        raise CampaignError(f"{out_dir}: no campaign.json: rule 'a campaign directory'")
-    return json.loads(p.read_text())
+def campaign_info(out_dir: str | Path) -> CampaignHead:
+    """campaign.json of a campaign directory (validated)."""
+    try:
+        return read_head(Path(out_dir) / "campaign.json")
+    except ManifestError as e:
+        raise CampaignError(str(e)) from None

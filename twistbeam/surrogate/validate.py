@@ -279,7 +279,7 @@ def validate_campaign(campaign_dir: str | Path,
     kc_note = "" if kc is not None else "No K&C backend given: system-level errors skipped."
     if kc is not None and kc_table_points:
         kc = resampling_backend(kc, kc_table_points)
-    meta = {"training_source": info.get("identify")}
+    meta = {"training_source": info.identify}
     truth: dict[str, tuple] = {}
     main = run_study(train, heldout, settings, kc, meta, truth)
     eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
@@ -294,7 +294,7 @@ def validate_campaign(campaign_dir: str | Path,
     figs = _plots(main, variants, out)
     summ = {name: {"settings": st.settings.model_dump(), "summary": st.summary(),
                    "wall_time_s": round(st.wall_time_s, 3)} for name, st in variants.items()}
-    result = {"campaign": str(campaign_dir), "identify": info.get("identify"),
+    result = {"campaign": str(campaign_dir), "identify": info.identify,
               "n_train": len(train), "n_heldout": len(heldout), "kc": kc.name if kc else None,
               "kc_note": kc_note, "paper_table1": PAPER_TABLE1, "studies": summ,
               "cases": [{"name": c.name, "kind": c.kind, "lumped": c.lumped, "error": c.error,
