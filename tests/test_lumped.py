@@ -233,14 +233,24 @@ def test_bending_chain_matches_cantilever(base, n, tol):
 
 
 def test_bending_chain_converges_with_n(base):
-    _d, _s = base
-    worst = []
-    for n in (12, 24, 48):
+    """The identified chain's cantilever tip deflection against Euler-Bernoulli's closed form
+    F a^3 / (3 E I) (not the identification's own diagnostics): second order in n, fitted
+    on a log-log scale over n = 12, 24, 48 (measured: error 2/n^2 + 12/n^3 in bend_fz, fitted
+    slope -2.21)."""
+    _d, s = base
+    a, mat, p = s.template.length / 2, s.material, s.properties
+    F = np.array([1000.0])
+    errs = {"bend_fz": [], "bend_fx": []}
+    ns = (12, 24, 48)
+    for n in ns:
         b = synth_beam(base, n)[1]
-        e = b.provenance.diagnostics().bending_chain_error
-        worst.append(max(max(v.deflection_max_rel, v.rotation_max_rel) for v in e.values()))
-    assert worst[0] > worst[1] > worst[2]
-    assert worst[0] / worst[2] > 10  # ~ 1/n^2
+        for case, inertia in (("bend_fz", p.Ix), ("bend_fx", p.Iz)):
+            d, _ = bending_tip(b, case, F)
+            errs[case].append(abs(d[0] / (F[0] * a**3 / (3 * mat.E * inertia)) - 1))
+    for case, e in errs.items():
+        slope = np.polyfit(np.log(ns), np.log(e), 1)[0]
+        assert -2.3 < slope < -1.8, (case, slope)
+        assert e[1] < 0.01, case  # n = 24
 
 
 def test_bending_tip_mirror_symmetry(synth24):
@@ -457,7 +467,9 @@ def test_fe_chain_converges_with_n(fe48):
         e = fe48[n][1].provenance.diagnostics().bending_chain_error
         worst[n] = max(e["bend_fz"].rotation_max_rel, e["bend_fx"].rotation_max_rel,
                        e["bend_mx"].deflection_max_rel, e["bend_mz"].deflection_max_rel)
-    assert worst[12] > 2 * worst[24] > 4 * worst[48]   # measured 3.03, 0.95, 0.43 %
+    # convergence rate, fitted on a log-log scale (measured 3.03, 0.95, 0.43 %: slope -1.4)
+    slope = np.polyfit(np.log(FE_NS), np.log([worst[n] for n in FE_NS]), 1)[0]
+    assert slope < -1.0, slope
     fz = [fe48[n][1].provenance.diagnostics().bending_chain_error["bend_fz"].deflection_max_rel
           for n in FE_NS]
     assert fz[0] > fz[1] > fz[2]                       # measured 1.88, 0.32, 0.01 %
