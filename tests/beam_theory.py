@@ -1,10 +1,12 @@
 """Test support (NOT a library model): a LumpedBeam from elementary beam theory.
 
-Links: mass rho A l, mass centre at the section centroid, inertia of a prismatic slice of
-length l about its mass centre. Hinges: kx = E Ix / l, kz = E Iz / l, twist k = G J / l (linear,
-as an 'eq1' spring with a = k, b = 1, which is exactly linear, or as a 'table'), placed at the
-shear centre or the centroid. Used to develop and test the multibody code before identified
-beams exist; the real model comes from `twistbeam.lumped.identify`.
+Links: the library's prismatic links (`twistbeam.lumped.theory.links_from_geometry`). Hinges:
+kx = E Ix / l, kz = E Iz / l, twist k = G J / l, placed at the shear centre or the centroid.
+Why it is not folded into `twistbeam.lumped.theory`: the multibody and K&C tests need what the
+library's beam-theory model (Wagner twist springs, unscaled) must not offer -- an exactly
+LINEAR twist spring in either form ('eq1' with a = k, b = 1, or a 'table'), stiffnesses scaled
+per axis (`scale`, e.g. a nearly free twist) and any twist spring substituted (`twist`), so
+that the multibody results can be compared with linear closed forms.
 """
 
 from __future__ import annotations
@@ -14,7 +16,8 @@ from typing import Literal
 import numpy as np
 
 from twistbeam.design import DESIGN_SPACE, Design
-from twistbeam.lumped.beam import Hinge, Link, LumpedBeam, TwistSpring
+from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
+from twistbeam.lumped.theory import links_from_geometry
 from twistbeam.section import STEEL, Section
 
 
@@ -29,17 +32,8 @@ def beam_theory_beam(design: Design | None = None, n: int = 24, length: float = 
     p = Section(design).properties
     scale = {"kx": 1.0, "kz": 1.0, "ky": 1.0, **(scale or {})}
     dl = length / n
-    cx, cz = p.centroid
     sx, sz = p.shear_centre if placement == "shear_centre" else p.centroid
-    m = STEEL.rho * p.area * dl
-    rl = STEEL.rho * dl
-    Ixx = rl * p.Ix + m * dl**2 / 12
-    Izz = rl * p.Iz + m * dl**2 / 12
-    Iyy = rl * (p.Ix + p.Iz)
-    links = [Link(mass=m, com=[cx, -length / 2 + (i + 0.5) * dl, cz],
-                  inertia=[Ixx, Iyy, Izz, 0.0, 0.0, rl * p.Ixz],
-                  y_start=-length / 2 + i * dl, y_end=-length / 2 + (i + 1) * dl)
-             for i in range(n)]
+    links = links_from_geometry(p.area, p.centroid, p.Ix, p.Iz, p.Ixz, STEEL.rho, length, n)
     k = scale["ky"] * STEEL.G * p.J / dl
     if twist is None:
         if kind == "eq1":

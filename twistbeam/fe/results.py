@@ -54,7 +54,7 @@ OPTIONAL_ARRAYS = ("node_displacement",)
 
 def design_mm(design: Design) -> dict[str, float]:
     """The design in mm, rounded to 1e-9 mm (the form stored in files and cache keys)."""
-    return {k: round(getattr(design, k) * 1e3, 9) for k in ("L_upper", "L_lower", "T", "R")}
+    return {k: round(v, 9) for k, v in design.as_mm().items()}
 
 
 def _plain(v):

@@ -127,8 +127,7 @@ def validate(design: Design, out_dir: str | Path, settings: FESettings | None = 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    figs: dict = {"design_mm": {k: getattr(design, k) * 1e3 for k in
-                                ("L_upper", "L_lower", "T", "R")},
+    figs: dict = {"design_mm": design.as_mm(),
                   "settings": settings.key()}
     twist = {}
     for ec in END_CONDITIONS:

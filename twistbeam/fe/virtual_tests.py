@@ -26,6 +26,8 @@ from pathlib import Path
 import numpy as np
 import openseespy.opensees as ops
 
+from twistbeam import __version__
+from twistbeam.codehash import source_hash
 from twistbeam.design import Design
 from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
@@ -75,23 +77,9 @@ class FEConvergenceError(SolverError):
 
 
 def code_version() -> str:
-    """twistbeam version + hash of the source files that define the FE results (plots and
-    reports excluded, so editing them keeps the cache)."""
-    import hashlib
-    from pathlib import Path
-
-    from twistbeam import __version__
-
-    root = Path(__file__).resolve().parents[1]
-    physics = ("model.py", "ties.py", "rotation.py", "virtual_tests.py", "settings.py",
-               "results.py")
-    files = [root / "fe" / f for f in physics] + [root / "mesh.py", root / "section.py",
-                                                  root / "design.py"]
-    h = hashlib.sha256()
-    for f in files:
-        h.update(f.name.encode())
-        h.update(f.read_bytes())
-    return f"{__version__}+{h.hexdigest()[:10]}"
+    """twistbeam version + hash of the modules the virtual tests import (`twistbeam.codehash`;
+    plots and reports are not imported by them, so editing those keeps the cache)."""
+    return f"{__version__}+{source_hash('twistbeam.fe.virtual_tests', length=10)}"
 
 
 class _Recorder:

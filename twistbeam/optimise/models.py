@@ -21,16 +21,16 @@ Factories are module-level callables (picklable by reference). Tests inject thei
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from twistbeam.codehash import source_hash
 from twistbeam.design import Design
 from twistbeam.errors import InputError
+from twistbeam.fe.cache import default_cache_dir
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.lumped.identify import identify
 from twistbeam.lumped.theory import theory_lumped_beam
@@ -68,10 +68,6 @@ def theory_beam_model() -> BeamModel:
     return theory_lumped_beam
 
 
-def _cache_dir() -> Path:
-    return Path(os.environ.get("TWISTBEAM_CACHE", Path.home() / ".cache" / "twistbeam"))
-
-
 def surrogate_theory_beam_model() -> BeamModel:
     """The surrogate pipeline with FE replaced by beam theory (named 'surrogate-theory').
 
@@ -80,10 +76,9 @@ def surrogate_theory_beam_model() -> BeamModel:
     It costs what the production surrogate costs per prediction, so it measures the speed of
     the real pipeline before an FE-trained surrogate is shipped; its physics is beam theory's.
     Fitted once (about 15 s) and cached in $TWISTBEAM_CACHE (default ~/.cache/twistbeam),
-    keyed by the code version, the surrogate settings and the source of the theory module.
+    keyed by the code version, the surrogate settings and the source of the modules the
+    theory and surrogate import (`twistbeam.codehash`).
     """
-    import inspect
-
     from twistbeam import __version__
     from twistbeam.io import content_hash
     from twistbeam.lumped import theory
@@ -97,8 +92,9 @@ def surrogate_theory_beam_model() -> BeamModel:
 
     settings = SurrogateSettings()
     key = content_hash({"v": __version__, "s": settings.model_dump(),
-                        "theory": inspect.getsource(theory)})
-    path = _cache_dir() / f"surrogate-theory-{key}.json"
+                        "code": source_hash("twistbeam.lumped.theory",
+                                            "twistbeam.surrogate.model")})
+    path = default_cache_dir() / f"surrogate-theory-{key}.json"
     if path.exists():
         return Surrogate.load(path, expect_settings=settings).predict
     designs = designs_from_normalised(box_behnken(), label="Box-Behnken point")

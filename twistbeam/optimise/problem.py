@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 from pymoo.core.problem import Problem
 
-from twistbeam.design import DESIGN_SPACE, MM, Design, DesignError, DesignSpace, Template
+from twistbeam.codehash import source_hash
+from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
     BeamModel,
@@ -145,23 +146,19 @@ def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactor
 
 
 def code_fingerprint() -> str:
-    """Hash of the sources and data an evaluation depends on (modules upstream of optimise).
+    """Hash of the sources and data an evaluation depends on: every module the models import
+    (`twistbeam.codehash`, from the real import graph) and the shipped data files.
 
     Part of the cache tag, so that a cache written by other code (a fixed K&C model, a new
-    surrogate file) is not replayed.
+    surrogate file, a mesh change) is not replayed.
     """
     import hashlib
 
     root = Path(__file__).resolve().parent.parent
-    files = sorted(p for sub in ("lumped", "mbs", "suspension", "surrogate", "fe")
-                   for p in (root / sub).rglob("*.py"))
-    files += [root / n for n in ("design.py", "section.py", "optimise/models.py")]
-    files += sorted((root / "data").glob("*.json"))
-    h = hashlib.sha256()
-    for p in files:
-        if p.exists():
-            h.update(str(p.relative_to(root)).encode())
-            h.update(p.read_bytes())
+    h = hashlib.sha256(source_hash("twistbeam.optimise.models").encode())
+    for p in sorted((root / "data").glob("*.json")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
     return h.hexdigest()[:16]
 
 
@@ -286,11 +283,8 @@ class EvaluationPool:
 def score(raw: RawEvaluation, case: ResolvedCase, space: DesignSpace = DESIGN_SPACE
           ) -> Evaluation:
     """Objectives of a raw evaluation: f1 = mass [kg], f2 = weighted deviation [-]."""
-    try:
-        dmm = {k: v for k, v in design_of(raw.u, space).as_mm().items()}
-    except DesignError:
-        x = 0.5 * (space.lower + space.upper) + 0.5 * (space.upper - space.lower) * np.array(raw.u)
-        dmm = dict(zip(("L_upper", "L_lower", "T", "R"), (x / MM).tolist(), strict=True))
+    # not enforced: an out-of-box design is reported with its values, and penalised below
+    dmm = space.from_normalised(np.asarray(raw.u, dtype=float), enforce=False).as_mm()
     if not raw.ok:
         return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, PENALTY, PENALTY,
                           [], False, raw.error)
