@@ -218,41 +218,56 @@ class Section:
             I4_sc=i4,
         )
 
-    def _polar_moments(self, about: tuple[float, float], n_arc: int = 64) -> tuple[float, float]:
-        """int r^2 dA and int r^4 dA about a point, by Gauss quadrature over the wall [m^4, m^6].
+    def wall_quadrature(self, n_lower: int = 16, n_arc: int = 64, n_upper: int = 16,
+                        order: int = 3, arc: Literal["chord", "angle"] = "chord"
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """Gauss points and area weights of the wall, per midline segment.
 
-        The wall is integrated exactly as a union of thin strips normal to the midline
-        (3-point Gauss along each midline segment and through the thickness, with the
-        curvature factor of the arc), independent of the sectionproperties mesh.
+        The wall is the union of strips normal to the midline: `order`-point Gauss along
+        each midline segment and through the thickness, with the strip's curvature factor
+        (1 + dn / R) on the arc. Arc segments: arc='angle' places the points at Gauss angles
+        with the arc-length weight (exact arc, for coarse arc segments such as a mesh's);
+        arc='chord' (the section properties' scheme, kept so that their values do not move)
+        projects the chord's Gauss points onto the arc with the chord-length weight, which
+        differs from the exact arc by (dphi^2 / 24) per segment (1e-5 at 64 arc segments).
+        Segments are those of `midline(n_lower, n_arc, n_upper)`, in its order.
+        Returns points (S, order, order, 2) [m] (x, z) and weights (S, order, order) [m^2];
+        the weights of one segment sum to that segment's wall area.
         """
-        ml = self.midline(16, n_arc, 16)
-        T = self.design.T
-        g, w = np.polynomial.legendre.leggauss(3)
-        c = np.asarray(about)
-        ip = i4 = 0.0
-        R = self.design.R
-        centre = np.array([R / math.sin(self.template.half_angle), 0.0])
-        for p0, p1, part in zip(ml.points[:-1], ml.points[1:], ml.part, strict=True):
-            L = np.linalg.norm(p1 - p0)
-            tang = (p1 - p0) / L
-            nrm = np.array([-tang[1], tang[0]])
-            for gs, ws in zip(g, w, strict=True):
-                ps = 0.5 * (p0 + p1) + 0.5 * gs * (p1 - p0)
-                if part == "arc":
-                    # exact arc point and radial normal at this parameter
-                    v = ps - centre
-                    ps = centre + R * v / np.linalg.norm(v)
-                    nrm = (ps - centre) / R
-                for gt, wt in zip(g, w, strict=True):
-                    dn = 0.5 * gt * T
-                    q = ps + dn * nrm
-                    jac = 0.5 * L * 0.5 * T
-                    if part == "arc":
-                        jac *= 1.0 + dn / R  # strip widens away from the arc centre
-                    r2 = float(np.sum((q - c) ** 2))
-                    ip += ws * wt * jac * r2
-                    i4 += ws * wt * jac * r2 * r2
-        return ip, i4
+        ml = self.midline(n_lower, n_arc, n_upper)
+        T, R = self.design.T, self.design.R
+        g, w = np.polynomial.legendre.leggauss(order)
+        p0, p1 = ml.points[:-1], ml.points[1:]
+        L = np.linalg.norm(p1 - p0, axis=1)
+        on_arc = np.array([part == "arc" for part in ml.part], dtype=bool)
+        ps = 0.5 * (p0 + p1)[:, None, :] + 0.5 * g[None, :, None] * (p1 - p0)[:, None, :]
+        tang = (p1 - p0) / L[:, None]
+        nrm = np.repeat(np.column_stack([-tang[:, 1], tang[:, 0]])[:, None, :], order, axis=1)
+        seg_len = L.copy()
+        if self.apex == "arc" and on_arc.any():
+            centre = np.array([R / math.sin(self.template.half_angle), 0.0])
+            if arc == "angle":
+                a0 = np.arctan2(*(p0[on_arc] - centre).T[::-1])
+                a1 = np.arctan2(*(p1[on_arc] - centre).T[::-1])
+                dphi = (a1 - a0 + math.pi) % (2.0 * math.pi) - math.pi  # the short way round
+                phi = a0[:, None] + 0.5 * (1.0 + g)[None, :] * dphi[:, None]
+                ps[on_arc] = centre + R * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+                seg_len[on_arc] = R * np.abs(dphi)
+            else:
+                v = ps[on_arc] - centre
+                ps[on_arc] = centre + R * v / np.linalg.norm(v, axis=-1, keepdims=True)
+            nrm[on_arc] = (ps[on_arc] - centre) / R
+        dn = 0.5 * g * T
+        pts = ps[:, :, None, :] + dn[None, None, :, None] * nrm[:, :, None, :]
+        jac = (0.25 * seg_len * T)[:, None, None] * np.ones((1, order, order))
+        jac[on_arc] *= 1.0 + dn[None, None, :] / R  # the strip widens away from the arc centre
+        return pts, w[None, :, None] * w[None, None, :] * jac
+
+    def _polar_moments(self, about: tuple[float, float], n_arc: int = 64) -> tuple[float, float]:
+        """int r^2 dA and int r^4 dA about a point [m^4, m^6] (`wall_quadrature`)."""
+        pts, wts = self.wall_quadrature(16, n_arc, 16)
+        r2 = np.sum((pts - np.asarray(about)) ** 2, axis=-1)
+        return float(np.sum(wts * r2)), float(np.sum(wts * r2 * r2))
 
     # -- thin-walled closed forms (independent checks) -----------------------------------------
     def thin_walled_J(self) -> float:

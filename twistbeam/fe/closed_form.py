@@ -36,28 +36,13 @@ def warping_restrained_twist_stiffness(section: Section, length: float,
 
 def helix_moments(section: Section) -> tuple[float, float]:
     """(Sx, Sz) = (int r^2 (x - xc) dA, int r^2 (z - zc) dA), r about the shear centre [m^5],
-    by Gauss quadrature over the midline strips (thin wall, same scheme as the section's
-    polar moments)."""
+    by the section's wall quadrature (`Section.wall_quadrature`, 32 segments per part)."""
     p = section.properties
-    ml = section.midline(32, 32, 32)
-    T = section.design.T
-    g, w = np.polynomial.legendre.leggauss(3)
-    sc = np.asarray(p.shear_centre)
+    pts, wts = section.wall_quadrature(32, 32, 32)
+    r2 = np.sum((pts - np.asarray(p.shear_centre)) ** 2, axis=-1)
     c = np.asarray(p.centroid)
-    sx = sz = 0.0
-    for p0, p1 in zip(ml.points[:-1], ml.points[1:], strict=True):
-        L = float(np.linalg.norm(p1 - p0))
-        tang = (p1 - p0) / L
-        nrm = np.array([-tang[1], tang[0]])
-        for gs, ws in zip(g, w, strict=True):
-            ps = 0.5 * (p0 + p1) + 0.5 * gs * (p1 - p0)
-            for gt, wt in zip(g, w, strict=True):
-                q = ps + 0.5 * gt * T * nrm
-                dA = ws * wt * 0.25 * L * T
-                r2 = float(np.sum((q - sc) ** 2))
-                sx += dA * r2 * (q[0] - c[0])
-                sz += dA * r2 * (q[1] - c[1])
-    return sx, sz
+    return (float(np.sum(wts * r2 * (pts[..., 0] - c[0]))),
+            float(np.sum(wts * r2 * (pts[..., 1] - c[1]))))
 
 
 def wagner_constant(section: Section, end_condition: str) -> float:

@@ -18,8 +18,6 @@ mesh). SI units throughout: kg, m, kg m^2.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from twistbeam.lumped.beam import Link
@@ -28,53 +26,15 @@ from twistbeam.section import Section
 
 
 def _section_points(section: Section, mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray]:
-    """Quadrature points (x, z) [m] and area weights [m^2] of the wall, per midline segment.
+    """Quadrature points (x, z) [m] and area weights [m^2] of the wall, per midline segment
+    of the mesh (`Section.wall_quadrature` on the exact arc).
 
     Returns (pts, w) with shapes (S, Q, 2) and (S, Q): S midline segments of the mesh, Q
     points each. The weights of one segment sum to that segment's wall area.
     """
     s = mesh.settings
-    ml = section.midline(s.across_lower, s.across_arc, s.across_upper)
-    T = section.design.T
-    gs, ws = np.polynomial.legendre.leggauss(3)
-    ga, wa = np.polynomial.legendre.leggauss(8)
-    gt, wt = np.polynomial.legendre.leggauss(2)
-    pts_all, w_all = [], []
-    a = section.template.half_angle
-    R = section.design.R
-    centre = np.array([R / math.sin(a), 0.0]) if section.apex == "arc" else None
-    nq = max(len(gs), len(ga)) * len(gt)
-    for p0, p1, part in zip(ml.points[:-1], ml.points[1:], ml.part, strict=True):
-        pts: list[np.ndarray] = []
-        w: list[float] = []
-        if part == "arc":
-            assert centre is not None  # arc segments exist only with a rounded apex
-            phi0 = math.atan2(*(p0 - centre)[::-1])
-            phi1 = math.atan2(*(p1 - centre)[::-1])
-            dphi = (phi1 - phi0 + math.pi) % (2.0 * math.pi) - math.pi  # short way round
-            for g, wg in zip(ga, wa, strict=True):
-                phi = phi0 + 0.5 * (1.0 + g) * dphi
-                radial = np.array([math.cos(phi), math.sin(phi)])
-                for h, wh in zip(gt, wt, strict=True):
-                    rr = R + 0.5 * h * T  # wall spans radii R - T/2 .. R + T/2
-                    pts.append(centre + rr * radial)
-                    w.append(wg * 0.5 * abs(dphi) * wh * 0.5 * T * rr)
-        else:
-            L = float(np.linalg.norm(p1 - p0))
-            tang = (p1 - p0) / L
-            nrm = np.array([-tang[1], tang[0]])
-            for g, wg in zip(gs, ws, strict=True):
-                q = 0.5 * (p0 + p1) + 0.5 * g * (p1 - p0)
-                for h, wh in zip(gt, wt, strict=True):
-                    pts.append(q + 0.5 * h * T * nrm)
-                    w.append(wg * 0.5 * L * wh * 0.5 * T)
-        # pad to a common number of points with zero weights
-        while len(pts) < nq:
-            pts.append(pts[-1])
-            w.append(0.0)
-        pts_all.append(pts)
-        w_all.append(w)
-    return np.asarray(pts_all), np.asarray(w_all)
+    pts, w = section.wall_quadrature(s.across_lower, s.across_arc, s.across_upper, arc="angle")
+    return pts.reshape(len(pts), -1, 2), w.reshape(len(w), -1)
 
 
 def link_mass_properties(section: Section, n: int,

@@ -110,30 +110,11 @@ def thin_walled_shear_centre(section: Section, n: int = 48) -> tuple[float, floa
 
 def polar_moments(section: Section, about: tuple[float, float], n: int = 16
                   ) -> tuple[float, float]:
-    """int r^2 dA and int r^4 dA about a point [m^4, m^6]: 3 x 3 Gauss points per midline
-    segment and through the thickness, arc segments on the true arc (vectorised form of
-    `Section._polar_moments`)."""
-    ml = section.midline(n, n, n)
-    T, R = section.design.T, section.design.R
-    centre = np.array([R / np.sin(section.template.half_angle), 0.0])
-    g, w = np.polynomial.legendre.leggauss(3)
-    p0, p1 = ml.points[:-1], ml.points[1:]
-    L = np.linalg.norm(p1 - p0, axis=1)
-    arc = np.array([part == "arc" for part in ml.part])
-    ps = 0.5 * (p0 + p1)[:, None, :] + 0.5 * g[None, :, None] * (p1 - p0)[:, None, :]  # (S,3,2)
-    tang = (p1 - p0) / L[:, None]
-    nrm = np.repeat(np.column_stack([-tang[:, 1], tang[:, 0]])[:, None, :], 3, axis=1)
-    if section.apex == "arc" and arc.any():
-        v = ps[arc] - centre
-        ps[arc] = centre + R * v / np.linalg.norm(v, axis=-1, keepdims=True)
-        nrm[arc] = (ps[arc] - centre) / R
-    dn = 0.5 * g * T  # (3,)
-    q = ps[:, :, None, :] + dn[None, None, :, None] * nrm[:, :, None, :]  # (S,3,3,2)
-    jac = (0.25 * L * T)[:, None, None] * np.ones((1, 3, 3))
-    jac[arc] *= 1.0 + dn[None, None, :] / R
-    r2 = np.sum((q - np.asarray(about)) ** 2, axis=-1)
-    ww = w[None, :, None] * w[None, None, :] * jac
-    return float(np.sum(ww * r2)), float(np.sum(ww * r2 * r2))
+    """int r^2 dA and int r^4 dA about a point [m^4, m^6], with n segments per midline part
+    (`Section.wall_quadrature`)."""
+    pts, wts = section.wall_quadrature(n, n, n)
+    r2 = np.sum((pts - np.asarray(about)) ** 2, axis=-1)
+    return float(np.sum(wts * r2)), float(np.sum(wts * r2 * r2))
 
 
 @dataclass(frozen=True)
