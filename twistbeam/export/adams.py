@@ -58,10 +58,10 @@ def _fmt(x: float) -> str:
     return f"{x:.10g}"
 
 
-def _statement(head: str, args: list[str], width: int = 80) -> list[str]:
-    """One dataset statement, continued on lines starting with ', ' when it gets long."""
-    lines = [head]
-    for a in args:
+def _wrap(first: str, items: list[str], width: int) -> list[str]:
+    """`first`, then ', item' for each item, starting a new line where one would overflow."""
+    lines = [first]
+    for a in items:
         piece = f", {a}"
         if len(lines[-1]) + len(piece) <= width:
             lines[-1] += piece
@@ -70,16 +70,14 @@ def _statement(head: str, args: list[str], width: int = 80) -> list[str]:
     return lines
 
 
+def _statement(head: str, args: list[str], width: int = 80) -> list[str]:
+    """One dataset statement, continued on lines starting with ', ' when it gets long."""
+    return _wrap(head, args, width)
+
+
 def _list_lines(key: str, values: list[float], width: int = 80) -> list[str]:
     """Continuation lines ', KEY = v1, v2, ...' of a statement, split to the line width."""
-    lines = [f", {key} = {_fmt(values[0])}"]
-    for v in values[1:]:
-        piece = f", {_fmt(v)}"
-        if len(lines[-1]) + len(piece) <= width:
-            lines[-1] += piece
-        else:
-            lines.append(piece)
-    return lines
+    return _wrap(f", {key} = {_fmt(values[0])}", [_fmt(v) for v in values[1:]], width)
 
 
 def twist_spline(beam: LumpedBeam, i: int, max_angle: float, points: int) -> tuple[np.ndarray,

@@ -24,6 +24,7 @@ not updated (they do not enter a static test without gravity).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -46,6 +47,23 @@ class RawSweep:
     position: dict[str, np.ndarray]
     rotation: dict[str, np.ndarray]
     force: dict[str, np.ndarray]
+
+
+def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point: np.ndarray,
+                      body_origin: np.ndarray, stiffness: np.ndarray) -> None:
+    """A 6x6 spring between ground and a body, both markers at `point` [m] with the axes
+    `frame` (columns = local axes in vehicle coordinates); `body_origin` is the body's
+    reference point [m]. Non-intrinsic (ADAMS-like bushing), stiffness in the local frame."""
+    import exudyn as exu
+    from exudyn.itemInterface import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper
+
+    mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localHT=exu.HT(
+        rotation=frame.tolist(), translation=point.tolist())))
+    ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localHT=exu.HT(
+        rotation=frame.tolist(), translation=(point - body_origin).tolist())))
+    mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+        markerNumbers=[mg, ma], stiffness=np.asarray(stiffness).tolist(),
+        useIntrinsicFormulation=False))
 
 
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
@@ -93,7 +111,6 @@ class SuspensionModel:
             MarkerNodeCoordinate,
             NodePointGround,
             ObjectConnectorCoordinate,
-            ObjectConnectorRigidBodySpringDamper,
             ObjectGround,
             SensorNode,
             SensorObject,
@@ -126,29 +143,13 @@ class SuspensionModel:
             # pivot bushing: both markers in the bushing frame
             bush = side.pivot
             A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
-            c = np.asarray(bush.centre)
-            mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground,
-                                               localHT=exu.HT(rotation=A.tolist(),
-                                                              translation=c.tolist())))
-            ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
-                                               localHT=exu.HT(rotation=A.tolist(),
-                                                              translation=(c - wc).tolist())))
-            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-                markerNumbers=[mg, ma], stiffness=bush.stiffness_matrix().tolist(),
-                useIntrinsicFormulation=False))
+            _ground_connector(mbs, ground, body, A, np.asarray(bush.centre), wc,
+                              bush.stiffness_matrix())
             # coil spring along its fixed direction
             spr = side.spring
             B = _frame_from_direction(np.asarray(spr.direction))
-            seat = np.asarray(spr.seat)
-            mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground,
-                                               localHT=exu.HT(rotation=B.tolist(),
-                                                              translation=seat.tolist())))
-            ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
-                                               localHT=exu.HT(rotation=B.tolist(),
-                                                              translation=(seat - wc).tolist())))
-            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-                markerNumbers=[mg, ma], stiffness=np.diag([0, 0, spr.rate, 0, 0, 0]).tolist(),
-                useIntrinsicFormulation=False))
+            _ground_connector(mbs, ground, body, B, np.asarray(spr.seat), wc,
+                              np.diag([0, 0, spr.rate, 0, 0, 0]))
             self._weld_beam(mbs, name, body, wc)
             # wheel-centre stroke driver on the node's z coordinate
             v0 = esym.Real(f"v0_{name}", 0.0)

@@ -34,6 +34,13 @@ ROT_K = {"N m/deg": 180.0 / math.pi, "N m/rad": 1.0}
 MIRROR_TOL = 1e-6  # [m] and [-] (unit vectors)
 
 
+
+def _unit_vector(name: str, v: list[float]) -> list[float]:
+    """`v` if it is a unit vector (to 1e-6), else the field's error."""
+    if abs(np.linalg.norm(v) - 1.0) > 1e-6:
+        raise ValueError(f"{name} {v}: rule 'unit vector'")
+    return v
+
 class TemplateError(InputError):
     """A suspension file or template that breaks a rule (message names field, value, rule)."""
 
@@ -101,9 +108,7 @@ class CoilSpring(BaseModel):
     @field_validator("direction")
     @classmethod
     def _unit(cls, v: list[float]) -> list[float]:
-        if abs(np.linalg.norm(v) - 1.0) > 1e-6:
-            raise ValueError(f"direction {v}: rule 'unit vector'")
-        return v
+        return _unit_vector("direction", v)
 
 
 class Side(BaseModel):
@@ -123,9 +128,7 @@ class Side(BaseModel):
     @field_validator("spin_axis")
     @classmethod
     def _unit(cls, v: list[float]) -> list[float]:
-        if abs(np.linalg.norm(v) - 1.0) > 1e-6:
-            raise ValueError(f"spin_axis {v}: rule 'unit vector'")
-        return v
+        return _unit_vector("spin_axis", v)
 
 
 def _mirror_side(s: Side) -> Side:
