@@ -9,6 +9,7 @@ from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
+from twistbeam.errors import InputError
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
                    "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
@@ -65,7 +66,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         beam_fn = factory()
     except ModelUnavailableError as e:
         if not fallback_theory:
-            raise
+            raise UserError(str(e)) from None
         err_console.print(f"[bold yellow]warning:[/] {e}\n  -> falling back to "
                           "--beam-model surrogate-theory (the surrogate trained on beam theory "
                           "instead of FE); every output names the model used.")
@@ -170,7 +171,10 @@ def evaluate(
     vm = vehicle_models(suspension, surrogate)
     factory = vm.beam_factory(beam_model)
     if beam_model == "surrogate":
-        factory()  # a surrogate that does not fit the vehicle is refused here, before work
+        try:  # a surrogate that does not fit the vehicle is refused here, before work
+            factory()
+        except InputError as e:
+            raise UserError(str(e)) from None
     responses = responses_factory_for(study.kc if study else None, vm.kc_vehicle)
     with EvaluationPool(factory, responses, processes) as pool:
         resolved = None
