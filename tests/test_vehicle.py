@@ -331,11 +331,33 @@ def test_commands_refuse_the_shipped_surrogate_on_another_beam(tmp_path):
                                     "R": 0}]))
     for args in (["evaluate", str(designs), "-o", str(tmp_path / "o.json")],
                  ["optimise", "--pop-size", "4", "--generations", "1", "-o",
-                  str(tmp_path / "opt")]):
+                  str(tmp_path / "opt")],
+                 ["app", "--snapshot", str(tmp_path / "app.png")]):
         r = runner.invoke(_app(), [*args, "--suspension", str(car)])
         assert r.exit_code == 2, r.output
         assert "1200 (surrogate) vs 1180" in r.output and "twistbeam campaign" in r.output
-    assert not (tmp_path / "o.json").exists()
+    assert not (tmp_path / "o.json").exists() and not (tmp_path / "app.png").exists()
+
+
+def test_export_places_the_beam_of_the_vehicle(tmp_path):
+    """`export adm --suspension`: the beam at the vehicle's beam_origin; a beam of another
+    length is refused (exit 2)."""
+    short = tmp_path / "b12.json"
+    beam_theory_beam(n=6).save(short)
+    long = tmp_path / "b135.json"
+    beam_theory_beam(n=6, length=1.35).save(long)
+    r = runner.invoke(_app(), ["export", "adm", "--beam", str(short), "--suspension",
+                               str(ESTATE), "-o", str(tmp_path / "x.adm")])
+    assert r.exit_code == 2 and "1350" in r.output and not (tmp_path / "x.adm").exists()
+    r = runner.invoke(_app(), ["export", "adm", "--beam", str(long), "--suspension",
+                               str(ESTATE), "-o", str(tmp_path / "e.adm")])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(_app(), ["export", "adm", "--beam", str(long), "--suspension",
+                               str(ESTATE), "--origin-mm", "0,0,0", "-o",
+                               str(tmp_path / "o.adm")])
+    assert r.exit_code == 0, r.output
+    # the same parts, shifted by the estate's beam_origin (170, 0, 0) mm along x
+    assert (tmp_path / "e.adm").read_text() != (tmp_path / "o.adm").read_text()
 
 
 # ---------------------------------------------------------------------------------------------
