@@ -32,6 +32,7 @@ from twistbeam.io import atomic_write_json, atomic_write_text
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.report.figures import save_figure
 from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
+from twistbeam.surrogate.manifest import CampaignHead
 from twistbeam.surrogate.model import (
     Surrogate,
     SurrogateError,
@@ -94,10 +95,10 @@ def suspension_backend(template: SuspensionTemplate | None = None) -> KCBackend:
     return KCBackend(evaluate, f"twistbeam.suspension ({name}, KCSettings())")
 
 
-def _check_campaign_beam(campaign_dir: str | Path, info: dict[str, Any],
+def _check_campaign_beam(campaign_dir: str | Path, info: CampaignHead,
                          vehicle: SuspensionTemplate | None) -> None:
     """The campaign's beam geometry (campaign.json `beam`) must be the vehicle's."""
-    have = info.get("beam") or Template().key()
+    have = info.beam
     want = (vehicle.beam_template() if vehicle is not None else Template()).key()
     diff = [f"{k} = {have[k]:g} (campaign) vs {want[k]:g} (vehicle)" for k in want
             if abs(have.get(k, want[k]) - want[k]) > 1e-6]
@@ -299,7 +300,7 @@ def validate_campaign(campaign_dir: str | Path,
     kc_note = "" if kc is not None else "No K&C backend given: system-level errors skipped."
     if kc is not None and kc_table_points:
         kc = resampling_backend(kc, kc_table_points)
-    meta = {"training_source": info.get("identify")}
+    meta = {"training_source": info.identify}
     truth: dict[str, tuple] = {}
     main = run_study(train, heldout, settings, kc, meta, truth)
     eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
@@ -314,7 +315,7 @@ def validate_campaign(campaign_dir: str | Path,
     figs = _plots(main, variants, out)
     summ = {name: {"settings": st.settings.model_dump(), "summary": st.summary(),
                    "wall_time_s": round(st.wall_time_s, 3)} for name, st in variants.items()}
-    result = {"campaign": str(campaign_dir), "identify": info.get("identify"),
+    result = {"campaign": str(campaign_dir), "identify": info.identify,
               "n_train": len(train), "n_heldout": len(heldout), "kc": kc.name if kc else None,
               "kc_note": kc_note, "paper_table1": PAPER_TABLE1, "studies": summ,
               "cases": [{"name": c.name, "kind": c.kind, "lumped": c.lumped, "error": c.error,
