@@ -212,6 +212,34 @@ def test_vehicle_upload_used_or_refused(served, tmp_path) -> None:
     assert _text(page, "#resp-beam_mass_kg") == "8.363"
 
 
+def test_bad_requests_do_not_stop_the_server(served) -> None:
+    """Garbage and unknown callbacks posted to the update endpoint get an HTTP error, a bad
+    design posted as a real callback gets the inline rule; the page keeps working."""
+    import urllib.error
+    import urllib.request
+
+    page, url, *_ = served
+    post = url + "_dash-update-component"
+    for body in (b"not json", json.dumps({"output": "nope.children", "outputs": {},
+                                           "inputs": [], "changedPropIds": []}).encode()):
+        req = urllib.request.Request(post, data=body,
+                                     headers={"Content-Type": "application/json"})
+        with pytest.raises(urllib.error.HTTPError) as e:
+            urllib.request.urlopen(req, timeout=20)
+        assert 400 <= e.value.code < 600
+        assert b"Traceback" not in e.value.read()
+    with urllib.request.urlopen(url, timeout=20) as r:  # still serving
+        assert r.status == 200 and b"twistbeam" in r.read()
+    page.click("#tabs >> text=Design")
+    sel = '[id=\'{"name":"R","type":"var-input"}\']'
+    page.fill(sel, "1e9")
+    page.press(sel, "Enter")
+    # the first rule broken is the legs' (the apex arc no longer fits), named as such
+    page.wait_for_function("document.querySelector('#design-message').innerText"
+                           ".includes('arc tangent length')", timeout=10_000)
+    assert "Traceback" not in page.content()
+
+
 # -- the job store without a browser ---------------------------------------------------------
 
 
