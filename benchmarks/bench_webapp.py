@@ -5,7 +5,8 @@ A real `twistbeam app` server (subprocess, shipped surrogate) and the system Chr
 sliders, every release at a new position so no result comes from the engine's cache) is timed
 in the page: from the `pointerup` that commits the slider to the last `plotly_afterplot` of
 the section, 3-D suspension and K&C graphs. Also the server round trip of each update
-(Resource Timing of `_dash-update-component`). Goal (docs/webapp.md): median <= 300 ms.
+(Resource Timing of `_dash-update-component`) and the time spent inside Plotly's redraws.
+Goal (docs/webapp.md): median <= 300 ms.
 """
 
 from __future__ import annotations
@@ -24,13 +25,25 @@ GRAPHS = ("section-graph", "suspension-graph", "kc-graph")
 INSTALL = """(ids) => {
   window.__tb = {t0: null, done: {}};
   document.addEventListener('pointerup', () => {
-    window.__tb.t0 = performance.now(); window.__tb.done = {};
+    window.__tb.t0 = performance.now(); window.__tb.done = {}; window.__tb.plotly = 0;
   }, true);
   for (const id of ids) {
     const gd = document.querySelector('#' + id + ' .js-plotly-plot');
     gd.on('plotly_afterplot', () => {
       if (window.__tb.t0 !== null) window.__tb.done[id] = performance.now();
     });
+  }
+  // time spent inside Plotly's redraw calls (synchronous part; the rest is Dash's renderer,
+  // the network and the browser's paint)
+  window.__tb.plotly = 0;
+  for (const fn of ['react', 'newPlot']) {
+    const orig = window.Plotly[fn];
+    window.Plotly[fn] = function(...args) {
+      const t = performance.now();
+      const out = orig.apply(this, args);  // the drawing runs synchronously inside
+      window.__tb.plotly += performance.now() - t;
+      return out;
+    };
   }
   performance.clearResourceTimings();
   performance.setResourceTimingBufferSize(10000);
@@ -50,7 +63,7 @@ def run(changes: int = 20) -> dict:
     names = ("T", "L_upper", "R", "L_lower")
     load0 = _load()
     lat, rtt = [], []
-    per_graph: dict[str, list[float]] = {}
+    plotly: list[float] = []
     with tempfile.TemporaryDirectory() as tmp, app_server(Path(tmp)) as (url, _), \
             chromium_page() as page:
         page.goto(url)
@@ -77,10 +90,7 @@ def run(changes: int = 20) -> dict:
                 raise RuntimeError(f"change {i}: the responses did not change")
             if i > 0:
                 lat.append(float(t))
-                per = page.evaluate("() => Object.fromEntries(Object.entries(window.__tb.done)"
-                                    ".map(([k, v]) => [k, v - window.__tb.t0]))")
-                for k, v in per.items():
-                    per_graph.setdefault(k, []).append(float(v))
+                plotly.append(float(page.evaluate("() => window.__tb.plotly")))
             page.wait_for_timeout(150)
         for e in page.evaluate("() => performance.getEntriesByType('resource')"
                                ".filter(e => e.name.includes('_dash-update-component'))"
@@ -94,8 +104,7 @@ def run(changes: int = 20) -> dict:
         "latency_max_ms": round(max(lat), 1),
         "latency_min_ms": round(min(lat), 1),
         "update_request_median_ms": round(statistics.median(rtt), 1) if rtt else None,
-        "graph_done_median_ms": {k: round(statistics.median(v), 1)
-                                 for k, v in per_graph.items()},
+        "plotly_redraw_median_ms": round(statistics.median(plotly), 1),
         "goal_median_ms": 300.0,
         "goal_met": statistics.median(lat) <= 300.0,
         # other processes share the cores: the 1-minute load average before and after
