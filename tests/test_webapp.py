@@ -267,6 +267,28 @@ def test_jobs_survive_restart_and_cancel(tmp_path) -> None:
     assert again.status(big).state == "interrupted"
 
 
+def test_cancelled_optimisation_resumes_from_its_evaluations(tmp_path) -> None:
+    from twistbeam.webapp.jobs import JobStore, OptimiseParams
+
+    store = JobStore(tmp_path / "jobs")
+    job = store.submit("optimise", OptimiseParams(pop_size=8, n_gen=6))
+    t0 = time.monotonic()
+    while not store.progress(job).text.startswith(("generation 2", "generation 3")):
+        assert store.status(job).state in ("queued", "running"), store.status(job).message
+        assert time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    assert store.cancel(job).state == "cancelled"
+    evaluated = (store.dir(job) / "evaluations.jsonl").read_text().count("\n")
+    assert store.resume(job).state in ("queued", "running")
+    while store.status(job).state in ("queued", "running"):
+        assert time.monotonic() - t0 < 240
+        time.sleep(0.2)
+    assert store.status(job).state == "done"
+    r = store.result(job)
+    # the restarted run took (at least) the whole first generation from the file
+    assert evaluated >= 1 + 8 and r["n_cached"] >= 8
+
+
 def test_cli_app_rejects_bad_port_and_warns_on_exposure() -> None:
     import importlib
 

@@ -308,6 +308,19 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             except TwistbeamError as e:
                 return str(e)
 
+        @app.callback(Output(f"{prefix}-status", "children", allow_duplicate=True),
+                      Output(f"{prefix}-poll", "disabled", allow_duplicate=True),
+                      Input(f"{prefix}-resume", "n_clicks"), State(f"{prefix}-job", "value"),
+                      prevent_initial_call=True)
+        def resume(_n, job):
+            if not job:
+                raise PreventUpdate
+            try:
+                st = store.resume(job)
+                return f"{st.state}: resumed", False
+            except TwistbeamError as e:
+                return str(e), True
+
         @app.callback(Output(f"{prefix}-poll", "disabled"),
                       Input(f"{prefix}-job", "value"), Input(f"{prefix}-run", "n_clicks"))
         def start_poll(job, _n):

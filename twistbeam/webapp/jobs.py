@@ -142,6 +142,21 @@ class JobStore:
         d.mkdir(parents=True)
         spec = JobSpec(id=job_id, kind=kind, created=now(), **{kind: params})
         atomic_write_json(d / "spec.json", spec.model_dump(mode="json"))
+        self._start(job_id, d)
+        return job_id
+
+    def resume(self, job_id: str) -> JobStatus:
+        """Start a cancelled, interrupted or failed job again in its own folder: an
+        optimisation reuses every evaluation already in its ``evaluations.jsonl`` (the FE of a
+        verification is cached by the FE stage). A finished or running job is left as is."""
+        d = self.dir(job_id)
+        st = self.status(job_id)
+        if st.state in ("done", "queued", "running"):
+            return st
+        self._start(job_id, d)
+        return self.status(job_id)
+
+    def _start(self, job_id: str, d: Path) -> None:
         self._write_status(d, JobStatus(state="queued"))
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "1")
@@ -154,7 +169,6 @@ class JobStore:
                                     start_new_session=True)
         self._procs[job_id] = proc
         self._write_status(d, JobStatus(state="queued", pid=proc.pid))
-        return job_id
 
     def cancel(self, job_id: str) -> JobStatus:
         """Stop a running job (its whole process group); a finished job is left as it is."""

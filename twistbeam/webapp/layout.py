@@ -88,6 +88,7 @@ def _job_controls(prefix: str, run_label: str) -> list:
         html.Div(className="buttons", children=[
             html.Button(run_label, id=f"{prefix}-run", className="button primary"),
             html.Button("cancel", id=f"{prefix}-cancel", className="button"),
+            html.Button("resume", id=f"{prefix}-resume", className="button"),
         ]),
         html.Div(className="progress-outer", children=html.Div(
             id=f"{prefix}-bar", className="progress-inner", style={"width": "0%"})),

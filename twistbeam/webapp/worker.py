@@ -76,6 +76,7 @@ def run_optimise(d: Path, p: OptimiseParams) -> dict:
         "front": [int(i) for i in res.front], "picks": res.picks.as_dict(),
         "baseline": _eval_row(res.baseline), "pick_table": rows,
         "ga_time_s": res.ga_time_s, "n_evaluations": res.n_evaluations,
+        "n_cached": res.n_cached,
         "n_failed": res.n_failed,
     }
 
