@@ -292,3 +292,16 @@ def test_case_kc_settings_validated_and_passed_on():
     assert responses_factory_for(None) is kc_responses
     assert responses_factory_for(KCSettings()) is kc_responses
     assert responses_factory_for(KCSettings(metric="end"))().settings.metric == "end"
+
+
+def test_model_tag_has_no_process_address() -> None:
+    """A case with its own K&C settings gives a functools.partial responses factory, whose repr
+    holds a memory address: in the tag it made every cached evaluation file unusable by the
+    next run (resume recomputed everything)."""
+    from twistbeam.optimise.models import beam_model_factory, responses_factory_for
+    from twistbeam.optimise.problem import model_tag
+    from twistbeam.suspension.kc import KCSettings
+
+    tag = model_tag(beam_model_factory("theory"), responses_factory_for(KCSettings(
+        stroke_step=0.004)))
+    assert " at 0x" not in tag and "stroke_step=0.004" in tag

@@ -285,8 +285,9 @@ def test_cancelled_optimisation_resumes_from_its_evaluations(tmp_path) -> None:
         time.sleep(0.2)
     assert store.status(job).state == "done"
     r = store.result(job)
-    # the restarted run took (at least) the whole first generation from the file
-    assert evaluated >= 1 + 8 and r["n_cached"] >= 8
+    # the restarted run took every design on file from the file (the baseline is always
+    # recomputed), not from the solver
+    assert evaluated >= 1 + 8 and r["n_cached"] >= evaluated - 1
 
 
 def test_cli_app_rejects_bad_port_and_warns_on_exposure() -> None:

@@ -20,6 +20,7 @@ is kept in the record and counted in the report.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import multiprocessing as mp
@@ -139,6 +140,11 @@ def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactor
     from twistbeam import __version__
 
     def name(f: object) -> str:
+        if isinstance(f, functools.partial):
+            # a partial's repr holds its function's address, different in every process: the
+            # tag would never match a cache written by another run
+            args = [repr(a) for a in f.args] + [f"{k}={v!r}" for k, v in f.keywords.items()]
+            return f"{name(f.func)}({', '.join(args)})"
         return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
 
     return (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
