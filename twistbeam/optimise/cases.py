@@ -29,7 +29,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from twistbeam.design import DesignError
 
@@ -88,6 +88,11 @@ def known_responses() -> dict[str, str]:
     for fname, info in Responses.model_fields.items():
         if info.annotation is float and fname not in names:
             names[fname] = _unit_from_name(fname)
+    # the rig suite's metrics: opt-in responses (computed only when a case names them)
+    from twistbeam.suspension.rig import RIG_METRICS
+
+    for fname, (unit, _test, _doc) in RIG_METRICS.items():
+        names.setdefault(fname, unit)
     return names
 
 
@@ -180,6 +185,21 @@ class CaseStudy(BaseModel):
             if t.weight is None:
                 t.floor_value()  # raises CaseError with the rule before any computation
         return v
+
+    @model_validator(mode="after")
+    def _ask_for_rig_metrics(self) -> CaseStudy:
+        # rig-suite responses are opt-in in the K&C evaluation: ask for the ones named here
+        try:
+            from twistbeam.suspension.rig import RIG_METRICS
+            from twistbeam.suspension.kc import Responses
+        except ImportError:
+            return self
+        default = {n for n, i in Responses.model_fields.items() if i.annotation is float}
+        rig = [t.name for t in self.responses if t.name in RIG_METRICS and t.name not in default]
+        if rig:
+            self.kc = {**self.kc, "rig_metrics": sorted(set(rig) | set(
+                self.kc.get("rig_metrics", [])))}  # type: ignore[call-overload]
+        return self
 
     @property
     def response_names(self) -> list[str]:

@@ -377,6 +377,39 @@ class FullSuspensionFE:
             out.cases[case] = self._curves([self._record()])
         return out
 
+    def force_test(self, test: str, settings: KCSettings | None = None):
+        """A rig force test of `twistbeam.suspension.rig` ('lateral_centre', 'braking',
+        'traction', 'aligning'): design position, wheel centres held vertically only, the full
+        load in one step (linear range); returns a rig.ForceResult with one point."""
+        import openseespy.opensees as ops
+
+        from twistbeam.suspension.rig import FORCE_TESTS, ForceResult
+
+        if test not in FORCE_TESTS:
+            raise ValueError(f"test = {test!r}: rule 'one of {', '.join(FORCE_TESTS)}'")
+        k = settings or KCSettings()
+        F = k.aligning_torque if test == "aligning" else (
+            k.lateral_force if test == "lateral_centre" else k.longitudinal_force)
+        self.build()
+        for name in SIDES:
+            ops.fix(self.nodes[name]["wheel_centre"], 0, 0, 1, 0, 0, 0)
+        ops.timeSeries("Linear", 1)
+        ops.pattern("Plain", 1, 1)
+        for name in SIDES:
+            n = self.nodes[name]
+            if test == "braking":
+                ops.load(n["contact"], -F, 0.0, 0.0, 0.0, 0.0, 0.0)
+            elif test == "traction":
+                ops.load(n["wheel_centre"], F, 0.0, 0.0, 0.0, 0.0, 0.0)
+            elif test == "lateral_centre":
+                ops.load(n["wheel_centre"], 0.0, F, 0.0, 0.0, 0.0, 0.0)
+            else:
+                ops.load(n["wheel_centre"], 0.0, 0.0, 0.0, 0.0, 0.0, F)
+        self._analysis()
+        self._advance(1.0, f"rig force test ({test})", 0.0)
+        return ForceResult(test=test, load=np.array([F]),  # type: ignore[arg-type]
+                           wheels=self._curves([self._record()]))
+
 
 def roll_stiffness_Nm_per_deg(res: StrokeResult) -> float:
     """Secant roll stiffness at +stroke_max [N m/deg]."""

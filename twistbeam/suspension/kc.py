@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
@@ -46,7 +46,11 @@ class KCSettings(BaseModel):
     design position to the first grid point; lateral_steps: load steps of the lateral test;
     metric: which kinematic metric feeds the Responses' bump/rebound fields;
     beam_share: also compute the beam's share of roll stiffness (one more solve);
-    free_twist_factor: twist-spring scale for 'nearly free' twist."""
+    free_twist_factor: twist-spring scale for 'nearly free' twist.
+    Rig suite (`twistbeam.suspension.rig`): gradient_range [m]: half-width of the stroke range
+    of the gradient fits; longitudinal_force [N] (braking, traction); aligning_torque [N m];
+    force_points: recorded steps of a force test; rig_metrics: rig metric names that
+    `evaluate_responses` also computes (opt-in; only the tests they need are run)."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -60,6 +64,22 @@ class KCSettings(BaseModel):
     metric: Literal["integral", "end"] = "integral"
     beam_share: bool = False
     free_twist_factor: float = Field(1e-3, gt=0, lt=1)
+    gradient_range: float = Field(0.01, gt=0, description="[m]")
+    longitudinal_force: float = Field(1000.0, gt=0, description="[N]")
+    aligning_torque: float = Field(100.0, gt=0, description="[N m]")
+    force_points: int = Field(5, ge=1)
+    rig_metrics: list[str] = Field(default_factory=list)
+
+    @field_validator("rig_metrics")
+    @classmethod
+    def _known_rig(cls, v: list[str]) -> list[str]:
+        from twistbeam.suspension.rig import RIG_METRICS
+
+        bad = [n for n in v if n not in RIG_METRICS]
+        if bad:
+            raise ValueError(f"rig_metrics {bad}: rule 'names of the rig suite's metrics "
+                             f"({', '.join(RIG_METRICS)})'")
+        return v
 
     @model_validator(mode="after")
     def _grid(self) -> KCSettings:
@@ -125,9 +145,9 @@ def integral_mean(s: np.ndarray, y: np.ndarray, lo: float, hi: float) -> float:
 @dataclass
 class StrokeResult:
     """A stroke test: `stroke` = the left wheel's stroke s [m] (right: -s for 'opposite',
-    +s for 'parallel'); `wheels` per side; `track` [m]."""
+    +s for 'parallel', 0 for 'single'); `wheels` per side; `track` [m]."""
 
-    test: Literal["opposite", "parallel"]
+    test: Literal["opposite", "parallel", "single"]
     stroke: np.ndarray
     wheels: dict[str, WheelCurves]
     track: float
@@ -305,6 +325,33 @@ class Responses(BaseModel):
     lateral_opposite_camber_deg_per_kN: float
     roll_stiffness_beam_share_Nm_per_deg: float | None = None
     beam_mass_kg: float
+    # rig-suite metrics (`twistbeam.suspension.rig.RIG_METRICS`): None unless asked for in
+    # KCSettings.rig_metrics (opt-in, so that the default evaluation stays fast)
+    wheel_rate_N_per_mm: float | None = None
+    bump_steer_deg_per_mm: float | None = None
+    bump_camber_deg_per_mm: float | None = None
+    recession_mm_per_mm: float | None = None
+    anti_lift_pct: float | None = None
+    anti_squat_pct: float | None = None
+    side_view_ic_x_mm: float | None = None
+    side_view_ic_z_mm: float | None = None
+    roll_steer_deg_per_deg: float | None = None
+    roll_camber_deg_per_deg: float | None = None
+    roll_centre_height_mm: float | None = None
+    single_wheel_rate_N_per_mm: float | None = None
+    single_toe_deg_per_mm: float | None = None
+    single_camber_deg_per_mm: float | None = None
+    single_other_toe_deg_per_mm: float | None = None
+    single_other_camber_deg_per_mm: float | None = None
+    single_other_force_N_per_mm: float | None = None
+    lateral_stiffness_N_per_mm: float | None = None
+    braking_steer_deg_per_kN: float | None = None
+    braking_camber_deg_per_kN: float | None = None
+    braking_compliance_mm_per_kN: float | None = None
+    traction_steer_deg_per_kN: float | None = None
+    traction_camber_deg_per_kN: float | None = None
+    traction_compliance_mm_per_kN: float | None = None
+    aligning_steer_deg_per_100Nm: float | None = None
 
 
 def responses_from(beam: LumpedBeam, stroke: StrokeResult, lateral: LateralResult,
@@ -357,9 +404,17 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
     settings = settings or KCSettings()
     model = _cached_model(beam, template, settings)
     stroke = opposite_stroke(model, settings)
+    opp_rotation = dict(model.last_rotation)
     lateral = lateral_force(model, settings)
     free = roll_stiffness_free_twist(model, settings) if settings.beam_share else None
-    return responses_from(beam, stroke, lateral, settings, free)
+    r = responses_from(beam, stroke, lateral, settings, free)
+    if settings.rig_metrics:
+        from twistbeam.suspension.rig import rig_responses
+
+        extra = [n for n in settings.rig_metrics if getattr(r, n) is None]
+        if extra:
+            r = r.model_copy(update=rig_responses(model, extra, settings, stroke, opp_rotation))
+    return r
 
 
 def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,

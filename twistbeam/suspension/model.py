@@ -48,6 +48,17 @@ class RawSweep:
     force: dict[str, np.ndarray]
 
 
+@dataclass(frozen=True)
+class WheelLoads:
+    """The rig's loads on one wheel, global (ISO 8855) axes: `contact` force at the contact
+    patch (the point `contact_drop` below the wheel centre, fixed to the wheel) [N], `centre`
+    force at the wheel centre [N], `torque` on the wheel [N m]."""
+
+    contact: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    centre: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
     """Rotation matrix whose third column is the unit vector d."""
     d = d / np.linalg.norm(d)
@@ -89,6 +100,7 @@ class SuspensionModel:
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
         from exudyn.itemInterface import (
             LoadForceVector,
+            LoadTorqueVector,
             MarkerBodyRigid,
             MarkerNodeCoordinate,
             NodePointGround,
@@ -111,6 +123,8 @@ class SuspensionModel:
         # named symbolic variables of the stroke path (changed per test, no re-recording)
         self._path = {"scale": esym.Real("path_scale", 1.0), "ramp": esym.Real("path_ramp", 1.0)}
         self.arm_nodes, self.arm_bodies, self.drivers, self.loads = {}, {}, {}, {}
+        self.centre_loads: dict[str, int] = {}
+        self.torque_loads: dict[str, int] = {}
         self.sensors: dict[str, dict[str, int]] = {}
         self._keep: list = []
         for name in SIDES:
@@ -167,6 +181,12 @@ class SuspensionModel:
                                                localPosition=[0.0, 0.0, -self.contact_drop]))
             self.loads[name] = int(mbs.AddLoad(LoadForceVector(markerNumber=mc,
                                                                loadVector=[0.0, 0.0, 0.0])))
+            # rig loads: a force at the wheel centre and a torque on the wheel (global axes)
+            mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+            self.centre_loads[name] = int(mbs.AddLoad(LoadForceVector(
+                markerNumber=mw, loadVector=[0.0, 0.0, 0.0])))
+            self.torque_loads[name] = int(mbs.AddLoad(LoadTorqueVector(
+                markerNumber=mw, loadVector=[0.0, 0.0, 0.0])))
             ovt = exu.OutputVariableType
             self.sensors[name] = {
                 "position": int(mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
@@ -255,13 +275,15 @@ class SuspensionModel:
 
     def solve(self, left: tuple[float, float, int], right: tuple[float, float, int], *,
               lateral: tuple[float, float] = (0.0, 0.0), ramp: int = 1, substeps: int = 1,
-              test: str = "test") -> RawSweep:
+              test: str = "test", loads: dict[str, WheelLoads] | None = None) -> RawSweep:
         """One static solve along a stroke path and record every grid point.
 
         left, right: (v0, dv, P): wheel-centre z offsets v0 + k dv [m], k = 0 .. P-1 (same P).
         The path reaches v0 in `ramp` steps from the design position, then walks the grid;
         each interval has `substeps` load steps. lateral: (F_left, F_right) [N] along y at
-        the contact patches, ramped with the load factor (full at the end).
+        the contact patches, ramped with the load factor (full at the end). loads: per side
+        the rig's general wheel loads (`WheelLoads`, global axes), ramped alike; when given,
+        they replace `lateral`.
         """
 
         P = left[2]
@@ -270,8 +292,16 @@ class SuspensionModel:
         for name, (v0, dv, _) in zip(SIDES, (left, right), strict=True):
             self._path[f"v0_{name}"].SetValue(float(v0))
             self._path[f"dv_{name}"].SetValue(float(dv))
-        for name, F in zip(SIDES, lateral, strict=True):
-            self.mbs.SetLoadParameter(self.loads[name], "loadVector", [0.0, float(F), 0.0])
+        if loads is None:
+            loads = {name: WheelLoads(contact=(0.0, float(F), 0.0))
+                     for name, F in zip(SIDES, lateral, strict=True)}
+        for name in SIDES:
+            w = loads.get(name, WheelLoads())
+            self.mbs.SetLoadParameter(self.loads[name], "loadVector", list(map(float, w.contact)))
+            self.mbs.SetLoadParameter(self.centre_loads[name], "loadVector",
+                                      list(map(float, w.centre)))
+            self.mbs.SetLoadParameter(self.torque_loads[name], "loadVector",
+                                      list(map(float, w.torque)))
         try:
             return self._solve_and_record(ramp, P, substeps, full_newton=False, test=test)
         except KCSolveError:
@@ -312,6 +342,7 @@ class SuspensionModel:
                     # centre, + up (checked: bump compresses the coil, F > 0)
                     vals = vals[:, 0]
                 store[name] = vals
+        self.last_rotation = out.rotation  # the rig metrics need the full rotations
         return out
 
 

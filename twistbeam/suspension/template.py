@@ -209,6 +209,10 @@ class SuspensionTemplate(BaseModel):
     right side may then be omitted and is generated.
     beam_origin: where the beam frame origin (virtual-apex line at mid-length) sits [m].
     beam_length: the beam length the template expects [m] (checked against the LumpedBeam).
+    com_height, wheelbase [m], rear_brake_share [-]: the vehicle's centre-of-mass height above
+    the ground, its wheelbase and the rear axle's share of the braking force; optional
+    (defaults: a compact car, 0.55 m, 2.60 m, 0.30), used only by the rig suite's anti-lift
+    and anti-squat (`twistbeam.suspension.rig`).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -218,6 +222,10 @@ class SuspensionTemplate(BaseModel):
     mirror: bool = True
     beam_origin: Vec3 = Field(description="[m]")
     beam_length: float = Field(gt=0, description="[m]")
+    com_height: float = Field(0.55, gt=0, description="centre-of-mass height above ground [m]")
+    wheelbase: float = Field(2.60, gt=0, description="[m]")
+    rear_brake_share: float = Field(0.30, gt=0, le=1, description="rear axle's share of the "
+                                    "braking force [-]")
     left: Side
     right: Side | None = None
 
@@ -233,8 +241,9 @@ class SuspensionTemplate(BaseModel):
         fl = LENGTH[units.length]
         if isinstance(d.get("beam_origin"), list):
             d["beam_origin"] = [float(x) * fl for x in d["beam_origin"]]
-        if isinstance(d.get("beam_length"), int | float):
-            d["beam_length"] = float(d["beam_length"]) * fl
+        for key in ("beam_length", "com_height", "wheelbase"):
+            if isinstance(d.get(key), int | float):
+                d[key] = float(d[key]) * fl
         for side in ("left", "right"):
             if isinstance(d.get(side), dict):
                 d[side] = _to_si(d[side], units)
@@ -280,7 +289,8 @@ class SuspensionTemplate(BaseModel):
         d["units"] = {"length": "mm", "translational_stiffness": "N/mm",
                       "rotational_stiffness": "N m/deg"}
         d["beam_origin"] = [x * fl for x in d["beam_origin"]]
-        d["beam_length"] *= fl
+        for key in ("beam_length", "com_height", "wheelbase"):
+            d[key] *= fl
         for side in ("left", "right"):
             s = d[side]
             for k in ("wheel_centre", "spindle_mount"):

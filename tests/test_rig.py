@@ -1,0 +1,224 @@
+"""The K&C rig suite (`twistbeam.suspension.rig`) against closed-form limits, mirror symmetry
+and its sign conventions (docs/suspension.md section 10)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from beam_theory import beam_theory_beam
+from rig_closed_form import closed_form_metrics
+from rig_linear import LinearAxle
+
+from twistbeam.suspension.template import baseline_template, template_from_dict
+
+mbs = pytest.mark.mbs
+STIFF = 1e4
+# +-10 mm on a 2.5 mm grid: the linear range, where the closed forms hold
+SMALL = dict(stroke_max=0.01, stroke_step=0.0025)
+# absolute tolerance by unit (a metric that is zero in a limit), else 1 % of the closed form
+ATOL = {"N/mm": 1e-3, "deg/mm": 2e-5, "mm/mm": 1e-4, "%": 0.05, "mm": 1.0, "N m/deg": 1.0,
+        "deg/deg": 2e-3, "deg/kN": 2e-4, "mm/kN": 1e-3, "deg/100 N m": 1e-4}
+RTOL = 0.01
+
+
+def _scaled_bushings(scale: float, rot_scale: float | None = None):
+    d = baseline_template().model_dump()
+    for side in ("left", "right"):
+        p = d[side]["pivot"]
+        p["translational"] = [x * scale for x in p["translational"]]
+        p["rotational"] = [x * (scale if rot_scale is None else rot_scale)
+                           for x in p["rotational"]]
+    return template_from_dict(d)
+
+
+def _suite(beam, template, **kw):
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.rig import run_suite
+
+    model = SuspensionModel(template, beam)
+    return run_suite(model, settings=KCSettings(**{**SMALL, **kw})), model
+
+
+def _check_limit(metrics: dict, closed: dict) -> None:
+    from twistbeam.suspension.rig import RIG_METRICS
+
+    bad = []
+    for name, ref in closed.items():
+        unit = RIG_METRICS[name][0]
+        tol = max(ATOL[unit], RTOL * abs(ref))
+        if abs(metrics[name] - ref) > tol:
+            bad.append(f"{name}: rig {metrics[name]:.6g}, closed form {ref:.6g} (tol {tol:.2g})")
+    assert not bad, "\n".join(bad)
+
+
+def test_closed_form_instant_centre_is_the_pivot_for_rigid_bushings() -> None:
+    """The closed form itself: a rigid axle on (nearly) rigid bushings turns about the line
+    through the bushing centres, so the side-view instant centre is the pivot and the wheel
+    centre recedes by -r_z / r_x per unit stroke."""
+    t = _scaled_bushings(1e6, 1.0)
+    cf = closed_form_metrics(LinearAxle(t, "weld", np.zeros(3)))
+    c = t.left.pivot.centre
+    assert cf["side_view_ic_x_mm"] == pytest.approx(c[0] * 1e3, abs=0.05)
+    assert cf["side_view_ic_z_mm"] == pytest.approx(c[2] * 1e3, abs=0.05)
+    assert cf["recession_mm_per_mm"] == pytest.approx(c[2] / c[0], rel=1e-3)
+    assert cf["roll_camber_deg_per_deg"] == pytest.approx(-1.0, abs=1e-9)
+
+
+@mbs
+def test_rigid_axle_limit_every_metric() -> None:
+    """Beam hinges x 1e4 (bushings 10x softer, so that the beam is rigid relative to them):
+    every rig metric equals the rigid-axle closed form (tests/rig_linear.py)."""
+    t = _scaled_bushings(0.1)
+    beam = beam_theory_beam(scale={"kx": STIFF, "kz": STIFF, "ky": STIFF})
+    res, model = _suite(beam, t)
+    assert model.retries == 0
+    ax = LinearAxle(t, "weld", np.asarray(t.beam_origin))
+    cf = closed_form_metrics(ax)
+    _check_limit(res.metrics.model_dump(), cf)
+    # non-trivial values in this limit
+    assert cf["roll_camber_deg_per_deg"] == pytest.approx(-1.0)
+    assert cf["single_other_camber_deg_per_mm"] > 0.03
+    assert abs(cf["lateral_steer_deg_per_kN"]) > 1.0
+
+
+@mbs
+def test_free_twist_trailing_arm_limit_every_metric() -> None:
+    """Beam rigid in bending, twist springs x 1e-3: the two arms are joined by a revolute
+    joint along the hinge line; every rig metric equals that closed form."""
+    t = baseline_template()
+    beam = beam_theory_beam(scale={"kx": STIFF, "kz": STIFF, "ky": 1e-3})
+    res, _ = _suite(beam, t)
+    axis = np.asarray(t.beam_origin) + np.asarray(beam.hinges[0].point)
+    cf = closed_form_metrics(LinearAxle(t, "revolute", axis))
+    _check_limit(res.metrics.model_dump(), cf)
+    assert abs(cf["roll_steer_deg_per_deg"]) > 0.02
+    assert abs(cf["single_toe_deg_per_mm"]) > 1e-3
+
+
+@pytest.fixture(scope="module")
+def baseline_suite():
+    return _suite(beam_theory_beam(), baseline_template())
+
+
+@mbs
+def test_mirror_symmetry(baseline_suite) -> None:
+    """Symmetric loads give equal wheels, antisymmetric loads opposite ones; single-wheel
+    travel of the right wheel mirrors that of the left."""
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.rig import _curves
+
+    res, model = baseline_suite
+    for test in ("braking", "traction"):
+        w = res.forces[test].wheels
+        for q in ("toe", "camber", "spindle_x", "force_z"):
+            a, b = getattr(w["left"], q), getattr(w["right"], q)
+            assert np.abs(a - b).max() <= 1e-5 * max(np.abs(a).max(), 1e-9), (test, q)
+        assert np.abs(w["left"].wc_y + w["right"].wc_y).max() < 1e-9
+    # the mirror image of +M_z on both wheels is -M_z on both: toe_L(+M) = toe_R(-M)
+    from twistbeam.suspension.model import WheelLoads
+
+    M = res.settings.aligning_torque
+    P = res.settings.force_points
+    neg = _curves(model, model.solve((0.0, 0.0, P), (0.0, 0.0, P), test="aligning -M",
+                                     loads={n: WheelLoads(torque=(0.0, 0.0, -M))
+                                            for n in ("left", "right")}))
+    w = res.forces["aligning"].wheels
+    for a, b in (("left", "right"), ("right", "left")):
+        for q in ("toe", "camber"):
+            x, y = getattr(w[a], q), getattr(neg[b], q)
+            assert np.abs(x - y).max() < 1e-5 * np.abs(x).max() + 1e-12, (a, q)
+    k = KCSettings(**SMALL)
+    s = k.grid
+    raw = model.solve((0.0, 0.0, len(s)), (s[0], k.stroke_step, len(s)), test="single right")
+    right = _curves(model, raw)
+    for q in ("toe", "camber", "force_z"):
+        for a, b in (("left", "right"), ("right", "left")):
+            x, y = getattr(res.single.wheels[a], q), getattr(right[b], q)
+            assert np.abs(x - y).max() <= 1e-5 * np.abs(x).max() + 1e-9, (q, a)
+
+
+@mbs
+def test_sign_conventions(baseline_suite) -> None:
+    """The baseline's physics fixes the signs: coil and bushings resist bump; a braking force
+    pushes the wheel centre rearward, a traction force forward, a lateral force along +y;
+    the pivots 470 mm ahead and 25 mm above the wheel centres give an instant centre ahead
+    and above (anti-lift and anti-squat > 0, recession > 0); rolling left side up (phi > 0)
+    puts the right wheel in bump; +M_z yields the axle in +z."""
+    from twistbeam.suspension.rig import body_roll
+
+    res, _ = baseline_suite
+    m = res.metrics
+    assert m.wheel_rate_N_per_mm > 19.0  # > the coil alone (25 N/mm x motion ratio^2)
+    assert m.braking_compliance_mm_per_kN > 0 and m.traction_compliance_mm_per_kN > 0
+    assert res.forces["braking"].wheels["left"].spindle_x[-1] < 0
+    assert res.forces["traction"].wheels["left"].spindle_x[-1] > 0
+    assert m.lateral_stiffness_N_per_mm > 0
+    assert res.forces["lateral_centre"].wheels["right"].wc_y[-1] > 0
+    assert m.anti_lift_pct > 0 and m.anti_squat_pct > 0 and m.recession_mm_per_mm > 0
+    assert m.side_view_ic_x_mm > 400 and m.side_view_ic_z_mm > 0
+    phi = body_roll(res.opposite)
+    assert phi[-1] < 0 and res.opposite.stroke[-1] > 0
+    assert m.aligning_steer_deg_per_100Nm > 0
+    assert -1.0 < m.roll_camber_deg_per_deg < 0  # between rigid axle (-1) and no roll camber
+    # the twist beam couples the sides: the held wheel cambers the other way
+    assert m.single_other_camber_deg_per_mm * m.single_camber_deg_per_mm < 0
+    # the suite's force tests are linear: the curves are straight through the origin
+    lat = res.forces["lateral_centre"]
+    y = lat.wheels["left"].wc_y
+    assert np.abs(y / lat.load - y[-1] / lat.load[-1]).max() < 1e-3 * abs(y[-1] / lat.load[-1])
+
+
+@mbs
+def test_opt_in_responses_equal_the_suite(baseline_suite) -> None:
+    from twistbeam.optimise.cases import known_responses
+    from twistbeam.suspension.kc import KCSettings, evaluate_responses
+
+    res, _ = baseline_suite
+    beam = beam_theory_beam()
+    plain = evaluate_responses(beam, settings=KCSettings(**SMALL))
+    assert plain.braking_steer_deg_per_kN is None
+    names = ["braking_steer_deg_per_kN", "roll_steer_deg_per_deg", "wheel_rate_N_per_mm",
+             "single_other_toe_deg_per_mm", "aligning_steer_deg_per_100Nm"]
+    r = evaluate_responses(beam, settings=KCSettings(**SMALL, rig_metrics=names))
+    for n in names:
+        assert getattr(r, n) == pytest.approx(getattr(res.metrics, n), rel=1e-6), n
+        assert n in known_responses()
+    assert r.roll_stiffness_Nm_per_deg == pytest.approx(plain.roll_stiffness_Nm_per_deg)
+    with pytest.raises(ValueError, match="rig_metrics"):
+        KCSettings(rig_metrics=["no_such_metric"])
+
+
+def test_case_with_a_rig_response_asks_for_it() -> None:
+    from twistbeam.optimise.cases import CaseStudy
+
+    c = CaseStudy.model_validate({"name": "x", "responses": [
+        {"name": "braking_steer_deg_per_kN", "target": 0.0},
+        {"name": "roll_stiffness_Nm_per_deg", "target": 400.0}]})
+    assert c.kc["rig_metrics"] == ["braking_steer_deg_per_kN"]
+
+
+@mbs
+def test_braking_steer_lumped_vs_beam_element_fe() -> None:
+    """The cheap check of braking compliance steer against a second solver: the full
+    suspension in OpenSees with a corotational beam-element axle (same beam theory as the
+    lumped beam; the shell full FE is the `twistbeam validate rig` report). Measured 2.9 %."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.rig import force_metrics, force_test
+
+    k = KCSettings()
+    lumped = force_metrics(force_test(SuspensionModel(baseline_template(), beam_theory_beam()),
+                                      "braking", k))
+    fe = FullSuspensionFE(DESIGN_SPACE.baseline(), settings=FullFESettings(beam="beam_elements"))
+    ref = force_metrics(fe.force_test("braking", k))
+    assert abs(ref["braking_steer_deg_per_kN"]) > 5e-3
+    assert lumped["braking_steer_deg_per_kN"] == pytest.approx(ref["braking_steer_deg_per_kN"],
+                                                               rel=0.05)
+    assert lumped["braking_compliance_mm_per_kN"] == pytest.approx(
+        ref["braking_compliance_mm_per_kN"], rel=0.02)
+    assert math.isfinite(lumped["braking_camber_deg_per_kN"])

@@ -1,0 +1,411 @@
+"""The K&C rig suite: every rig test of a twist-beam axle and its gradients (docs/suspension.md
+section 10).
+
+Axes ISO 8855 (x forward, y left, z up). Signs as `twistbeam.suspension.kc`: toe + = toe-in,
+camber + = top of the wheel outward (both relative to the design position and to the body,
+i.e. the rig's ground), stroke + = bump. Body roll phi + = about +x (left side up): the roll of
+a left-hand turn, in which the right wheel is in bump, phi = atan((z_R - z_L) / track). Axle
+steer = (toe_R - toe_L) / 2, + = the axle yaws about +z (counter-clockwise seen from above).
+
+Tests (the body is the rig's ground; wheel centres are driven vertically, free in x, y and
+all rotations; forces ramp linearly and every step is recorded):
+- parallel travel: both wheel centres +s;
+- opposite travel: left +s, right -s;
+- single-wheel travel: left +s, right held at design height;
+- lateral force at the contact patch, same and opposite direction (`kc.lateral_force`), and
+  a lateral force at the wheel centres, same direction;
+- braking: -F_x at both contact patches; traction: +F_x at both wheel centres;
+- aligning torque: +M_z on both wheels.
+
+Gradients are least-squares slopes over |s| <= `gradient_range` (default 10 mm) of the
+stroke grid; force-test coefficients are secants at the full load (the tests are linear to
+far better than the digits given; the curves show it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel
+
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.suspension.kc import (
+    KCSettings,
+    LateralResult,
+    StrokeResult,
+    WheelCurves,
+    _curves,
+    lateral_force,
+    opposite_stroke,
+    parallel_stroke,
+)
+from twistbeam.suspension.model import SIDES, SuspensionModel, WheelLoads
+from twistbeam.suspension.template import SuspensionTemplate
+
+ForceTest = Literal["lateral_centre", "braking", "traction", "aligning"]
+FORCE_TESTS: tuple[ForceTest, ...] = ("lateral_centre", "braking", "traction", "aligning")
+
+# metric name -> (unit, test it comes from, one-line definition). Names carry the unit.
+RIG_METRICS: dict[str, tuple[str, str, str]] = {
+    "wheel_rate_N_per_mm": ("N/mm", "parallel", "dF_z/ds per wheel, parallel travel"),
+    "bump_steer_deg_per_mm": ("deg/mm", "parallel", "d toe/ds (+ toe-in in bump), mean of "
+                              "both wheels"),
+    "bump_camber_deg_per_mm": ("deg/mm", "parallel", "d camber/ds (+ top out in bump)"),
+    "recession_mm_per_mm": ("mm/mm", "parallel", "-dx_wc/ds (+ wheel centre moves rearward "
+                            "in bump)"),
+    "anti_lift_pct": ("%", "parallel", "rear_brake_share tan(theta_cp) wheelbase / com_height, "
+                      "theta_cp from the contact patch to the side-view instant centre"),
+    "anti_squat_pct": ("%", "parallel", "tan(theta_wc) wheelbase / com_height, theta_wc from "
+                       "the wheel centre to the side-view instant centre (all drive on this "
+                       "axle)"),
+    "side_view_ic_x_mm": ("mm", "parallel", "side-view instant centre x (vehicle axes)"),
+    "side_view_ic_z_mm": ("mm", "parallel", "side-view instant centre z (vehicle axes)"),
+    "roll_stiffness_Nm_per_deg": ("N m/deg", "opposite", "secant at +stroke_max "
+                                  "(kc.StrokeResult.roll_stiffness)"),
+    "roll_steer_deg_per_deg": ("deg/deg", "opposite", "d(axle steer)/d(body roll) (+ = the axle "
+                               "steers into the turn: roll understeer)"),
+    "roll_camber_deg_per_deg": ("deg/deg", "opposite", "d(outer-wheel camber)/d(body roll), "
+                                "relative to the body (-1 = wheels stay upright to the ground)"),
+    "roll_centre_height_mm": ("mm", "opposite", "track/2 dy_cp/dz: lateral contact-patch "
+                              "motion in roll, height above the ground plane"),
+    "single_wheel_rate_N_per_mm": ("N/mm", "single", "dF_z/ds of the moving (left) wheel"),
+    "single_toe_deg_per_mm": ("deg/mm", "single", "d toe/ds of the moving wheel"),
+    "single_camber_deg_per_mm": ("deg/mm", "single", "d camber/ds of the moving wheel"),
+    "single_other_toe_deg_per_mm": ("deg/mm", "single", "d toe/ds of the held (right) wheel"),
+    "single_other_camber_deg_per_mm": ("deg/mm", "single", "d camber/ds of the held wheel"),
+    "single_other_force_N_per_mm": ("N/mm", "single", "dF_z/ds of the held wheel (coupling)"),
+    "lateral_steer_deg_per_kN": ("deg/kN", "lateral", "same direction at the contact patch: "
+                                 "axle steer per kN (+ towards the force: understeer)"),
+    "lateral_camber_deg_per_kN": ("deg/kN", "lateral", "same direction: (camber_R - "
+                                  "camber_L)/2 per kN (outer wheel)"),
+    "lateral_opposite_toe_deg_per_kN": ("deg/kN", "lateral", "inward forces: mean toe per kN"),
+    "lateral_opposite_camber_deg_per_kN": ("deg/kN", "lateral", "inward forces: mean camber "
+                                           "per kN"),
+    "lateral_stiffness_N_per_mm": ("N/mm", "lateral_centre", "same-direction force at the "
+                                   "wheel centres over the mean wheel-centre y motion"),
+    "braking_steer_deg_per_kN": ("deg/kN", "braking", "toe per kN of braking force per wheel "
+                                 "(+ toe-in), at the contact patch"),
+    "braking_camber_deg_per_kN": ("deg/kN", "braking", "camber per kN of braking force"),
+    "braking_compliance_mm_per_kN": ("mm/kN", "braking", "rearward wheel-centre motion per kN"),
+    "traction_steer_deg_per_kN": ("deg/kN", "traction", "toe per kN of forward force per wheel "
+                                  "at the wheel centre"),
+    "traction_camber_deg_per_kN": ("deg/kN", "traction", "camber per kN of traction force"),
+    "traction_compliance_mm_per_kN": ("mm/kN", "traction", "forward wheel-centre motion per kN"),
+    "aligning_steer_deg_per_100Nm": ("deg/100 N m", "aligning", "axle steer per 100 N m of +M_z "
+                                     "on each wheel (+ = yields with the torque)"),
+}
+
+
+def rig_metric_names() -> list[str]:
+    return list(RIG_METRICS)
+
+
+class RigMetrics(BaseModel):
+    """Every metric of the rig suite (units in the names; definitions in `RIG_METRICS`)."""
+
+    wheel_rate_N_per_mm: float
+    bump_steer_deg_per_mm: float
+    bump_camber_deg_per_mm: float
+    recession_mm_per_mm: float
+    anti_lift_pct: float
+    anti_squat_pct: float
+    side_view_ic_x_mm: float
+    side_view_ic_z_mm: float
+    roll_stiffness_Nm_per_deg: float
+    roll_steer_deg_per_deg: float
+    roll_camber_deg_per_deg: float
+    roll_centre_height_mm: float
+    single_wheel_rate_N_per_mm: float
+    single_toe_deg_per_mm: float
+    single_camber_deg_per_mm: float
+    single_other_toe_deg_per_mm: float
+    single_other_camber_deg_per_mm: float
+    single_other_force_N_per_mm: float
+    lateral_steer_deg_per_kN: float
+    lateral_camber_deg_per_kN: float
+    lateral_opposite_toe_deg_per_kN: float
+    lateral_opposite_camber_deg_per_kN: float
+    lateral_stiffness_N_per_mm: float
+    braking_steer_deg_per_kN: float
+    braking_camber_deg_per_kN: float
+    braking_compliance_mm_per_kN: float
+    traction_steer_deg_per_kN: float
+    traction_camber_deg_per_kN: float
+    traction_compliance_mm_per_kN: float
+    aligning_steer_deg_per_100Nm: float
+
+
+@dataclass
+class ForceResult:
+    """A force test: `load` (P,) is the applied force [N] (torque [N m] for 'aligning') per
+    wheel at each recorded step, along the test's direction; `wheels` per side."""
+
+    test: ForceTest
+    load: np.ndarray
+    wheels: dict[str, WheelCurves]
+
+    def table(self) -> dict[str, np.ndarray]:
+        unit = "Nm" if self.test == "aligning" else "N"
+        cols = {f"load_{unit}": self.load}
+        for name, w in self.wheels.items():
+            cols[f"{name}_toe_deg"] = np.degrees(w.toe)
+            cols[f"{name}_camber_deg"] = np.degrees(w.camber)
+            cols[f"{name}_wc_x_mm"] = w.spindle_x * 1e3
+            cols[f"{name}_wc_y_mm"] = w.wc_y * 1e3
+            cols[f"{name}_force_z_N"] = w.force_z
+        return cols
+
+
+def _force_loads(test: ForceTest, F: float) -> dict[str, WheelLoads]:
+    if test == "lateral_centre":
+        w = WheelLoads(centre=(0.0, F, 0.0))
+    elif test == "braking":
+        w = WheelLoads(contact=(-F, 0.0, 0.0))
+    elif test == "traction":
+        w = WheelLoads(centre=(F, 0.0, 0.0))
+    else:
+        w = WheelLoads(torque=(0.0, 0.0, F))
+    return {name: w for name in SIDES}
+
+
+def force_test(model: SuspensionModel, test: ForceTest,
+               settings: KCSettings | None = None) -> ForceResult:
+    """One force test at design height (see the module docstring), recorded at
+    `force_points` equal load steps up to the full load."""
+    k = settings or KCSettings()
+    F = k.aligning_torque if test == "aligning" else (
+        k.lateral_force if test == "lateral_centre" else k.longitudinal_force)
+    P = k.force_points
+    raw = model.solve((0.0, 0.0, P), (0.0, 0.0, P), loads=_force_loads(test, F), ramp=1,
+                      test=test)
+    return ForceResult(test=test, load=F * np.arange(1, P + 1) / P, wheels=_curves(model, raw))
+
+
+def single_wheel_travel(model: SuspensionModel, settings: KCSettings | None = None
+                        ) -> StrokeResult:
+    """Left wheel centre +s over the stroke grid; the right wheel centre held at design
+    height."""
+    k = settings or KCSettings()
+    s = k.grid
+    P = len(s)
+    raw = model.solve((s[0], k.stroke_step, P), (0.0, 0.0, P), ramp=k.ramp_steps,
+                      substeps=k.substeps, test="single")
+    return StrokeResult(test="single", stroke=s, wheels=_curves(model, raw),
+                        track=model.template.track)
+
+
+# -- metrics ------------------------------------------------------------------------------
+def slope(x: np.ndarray, y: np.ndarray, half_range: float) -> float:
+    """Least-squares slope of y(x) over the points with |x| <= half_range (>= 3 points)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    m = np.abs(x) <= half_range * (1 + 1e-9)
+    if m.sum() < 3:
+        m = np.argsort(np.abs(x))[:3]
+    return float(np.polyfit(x[m], y[m], 1)[0])
+
+
+def wheel_pitch(R: np.ndarray) -> np.ndarray:
+    """Rotation of the wheel about the y axis [rad], + = about +y (side view), (P,)."""
+    return np.arctan2(R[:, 0, 2], R[:, 2, 2])
+
+
+def parallel_metrics(res: StrokeResult, R: dict[str, np.ndarray], template: SuspensionTemplate,
+                     contact_drop: float, half: float) -> dict[str, float]:
+    s = res.stroke
+    w = res.wheels
+    mean = (lambda q: 0.5 * (slope(s, getattr(w["left"], q), half)
+                             + slope(s, getattr(w["right"], q), half)))
+    dxds = mean("spindle_x")
+    dbds = 0.5 * (slope(s, wheel_pitch(R["left"]), half)
+                  + slope(s, wheel_pitch(R["right"]), half))
+    # side-view instant centre relative to the wheel centre: v = omega y x r  => (see docs)
+    rx, rz = 1.0 / dbds, -dxds / dbds
+    wc = np.asarray(template.left.wheel_centre)
+    tan_cp = (rz + contact_drop) / rx
+    tan_wc = rz / rx
+    LH = template.wheelbase / template.com_height
+    return {
+        "wheel_rate_N_per_mm": mean("force_z") * 1e-3,
+        "bump_steer_deg_per_mm": math.degrees(mean("toe")) * 1e-3,
+        "bump_camber_deg_per_mm": math.degrees(mean("camber")) * 1e-3,
+        "recession_mm_per_mm": -dxds,
+        "anti_lift_pct": 100.0 * template.rear_brake_share * tan_cp * LH,
+        "anti_squat_pct": 100.0 * tan_wc * LH,
+        "side_view_ic_x_mm": (wc[0] + rx) * 1e3,
+        "side_view_ic_z_mm": (wc[2] + rz) * 1e3,
+    }
+
+
+def body_roll(res: StrokeResult) -> np.ndarray:
+    """Body roll [rad] of an opposite-travel point, + = left side up (left wheel in rebound)."""
+    return np.arctan((res.wheels["right"].wc_z - res.wheels["left"].wc_z) / res.track)
+
+
+def opposite_metrics(res: StrokeResult, R: dict[str, np.ndarray], contact_drop: float,
+                     half: float) -> dict[str, float]:
+    w = res.wheels
+    phi = body_roll(res)
+    m = np.abs(res.stroke) <= half * (1 + 1e-9)
+    hphi = float(np.abs(phi[m]).max())
+    steer = 0.5 * (w["right"].toe - w["left"].toe)
+    # phi > 0: the right wheel is the outer one; mirror: outer camber = (c_R(phi) - c_L(phi))/2
+    outer = 0.5 * (w["right"].camber - w["left"].camber)
+    cy = contact_patch_y_from(R, w, contact_drop)
+    dyds = 0.5 * (slope(res.stroke, cy["left"], half) + slope(res.stroke, cy["right"], half))
+    return {
+        "roll_stiffness_Nm_per_deg": res.roll_stiffness() * math.pi / 180.0,
+        "roll_steer_deg_per_deg": slope(phi, steer, hphi),
+        "roll_camber_deg_per_deg": slope(phi, outer, hphi),
+        "roll_centre_height_mm": res.track / 2 * dyds * 1e3,
+    }
+
+
+def contact_patch_y_from(R: dict[str, np.ndarray], wheels: dict[str, WheelCurves],
+                         contact_drop: float) -> dict[str, np.ndarray]:
+    """Lateral motion [m] of the point fixed to each wheel `contact_drop` below its centre."""
+    d = np.array([0.0, 0.0, -contact_drop])
+    return {name: wheels[name].wc_y + (np.einsum("pij,j->pi", R[name], d) - d)[:, 1]
+            for name in SIDES}
+
+
+def single_metrics(res: StrokeResult, half: float) -> dict[str, float]:
+    s, w = res.stroke, res.wheels
+    L, Rw = w["left"], w["right"]
+    return {
+        "single_wheel_rate_N_per_mm": slope(s, L.force_z, half) * 1e-3,
+        "single_toe_deg_per_mm": math.degrees(slope(s, L.toe, half)) * 1e-3,
+        "single_camber_deg_per_mm": math.degrees(slope(s, L.camber, half)) * 1e-3,
+        "single_other_toe_deg_per_mm": math.degrees(slope(s, Rw.toe, half)) * 1e-3,
+        "single_other_camber_deg_per_mm": math.degrees(slope(s, Rw.camber, half)) * 1e-3,
+        "single_other_force_N_per_mm": slope(s, Rw.force_z, half) * 1e-3,
+    }
+
+
+def force_metrics(r: ForceResult) -> dict[str, float]:
+    L, Rw = r.wheels["left"], r.wheels["right"]
+    F = float(r.load[-1])
+    kn = F / 1e3
+
+    def mean_end(q: str) -> float:
+        return 0.5 * (float(getattr(L, q)[-1]) + float(getattr(Rw, q)[-1]))
+
+    if r.test == "lateral_centre":
+        return {"lateral_stiffness_N_per_mm": F / mean_end("wc_y") * 1e-3}
+    if r.test == "aligning":
+        steer = 0.5 * (float(Rw.toe[-1]) - float(L.toe[-1]))
+        return {"aligning_steer_deg_per_100Nm": math.degrees(steer) / (F / 100.0)}
+    sign = -1.0 if r.test == "braking" else 1.0  # the force's direction along x
+    return {
+        f"{r.test}_steer_deg_per_kN": math.degrees(mean_end("toe")) / kn,
+        f"{r.test}_camber_deg_per_kN": math.degrees(mean_end("camber")) / kn,
+        f"{r.test}_compliance_mm_per_kN": sign * mean_end("spindle_x") * 1e3 / kn,
+    }
+
+
+# -- the suite ----------------------------------------------------------------------------
+@dataclass
+class RigResult:
+    """Every rig test of one suspension + beam, and their metrics (SI curves inside)."""
+
+    name: str
+    beam_mass_kg: float
+    settings: KCSettings
+    parallel: StrokeResult
+    opposite: StrokeResult
+    single: StrokeResult
+    lateral: LateralResult
+    forces: dict[str, ForceResult]
+    metrics: RigMetrics
+    rotations: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: metrics, settings and every curve (units in the column names)."""
+        def cols(tab: dict) -> dict:
+            return {k: [v if isinstance(v, str) else float(v) for v in vals]
+                    for k, vals in tab.items()}
+
+        return {
+            "name": self.name, "beam_mass_kg": self.beam_mass_kg,
+            "settings": self.settings.model_dump(),
+            "metrics": self.metrics.model_dump(),
+            "units": {k: v[0] for k, v in RIG_METRICS.items()},
+            "curves": {
+                "parallel_travel": cols(self.parallel.table()),
+                "opposite_travel": cols(self.opposite.table()),
+                "single_wheel_travel": cols(self.single.table()),
+                "lateral_force_contact_patch": cols(self.lateral.table()),
+                **{k: cols(v.table()) for k, v in self.forces.items()},
+            },
+        }
+
+
+def _model_for(model_or_beam: SuspensionModel | LumpedBeam,
+               template: SuspensionTemplate | None, settings: KCSettings) -> SuspensionModel:
+    if isinstance(model_or_beam, SuspensionModel):
+        return model_or_beam
+    from twistbeam.suspension.template import baseline_template
+
+    return SuspensionModel(template or baseline_template(), model_or_beam,
+                           contact_drop=settings.contact_drop)
+
+
+def run_suite(model_or_beam: SuspensionModel | LumpedBeam,
+              template: SuspensionTemplate | None = None,
+              settings: KCSettings | None = None, name: str | None = None) -> RigResult:
+    """Run every rig test on a SuspensionModel (or build one for a LumpedBeam in `template`,
+    the baseline if None) and compute every metric. Wall time ~50 ms for n = 24 (docs)."""
+    k = settings or KCSettings()
+    model = _model_for(model_or_beam, template, k)
+    half = k.gradient_range
+    rot: dict[str, dict[str, np.ndarray]] = {}
+    par = parallel_stroke(model, k)
+    rot["parallel"] = dict(model.last_rotation)
+    opp = opposite_stroke(model, k)
+    rot["opposite"] = dict(model.last_rotation)
+    if k.beam_share:
+        from twistbeam.suspension.kc import roll_stiffness_free_twist
+
+        opp.roll_stiffness_free_twist = roll_stiffness_free_twist(model, k)
+    sgl = single_wheel_travel(model, k)
+    lat = lateral_force(model, k)
+    forces = {t: force_test(model, t, k) for t in FORCE_TESTS}
+    m: dict[str, float] = {}
+    m.update(parallel_metrics(par, rot["parallel"], model.template, model.contact_drop, half))
+    m.update(opposite_metrics(opp, rot["opposite"], model.contact_drop, half))
+    m.update(single_metrics(sgl, half))
+    m.update(lat.metrics())
+    for f in forces.values():
+        m.update(force_metrics(f))
+    return RigResult(name=name or model.template.name, beam_mass_kg=model.beam.mass,
+                     settings=k, parallel=par, opposite=opp, single=sgl, lateral=lat,
+                     forces=dict(forces), metrics=RigMetrics(**m), rotations=rot)
+
+
+def rig_responses(model: SuspensionModel, names: list[str], settings: KCSettings,
+                  opposite: StrokeResult | None = None,
+                  opposite_rotation: dict[str, np.ndarray] | None = None) -> dict[str, float]:
+    """Only the rig metrics in `names`, running only the tests they need (the opposite stroke
+    may be passed in when already solved)."""
+    tests = {RIG_METRICS[n][1] for n in names}
+    half = settings.gradient_range
+    m: dict[str, float] = {}
+    if "parallel" in tests:
+        par = parallel_stroke(model, settings)
+        m.update(parallel_metrics(par, dict(model.last_rotation), model.template,
+                                  model.contact_drop, half))
+    if "opposite" in tests:
+        if opposite is None or opposite_rotation is None:
+            opposite = opposite_stroke(model, settings)
+            opposite_rotation = dict(model.last_rotation)
+        m.update(opposite_metrics(opposite, opposite_rotation, model.contact_drop, half))
+    if "single" in tests:
+        m.update(single_metrics(single_wheel_travel(model, settings), half))
+    if "lateral" in tests:
+        m.update(lateral_force(model, settings).metrics())
+    for t in FORCE_TESTS:
+        if t in tests:
+            m.update(force_metrics(force_test(model, t, settings)))
+    return {n: m[n] for n in names}
