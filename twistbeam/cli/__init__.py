@@ -12,6 +12,7 @@ COMMAND_MODULES = [
     "twistbeam.cli.export_cmd",
     "twistbeam.cli.lumped_cmd",
     "twistbeam.cli.kc_cmd",
+    "twistbeam.cli.rig_cmd",
     "twistbeam.cli.app_cmd",
     "twistbeam.cli.surrogate_cmd",
     # `twistbeam run` (the main job) is in optimise_cmd; run_cmd's placeholder is retired

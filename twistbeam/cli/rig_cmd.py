@@ -1,0 +1,142 @@
+"""`twistbeam rig`: the whole K&C rig suite of a beam in a suspension, with a rig report;
+`twistbeam validate rig`: the rig force tests of the lumped model against the full FE."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+
+
+def _beam(path: Path | None):
+    """The LumpedBeam of a file, or the baseline design's beam-theory beam."""
+    if path is None:
+        from twistbeam.design import DESIGN_SPACE
+        from twistbeam.lumped.theory import theory_lumped_beam
+
+        return theory_lumped_beam(DESIGN_SPACE.baseline()), "baseline (beam theory)"
+    from pydantic import ValidationError
+
+    from twistbeam.io import format_validation_error
+    from twistbeam.lumped.beam import LumpedBeam
+
+    try:
+        return LumpedBeam.load(path), path.stem
+    except FileNotFoundError:
+        raise UserError(f"beam file {path}: not found") from None
+    except ValidationError as e:
+        raise UserError(format_validation_error(f"beam file {path}: not a valid LumpedBeam",
+                                                e)) from None
+    except (OSError, ValueError) as e:
+        raise UserError(f"beam file {path}: not a valid LumpedBeam file: {e}") from None
+
+
+def _template(path: Path | None):
+    from twistbeam.suspension.template import TemplateError, baseline_template, load_template
+
+    try:
+        return load_template(path) if path else baseline_template()
+    except TemplateError as e:
+        raise UserError(str(e)) from None
+
+
+@app.command()
+@user_errors
+def rig(
+    beam: Path | None = typer.Option(None, "--beam", help="LumpedBeam JSON (default: the "
+                                     "baseline design's beam-theory beam)"),
+    suspension: Path | None = typer.Option(None, "--suspension",
+                                           help="suspension/vehicle JSON (default baseline)"),
+    compare_beam: Path | None = typer.Option(None, "--compare-beam",
+                                             help="overlay: a second LumpedBeam JSON"),
+    compare_suspension: Path | None = typer.Option(
+        None, "--compare-suspension", help="overlay: a second suspension/vehicle JSON"),
+    out: Path = typer.Option(Path("results/rig"), "-o", "--out", help="report folder"),
+    stroke_mm: float = typer.Option(40.0, "--stroke", help="max wheel travel [mm]"),
+    step_mm: float = typer.Option(2.0, "--step", help="travel grid step [mm]"),
+    gradient_mm: float = typer.Option(10.0, "--gradient-range",
+                                      help="half-range of the gradient fits [mm]"),
+) -> None:
+    """Run every K&C rig test (parallel, opposite and single-wheel travel; lateral, braking,
+    traction, aligning torque) and write the rig report: markdown, HTML, PNG, CSV, JSON."""
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.rig import run_suite
+    from twistbeam.suspension.rig_report import write_rig_report
+
+    try:
+        settings = KCSettings(stroke_max=stroke_mm * 1e-3, stroke_step=step_mm * 1e-3,
+                              gradient_range=gradient_mm * 1e-3)
+    except ValueError as e:
+        raise UserError(f"--stroke/--step/--gradient-range: {e}") from None
+    # every input is read and checked before the first solve
+    lb, label = _beam(beam)
+    tpl = _template(suspension)
+    runs = [(lb, tpl, label)]
+    if compare_beam is not None or compare_suspension is not None:
+        lb2, lab2 = _beam(compare_beam) if compare_beam else (lb, label)
+        tpl2 = _template(compare_suspension) if compare_suspension else tpl
+        if compare_suspension is not None and compare_beam is None:
+            lab2 = f"{label} in {tpl2.name}"
+        if lab2 == label:
+            lab2 = f"{label} (compare)"
+        runs.append((lb2, tpl2, lab2))
+    results = []
+    for b, t, lab in runs:
+        try:
+            model = SuspensionModel(t, b, contact_drop=settings.contact_drop)
+        except ValueError as e:
+            raise UserError(str(e)) from None
+        console.print(f"[cyan]running[/] rig suite: {lab}")
+        results.append((run_suite(model, settings=settings), lab))
+    paths = write_rig_report(results[0][0], out,
+                             results[1][0] if len(results) > 1 else None,
+                             labels=(results[0][1], results[1][1] if len(results) > 1 else ""))
+    from twistbeam.suspension.rig_report import metric_rows
+
+    table = Table(title=f"K&C rig ({tpl.name})", header_style="bold")
+    for h in ("metric", "unit", *(lab for _, lab in results)):
+        table.add_column(h, justify="left" if h in ("metric", "unit") else "right",
+                         no_wrap=h == "metric")
+    for row in metric_rows(results):
+        table.add_row(row[0], row[1], *row[3:3 + len(results)])
+    console.print(table)
+    console.print(f"report: {paths[0]} (+ {len(paths) - 1} files)")
+
+
+@validate_app.command("rig")
+@user_errors
+def validate_rig(
+    design: Path | None = typer.Option(None, "--design", help="design JSON (default baseline)"),
+    normalised: str | None = typer.Option(None, "--normalised", help="a,b,c,d in [-1, 1]"),
+    coarse: bool = typer.Option(False, "--coarse", help="coarse shell mesh (fast)"),
+    out: Path = typer.Option(Path("results/validate_rig"), "-o", "--out",
+                             help="report folder"),
+) -> None:
+    """Braking, traction, lateral (wheel centre) and aligning-torque tests of the lumped model
+    (FE-identified beam) against the full-suspension shell FE; writes rig_check.md/.json."""
+    from twistbeam.io import atomic_write_json, atomic_write_text
+    from twistbeam.lumped.identify import IdentifySettings
+    from twistbeam.mesh import MeshSettings
+    from twistbeam.reference.rig_check import rig_force_check
+    from twistbeam.reference.study import COARSE_MESH
+
+    d = resolve_design(design, normalised)
+    mesh = COARSE_MESH if coarse else MeshSettings()
+    ids = IdentifySettings()
+    if coarse:
+        from twistbeam.fe import FESettings, MeshSpec
+
+        ids = IdentifySettings(n=mesh.n_links,
+                               fe=FESettings(mesh=MeshSpec(**mesh.__dict__)).model_dump())
+    res = rig_force_check(d, mesh=mesh, identify_settings=ids,
+                          tests=("braking", "traction", "lateral_centre", "aligning"),
+                          progress=lambda m: console.print(f"[cyan]running[/] {m}"))
+    text = "# Rig force tests: lumped model vs full FE\n\n" + res.markdown()
+    atomic_write_text(out / "rig_check.md", text)
+    atomic_write_json(out / "rig_check.json", {"rows": res.rows, "times": res.times,
+                                               "beam": res.beam, "mesh": res.mesh})
+    console.print(text)
