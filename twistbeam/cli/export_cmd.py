@@ -22,7 +22,9 @@ def export_adm(
         help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
         "[mm]; default: the DESIGN.md baseline vehicle"),
 ) -> None:
-    """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
+    """Write the LumpedBeam as ADAMS .adm: a part per link; per hinge a bushing (bending
+    springs), a twist spline + SFORCE, and a spherical joint (ball-joint hinges) or the
+    identified shear/axial springs as the bushing's K (hinges with translational springs)."""
     from pydantic import ValidationError
 
     from twistbeam.export.adams import write_adm
@@ -45,3 +47,36 @@ def export_adm(
         raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
     path = write_adm(lb, out, origin=tuple(origin))
     console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}")
+
+
+@export_app.command("suspension")
+@user_errors
+def export_suspension(
+    beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
+    suspension: Path | None = typer.Option(None, "--suspension",
+                                           help="suspension/vehicle JSON (default baseline)"),
+    out: Path = typer.Option(Path("results/twistbeam_suspension.adm"), "-o", "--out",
+                             help=".adm file (the .acf is written beside it)"),
+) -> None:
+    """Write the whole suspension with the beam as ADAMS .adm (arms, welds, pivot bushings,
+    coil springs, the rig's motions and forces, requests) and an .acf running the rig suite."""
+    from pydantic import ValidationError
+
+    from twistbeam.export.adams_suspension import write_suspension_adm
+    from twistbeam.io import format_validation_error
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.suspension.template import TemplateError, baseline_template, load_template
+
+    try:
+        lb = LumpedBeam.load(beam)
+    except ValidationError as e:
+        raise UserError(format_validation_error(f"{beam}: not a valid LumpedBeam file",
+                                                e)) from None
+    except (OSError, ValueError) as e:
+        raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
+    try:
+        tpl = load_template(suspension) if suspension else baseline_template()
+        adm, acf = write_suspension_adm(lb, tpl, out)
+    except (TemplateError, ValueError) as e:
+        raise UserError(str(e)) from None
+    console.print(f"{lb.n} beam parts + 2 arms, {tpl.name}: {adm}, {acf}")

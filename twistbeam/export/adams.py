@@ -6,11 +6,14 @@ What is written (ADAMS units: mm, kg, N, s; angles in radians inside functions):
 - at every hinge a pair of coincident MARKERs (I on link i, J on link i+1) whose z axis is the
   beam axis (global +y): REULER = 0D, -90D, 0D (body 3-1-3) maps marker x -> global x,
   marker y -> global -z, marker z -> global y;
-- a JOINT/SPHERICAL (the ball joint) and a BUSHING with zero translational stiffness -- or,
-  for a hinge with translational springs (`Hinge.translational`: shear x, axial y, shear z),
-  no joint and those as the BUSHING's K (marker x, y, z = beam x, -z, y) -- and rotational
-  stiffness KT = kx (about marker x = beam x, vertical bending), kz (about marker y =
-  beam -z, fore-aft bending), 0 (twist);
+- a BUSHING with rotational stiffness KT = kx (about marker x = beam x, vertical bending),
+  kz (about marker y = beam -z, fore-aft bending), 0 (twist), and either
+  * a ball-joint hinge (`Hinge.translational` is None, beam-theory beams): a JOINT/SPHERICAL
+    and the bushing's translational K = C = 0, or
+  * a hinge with translational springs (FE-identified beams: shear x, axial y, shear z): no
+    joint, those springs as the bushing's K (marker x, y, z = beam x, -z, y) with the same
+    light damping C = 1e-4 s K as the rotations;
+  the dataset's header comment says how many hinges are of each kind;
 - the nonlinear twist spring as SFORCE/ROTATION with FUNCTION = -AKISPL(AZ(I,J), 0, spline),
   a SPLINE of moment [N mm] vs angle [rad], odd-symmetric, sampled from the TwistSpring;
 - end MARKERs at the two beam ends (y = -L/2 on the first link, +L/2 on the last) for
@@ -90,35 +93,17 @@ def twist_spline(beam: LumpedBeam, i: int, max_angle: float, points: int) -> tup
     return np.concatenate([-th[:0:-1], th]), np.concatenate([-m[:0:-1], m])
 
 
-def to_adm(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
-           *, max_angle: float = np.radians(5.0), spline_points: int = 21,
-           title: str = "twistbeam lumped-compliance torsion beam",
-           ids: AdamsIds = AdamsIds()) -> str:
-    """The .adm dataset text of a LumpedBeam (see module docstring).
-
-    max_angle: largest hinge twist angle sampled into the splines [rad] (a hinge of a 24-link
-    beam sees < 1 deg at 20 deg end-to-end twist; AKISPL extrapolates beyond it).
-    """
+def beam_statements(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                    *, max_angle: float = np.radians(5.0), spline_points: int = 21,
+                    ids: AdamsIds = AdamsIds()) -> list[str]:
+    """The beam's PART, MARKER, JOINT, BUSHING, SPLINE and SFORCE statements (module doc)."""
     o = np.asarray(origin, dtype=float)
 
     def qp(p: list[float]) -> str:
         x = (np.asarray(p) + o) * M_TO_MM
         return f"QP = {_fmt(x[0])}, {_fmt(x[1])}, {_fmt(x[2])}"
 
-    out: list[str] = [
-        f"ADAMS/View model name: {title}",
-        "!",
-        f"! Written by twistbeam {__version__}: {beam.n} links, {beam.n - 1} hinges,",
-        f"! total mass {beam.mass:.4f} kg, hinge placement {beam.hinge_placement}.",
-        f"! Ids: link i (0 = lowest y) is PART/{ids.part(0)}+i; its markers 1000*(i+1)+k",
-        "! (k = 1 CM, 2 hinge I, 3 hinge J, 9 beam end); hinge i: JOINT, BUSHING, SFORCE,",
-        "! SPLINE all with id 1+i. Marker z at hinges = beam axis (global +y).",
-        "!",
-        "UNITS/FORCE = NEWTON, MASS = KILOGRAM, LENGTH = MILLIMETER, TIME = SECOND",
-        "!",
-        "PART/1, GROUND",
-        "!",
-    ]
+    out: list[str] = []
     kg_mm2 = M_TO_MM**2
     for i, link in enumerate(beam.links):
         Ixx, Iyy, Izz, Ixy, Iyz, Ixz = (v * kg_mm2 for v in link.inertia)
@@ -145,14 +130,17 @@ def to_adm(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0
                                           f"REULER = {HINGE_REULER}"])
         kx, kz = hinge.kx * M_TO_MM, hinge.kz * M_TO_MM  # N m/rad -> N mm/rad
         if hinge.translational is None:
+            # the ball joint; the BUSHING then carries only the bending springs
             out.append(f"JOINT/{hid}, SPHERICAL, I = {mi}, J = {mj}")
-            k_tr = "K = 0, 0, 0"
+            k_tr, c_tr = "K = 0, 0, 0", "C = 0, 0, 0"
         else:
-            # shear x, axial y, shear z [N/m] -> marker x, y (= beam -z), z (= beam y) [N/mm]
+            # no joint: the identified shear/axial springs [N/m] -> marker x, y (= beam -z),
+            # z (= beam y) [N/mm], with the same light damping as the rotations
             sx, sy, sz = (v / M_TO_MM for v in hinge.translational)
             k_tr = f"K = {_fmt(sx)}, {_fmt(sz)}, {_fmt(sy)}"
+            c_tr = f"C = {_fmt(1e-4 * sx)}, {_fmt(1e-4 * sz)}, {_fmt(1e-4 * sy)}"
         out += _statement(f"BUSHING/{hid}", [
-            f"I = {mi}", f"J = {mj}", k_tr, "C = 0, 0, 0",
+            f"I = {mi}", f"J = {mj}", k_tr, c_tr,
             f"KT = {_fmt(kx)}, {_fmt(kz)}, 0",
             # light stiffness-proportional damping (1e-4 s) so that dynamic runs settle;
             # static and K&C runs are unaffected
@@ -164,6 +152,48 @@ def to_adm(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0
         out += _statement(f"SFORCE/{hid}", [
             "ROTATION", f"I = {mi}", f"J = {mj}",
             f"FUNCTION = -AKISPL(AZ({mi},{mj}), 0, {hid})"])
+    return out
+
+
+def beam_header(beam: LumpedBeam, ids: AdamsIds = AdamsIds()) -> list[str]:
+    """Comment lines naming the beam's ids and which hinges are ball joints."""
+    n_ball = sum(h.translational is None for h in beam.hinges)
+    return [
+        f"! Beam: {beam.n} links, {beam.n - 1} hinges, total mass {beam.mass:.4f} kg,",
+        f"! hinge placement {beam.hinge_placement}. Link i (0 = lowest y) is "
+        f"PART/{ids.part(0)}+i;",
+        "! its markers 1000*(i+1)+k (k = 1 CM, 2 hinge I, 3 hinge J, 9 beam end).",
+        "! Hinge i: BUSHING/1+i",
+        "! (KT = bending kx, kz), SPLINE/1+i and SFORCE/1+i (twist); "
+        f"{n_ball} of {beam.n - 1} hinges",
+        "! are ball joints (JOINT/1+i, SPHERICAL, bushing K = 0); the others: no joint",
+        "! and carry the identified shear/axial springs as the bushing's K.",
+        "! Marker z at hinges = beam axis (global +y).",
+    ]
+
+
+def to_adm(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
+           *, max_angle: float = np.radians(5.0), spline_points: int = 21,
+           title: str = "twistbeam lumped-compliance torsion beam",
+           ids: AdamsIds = AdamsIds()) -> str:
+    """The .adm dataset text of a LumpedBeam (see module docstring).
+
+    max_angle: largest hinge twist angle sampled into the splines [rad] (a hinge of a 24-link
+    beam sees < 1 deg at 20 deg end-to-end twist; AKISPL extrapolates beyond it).
+    """
+    out: list[str] = [
+        f"ADAMS/View model name: {title}",
+        "!",
+        f"! Written by twistbeam {__version__}.",
+        *beam_header(beam, ids),
+        "!",
+        "UNITS/FORCE = NEWTON, MASS = KILOGRAM, LENGTH = MILLIMETER, TIME = SECOND",
+        "!",
+        "PART/1, GROUND",
+        "!",
+    ]
+    out += beam_statements(beam, origin, max_angle=max_angle, spline_points=spline_points,
+                           ids=ids)
     out += ["!", "END", ""]
     return "\n".join(out)
 
