@@ -50,7 +50,8 @@ def closed_form_metrics(ax: LinearAxle, F: float = 1000.0, T: float = 100.0) -> 
     m["lateral_opposite_camber_deg_per_kN"] = D(0.5 * (lo["right"]["camber"]
                                                      + lo["left"]["camber"])) / kn
     lc = ax.solve(centre=[(0, F, 0), (0, F, 0)])
-    m["lateral_stiffness_N_per_mm"] = F / (0.5 * (lc["left"]["wc"][1] + lc["right"]["wc"][1])) * 1e-3
+    y = 0.5 * (lc["left"]["wc"][1] + lc["right"]["wc"][1])
+    m["lateral_stiffness_N_per_mm"] = F / y * 1e-3
     for test, kw, sign in (("braking", {"contact": [(-F, 0, 0)] * 2}, -1.0),
                            ("traction", {"centre": [(F, 0, 0)] * 2}, 1.0)):
         r = ax.solve(**kw)

@@ -102,7 +102,7 @@ def test_parts_masses_and_welds(model) -> None:
         assert _vec(cm, "QP") == pytest.approx(np.array(side.wheel_centre) * 1e3)
     # each arm welded (FIXED) to a beam end link at that link's mass centre
     ends = {}
-    for jid, j in d["JOINT"].items():
+    for j in d["JOINT"].values():
         if "FIXED" not in j:
             continue
         mi, mj = mk[int(j["I"][0])], mk[int(j["J"][0])]
@@ -166,7 +166,7 @@ def test_rig_motions_forces_and_requests(model) -> None:
         assert a == pytest.approx(side.spin_axis)
     assert set(d["REQUEST"]) == {701, 702, 703}
     refs = re.findall(r"\((\d+),(\d+)\)", str(d["REQUEST"]) + str(d["VARIABLE"]))
-    for a, b in refs:
+    for a, _b in refs:
         assert int(a) in mk or int(a) in d["MOTION"], a
     assert "1450" in d["REQUEST"][703]["F3"][0]  # the track [mm]
 

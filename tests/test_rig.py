@@ -197,7 +197,8 @@ def test_case_with_a_rig_response_asks_for_it() -> None:
     c = CaseStudy.model_validate({"name": "x", "responses": [
         {"name": "braking_steer_deg_per_kN", "target": 0.0},
         {"name": "roll_stiffness_Nm_per_deg", "target": 400.0}]})
-    assert c.kc["rig_metrics"] == ["braking_steer_deg_per_kN"]
+    assert c.kc.rig_metrics == ["braking_steer_deg_per_kN"]
+    assert c.kc_overrides == {"rig_metrics": ["braking_steer_deg_per_kN"]}
 
 
 @mbs

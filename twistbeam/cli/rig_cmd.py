@@ -113,6 +113,8 @@ def validate_rig(
     design: Path | None = typer.Option(None, "--design", help="design JSON (default baseline)"),
     normalised: str | None = typer.Option(None, "--normalised", help="a,b,c,d in [-1, 1]"),
     coarse: bool = typer.Option(False, "--coarse", help="coarse shell mesh (fast)"),
+    hinge_placement: str = typer.Option("shear_centre", "--hinge-placement",
+                                        help="shear_centre | centroid (lumped beam's hinges)"),
     out: Path = typer.Option(Path("results/validate_rig"), "-o", "--out",
                              help="report folder"),
 ) -> None:
@@ -124,13 +126,16 @@ def validate_rig(
     from twistbeam.reference.rig_check import rig_force_check
     from twistbeam.reference.study import COARSE_MESH
 
+    if hinge_placement not in ("shear_centre", "centroid"):
+        raise UserError(f"--hinge-placement = {hinge_placement!r}: rule 'shear_centre or "
+                        "centroid'")
     d = resolve_design(design, normalised)
     mesh = COARSE_MESH if coarse else MeshSettings()
-    ids = IdentifySettings()
+    ids = IdentifySettings(hinge_placement=hinge_placement)  # type: ignore[arg-type]
     if coarse:
         from twistbeam.fe import FESettings, MeshSpec
 
-        ids = IdentifySettings(n=mesh.n_links,
+        ids = IdentifySettings(n=mesh.n_links, hinge_placement=hinge_placement,  # type: ignore[arg-type]
                                fe=FESettings(mesh=MeshSpec(**mesh.__dict__)).model_dump())
     res = rig_force_check(d, mesh=mesh, identify_settings=ids,
                           tests=("braking", "traction", "lateral_centre", "aligning"),

@@ -149,7 +149,8 @@ def _side_statements(side: Side, j: int, beam: LumpedBeam, origin: np.ndarray,
 def _variables(t: SuspensionTemplate, ids: SuspensionIds) -> list[str]:
     out = []
     A = ids.arm_marker
-    for j, side in ((1, t.left), (2, t.right)):
+    for j, name in ((1, "left"), (2, "right")):
+        side = t.sides[name]
         s, w = A(j, 3), A(j, 2)
         sign = "" if j == 1 else "-"
         a0 = np.asarray(side.spin_axis)
@@ -211,7 +212,8 @@ def to_suspension_adm(beam: LumpedBeam, template: SuspensionTemplate, *,
            "PART/1, GROUND", "!"]
     out += beam_statements(beam, tuple(origin), ids=bids)  # type: ignore[arg-type]
     out.append("!")
-    for j, side in ((1, template.left), (2, template.right)):
+    for j, name in ((1, "left"), (2, "right")):
+        side = template.sides[name]
         out += _side_statements(side, j, beam, origin, contact_drop, ids, bids)
         out.append("!")
     out += _variables(template, ids)
@@ -240,9 +242,8 @@ def to_acf(adm_name: str, settings: KCSettings | None = None) -> str:
         return [f"SIMULATE/STATIC, END = {t}, STEPS = {steps}"]
 
     ramp = f"{_fmt(2 * s)}*(TIME - {{t}}) - {_fmt(s)}"
-    for test, (left, right) in (("parallel travel", ("+", "+")),
-                                ("opposite travel", ("+", "-")),
-                                ("single-wheel travel (right held)", ("+", "0"))):
+    for test, right in (("parallel travel", "+"), ("opposite travel", "-"),
+                        ("single-wheel travel (right held)", "0")):
         r = ramp.format(t=t)
         lines += [f"! {test}: left wheel centre -{s:g} .. +{s:g} mm",
                   *motion(r, r if right == "+" else ("0" if right == "0" else f"-({r})")),

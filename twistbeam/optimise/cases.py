@@ -33,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from twistbeam.errors import InputError
 from twistbeam.suspension.kc import KCSettings, Responses
+from twistbeam.suspension.rig_metrics import RIG_METRICS
 
 # The response names of the K&C stage (`twistbeam.suspension.kc.Responses`) the shipped cases
 # use, with their unit. Every other float field of `Responses` is accepted too.
@@ -85,8 +86,6 @@ def known_responses() -> dict[str, str]:
         if info.annotation is float and fname not in names:
             names[fname] = _unit_from_name(fname)
     # the rig suite's metrics: opt-in responses (computed only when a case names them)
-    from twistbeam.suspension.rig import RIG_METRICS
-
     for fname, (unit, _test, _doc) in RIG_METRICS.items():
         names.setdefault(fname, unit)
     return names
@@ -175,16 +174,12 @@ class CaseStudy(BaseModel):
     @model_validator(mode="after")
     def _ask_for_rig_metrics(self) -> CaseStudy:
         # rig-suite responses are opt-in in the K&C evaluation: ask for the ones named here
-        try:
-            from twistbeam.suspension.rig import RIG_METRICS
-            from twistbeam.suspension.kc import Responses
-        except ImportError:
-            return self
         default = {n for n, i in Responses.model_fields.items() if i.annotation is float}
         rig = [t.name for t in self.responses if t.name in RIG_METRICS and t.name not in default]
-        if rig:
-            self.kc = {**self.kc, "rig_metrics": sorted(set(rig) | set(
-                self.kc.get("rig_metrics", [])))}  # type: ignore[call-overload]
+        missing = sorted(set(rig) - set(self.kc.rig_metrics))
+        if missing:
+            self.kc = self.kc.model_copy(
+                update={"rig_metrics": sorted(set(rig) | set(self.kc.rig_metrics))})
         return self
 
     @property

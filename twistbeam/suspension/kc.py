@@ -37,6 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
+from twistbeam.suspension.rig_metrics import RIG_METRICS
 from twistbeam.suspension.template import SuspensionTemplate
 
 
@@ -73,8 +74,6 @@ class KCSettings(BaseModel):
     @field_validator("rig_metrics")
     @classmethod
     def _known_rig(cls, v: list[str]) -> list[str]:
-        from twistbeam.suspension.rig import RIG_METRICS
-
         bad = [n for n in v if n not in RIG_METRICS]
         if bad:
             raise ValueError(f"rig_metrics {bad}: rule 'names of the rig suite's metrics "

@@ -222,7 +222,7 @@ def write_rig_report(result: RigResult, out_dir: str | Path, compare: RigResult 
     csv_cols: dict[str, list] = {h: [r[i] for r in rows] for i, h in enumerate(head)}
     atomic_write_text(out / "rig_metrics.csv", _csv(csv_cols))
     paths += [out / "rig_metrics.csv"]
-    for k, (r, lab) in enumerate(results):
+    for k, (r, _lab) in enumerate(results):
         d = r.to_dict()
         for test, cols in d["curves"].items():
             p = out / f"curves_{'compare' if k else 'design'}_{test}.csv"
