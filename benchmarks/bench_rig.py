@@ -50,7 +50,8 @@ def run(repeat: int = 15) -> dict:
         **{f"{t}_5steps": (lambda t=t: rig.force_test(model, t, settings))
            for t in rig.FORCE_TESTS},
     }
-    times: dict[str, list[float]] = {"suite": [], "default_evaluation": [], **{k: [] for k in parts}}
+    times: dict[str, list[float]] = {"suite": [], "default_evaluation": [],
+                                     **{k: [] for k in parts}}
     for _ in range(repeat):
         for name, fn, per in (("suite", suite, 2), ("default_evaluation", default, 2)):
             t0 = time.perf_counter()

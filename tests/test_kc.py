@@ -241,9 +241,15 @@ def test_roll_stiffness_free_twist_equals_hand_calculation(kc):
 @mbs
 def test_evaluate_responses_fields(kc):
     r = kc.evaluate_responses(beam_theory_beam(), settings=kc.KCSettings(beam_share=True))
+    from twistbeam.suspension.rig_metrics import RIG_METRICS
+
     d = r.model_dump()
     for k, v in d.items():
-        if k != "metric":
+        if k == "metric":
+            continue
+        if k in RIG_METRICS and kc.Responses.model_fields[k].default is None:
+            assert v is None, k  # rig-suite responses are opt-in (tests/test_rig.py)
+        else:
             assert v is not None and math.isfinite(v), k
     assert r.bump_camber_deg < 0 < r.rebound_camber_deg
     assert r.roll_stiffness_beam_share_Nm_per_deg > 0

@@ -223,3 +223,46 @@ def test_braking_steer_lumped_vs_beam_element_fe() -> None:
     assert lumped["braking_compliance_mm_per_kN"] == pytest.approx(
         ref["braking_compliance_mm_per_kN"], rel=0.02)
     assert math.isfinite(lumped["braking_camber_deg_per_kN"])
+
+
+@mbs
+def test_rig_command_writes_the_report(tmp_path) -> None:
+    """`twistbeam rig` with an overlay: every file of the report, the gradient table with
+    both columns and the difference, JSON curves that reproduce the table."""
+    import importlib
+    import json
+
+    from typer.testing import CliRunner
+
+    from twistbeam.cli import COMMAND_MODULES
+    from twistbeam.cli.app import app
+    from twistbeam.suspension.rig import RIG_METRICS
+
+    for m in COMMAND_MODULES:
+        importlib.import_module(m)
+    d = baseline_template().model_dump()
+    d["name"] = "stiff bushings"
+    for side in ("left", "right"):
+        d[side]["pivot"]["translational"] = [2 * x for x in d[side]["pivot"]["translational"]]
+    template_from_dict(d).save(tmp_path / "stiff.json")
+    out = tmp_path / "rig"
+    r = CliRunner().invoke(app, ["rig", "--stroke", "10", "--step", "5", "--compare-suspension",
+                                 str(tmp_path / "stiff.json"), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    for f in ("rig_report.md", "rig_report.html", "rig_report.png", "rig_metrics.csv",
+              "rig.json", "rig_parallel_travel.png", "rig_force_tests.png",
+              "curves_design_braking.csv", "curves_compare_single_wheel_travel.csv"):
+        assert (out / f).stat().st_size > 0, f
+    rows = (out / "rig_metrics.csv").read_text().splitlines()
+    assert len(rows) == 1 + len(RIG_METRICS) and rows[0].count(",") == 5
+    data = json.loads((out / "rig.json").read_text())
+    a, b = (data[k]["metrics"] for k in data)
+    # stiffer bushings: less lateral compliance, the same wheel rate to 1 %
+    assert b["lateral_stiffness_N_per_mm"] > 1.5 * a["lateral_stiffness_N_per_mm"]
+    assert b["wheel_rate_N_per_mm"] == pytest.approx(a["wheel_rate_N_per_mm"], rel=0.01)
+    html = (out / "rig_report.html").read_text()
+    assert "braking_steer_deg_per_kN" in html and "rig_report.png" in html
+    r = CliRunner().invoke(app, ["rig", "--stroke", "10", "--step", "3"])
+    assert r.exit_code == 2 and "stroke_step" in r.output
+    r = CliRunner().invoke(app, ["rig", "--suspension", str(tmp_path / "nope.json")])
+    assert r.exit_code == 2 and "not found" in r.output
