@@ -131,11 +131,11 @@ def validate_rig(
                         "centroid'")
     d = resolve_design(design, normalised)
     mesh = COARSE_MESH if coarse else MeshSettings()
-    ids = IdentifySettings(hinge_placement=hinge_placement)  # type: ignore[arg-type]
+    ids = IdentifySettings(hinge_placement=hinge_placement)
     if coarse:
         from twistbeam.fe import FESettings, MeshSpec
 
-        ids = IdentifySettings(n=mesh.n_links, hinge_placement=hinge_placement,  # type: ignore[arg-type]
+        ids = IdentifySettings(n=mesh.n_links, hinge_placement=hinge_placement,
                                fe=FESettings(mesh=MeshSpec(**mesh.__dict__)).model_dump())
     res = rig_force_check(d, mesh=mesh, identify_settings=ids,
                           tests=("braking", "traction", "lateral_centre", "aligning"),

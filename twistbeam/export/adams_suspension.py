@@ -210,7 +210,7 @@ def to_suspension_adm(beam: LumpedBeam, template: SuspensionTemplate, *,
            "! Run the rig suite with the .acf written beside this file.", "!",
            "UNITS/FORCE = NEWTON, MASS = KILOGRAM, LENGTH = MILLIMETER, TIME = SECOND", "!",
            "PART/1, GROUND", "!"]
-    out += beam_statements(beam, tuple(origin), ids=bids)  # type: ignore[arg-type]
+    out += beam_statements(beam, tuple(origin), ids=bids)
     out.append("!")
     for j, name in ((1, "left"), (2, "right")):
         side = template.sides[name]

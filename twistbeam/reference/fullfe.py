@@ -409,7 +409,7 @@ class FullSuspensionFE:
                 ops.load(n["wheel_centre"], 0.0, 0.0, 0.0, 0.0, 0.0, F)
         self._analysis()
         self._advance(1.0, f"rig force test ({test})", 0.0)
-        return ForceResult(test=test, load=np.array([F]),  # type: ignore[arg-type]
+        return ForceResult(test=test, load=np.array([F]),
                            wheels=self._curves([self._record()]))
 
 

@@ -8,11 +8,12 @@ import html
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
 from twistbeam.report.figures import save_figure
-from twistbeam.suspension.rig import RIG_METRICS, RigResult, body_roll
+from twistbeam.suspension.rig import FORCE_TESTS, RIG_METRICS, ForceTest, RigResult, body_roll
 
 STYLES = ("-", "--")
 COLOURS = ("C0", "C3")
@@ -70,11 +71,12 @@ def _axle_steer_roll(ax, r: RigResult, k: int, lab: str) -> None:
     ax.set_ylabel("axle steer [deg] (+ yaw left)")
 
 
-def _force_panel(test: str, what: str) -> Panel:
+def _force_panel(test: Literal["lateral_same"] | ForceTest, what: str) -> Panel:
     def panel(ax, r: RigResult, k: int, lab: str) -> None:
         if test == "lateral_same":
             wheels, load = r.lateral.cases["same"], None
         else:
+            assert test in FORCE_TESTS
             f = r.forces[test]
             wheels, load = f.wheels, f.load
         for name in ("left", "right"):
