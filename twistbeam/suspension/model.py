@@ -10,8 +10,10 @@ are welded to the arms (ObjectJointGeneric, all six axes). Elements:
 - wheel-centre drivers: a coordinate constraint on each arm node's z coordinate (the wheel
   centre), offset by a symbolic user function of the load parameter t; the wheel centre stays
   free in x, y and all rotations (frictionless pads);
-- lateral loads: a fixed-direction force at the contact patch (a point fixed to the wheel,
-  `contact_drop` below the wheel centre at design position).
+- rig loads (`WheelLoads`): fixed-direction forces at the contact patch (a point fixed to the
+  wheel, `contact_drop` below the wheel centre at design position) and at the wheel centre,
+  and a torque on the wheel, all in global axes (the lateral, braking, traction and
+  aligning-torque tests of `twistbeam.suspension.kc` and `twistbeam.suspension.rig`).
 No gravity. One SolveStatic per test: every grid point is a load step (optionally with
 substeps), recorded by sensors. Fast settings (docs/conventions.md §7): Rxyz nodes, EigenSparse,
 modified Newton.
