@@ -65,6 +65,11 @@ def run(repeat: int = 15) -> dict:
     for name, ts in times.items():
         fig[f"{name}_ms_min"] = round(min(ts) * 1e3, 2)
         fig[f"{name}_ms_median"] = round(statistics.median(ts) * 1e3, 2)
+    # on a loaded shared machine the long tasks (suite, evaluation) are preempted more often
+    # than the short ones: the sum of the tests' minima is the fairer one-core estimate
+    fig["suite_sum_of_test_minima_ms"] = round(sum(min(times[k]) for k in parts) * 1e3, 2)
+    fig["default_sum_of_test_minima_ms"] = round(
+        (min(times["opposite_41pt"]) + min(times["lateral_2cases"])) * 1e3, 2)
     fig["suite_over_default_ratio_min"] = round(min(times["suite"])
                                                 / min(times["default_evaluation"]), 2)
     fig["model_retries"] = model.retries
