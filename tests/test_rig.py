@@ -266,3 +266,22 @@ def test_rig_command_writes_the_report(tmp_path) -> None:
     assert r.exit_code == 2 and "stroke_step" in r.output
     r = CliRunner().invoke(app, ["rig", "--suspension", str(tmp_path / "nope.json")])
     assert r.exit_code == 2 and "not found" in r.output
+
+
+@mbs
+def test_rig_force_check_against_the_shell_fe_coarse() -> None:
+    """`twistbeam validate rig`'s comparison on the coarse shell mesh with the beam-theory
+    beam (no identification): the braking compliance, set by the bushings, agrees to 2 %; the
+    braking steer has the sign and size of the full FE (the -28 % shear-centre coupling of
+    docs/suspension.md 10.2 is why no tighter bar applies to this beam)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.reference.rig_check import rig_force_check
+    from twistbeam.reference.study import COARSE_MESH
+
+    res = rig_force_check(DESIGN_SPACE.baseline(), mesh=COARSE_MESH, beam="theory",
+                          tests=("braking",))
+    r = res.rows
+    assert r["braking_compliance_mm_per_kN"]["err_pct"] == pytest.approx(0.0, abs=2.0)
+    fe, lumped = r["braking_steer_deg_per_kN"]["full_fe"], r["braking_steer_deg_per_kN"]["lumped"]
+    assert fe < -0.01 and lumped < -0.005
+    assert "braking_steer_deg_per_kN" in res.markdown()
