@@ -26,9 +26,9 @@ def closed_form_metrics(ax: LinearAxle, F: float = 1000.0, T: float = 100.0) -> 
     wc = np.asarray(t.left.wheel_centre)
     m["side_view_ic_x_mm"] = (wc[0] + rx) * 1e3
     m["side_view_ic_z_mm"] = (wc[2] + rz) * 1e3
-    m["anti_lift_pct"] = (100 * t.rear_brake_share * (rz + ax.contact_drop) / rx
-                          * t.wheelbase / t.com_height)
-    m["anti_squat_pct"] = 100 * rz / rx * t.wheelbase / t.com_height
+    LH = (t.wheelbase or 2.60) / (t.cg_height or 0.55)  # docs/suspension.md 10: defaults
+    m["anti_lift_pct"] = 100 * t.rear_brake_share * (rz + ax.contact_drop) / rx * LH
+    m["anti_squat_pct"] = 100 * rz / rx * LH
     o = ax.solve(strokes=(1.0, -1.0))
     phi = -2.0 / track  # body roll per metre of left stroke (+ = left side up)
     m["roll_steer_deg_per_deg"] = 0.5 * (o["right"]["toe"] - o["left"]["toe"]) / phi

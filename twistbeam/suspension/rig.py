@@ -122,6 +122,19 @@ def wheel_pitch(R: np.ndarray) -> np.ndarray:
     return np.arctan2(R[:, 0, 2], R[:, 2, 2])
 
 
+# the vehicle data the anti-lift / anti-squat need when the suspension file has none: a
+# compact car (docs/suspension.md section 10)
+DEFAULT_CG_HEIGHT = 0.55  # [m]
+DEFAULT_WHEELBASE = 2.60  # [m]
+
+
+def vehicle_lh(template: SuspensionTemplate) -> float:
+    """wheelbase / centre-of-mass height of the template's vehicle (defaults if absent)."""
+    h = template.cg_height if template.cg_height is not None else DEFAULT_CG_HEIGHT
+    L = template.wheelbase if template.wheelbase is not None else DEFAULT_WHEELBASE
+    return L / h
+
+
 def parallel_metrics(res: StrokeResult, R: dict[str, np.ndarray], template: SuspensionTemplate,
                      contact_drop: float, half: float) -> dict[str, float]:
     s = res.stroke
@@ -138,7 +151,7 @@ def parallel_metrics(res: StrokeResult, R: dict[str, np.ndarray], template: Susp
     wc = np.asarray(template.left.wheel_centre)
     tan_cp = (rz + contact_drop) / rx
     tan_wc = rz / rx
-    LH = template.wheelbase / template.com_height
+    LH = vehicle_lh(template)
     return {
         "wheel_rate_N_per_mm": mean("force_z") * 1e-3,
         "bump_steer_deg_per_mm": math.degrees(mean("toe")) * 1e-3,

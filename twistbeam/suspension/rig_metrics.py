@@ -14,9 +14,9 @@ RIG_METRICS: dict[str, tuple[str, str, str]] = {
     "bump_camber_deg_per_mm": ("deg/mm", "parallel", "d camber/ds (+ top out in bump)"),
     "recession_mm_per_mm": ("mm/mm", "parallel", "-dx_wc/ds (+ wheel centre moves rearward "
                             "in bump)"),
-    "anti_lift_pct": ("%", "parallel", "rear_brake_share tan(theta_cp) wheelbase / com_height, "
+    "anti_lift_pct": ("%", "parallel", "rear_brake_share tan(theta_cp) wheelbase / cg_height, "
                       "theta_cp from the contact patch to the side-view instant centre"),
-    "anti_squat_pct": ("%", "parallel", "tan(theta_wc) wheelbase / com_height, theta_wc from "
+    "anti_squat_pct": ("%", "parallel", "tan(theta_wc) wheelbase / cg_height, theta_wc from "
                        "the wheel centre to the side-view instant centre (all drive on this "
                        "axle)"),
     "side_view_ic_x_mm": ("mm", "parallel", "side-view instant centre x (vehicle axes)"),
