@@ -133,13 +133,29 @@ def test_cli_export(tmp_path, beam) -> None:
 
 
 def test_hinge_translational_springs_replace_the_ball_joint() -> None:
-    """A hinge with shear/axial springs (FE-identified beams) is a BUSHING with those K
-    (N/mm, marker x, y, z = beam x, -z, y) and no spherical joint."""
+    """A hinge with shear/axial springs (FE-identified beams) has no spherical joint and no
+    bushing but a FIELD whose 6x6 KMATRIX, mapped back from the marker axes (x, y, z = beam
+    x, -z, y) to the beam axes, is the hinge stiffness built by hand: shear springs, kx, kz,
+    and the axial spring ka acting on the centroid line offset e from the hinge point
+    (stretch u_y + e_x theta_z - e_z theta_x)."""
     b = theory_lumped_beam(DESIGN_SPACE.baseline(), n=4)
     b.hinges[1].translational = [6.0e8, 3.0e9, 7.0e8]   # N/m
     text = to_adm(b)
     assert len(re.findall(r"^JOINT/\d+, SPHERICAL", text, re.M)) == 2
-    flat = text.replace("\n, ", ", ")
-    bush = re.search(r"BUSHING/2, I = \d+, J = \d+, K = ([^,]+), ([^,]+), ([^,]+),", flat)
-    assert bush is not None
-    np.testing.assert_allclose([float(v) for v in bush.groups()], [6.0e5, 7.0e5, 3.0e6])
+    d = parse_adm(text)
+    assert 2 not in d["BUSHING"] and set(d["FIELD"]) == {2}
+    f = d["FIELD"][2]
+    Km = np.array(f["KMATRIX"], float).reshape(6, 6)
+    P3 = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
+    P = np.block([[P3, np.zeros((3, 3))], [np.zeros((3, 3)), P3]])
+    s = np.array([1.0] * 3 + [1e-3] * 3)  # N/mm, N, N mm/rad -> N/m, N, N m/rad
+    Kb = P.T @ Km @ P * np.outer(s, s) * 1e3
+    c = 0.5 * (np.array(b.links[1].com) + np.array(b.links[2].com))
+    e = c - np.array(b.hinges[1].point)
+    assert e[0] > 0.02  # the V's centroid lies ahead of its shear centre
+    ka = 3.0e9
+    a = np.array([0, 1, 0, -e[2], 0, e[0]])
+    kx, kz = b.hinges[1].kx, b.hinges[1].kz
+    expect = np.diag([6.0e8, 0.0, 7.0e8, kx, 0.0, kz]) + ka * np.outer(a, a)
+    np.testing.assert_allclose(Kb, expect, rtol=1e-9, atol=1e-3)
+    assert f["CRATIO"] == ["1e-4"]

@@ -440,7 +440,10 @@ def test_fe_beam_in_exudyn_equals_chain_statics(fe48):
     np.testing.assert_allclose(chain_twist(beam, q), twist_end(beam, q), rtol=1e-6)
     hb = half_test_beam(beam)
     for test, case in (("bend_fz", "fz"), ("bend_fx", "fx"), ("bend_mx", "mx")):
-        load = res[test].load[-1:]
+        # at 5 % of the FE load (the linear range of chain_statics): the centroid-line axial
+        # springs (twistbeam.mbs.chain) add a second-order term, the axial component of the
+        # rotated tip force times the centroid offset (4e-4 at 1 kN, linear in the load)
+        load = 0.05 * res[test].load[-1:]
         out = chain_bending(hb, case, load)
         d, rot = bending_tip(beam, test, load)
         assert out.deflection[0] == pytest.approx(d[0], rel=1e-4), test

@@ -26,9 +26,10 @@ def export_adm(
         None, "--suspension", help="vehicle file: places the beam at its beam_origin and "
         "checks the beam length (default: the shipped baseline car)"),
 ) -> None:
-    """Write the LumpedBeam as ADAMS .adm: a part per link; per hinge a bushing (bending
-    springs), a twist spline + SFORCE, and a spherical joint (ball-joint hinges) or the
-    identified shear/axial springs as the bushing's K (hinges with translational springs)."""
+    """Write the LumpedBeam as ADAMS .adm: a part per link; per hinge a twist spline +
+    SFORCE, and either a spherical joint + bushing (bending springs; ball-joint hinges) or a
+    6x6 FIELD (shear, axial on the centroid line, bending; hinges with translational
+    springs)."""
     from pydantic import ValidationError
 
     from twistbeam.cli.vehicle_cmd import resolve_vehicle

@@ -6,20 +6,22 @@ What is written (ADAMS units: mm, kg, N, s; angles in radians inside functions):
 - at every hinge a pair of coincident MARKERs (I on link i, J on link i+1) whose z axis is the
   beam axis (global +y): REULER = 0D, -90D, 0D (body 3-1-3) maps marker x -> global x,
   marker y -> global -z, marker z -> global y;
-- a BUSHING with rotational stiffness KT = kx (about marker x = beam x, vertical bending),
-  kz (about marker y = beam -z, fore-aft bending), 0 (twist), and either
-  * a ball-joint hinge (`Hinge.translational` is None, beam-theory beams): a JOINT/SPHERICAL
-    and the bushing's translational K = C = 0, or
-  * a hinge with translational springs (FE-identified beams: shear x, axial y, shear z): no
-    joint, those springs as the bushing's K (marker x, y, z = beam x, -z, y) with the same
-    light damping C = 1e-4 s K as the rotations;
+- the bending springs, either
+  * for a ball-joint hinge (`Hinge.translational` is None, beam-theory beams): a
+    JOINT/SPHERICAL and a BUSHING with K = C = 0 and rotational stiffness KT = kx (about
+    marker x = beam x, vertical bending), kz (about marker y = beam -z, fore-aft bending),
+    0 (twist), CT = 1e-4 s KT, or
+  * for a hinge with translational springs (FE-identified beams: shear x, axial y, shear z):
+    no joint, a FIELD with the Exudyn chain's 6x6 hinge stiffness in the marker axes (shear
+    springs at the hinge point, the axial spring on the centroid line, which couples it to
+    the bending rotations; kx, kz; twist 0), CRATIO = 1e-4 s;
   the dataset's header comment says how many hinges are of each kind;
 - the nonlinear twist spring as SFORCE/ROTATION with FUNCTION = -AKISPL(AZ(I,J), 0, spline),
   a SPLINE of moment [N mm] vs angle [rad], odd-symmetric, sampled from the TwistSpring;
 - end MARKERs at the two beam ends (y = -L/2 on the first link, +L/2 on the last) for
   attaching the beam to the trailing arms in the user's suspension model.
-Bending springs are linear in the paper, so a BUSHING (whose small-angle AX/AY are exact for
-the few degrees of beam bending) is the direct translation; the twist is large and goes
+Bending springs are linear in the paper, so a BUSHING or FIELD (whose small-angle AX/AY are
+exact for the few degrees of beam bending) is the direct translation; the twist is large and goes
 through a true rotation SFORCE with a spline, as the paper does.
 
 The beam is placed with `origin` = position of the beam frame origin in the model frame [m].
@@ -48,7 +50,7 @@ class AdamsIds:
 
     part_offset: int = 100      # link i -> PART/101+i
     marker_block: int = 100     # link i markers: 1000 * (i+1) + 0..99
-    spline_offset: int = 0      # hinge i -> SPLINE/1+i, JOINT/1+i, BUSHING/1+i, SFORCE/1+i
+    spline_offset: int = 0      # hinge i -> SPLINE/SFORCE/1+i, JOINT+BUSHING or FIELD/1+i
 
     def part(self, i: int) -> int:
         return self.part_offset + 1 + i
@@ -93,6 +95,22 @@ def twist_spline(beam: LumpedBeam, i: int, max_angle: float, points: int) -> tup
     return np.concatenate([-th[:0:-1], th]), np.concatenate([-m[:0:-1], m])
 
 
+def field_matrix(beam: LumpedBeam, i: int) -> np.ndarray:
+    """Hinge i's 6x6 stiffness in its ADAMS marker axes (x = beam x, y = beam -z, z = beam y;
+    translations then rotations) [N/mm, N, N mm/rad], twist excluded: the Exudyn chain's
+    (`twistbeam.mbs.chain`) for a hinge with translational springs."""
+    from twistbeam.mbs.chain import _stiffness, centroid_offset
+
+    h = beam.hinges[i]
+    K = np.array(_stiffness(h.kx, h.twist, h.kz, 0.0, h.translational, centroid_offset(beam, i)))
+    K[4, 4] = 0.0  # the twist spring is the SFORCE
+    P3 = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # beam -> marker
+    P = np.block([[P3, np.zeros((3, 3))], [np.zeros((3, 3)), P3]])
+    Km = P @ K @ P.T
+    units = np.array([1 / M_TO_MM] * 3 + [1.0] * 3)  # N/m -> N/mm, N m/rad -> N mm/rad
+    return Km * np.outer(units, units) * M_TO_MM
+
+
 def beam_statements(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
                     *, max_angle: float = np.radians(5.0), spline_points: int = 21,
                     ids: AdamsIds = AdamsIds()) -> list[str]:
@@ -132,19 +150,18 @@ def beam_statements(beam: LumpedBeam, origin: tuple[float, float, float] = (0.0,
         if hinge.translational is None:
             # the ball joint; the BUSHING then carries only the bending springs
             out.append(f"JOINT/{hid}, SPHERICAL, I = {mi}, J = {mj}")
-            k_tr, c_tr = "K = 0, 0, 0", "C = 0, 0, 0"
+            out += _statement(f"BUSHING/{hid}", [
+                f"I = {mi}", f"J = {mj}", "K = 0, 0, 0", "C = 0, 0, 0",
+                f"KT = {_fmt(kx)}, {_fmt(kz)}, 0",
+                # light stiffness-proportional damping (1e-4 s) so that dynamic runs settle;
+                # static and K&C runs are unaffected
+                f"CT = {_fmt(1e-4 * kx)}, {_fmt(1e-4 * kz)}, 0"])
         else:
-            # no joint: the identified shear/axial springs [N/m] -> marker x, y (= beam -z),
-            # z (= beam y) [N/mm], with the same light damping as the rotations
-            sx, sy, sz = (v / M_TO_MM for v in hinge.translational)
-            k_tr = f"K = {_fmt(sx)}, {_fmt(sz)}, {_fmt(sy)}"
-            c_tr = f"C = {_fmt(1e-4 * sx)}, {_fmt(1e-4 * sz)}, {_fmt(1e-4 * sy)}"
-        out += _statement(f"BUSHING/{hid}", [
-            f"I = {mi}", f"J = {mj}", k_tr, c_tr,
-            f"KT = {_fmt(kx)}, {_fmt(kz)}, 0",
-            # light stiffness-proportional damping (1e-4 s) so that dynamic runs settle;
-            # static and K&C runs are unaffected
-            f"CT = {_fmt(1e-4 * kx)}, {_fmt(1e-4 * kz)}, 0"])
+            # no joint: a FIELD with the chain's 6x6 hinge stiffness (shear and bending
+            # springs, the axial spring on the centroid line), twist left to the SFORCE
+            K = field_matrix(beam, i)
+            out += _statement(f"FIELD/{hid}", [f"I = {mi}", f"J = {mj}", "CRATIO = 1e-4"])
+            out += _list_lines("KMATRIX", K.ravel().tolist())
         th, m = twist_spline(beam, i, max_angle, spline_points)
         out.append(f"SPLINE/{hid}")
         out += _list_lines("X", th.tolist())
@@ -163,11 +180,11 @@ def beam_header(beam: LumpedBeam, ids: AdamsIds = AdamsIds()) -> list[str]:
         f"! hinge placement {beam.hinge_placement}. Link i (0 = lowest y) is "
         f"PART/{ids.part(0)}+i;",
         "! its markers 1000*(i+1)+k (k = 1 CM, 2 hinge I, 3 hinge J, 9 beam end).",
-        "! Hinge i: BUSHING/1+i",
-        "! (KT = bending kx, kz), SPLINE/1+i and SFORCE/1+i (twist); "
-        f"{n_ball} of {beam.n - 1} hinges",
-        "! are ball joints (JOINT/1+i, SPHERICAL, bushing K = 0); the others: no joint",
-        "! and carry the identified shear/axial springs as the bushing's K.",
+        "! Hinge i: SPLINE/1+i and SFORCE/1+i (twist); "
+        f"{n_ball} of {beam.n - 1} hinges are ball",
+        "! joints (JOINT/1+i, SPHERICAL + BUSHING/1+i, KT = bending kx, kz, K = 0); the",
+        "! others have no joint and a FIELD/1+i (6x6: shear, axial on the centroid line,",
+        "! bending).",
         "! Marker z at hinges = beam axis (global +y).",
     ]
 

@@ -5,7 +5,13 @@
 
 - an `ObjectJointSpherical` (exact ball joint, Lagrange multipliers) -- unless the hinge has
   translational springs (`Hinge.translational`: shear x, axial y, shear z [N/m], in the
-  connector's mid-frame), which then replace the joint -- and
+  connector's mid-frame), which then replace the joint; the shear springs act at the hinge
+  point (the shear centre), the axial spring on the **centroid line** (the mean mass centre
+  of the two links, offset e = (e_x, e_z) from the hinge point): the beam carries its axial
+  force on its centroid, so an axial force puts a bending moment F e into the beam. Measured
+  on the baseline against the full-suspension FE: braking steer -28 % -> -0.06 %,
+  opposite-direction lateral toe -22 % -> -0.15 %, other K&C responses within 0.1 %
+  (docs/suspension.md section 10.2) -- and
 - an `ObjectConnectorRigidBodySpringDamper` carrying the three rotational springs: x and z
   linear (kx, kz), y the nonlinear `TwistSpring` (kind 'eq1' or 'table'), as an Exudyn
   *symbolic* user function (evaluated in C++; measured 1.8 ms vs 5.4 ms for the same
@@ -70,6 +76,8 @@ class ChainHandles:
     table_sizes: list[int] = field(default_factory=list)
     # per hinge: True if built with its own translational springs (no spherical joint)
     elastic_joints: list[bool] = field(default_factory=list)
+    # per hinge: centroid-line offset (e_x, e_z) [m] of the axial spring from the hinge point
+    axial_offsets: list[tuple[float, float]] = field(default_factory=list)
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
     _table_vars: list = field(default_factory=list, repr=False)
@@ -114,7 +122,7 @@ class ChainHandles:
         for i, h in enumerate(beam.hinges):
             mbs.SetObjectParameter(self.springs[i], "stiffness",
                                    _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness,
-                                              h.translational))
+                                              h.translational, self.axial_offsets[i]))
             if self.twist_kind == "eq1":
                 mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
             else:
@@ -136,12 +144,31 @@ def residual_tolerance(beam: LumpedBeam, floor: float = 1e-6) -> float:
 
 
 def _stiffness(kx: float, twist: TwistSpring, kz: float, kt: float = 0.0,
-               translational: Sequence[float] | None = None) -> list[list[float]]:
+               translational: Sequence[float] | None = None,
+               axial_offset: tuple[float, float] = (0.0, 0.0)) -> list[list[float]]:
     # translational given: the hinge's own (shear, axial, shear) springs [N/m], no joint;
     # else kt = 0: translations held by the spherical joint; kt > 0: penalty ball joint
     k0 = twist.k if twist.kind == "eq1" else float(_pchip_arrays(twist)[2][0])
     tr = [kt, kt, kt] if translational is None else [float(v) for v in translational]
-    return np.diag([*tr, kx, k0, kz]).tolist()
+    K = np.diag([*tr, kx, k0, kz])
+    if translational is not None:
+        # the axial spring on the centroid line: its stretch is u_y + theta_z e_x - theta_x e_z
+        # (small rotations), energy ka/2 (a . q)^2 with a = (0, 1, 0, -e_z, 0, e_x)
+        ex, ez = axial_offset
+        a = np.array([0.0, 1.0, 0.0, -ez, 0.0, ex])
+        K += tr[1] * (np.outer(a, a) - np.diag([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]))
+    return K.tolist()
+
+
+def _linear_part(stiffness, displacement, rotation) -> list:
+    """The hinge's linear forces and moments (all but the twist moment): the diagonal springs
+    plus the centroid-line coupling of the axial spring (`_stiffness`)."""
+    d, r, K = displacement, rotation, stiffness
+    return [K[0, 0] * d[0],
+            K[1, 1] * d[1] + K[1, 3] * r[0] + K[1, 5] * r[2],
+            K[2, 2] * d[2],
+            K[3, 3] * r[0] + K[3, 1] * d[1] + K[3, 5] * r[2],
+            K[5, 5] * r[2] + K[5, 1] * d[1] + K[5, 3] * r[0]]
 
 
 def _eq1_offset(t: TwistSpring) -> list[float]:
@@ -202,9 +229,8 @@ def _eq1_function():
         power = a * esym.pow(esym.max(x, _X_MIN), b)
         f = esym.IfThenElse(x < c1, k * x,
                             esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
-        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
-                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
+        fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
+        return [fx, fy, fz, mx, esym.sign(th) * f, mz]
 
     return twist_eq1
 
@@ -232,9 +258,8 @@ def _table_function(xs, coef, n_pts: int):
             return esym.IfThenElse(x < xs[mid], node(lo, mid - 1), node(mid, hi))
 
         f = node(0, n_pts - 1)
-        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
-                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
+        fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
+        return [fx, fy, fz, mx, esym.sign(th) * f, mz]
 
     return twist_table
 
@@ -294,15 +319,26 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
             bodyNumber=bodies[i], localPosition=(p - beam.links[i].com).tolist()))
         m1 = mbs.AddMarker(MarkerBodyRigid(
             bodyNumber=bodies[i + 1], localPosition=(p - beam.links[i + 1].com).tolist()))
-        add_hinge(mbs, int(m0), int(m1), h, handles)
+        add_hinge(mbs, int(m0), int(m1), h, handles, centroid_offset(beam, i))
     return handles
 
 
-def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> None:
+def centroid_offset(beam: LumpedBeam, i: int) -> tuple[float, float]:
+    """(e_x, e_z) [m]: the centroid line (mean mass centre of links i and i+1) relative to
+    hinge i's point, in the beam's x-z plane."""
+    c = 0.5 * (np.asarray(beam.links[i].com) + np.asarray(beam.links[i + 1].com))
+    p = np.asarray(beam.hinges[i].point)
+    return float(c[0] - p[0]), float(c[2] - p[2])
+
+
+def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
+              axial_offset: tuple[float, float] = (0.0, 0.0)) -> None:
     """Join two rigid markers (hinge frames) by a ball joint with the hinge's springs.
 
     marker0 is on the lower-y side (link i), marker1 on the higher-y side (link i+1); the hinge
-    angle is defined in the module docstring. Appends to `handles.hinge_markers/joints/springs`.
+    angle is defined in the module docstring. axial_offset: (e_x, e_z) [m] of the centroid
+    line from the hinge point (used by hinges with translational springs). Appends to
+    `handles.hinge_markers/joints/springs`.
     """
     import exudyn as exu
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
@@ -315,6 +351,7 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
     handles.hinge_markers.append((marker0, marker1))
     elastic = hinge.translational is not None
     handles.elastic_joints.append(elastic)
+    handles.axial_offsets.append((float(axial_offset[0]), float(axial_offset[1])))
     if handles.joint_stiffness <= 0 and not elastic:
         handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
             markerNumbers=[marker0, marker1]))))
@@ -344,5 +381,5 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
     handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
                                                         handles.joint_stiffness,
-                                                        hinge.translational),
+                                                        hinge.translational, axial_offset),
         offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))

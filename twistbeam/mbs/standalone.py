@@ -28,7 +28,13 @@ from typing import Literal
 import numpy as np
 
 from twistbeam.lumped.beam import LumpedBeam
-from twistbeam.mbs.chain import ChainHandles, add_hinge, add_lumped_beam, residual_tolerance
+from twistbeam.mbs.chain import (
+    ChainHandles,
+    add_hinge,
+    add_lumped_beam,
+    centroid_offset,
+    residual_tolerance,
+)
 
 BendCase = Literal["fx", "fz", "mx", "mz"]
 
@@ -148,7 +154,7 @@ def chain_bending(beam: LumpedBeam, case: BendCase, loads: Sequence[float], *,
     mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=p0.tolist()))
     m1 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=h.bodies[0],
                                        localPosition=(p0 - half.links[0].com).tolist()))
-    add_hinge(mbs, int(mg), int(m1), clamp, h)
+    add_hinge(mbs, int(mg), int(m1), clamp, h, centroid_offset(beam, beam.n // 2 - 1))
     last = half.hinges[-1].point if half.hinges else clamp.point
     tip = np.array([last[0], beam.length / 2, last[2]])
     tip_local = (tip - half.links[-1].com).tolist()
