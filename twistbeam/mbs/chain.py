@@ -81,6 +81,8 @@ class ChainHandles:
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
     _table_vars: list = field(default_factory=list, repr=False)
+    # the shared eq1 recordings: plain (diagonal) and with the centroid-line coupling
+    _eq1: dict = field(default_factory=dict, repr=False)
 
     @property
     def first_body(self) -> int:
@@ -214,7 +216,7 @@ def _pchip_arrays(t: TwistSpring) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, y, pchip_slopes(x, y)
 
 
-def _eq1_function():
+def _eq1_function(coupled: bool = False):
     import exudyn as exu
 
     esym = exu.symbolic
@@ -229,13 +231,18 @@ def _eq1_function():
         power = a * esym.pow(esym.max(x, _X_MIN), b)
         f = esym.IfThenElse(x < c1, k * x,
                             esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
-        fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-        return [fx, fy, fz, mx, esym.sign(th) * f, mz]
+        if coupled:
+            fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
+            return [fx, fy, fz, mx, esym.sign(th) * f, mz]
+        # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
+        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
 
     return twist_eq1
 
 
-def _table_function(xs, coef, n_pts: int):
+def _table_function(xs, coef, n_pts: int, coupled: bool = False):
     """Symbolic PCHIP through named scalars: breakpoints xs and per-segment cubic coefficients
     coef = (c0, c1, c2, c3) (segment n_pts - 1 is the linear extension beyond the table);
     odd in the angle. Segments are picked by a balanced IfThenElse tree (evaluated lazily, so
@@ -258,8 +265,13 @@ def _table_function(xs, coef, n_pts: int):
             return esym.IfThenElse(x < xs[mid], node(lo, mid - 1), node(mid, hi))
 
         f = node(0, n_pts - 1)
-        fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-        return [fx, fy, fz, mx, esym.sign(th) * f, mz]
+        if coupled:
+            fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
+            return [fx, fy, fz, mx, esym.sign(th) * f, mz]
+        # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
+        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
 
     return twist_table
 
@@ -356,12 +368,14 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
         handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
             markerNumbers=[marker0, marker1]))))
     if hinge.twist.kind == "eq1":
-        if not handles._keep:
-            # one recording serves every eq1 hinge: its parameters travel in 'offset'
-            handles._keep.append(CreateSymbolicUserFunction(
-                mbs, _eq1_function(), "springForceTorqueUserFunction",
-                itemTypeName="ObjectConnectorRigidBodySpringDamper"))
-        uf = handles._keep[0]
+        if elastic not in handles._eq1:
+            # one recording serves every eq1 hinge (of each kind): its parameters travel in
+            # 'offset'
+            handles._eq1[elastic] = CreateSymbolicUserFunction(
+                mbs, _eq1_function(coupled=elastic), "springForceTorqueUserFunction",
+                itemTypeName="ObjectConnectorRigidBodySpringDamper")
+            handles._keep.append(handles._eq1[elastic])
+        uf = handles._eq1[elastic]
         offset = _eq1_offset(hinge.twist)
     else:
         esym = exu.symbolic
@@ -372,7 +386,7 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
         vs = tuple([esym.Real(f"t{k}_{j}_{tag}", float(v)) for j, v in enumerate(a)]
                    for k, a in enumerate(arrays))
         uf = CreateSymbolicUserFunction(
-            mbs, _table_function(vs[0], vs[1:], len(arrays[0])),
+            mbs, _table_function(vs[0], vs[1:], len(arrays[0]), coupled=elastic),
             "springForceTorqueUserFunction", itemTypeName="ObjectConnectorRigidBodySpringDamper")
         handles._keep.append(uf)
         handles._table_vars.append(vs)
