@@ -112,12 +112,11 @@ def test_hinge_spans_cover_test_once():
 
 
 def test_hinge_angles_sum_to_end_to_end_twist(synth24):
-    res, beam = synth24
+    res, _ = synth24
     r = res["twist"]
     ang = hinge_angles(r.rotation, r.stations, hinge_spans(24))
     np.testing.assert_allclose(ang[:, :, 1].sum(axis=1), r.rotation[:, -1, 1] - r.rotation[:, 0, 1],
                                atol=1e-14)
-    assert beam.provenance.diagnostics().twist_telescoping_max_rad < 1e-12
 
 
 def test_rigid_rotation_gives_zero_hinge_angles():
@@ -193,16 +192,16 @@ def test_twist_chain_matches_beam_theory_within_1pct(base, synth24):
     assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=1e-6)
     chain = twist_end(beam, r.load[sel])
     assert np.max(np.abs(chain / fe_end - 1)) < 1e-6     # table: exact at the FE points
-    diag = beam.provenance.diagnostics()
-    assert diag.twist_chain_error_eq1.max_rel < 0.01
-    assert diag.eq1_fit_residual_rms_max < 0.01
-    # between the FE points: the table's interpolation vs the closed form
+    # between the FE points: the table's interpolation and the Eq. 1 fit vs the closed form
+    from twistbeam.lumped.identify import beam_with_twist_form
     from twistbeam.lumped.synthetic import twist_test
 
     p, mat = base[1].properties, base[1].material
     fine = twist_test(24, 1.2, mat.G * p.J, 0.5 * mat.E * p.In_sc, end_boost=0.3, steps=37)
     fe_f = fine.rotation[1:, -1, 1] - fine.rotation[1:, 0, 1]
     assert np.max(np.abs(twist_end(beam, fine.load[1:]) / fe_f - 1)) < 0.01
+    eq1 = beam_with_twist_form(beam, "eq1")
+    assert np.max(np.abs(twist_end(eq1, fine.load[1:]) / fe_f - 1)) < 0.01
 
 
 def test_twist_spring_stiffens_like_wagner(base, synth24):

@@ -39,13 +39,13 @@ class UserError(InputError):
 
 def user_errors(func: Callable[..., Any]) -> Callable[..., Any]:
     """Turn ValueError-family input errors into one clear line and exit status 2."""
-    from twistbeam.design import DesignError
+    from twistbeam.errors import InputError
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return func(*args, **kwargs)
-        except (UserError, DesignError) as e:
+        except (UserError, InputError) as e:  # every user-fixable input error
             err_console.print(f"[bold red]error:[/] {e}", highlight=False)
             raise typer.Exit(2) from None
 
