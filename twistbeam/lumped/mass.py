@@ -33,7 +33,9 @@ def _section_points(section: Section, mesh: BeamMesh) -> tuple[np.ndarray, np.nd
     points each. The weights of one segment sum to that segment's wall area.
     """
     s = mesh.settings
-    pts, w = section.wall_quadrature(s.across_lower, s.across_arc, s.across_upper, arc="angle")
+    # 8 points along an arc segment: exact to round-off even for one segment over the arc
+    pts, w = section.wall_quadrature(s.across_lower, s.across_arc, s.across_upper, order=8,
+                                     arc="angle")
     return pts.reshape(len(pts), -1, 2), w.reshape(len(w), -1)
 
 
