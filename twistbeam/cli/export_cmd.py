@@ -26,7 +26,10 @@ def export_adm(
         None, "--suspension", help="vehicle file: places the beam at its beam_origin and "
         "checks the beam length (default: the shipped baseline car)"),
 ) -> None:
-    """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
+    """Write the LumpedBeam as ADAMS .adm: a part per link; per hinge a twist spline +
+    SFORCE, and either a spherical joint + bushing (bending springs; ball-joint hinges) or a
+    6x6 FIELD (shear, axial on the centroid line, bending; hinges with translational
+    springs)."""
     from pydantic import ValidationError
 
     from twistbeam.cli.vehicle_cmd import resolve_vehicle
@@ -59,3 +62,36 @@ def export_adm(
                         "(identify it with --suspension of that vehicle)")
     path = write_adm(lb, out, origin=(origin[0], origin[1], origin[2]))
     console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}")
+
+
+@export_app.command("suspension")
+@user_errors
+def export_suspension(
+    beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
+    suspension: Path | None = typer.Option(None, "--suspension",
+                                           help="suspension/vehicle JSON (default baseline)"),
+    out: Path = typer.Option(Path("results/twistbeam_suspension.adm"), "-o", "--out",
+                             help=".adm file (the .acf is written beside it)"),
+) -> None:
+    """Write the whole suspension with the beam as ADAMS .adm (arms, welds, pivot bushings,
+    coil springs, the rig's motions and forces, requests) and an .acf running the rig suite."""
+    from pydantic import ValidationError
+
+    from twistbeam.export.adams_suspension import write_suspension_adm
+    from twistbeam.io import format_validation_error
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.suspension.template import TemplateError, baseline_template, load_template
+
+    try:
+        lb = LumpedBeam.load(beam)
+    except ValidationError as e:
+        raise UserError(format_validation_error(f"{beam}: not a valid LumpedBeam file",
+                                                e)) from None
+    except (OSError, ValueError) as e:
+        raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
+    try:
+        tpl = load_template(suspension) if suspension else baseline_template()
+        adm, acf = write_suspension_adm(lb, tpl, out)
+    except (TemplateError, ValueError) as e:
+        raise UserError(str(e)) from None
+    console.print(f"{lb.n} beam parts + 2 arms, {tpl.name}: {adm}, {acf}")

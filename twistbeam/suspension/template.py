@@ -217,7 +217,10 @@ class SuspensionTemplate(BaseModel):
         beam_origin) are welded to the arms at the spindle mounts.
     cg_height, wheelbase: optional vehicle data [m] (centre-of-mass height above the wheel
         centres' ground plane, wheelbase) for the anti-lift / anti-squat figures of the K&C
-        suite; not used by the static K&C tests.
+        suite; not used by the static K&C tests. When absent the suite uses a compact car's
+        0.55 m and 2.60 m (`twistbeam.suspension.rig`).
+    rear_brake_share: the rear axle's share of the braking force (default 0.30), for the
+        anti-lift figure.
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -229,6 +232,8 @@ class SuspensionTemplate(BaseModel):
     beam_length: float = Field(gt=0, description="[m]")
     cg_height: float | None = Field(None, gt=0, description="centre-of-mass height [m]")
     wheelbase: float | None = Field(None, gt=0, description="wheelbase [m]")
+    rear_brake_share: float = Field(0.30, gt=0, le=1, description="rear axle's share of the "
+                                    "braking force [-] (K&C suite: anti-lift)")
     left: Side
     right: Side | None = None
 
