@@ -381,6 +381,15 @@ def test_exports_read_back(engine, tmp_path) -> None:
     assert float(rows[-1]["left_toe_deg"]) == pytest.approx(
         math.degrees(res.stroke.wheels["left"].toe[-1]), rel=1e-8)
     adm = export("adm", res, engine.template).content
+    import zipfile
+
+    from twistbeam.webapp.exports import rig_report
+
+    rig = engine.rig(res)
+    z = zipfile.ZipFile(io.BytesIO(rig_report(rig).data))
+    names = {Path(n).name for n in z.namelist()}
+    assert {"rig_report.md", "rig_metrics.csv", "rig.json"} <= names
+    assert f"{res.beam.mass:.3f} kg" in z.read("design_rig/rig_report.md").decode()
     parts = [ln for ln in adm.splitlines() if ln.startswith("PART/")]
     assert adm.rstrip().endswith("END") and len(parts) == res.beam.n + 1  # links + ground
 

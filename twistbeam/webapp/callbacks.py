@@ -19,7 +19,7 @@ from twistbeam.errors import TwistbeamError
 from twistbeam.suspension.template import SuspensionTemplate
 from twistbeam.webapp import figures, tables
 from twistbeam.webapp.engine import DesignEngine
-from twistbeam.webapp.exports import export
+from twistbeam.webapp.exports import export, rig_report
 from twistbeam.webapp.jobs import FINAL_STATES, JobStore, OptimiseParams, VerifyParams
 from twistbeam.webapp.shapes import exaggerate, suspension_shape
 from twistbeam.webapp.variables import VariableSpec, design_from_display, display_values
@@ -189,14 +189,20 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                                                      allow_duplicate=True),
                   Input("export-design", "n_clicks"), Input("export-beam", "n_clicks"),
                   Input("export-adm", "n_clicks"), Input("export-kc", "n_clicks"),
+                  Input("export-rig", "n_clicks"),
                   State("current-design", "data"), prevent_initial_call=True)
-    def download(_a, _b, _c, _d, current):
+    def download(_a, _b, _c, _d, _e, current):
         if not current or not ctx.triggered_id:
             raise PreventUpdate
         kind = str(ctx.triggered_id).removeprefix("export-")
         try:
             res = engine.evaluate(Design(*current["design_m"]))
-            f = export(kind, res, engine.template, name="twistbeam_design")
+            if kind == "rig":
+                f = rig_report(engine.rig(res, "design"), name="twistbeam_design")
+            else:
+                f = export(kind, res, engine.template, name="twistbeam_design")
+            if f.data is not None:
+                return dcc.send_bytes(f.data, f.filename, type=f.mime), f"exported {f.filename}"
             return dcc.send_string(f.content, f.filename, type=f.mime), f"exported {f.filename}"
         except TwistbeamError as e:
             return no_update, f"not exported: {e}"

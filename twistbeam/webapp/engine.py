@@ -142,6 +142,15 @@ class DesignEngine:
         return stroke, {k: float(v) for k, v in r.items()
                         if isinstance(v, float) and not isinstance(v, bool)}
 
+    def rig(self, result: DesignResult, name: str = "design"):
+        """The full K&C rig suite (`twistbeam.suspension.rig.run_suite`) of the design's beam
+        in this vehicle, on a model of its own (the lock keeps Exudyn to one solve at a
+        time)."""
+        from twistbeam.suspension.rig import run_suite
+
+        with self._lock:
+            return run_suite(result.beam, self.template, self.settings, name=name)
+
     def pose(self, result: DesignResult, stroke: float, mode: str = "opposite") -> PoseState:
         """Solve the suspension with the design's beam at a wheel stroke [m] ('opposite':
         left +s, right -s, i.e. roll; 'parallel': both +s) and read every body's pose."""

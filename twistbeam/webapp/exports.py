@@ -12,14 +12,34 @@ from twistbeam.export.adams import to_adm
 from twistbeam.suspension.template import SuspensionTemplate
 from twistbeam.webapp.engine import DesignResult
 
-EXPORT_KINDS = ("design", "beam", "adm", "kc")
+EXPORT_KINDS = ("design", "beam", "adm", "kc", "rig")
 
 
 @dataclass(frozen=True)
 class ExportFile:
+    """A download: text `content`, or binary `data` when given."""
+
     filename: str
     content: str
     mime: str
+    data: bytes | None = None
+
+
+def rig_report(rig_result, name: str = "design") -> ExportFile:
+    """The rig report (`twistbeam.suspension.rig_report.write_rig_report`: markdown, HTML,
+    PNG plots, CSV, JSON) of a `RigResult`, zipped."""
+    import io
+    import zipfile
+
+    from twistbeam.suspension.rig_report import write_rig_report
+
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = write_rig_report(rig_result, Path(tmp))
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+            for p in paths:
+                z.write(p, arcname=f"{name}_rig/{p.name}")
+    return ExportFile(f"{name}_rig_report.zip", "", "application/zip", buf.getvalue())
 
 
 def design_file(result: DesignResult, name: str = "design") -> ExportFile:
@@ -63,4 +83,6 @@ def export(kind: str, result: DesignResult, template: SuspensionTemplate,
         return adm_file(result, template, name)
     if kind == "kc":
         return kc_csv(result, name)
+    if kind == "rig":
+        raise ValueError("export kind 'rig': use rig_report(engine.rig(result))")
     raise ValueError(f"export kind = {kind!r}: rule 'one of {', '.join(EXPORT_KINDS)}'")

@@ -60,6 +60,7 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> 
             html.Button("LumpedBeam JSON", id="export-beam", className="button"),
             html.Button("ADAMS .adm", id="export-adm", className="button"),
             html.Button("K&C CSV", id="export-kc", className="button"),
+            html.Button("rig report (zip)", id="export-rig", className="button"),
         ]),
         dcc.Download(id="download"),
         html.H3("vehicle"),
