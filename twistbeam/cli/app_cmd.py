@@ -10,7 +10,11 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
-from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP
+
+SURROGATE_HELP = ("surrogate file of the design view and the jobs (default: the vehicle file's "
+                  "sibling <stem>.surrogate.json if present, else the shipped surrogate); "
+                  "refused if trained for another beam")
 
 
 def _check_port(host: str, port: int) -> None:
