@@ -30,13 +30,11 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import json
-import multiprocessing as mp
 import os
+import socket
 import time
 import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -46,7 +44,8 @@ import numpy as np
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError
 from twistbeam.errors import InputError
-from twistbeam.io import atomic_write_json, content_hash
+from twistbeam.executor import Executor, open_executor, parse_cluster
+from twistbeam.io import atomic_write_json, atomic_write_text, content_hash
 from twistbeam.lumped.beam import LumpedBeam
 
 CAMPAIGN_SCHEMA = 1
@@ -171,30 +170,42 @@ def _as_samples(designs: Sequence[Design | CampaignSample]) -> list[CampaignSamp
 # ---------------------------------------------------------------------------------------------
 
 
-def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: IdentifyFn,
+def _run_one(name: str, design_m: list[float], sample_dir: str | None, identify_fn: IdentifyFn,
              settings: Any, cache_dir: str | None, fe_processes: int) -> dict[str, Any]:
-    """Identify one sample, write beam.json then status.json (worker process)."""
-    d = Path(sample_dir)
+    """Identify one sample (worker process). With a `sample_dir` the worker writes beam.json
+    then status.json there (local pool); with None it returns the beam's JSON as
+    status['beam_json'] and the caller writes both (a cluster worker needs no shared disk)."""
     design = Design(*design_m)
     started = time.time()
     t0 = time.perf_counter()
     status: dict[str, Any] = {"name": name, "design_key": design.key(), "pid": os.getpid(),
-                              "started": _iso(started)}
+                              "host": socket.gethostname(), "started": _iso(started)}
+    beam_json = None
     try:
         beam = identify_fn(design, settings, cache_dir=Path(cache_dir) if cache_dir else None,
                            processes=fe_processes)
         if not isinstance(beam, LumpedBeam):
             raise TypeError(f"identify function returned {type(beam).__name__}, "
                             "rule 'a LumpedBeam'")
-        beam.save(d / "beam.json")
+        beam_json = beam.model_dump_json(indent=2) + "\n"
         status.update(status="done", error=None)
     except Exception as e:
         status.update(status="failed", error=f"{type(e).__name__}: {e}",
                       traceback=traceback.format_exc())
     status["wall_time_s"] = round(time.perf_counter() - t0, 4)
     status["finished"] = _iso(time.time())
-    atomic_write_json(d / "status.json", status)
+    if sample_dir is None:
+        return {**status, "beam_json": beam_json}
+    _write_sample(Path(sample_dir), status, beam_json)
     return status
+
+
+def _write_sample(d: Path, status: dict[str, Any], beam_json: str | None) -> None:
+    """beam.json (if done), then status.json, each atomically: a repeated task (a retried
+    sample) rewrites the same files, a torn one leaves no status and is recomputed."""
+    if beam_json is not None:
+        atomic_write_text(d / "beam.json", beam_json)
+    atomic_write_json(d / "status.json", status)
 
 
 def _iso(t: float) -> str:
@@ -227,13 +238,17 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  identify_fn: IdentifyFn = fe_identify, processes: int = 2,
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
-                 progress: bool = True) -> dict[str, Any]:
-    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json)."""
+                 progress: bool = True, cluster: str | None = None) -> dict[str, Any]:
+    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
+
+    cluster: None runs on `processes` local processes; 'tcp://host:port' or 'local:N' on Dask
+    (`twistbeam.executor`; the workers return the beams and this process writes the files)."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     if not callable(identify_fn):
         raise CampaignError(f"identify_fn = {identify_fn!r}: rule 'callable'")
     samples = _as_samples(designs)
+    spec = parse_cluster(cluster)  # a bad --cluster fails before anything runs
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     head = {"schema_version": CAMPAIGN_SCHEMA, "identify": _fn_name(identify_fn),
@@ -272,12 +287,16 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     failed = sum(r.get("status") == "failed" for r in records.values())
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
-    args = {s.name: (s.name, s.design.as_array().tolist(), str(out / "samples" / s.name),
-                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes)
-            for s in todo}
+    on_dask = spec.kind != "pool"
+    args = {s.name: (s.name, s.design.as_array().tolist(),
+                     None if on_dask else str(out / "samples" / s.name), identify_fn, settings,
+                     str(cache_dir) if cache_dir else None, fe_processes) for s in todo}
 
     def finish(s: CampaignSample, st: dict[str, Any]) -> None:
         nonlocal failed
+        if on_dask and st.get("status") != "pending":  # a cluster worker wrote nothing here
+            st = dict(st)
+            _write_sample(out / "samples" / s.name, st, st.pop("beam_json", None))
         records[s.name] = st
         failed += st["status"] == "failed"
         bar.update(task, advance=1, failed=failed)
@@ -287,61 +306,58 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
         task = bar.add_task("campaign", total=len(samples), failed=failed,
                             completed=len(samples) - len(todo))
         try:
-            if not todo:
-                pass
-            elif processes == 1 and not fresh_process:
-                for s in todo:  # in this process (debugging, cheap identify functions)
-                    finish(s, _run_one(*args[s.name]))
-            else:
-                suspects = _run_pool(todo, args, processes, fresh_process, finish)
-                # A worker died and broke the pool: every sample it held is suspect. Rerun
-                # each alone in its own process, so only the one that really crashes fails.
-                for s in suspects:
-                    left = _run_pool([s], args, 1, True, finish)
-                    if left:
-                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
-                              "error": "worker process died (a crash in native code, e.g. the "
-                              "FE solver, or out of memory); rerun to retry",
-                              "wall_time_s": None, "finished": _iso(time.time())}
+            suspects: list[CampaignSample] = []
+            if todo:
+                with open_executor(spec, min(processes, len(todo)),
+                                   fresh_process=fresh_process) as ex:
+                    suspects = _run_all(ex, todo, args, finish, out)
+            for s in suspects:
+                left = []
+                if not on_dask:
+                    # A local worker died and broke the pool: every sample it held is suspect.
+                    # Rerun each alone in its own process, so only the one that really crashes
+                    # fails. (Dask already rescheduled it on other workers, and gave up.)
+                    with open_executor(None, 1, fresh_process=True) as ex1:
+                        left = _run_all(ex1, [s], args, finish, out)
+                if on_dask or left:
+                    st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                          "error": "worker process died (a crash in native code, e.g. the "
+                          "FE solver, or out of memory); rerun to retry",
+                          "wall_time_s": None, "finished": _iso(time.time())}
+                    if not on_dask:
                         atomic_write_json(out / "samples" / s.name / "status.json", st)
-                        finish(s, st)
+                    finish(s, st)
         except BaseException:
             _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
             raise
     return _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
 
 
-def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int,
-              fresh_process: bool, finish: Callable[[CampaignSample, dict], None]
-              ) -> list[CampaignSample]:
-    """Run samples on a spawn process pool; returns those lost to a broken pool."""
-    ctx = mp.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(processes, len(todo)), mp_context=ctx,
-                               max_tasks_per_child=1 if fresh_process else None)
+def _run_all(ex: Executor, todo: list[CampaignSample], args: dict[str, tuple],
+             finish: Callable[[CampaignSample, dict], None], out: Path
+             ) -> list[CampaignSample]:
+    """Run samples on an executor; returns those whose process died before finishing them."""
+    by_name = {s.name: s for s in todo}
+    for s in todo:
+        ex.submit(s.name, _run_one, *args[s.name])
     lost: list[CampaignSample] = []
-    try:
-        futures = {pool.submit(_run_one, *args[s.name]): s for s in todo}
-        pending = set(futures)
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for f in done:
-                s = futures[f]
-                try:
-                    st = f.result()
-                except BrokenProcessPool:
-                    st = _read_status(Path(args[s.name][2]), s.design)
-                    if st is None:
-                        lost.append(s)
-                        continue
-                except Exception as e:  # e.g. the identify function cannot be pickled
-                    st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
-                          "error": f"{type(e).__name__}: {e}", "wall_time_s": None}
-                    atomic_write_json(Path(args[s.name][2]) / "status.json", st)
-                finish(s, st)
-    except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
+    for o in ex.as_completed():
+        s = by_name[o.key]
+        worker_writes = args[s.name][2] is not None  # local pool: the worker wrote its files
+        sample_dir = out / "samples" / s.name
+        if o.lost:
+            st = _read_status(sample_dir, s.design) if worker_writes else None
+            if st is None:
+                lost.append(s)
+                continue
+        elif o.error is not None:  # e.g. the identify function cannot be pickled
+            st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                  "error": f"{type(o.error).__name__}: {o.error}", "wall_time_s": None}
+            if worker_writes:
+                atomic_write_json(sample_dir / "status.json", st)
+        else:
+            st = o.value
+        finish(s, st)
     return lost
 
 

@@ -1,0 +1,466 @@
+"""Where independent tasks run: a local process pool or a Dask cluster, behind one interface.
+
+`open_executor(cluster, processes)` returns an `Executor`:
+
+- ``cluster=None``: `LocalPool`, today's behaviour: a `ProcessPoolExecutor` of `processes`
+  workers ('spawn' by default; `max_tasks_per_child=1` gives every task a fresh interpreter,
+  because OpenSees keeps global state per process), or `Inline` (this process) for
+  `processes=1, fresh_process=False`.
+- ``cluster="tcp://host:8786"``: `DaskExecutor` connected to a running Dask scheduler
+  (`dask scheduler` + `dask worker`, docs/cluster.md).
+- ``cluster="local:N"``: `DaskExecutor` on a `distributed.LocalCluster` of N single-threaded
+  worker processes on 127.0.0.1 (started here, stopped by `close`).
+
+Interface (the same for all): `submit(key, fn, *args)` queues a task (fn must be a module-level
+function, picklable by reference); `as_completed()` yields an `Outcome` per task as it
+finishes (value, or the exception it raised, or `lost=True` if the process running it died);
+`map(fn, items)` returns the values in order (raising the first error); `cancel()` drops
+queued work; `close()` shuts down whatever this executor started. Use it as a context manager.
+
+Faults on Dask: a worker that dies has its tasks rescheduled on the others by the scheduler
+(up to `distributed.scheduler.allowed-failures` deaths per task, then the task's outcome is
+`lost`); an exception inside a task is retried `retries` times. Tasks must therefore be
+idempotent (the campaign's write their sample atomically, so a repeated task writes the same
+files). A lost scheduler cancels every future: `as_completed` then raises `ClusterLostError`
+(one line, the address, "rerun to resume"). At connect every worker's versions of twistbeam
+(release and a fingerprint of its sources) and of the solvers (openseespy, exudyn) are
+compared with this process's; a worker that differs is refused with `VersionMismatchError`
+naming both versions, and every task re-checks on the worker (a worker joining later).
+
+Only the standard library and Dask are imported here (the module sits below every stage).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.metadata
+import logging
+import multiprocessing as mp
+import platform
+import re
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from twistbeam.errors import InputError, TwistbeamError
+
+#: packages whose versions must agree between this process and every worker
+SOLVER_PACKAGES = ("openseespy", "exudyn")
+#: seconds to wait for the first worker of a scheduler before giving up
+DEFAULT_WORKER_TIMEOUT = 60.0
+
+CLUSTER_HELP = ("where tasks run: omitted = local processes; 'tcp://HOST:PORT' = a running "
+                "Dask scheduler; 'local:N' = a local Dask cluster of N workers (docs/cluster.md)")
+
+
+class ClusterInputError(InputError):
+    """A `--cluster` value that is not an address nor 'local:N'; the message gives the rule."""
+
+
+class ClusterError(TwistbeamError):
+    """The cluster cannot be used (no scheduler, no worker); the message says what to do."""
+
+
+class ClusterLostError(ClusterError):
+    """The connection to the Dask scheduler was lost during a run."""
+
+
+class VersionMismatchError(ClusterError):
+    """A worker runs another twistbeam or solver version than this process."""
+
+
+# ---------------------------------------------------------------------------------------------
+# cluster specification
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ClusterSpec:
+    """Parsed `--cluster`: kind 'pool' (local processes), 'address' or 'local' (LocalCluster)."""
+
+    kind: str
+    address: str | None = None
+    n_workers: int | None = None
+
+    def describe(self) -> str:
+        if self.kind == "address":
+            return f"Dask scheduler {self.address}"
+        if self.kind == "local":
+            return f"local Dask cluster of {self.n_workers} workers"
+        return "local process pool"
+
+
+_ADDRESS = re.compile(r"^(tcp|tls|inproc|ucx)://[^\s/:]+(:\d{1,5})?/?$")
+
+
+def parse_cluster(spec: str | None) -> ClusterSpec:
+    """`None`/'' -> local pool; 'local:N' -> LocalCluster of N workers; 'tcp://host:port'."""
+    if spec is None or spec.strip() == "":
+        return ClusterSpec("pool")
+    s = spec.strip()
+    if s.startswith("local:"):
+        n = s.removeprefix("local:")
+        if not n.isdigit() or int(n) < 1:
+            raise ClusterInputError(f"--cluster = {spec!r}: rule 'local:N with N an integer "
+                                    ">= 1'")
+        return ClusterSpec("local", n_workers=int(n))
+    if _ADDRESS.match(s):
+        return ClusterSpec("address", address=s.rstrip("/"))
+    raise ClusterInputError(f"--cluster = {spec!r}: rule 'a scheduler address such as "
+                            "tcp://host:8786, or local:N'")
+
+
+# ---------------------------------------------------------------------------------------------
+# versions
+# ---------------------------------------------------------------------------------------------
+
+
+@functools.cache
+def source_fingerprint() -> str:
+    """Hash of this twistbeam's Python sources and package data (16 hex digits).
+
+    Part of the version check: two workers with the same release number but different code
+    (a modified checkout) would otherwise mix results silently."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*")):
+        if p.is_file() and p.suffix in (".py", ".json", ".toml") and "__pycache__" not in p.parts:
+            h.update(str(p.relative_to(root)).encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _dist_version(name: str) -> str:
+    try:
+        return importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def local_versions() -> dict[str, str]:
+    """Versions that must agree across the cluster: twistbeam (release + source fingerprint),
+    the solvers (openseespy, exudyn) and Python (major.minor: pickles cross it badly)."""
+    from twistbeam import __version__
+
+    out = {"twistbeam": f"{__version__} (sources {source_fingerprint()})"}
+    out.update({p: _dist_version(p) for p in SOLVER_PACKAGES})
+    out["python"] = ".".join(platform.python_version_tuple()[:2])
+    return out
+
+
+def version_differences(mine: dict[str, str], theirs: dict[str, str]) -> list[str]:
+    """'package: worker X, here Y' for each package whose version differs."""
+    return [f"{k} {theirs.get(k, 'missing')!s} on the worker, {mine[k]} here"
+            for k in mine if theirs.get(k) != mine[k]]
+
+
+def _checked_call(expected: dict[str, str], fn: Callable[..., Any], *args: Any) -> Any:
+    """Run a task on a Dask worker after checking that the worker's versions are expected."""
+    diff = version_differences(expected, local_versions())
+    if diff:
+        raise VersionMismatchError("this worker runs other versions than the client: "
+                                   + "; ".join(diff))
+    return fn(*args)
+
+
+# ---------------------------------------------------------------------------------------------
+# the interface
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Outcome:
+    """The end of one task: its value, or the exception it raised, or `lost` (its process
+    died: a crash in native code, out of memory, a killed worker)."""
+
+    key: str
+    value: Any = None
+    error: BaseException | None = None
+    lost: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None and not self.lost
+
+
+class Executor:
+    """Base of the executors; see the module docstring for the contract."""
+
+    description = "executor"
+    n_workers = 1
+
+    def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
+        raise NotImplementedError
+
+    def as_completed(self) -> Iterator[Outcome]:
+        raise NotImplementedError
+
+    def cancel(self) -> None:
+        """Drop the tasks not yet started (running ones finish or die with the workers)."""
+
+    def close(self) -> None:
+        """Release the workers this executor started."""
+
+    def map(self, fn: Callable[..., Any], items: Sequence[Any]) -> list[Any]:
+        """fn(item) for every item, in order; the first failed task raises."""
+        for i, it in enumerate(items):
+            self.submit(str(i), fn, it)
+        out: dict[int, Any] = {}
+        for o in self.as_completed():
+            if o.error is not None:
+                self.cancel()
+                raise o.error
+            if o.lost:
+                self.cancel()
+                raise ClusterError(f"task {o.key} of {fn.__qualname__}: the process running "
+                                   "it died (a crash in native code or out of memory)")
+            out[int(o.key)] = o.value
+        return [out[i] for i in range(len(items))]
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is not None:
+            self.cancel()
+        self.close()
+
+
+class Inline(Executor):
+    """Every task in this process, one by one as `as_completed` asks (debugging, cheap tasks)."""
+
+    description = "this process"
+
+    def __init__(self) -> None:
+        self._queue: list[tuple[str, Callable[..., Any], tuple[Any, ...]]] = []
+
+    def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
+        self._queue.append((key, fn, args))
+
+    def as_completed(self) -> Iterator[Outcome]:
+        while self._queue:
+            key, fn, args = self._queue.pop(0)
+            try:
+                value = fn(*args)
+            except Exception as e:
+                yield Outcome(key, error=e)
+            else:
+                yield Outcome(key, value)
+
+    def cancel(self) -> None:
+        self._queue.clear()
+
+
+class LocalPool(Executor):
+    """A process pool on this machine (`concurrent.futures.ProcessPoolExecutor`).
+
+    A worker that dies breaks the whole pool (Python's rule): every task still in the pool is
+    then reported `lost`, and the pool is rebuilt for later submissions; the caller decides
+    which lost task to rerun (the campaign reruns each alone)."""
+
+    def __init__(self, processes: int = 2, *, fresh_process: bool = True,
+                 start_method: str = "spawn") -> None:
+        if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
+            raise InputError(f"processes = {processes!r}: rule 'an integer >= 1'")
+        self.n_workers = processes
+        self.fresh_process = fresh_process
+        methods = mp.get_all_start_methods()
+        self.start_method = start_method if start_method in methods else "spawn"
+        self.description = (f"local pool of {processes} processes"
+                            + (" (fresh per task)" if fresh_process else ""))
+        self._pool: ProcessPoolExecutor | None = None
+        self._futures: dict[Future[Any], str] = {}
+
+    def _get_pool(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.n_workers, mp_context=mp.get_context(self.start_method),
+                max_tasks_per_child=1 if self.fresh_process else None)
+        return self._pool
+
+    def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
+        self._futures[self._get_pool().submit(fn, *args)] = key
+
+    def as_completed(self) -> Iterator[Outcome]:
+        broken = False
+        while self._futures:
+            done, _ = wait(list(self._futures), return_when=FIRST_COMPLETED)
+            for f in done:
+                key = self._futures.pop(f)
+                try:
+                    yield Outcome(key, f.result())
+                except BrokenProcessPool:
+                    broken = True
+                    yield Outcome(key, lost=True)
+                except Exception as e:
+                    yield Outcome(key, error=e)
+            if broken and self._pool is not None:
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = None
+
+    def cancel(self) -> None:
+        for f in self._futures:
+            f.cancel()
+        self._futures.clear()
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+
+class DaskExecutor(Executor):
+    """Tasks on a Dask cluster: a running scheduler (`address`) or a LocalCluster (`n_workers`).
+
+    retries: how often a task that raised is rerun (a dead worker's tasks are rescheduled by
+    the scheduler in any case). worker_timeout: seconds to wait for the first worker."""
+
+    def __init__(self, address: str | None = None, n_workers: int | None = None, *,
+                 retries: int = 2, check_versions: bool = True,
+                 worker_timeout: float = DEFAULT_WORKER_TIMEOUT) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError as e:  # pragma: no cover - distributed is a dependency
+            raise ClusterError(f"--cluster needs Dask distributed ({e}); pip install "
+                               "distributed") from None
+        self.retries = retries
+        self._cluster: Any = None
+        self._futures: dict[Any, str] = {}
+        self._cancelled = False
+        if address is None:
+            n = int(n_workers or 1)
+            # one thread per worker: the FE and multibody solvers keep per-process state
+            self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                         host="127.0.0.1", dashboard_address=None)
+            address = self._cluster.scheduler_address
+            self.description = f"local Dask cluster of {n} workers ({address})"
+        else:
+            self.description = f"Dask scheduler {address}"
+        self.address = address
+        try:
+            self.client = Client(address, timeout=10, set_as_default=False)
+        except (OSError, TimeoutError) as e:
+            self._close_cluster()
+            raise ClusterError(f"--cluster {address}: cannot connect to a Dask scheduler "
+                               f"({type(e).__name__}: {e}); start one with `dask scheduler` "
+                               "(docs/cluster.md)") from None
+        try:
+            self.client.wait_for_workers(1, timeout=worker_timeout)
+        except TimeoutError:
+            self.close()
+            raise ClusterError(f"--cluster {address}: no worker connected within "
+                               f"{worker_timeout:g} s; start workers with `dask worker "
+                               f"{address}` (docs/cluster.md)") from None
+        self.expected = local_versions()
+        if check_versions:
+            try:
+                self.check_versions()
+            except BaseException:
+                self.close()
+                raise
+        self.n_workers = max(1, len(self.client.scheduler_info(n_workers=-1)["workers"]))
+
+    def check_versions(self) -> None:
+        """Refuse the cluster if any worker's versions differ from this process's."""
+        try:
+            theirs = self.client.run(local_versions)
+        except Exception as e:  # e.g. a worker without twistbeam cannot unpickle the call
+            raise VersionMismatchError(
+                f"--cluster {self.address}: a worker cannot run twistbeam ({type(e).__name__}: "
+                f"{e}); install the same twistbeam, openseespy and exudyn on every worker "
+                "(docs/cluster.md)") from None
+        for worker, v in sorted(theirs.items()):
+            diff = version_differences(self.expected, v)
+            if diff:
+                raise VersionMismatchError(
+                    f"--cluster {self.address}: worker {worker} refused: " + "; ".join(diff)
+                    + ": rule 'every worker runs the same twistbeam, openseespy and exudyn "
+                    "as this machine' (docs/cluster.md)")
+
+    def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
+        fut = self.client.submit(_checked_call, self.expected, fn, *args, pure=False,
+                                 retries=self.retries, key=f"{key}-{time.time_ns()}")
+        self._futures[fut] = key
+
+    def as_completed(self) -> Iterator[Outcome]:
+        from distributed import as_completed
+        from distributed.scheduler import KilledWorker
+
+        pending = dict(self._futures)
+        for fut in as_completed(list(pending)):
+            key = pending.pop(fut)
+            self._futures.pop(fut, None)
+            if fut.status == "cancelled":
+                if self._cancelled:
+                    continue
+                self._lost()
+            try:
+                yield Outcome(key, fut.result())
+            except KilledWorker:
+                yield Outcome(key, lost=True)
+            except VersionMismatchError:
+                raise
+            except Exception as e:
+                if self.client.status not in ("running", "newly-created"):
+                    self._lost()
+                yield Outcome(key, error=e)
+
+    def _lost(self) -> None:
+        addr = self.address
+        self._cancelled = True
+        self.close(quiet=True)
+        raise ClusterLostError(f"lost the Dask scheduler {addr} (stopped or unreachable); "
+                               "the finished results are saved: rerun the same command to "
+                               "resume")
+
+    def cancel(self) -> None:
+        self._cancelled = True
+        if self._futures and self.client is not None and self.client.status == "running":
+            self.client.cancel(list(self._futures))
+        self._futures.clear()
+
+    def close(self, quiet: bool = False) -> None:
+        client, self.client = getattr(self, "client", None), None  # type: ignore[assignment]
+        if client is not None:
+            # after a lost scheduler the client's reconnect loop logs tracebacks on close
+            log = logging.getLogger("distributed")
+            level = log.level
+            if quiet:
+                log.setLevel(logging.CRITICAL)
+            try:
+                client.close(timeout=5)
+            except Exception:
+                pass  # closing a client whose scheduler is gone may time out: nothing to keep
+            finally:
+                log.setLevel(level)
+        self._close_cluster()
+
+    def _close_cluster(self) -> None:
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+
+def open_executor(cluster: str | ClusterSpec | None = None, processes: int = 2, *,
+                  fresh_process: bool = True, start_method: str = "spawn",
+                  retries: int = 2) -> Executor:
+    """The executor for `--cluster` (None: local processes, as without Dask).
+
+    processes / fresh_process / start_method apply to the local pool; processes=1 with
+    fresh_process=False runs inline in this process."""
+    spec = cluster if isinstance(cluster, ClusterSpec) else parse_cluster(cluster)
+    if spec.kind == "address":
+        return DaskExecutor(spec.address, retries=retries)
+    if spec.kind == "local":
+        return DaskExecutor(None, spec.n_workers, retries=retries)
+    if processes == 1 and not fresh_process:
+        return Inline()
+    return LocalPool(processes, fresh_process=fresh_process, start_method=start_method)
