@@ -70,7 +70,7 @@ class ClusterLostError(ClusterError):
     """The connection to the Dask scheduler was lost during a run."""
 
 
-class VersionMismatchError(ClusterError):
+class VersionMismatchError(ClusterError, InputError):
     """A worker runs another twistbeam or solver version than this process."""
 
 
@@ -395,7 +395,7 @@ class DaskExecutor(Executor):
         from distributed.scheduler import KilledWorker
 
         pending = dict(self._futures)
-        for fut in as_completed(list(pending)):
+        for fut in as_completed(list(pending), loop=self.client.loop):
             key = pending.pop(fut)
             self._futures.pop(fut, None)
             if fut.status == "cancelled":

@@ -8,6 +8,7 @@ import typer
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
                    "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
@@ -44,7 +45,8 @@ def picks_mm_table(res) -> Table:
 
 
 def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
-              processes: int, verify: bool, resume: bool, fallback_theory: bool) -> None:
+              processes: int, verify: bool, resume: bool, fallback_theory: bool,
+              cluster: str | None = None) -> None:
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
@@ -58,6 +60,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.verify import verify_picks
 
     study = load_case(case)  # validated before any computation
+    checked(cluster)
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
     kc_responses()  # fails now, clearly, if the K&C model is missing
     factory = beam_model_factory(beam_model)
@@ -77,17 +80,19 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         cache.unlink(missing_ok=True)
     console.print(f"case '{study.name}', beam model '{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
-                  f"{settings.processes} processes")
+                  + (f"on {cluster}" if cluster else f"{settings.processes} processes"))
     responses = responses_factory_for(study.kc)
-    res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
-                           responses_model="kc (Exudyn K&C, evaluate_responses"
-                           + (f", settings {study.kc})" if study.kc else ")"),
-                           cache_file=cache, progress=True)
-    verification = None
-    if verify:
-        console.print("verifying A, B, C with the lumped model identified from their own FE "
-                      "(minutes per design) ...")
-        verification = verify_picks(res, responses_factory=responses)
+    with cluster_errors():
+        res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                               responses_model="kc (Exudyn K&C, evaluate_responses"
+                               + (f", settings {study.kc})" if study.kc else ")"),
+                               cache_file=cache, progress=True, cluster=cluster)
+        verification = None
+        if verify:
+            console.print("verifying A, B, C with the lumped model identified from their own "
+                          "FE (minutes per design) ...")
+            verification = verify_picks(res, responses_factory=responses,
+                                        processes=processes, cluster=cluster)
     report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
@@ -116,11 +121,12 @@ def optimise(
                                 help="re-evaluate A, B, C with FE-identified lumped models"),
     resume: bool = typer.Option(True, "--resume/--fresh",
                                 help="reuse evaluations cached in the output folder"),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """NSGA-II on a case study: Pareto set, population, picks A/B/C, plots, markdown report."""
     name = Path(case).stem if case.endswith((".json", ".toml")) else case
     _optimise(case, beam_model, out or Path("results") / name, pop_size, n_gen, seed,
-              processes, verify, resume, fallback_theory=False)
+              processes, verify, resume, fallback_theory=False, cluster=cluster)
 
 
 @app.command()
@@ -149,6 +155,7 @@ def evaluate(
                                     help="also compute f1/f2 for this case study"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     processes: int = typer.Option(1, "--processes", help="worker processes"),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
     from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
@@ -158,11 +165,13 @@ def evaluate(
 
     designs = load_batch(input)
     check_output_path(output)
+    checked(cluster)
     study = load_case(case) if case else None
     kc_responses()
     factory = beam_model_factory(beam_model)
     responses = responses_factory_for(study.kc if study else {})
-    with EvaluationPool(factory, responses, processes) as pool:
+    with cluster_errors(), EvaluationPool(factory, responses, processes,
+                                          cluster=cluster) as pool:
         resolved = None
         if study is not None:
             base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, user_errors, validate_app
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 
 
 def _settings_from_options(kernel: str | None, normalise: str | None, twist: str | None,
@@ -57,7 +58,13 @@ def _identify_settings(identify: str, settings_file: Path | None):
 def campaign(
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
-    seed: int = typer.Option(2006, "--seed", help="seed of the held-out designs"),
+    seed: int = typer.Option(2006, "--seed", help="seed of the held-out and --samples designs"),
+    samples: int = typer.Option(0, "--samples", min=0,
+                                help="add N space-filling training designs to the 25 "
+                                "Box-Behnken ones (resumable; with sobol a larger N keeps the "
+                                "earlier ones)"),
+    sampler: str = typer.Option("sobol", "--sampler", help="'sobol' (scrambled Sobol prefix, "
+                                "default) or 'lhs' (Latin hypercube) for --samples"),
     processes: int = typer.Option(2, "--processes", min=1, help="parallel sample processes"),
     fe_processes: int = typer.Option(1, "--fe-processes", min=1,
                                      help="processes inside one identification"),
@@ -72,8 +79,9 @@ def campaign(
                                      help="only the first N samples (quick checks)"),
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
+    cluster: str | None = cluster_option(),
 ) -> None:
-    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs."""
+    """Run (or resume) the surrogate's campaign: 25 Box-Behnken (+ --samples) + held-out."""
     from twistbeam.surrogate.campaign import (
         IDENTIFY_FUNCTIONS,
         CampaignError,
@@ -84,11 +92,19 @@ def campaign(
     if identify not in IDENTIFY_FUNCTIONS:
         raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
     settings = _identify_settings(identify, identify_settings)
-    samples = standard_samples(heldout, seed)[:limit]
+    checked(cluster)
+    from twistbeam.surrogate.doe import SPACE_FILLING_METHODS
+
+    if sampler not in SPACE_FILLING_METHODS:
+        raise UserError(f"--sampler = {sampler!r}: rule 'one of "
+                        f"{', '.join(SPACE_FILLING_METHODS)}'")
+    designs = standard_samples(heldout, seed, samples, sampler)[:limit]
     try:
-        man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
-                           processes=processes, settings=settings, cache_dir=cache_dir,
-                           fe_processes=fe_processes, retry_failed=retry_failed)
+        with cluster_errors():
+            man = run_campaign(designs, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
+                               processes=processes, settings=settings, cache_dir=cache_dir,
+                               fe_processes=fe_processes, retry_failed=retry_failed,
+                               cluster=cluster)
     except CampaignError as e:
         raise UserError(str(e)) from None
     c = man["counts"]

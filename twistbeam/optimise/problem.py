@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing as mp
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -31,6 +30,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from twistbeam.design import DESIGN_SPACE, MM, Design, DesignError, DesignSpace, Template
+from twistbeam.executor import Executor, open_executor
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
     BeamModel,
@@ -119,17 +119,23 @@ class Evaluator:
             return RawEvaluation(uu, error=f"{type(e).__name__}: {e}")
 
 
-_WORKER: Evaluator | None = None
+# Each worker process builds the models of a (beam, responses) factory pair once and reuses
+# them for every chunk it evaluates (the multibody model is not picklable, and building the
+# surrogate costs a second): keyed by the pickled factories.
+_WORKER_EVALUATORS: dict[bytes, Evaluator] = {}
 
 
-def _init_worker(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> None:
-    global _WORKER
-    _WORKER = Evaluator(beam_factory(), responses_factory())
+def _eval_chunk(task: tuple[BeamModelFactory, ResponsesFactory, list[list[float]]]
+                ) -> list[RawEvaluation]:
+    """Raw evaluations of a chunk of designs in a worker process (local pool or Dask)."""
+    import pickle
 
-
-def _work(u: list[float]) -> RawEvaluation:
-    assert _WORKER is not None
-    return _WORKER(u)
+    beam_factory, responses_factory, U = task
+    key = pickle.dumps((beam_factory, responses_factory))
+    ev = _WORKER_EVALUATORS.get(key)
+    if ev is None:
+        ev = _WORKER_EVALUATORS[key] = Evaluator(beam_factory(), responses_factory())
+    return [ev(u) for u in U]
 
 
 def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> str:
@@ -183,13 +189,17 @@ def _same(a: RawEvaluation, b: RawEvaluation, rtol: float = 1e-12) -> bool:
 class EvaluationPool:
     """Raw evaluations over `processes` worker processes, with a cache (and JSONL file).
 
-    processes = 1 evaluates in this process. Use as a context manager (closes the pool).
+    processes = 1 evaluates in this process. cluster: evaluate on Dask instead
+    ('tcp://host:port' or 'local:N', `twistbeam.executor`); the order of the results, and so
+    a seeded NSGA-II run, does not depend on where they ran. Use as a context manager.
     """
 
     def __init__(self, beam_factory: BeamModelFactory, responses_factory: ResponsesFactory,
-                 processes: int = 2, cache_file: Path | None = None) -> None:
+                 processes: int = 2, cache_file: Path | None = None,
+                 cluster: str | None = None) -> None:
         if processes < 1:
             raise DesignError(f"processes = {processes}: rule 'processes >= 1'")
+        self._factories = (beam_factory, responses_factory)
         self.tag = model_tag(beam_factory, responses_factory)
         self.processes = processes
         self.cache: dict[tuple[float, ...], RawEvaluation] = {}
@@ -198,15 +208,14 @@ class EvaluationPool:
         self.n_cached = 0
         self.cache_discarded = False
         self._loaded_keys: set[tuple[float, ...]] = set()
-        if processes == 1:
-            self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
-            self._pool = None
+        self._local: Evaluator | None = None
+        self._pool: Executor | None = None
+        if processes == 1 and cluster is None:
+            self._local = Evaluator(beam_factory(), responses_factory())
         else:
-            self._local = None
-            methods = mp.get_all_start_methods()
-            ctx = mp.get_context("fork" if "fork" in methods else "spawn")
-            self._pool = ctx.Pool(processes, initializer=_init_worker,
-                                  initargs=(beam_factory, responses_factory))
+            # fork where available: the workers inherit the imported modules (faster start)
+            self._pool = open_executor(cluster, processes, fresh_process=False,
+                                       start_method="fork")
         # The baseline is always computed afresh: it fails now, not in the middle of a
         # generation, if a model cannot be built, and it fingerprints the models: a cache
         # whose baseline differs (a re-fitted surrogate, changed K&C settings) is discarded.
@@ -226,9 +235,13 @@ class EvaluationPool:
 
     def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
         if self._pool is None:
+            assert self._local is not None
             return [self._local(list(u)) for u in todo]
-        chunk = max(1, len(todo) // (4 * self.processes))
-        return self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
+        size = max(1, math.ceil(len(todo) / (4 * self._pool.n_workers)))
+        chunks = [[list(u) for u in todo[i:i + size]] for i in range(0, len(todo), size)]
+        bf, rf = self._factories
+        done = self._pool.map(_eval_chunk, [(bf, rf, c) for c in chunks])
+        return [ev for chunk in done for ev in chunk]
 
     def _load_cache(self, path: Path) -> None:
         text = path.read_text()
@@ -268,8 +281,8 @@ class EvaluationPool:
 
     def close(self) -> None:
         if self._pool is not None:
-            self._pool.terminate()
-            self._pool.join()
+            self._pool.cancel()
+            self._pool.close()
             self._pool = None
 
     def __enter__(self) -> EvaluationPool:

@@ -127,13 +127,14 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      responses_factory: ResponsesFactory, settings: OptimiseSettings | None = None,
                      *, beam_model: str = "injected", responses_model: str = "injected",
                      cache_file: Path | None = None, progress: bool = True,
-                     ranges: bool = True) -> OptimisationResult:
+                     ranges: bool = True, cluster: str | None = None) -> OptimisationResult:
     """Run NSGA-II on `case` with the given model factories (see `models.py`).
 
     cache_file: JSONL of raw evaluations; an interrupted run with the same settings resumes
-    from it. ranges: also measure each response's range over the box
-    (`sensitivity.box_sample`, 41 designs) with the same models. Raises DesignError if the
-    baseline design cannot be evaluated.
+    from it. cluster: evaluate on Dask ('tcp://host:port' or 'local:N') instead of
+    `settings.processes` local processes (same results). ranges: also measure each response's
+    range over the box (`sensitivity.box_sample`, 41 designs) with the same models. Raises
+    DesignError if the baseline design cannot be evaluated.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
@@ -141,7 +142,7 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
     settings = settings or OptimiseSettings()
     t0 = time.perf_counter()
     with EvaluationPool(beam_factory, responses_factory, settings.processes,
-                        cache_file=cache_file) as pool:
+                        cache_file=cache_file, cluster=cluster) as pool:
         base_raw = pool.map([BASELINE_U])[0]
         if not base_raw.ok:
             raise DesignError(f"the baseline design cannot be evaluated: {base_raw.error}")

@@ -9,25 +9,31 @@ is that over the FE value. Identification costs minutes per design (FE is cached
 
 from __future__ import annotations
 
+from twistbeam.executor import open_executor
 from twistbeam.optimise.models import (
     BeamModelFactory,
     ResponsesFactory,
     fe_beam_model,
     kc_responses,
 )
-from twistbeam.optimise.problem import Evaluator, score
+from twistbeam.optimise.problem import _eval_chunk, score
 from twistbeam.optimise.run import OptimisationResult
 
 
 def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam_model,
                  responses_factory: ResponsesFactory = kc_responses,
-                 labels: tuple[str, ...] = ("A", "B", "C")) -> list[dict]:
-    """Per pick: f1, f2 and responses from the run's model vs the FE-identified model."""
-    ev = Evaluator(fe_factory(), responses_factory())
+                 labels: tuple[str, ...] = ("A", "B", "C"), processes: int = 1,
+                 cluster: str | None = None) -> list[dict]:
+    """Per pick: f1, f2 and responses from the run's model vs the FE-identified model.
+
+    The picks are evaluated on `processes` local processes or on a Dask `cluster`."""
+    tasks = [(fe_factory, responses_factory, [res.pick(label).u]) for label in labels]
+    with open_executor(cluster, min(processes, len(tasks)), fresh_process=False,
+                       start_method="fork") as ex:
+        raws = [chunk[0] for chunk in ex.map(_eval_chunk, tasks)]
     rows = []
-    for label in labels:
+    for label, raw in zip(labels, raws, strict=True):
         e = res.pick(label)
-        raw = ev(e.u)
         if not raw.ok:
             rows.append({"design": label, "u": e.u, "error": raw.error, "quantities": []})
             continue

@@ -133,13 +133,28 @@ class CampaignSample:
     design: Design
 
 
-def standard_samples(heldout: int = 6, seed: int = 2006) -> list[CampaignSample]:
-    """The 25 Box-Behnken training samples (bb00..bb24) + `heldout` Latin-hypercube designs
-    (lhs00..), all checked feasible (`doe.designs_from_normalised`)."""
-    from twistbeam.surrogate.doe import box_behnken, designs_from_normalised, latin_hypercube
+def standard_samples(heldout: int = 6, seed: int = 2006, samples: int = 0,
+                     sampler: str = "sobol") -> list[CampaignSample]:
+    """The 25 Box-Behnken training samples (bb00..bb24), `samples` space-filling training
+    samples (sf000.., `doe.space_filling(samples, sampler, seed)`) and `heldout`
+    Latin-hypercube designs (lhs00..), all checked feasible (`doe.designs_from_normalised`).
+
+    Names are stable: with 'sobol', rerunning with a larger `samples` in the same directory
+    keeps every finished sample and adds the new ones (resume); a name that would now hold
+    another design (e.g. 'lhs' with another count) is refused by `run_campaign`."""
+    from twistbeam.surrogate.doe import (
+        box_behnken,
+        designs_from_normalised,
+        latin_hypercube,
+        space_filling,
+    )
 
     out = [CampaignSample(f"bb{i:02d}", "train", d) for i, d in
            enumerate(designs_from_normalised(box_behnken(), label="Box-Behnken point"))]
+    if samples:
+        out += [CampaignSample(f"sf{i:03d}", "train", d) for i, d in enumerate(
+            designs_from_normalised(space_filling(samples, sampler, seed),
+                                    label=f"{sampler} point"))]
     if heldout:
         out += [CampaignSample(f"lhs{i:02d}", "heldout", d) for i, d in enumerate(
             designs_from_normalised(latin_hypercube(heldout, seed), label="held-out point"))]

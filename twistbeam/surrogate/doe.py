@@ -4,6 +4,10 @@
   variables (L_upper, L_lower, T, R): the 24 edge midpoints of the [-1, 1]^4 box (two variables
   at +-1, the other two at 0) plus one centre point, levels -1 / 0 / +1.
 - `latin_hypercube(n, seed)`: n seeded Latin-hypercube designs in [-1, 1]^4 (held-out test set).
+- `space_filling(n, method, seed)`: n extra training points in [-1, 1]^4 that fill the box
+  ('sobol': scrambled Sobol, the first n points of one seeded sequence, so a larger n keeps
+  every earlier point and a campaign grows by resuming; 'lhs': an optimised Latin hypercube,
+  all points change with n).
 - `designs_from_normalised(u)`: physical `Design`s, each checked for feasibility and bounds.
 
 Feasibility over the box: the geometric rules of DESIGN.md section 3 are linear in the variables
@@ -56,6 +60,38 @@ def latin_hypercube(n: int, seed: int = 2006) -> np.ndarray:
         raise ValueError(f"n = {n!r}: rule 'n is an integer >= 1'")
     sampler = qmc.LatinHypercube(d=N_VARIABLES, seed=seed, optimization="random-cd")
     return 2.0 * sampler.random(int(n)) - 1.0
+
+
+SPACE_FILLING_METHODS = ("sobol", "lhs")
+
+
+def space_filling(n: int, method: str = "sobol", seed: int = 2006) -> np.ndarray:
+    """n space-filling points in [-1, 1]^4 (scipy.stats.qmc), deterministic per (method, seed).
+
+    'sobol': scrambled Sobol sequence (`qmc.Sobol(d=4, scramble=True, seed)`), its first n
+    points; prefixes of one sequence, so growing n only adds points. 'lhs': Latin hypercube
+    optimised for low discrepancy ('random-cd') with a seed offset from the held-out set's."""
+    import warnings
+
+    from scipy.stats import qmc
+
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
+        raise ValueError(f"samples = {n!r}: rule 'an integer >= 0'")
+    if method not in SPACE_FILLING_METHODS:
+        raise ValueError(f"sampler = {method!r}: rule 'one of {', '.join(SPACE_FILLING_METHODS)}'")
+    if n == 0:
+        return np.zeros((0, N_VARIABLES))
+    if method == "sobol":
+        with warnings.catch_warnings():
+            # scipy warns when n is not a power of 2 (the balance properties of the full
+            # sequence need 2^m points); a prefix is still low-discrepancy, and growing a
+            # campaign one power of 2 at a time is the user's choice, not a rule
+            warnings.simplefilter("ignore", UserWarning)
+            u = qmc.Sobol(d=N_VARIABLES, scramble=True, seed=seed).random(int(n))
+    else:
+        u = qmc.LatinHypercube(d=N_VARIABLES, seed=seed + 1,
+                               optimization="random-cd").random(int(n))
+    return 2.0 * u - 1.0
 
 
 def designs_from_normalised(u: np.ndarray, space: DesignSpace = DESIGN_SPACE,
