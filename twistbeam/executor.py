@@ -369,21 +369,25 @@ class DaskExecutor(Executor):
         self.n_workers = max(1, len(self.client.scheduler_info(n_workers=-1)["workers"]))
 
     def check_versions(self) -> None:
-        """Refuse the cluster if any worker's versions differ from this process's."""
+        """Refuse the cluster if the scheduler's or any worker's versions differ from this
+        process's (the scheduler unpickles the task graphs, so it needs twistbeam too)."""
         try:
-            theirs = self.client.run(local_versions)
+            theirs = {"scheduler": self.client.run_on_scheduler(local_versions)}
+            theirs.update(sorted(self.client.run(local_versions).items()))
         except Exception as e:  # e.g. a worker without twistbeam cannot unpickle the call
             raise VersionMismatchError(
-                f"--cluster {self.address}: a worker cannot run twistbeam ({type(e).__name__}: "
-                f"{e}); install the same twistbeam, openseespy and exudyn on every worker "
+                f"--cluster {self.address}: the scheduler or a worker cannot run twistbeam "
+                f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}); install "
+                "the same twistbeam, openseespy and exudyn on the scheduler and every worker "
                 "(docs/cluster.md)") from None
-        for worker, v in sorted(theirs.items()):
+        for worker, v in theirs.items():
             diff = version_differences(self.expected, v)
             if diff:
                 raise VersionMismatchError(
-                    f"--cluster {self.address}: worker {worker} refused: " + "; ".join(diff)
-                    + ": rule 'every worker runs the same twistbeam, openseespy and exudyn "
-                    "as this machine' (docs/cluster.md)")
+                    f"--cluster {self.address}: {'' if worker == 'scheduler' else 'worker '}"
+                    f"{worker} refused: " + "; ".join(diff)
+                    + ": rule 'the scheduler and every worker run the same twistbeam, "
+                    "openseespy and exudyn as this machine' (docs/cluster.md)")
 
     def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
         fut = self.client.submit(_checked_call, self.expected, fn, *args, pure=False,
@@ -430,17 +434,17 @@ class DaskExecutor(Executor):
     def close(self, quiet: bool = False) -> None:
         client, self.client = getattr(self, "client", None), None  # type: ignore[assignment]
         if client is not None:
-            # after a lost scheduler the client's reconnect loop logs tracebacks on close
-            log = logging.getLogger("distributed")
-            level = log.level
+            # after a lost scheduler the client's reconnect loop logs tracebacks when it is
+            # cancelled by close(); the user gets the one-line ClusterLostError instead
             if quiet:
-                log.setLevel(logging.CRITICAL)
+                logging.disable(logging.CRITICAL)
             try:
                 client.close(timeout=5)
             except Exception:
                 pass  # closing a client whose scheduler is gone may time out: nothing to keep
             finally:
-                log.setLevel(level)
+                if quiet:
+                    logging.disable(logging.NOTSET)
         self._close_cluster()
 
     def _close_cluster(self) -> None:

@@ -1,0 +1,254 @@
+"""Dask executor: a real `dask scheduler` and `dask worker` processes on 127.0.0.1.
+
+Each test starts its own scheduler and workers (bounded waits, killed by the test), with
+PYTHONPATH pointing at this checkout so that the workers import this twistbeam. The campaign
+uses `cheap_identify` (tests/test_surrogate.py: a closed-form LumpedBeam, optionally slow), so
+the tests measure the distribution machinery, not FE; benchmarks/bench_cluster.py runs the
+same comparison on real coarse FE.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from datetime import datetime
+from pathlib import Path
+
+import pytest
+
+from twistbeam.executor import (
+    ClusterInputError,
+    ClusterLostError,
+    DaskExecutor,
+    VersionMismatchError,
+    local_versions,
+    open_executor,
+    parse_cluster,
+)
+from twistbeam.surrogate import CampaignSample, designs_from_normalised, latin_hypercube
+from twistbeam.surrogate.campaign import run_campaign
+
+ROOT = Path(__file__).resolve().parents[1]
+TESTS = Path(__file__).resolve().parent
+PY = sys.executable
+START_TIMEOUT = 60.0  # s, for a scheduler or worker to come up on a loaded 2-core machine
+
+
+def _designs(k: int) -> list[CampaignSample]:
+    return [CampaignSample(f"c{i}", "train", d) for i, d in
+            enumerate(designs_from_normalised(latin_hypercube(k, seed=5)))]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+class Procs:
+    """Scheduler and worker processes of one test, each in its own process group."""
+
+    def __init__(self, tmp: Path) -> None:
+        self.tmp = tmp
+        self.procs: list[subprocess.Popen] = []
+        self.port = _free_port()
+        self.address = f"tcp://127.0.0.1:{self.port}"
+
+    def _start(self, args: list[str], log: str, pythonpath: str) -> subprocess.Popen:
+        env = {**os.environ, "PYTHONPATH": pythonpath, "OMP_NUM_THREADS": "1",
+               "TWISTBEAM_CACHE": str(self.tmp / "cache")}
+        # cwd: `python -m` puts it first on sys.path; it must not shadow PYTHONPATH
+        p = subprocess.Popen([PY, "-m", *args], env=env, cwd=self.tmp, stdout=subprocess.DEVNULL,
+                             stderr=open(self.tmp / log, "w"), start_new_session=True)
+        self.procs.append(p)
+        return p
+
+    def scheduler(self) -> subprocess.Popen:
+        p = self._start(["distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port",
+                         str(self.port), "--no-dashboard"], "scheduler.log",
+                        f"{ROOT}{os.pathsep}{TESTS}")  # the scheduler unpickles task graphs
+        deadline = time.monotonic() + START_TIMEOUT
+        while time.monotonic() < deadline:  # the port accepts connections
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", self.port)) == 0:
+                    return p
+            time.sleep(0.1)
+        raise RuntimeError("dask scheduler did not start")
+
+    def worker(self, name: str, pythonpath: str | None = None) -> subprocess.Popen:
+        return self._start(["distributed.cli.dask_worker", self.address, "--nthreads", "1",
+                            "--no-dashboard", "--host", "127.0.0.1", "--name", name],
+                           f"worker-{name}.log", pythonpath or f"{ROOT}{os.pathsep}{TESTS}")
+
+    def wait_workers(self, n: int) -> None:
+        from distributed import Client
+
+        with Client(self.address, timeout=START_TIMEOUT, set_as_default=False) as c:
+            c.wait_for_workers(n, timeout=START_TIMEOUT)
+
+    @staticmethod
+    def kill(p: subprocess.Popen) -> None:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait(timeout=10)
+
+    def stop(self) -> None:
+        for p in self.procs:
+            if p.poll() is None:
+                self.kill(p)
+
+
+@pytest.fixture
+def procs(tmp_path: Path) -> Iterator[Procs]:
+    p = Procs(tmp_path)
+    try:
+        yield p
+    finally:
+        p.stop()
+
+
+def _when_done(out: Path, k: int, action, timeout: float = 60.0) -> threading.Thread:
+    """Run `action()` in a thread once k samples of campaign `out` have a status file."""
+    def watch() -> None:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if len(list((out / "samples").glob("*/status.json"))) >= k:
+                action()
+                return
+            time.sleep(0.02)
+    t = threading.Thread(target=watch, daemon=True)
+    t.start()
+    return t
+
+
+def _beams(out: Path) -> dict[str, bytes]:
+    return {p.parent.name: p.read_bytes() for p in sorted((out / "samples").glob("*/beam.json"))}
+
+
+def test_parse_cluster_rules():
+    assert parse_cluster(None).kind == "pool"
+    assert parse_cluster("local:3").n_workers == 3
+    assert parse_cluster("tcp://10.0.0.5:8786").address == "tcp://10.0.0.5:8786"
+    for bad in ("local:0", "local:x", "10.0.0.5:8786", "http://h:1", "tcp://"):
+        with pytest.raises(ClusterInputError, match="--cluster"):
+            parse_cluster(bad)
+
+
+def test_campaign_on_two_workers_equals_local_run(procs, tmp_path):
+    procs.scheduler()
+    procs.worker("a"), procs.worker("b")
+    from test_surrogate import cheap_identify
+
+    samples = _designs(6)
+    local = run_campaign(samples, tmp_path / "local", identify_fn=cheap_identify, processes=2,
+                         fresh_process=False, settings={"sleep": 0.3}, progress=False)
+    procs.wait_workers(2)
+    dask = run_campaign(samples, tmp_path / "dask", identify_fn=cheap_identify,
+                        settings={"sleep": 0.3}, progress=False, cluster=procs.address)
+    assert local["counts"] == dask["counts"] == {"done": 6, "failed": 0, "pending": 0}
+    a, b = _beams(tmp_path / "local"), _beams(tmp_path / "dask")
+    assert set(a) == {s.name for s in samples} and a == b  # byte-identical beam files
+    # both workers took part, and none of them is this process
+    pids = {json.loads((tmp_path / "dask" / "samples" / n / "status.json").read_text())["pid"]
+            for n in b}
+    assert len(pids) == 2 and os.getpid() not in pids
+
+
+def test_killed_worker_mid_campaign_loses_nothing(procs, tmp_path):
+    procs.scheduler()
+    wa, wb = procs.worker("a"), procs.worker("b")
+    procs.wait_workers(2)
+    from test_surrogate import cheap_identify, fast_beam
+
+    samples = _designs(8)
+    out = tmp_path / "c"
+    killed_at: list[float] = []
+
+    def kill_a() -> None:
+        procs.kill(wa)
+        killed_at.append(time.time())
+
+    watcher = _when_done(out, 2, kill_a)
+    man = run_campaign(samples, out, identify_fn=cheap_identify, progress=False,
+                       settings={"sleep": 1.0}, cluster=procs.address)
+    watcher.join(timeout=5)
+    assert killed_at, "the worker was not killed mid-campaign"
+    assert wa.poll() is not None and wb.poll() is None
+    names = [r["name"] for r in man["samples"]]
+    assert sorted(names) == sorted(s.name for s in samples) and len(set(names)) == len(names)
+    assert man["counts"] == {"done": 8, "failed": 0, "pending": 0}
+    on_disk = sorted(p.name for p in (out / "samples").iterdir())
+    assert on_disk == sorted(s.name for s in samples)
+    finished_after = [json.loads((out / "samples" / n / "status.json").read_text())
+                      for n in on_disk]
+    late = [st for st in finished_after
+            if datetime.fromisoformat(st["finished"]).timestamp() > killed_at[0] + 1.5]
+    assert late and len({st["pid"] for st in late}) == 1  # the survivor finished the rest
+    for s in samples:  # every beam is the right one
+        assert (out / "samples" / s.name / "beam.json").read_text() == \
+            fast_beam(s.design).model_dump_json(indent=2) + "\n"
+
+
+def test_worker_with_other_version_is_refused(procs, tmp_path):
+    other = tmp_path / "other"
+    shutil.copytree(ROOT / "twistbeam", other / "twistbeam",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    init = other / "twistbeam" / "__init__.py"
+    init.write_text(init.read_text().replace('__version__ = "', '__version__ = "9.9.9-other+'))
+    procs.scheduler()
+    procs.worker("odd", pythonpath=str(other))
+    procs.wait_workers(1)
+    mine = local_versions()["twistbeam"]
+    with pytest.raises(VersionMismatchError) as e:
+        DaskExecutor(procs.address, worker_timeout=START_TIMEOUT)
+    msg = str(e.value)
+    assert "9.9.9-other+" in msg and mine in msg and "refused" in msg
+    assert "\n" not in msg
+
+
+def test_lost_scheduler_stops_with_one_line_and_rerun_resumes(procs, tmp_path):
+    sched = procs.scheduler()
+    procs.worker("a")
+    procs.wait_workers(1)
+    from test_surrogate import _calls, cheap_identify
+
+    samples = _designs(6)
+    out, log = tmp_path / "c", tmp_path / "log"
+    settings = {"sleep": 0.8, "log": str(log)}
+    _when_done(out, 2, lambda: procs.kill(sched))
+    t0 = time.monotonic()
+    with pytest.raises(ClusterLostError) as e:
+        run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
+                     progress=False, cluster=procs.address)
+    assert time.monotonic() - t0 < 30
+    assert "lost the Dask scheduler" in str(e.value) and "rerun" in str(e.value)
+    assert "\n" not in str(e.value)
+    saved = {n for n in _beams(out)}
+    assert 2 <= len(saved) < 6
+    man = json.loads((out / "manifest.json").read_text())
+    assert man["counts"]["done"] == len(saved)
+    # rerun (here on the local pool): only the missing samples are computed
+    t_rerun = time.time()  # the orphaned worker may still finish the task it held: not counted
+    man = run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
+                       processes=2, fresh_process=False, progress=False)
+    assert man["counts"]["done"] == 6
+    assert len([c for c in _calls(log) if c["t0"] >= t_rerun]) == 6 - len(saved)
+
+
+def test_executor_map_is_ordered_on_every_backend(tmp_path):
+    """Inline, local pool and a LocalCluster return the same ordered results."""
+    items = list(range(7))
+    ref = [abs(-i) for i in items]
+    for cluster, processes, fresh in ((None, 1, False), (None, 2, False), ("local:2", 2, False)):
+        with open_executor(cluster, processes, fresh_process=fresh) as ex:
+            assert ex.map(abs, [-i for i in items]) == ref, (cluster, processes)
