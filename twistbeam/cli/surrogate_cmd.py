@@ -203,3 +203,33 @@ def validate_surrogate(
     elif r["kc_note"]:
         console.print(r["kc_note"])
     console.print(f"report: {out / 'report.md'}")
+
+
+@validate_app.command("density")
+@user_errors
+def validate_density(
+    campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory with "
+                                      "`campaign --samples N` space-filling samples"),
+    out: Path = typer.Option(Path("results/validate-density"), "--out", help="report folder"),
+    sizes: str | None = typer.Option(None, "--sizes", help="comma-separated numbers of "
+                                     "space-filling samples to add to the 25 Box-Behnken ones "
+                                     "(default 0, 8, 16, 32, ... up to all)"),
+) -> None:
+    """Surrogate LOO and held-out errors as the training set grows (report.md + PNG)."""
+    from twistbeam.surrogate.campaign import CampaignError
+    from twistbeam.surrogate.density import density_study
+
+    try:
+        ns = None if sizes is None else [int(v) for v in sizes.split(",") if v.strip()]
+    except ValueError:
+        raise UserError(f"--sizes = {sizes!r}: rule 'comma-separated integers'") from None
+    try:
+        r = density_study(campaign_dir, out, ns)
+    except CampaignError as e:
+        raise UserError(str(e)) from None
+    for row in r["rows"]:
+        he, lo = row["heldout"], row["loo"]
+        console.print(f"{row['n_train']:4d} samples: held-out twist M max "
+                      f"{he['max_twist_rel']:.2e}, kx {he['max_kx_rel']:.2e}; LOO twist M max "
+                      f"{lo['max_twist_rel']:.2e}")
+    console.print(f"report: {out / 'report.md'}")
