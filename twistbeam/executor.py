@@ -366,7 +366,16 @@ class DaskExecutor(Executor):
             except BaseException:
                 self.close()
                 raise
-        self.n_workers = max(1, len(self.client.scheduler_info(n_workers=-1)["workers"]))
+        workers = self.client.scheduler_info(n_workers=-1)["workers"]
+        threaded = sorted(a for a, w in workers.items() if w.get("nthreads", 1) != 1)
+        if threaded:
+            nt = workers[threaded[0]]["nthreads"]
+            self.close()
+            raise ClusterError(f"--cluster {address}: worker {threaded[0]} has {nt} threads: "
+                               "rule 'one thread per worker process' (OpenSees and Exudyn keep "
+                               "one model per process; start workers with `dask worker --nthreads "
+                               "1 --nworkers N`, docs/cluster.md)")
+        self.n_workers = max(1, len(workers))
 
     def check_versions(self) -> None:
         """Refuse the cluster if the scheduler's or any worker's versions differ from this
