@@ -9,6 +9,7 @@ same comparison on real coarse FE.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -66,8 +67,9 @@ class Procs:
         env = {**os.environ, "PYTHONPATH": pythonpath, "OMP_NUM_THREADS": "1",
                "TWISTBEAM_CACHE": str(self.tmp / "cache")}
         # cwd: `python -m` puts it first on sys.path; it must not shadow PYTHONPATH
-        p = subprocess.Popen([PY, "-m", *args], env=env, cwd=self.tmp, stdout=subprocess.DEVNULL,
-                             stderr=open(self.tmp / log, "w"), start_new_session=True)
+        with open(self.tmp / log, "w") as err:  # the child keeps its own copy of the fd
+            p = subprocess.Popen([PY, "-m", *args], env=env, cwd=self.tmp,
+                                 stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
         self.procs.append(p)
         return p
 
@@ -96,10 +98,8 @@ class Procs:
 
     @staticmethod
     def kill(p: subprocess.Popen) -> None:
-        try:
+        with contextlib.suppress(ProcessLookupError):
             os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
         p.wait(timeout=10)
 
     def stop(self) -> None:

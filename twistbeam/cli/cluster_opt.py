@@ -13,7 +13,7 @@ from twistbeam.executor import CLUSTER_HELP, ClusterError, ClusterInputError, pa
 
 def cluster_option() -> str | None:
     """`--cluster ADDRESS|local:N` (typer option default)."""
-    return typer.Option(None, "--cluster", help=CLUSTER_HELP)  # type: ignore[no-any-return]
+    return typer.Option(None, "--cluster", help=CLUSTER_HELP)
 
 
 def checked(cluster: str | None) -> str | None:

@@ -23,7 +23,7 @@ from twistbeam.optimise.run import OptimisationResult
 def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam_model,
                  responses_factory: ResponsesFactory = kc_responses,
                  labels: tuple[str, ...] = ("A", "B", "C"), processes: int = 1,
-                 cluster: str | None = None) -> list[dict]:
+                 cluster: str | None = None) -> list[dict[str, object]]:
     """Per pick: f1, f2 and responses from the run's model vs the FE-identified model.
 
     The picks are evaluated on `processes` local processes or on a Dask `cluster`."""
@@ -31,15 +31,16 @@ def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam
     with open_executor(cluster, min(processes, len(tasks)), fresh_process=False,
                        start_method="fork") as ex:
         raws = [chunk[0] for chunk in ex.map(_eval_chunk, tasks)]
-    rows = []
+    rows: list[dict[str, object]] = []
     for label, raw in zip(labels, raws, strict=True):
         e = res.pick(label)
         if not raw.ok:
             rows.append({"design": label, "u": e.u, "error": raw.error, "quantities": []})
             continue
         fe = score(raw, res.case)
-        q = [{"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
-             {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]
+        q: list[dict[str, object]] = [
+            {"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
+            {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]
         for n in res.case.names:
             q.append({"name": n, "model": e.responses[n], "fe": fe.responses[n],
                       "error": e.responses[n] - fe.responses[n]})

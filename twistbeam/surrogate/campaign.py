@@ -47,6 +47,7 @@ from twistbeam.errors import InputError
 from twistbeam.executor import Executor, open_executor, parse_cluster
 from twistbeam.io import atomic_write_json, atomic_write_text, content_hash
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.identify import identify
 
 CAMPAIGN_SCHEMA = 1
 Role = Literal["train", "heldout"]
@@ -65,11 +66,6 @@ class CampaignError(InputError):
 def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
                 processes: int = 1) -> LumpedBeam:
     """FE virtual tests + identification (`twistbeam.lumped.identify.identify`)."""
-    try:
-        from twistbeam.lumped.identify import identify
-    except ImportError as e:
-        raise CampaignError(f"FE identification is not available ({e}); it comes with the "
-                            "lumped module (issue 4)") from None
     return identify(design, settings, cache_dir=cache_dir, processes=processes)
 
 
@@ -80,8 +76,9 @@ def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | N
     from twistbeam.lumped.theory import theory_lumped_beam
 
     n = getattr(settings, "n", 24) if settings is not None else 24
-    hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
-        "shear_centre"
+    hp: Literal["centroid", "shear_centre"] = (
+        getattr(settings, "hinge_placement", "shear_centre") if settings is not None
+        else "shear_centre")
     return theory_lumped_beam(design, n=n, hinge_placement=hp)
 
 
@@ -97,7 +94,7 @@ def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path 
     s = settings if settings is not None else IdentifySettings()
     results = beam_theory_results(Section(design), s.n, end_boost=0.3)
     beam = build_lumped_beam(design, results, s)
-    beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
+    beam.provenance.source = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
     return beam
 
 
@@ -114,7 +111,7 @@ def _settings_json(settings: Any) -> Any:
         return None
     if hasattr(settings, "model_dump"):
         return settings.model_dump(mode="json")
-    if dataclasses.is_dataclass(settings):
+    if dataclasses.is_dataclass(settings) and not isinstance(settings, type):
         return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
     return json.loads(json.dumps(settings, default=str))
 

@@ -1,5 +1,5 @@
 """SuspensionTemplate: the hardpoints, bushings, coil springs and beam placement of a twist-beam
-rear suspension (DESIGN.md section 4 is the shipped baseline,
+rear suspension (docs/conventions.md §4 is the shipped baseline,
 `twistbeam/data/baseline_suspension.json`).
 
 Vehicle axes ISO 8855 (x forward, y left, z up), origin midway between the wheel centres.
@@ -258,12 +258,19 @@ class SuspensionTemplate(BaseModel):
     # -- derived geometry --------------------------------------------------------------------
     @property
     def sides(self) -> dict[str, Side]:
-        return {"left": self.left, "right": self.right}
+        return {"left": self.left, "right": self.right_side}
+
+    @property
+    def right_side(self) -> Side:
+        """The right side (always present after validation: given or mirrored)."""
+        if self.right is None:
+            raise ValueError("right: missing: rule 'right side required when mirror = false'")
+        return self.right
 
     @property
     def track(self) -> float:
         """Wheel-centre track [m]."""
-        return float(self.left.wheel_centre[1] - self.right.wheel_centre[1])
+        return float(self.left.wheel_centre[1] - self.right_side.wheel_centre[1])
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | Path, units: Literal["mm", "SI"] = "mm") -> None:
@@ -326,6 +333,6 @@ def load_template(path: str | Path) -> SuspensionTemplate:
 
 
 def baseline_template() -> SuspensionTemplate:
-    """The shipped baseline vehicle (DESIGN.md section 4)."""
+    """The shipped baseline vehicle (docs/conventions.md §4)."""
     return load_template(Path(__file__).resolve().parent.parent / "data" /
                          "baseline_suspension.json")
