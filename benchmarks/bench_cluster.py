@@ -5,8 +5,9 @@ Samples: the first 8 Box-Behnken designs; FE: the coarse study mesh (`COARSE_MES
 3/2/3 elements across) with identification on 12 links. Each run gets its own empty FE cache
 (nothing is reused between them). Wall times include starting and stopping the workers (the
 local pool spawns a fresh interpreter per sample, as `twistbeam campaign` does; the Dask
-cluster starts 2 worker processes once). The beams of the two runs are compared byte for
-byte. overhead = t_dask / t_local - 1 (goal <= 10 %).
+cluster starts 2 worker processes once, and each of them starts a fresh interpreter per
+sample too, the campaign's default). The beams of the two runs are compared byte for byte.
+overhead = t_dask / t_local - 1 (goal <= 10 %).
 """
 
 from __future__ import annotations
@@ -59,5 +60,7 @@ def run() -> dict[str, object]:
     out["done_dask"] = m_dask["counts"]["done"]
     out["beams_identical"] = (len(beams["local"]) == N_SAMPLES
                               and beams["local"] == beams["dask"])
+    out["samples_differing"] = sorted(k for k in beams["local"]
+                                      if beams["local"][k] != beams["dask"].get(k))
     out["load_average_after"] = os.getloadavg()[0]
     return out

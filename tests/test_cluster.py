@@ -149,19 +149,24 @@ def test_campaign_on_two_workers_equals_local_run(procs, tmp_path):
     procs.worker("a"), procs.worker("b")
     from test_surrogate import cheap_identify
 
-    samples = _designs(6)
+    samples = _designs(4)
+    crash = [list(samples[3].design.key().values())]  # this one kills its process
+    settings = {"crash": crash}
     local = run_campaign(samples, tmp_path / "local", identify_fn=cheap_identify, processes=2,
-                         fresh_process=False, settings={"sleep": 0.3}, progress=False)
+                         settings=settings, progress=False)
     procs.wait_workers(2)
+    # default: a fresh interpreter per sample on the workers too (as the local pool)
     dask = run_campaign(samples, tmp_path / "dask", identify_fn=cheap_identify,
-                        settings={"sleep": 0.3}, progress=False, cluster=procs.address)
-    assert local["counts"] == dask["counts"] == {"done": 6, "failed": 0, "pending": 0}
+                        settings=settings, progress=False, cluster=procs.address)
+    assert local["counts"] == dask["counts"] == {"done": 3, "failed": 1, "pending": 0}
     a, b = _beams(tmp_path / "local"), _beams(tmp_path / "dask")
-    assert set(a) == {s.name for s in samples} and a == b  # byte-identical beam files
-    # both workers took part, and none of them is this process
-    pids = {json.loads((tmp_path / "dask" / "samples" / n / "status.json").read_text())["pid"]
-            for n in b}
-    assert len(pids) == 2 and os.getpid() not in pids
+    assert set(a) == {s.name for s in samples} - {"c3"} and a == b  # byte-identical beams
+    err = json.loads((tmp_path / "dask" / "samples" / "c3" / "status.json").read_text())
+    assert err["status"] == "failed" and "exited with status 3" in err["error"]
+    # one fresh process per sample, none of them this process
+    sts = [json.loads((tmp_path / "dask" / "samples" / n / "status.json").read_text())
+           for n in b]
+    assert len({st["pid"] for st in sts}) == 3 and os.getpid() not in {st["pid"] for st in sts}
 
 
 def test_killed_worker_mid_campaign_loses_nothing(procs, tmp_path):
@@ -179,8 +184,10 @@ def test_killed_worker_mid_campaign_loses_nothing(procs, tmp_path):
         killed_at.append(time.time())
 
     watcher = _when_done(out, 2, kill_a)
+    # fresh_process=False: samples run in the worker processes themselves (quicker here; the
+    # rescheduling of a dead worker's task is the same either way)
     man = run_campaign(samples, out, identify_fn=cheap_identify, progress=False,
-                       settings={"sleep": 1.0}, cluster=procs.address)
+                       settings={"sleep": 1.0}, cluster=procs.address, fresh_process=False)
     watcher.join(timeout=5)
     assert killed_at, "the worker was not killed mid-campaign"
     assert wa.poll() is not None and wb.poll() is None
@@ -229,7 +236,7 @@ def test_lost_scheduler_stops_with_one_line_and_rerun_resumes(procs, tmp_path):
     t0 = time.monotonic()
     with pytest.raises(ClusterLostError) as e:
         run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
-                     progress=False, cluster=procs.address)
+                     progress=False, cluster=procs.address, fresh_process=False)
     assert time.monotonic() - t0 < 30
     assert "lost the Dask scheduler" in str(e.value) and "rerun" in str(e.value)
     assert "\n" not in str(e.value)

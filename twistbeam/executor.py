@@ -37,8 +37,13 @@ import hashlib
 import importlib.metadata
 import logging
 import multiprocessing as mp
+import os
+import pickle
 import platform
 import re
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -166,6 +171,43 @@ def _checked_call(expected: dict[str, str], fn: Callable[..., Any], *args: Any) 
         raise VersionMismatchError("this worker runs other versions than the client: "
                                    + "; ".join(diff))
     return fn(*args)
+
+
+def _fresh_process_call(fn: Callable[..., Any], *args: Any) -> Any:
+    """fn(*args) in a new Python interpreter (`python -m twistbeam.executor`), its value
+    returned or its exception re-raised here.
+
+    Dask workers are long-lived processes; a campaign sample must not see what the previous
+    one left in the solvers' global state, exactly as with the local pool's fresh process per
+    task. (multiprocessing cannot be used: Dask's worker processes are daemonic.) A child that
+    dies raises `ChildProcessError` with the end of its stderr."""
+    with tempfile.TemporaryDirectory(prefix="twistbeam-task-") as tmp:
+        task, result = Path(tmp) / "task.pkl", Path(tmp) / "result.pkl"
+        task.write_bytes(pickle.dumps((fn, args)))
+        # the child imports what this worker imports (a LocalCluster's workers inherit the
+        # client's sys.path, not its PYTHONPATH)
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+        proc = subprocess.run([sys.executable, "-m", "twistbeam.executor", str(task),
+                               str(result)], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, check=False)
+        if proc.returncode != 0 or not result.exists():
+            tail = proc.stderr.decode(errors="replace").strip().splitlines()[-3:]
+            raise ChildProcessError(f"the task's process exited with status {proc.returncode} "
+                                    f"(a crash in native code or out of memory): "
+                                    + " | ".join(tail))
+        ok, value = pickle.loads(result.read_bytes())
+    if not ok:
+        raise value
+    return value
+
+
+def _fresh_process_main(task: str, result: str) -> None:
+    fn, args = pickle.loads(Path(task).read_bytes())
+    try:
+        out: tuple[bool, Any] = (True, fn(*args))
+    except Exception as e:
+        out = (False, e)
+    Path(result).write_bytes(pickle.dumps(out))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -321,10 +363,12 @@ class DaskExecutor(Executor):
     """Tasks on a Dask cluster: a running scheduler (`address`) or a LocalCluster (`n_workers`).
 
     retries: how often a task that raised is rerun (a dead worker's tasks are rescheduled by
-    the scheduler in any case). worker_timeout: seconds to wait for the first worker."""
+    the scheduler in any case). fresh_process: run every task in a new interpreter started by
+    the worker (`_fresh_process_call`; campaign samples, as the local pool does).
+    worker_timeout: seconds to wait for the first worker."""
 
     def __init__(self, address: str | None = None, n_workers: int | None = None, *,
-                 retries: int = 2, check_versions: bool = True,
+                 retries: int = 2, check_versions: bool = True, fresh_process: bool = False,
                  worker_timeout: float = DEFAULT_WORKER_TIMEOUT) -> None:
         try:
             from distributed import Client, LocalCluster
@@ -332,6 +376,7 @@ class DaskExecutor(Executor):
             raise ClusterError(f"--cluster needs Dask distributed ({e}); pip install "
                                "distributed") from None
         self.retries = retries
+        self.fresh_process = fresh_process
         self._cluster: Any = None
         self._futures: dict[Any, str] = {}
         self._cancelled = False
@@ -399,7 +444,8 @@ class DaskExecutor(Executor):
                     "openseespy and exudyn as this machine' (docs/cluster.md)")
 
     def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
-        fut = self.client.submit(_checked_call, self.expected, fn, *args, pure=False,
+        call = (_fresh_process_call, fn, *args) if self.fresh_process else (fn, *args)
+        fut = self.client.submit(_checked_call, self.expected, *call, pure=False,
                                  retries=self.retries, key=f"{key}-{time.time_ns()}")
         self._futures[fut] = key
 
@@ -467,13 +513,17 @@ def open_executor(cluster: str | ClusterSpec | None = None, processes: int = 2, 
                   retries: int = 2) -> Executor:
     """The executor for `--cluster` (None: local processes, as without Dask).
 
-    processes / fresh_process / start_method apply to the local pool; processes=1 with
-    fresh_process=False runs inline in this process."""
+    fresh_process: a new interpreter per task (local pool and Dask). processes / start_method
+    apply to the local pool; processes=1 with fresh_process=False runs inline here."""
     spec = cluster if isinstance(cluster, ClusterSpec) else parse_cluster(cluster)
     if spec.kind == "address":
-        return DaskExecutor(spec.address, retries=retries)
+        return DaskExecutor(spec.address, retries=retries, fresh_process=fresh_process)
     if spec.kind == "local":
-        return DaskExecutor(None, spec.n_workers, retries=retries)
+        return DaskExecutor(None, spec.n_workers, retries=retries, fresh_process=fresh_process)
     if processes == 1 and not fresh_process:
         return Inline()
     return LocalPool(processes, fresh_process=fresh_process, start_method=start_method)
+
+
+if __name__ == "__main__":  # the child of `_fresh_process_call`
+    _fresh_process_main(sys.argv[1], sys.argv[2])
