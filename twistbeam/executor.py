@@ -17,6 +17,10 @@ finishes (value, or the exception it raised, or `lost=True` if the process runni
 `map(fn, items)` returns the values in order (raising the first error); `cancel()` drops
 queued work; `close()` shuts down whatever this executor started. Use it as a context manager.
 
+With `fresh_process=True` (the campaign's default) a Dask worker runs each task in a new
+interpreter it starts itself, as the local pool does: a sample never sees the solver state
+left by the previous one, so the results equal the local run's byte for byte.
+
 Faults on Dask: a worker that dies has its tasks rescheduled on the others by the scheduler
 (up to `distributed.scheduler.allowed-failures` deaths per task, then the task's outcome is
 `lost`); an exception inside a task is retried `retries` times. Tasks must therefore be
