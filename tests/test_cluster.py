@@ -259,3 +259,23 @@ def test_executor_map_is_ordered_on_every_backend(tmp_path):
     for cluster, processes, fresh in ((None, 1, False), (None, 2, False), ("local:2", 2, False)):
         with open_executor(cluster, processes, fresh_process=fresh) as ex:
             assert ex.map(abs, [-i for i in items]) == ref, (cluster, processes)
+
+
+def test_optimisation_on_dask_equals_the_local_run():
+    """Seeded NSGA-II on a LocalCluster of 2 workers: the same population, objectives and
+    front as in this process (closed-form stand-in models). `evaluate` maps its designs
+    through the same `EvaluationPool.map`."""
+    from optimise_standins import closed_form_beam_factory, standin_responses_factory
+
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+
+    small = OptimiseSettings(pop_size=12, n_gen=3, seed=3, processes=1)
+    kw = {"progress": False, "ranges": False}
+    case = load_case("paper")
+    a = run_optimisation(case, closed_form_beam_factory, standin_responses_factory, small, **kw)
+    b = run_optimisation(case, closed_form_beam_factory, standin_responses_factory, small,
+                         cluster="local:2", **kw)
+    assert [e.u for e in a.population] == [e.u for e in b.population]
+    assert [(e.f1, e.f2) for e in a.population] == [(e.f1, e.f2) for e in b.population]
+    assert a.front.tolist() == b.front.tolist()

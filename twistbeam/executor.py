@@ -508,7 +508,15 @@ class DaskExecutor(Executor):
 
     def _close_cluster(self) -> None:
         if self._cluster is not None:
-            self._cluster.close()
+            # the nanny warns when a worker takes > 4 s to exit and kills it: expected here
+            # (nothing is running any more), so not shown to the user
+            nanny = logging.getLogger("distributed.nanny")
+            level = nanny.level
+            nanny.setLevel(logging.ERROR)
+            try:
+                self._cluster.close()
+            finally:
+                nanny.setLevel(level)
             self._cluster = None
 
 
