@@ -11,7 +11,13 @@ import pytest
 
 from twistbeam.design import DESIGN_SPACE, Design
 from twistbeam.lumped.beam import LumpedBeam
-from twistbeam.surrogate import CampaignError, load_campaign, run_campaign, standard_samples
+from twistbeam.surrogate import (
+    CampaignError,
+    SurrogateSettings,
+    load_campaign,
+    run_campaign,
+    standard_samples,
+)
 from twistbeam.surrogate.density import default_sizes, density_study
 from twistbeam.surrogate.doe import space_filling
 
@@ -74,7 +80,9 @@ def test_density_study_errors_fall_with_more_samples(tmp_path):
     out = tmp_path / "c"
     run_campaign(standard_samples(heldout=6, samples=16, seed=7), out, identify_fn=wavy_identify,
                  processes=1, fresh_process=False, progress=False)
-    r = density_study(out, tmp_path / "report", sizes=[0, 16])
+    # links='rbf': skips the per-fit exact-link check (tested elsewhere), 4x quicker here
+    r = density_study(out, tmp_path / "report", sizes=[0, 16],
+                      settings=SurrogateSettings(links="rbf"))
     first, last = r["rows"]
     assert (first["n_train"], last["n_train"]) == (25, 41)
     assert last["heldout"]["max_kx_rel"] < 0.5 * first["heldout"]["max_kx_rel"]
