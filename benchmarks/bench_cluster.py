@@ -16,6 +16,7 @@ import os
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 N_SAMPLES = 8
 
@@ -29,7 +30,7 @@ def _settings():
                             fe=FESettings(mesh=MeshSpec(**COARSE_MESH.__dict__)).model_dump())
 
 
-def _campaign(out: Path, cluster: str | None) -> tuple[float, dict]:
+def _campaign(out: Path, cluster: str | None) -> tuple[float, Any]:
     from twistbeam.surrogate.campaign import fe_identify, run_campaign, standard_samples
 
     samples = standard_samples(heldout=0)[:N_SAMPLES]
@@ -54,10 +55,10 @@ def run() -> dict[str, object]:
     out["dask_local_cluster_2_workers_s"] = round(t_dask, 2)
     out["overhead"] = round(t_dask / t_local - 1.0, 4)
     out["overhead_goal"] = 0.10
-    out["sample_time_sum_local_s"] = m_local["sample_wall_time_s_sum"]
-    out["sample_time_sum_dask_s"] = m_dask["sample_wall_time_s_sum"]
-    out["done_local"] = m_local["counts"]["done"]
-    out["done_dask"] = m_dask["counts"]["done"]
+    out["sample_time_sum_local_s"] = m_local.sample_wall_time_s_sum
+    out["sample_time_sum_dask_s"] = m_dask.sample_wall_time_s_sum
+    out["done_local"] = m_local.counts.done
+    out["done_dask"] = m_dask.counts.done
     out["beams_identical"] = (len(beams["local"]) == N_SAMPLES
                               and beams["local"] == beams["dask"])
     out["samples_differing"] = sorted(k for k in beams["local"]

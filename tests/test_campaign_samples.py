@@ -59,11 +59,11 @@ def test_campaign_grows_by_resuming_and_lhs_change_is_refused(tmp_path):
     out = tmp_path / "c"
     m1 = run_campaign(standard_samples(heldout=1, samples=3), out, identify_fn=wavy_identify,
                       processes=1, fresh_process=False, progress=False)
-    assert m1["counts"]["done"] == 29
+    assert m1.counts.done == 29
     before = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("samples/*/beam.json")}
     m2 = run_campaign(standard_samples(heldout=1, samples=6), out, identify_fn=wavy_identify,
                       processes=1, fresh_process=False, progress=False)
-    assert m2["counts"]["done"] == 32
+    assert m2.counts.done == 32
     after = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("samples/*/beam.json")}
     assert {k for k in after if after[k] != before.get(k)} == {"sf003", "sf004", "sf005"}
     assert len(load_campaign(out, "train")) == 31

@@ -158,7 +158,8 @@ def test_campaign_on_two_workers_equals_local_run(procs, tmp_path):
     # default: a fresh interpreter per sample on the workers too (as the local pool)
     dask = run_campaign(samples, tmp_path / "dask", identify_fn=cheap_identify,
                         settings=settings, progress=False, cluster=procs.address)
-    assert local["counts"] == dask["counts"] == {"done": 3, "failed": 1, "pending": 0}
+    assert local.counts == dask.counts
+    assert local.counts.model_dump() == {"done": 3, "failed": 1, "pending": 0}
     a, b = _beams(tmp_path / "local"), _beams(tmp_path / "dask")
     assert set(a) == {s.name for s in samples} - {"c3"} and a == b  # byte-identical beams
     err = json.loads((tmp_path / "dask" / "samples" / "c3" / "status.json").read_text())
@@ -191,9 +192,9 @@ def test_killed_worker_mid_campaign_loses_nothing(procs, tmp_path):
     watcher.join(timeout=5)
     assert killed_at, "the worker was not killed mid-campaign"
     assert wa.poll() is not None and wb.poll() is None
-    names = [r["name"] for r in man["samples"]]
+    names = [r.name for r in man.samples]
     assert sorted(names) == sorted(s.name for s in samples) and len(set(names)) == len(names)
-    assert man["counts"] == {"done": 8, "failed": 0, "pending": 0}
+    assert man.counts.model_dump() == {"done": 8, "failed": 0, "pending": 0}
     on_disk = sorted(p.name for p in (out / "samples").iterdir())
     assert on_disk == sorted(s.name for s in samples)
     finished_after = [json.loads((out / "samples" / n / "status.json").read_text())
@@ -248,7 +249,7 @@ def test_lost_scheduler_stops_with_one_line_and_rerun_resumes(procs, tmp_path):
     t_rerun = time.time()  # the orphaned worker may still finish the task it held: not counted
     man = run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
                        processes=2, fresh_process=False, progress=False)
-    assert man["counts"]["done"] == 6
+    assert man.counts.done == 6
     assert len([c for c in _calls(log) if c["t0"] >= t_rerun]) == 6 - len(saved)
 
 

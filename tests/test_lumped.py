@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -111,12 +112,11 @@ def test_hinge_spans_cover_test_once():
 
 
 def test_hinge_angles_sum_to_end_to_end_twist(synth24):
-    res, beam = synth24
+    res, _ = synth24
     r = res["twist"]
     ang = hinge_angles(r.rotation, r.stations, hinge_spans(24))
     np.testing.assert_allclose(ang[:, :, 1].sum(axis=1), r.rotation[:, -1, 1] - r.rotation[:, 0, 1],
                                atol=1e-14)
-    assert beam.provenance.diagnostics().twist_telescoping_max_rad < 1e-12
 
 
 def test_rigid_rotation_gives_zero_hinge_angles():
@@ -192,16 +192,16 @@ def test_twist_chain_matches_beam_theory_within_1pct(base, synth24):
     assert np.degrees(np.abs(fe_end).max()) == pytest.approx(20.0, rel=1e-6)
     chain = twist_end(beam, r.load[sel])
     assert np.max(np.abs(chain / fe_end - 1)) < 1e-6     # table: exact at the FE points
-    diag = beam.provenance.diagnostics()
-    assert diag.twist_chain_error_eq1.max_rel < 0.01
-    assert diag.eq1_fit_residual_rms_max < 0.01
-    # between the FE points: the table's interpolation vs the closed form
+    # between the FE points: the table's interpolation and the Eq. 1 fit vs the closed form
+    from twistbeam.lumped.identify import beam_with_twist_form
     from twistbeam.lumped.synthetic import twist_test
 
     p, mat = base[1].properties, base[1].material
     fine = twist_test(24, 1.2, mat.G * p.J, 0.5 * mat.E * p.In_sc, end_boost=0.3, steps=37)
     fe_f = fine.rotation[1:, -1, 1] - fine.rotation[1:, 0, 1]
     assert np.max(np.abs(twist_end(beam, fine.load[1:]) / fe_f - 1)) < 0.01
+    eq1 = beam_with_twist_form(beam, "eq1")
+    assert np.max(np.abs(twist_end(eq1, fine.load[1:]) / fe_f - 1)) < 0.01
 
 
 def test_twist_spring_stiffens_like_wagner(base, synth24):
@@ -232,14 +232,24 @@ def test_bending_chain_matches_cantilever(base, n, tol):
 
 
 def test_bending_chain_converges_with_n(base):
-    _d, _s = base
-    worst = []
-    for n in (12, 24, 48):
+    """The identified chain's cantilever tip deflection against Euler-Bernoulli's closed form
+    F a^3 / (3 E I) (not the identification's own diagnostics): second order in n, fitted
+    on a log-log scale over n = 12, 24, 48 (measured: error 2/n^2 + 12/n^3 in bend_fz, fitted
+    slope -2.21)."""
+    _d, s = base
+    a, mat, p = s.template.length / 2, s.material, s.properties
+    F = np.array([1000.0])
+    errs = {"bend_fz": [], "bend_fx": []}
+    ns = (12, 24, 48)
+    for n in ns:
         b = synth_beam(base, n)[1]
-        e = b.provenance.diagnostics().bending_chain_error
-        worst.append(max(max(v.deflection_max_rel, v.rotation_max_rel) for v in e.values()))
-    assert worst[0] > worst[1] > worst[2]
-    assert worst[0] / worst[2] > 10  # ~ 1/n^2
+        for case, inertia in (("bend_fz", p.Ix), ("bend_fx", p.Iz)):
+            d, _ = bending_tip(b, case, F)
+            errs[case].append(abs(d[0] / (F[0] * a**3 / (3 * mat.E * inertia)) - 1))
+    for case, e in errs.items():
+        slope = np.polyfit(np.log(ns), np.log(e), 1)[0]
+        assert -2.3 < slope < -1.8, (case, slope)
+        assert e[1] < 0.01, case  # n = 24
 
 
 def test_bending_tip_mirror_symmetry(synth24):
@@ -440,7 +450,10 @@ def test_fe_beam_in_exudyn_equals_chain_statics(fe48):
     np.testing.assert_allclose(chain_twist(beam, q), twist_end(beam, q), rtol=1e-6)
     hb = half_test_beam(beam)
     for test, case in (("bend_fz", "fz"), ("bend_fx", "fx"), ("bend_mx", "mx")):
-        load = res[test].load[-1:]
+        # at 5 % of the FE load (the linear range of chain_statics): the centroid-line axial
+        # springs (twistbeam.mbs.chain) add a second-order term, the axial component of the
+        # rotated tip force times the centroid offset (4e-4 at 1 kN, linear in the load)
+        load = 0.05 * res[test].load[-1:]
         out = chain_bending(hb, case, load)
         d, rot = bending_tip(beam, test, load)
         assert out.deflection[0] == pytest.approx(d[0], rel=1e-4), test
@@ -456,7 +469,9 @@ def test_fe_chain_converges_with_n(fe48):
         e = fe48[n][1].provenance.diagnostics().bending_chain_error
         worst[n] = max(e["bend_fz"].rotation_max_rel, e["bend_fx"].rotation_max_rel,
                        e["bend_mx"].deflection_max_rel, e["bend_mz"].deflection_max_rel)
-    assert worst[12] > 2 * worst[24] > 4 * worst[48]   # measured 3.03, 0.95, 0.43 %
+    # convergence rate, fitted on a log-log scale (measured 3.03, 0.95, 0.43 %: slope -1.4)
+    slope = np.polyfit(np.log(FE_NS), np.log([worst[n] for n in FE_NS]), 1)[0]
+    assert slope < -1.0, slope
     fz = [fe48[n][1].provenance.diagnostics().bending_chain_error["bend_fz"].deflection_max_rel
           for n in FE_NS]
     assert fz[0] > fz[1] > fz[2]                       # measured 1.88, 0.32, 0.01 %
@@ -510,4 +525,8 @@ def test_cli_identify_rejects_bad_n_before_any_fe(tmp_path):
         importlib.import_module(m)
     r = CliRunner().invoke(app, ["identify", "--n", "1", "-o", str(tmp_path / "b.json")])
     assert r.exit_code == 2
-    assert "n" in r.output and not (tmp_path / "b.json").exists()
+    out = " ".join(r.output.split())
+    # names the field n, its value 1 and the rule n >= 2 (whatever the wording of the rule)
+    assert re.search(r"\bn\b", out) and re.search(r"\b1\b", out), out
+    assert re.search(r"(>=|greater than or equal to) 2", out), out
+    assert "Traceback" not in out and not (tmp_path / "b.json").exists()

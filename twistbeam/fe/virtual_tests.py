@@ -26,7 +26,9 @@ from pathlib import Path
 import numpy as np
 import openseespy.opensees as ops
 
-from twistbeam.design import Design
+from twistbeam import __version__
+from twistbeam.codehash import source_hash
+from twistbeam.design import Design, Template
 from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult, design_mm
@@ -75,23 +77,9 @@ class FEConvergenceError(SolverError):
 
 
 def code_version() -> str:
-    """twistbeam version + hash of the source files that define the FE results (plots and
-    reports excluded, so editing them keeps the cache)."""
-    import hashlib
-    from pathlib import Path
-
-    from twistbeam import __version__
-
-    root = Path(__file__).resolve().parents[1]
-    physics = ("model.py", "ties.py", "rotation.py", "virtual_tests.py", "settings.py",
-               "results.py")
-    files = [root / "fe" / f for f in physics] + [root / "mesh.py", root / "section.py",
-                                                  root / "design.py"]
-    h = hashlib.sha256()
-    for f in files:
-        h.update(f.name.encode())
-        h.update(f.read_bytes())
-    return f"{__version__}+{h.hexdigest()[:10]}"
+    """twistbeam version + hash of the modules the virtual tests import (`twistbeam.codehash`;
+    plots and reports are not imported by them, so editing those keeps the cache)."""
+    return f"{__version__}+{source_hash('twistbeam.fe.virtual_tests', length=10)}"
 
 
 class _Recorder:
@@ -187,6 +175,7 @@ class _StepFailedError(Exception):
 def _result(test: TestName, design: Design, settings: FESettings, linear: bool, mesh: BeamMesh,
             rec: _Recorder, t0: float, info: dict) -> VirtualTestResult:
     data = rec.stacked()
+    info = {**info, "beam": mesh.section.template.key()}
     return VirtualTestResult(
         test=test, design=design, settings=settings, code_version=code_version(),
         linear=linear, stations=mesh.stations.copy(), station_y=mesh.station_y(mesh.stations),
@@ -194,16 +183,18 @@ def _result(test: TestName, design: Design, settings: FESettings, linear: bool, 
 
 
 def run_test(design: Design, test: TestName, settings: FESettings, linear: bool = False,
-             *, first_step_factor: float = 1.0) -> VirtualTestResult:
+             *, template: Template | None = None,
+             first_step_factor: float = 1.0) -> VirtualTestResult:
     """Solve one virtual test in this process (wipes OpenSees' global model).
 
-    first_step_factor multiplies the first step (> 1 forces a too-large first step; used to
-    exercise step cutting in the tests).
+    template: the beam geometry (length, included angle; default `Template()`, the baseline
+    car's 1.2 m beam); the mesh spans that length. first_step_factor multiplies the first step
+    (> 1 forces a too-large first step; used to exercise step cutting in the tests).
     """
     if test not in TEST_NAMES:
         raise ValueError(f"test = {test!r}: rule 'one of {', '.join(TEST_NAMES)}'")
     t0 = time.perf_counter()
-    section = Section(design)
+    section = Section(design, template or Template())
     ms = settings.mesh.to_mesh_settings()
     if test == "twist":
         return _run_twist(design, section, ms, settings, linear, t0, first_step_factor)

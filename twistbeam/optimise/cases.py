@@ -29,10 +29,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from twistbeam.errors import InputError
 from twistbeam.suspension.kc import KCSettings, Responses
+from twistbeam.suspension.rig_metrics import RIG_METRICS
 
 # The response names of the K&C stage (`twistbeam.suspension.kc.Responses`) the shipped cases
 # use, with their unit. Every other float field of `Responses` is accepted too.
@@ -84,6 +85,9 @@ def known_responses() -> dict[str, str]:
     for fname, info in Responses.model_fields.items():
         if info.annotation is float and fname not in names:
             names[fname] = _unit_from_name(fname)
+    # the rig suite's metrics: opt-in responses (computed only when a case names them)
+    for fname, (unit, _test, _doc) in RIG_METRICS.items():
+        names.setdefault(fname, unit)
     return names
 
 
@@ -166,6 +170,17 @@ class CaseStudy(BaseModel):
             if t.weight is None:
                 t.floor_value()  # raises CaseError with the rule before any computation
         return v
+
+    @model_validator(mode="after")
+    def _ask_for_rig_metrics(self) -> CaseStudy:
+        # rig-suite responses are opt-in in the K&C evaluation: ask for the ones named here
+        default = {n for n, i in Responses.model_fields.items() if i.annotation is float}
+        rig = [t.name for t in self.responses if t.name in RIG_METRICS and t.name not in default]
+        missing = sorted(set(rig) - set(self.kc.rig_metrics))
+        if missing:
+            self.kc = self.kc.model_copy(
+                update={"rig_metrics": sorted(set(rig) | set(self.kc.rig_metrics))})
+        return self
 
     @property
     def response_names(self) -> list[str]:

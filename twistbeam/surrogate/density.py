@@ -86,7 +86,7 @@ def density_study(campaign_dir: str | Path, out_dir: str | Path,
                      "loo": _stats(loo), "heldout": _stats(held)})
     out = Path(out_dir)
     fig = _plot(rows, out)
-    result = {"campaign": str(campaign_dir), "identify": info.get("identify"),
+    result = {"campaign": str(campaign_dir), "identify": info.identify,
               "n_heldout": len(heldout), "settings": settings.model_dump(), "rows": rows,
               "figure": fig}
     atomic_write_json(out / "summary.json", result)
