@@ -280,3 +280,19 @@ def test_optimisation_on_dask_equals_the_local_run():
     assert [e.u for e in a.population] == [e.u for e in b.population]
     assert [(e.f1, e.f2) for e in a.population] == [(e.f1, e.f2) for e in b.population]
     assert a.front.tolist() == b.front.tolist()
+
+
+def test_cli_bad_cluster_is_one_line_exit_2(tmp_path):
+    from typer.testing import CliRunner
+
+    import twistbeam.cli as cli
+    from twistbeam.cli.app import app
+
+    for name in cli.COMMAND_MODULES:
+        __import__(name)
+    for args in (["campaign", "--out", str(tmp_path / "c"), "--identify", "theory"],
+                 ["optimise", "--beam-model", "theory", "-o", str(tmp_path / "o")]):
+        r = CliRunner().invoke(app, [*args, "--cluster", "host:8786"])
+        assert r.exit_code == 2, r.output
+        assert "--cluster = 'host:8786': rule" in r.output and "Traceback" not in r.output
+    assert not (tmp_path / "c").exists()  # refused before anything was written
