@@ -31,7 +31,8 @@ files). A lost scheduler cancels every future: `as_completed` then raises `Clust
 compared with this process's; a worker that differs is refused with `VersionMismatchError`
 naming both versions, and every task re-checks on the worker (a worker joining later).
 
-Only the standard library and Dask are imported here (the module sits below every stage).
+Only the standard library, Dask, `twistbeam.errors` and the package version are imported here
+(the module sits below every stage).
 """
 
 from __future__ import annotations
