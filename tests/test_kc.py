@@ -146,6 +146,27 @@ def test_model_reuse_equals_fresh_build(kc):
                                    rtol=1e-7)
 
 
+@mbs
+def test_model_reuse_equals_fresh_build_with_elastic_hinges(kc):
+    """Surrogate beams have translational hinge springs whose axial spring sits on the
+    centroid line: after `update` the coupling must use the new beam's centroid offset (a
+    fresh build is the reference; a stale offset moved the opposite lateral toe by 1.5 %)."""
+    from twistbeam.design import Design
+    from twistbeam.surrogate import load_shipped
+
+    sur = load_shipped()
+    b1 = sur.predict(Design.from_mm(85.0, 85.0, 5.5, 20.0))
+    b2 = sur.predict(Design.from_mm(60.0, 100.0, 4.0, 30.0))
+    assert b2.hinges[0].translational is not None
+    m = _model(b1)
+    kc.lateral_force(m)
+    assert m.update(b2) is True
+    reused = kc.lateral_force(m).metrics()
+    fresh = kc.lateral_force(_model(b2)).metrics()
+    for name, value in fresh.items():
+        assert reused[name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
+
+
 def test_bad_suspension_files(tmp_path):
     good = json.loads((Path(__file__).parent.parent / "twistbeam" / "data" /
                        "baseline_suspension.json").read_text())

@@ -122,6 +122,9 @@ class ChainHandles:
             raise ValueError("LumpedBeam: rule 'update() needs the same n, twist-spring kind "
                              "and table sizes as the built chain' (rebuild the model)")
         for i, h in enumerate(beam.hinges):
+            # the centroid line is the new beam's: its offset from the hinge point changes with
+            # the section, and the coupling term of the axial spring depends on it
+            self.axial_offsets[i] = centroid_offset(beam, i)
             mbs.SetObjectParameter(self.springs[i], "stiffness",
                                    _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness,
                                               h.translational, self.axial_offsets[i]))
