@@ -8,6 +8,7 @@ import typer
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
 from twistbeam.errors import InputError
 
@@ -47,7 +48,8 @@ def picks_mm_table(res) -> Table:
 
 def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
               processes: int, verify: bool, resume: bool, fallback_theory: bool,
-              suspension: Path | None = None, surrogate: Path | None = None) -> None:
+              suspension: Path | None = None, surrogate: Path | None = None,
+              cluster: str | None = None) -> None:
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
@@ -59,6 +61,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.verify import verify_picks
 
     study = load_case(case)  # validated before any computation
+    checked(cluster)
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
     vm = vehicle_models(suspension, surrogate)  # vehicle checked before any work
     factory = vm.beam_factory(beam_model)
@@ -80,18 +83,21 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                   f"{vm.vehicle.track * 1e3:g} mm); case '{study.name}', beam model "
                   f"'{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
-                  f"{settings.processes} processes")
+                  + (f"on {cluster}" if cluster else f"{settings.processes} processes"))
     responses = responses_factory_for(study.kc, vm.kc_vehicle)
-    res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
-                           responses_model="kc (Exudyn K&C, evaluate_responses"
-                           + (f", settings {study.kc_overrides})" if study.kc_overrides else ")"),
-                           cache_file=cache, progress=True)
-    verification = None
-    if verify:
-        console.print("verifying A, B, C with the lumped model identified from their own FE "
-                      "(minutes per design) ...")
-        verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
-                                    responses_factory=responses)
+    with cluster_errors():
+        res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                               responses_model="kc (Exudyn K&C, evaluate_responses"
+                               + (f", settings {study.kc_overrides})"
+                                  if study.kc_overrides else ")"),
+                               cache_file=cache, progress=True, cluster=cluster)
+        verification = None
+        if verify:
+            console.print("verifying A, B, C with the lumped model identified from their own "
+                          "FE (minutes per design) ...")
+            verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
+                                        responses_factory=responses, processes=processes,
+                                        cluster=cluster)
     report = write_results(res, out, curves_fn=kc_stroke_curves(vm.kc_vehicle), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
@@ -122,12 +128,13 @@ def optimise(
                                 help="reuse evaluations cached in the output folder"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
     surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """NSGA-II on a case study: Pareto set, population, picks A/B/C, plots, markdown report."""
     name = Path(case).stem if case.endswith((".json", ".toml")) else case
     _optimise(case, beam_model, out or Path("results") / name, pop_size, n_gen, seed,
               processes, verify, resume, fallback_theory=False, suspension=suspension,
-              surrogate=surrogate)
+              surrogate=surrogate, cluster=cluster)
 
 
 @app.command()
@@ -158,6 +165,7 @@ def evaluate(
     processes: int = typer.Option(1, "--processes", help="worker processes"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
     surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
     from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
@@ -167,6 +175,7 @@ def evaluate(
 
     designs = load_batch(input)
     check_output_path(output)
+    checked(cluster)
     study = load_case(case) if case else None
     vm = vehicle_models(suspension, surrogate)
     factory = vm.beam_factory(beam_model)
@@ -176,7 +185,8 @@ def evaluate(
         except InputError as e:
             raise UserError(str(e)) from None
     responses = responses_factory_for(study.kc if study else None, vm.kc_vehicle)
-    with EvaluationPool(factory, responses, processes) as pool:
+    with cluster_errors(), EvaluationPool(factory, responses, processes,
+                                          cluster=cluster) as pool:
         resolved = None
         if study is not None:
             base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None
