@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from twistbeam.errors import InputError
 from optimise_standins import closed_form_beam, standin_responses
 
 from twistbeam.batch import (
@@ -121,7 +123,7 @@ def test_round_trip_matches_direct_evaluation(tmp_path, suffix):
 
 
 def test_output_suffix_checked(tmp_path):
-    with pytest.raises(BatchInputError, match=r"output is \.json or \.csv"):
+    with pytest.raises(InputError, match=r"unsupported format '\.xlsx'.*\.json, \.csv"):
         write_batch(tmp_path / "o.xlsx", [])
 
 

@@ -81,13 +81,13 @@ def test_design_file_round_trip(tmp_path, suffix, units) -> None:
 def test_design_file_errors_name_the_field(tmp_path) -> None:
     p = tmp_path / "bad.json"
     p.write_text(json.dumps({"units": "mm", "L_upper": "wide", "L_lower": 85, "T": 5.5, "R": 20}))
-    with pytest.raises(DesignError, match=r"L_upper: .*valid number.*'wide'"):
+    with pytest.raises(DesignError, match=r"L_upper = 'wide': .*valid number"):
         load_design(p)
     p.write_text(json.dumps({"units": "inch", "L_upper": 85, "L_lower": 85, "T": 5.5, "R": 20}))
-    with pytest.raises(DesignError, match=r"units: .*'mm', 'm' or 'normalised'"):
+    with pytest.raises(DesignError, match=r"units = 'inch': .*'mm', 'm' or 'normalised'"):
         load_design(p)
     p.write_text(json.dumps({"units": "mm", "L_upper": 85, "L_lower": 85, "T": 5.5}))
-    with pytest.raises(DesignError, match=r"R: Field required"):
+    with pytest.raises(DesignError, match=r"R: missing: rule 'field required'"):
         load_design(p)
     p.write_text(json.dumps({"units": "mm", "L_upper": 85, "L_lower": 85, "T": 9, "R": 20}))
     with pytest.raises(DesignError, match=r"T = 9 mm: rule '4 mm <= T <= 7 mm'"):
@@ -98,7 +98,7 @@ def test_design_file_errors_name_the_field(tmp_path) -> None:
     p.write_text("{not json")
     with pytest.raises(DesignError, match="not valid JSON"):
         load_design(p)
-    with pytest.raises(DesignError, match="cannot read"):
+    with pytest.raises(DesignError, match="missing.toml: not found"):
         load_design(tmp_path / "missing.toml")
 
 

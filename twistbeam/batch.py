@@ -31,11 +31,19 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, DesignError, DesignFile
-from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.io import (
+    atomic_write_json,
+    atomic_write_text,
+    error_rule,
+    read_text_file,
+    validation_problems,
+)
+from twistbeam.io import check_output_path as _check_path
 
 CSV_REQUIRED = VARIABLES
 CSV_OPTIONAL = ("units", "name", "enforce_bounds")
 MAX_ERRORS_SHOWN = 20
+CSV_BOOLEANS = {"true": True, "false": False, "1": True, "0": False, "yes": True, "no": False}
 
 
 class BatchInputError(DesignError):
@@ -53,16 +61,15 @@ class BatchDesign:
 
 def _pydantic_problems(where: str, err: ValidationError, raw: object) -> list[str]:
     out = []
-    for e in err.errors():
+    for e, line in zip(err.errors(include_url=False), validation_problems(err), strict=True):
         loc = ".".join(str(p) for p in e["loc"])
-        msg = e["msg"].removeprefix("Value error, ")
         if not loc:
-            out.append(f"{where}, design: {msg}")
+            out.append(f"{where}, design: {line}")
         elif e["type"] == "missing":
-            out.append(f"{where}, field {loc}: missing: rule 'field required'")
-        else:
+            out.append(f"{where}, field {line}")
+        else:  # the value as written in the file (a CSV cell is shown as its text)
             value = raw.get(loc) if isinstance(raw, dict) else None
-            out.append(f"{where}, field {loc}, value {value!r}: {msg}")
+            out.append(f"{where}, field {loc}, value {value!r}: {error_rule(e)}")
     return out
 
 
@@ -146,8 +153,9 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
         for h in CSV_REQUIRED:  # numbers: convert here so the message shows the cell text
             with contextlib.suppress(ValueError):  # pydantic reports it with field and value
                 rec[h] = float(rec[h])
-        if "enforce_bounds" in rec:
-            rec["enforce_bounds"] = str(rec["enforce_bounds"]).lower() in ("1", "true", "yes")
+        if "enforce_bounds" in rec:  # strict: anything else is refused by DesignFile
+            rec["enforce_bounds"] = CSV_BOOLEANS.get(str(rec["enforce_bounds"]).lower(),
+                                                     rec["enforce_bounds"])
         if not rec.get("name"):
             rec.pop("name", None)
         out.append((where, rec))
@@ -160,10 +168,7 @@ def load_batch(path: str | Path) -> list[BatchDesign]:
     suffix = path.suffix.lower()
     if suffix not in (".json", ".csv"):
         raise BatchInputError(f"{path}: suffix {suffix!r}: rule 'input is .json or .csv'")
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise BatchInputError(f"{path}: cannot read ({e.strerror})") from None
+    text = read_text_file(path, "batch input")
     raws = _json_designs(path, text) if suffix == ".json" else _csv_designs(path, text)
     if not raws:
         raise BatchInputError(f"{path}: no designs: rule 'at least one design'")
@@ -185,35 +190,45 @@ def load_batch(path: str | Path) -> list[BatchDesign]:
     return designs
 
 
-def check_output_path(path: str | Path) -> Path:
-    """The output path, if its suffix is .json or .csv (checked before computing)."""
-    path = Path(path)
-    if path.suffix.lower() not in (".json", ".csv"):
-        raise BatchInputError(f"-o {path}: suffix {path.suffix!r}: rule 'output is .json or "
-                              ".csv'")
-    return path
+def check_output_path(path: str | Path, inputs: tuple[str | Path, ...] = ()) -> Path:
+    """The output path, checked before computing (`twistbeam.io.check_output_path`): .json
+    or .csv, writable, not one of the inputs."""
+    return _check_path(path, suffixes=(".json", ".csv"), inputs=inputs)
 
 
-def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False
-                   ) -> list[dict]:
-    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`).
+def check_in_box(designs: list[BatchDesign], space=DESIGN_SPACE) -> None:
+    """Refuse (up front) designs outside the design box: the batch evaluators work on the
+    normalised box [-1, 1] (the surrogate is fitted there), so they would all fail later."""
+    problems = []
+    for d in designs:
+        try:
+            space.check_bounds(d.design)
+        except DesignError as e:
+            problems.append(f"{d.where} ({d.name}): {e}")
+    if problems:
+        shown = problems[:MAX_ERRORS_SHOWN]
+        more = len(problems) - len(shown)
+        raise BatchInputError(
+            f"{len(problems)} design(s) outside the design box, nothing was computed: rule "
+            "'batch evaluation works inside the box' (enforce_bounds = false is for section, "
+            "mesh, fe and identify):\n  " + "\n  ".join(shown)
+            + (f"\n  ... and {more} more" if more else ""))
 
-    case: a `ResolvedCase` (f2 and its terms are added) or None.
-    """
-    from twistbeam.optimise.problem import EvaluationPool
 
-    U = [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
-    if isinstance(evaluator, EvaluationPool):
-        raws = evaluator.map(U)
-    else:
-        raws = []
-        for u in _maybe_progress(U, progress):
-            raws.append(evaluator(u))
+def batch_records(designs: list[BatchDesign], raws: list, case=None) -> list[dict]:
+    """Result records of designs and their raw evaluations (None: not evaluated, e.g. the
+    run was interrupted; such a record has error 'not evaluated')."""
     records = []
-    for d, u, raw in zip(designs, U, raws, strict=True):
+    for d, raw in zip(designs, raws, strict=True):
+        u = DESIGN_SPACE.to_normalised(d.design).tolist()
         rec: dict[str, object] = {"name": d.name}
         rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=True)})
         rec.update({f"{n}_mm": v for n, v in d.design.as_mm().items()})
+        if raw is None:
+            rec["mass_kg"] = math.nan
+            rec["error"] = NOT_EVALUATED
+            records.append(rec)
+            continue
         rec["mass_kg"] = raw.mass_kg
         rec.update(raw.responses)
         if case is not None and raw.ok:
@@ -226,13 +241,28 @@ def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: b
     return records
 
 
-def _maybe_progress(items, enabled: bool):
-    if not enabled:
-        yield from items
-        return
-    from rich.progress import track
+NOT_EVALUATED = "not evaluated (the run was interrupted)"
 
-    yield from track(items, description="evaluating designs")
+
+def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False
+                   ) -> list[dict]:
+    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`).
+
+    case: a `ResolvedCase` (f2 and its terms are added) or None.
+    """
+    from twistbeam.optimise.problem import EvaluationPool
+    from twistbeam.progress import Progress
+
+    U = [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
+    with Progress("evaluating designs", len(U), enabled=progress) as bar:
+        if isinstance(evaluator, EvaluationPool):
+            raws = evaluator.map(U, progress=bar)
+        else:
+            raws = []
+            for u in U:
+                raws.append(evaluator(u))
+                bar.advance(failed=not raws[-1].ok)
+    return batch_records(designs, raws, case)
 
 
 def write_batch(path: str | Path, records: list[dict], meta: dict | None = None) -> Path:

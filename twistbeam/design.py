@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Literal
@@ -25,11 +24,17 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from twistbeam.errors import InputError
-from twistbeam.io import format_validation_error
+from twistbeam.io import format_validation_error, load_structured
 
 VARIABLES: tuple[str, ...] = ("L_upper", "L_lower", "T", "R")
 
 MM = 1e-3  # metres per millimetre
+
+# Geometry limits that keep the section and shell meshes sane (their element count grows with
+# the wall's slenderness: T = 0.5 mm with 110 mm legs meshes in 6 s, T = 0.001 mm took 268 s
+# and 9 GB). Far outside any steel twist beam; the design box is 4..7 mm.
+MIN_T = 0.5 * MM
+MAX_SLENDERNESS = 250.0  # max of L_upper / T, L_lower / T, R / T
 
 
 class DesignError(InputError):
@@ -108,6 +113,14 @@ def check_feasible(d: Design, template: Template | None = None) -> None:
             raise DesignError(f"{name} = {value!r}: rule '{name} must be finite'")
         if value <= 0.0:
             raise DesignError(f"{name} = {value / MM:g} mm: rule '{name} > 0'")
+    if d.T < MIN_T:
+        raise DesignError(f"T = {d.T / MM:g} mm: rule 'T >= {MIN_T / MM:g} mm' (thinner walls "
+                          "make the section and shell meshes explode)")
+    for name in ("L_upper", "L_lower", "R"):
+        ratio = getattr(d, name) / d.T
+        if ratio > MAX_SLENDERNESS:
+            raise DesignError(f"{name} = {getattr(d, name) / MM:g} mm, T = {d.T / MM:g} mm: rule "
+                              f"'{name} / T <= {MAX_SLENDERNESS:g}' (mesh size)")
     if d.T >= d.R:
         raise DesignError(
             f"T = {d.T / MM:g} mm, R = {d.R / MM:g} mm: rule 'T < R' "
@@ -204,7 +217,9 @@ class DesignFile(BaseModel):
         R = 20.0
     """
 
-    model_config = ConfigDict(extra="forbid", strict=False)
+    # strict: a number is a number (JSON true is not 1 mm, "85" is not 85 mm), a boolean is
+    # true or false
+    model_config = ConfigDict(extra="forbid", strict=True)
 
     units: Literal["mm", "m", "normalised"] = Field(
         description="Units of the four values: 'mm', 'm' or 'normalised' ([-1, 1])."
@@ -248,13 +263,9 @@ def load_design(path: str | Path, space: DesignSpace = DESIGN_SPACE) -> Design:
     """Read a design file (.json or .toml); a bad file raises `DesignError` naming the field."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise DesignError(f"{path}: cannot read design file ({e.strerror})") from e
-    try:
-        raw = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
-        raise DesignError(f"{path}: not valid {path.suffix.lstrip('.').upper()}: {e}") from e
+        raw = load_structured(path, "design file")
+    except InputError as e:
+        raise DesignError(str(e)) from None
     try:
         return DesignFile.model_validate(raw).to_design(space)
     except ValidationError as e:

@@ -1,7 +1,13 @@
-"""Atomic file writes and content hashes shared by every stage that saves results.
+"""File I/O shared by every stage: the one input reader, the one output-path check, atomic
+writes, content hashes and the one formatter of validation errors.
 
-Nothing already computed may be lost when a run is interrupted: every file is written to a
-temporary sibling and renamed into place (rename is atomic on POSIX file systems).
+- Reading (`read_text_file`, `load_structured`): UTF-8, with or without a byte-order mark
+  (Excel's "CSV UTF-8"); an undecodable or binary file is refused in one line; a suffix the
+  reader does not know is "unsupported format", never a parse error of the wrong format.
+- Writing: `check_output_path` runs before any computation (a writable folder, not a
+  directory where a file is wanted, not under an existing file, not one of the inputs, a
+  suffix that names the format written). Every file is written to a temporary sibling and
+  renamed into place (atomic on POSIX), with the permissions the umask gives a new file.
 """
 
 from __future__ import annotations
@@ -10,27 +16,50 @@ import hashlib
 import io
 import json
 import os
+import stat
 import tempfile
+import tomllib
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+
+from twistbeam.errors import InputError
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write bytes to `path` atomically (temporary file in the same folder, then rename)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    try:  # an existing file keeps its mode; a new one gets what the umask gives
+        mode = stat.S_IMODE(path.stat().st_mode)
+    except OSError:
+        mode = 0o666 & ~_umask()
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
+            os.fchmod(f.fileno(), mode)  # mkstemp creates 0600
             os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _umask() -> int:
+    """The process umask, read without changing it where the system allows."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:
@@ -66,13 +95,127 @@ def content_hash(obj: Any, length: int = 16) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:length]
 
 
-def format_validation_error(title: str, err: Exception) -> str:
-    """One line per problem of a pydantic ValidationError: field path, message, given value."""
-    lines = [title]
-    for e in err.errors():  # type: ignore[attr-defined]
-        loc = ".".join(str(p) for p in e["loc"]) or "(file)"
-        msg = e["msg"].removeprefix("Value error, ")
+def validation_problems(err: Any) -> list[str]:
+    """One line per problem of a pydantic ValidationError: field, given value, rule.
+
+    `field = value: rule`, or `field: missing: rule 'field required'`; containers are not
+    echoed (they can be long); pydantic's documentation links are never shown.
+    """
+    out = []
+    for e in err.errors(include_url=False):
+        loc = ".".join(str(p) for p in e["loc"])
+        msg = error_rule(e)
+        if e["type"] == "missing":
+            out.append(f"{loc or '(file)'}: missing: rule 'field required'")
+            continue
         inp = e.get("input")
-        shown = "" if isinstance(inp, dict | list) else f" (got {inp!r})"
-        lines.append(f"  {loc}: {msg}{shown}")
-    return "\n".join(lines)
+        shown = "" if isinstance(inp, dict | list) else f" = {inp!r}"
+        out.append(f"{loc}{shown}: {msg}" if loc else msg)
+    return out
+
+
+def error_rule(e: Any) -> str:
+    """The rule of one pydantic error entry (its message without pydantic's prefixes)."""
+    return str(e["msg"]).removeprefix("Value error, ").removeprefix("Assertion failed, ")
+
+
+def format_validation_error(title: str, err: Any) -> str:
+    """The title, then one indented line per problem (`validation_problems`)."""
+    return "\n  ".join([title, *validation_problems(err)])
+
+
+# ---------------------------------------------------------------------------------------------
+# the one reader
+# ---------------------------------------------------------------------------------------------
+
+
+def read_text_file(path: str | Path, what: str = "file") -> str:
+    """Text of a UTF-8 file (a byte-order mark is dropped); `InputError` in one line if the
+    file cannot be read or is not UTF-8 text. `what` names the file in messages."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except IsADirectoryError:
+        raise InputError(f"{what} {path}: is a directory: rule 'a file'") from None
+    except FileNotFoundError:
+        raise InputError(f"{what} {path}: not found") from None
+    except OSError as e:
+        raise InputError(f"{what} {path}: cannot read ({e.strerror})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputError(f"{what} {path}: byte 0x{data[e.start]:02x} at offset {e.start} is not "
+                         "UTF-8: rule 'a UTF-8 text file'") from None
+    if "\x00" in text:
+        raise InputError(f"{what} {path}: contains NUL bytes (a binary file?): rule 'a UTF-8 "
+                         "text file'")
+    return text
+
+
+def load_structured(path: str | Path, what: str = "file",
+                    suffixes: Sequence[str] = (".json", ".toml")) -> Any:
+    """Parsed JSON or TOML document of `path`, chosen by suffix; one-line `InputError`s."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in suffixes:
+        raise InputError(f"{what} {path}: unsupported format {suffix or '(no suffix)'!r}: rule "
+                         f"'one of {', '.join(suffixes)}'")
+    text = read_text_file(path, what)
+    try:
+        return tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
+        raise InputError(f"{what} {path}: not valid {suffix[1:].upper()}: {e}") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# the one output-path check
+# ---------------------------------------------------------------------------------------------
+
+
+def check_output_path(path: str | Path, *, option: str = "-o",
+                      kind: Literal["file", "dir"] = "file",
+                      suffixes: Sequence[str] | None = None,
+                      inputs: Iterable[str | Path | None] = ()) -> Path:
+    """Check an output path before any computation; returns it. `InputError` if it is not
+    usable: a file wanted where a directory is (or the reverse), a path under an existing
+    file, a folder where nothing can be created, one of `inputs`, or (for files) a suffix
+    outside `suffixes` (the suffix names the format written). Creates missing parent
+    folders (they would be created anyway) and probes them with a temporary file.
+    """
+    path = Path(path)
+    where = f"{option} {path}"
+    for p in inputs:
+        if p is not None and _same_file(path, Path(p)):
+            raise InputError(f"{where}: is the input file {p}: rule 'the output must not "
+                             "overwrite an input'")
+    if kind == "file" and path.is_dir():
+        raise InputError(f"{where}: is a directory: rule 'a file path'")
+    if kind == "dir" and path.exists() and not path.is_dir():
+        raise InputError(f"{where}: is a file: rule 'a directory path'")
+    for parent in path.parents:
+        if parent.exists() and not parent.is_dir():
+            raise InputError(f"{where}: {parent} is a file: rule 'a path under directories'")
+    if kind == "file" and suffixes is not None and path.suffix.lower() not in suffixes:
+        raise InputError(f"{where}: unsupported format {path.suffix or '(no suffix)'!r}: rule "
+                         f"'the suffix names the format: {', '.join(suffixes)}'")
+    folder = path if kind == "dir" else path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".twistbeam-probe.", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise InputError(f"{where}: cannot write in {folder} ({e.strerror}): rule 'a "
+                         "writable location'") from None
+    if path.exists() and kind == "file" and not os.access(path, os.W_OK):
+        raise InputError(f"{where}: not writable: rule 'a writable file'")
+    return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if a.exists() and b.exists():
+            return a.samefile(b)
+        return a.resolve() == b.resolve()
+    except OSError:
+        return False

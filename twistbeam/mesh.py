@@ -23,6 +23,9 @@ class MeshError(InputError):
     """Bad mesh settings; the message names the setting, its value and the rule."""
 
 
+MESH_SUFFIXES = (".vtu", ".vtk")  # the formats write_vtk writes, named by suffix
+
+
 @dataclass(frozen=True)
 class MeshSettings:
     """Mesh density.
@@ -190,12 +193,19 @@ class BeamMesh:
         return out
 
     def write_vtk(self, path: str | Path, **kwargs) -> Path:
-        """Write a .vtu file (ParaView) atomically; returns the path."""
+        """Write a VTK file (ParaView) atomically: XML .vtu, or legacy .vtk, by suffix (.vtu
+        if there is none); returns the path. Any other suffix is an `InputError`."""
         import tempfile
 
+        from twistbeam.errors import InputError
         from twistbeam.io import atomic_write_bytes
 
-        path = Path(path).with_suffix(".vtu")
+        path = Path(path)
+        if not path.suffix:
+            path = path.with_suffix(".vtu")
+        if path.suffix.lower() not in MESH_SUFFIXES:
+            raise InputError(f"{path}: unsupported format {path.suffix!r}: rule 'one of "
+                             f"{', '.join(MESH_SUFFIXES)}'")
         with tempfile.TemporaryDirectory() as tmp:
             t = Path(tmp) / path.name
             self.to_meshio(**kwargs).write(t)

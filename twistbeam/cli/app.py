@@ -1,23 +1,73 @@
 """The `twistbeam` Typer application and its shared helpers.
 
 Each topic registers its commands in its own module of this package (`section_cmd`, ...);
-`twistbeam.cli.main` imports them all. Errors a user can fix (bad design, bad file) are
-printed as one clear message and exit with status 2, before any long computation.
+`twistbeam.cli.main` imports them all.
+
+One error path: every command runs inside `TwistbeamGroup.invoke`, which catches the project's
+exception base once. An `InputError` (bad design, file, option or output path) is printed as
+one line naming the field, the value and the rule, exit status 2, no traceback; any other
+`TwistbeamError` (a solver that failed) the same way with status 1; an interrupt (Ctrl-C,
+SIGTERM; `twistbeam.interrupt`) prints what was kept and how to resume, status 130.
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import typer
+from pydantic import ValidationError
 from rich.console import Console
+from typer.core import TyperGroup
 
-from twistbeam.errors import InputError
+from twistbeam.errors import InputError, TwistbeamError
+from twistbeam.interrupt import EXIT_STATUS, InterruptedRunError, interruptible, quiet_native_exit
+
+# no wrapping: error lines must stay greppable and copy-pasteable
+err_console = Console(stderr=True, soft_wrap=True, highlight=False)
+
+
+def print_error(message: str) -> None:
+    """Print an error message (plain text, never read as rich markup)."""
+    err_console.print("error: ", style="bold red", end="")
+    err_console.print(message, markup=False)
+
+
+class TwistbeamGroup(TyperGroup):
+    """The top-level command group: catches `TwistbeamError` and interrupts once."""
+
+    def invoke(self, ctx: Any) -> Any:
+        quiet_native_exit()
+        with interruptible():
+            try:
+                return super().invoke(ctx)
+            except InterruptedRunError as e:
+                print_interrupt(str(e))
+                raise typer.Exit(EXIT_STATUS) from None
+            except KeyboardInterrupt:
+                print_interrupt("nothing was written; rerun the command to start again")
+                raise typer.Exit(EXIT_STATUS) from None
+            except InputError as e:
+                print_error(str(e))
+                raise typer.Exit(2) from None
+            except ValidationError as e:  # a settings model built from options or a file
+                from twistbeam.io import format_validation_error
+
+                print_error(format_validation_error(f"{e.title}: invalid input", e))
+                raise typer.Exit(2) from None
+            except TwistbeamError as e:
+                print_error(str(e))
+                raise typer.Exit(1) from None
+
+
+def print_interrupt(message: str) -> None:
+    err_console.print("interrupted: ", style="bold yellow", end="")
+    err_console.print(message, markup=False)
+
 
 app = typer.Typer(
+    cls=TwistbeamGroup,
     help="Design the torsion beam of a twist-beam rear suspension: section, nonlinear shell FE "
     "virtual tests, lumped-compliance linkage model, K&C tests, surrogate and optimisation.",
     no_args_is_help=True,
@@ -29,27 +79,16 @@ validate_app = typer.Typer(help="Validation studies that write reports (markdown
 app.add_typer(validate_app, name="validate")
 
 console = Console()
-# no wrapping: error lines must stay greppable and copy-pasteable
-err_console = Console(stderr=True, soft_wrap=True)
 
 
 class UserError(InputError):
-    """An input problem the user can fix; printed without a traceback."""
+    """An input problem the user can fix (an `InputError` raised by a command)."""
 
 
 def user_errors(func: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn ValueError-family input errors into one clear line and exit status 2."""
-    from twistbeam.design import DesignError
-
-    @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return func(*args, **kwargs)
-        except (UserError, DesignError) as e:
-            err_console.print(f"[bold red]error:[/] {e}", highlight=False)
-            raise typer.Exit(2) from None
-
-    return wrapper
+    """Identity decorator, kept for commands written against it: errors are now caught once,
+    by `TwistbeamGroup`, for every command."""
+    return func
 
 
 def resolve_design(design: Path | None, normalised: str | None):

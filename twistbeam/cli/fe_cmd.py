@@ -6,7 +6,10 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+from twistbeam.cli.app import app, console, resolve_design, validate_app
+from twistbeam.errors import InputError
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path, format_validation_error, read_text_file
 
 
 def _settings(settings_file: Path | None, end_condition: str | None, coarse: bool):
@@ -15,62 +18,68 @@ def _settings(settings_file: Path | None, end_condition: str | None, coarse: boo
     from twistbeam.fe.settings import FESettings, MeshSpec
 
     try:
-        s = (FESettings.model_validate_json(settings_file.read_text()) if settings_file
-             else FESettings())
+        s = (FESettings.model_validate_json(read_text_file(settings_file, "FE settings file"))
+             if settings_file else FESettings())
         if end_condition:
-            s = s.model_copy(update={"end_condition": end_condition})
-            FESettings.model_validate(s.model_dump())
+            s = FESettings.model_validate({**s.model_dump(), "end_condition": end_condition})
         if coarse:
             s = s.model_copy(update={"mesh": MeshSpec(n_links=12)})
     except ValidationError as e:
-        raise UserError(f"FE settings: {e}") from None
-    except OSError as e:
-        raise UserError(f"{settings_file}: cannot read ({e.strerror})") from None
+        title = f"FE settings {settings_file}" if settings_file else "FE settings"
+        raise InputError(format_validation_error(f"{title}: invalid", e)) from None
     return s
 
 
+def _kept_message(out: Path) -> str:
+    return ("the FE tests that finished are in the FE cache; rerun the same command to reuse "
+            f"them (nothing was written to {out})")
+
+
 @app.command("fe")
-@user_errors
 def fe(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(None, "--normalised", help="normalised a,b,c,d"),
     settings: Path | None = typer.Option(None, "--settings", help="FESettings JSON file"),
     end_condition: str | None = typer.Option(
         None, "--end-condition", help="floating | axially_free | axially_fixed"),
-    processes: int = typer.Option(2, "--processes", "-j", help="parallel worker processes"),
+    processes: int = typer.Option(2, "--processes", "-j", min=1,
+                                  help="parallel worker processes"),
     linear: bool = typer.Option(False, "--linear", help="small-displacement run"),
     out: Path = typer.Option(Path("results/fe"), "-o", "--out", help="output folder"),
     vtk: bool = typer.Option(False, "--vtk", help="write VTK files of every step"),
 ) -> None:
     """Run the five FE virtual tests of a design (cached) and save results, plot and VTK."""
-    from twistbeam.fe import FEConvergenceError, run_virtual_tests
+    from twistbeam.fe import run_virtual_tests
     from twistbeam.fe.output import end_twist, plot_moment_angle, write_vtk_steps
 
+    check_output_path(out, kind="dir", inputs=[design, settings])
     d = resolve_design(design, normalised)
     s = _settings(settings, end_condition, False)
     try:
         res = run_virtual_tests(d, s, processes=processes, linear=linear, progress=True)
-    except FEConvergenceError as e:
-        raise UserError(f"{e} (partial result saved to {e.partial_path})") from None
+        tw = res.get("twist")
+        lin = None
+        if tw is not None and not linear:
+            lin = run_virtual_tests(d, s, tests=["twist"], linear=True)["twist"]
+    except KeyboardInterrupt:
+        raise InterruptedRunError(_kept_message(out)) from None
     for name, r in res.items():
         r.save(out / name)
         console.print(f"{name}: {len(r.load)} states, max load {r.load.max():.6g} "
-                      f"{r.info.get('load_unit', '')}, solve {r.wall_time:.1f} s")
-    tw = res.get("twist")
+                      f"{r.info.get('load_unit', '')}, solve {r.wall_time:.1f} s",
+                      markup=False)
     if tw is not None:
-        lin = None if linear else run_virtual_tests(d, s, tests=["twist"], linear=True)["twist"]
         plot_moment_angle(tw, lin, out / "moment_angle.png")
         import numpy as np
 
         console.print(f"twist: {np.degrees(end_twist(tw)[-1]):.2f} deg at {tw.load[-1]:.2f} N m")
     if vtk:
         n = sum(len(write_vtk_steps(r, out / "vtk")) for r in res.values())
-        console.print(f"VTK: {n} files in {out / 'vtk'}")
-    console.print(f"results: {out}")
+        console.print(f"VTK: {n} files in {out / 'vtk'}", markup=False)
+    console.print(f"results: {out}", markup=False)
 
 
 @validate_app.command("fe")
-@user_errors
 def validate_fe(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(None, "--normalised", help="normalised a,b,c,d"),
@@ -84,8 +93,12 @@ def validate_fe(
     """Validate the FE virtual tests: closed forms (a)-(c), mesh convergence (d), CalculiX (e)."""
     from twistbeam.fe.validate import validate
 
+    check_output_path(out, kind="dir", inputs=[design, settings])
     d = resolve_design(design, normalised)
     s = _settings(settings, None, coarse)
-    figs = validate(d, out, s, convergence=convergence, vtk=vtk)
-    console.print((out / "report.md").read_text())
-    console.print(f"report: {out / 'report.md'} ({figs['wall_time_s']:.0f} s)")
+    try:
+        figs = validate(d, out, s, convergence=convergence, vtk=vtk)
+    except KeyboardInterrupt:
+        raise InterruptedRunError(_kept_message(out)) from None
+    console.print((out / "report.md").read_text(), markup=False)
+    console.print(f"report: {out / 'report.md'} ({figs['wall_time_s']:.0f} s)", markup=False)

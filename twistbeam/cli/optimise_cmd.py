@@ -7,7 +7,9 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.app import UserError, app, console, err_console
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
                    "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
@@ -57,6 +59,8 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
     from twistbeam.optimise.verify import verify_picks
 
+    check_output_path(out, kind="dir",
+                      inputs=[case] if case.endswith((".json", ".toml")) else [])
     study = load_case(case)  # validated before any computation
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
     kc_responses()  # fails now, clearly, if the K&C model is missing
@@ -79,10 +83,15 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
                   f"{settings.processes} processes")
     responses = responses_factory_for(study.kc)
-    res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
-                           responses_model="kc (Exudyn K&C, evaluate_responses"
-                           + (f", settings {study.kc})" if study.kc else ")"),
-                           cache_file=cache, progress=True)
+    try:
+        res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                               responses_model="kc (Exudyn K&C, evaluate_responses"
+                               + (f", settings {study.kc})" if study.kc else ")"),
+                               cache_file=cache, progress=True)
+    except KeyboardInterrupt:
+        raise InterruptedRunError(
+            f"the evaluations computed so far are kept in {cache}; rerun the same command "
+            "(--resume is the default) to replay them and carry on") from None
     verification = None
     if verify:
         console.print("verifying A, B, C with the lumped model identified from their own FE "
@@ -101,17 +110,16 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 
 
 @app.command()
-@user_errors
 def optimise(
     case: str = typer.Option("lightweight", "--case",
                              help="'lightweight' (default), 'paper', or a case file .json/.toml"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     out: Path | None = typer.Option(None, "-o", "--out",
                                     help="output folder (default results/<case>)"),
-    pop_size: int = typer.Option(50, "--pop-size", help="NSGA-II population"),
-    n_gen: int = typer.Option(50, "--generations", help="NSGA-II generations"),
+    pop_size: int = typer.Option(50, "--pop-size", min=2, help="NSGA-II population"),
+    n_gen: int = typer.Option(50, "--generations", min=1, help="NSGA-II generations"),
     seed: int = typer.Option(1, "--seed", help="random seed"),
-    processes: int = typer.Option(2, "--processes", help="worker processes"),
+    processes: int = typer.Option(2, "--processes", min=1, help="worker processes"),
     verify: bool = typer.Option(False, "--verify/--no-verify",
                                 help="re-evaluate A, B, C with FE-identified lumped models"),
     resume: bool = typer.Option(True, "--resume/--fresh",
@@ -124,10 +132,9 @@ def optimise(
 
 
 @app.command()
-@user_errors
 def run(
     out: Path = typer.Option(Path("results/lightweight"), "-o", "--out", help="output folder"),
-    processes: int = typer.Option(2, "--processes", help="worker processes"),
+    processes: int = typer.Option(2, "--processes", min=1, help="worker processes"),
     verify: bool = typer.Option(False, "--verify/--no-verify",
                                 help="also verify A, B, C against their own FE (minutes)"),
 ) -> None:
@@ -141,38 +148,71 @@ def run(
 
 
 @app.command()
-@user_errors
 def evaluate(
     input: Path = typer.Argument(..., help="designs: .json (DesignFile objects) or .csv"),
     output: Path = typer.Option(..., "-o", "--output", help="results: .json or .csv"),
     case: str | None = typer.Option(None, "--case",
                                     help="also compute f1/f2 for this case study"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
-    processes: int = typer.Option(1, "--processes", help="worker processes"),
+    processes: int = typer.Option(1, "--processes", min=1, help="worker processes"),
 ) -> None:
-    """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
-    from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
+    """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT.
+
+    Exit status 0 if every design was evaluated, 1 if any failed (the error column says
+    why), 130 if interrupted (the designs evaluated so far are written, marked partial; the
+    same command resumes from them).
+    """
+    from twistbeam.batch import (
+        batch_records,
+        check_in_box,
+        check_output_path,
+        evaluate_batch,
+        load_batch,
+        write_batch,
+    )
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
+    check_output_path(output, inputs=(input,) + ((Path(case),) if case else ()))
     designs = load_batch(input)
-    check_output_path(output)
+    check_in_box(designs)
     study = load_case(case) if case else None
     kc_responses()
     factory = beam_model_factory(beam_model)
     responses = responses_factory_for(study.kc if study else {})
-    with EvaluationPool(factory, responses, processes) as pool:
+    # evaluations are also appended to a hidden file beside the output: an interrupted run
+    # resumes from it; it is removed once the output is complete
+    journal = output.with_name(f".{output.name}.evaluations.jsonl")
+    meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
+            "case": None, "n_designs": len(designs)}
+    with EvaluationPool(factory, responses, processes, cache_file=journal) as pool:
         resolved = None
         if study is not None:
             base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None
             if base is not None and not base.ok:
                 raise UserError(f"baseline cannot be evaluated: {base.error}")
             resolved = study.resolve(base.responses if base else None)
-        records = evaluate_batch(designs, pool, resolved)
-    meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
-            "case": resolved.model_dump() if resolved else None, "n_designs": len(records)}
-    write_batch(output, records, meta)
-    failed = sum(bool(r["error"]) for r in records)
-    console.print(f"{len(records)} designs evaluated ({failed} failed) with beam model "
-                  f"'{beam_model}': {output}")
+            meta["case"] = resolved.model_dump()
+        try:
+            records = evaluate_batch(designs, pool, resolved, progress=True)
+        except KeyboardInterrupt:
+            from twistbeam.design import DESIGN_SPACE
+
+            raws = [pool.lookup(DESIGN_SPACE.to_normalised(d.design)) for d in designs]
+            records = batch_records(designs, raws, resolved)
+            n = sum(r is not None for r in raws)
+            write_batch(output, records, {**meta, "partial": True, "n_evaluated": n})
+            raise InterruptedRunError(
+                f"{n} of {len(designs)} designs evaluated, written to {output} marked partial "
+                "(meta.partial; the others have error 'not evaluated'); rerun the same command "
+                f"to evaluate the rest (kept in {journal})") from None
+    write_batch(output, records, {**meta, "partial": False})
+    journal.unlink(missing_ok=True)
+    failed = [r for r in records if r["error"]]
+    console.print(f"{len(records)} designs evaluated ({len(failed)} failed) with beam model "
+                  f"'{beam_model}': {output}", markup=False)
+    if failed:
+        err_console.print(f"error: {len(failed)} of {len(records)} designs failed, e.g. "
+                          f"{failed[0]['name']}: {failed[0]['error']}", markup=False)
+        raise typer.Exit(1)

@@ -7,7 +7,8 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from twistbeam.cli.app import app, console, resolve_design, user_errors
+from twistbeam.cli.app import app, console, resolve_design
+from twistbeam.io import check_output_path
 
 
 def section_table(section) -> Table:
@@ -47,17 +48,19 @@ def section_table(section) -> Table:
 
 
 @app.command()
-@user_errors
 def section(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(
         None, "--normalised", help="normalised L_upper,L_lower,T,R in [-1, 1]"),
-    out: Path = typer.Option(Path("results/section.png"), "-o", "--out", help="PNG drawing"),
+    out: Path = typer.Option(Path("results/section.png"), "-o", "--out",
+                             help="drawing: .png, .svg or .pdf"),
 ) -> None:
-    """Print the section properties (with units) and draw the section to a PNG."""
+    """Print the section properties (with units) and draw the section (PNG, SVG or PDF)."""
+    from twistbeam.report.figures import FIGURE_SUFFIXES
     from twistbeam.report.section_plot import draw_section
     from twistbeam.section import Section
 
+    check_output_path(out, suffixes=FIGURE_SUFFIXES, inputs=[design])
     sec = Section(resolve_design(design, normalised))
     console.print(section_table(sec))
     draw_section(sec, out)
@@ -65,17 +68,19 @@ def section(
 
 
 @app.command()
-@user_errors
 def mesh(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(
         None, "--normalised", help="normalised L_upper,L_lower,T,R in [-1, 1]"),
     n_links: int = typer.Option(24, "--n-links", help="links the stations align with"),
-    out: Path = typer.Option(Path("results/beam_mesh.vtu"), "-o", "--out", help="VTK file"),
+    out: Path = typer.Option(Path("results/beam_mesh.vtu"), "-o", "--out",
+                             help="VTK file: .vtu (XML) or .vtk (legacy)"),
 ) -> None:
     """Write the structured shell mesh of the beam midline surface as VTK (ParaView)."""
-    from twistbeam.mesh import BeamMesh, MeshSettings
+    from twistbeam.mesh import MESH_SUFFIXES, BeamMesh, MeshSettings
     from twistbeam.section import Section
+
+    check_output_path(out, suffixes=MESH_SUFFIXES, inputs=[design])
 
     m = BeamMesh(Section(resolve_design(design, normalised)), MeshSettings(n_links=n_links))
     path = m.write_vtk(out)

@@ -47,3 +47,32 @@ def store(cache_dir: Path, key: str, result: VirtualTestResult, partial: bool = 
     s = stem(cache_dir, key, partial)
     result.save(s)
     return s
+
+
+class EntryLock:
+    """An exclusive lock on one cache entry (`<key>.lock`, fcntl.flock), so that two runs of
+    the same design do not both solve it: the second waits, then reads the first's result.
+    The kernel drops the lock when its process dies, so a killed run never blocks another.
+    """
+
+    def __init__(self, cache_dir: Path, key: str) -> None:
+        self.path = stem(cache_dir, key).with_suffix(".lock")
+        self._fd: int | None = None
+
+    def acquire(self, blocking: bool = True) -> bool:
+        import fcntl
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if blocking else fcntl.LOCK_NB))
+        except BlockingIOError:
+            os.close(fd)
+            return False
+        self._fd = fd
+        return True
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing the descriptor drops the flock
+            self._fd = None

@@ -72,6 +72,12 @@ class FEConvergenceError(SolverError):
             f"FE test '{test}' did not converge: reached {level_reached:.6g} of {target:.6g} "
             f"{unit} for design ({dstr}){'; ' + detail if detail else ''}")
 
+    def __str__(self) -> str:
+        text = super().__str__()
+        if self.partial_path is not None:
+            text += f" (partial result saved to {self.partial_path})"
+        return text
+
 
 def code_version() -> str:
     """twistbeam version + hash of the source files that define the FE results (plots and

@@ -21,10 +21,8 @@ compliance camber, the other per-kN response.) Shipped cases live in
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -254,17 +252,14 @@ def parse_case(raw: object, source: str = "case") -> CaseStudy:
 
 def load_case_file(path: str | Path) -> CaseStudy:
     """Read a case file (.json or .toml)."""
+    from twistbeam.errors import InputError
+    from twistbeam.io import load_structured
+
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise CaseError(f"{path}: cannot read case file ({e.strerror})") from e
-    loader: Callable[[str], object] = (tomllib.loads if path.suffix.lower() == ".toml"
-                                       else json.loads)
-    try:
-        raw = loader(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
-        raise CaseError(f"{path}: not valid {path.suffix.lstrip('.').upper()}: {e}") from e
+        raw = load_structured(path, "case file")
+    except InputError as e:
+        raise CaseError(str(e)) from None
     return parse_case(raw, str(path))
 
 

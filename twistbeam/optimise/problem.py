@@ -31,6 +31,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from twistbeam.design import DESIGN_SPACE, MM, Design, DesignError, DesignSpace, Template
+from twistbeam.interrupt import raise_if_stopped, stop_requested, worker_init
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
     BeamModel,
@@ -116,6 +117,9 @@ class Evaluator:
         except DesignError as e:
             return RawEvaluation(uu, error=f"infeasible design: {e}")
         except Exception as e:  # a solver failure must not kill the whole run; it is reported
+            # ... unless it is a Ctrl-C that a native solver (Exudyn) turned into an error:
+            # the design did not fail, the run was stopped
+            raise_if_stopped()
             return RawEvaluation(uu, error=f"{type(e).__name__}: {e}")
 
 
@@ -124,6 +128,7 @@ _WORKER: Evaluator | None = None
 
 def _init_worker(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> None:
     global _WORKER
+    worker_init()  # ignore Ctrl-C (the parent stops the pool), die with the parent
     _WORKER = Evaluator(beam_factory(), responses_factory())
 
 
@@ -136,11 +141,28 @@ def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactor
     """Name of a (beam model, responses model) pair, for caches and reports."""
     from twistbeam import __version__
 
-    def name(f: object) -> str:
-        return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
+    return (f"{factory_name(beam_factory)}|{factory_name(responses_factory)}|twistbeam "
+            f"{__version__}|code {code_fingerprint()}")
 
-    return (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
-            f"code {code_fingerprint()}")
+
+def factory_name(f: object) -> str:
+    """A stable name of a factory: module.qualname, and for a `functools.partial` the name of
+    its function plus a content hash of its arguments (never a repr with a memory address,
+    which would change every run and defeat the cache)."""
+    import functools
+
+    from twistbeam.io import content_hash
+
+    if isinstance(f, functools.partial):
+        args = content_hash({"args": list(f.args), "kw": f.keywords}, length=12)
+        return f"{factory_name(f.func)}({args})"
+    module = getattr(f, "__module__", None)
+    qualname = getattr(f, "__qualname__", None)
+    if module is None or qualname is None:  # an instance: its class and its content
+        cls = type(f)
+        state = getattr(f, "__dict__", {})
+        return f"{cls.__module__}.{cls.__qualname__}({content_hash(state, length=12)})"
+    return f"{module}.{qualname}"
 
 
 def code_fingerprint() -> str:
@@ -224,11 +246,33 @@ class EvaluationPool:
         if cache_file is not None and BASELINE_KEY not in self._loaded_keys:
             self._append([base])
 
-    def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
+    def _compute(self, todo: list[tuple[float, ...]], progress=None) -> list[RawEvaluation]:
+        """Evaluate `todo` in order. Each finished evaluation goes into `self.cache` at once,
+        so that an interrupt keeps it (`partial_results`); `progress.advance` per design."""
         if self._pool is None:
-            return [self._local(list(u)) for u in todo]
-        chunk = max(1, len(todo) // (4 * self.processes))
-        return self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
+            evs = (self._local(list(u)) for u in todo)
+        else:
+            chunk = max(1, min(8, len(todo) // (4 * self.processes)))
+            evs = self._pool.imap(_work, [list(u) for u in todo], chunksize=chunk)
+        out = []
+        try:
+            for u, ev in zip(todo, evs, strict=True):
+                if stop_requested():  # Exudyn may have swallowed the Ctrl-C
+                    raise KeyboardInterrupt
+                self.cache[u] = ev
+                out.append(ev)
+                if progress is not None:
+                    progress.advance(failed=not ev.ok)
+        except BaseException:
+            if self._pool is not None:  # stop the workers now
+                self._pool.terminate()
+                self._pool.join()
+                self._pool = None
+            if self.cache_file is not None and out:
+                self._append(out)  # kept for resume
+            self.n_computed += len(out)
+            raise
+        return out
 
     def _load_cache(self, path: Path) -> None:
         text = path.read_text()
@@ -246,19 +290,25 @@ class EvaluationPool:
             self.cache[_key(ev.u)] = ev
             self._loaded_keys.add(_key(ev.u))
 
-    def map(self, U: np.ndarray | Sequence[Sequence[float]]) -> list[RawEvaluation]:
-        """Raw evaluations of the rows of U (normalised designs), in order."""
+    def map(self, U: np.ndarray | Sequence[Sequence[float]], progress=None
+            ) -> list[RawEvaluation]:
+        """Raw evaluations of the rows of U (normalised designs), in order. `progress`: a
+        `twistbeam.progress.Progress` advanced per computed design."""
         rows = [[float(v) for v in u] for u in U]
         todo = [u for u in dict.fromkeys(_key(u) for u in rows) if u not in self.cache]
+        if progress is not None:
+            progress.advance(len(rows) - len(todo))
         if todo:
-            new = self._compute(todo)
-            for u, ev in zip(todo, new, strict=True):
-                self.cache[u] = ev
+            new = self._compute(todo, progress)
             self.n_computed += len(new)
             if self.cache_file is not None:
                 self._append(new)
         self.n_cached += len(rows) - len(todo)
         return [self.cache[_key(u)] for u in rows]
+
+    def lookup(self, u: Sequence[float]) -> RawEvaluation | None:
+        """The evaluation of design u if it has been computed (e.g. before an interrupt)."""
+        return self.cache.get(_key(u))
 
     def _append(self, evs: list[RawEvaluation]) -> None:
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
