@@ -313,9 +313,10 @@ def test_kc_command_writes_curves_and_plots(tmp_path):
         __import__(mod)
     beam = tmp_path / "beam.json"
     beam_theory_beam().save(beam)
-    out = tmp_path / "kc"
-    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o", str(out)])
+    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o",
+                                   str(tmp_path / "kc")])
     assert res.exit_code == 0, res.output
+    out = tmp_path / "kc" / "opposite"  # one file set per test
     assert "roll_stiffness_Nm_per_deg" in res.output
     for name in ("opposite_stroke.csv", "opposite_stroke.json", "metrics.json",
                  "opposite_stroke.png", "roll_moment.png"):

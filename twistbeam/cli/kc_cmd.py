@@ -8,26 +8,37 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from twistbeam.cli.app import UserError, app, console, user_errors
+from twistbeam.cli.app import UserError, app, console
+from twistbeam.interrupt import InterruptedRunError, stop_requested
+from twistbeam.io import check_output_path
+
+TESTS = ("opposite", "parallel", "lateral")
 
 
 def _load_inputs(beam: Path, suspension: Path | None):
-    from pydantic import ValidationError
-
     from twistbeam.lumped.beam import LumpedBeam
-    from twistbeam.suspension.template import TemplateError, baseline_template, load_template
+    from twistbeam.suspension.template import baseline_template, load_template
 
-    try:
-        lb = LumpedBeam.load(beam)
-    except FileNotFoundError:
-        raise UserError(f"beam file {beam}: not found") from None
-    except (ValidationError, ValueError) as e:
-        raise UserError(f"beam file {beam}: {e}") from None
-    try:
-        tpl = load_template(suspension) if suspension else baseline_template()
-    except TemplateError as e:
-        raise UserError(str(e)) from None
+    lb = LumpedBeam.load(beam)  # InputError naming the file, field, value and rule
+    tpl = load_template(suspension) if suspension else baseline_template()
     return lb, tpl
+
+
+def check_stroke(beam, template, stroke: float) -> None:
+    """Refuse an opposite stroke [m] that twists the beam beyond the range its springs were
+    identified over: end-to-end twist = 2 atan(stroke / trailing-arm length)."""
+    span = beam.identified_twist_range()
+    if span is None:
+        return
+    arm = abs(template.left.pivot.centre[0] - template.left.wheel_centre[0])
+    twist = 2.0 * math.atan(stroke / arm)
+    if twist > span * (1 + 1e-9):
+        s_max = arm * math.tan(span / 2)
+        raise UserError(
+            f"--stroke = {stroke * 1e3:g} mm: twists the beam by {math.degrees(twist):.1f} deg "
+            f"end to end (trailing arm {arm * 1e3:.0f} mm): rule 'within the twist range the "
+            f"beam was identified over, {math.degrees(span):.1f} deg, i.e. stroke <= "
+            f"{s_max * 1e3:.0f} mm'")
 
 
 def metrics_table(title: str, metrics: dict[str, float]) -> Table:
@@ -40,54 +51,70 @@ def metrics_table(title: str, metrics: dict[str, float]) -> Table:
 
 
 @app.command()
-@user_errors
 def kc(
     beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON file"),
     suspension: Path | None = typer.Option(None, "--suspension",
                                            help="suspension template JSON (default baseline)"),
     test: str = typer.Option("opposite", "--test", help="opposite | parallel | lateral"),
-    out: Path = typer.Option(Path("results/kc"), "-o", "--out", help="output folder"),
+    out: Path = typer.Option(Path("results/kc"), "-o", "--out",
+                             help="output folder; each test writes its own file set in it"),
     stroke_mm: float = typer.Option(40.0, "--stroke", help="max stroke [mm]"),
     step_mm: float = typer.Option(2.0, "--step", help="stroke grid step [mm]"),
 ) -> None:
-    """Run one K&C test; print the metrics; write CSV, JSON and PNG plots."""
+    """Run one K&C test; print the metrics; write CSV, JSON and PNG plots to OUT/<test>/."""
     from twistbeam.suspension import kc as kcm
     from twistbeam.suspension.model import SuspensionModel
-    from twistbeam.suspension.plots import plot_roll, plot_stroke
+    from twistbeam.suspension.plots import plot_lateral, plot_roll, plot_stroke
 
-    if test not in ("opposite", "parallel", "lateral"):
-        raise UserError(f"--test {test!r}: rule 'opposite, parallel or lateral'")
-    try:
-        settings = kcm.KCSettings(stroke_max=stroke_mm * 1e-3, stroke_step=step_mm * 1e-3)
-    except ValueError as e:
-        raise UserError(f"--stroke/--step: {e}") from None
+    if test not in TESTS:
+        raise UserError(f"--test = {test!r}: rule 'opposite, parallel or lateral'")
+    for name, v in (("--stroke", stroke_mm), ("--step", step_mm)):
+        if not (math.isfinite(v) and v > 0):
+            raise UserError(f"{name} = {v:g} mm: rule 'a finite number > 0 mm'")
+    n = stroke_mm / step_mm
+    if abs(n - round(n)) > 1e-6:
+        raise UserError(f"--step = {step_mm:g} mm: rule '--stroke ({stroke_mm:g} mm) is a whole "
+                        "number of steps'")
+    folder = out / test
+    check_output_path(folder, option="-o", kind="dir", inputs=[beam, suspension])
+    settings = kcm.KCSettings(stroke_max=stroke_mm * 1e-3, stroke_step=step_mm * 1e-3)
     lb, tpl = _load_inputs(beam, suspension)
+    if test == "opposite":
+        check_stroke(lb, tpl, settings.stroke_max)
     try:
         model = SuspensionModel(tpl, lb, contact_drop=settings.contact_drop)
-    except ValueError as e:
+    except ValueError as e:  # beam and template do not fit together
         raise UserError(str(e)) from None
-    if test == "lateral":
-        res = kcm.lateral_force(model, settings)
-        metrics = res.metrics()
-        paths = kcm.write_results(out, lateral=res, metrics=metrics)
-    else:
-        fn = kcm.opposite_stroke if test == "opposite" else kcm.parallel_stroke
-        res = fn(model, settings)
-        metrics = res.kinematic_metrics()
-        if test == "opposite":
-            res.roll_stiffness_free_twist = kcm.roll_stiffness_free_twist(model, settings)
-            k = res.roll_stiffness()
-            metrics["roll_stiffness_Nm_per_deg"] = k * math.pi / 180
-            metrics["roll_stiffness_free_twist_Nm_per_deg"] = (
-                res.roll_stiffness_free_twist * math.pi / 180)
-            metrics["roll_stiffness_beam_share_Nm_per_deg"] = (
-                (k - res.roll_stiffness_free_twist) * math.pi / 180)
-            paths = kcm.write_results(out, stroke=res, metrics=metrics)
-            paths.append(plot_roll(res, out / "roll_moment.png"))
+    try:
+        if test == "lateral":
+            lat = kcm.lateral_force(model, settings)
+            metrics = lat.metrics()
+            paths = kcm.write_results(folder, lateral=lat, metrics=metrics)
+            paths.append(plot_lateral(lat, folder / "lateral_force.png"))
         else:
-            paths = kcm.write_results(out, stroke=res, metrics=metrics)
-        paths.append(plot_stroke(res, out / f"{test}_stroke.png"))
+            fn = kcm.opposite_stroke if test == "opposite" else kcm.parallel_stroke
+            res = fn(model, settings)
+            metrics = res.kinematic_metrics()
+            if test == "opposite":
+                res.roll_stiffness_free_twist = kcm.roll_stiffness_free_twist(model, settings)
+                k = res.roll_stiffness()
+                metrics["roll_stiffness_Nm_per_deg"] = k * math.pi / 180
+                metrics["roll_stiffness_free_twist_Nm_per_deg"] = (
+                    res.roll_stiffness_free_twist * math.pi / 180)
+                metrics["roll_stiffness_beam_share_Nm_per_deg"] = (
+                    (k - res.roll_stiffness_free_twist) * math.pi / 180)
+                paths = kcm.write_results(folder, stroke=res, metrics=metrics)
+                paths.append(plot_roll(res, folder / "roll_moment.png"))
+            else:
+                paths = kcm.write_results(folder, stroke=res, metrics=metrics)
+            paths.append(plot_stroke(res, folder / f"{test}_stroke.png"))
+    except BaseException as e:
+        # Exudyn turns a Ctrl-C inside its solver into a solver error: ask the stop flag
+        if isinstance(e, KeyboardInterrupt) or stop_requested():
+            raise InterruptedRunError(f"a K&C test takes seconds: nothing was written to "
+                                      f"{folder}; rerun the command") from None
+        raise
     metrics["beam_mass_kg"] = lb.mass
     console.print(metrics_table(f"K&C {test} test ({tpl.name})", metrics))
     for p in paths:
-        console.print(f"wrote {p}")
+        console.print(f"wrote {p}", markup=False)

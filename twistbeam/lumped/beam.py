@@ -12,7 +12,6 @@ All values SI: kg, m, kg m^2, rad, N m, N m/rad. This module knows nothing of FE
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -20,6 +19,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 SCHEMA_VERSION = 1
+SI_UNITS = "SI: m, kg, kg m^2, rad, N m, N m/rad; beam frame x fwd, y along, z up"
+HINGE_OFFSET_MAX = 0.5  # [m] largest x or z distance of a hinge point from its links' centres
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
@@ -72,6 +73,9 @@ class TwistSpring(BaseModel):
                                  ">= 3'")
             if x[0] != 0.0 or self.moments[0] != 0.0 or np.any(np.diff(x) <= 0):
                 raise ValueError("twist spring table: rule 'angles increase from 0, moment(0)=0'")
+            if not np.all(np.isfinite(self.moments)) or np.any(np.diff(self.moments) <= 0):
+                raise ValueError(f"twist spring table: moments {_short(self.moments)}: rule "
+                                 "'moments increase with the angle (a positive stiffness)'")
         return self
 
     # -- evaluation --------------------------------------------------------------------------
@@ -118,10 +122,29 @@ class TwistSpring(BaseModel):
         return float(self.stiffness(0.0))
 
 
+def _short(v: list[float]) -> str:
+    return "[" + ", ".join(f"{x:.4g}" for x in v[:4]) + (", ...]" if len(v) > 4 else "]")
+
+
 class Link(BaseModel):
     """One rigid link. mass [kg]; com [m]; inertia about com [kg m^2]; y span [m]."""
 
     model_config = ConfigDict(extra="forbid")
+
+    @model_validator(mode="after")
+    def _physical(self) -> Link:
+        if not self.y_start < self.y_end:
+            raise ValueError(f"link y_start = {self.y_start:g} m, y_end = {self.y_end:g} m: "
+                             "rule 'y_start < y_end'")
+        if not self.y_start - 1e-9 <= self.com[1] <= self.y_end + 1e-9:
+            raise ValueError(f"link com y = {self.com[1]:g} m: rule 'inside the link's span "
+                             f"{self.y_start:g} .. {self.y_end:g} m'")
+        ev = np.linalg.eigvalsh(self.inertia_tensor())
+        scale = max(float(np.max(np.abs(ev))), 1e-300)
+        if np.any(ev <= 0) or ev[0] + ev[1] < ev[2] * (1 - 1e-6) - 1e-12 * scale:
+            raise ValueError(f"link inertia = {_short(self.inertia)}: rule 'a physical inertia "
+                             "tensor (principal moments > 0, each <= the sum of the other two)'")
+        return self
 
     mass: float = Field(gt=0, description="[kg]")
     com: Vec3 = Field(description="mass centre (x, y, z) [m], beam frame")
@@ -167,7 +190,7 @@ class LumpedBeam(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     schema_version: int = SCHEMA_VERSION
-    units: str = "SI: m, kg, kg m^2, rad, N m, N m/rad; beam frame x fwd, y along, z up"
+    units: str = SI_UNITS
     n: int = Field(ge=2)
     length: float = Field(gt=0, description="beam length [m]")
     hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
@@ -186,7 +209,45 @@ class LumpedBeam(BaseModel):
         if len(self.hinges) != self.n - 1:
             raise ValueError(f"hinges: {len(self.hinges)} given: rule 'exactly n - 1 = "
                              f"{self.n - 1} hinges'")
+        if self.units != SI_UNITS:
+            raise ValueError(f"units = {self.units!r}: rule 'the file is in SI ({SI_UNITS})'")
+        self._check_geometry()
         return self
+
+    def _check_geometry(self) -> None:
+        """Links tile a span of the beam's length in order (-L/2 .. L/2 for a whole beam);
+        hinge i sits between links i and i+1."""
+        tol = 1e-6 * self.length
+        span = self.links[-1].y_end - self.links[0].y_start
+        if abs(span - self.length) > tol:
+            raise ValueError(f"links span {self.links[0].y_start:g} .. {self.links[-1].y_end:g} "
+                             f"m: rule 'the links cover the beam length {self.length:g} m'")
+        for i, h in enumerate(self.hinges):
+            a, b = self.links[i], self.links[i + 1]
+            if abs(a.y_end - b.y_start) > tol:
+                raise ValueError(f"links[{i}].y_end = {a.y_end:g} m, links[{i + 1}].y_start = "
+                                 f"{b.y_start:g} m: rule 'consecutive links meet'")
+            if abs(h.point[1] - a.y_end) > tol:
+                raise ValueError(f"hinges[{i}].point y = {h.point[1]:g} m: rule 'the hinge sits "
+                                 f"where links {i} and {i + 1} meet, y = {a.y_end:g} m'")
+            for j, axis in ((0, "x"), (2, "z")):
+                centre = 0.5 * (a.com[j] + b.com[j])
+                if abs(h.point[j] - centre) > HINGE_OFFSET_MAX:
+                    raise ValueError(f"hinges[{i}].point {axis} = {h.point[j]:g} m: rule 'on "
+                                     f"the beam: within {HINGE_OFFSET_MAX:g} m of the links' "
+                                     f"mass centres ({axis} = {centre:g} m)'")
+
+    def identified_twist_range(self) -> float | None:
+        """End-to-end twist [rad] the twist tables span (sum over hinges of the last table
+        angle; the beam's springs are known up to there), None if no hinge has a table."""
+        total = 0.0
+        for h in self.hinges:
+            tab = next((t for t in (h.twist, h.twist_alternative)
+                        if t is not None and t.kind == "table"), None)
+            if tab is None:
+                return None
+            total += float(tab.angles[-1])
+        return total
 
     @property
     def mass(self) -> float:
@@ -201,5 +262,16 @@ class LumpedBeam(BaseModel):
 
     @classmethod
     def load(cls, path: str | Path) -> LumpedBeam:
-        """Read and validate a LumpedBeam JSON file."""
-        return cls.model_validate(json.loads(Path(path).read_text()))
+        """Read and validate a LumpedBeam JSON file; a bad file is an `InputError` naming the
+        file, the field, the value and the rule."""
+        from pydantic import ValidationError
+
+        from twistbeam.errors import InputError
+        from twistbeam.io import format_validation_error, load_structured
+
+        raw = load_structured(path, "LumpedBeam file", suffixes=(".json",))
+        try:  # strict: in a file a number is a number, never a string or a boolean
+            return cls.model_validate(raw, strict=True)
+        except ValidationError as e:
+            raise InputError(format_validation_error(
+                f"LumpedBeam file {path}: invalid", e)) from None

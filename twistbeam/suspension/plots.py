@@ -60,3 +60,23 @@ def plot_roll(result: StrokeResult, path: str | Path, title: str = "") -> Path:
     ax.legend(fontsize=8)
     ax.set_title(title or "roll moment, opposite stroke")
     return save_figure(fig, path)
+
+
+def plot_lateral(result, path: str | Path, title: str = "") -> Path:
+    """Lateral-force test: toe and camber of each wheel against the lateral force ramp, for
+    the 'same' (both wheels pushed the same way) and 'opposite' cases."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharex=True)
+    for case, wheels in result.cases.items():
+        for name, w in wheels.items():
+            f = np.linspace(0.0, result.force, len(w.toe))
+            style = "-" if name == "left" else "--"
+            axes[0].plot(f, np.degrees(w.toe), style, label=f"{case}, {name} wheel")
+            axes[1].plot(f, np.degrees(w.camber), style, label=f"{case}, {name} wheel")
+    for ax, lab in zip(axes, ("toe [deg] (+ in)", "camber [deg] (+ top out)"), strict=True):
+        ax.set_xlabel("lateral force per wheel [N]")
+        ax.set_ylabel(lab)
+        ax.grid(True, alpha=0.4)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title or "lateral force")
+    return save_figure(fig, path)
