@@ -158,7 +158,10 @@ def test_bad_suspension_files(tmp_path):
         with pytest.raises(TemplateError, match=pattern):
             load_template(p)
 
-    check(lambda d: d["left"].pop("wheel_centre"), r"field 'left.wheel_centre' missing")
+    check(lambda d: d["left"].pop("wheel_centre"), r"left.wheel_centre: missing")
+    # units are required: without them the numbers would be read as metres silently
+    check(lambda d: d.__setitem__("units", {}), r"units.length: missing")
+    check(lambda d: d.pop("units"), r"units: missing")
     check(lambda d: d["right"]["pivot"]["centre"].__setitem__(0, 480.0),
           r"not mirrored.*right.pivot.centre")
     check(lambda d: d["left"]["pivot"].__setitem__("frame", [[1, 0, 0], [0.1, 1, 0], [0, 0, 1]]),

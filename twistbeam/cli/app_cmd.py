@@ -7,11 +7,11 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors
+from twistbeam.cli.app import UserError, app, console
+from twistbeam.io import check_output_path
 
 
 @app.command("app")
-@user_errors
 def app_command(
     beam_model: str = typer.Option("auto", "--beam-model",
                                    help="auto (shipped surrogate, else theory) | theory"),
@@ -27,6 +27,11 @@ def app_command(
 
     if beam_model not in ("auto", "theory"):
         raise UserError(f"--beam-model = {beam_model!r}: rule 'auto or theory'")
+    from twistbeam.report.figures import FIGURE_SUFFIXES
+
+    if snapshot is not None:
+        check_output_path(snapshot, option="--snapshot", suffixes=FIGURE_SUFFIXES)
+    check_output_path(out, kind="dir")
     model = name = None
     if beam_model == "theory":
         from twistbeam.lumped.theory import theory_lumped_beam

@@ -2,46 +2,46 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors
+from twistbeam.cli.app import UserError, app, console
+from twistbeam.io import check_output_path
 
 export_app = typer.Typer(help="Export the lumped model to other tools.", no_args_is_help=True)
 app.add_typer(export_app, name="export")
 
+ORIGIN_RULE = "rule 'three finite numbers x,y,z in mm'"
+
+
+def parse_origin_mm(text: str) -> tuple[float, float, float]:
+    """'x,y,z' [mm] -> (x, y, z) [m]; finite numbers only."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise UserError(f"--origin-mm = {text!r}: {ORIGIN_RULE}") from None
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise UserError(f"--origin-mm = {text!r}: {ORIGIN_RULE}")
+    return vals[0] * 1e-3, vals[1] * 1e-3, vals[2] * 1e-3
+
 
 @export_app.command("adm")
-@user_errors
 def export_adm(
     beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
     out: Path = typer.Option(Path("results/twistbeam.adm"), "-o", "--out", help=".adm file"),
     origin_mm: str = typer.Option(
         "150,0,0", "--origin-mm",
         help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
-        "[mm]; default: the DESIGN.md baseline vehicle"),
+        "[mm]; default: the baseline vehicle"),
 ) -> None:
     """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
-    from pydantic import ValidationError
-
     from twistbeam.export.adams import write_adm
     from twistbeam.lumped.beam import LumpedBeam
 
-    try:
-        origin = [float(v) * 1e-3 for v in origin_mm.split(",")]
-    except ValueError:
-        raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'") from None
-    if len(origin) != 3:
-        raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'")
-    from twistbeam.io import format_validation_error
-
-    try:
-        lb = LumpedBeam.load(beam)
-    except ValidationError as e:
-        msg = format_validation_error(f"{beam}: not a valid LumpedBeam file", e)
-        raise UserError(msg) from None
-    except (OSError, ValueError) as e:
-        raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
-    path = write_adm(lb, out, origin=tuple(origin))
-    console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}")
+    origin = parse_origin_mm(origin_mm)
+    check_output_path(out, suffixes=(".adm",), inputs=[beam])
+    lb = LumpedBeam.load(beam)
+    path = write_adm(lb, out, origin=origin)
+    console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}", markup=False)

@@ -7,23 +7,29 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+from twistbeam.cli.app import UserError, app, console, resolve_design, validate_app
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path, load_structured
+
+
+def _fe_raw(fe_json: Path | None) -> dict | None:
+    return load_structured(fe_json, "FE settings file", suffixes=(".json",)) if fe_json else None
 
 
 def _settings(n: int, hinges: str, twist_form: str, fe_json: Path | None):
-    import json
-
     from twistbeam.lumped.identify import IdentifySettings
 
-    fe = json.loads(fe_json.read_text()) if fe_json is not None else None
-    try:
-        return IdentifySettings(n=n, hinge_placement=hinges, twist_form=twist_form, fe=fe)
-    except ValueError as e:
-        raise UserError(str(e)) from None
+    # a bad value is a pydantic ValidationError: the CLI prints field, value and rule
+    return IdentifySettings(n=n, hinge_placement=hinges, twist_form=twist_form,
+                            fe=_fe_raw(fe_json))
+
+
+def _kept() -> str:
+    return ("the FE tests that finished are in the FE cache; rerun the same command to reuse "
+            "them")
 
 
 @app.command()
-@user_errors
 def identify(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(
@@ -34,17 +40,21 @@ def identify(
     twist_form: str = typer.Option("table", help="twist spring: table | eq1"),
     fe_settings: Path | None = typer.Option(None, "--fe-settings", help="FESettings JSON"),
     cache_dir: Path | None = typer.Option(None, help="FE result cache"),
-    processes: int = typer.Option(1, help="parallel FE processes"),
+    processes: int = typer.Option(1, min=1, help="parallel FE processes"),
 ) -> None:
     """Run (or take from the FE cache) the virtual tests and write the identified LumpedBeam."""
     from twistbeam.lumped.identify import identify as run
 
+    check_output_path(out, suffixes=(".json",), inputs=[design, fe_settings])
     s = _settings(n, hinges, twist_form, fe_settings)
     d = resolve_design(design, normalised)
-    beam = run(d, s, cache_dir=cache_dir, processes=processes)
+    try:
+        beam = run(d, s, cache_dir=cache_dir, processes=processes)
+    except KeyboardInterrupt:
+        raise InterruptedRunError(_kept()) from None
     beam.save(out)
     diag = beam.provenance["identification"]
-    console.print(f"LumpedBeam n = {beam.n}, mass {beam.mass:.4f} kg -> {out}")
+    console.print(f"LumpedBeam n = {beam.n}, mass {beam.mass:.4f} kg -> {out}", markup=False)
     console.print("chain vs FE end twist, worst load step: table "
                   f"{100 * diag['twist_chain_error_table']['max_rel']:.3f} %, eq1 "
                   f"{100 * diag['twist_chain_error_eq1']['max_rel']:.3f} %; Eq. 1 fit residual "
@@ -54,7 +64,6 @@ def identify(
 
 
 @validate_app.command("lumped")
-@user_errors
 def validate_lumped(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(None, "--normalised", help="normalised design"),
@@ -62,7 +71,7 @@ def validate_lumped(
     ns: str = typer.Option("12,24,48", "--ns", help="numbers of links to compare"),
     fe_settings: Path | None = typer.Option(None, "--fe-settings", help="FESettings JSON"),
     cache_dir: Path | None = typer.Option(None, help="FE result cache"),
-    processes: int = typer.Option(1, help="parallel FE processes"),
+    processes: int = typer.Option(1, min=1, help="parallel FE processes"),
     mbs: bool = typer.Option(True, help="also check the chain in Exudyn"),
 ) -> None:
     """Report: the paper's Figures 6, 8, 9 and chain-vs-FE error tables for several n."""
@@ -74,18 +83,20 @@ def validate_lumped(
         n_list = tuple(int(v) for v in ns.split(","))
     except ValueError:
         raise UserError(f"--ns = {ns!r}: rule 'comma-separated integers'") from None
+    check_output_path(out_dir, option="--out-dir", kind="dir", inputs=[design, fe_settings])
+    for n in n_list:  # every n validated before any FE
+        _settings(n, "shear_centre", "table", None)
+    raw_fe = _fe_raw(fe_settings)
     d = resolve_design(design, normalised)
 
     def results_fn(n: int, linear: bool):
         s = _settings(n, "shear_centre", "table", None)
         fe = fe_settings_for(s)
-        if fe_settings is not None:
-            import json
-
-            raw = json.loads(fe_settings.read_text())
-            raw.setdefault("mesh", {})["n_links"] = n
+        if raw_fe is not None:
+            raw = dict(raw_fe)
+            raw["mesh"] = {**raw.get("mesh", {}), "n_links": n}
             fe = type(fe).model_validate(raw)
-        # keep >= 48 element rows along the beam for every n (DESIGN.md section 7)
+        # keep >= 48 element rows along the beam for every n
         mesh = fe.mesh.model_copy(update={"along_per_half_link": max(
             fe.mesh.along_per_half_link, math.ceil(24 / n))})
         fe = fe.model_copy(update={"mesh": mesh})
@@ -94,5 +105,8 @@ def validate_lumped(
         return run_virtual_tests(d, fe, cache_dir=cache_dir, processes=processes,
                                  linear=linear, **kw)
 
-    md = lumped_report(d, out_dir, results_fn, ns=n_list, use_mbs=mbs)
-    console.print(f"report: {md}")
+    try:
+        md = lumped_report(d, out_dir, results_fn, ns=n_list, use_mbs=mbs)
+    except KeyboardInterrupt:
+        raise InterruptedRunError(_kept()) from None
+    console.print(f"report: {md}", markup=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console
@@ -24,7 +25,7 @@ def picks_table(res) -> Table:
     t = Table(title=f"case '{res.case.name}', beam model '{res.beam_model}'",
               header_style="bold")
     for col in ("", "mass [kg]", "d mass", "f2", "d f2", "T", "L_upper", "L_lower", "R"):
-        t.add_column(col, justify="right", no_wrap=True)
+        t.add_column(escape(col), justify="right", no_wrap=True)  # '[kg]' is not markup
     for r in pick_table(res):
         t.add_row(r["design"], f"{r['f1_mass_kg']:.3f}", f"{r['mass_change_pct']:+.1f}%",
                   f"{r['f2_deviation']:.3f}", f"{r['f2_change']:+.3f}",
@@ -36,7 +37,7 @@ def picks_mm_table(res) -> Table:
     """The same designs in mm."""
     from twistbeam.optimise.report import pick_table
 
-    t = Table(title="the same designs [mm]", header_style="bold")
+    t = Table(title=escape("the same designs [mm]"), header_style="bold")
     for col in ("", "T", "L_upper", "L_lower", "R"):
         t.add_column(col, justify="right", no_wrap=True)
     for r in pick_table(res):

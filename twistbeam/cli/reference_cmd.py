@@ -1,4 +1,4 @@
-"""`twistbeam validate suspension`: lumped vs flexible body vs full nonlinear FE (issue 6)."""
+"""`twistbeam validate suspension`: lumped vs flexible body vs full nonlinear FE."""
 
 from __future__ import annotations
 
@@ -6,11 +6,12 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import console, resolve_design, user_errors, validate_app
+from twistbeam.cli.app import UserError, console, resolve_design, validate_app
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path
 
 
 @validate_app.command("suspension")
-@user_errors
 def suspension(
     design: Path | None = typer.Option(None, "--design", help="design file (.json / .toml)"),
     normalised: str | None = typer.Option(
@@ -36,10 +37,7 @@ def suspension(
 ) -> None:
     """Run opposite/parallel stroke and lateral force with the lumped, flexible-body and full
     FE models; write the Figure 12/13 report (markdown + PNG + JSON)."""
-    from twistbeam.cli.app import UserError
     from twistbeam.lumped.identify import IdentifySettings
-    from twistbeam.mesh import MeshSettings
-    from twistbeam.reference.study import COARSE_MESH, run_study, write_report
     from twistbeam.suspension.kc import KCSettings
 
     if not 0.1 <= step_mm <= 40.0:
@@ -48,23 +46,33 @@ def suspension(
         raise UserError(f"--modes = {n_modes}: rule 'modes >= 0'")
     if beam not in ("identified", "theory"):
         raise UserError(f"--beam = {beam!r}: rule 'identified or theory'")
-    try:
-        kc = KCSettings(stroke_step=step_mm * 1e-3)
-        fe = None
-        if end_condition is not None:
-            from twistbeam.fe import FESettings, MeshSpec
+    check_output_path(out, kind="dir", inputs=[design])
+    kc = KCSettings(stroke_step=step_mm * 1e-3)  # a ValidationError names field, value, rule
+    fe = None
+    if end_condition is not None:
+        from twistbeam.fe import FESettings, MeshSpec
 
-            fe = FESettings(mesh=MeshSpec(n_links=n), end_condition=end_condition).model_dump()
-        ids = IdentifySettings(n=n, hinge_placement=hinge_placement, twist_form=twist_form,
-                               fe=fe)
-    except ValueError as e:
-        raise UserError(str(e)) from None
+        fe = FESettings(mesh=MeshSpec(n_links=n), end_condition=end_condition).model_dump()
+    ids = IdentifySettings(n=n, hinge_placement=hinge_placement, twist_form=twist_form, fe=fe)
     d = resolve_design(design, normalised)
+    try:
+        _study(d, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out)
+    except KeyboardInterrupt:
+        raise InterruptedRunError("the FE tests and analyses that finished are in the FE "
+                                  "cache; rerun the same command to reuse them") from None
+
+
+def _study(d, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) -> None:
+    from rich.markup import escape
+
+    from twistbeam.mesh import MeshSettings
+    from twistbeam.reference.study import COARSE_MESH, run_study, write_report
+
     res = run_study(d, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc, n_modes=n_modes,
                     identify_settings=ids, beam=beam, beam_fe=beam_fe,
-                    progress=lambda m: console.print(f"[cyan]running[/] {m}"))
+                    progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"))
     md = write_report(res, out)
-    console.print(md.read_text())
+    console.print(md.read_text(), markup=False)
     if decisions:
         from twistbeam.io import atomic_write_json, atomic_write_text
         from twistbeam.reference.decisions import (
@@ -73,10 +81,11 @@ def suspension(
             variant_beams,
         )
 
-        beams = variant_beams(d, ids, progress=lambda m: console.print(f"[cyan]running[/] {m}"))
+        beams = variant_beams(d, ids,
+                              progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"))
         err = compare_variants(res.results["full_fe"], beams, kc=kc)
         text = decisions_markdown(err)
         atomic_write_text(out / "decisions.md", "# Modelling choices vs the full FE\n\n" + text)
         atomic_write_json(out / "decisions.json", err)
-        console.print(text)
-    console.print(f"report: {md}")
+        console.print(text, markup=False)
+    console.print(f"report: {md}", markup=False)

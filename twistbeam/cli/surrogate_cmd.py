@@ -1,13 +1,16 @@
-"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate` (issue 8)."""
+"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate`."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors, validate_app
+from twistbeam.cli.app import UserError, app, console, validate_app
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path, format_validation_error, load_structured
 
 
 def _settings_from_options(kernel: str | None, normalise: str | None, twist: str | None,
@@ -18,20 +21,15 @@ def _settings_from_options(kernel: str | None, normalise: str | None, twist: str
 
     base = {}
     if settings_file is not None:
-        try:
-            base = json.loads(settings_file.read_text())
-        except (OSError, json.JSONDecodeError) as e:
-            raise UserError(f"{settings_file}: cannot read surrogate settings: {e}") from None
+        base = load_structured(settings_file, "surrogate settings file", suffixes=(".json",))
     for k, v in (("kernel", kernel), ("normalise", normalise), ("twist", twist),
                  ("links", links), ("smoothing", smoothing)):
         if v is not None:
             base[k] = v
     try:
-        return SurrogateSettings(**base)
+        return SurrogateSettings.model_validate(base)
     except ValidationError as e:
-        err = e.errors()[0]
-        raise UserError(f"surrogate settings: {'.'.join(map(str, err['loc']))} = "
-                        f"{err.get('input')!r}: {err['msg']}") from None
+        raise UserError(format_validation_error("surrogate settings: invalid", e)) from None
 
 
 def _identify_settings(identify: str, settings_file: Path | None):
@@ -39,21 +37,21 @@ def _identify_settings(identify: str, settings_file: Path | None):
         if settings_file is not None:
             raise UserError("--identify-settings applies to --identify fe / synthetic only")
         return None
-    try:
-        from twistbeam.lumped.identify import IdentifySettings
-    except ImportError as e:
-        raise UserError(f"--identify {identify} needs twistbeam.lumped.identify (issue 4): {e}"
-                        ) from None
+    from pydantic import ValidationError
+
+    from twistbeam.lumped.identify import IdentifySettings
+
     if settings_file is None:
         return IdentifySettings()
+    raw = load_structured(settings_file, "identify settings file", suffixes=(".json",))
     try:
-        return IdentifySettings.model_validate(json.loads(settings_file.read_text()))
-    except (OSError, json.JSONDecodeError, ValueError) as e:
-        raise UserError(f"{settings_file}: invalid identify settings: {e}") from None
+        return IdentifySettings.model_validate(raw)
+    except ValidationError as e:
+        raise UserError(format_validation_error(f"{settings_file}: invalid identify settings",
+                                                e)) from None
 
 
 @app.command()
-@user_errors
 def campaign(
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
@@ -69,41 +67,51 @@ def campaign(
                                                   help="IdentifySettings JSON (fe)"),
     cache_dir: Path | None = typer.Option(None, "--cache-dir", help="FE result cache"),
     limit: int | None = typer.Option(None, "--limit", min=1,
-                                     help="only the first N samples (quick checks)"),
+                                     help="compute only the first N samples now (quick checks;"
+                                     " finished samples stay in the manifest)"),
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
 ) -> None:
     """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs."""
-    from twistbeam.surrogate.campaign import (
-        IDENTIFY_FUNCTIONS,
-        CampaignError,
-        run_campaign,
-        standard_samples,
-    )
+    from twistbeam.surrogate.campaign import IDENTIFY_FUNCTIONS, run_campaign, standard_samples
 
     if identify not in IDENTIFY_FUNCTIONS:
         raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
+    check_output_path(out, option="--out", kind="dir", inputs=[identify_settings])
     settings = _identify_settings(identify, identify_settings)
-    samples = standard_samples(heldout, seed)[:limit]
+    samples = standard_samples(heldout, seed)
     try:
         man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
                            processes=processes, settings=settings, cache_dir=cache_dir,
-                           fe_processes=fe_processes, retry_failed=retry_failed)
-    except CampaignError as e:
-        raise UserError(str(e)) from None
+                           fe_processes=fe_processes, retry_failed=retry_failed, limit=limit)
+    except KeyboardInterrupt:
+        done = _count_done(out)
+        raise InterruptedRunError(
+            f"{done} finished samples are kept in {out}/samples; rerun the same command to "
+            "resume (the samples in flight are recomputed)") from None
     c = man["counts"]
     console.print(f"{out}: {c['done']} done, {c['failed']} failed, {c['pending']} pending; "
                   f"this run {man['this_run_wall_time_s']:.1f} s wall, sum of sample times "
-                  f"{man['sample_wall_time_s_sum']:.1f} s")
-    bad = [r for r in man["samples"] if r["status"] != "done"]
+                  f"{man['sample_wall_time_s_sum']:.1f} s", markup=False)
+    bad = [r for r in man["samples"] if r["status"] == "failed"]
     for r in bad:
-        console.print(f"  [red]{r['name']}[/]: {r['status']}: {r['error']}", highlight=False)
+        console.print(f"  {r['name']}: {r['status']}: {r['error']}", markup=False,
+                      highlight=False, style="red")
+    if c["pending"] and limit is None:
+        bad.append(c["pending"])
     if bad:
         raise typer.Exit(1)
 
 
+def _count_done(out: Path) -> int:
+    n = 0
+    for p in (out / "samples").glob("*/status.json"):
+        with contextlib.suppress(OSError, ValueError):
+            n += json.loads(p.read_text()).get("status") == "done"
+    return n
+
+
 @app.command()
-@user_errors
 def train(
     campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
     out: Path | None = typer.Option(None, "--out", help="surrogate file (default: the shipped "
@@ -116,26 +124,22 @@ def train(
     settings_file: Path | None = typer.Option(None, "--settings", help="SurrogateSettings JSON"),
 ) -> None:
     """Fit the surrogate to a campaign's Box-Behnken samples and save it."""
-    from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
-    from twistbeam.surrogate.model import Surrogate, SurrogateError, shipped_path
+    from twistbeam.surrogate.campaign import campaign_info, check_complete, load_campaign
+    from twistbeam.surrogate.model import Surrogate, shipped_path
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
-    try:
-        info = campaign_info(campaign_dir)
-        samples = load_campaign(campaign_dir, "train")
-    except CampaignError as e:
-        raise UserError(str(e)) from None
     target = out or shipped_path()
+    check_output_path(target, option="--out", suffixes=(".json",))
+    info = campaign_info(campaign_dir)
+    check_complete(campaign_dir)
+    samples = load_campaign(campaign_dir, "train")
     if target.resolve() == shipped_path().resolve() and info["identify"] != _fe_name():
         raise UserError(f"{campaign_dir} was identified with {info['identify']}: rule 'the "
                         "shipped surrogate is trained on the FE campaign' (give --out elsewhere)")
     meta = {"training_source": info["identify"], "identify_settings": info.get("settings"),
             "identify_settings_hash": info.get("settings_hash"),
             "campaign_created": info.get("created"), "samples": len(samples)}
-    try:
-        sur = Surrogate.fit(samples, settings, meta)
-    except SurrogateError as e:
-        raise UserError(str(e)) from None
+    sur = Surrogate.fit(samples, settings, meta)
     sur.save(target)
     console.print(f"surrogate {sur.id} ({len(samples)} samples, {settings.kernel}, "
                   f"normalise={settings.normalise}, twist={settings.twist}) -> {target} "
@@ -149,7 +153,6 @@ def _fe_name() -> str:
 
 
 @validate_app.command("surrogate")
-@user_errors
 def validate_surrogate(
     campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
     out: Path = typer.Option(Path("results/validate-surrogate"), "--out", help="report folder"),
@@ -167,15 +170,12 @@ def validate_surrogate(
     settings_file: Path | None = typer.Option(None, "--settings"),
 ) -> None:
     """Leave-one-out and held-out validation of the surrogate (report.md + PNGs)."""
-    from twistbeam.surrogate.campaign import CampaignError
     from twistbeam.surrogate.validate import validate_campaign
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
-    try:
-        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                              kc_table_points)
-    except CampaignError as e:
-        raise UserError(str(e)) from None
+    check_output_path(out, option="--out", kind="dir")
+    r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
+                          kc_table_points)
     s = r["studies"]["default"]["summary"]
     console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
                   f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "
@@ -185,5 +185,5 @@ def validate_surrogate(
                       f"deg, spindle x {s['rmse_spindle_x_mm']:.2e} mm (paper 0.0084, 0.0174, "
                       "0.0089)")
     elif r["kc_note"]:
-        console.print(r["kc_note"])
-    console.print(f"report: {out / 'report.md'}")
+        console.print(r["kc_note"], markup=False)
+    console.print(f"report: {out / 'report.md'}", markup=False)

@@ -14,8 +14,10 @@ Layout of `out_dir`:
     samples/<name>/status.json  written last by the worker: 'done' (beam.json complete) or
                              'failed' with the error message and traceback
 
-Resume: a sample whose status.json says 'done' for the same design, with its beam.json present,
-is never recomputed; everything else (never started, interrupted, failed when
+Resume: the manifest is rebuilt from the sample files (never trusted: a killed run leaves it
+stale). A sample whose status.json says 'done' for the same design, with a beam.json that loads
+and validates as a LumpedBeam, is never recomputed (a truncated or corrupt beam.json is
+recomputed); everything else (never started, interrupted, failed when
 `retry_failed=True`) is run. A killed run therefore loses at most the samples in flight.
 A sample that raises is recorded as 'failed' with its error and the others carry on. A worker
 process that dies (e.g. a crash inside a native solver) breaks the pool; the samples it held
@@ -46,6 +48,7 @@ import numpy as np
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError
 from twistbeam.errors import InputError
+from twistbeam.interrupt import worker_init
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
 
@@ -213,8 +216,11 @@ def _read_status(sample_dir: Path, design: Design) -> dict[str, Any] | None:
         raise CampaignError(f"{sample_dir}: holds design {st.get('design_key')} but the campaign "
                             f"asks for {design.key()} under the same name: rule 'one design per "
                             "sample name' (use another --out directory)")
-    if st.get("status") == "done" and not (sample_dir / "beam.json").exists():
-        return None
+    if st.get("status") == "done":
+        try:  # a truncated or corrupt beam.json is recomputed, not trusted
+            LumpedBeam.load(sample_dir / "beam.json")
+        except InputError:
+            return None
     return st
 
 
@@ -227,8 +233,12 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  identify_fn: IdentifyFn = fe_identify, processes: int = 2,
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
-                 progress: bool = True) -> dict[str, Any]:
-    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json)."""
+                 progress: bool = True, limit: int | None = None) -> dict[str, Any]:
+    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
+
+    limit: compute only the first `limit` samples now (quick checks); the manifest still
+    lists every sample, so finished ones are never dropped from it.
+    """
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     if not callable(identify_fn):
@@ -254,21 +264,22 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
 
     records: dict[str, dict[str, Any]] = {}
     todo: list[CampaignSample] = []
+    allowed = {s.name for s in samples[:limit]} if limit is not None else None
     for s in samples:
         st = _read_status(out / "samples" / s.name, s.design)
         if st is not None and (st["status"] == "done" or not retry_failed):
             records[s.name] = st
         else:
             records[s.name] = {"status": "pending"}
-            todo.append(s)
+            if allowed is None or s.name in allowed:
+                todo.append(s)
     t_start = time.perf_counter()
     _write_manifest(out, head, samples, records, 0.0)
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from twistbeam.progress import Progress
 
-    bar = Progress(TextColumn("campaign"), BarColumn(), MofNCompleteColumn(),
-                   TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(),
-                   disable=not progress)
+    n_before = len(samples) - len(todo)
+    bar = Progress("campaign", len(samples), done=n_before, enabled=progress)
     failed = sum(r.get("status") == "failed" for r in records.values())
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
@@ -280,12 +291,10 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
         nonlocal failed
         records[s.name] = st
         failed += st["status"] == "failed"
-        bar.update(task, advance=1, failed=failed)
+        bar.advance(failed=st["status"] == "failed")
         _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
 
     with bar:
-        task = bar.add_task("campaign", total=len(samples), failed=failed,
-                            completed=len(samples) - len(todo))
         try:
             if not todo:
                 pass
@@ -316,8 +325,10 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
               ) -> list[CampaignSample]:
     """Run samples on a spawn process pool; returns those lost to a broken pool."""
     ctx = mp.get_context("spawn")
+    # workers ignore Ctrl-C (this process stops them) and die with it (twistbeam.interrupt)
     pool = ProcessPoolExecutor(max_workers=min(processes, len(todo)), mp_context=ctx,
-                               max_tasks_per_child=1 if fresh_process else None)
+                               max_tasks_per_child=1 if fresh_process else None,
+                               initializer=worker_init)
     lost: list[CampaignSample] = []
     try:
         futures = {pool.submit(_run_one, *args[s.name]): s for s in todo}
@@ -339,10 +350,23 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
                     atomic_write_json(Path(args[s.name][2]) / "status.json", st)
                 finish(s, st)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop_pool(pool)
         raise
     pool.shutdown(wait=True)
     return lost
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: cancel what has not started, kill the workers (their samples are
+    rerun on resume; a sample's files are written atomically, status last), and join, so
+    that neither this process nor an orphan worker carries on."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.join(timeout=5)
+    pool.shutdown(wait=True)
 
 
 def _write_manifest(out: Path, head: dict, samples: list[CampaignSample],
@@ -380,11 +404,7 @@ def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
     from twistbeam.surrogate.model import TrainingSample
 
     out = Path(out_dir)
-    mpath = out / "manifest.json"
-    if not mpath.exists():
-        raise CampaignError(f"{out}: no manifest.json: rule 'a campaign directory written by "
-                            "`twistbeam campaign`'")
-    man = json.loads(mpath.read_text())
+    man = _read_manifest(out)
     res, missing = [], []
     for r in man["samples"]:
         if role is not None and r["role"] != role:
@@ -402,6 +422,34 @@ def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
         raise CampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "
                             + "; ".join(missing) + " -- rerun `twistbeam campaign` to retry them")
     return res
+
+
+def check_complete(out_dir: str | Path) -> None:
+    """Refuse a standard campaign (Box-Behnken samples bb00..bb24) whose manifest lacks some
+    of them or has them unfinished, naming the missing samples: the surrogate is fitted on the
+    whole Box-Behnken design (a partial one gives a singular interpolation matrix)."""
+    man = _read_manifest(Path(out_dir))
+    rows = {r["name"]: r for r in man["samples"] if r["role"] == "train"}
+    expected = [s.name for s in standard_samples(0)]
+    if not set(rows) <= set(expected):
+        return  # a custom campaign: load_campaign checks what it lists
+    missing = [n for n in expected if rows.get(n, {}).get("status") != "done"]
+    if missing:
+        raise CampaignError(f"{out_dir}: {len(missing)} of {len(expected)} Box-Behnken samples "
+                            f"not done: {', '.join(missing)}: rule 'all of them to train' -- "
+                            "rerun `twistbeam campaign` on this directory (without --limit)")
+
+
+def _read_manifest(out: Path) -> dict[str, Any]:
+    mpath = out / "manifest.json"
+    if not mpath.exists():
+        raise CampaignError(f"{out}: no manifest.json: rule 'a campaign directory written by "
+                            "`twistbeam campaign`'")
+    try:
+        return json.loads(mpath.read_text())
+    except (OSError, ValueError) as e:
+        raise CampaignError(f"{mpath}: unreadable ({e}); rerun `twistbeam campaign` on this "
+                            "directory to rebuild it from the sample files") from None
 
 
 def campaign_info(out_dir: str | Path) -> dict[str, Any]:

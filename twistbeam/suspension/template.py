@@ -39,13 +39,17 @@ class TemplateError(InputError):
 
 
 class Units(BaseModel):
-    """Units used in the file. Inside the code everything is SI."""
+    """Units used in the file, all three required (a file without them would be read in the
+    wrong units silently). Inside the code everything is SI (`SI_UNITS`)."""
 
     model_config = ConfigDict(extra="forbid")
 
-    length: Literal["mm", "m"] = "m"
-    translational_stiffness: Literal["N/mm", "N/m"] = "N/m"
-    rotational_stiffness: Literal["N m/deg", "N m/rad"] = "N m/rad"
+    length: Literal["mm", "m"]
+    translational_stiffness: Literal["N/mm", "N/m"]
+    rotational_stiffness: Literal["N m/deg", "N m/rad"]
+
+
+SI_UNITS = Units(length="m", translational_stiffness="N/m", rotational_stiffness="N m/rad")
 
 
 class Bushing(BaseModel):
@@ -214,7 +218,7 @@ class SuspensionTemplate(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: str = "unnamed"
-    units: Units = Field(default_factory=Units)
+    units: Units = Field(description="units of the file's numbers (required)")
     mirror: bool = True
     beam_origin: Vec3 = Field(description="[m]")
     beam_length: float = Field(gt=0, description="[m]")
@@ -226,8 +230,11 @@ class SuspensionTemplate(BaseModel):
     def _convert_units(cls, data: Any) -> Any:
         if not isinstance(data, dict):
             return data
-        units = Units.model_validate(data.get("units", {}))
-        if units == Units():
+        try:
+            units = Units.model_validate(data.get("units"))
+        except ValidationError:
+            return data  # the field's own validation names what is missing or wrong
+        if units == SI_UNITS:
             return data
         d = dict(data)
         fl = LENGTH[units.length]
@@ -238,7 +245,7 @@ class SuspensionTemplate(BaseModel):
         for side in ("left", "right"):
             if isinstance(d.get(side), dict):
                 d[side] = _to_si(d[side], units)
-        d["units"] = Units().model_dump()
+        d["units"] = SI_UNITS.model_dump()
         return d
 
     @model_validator(mode="after")
@@ -294,15 +301,9 @@ class SuspensionTemplate(BaseModel):
 
 
 def _format_error(source: str, err: ValidationError) -> str:
-    lines = []
-    for e in err.errors():
-        loc = ".".join(str(x) for x in e["loc"]) or "(top level)"
-        if e["type"] == "missing":
-            lines.append(f"field '{loc}' missing")
-        else:
-            msg = e["msg"].removeprefix("Value error, ")
-            lines.append(f"field '{loc}': {msg}" if loc != "(top level)" else msg)
-    return f"suspension {source}: " + "; ".join(lines)
+    from twistbeam.io import validation_problems
+
+    return f"suspension {source}: " + "; ".join(validation_problems(err))
 
 
 def template_from_dict(data: dict, source: str = "template") -> SuspensionTemplate:
@@ -315,13 +316,13 @@ def template_from_dict(data: dict, source: str = "template") -> SuspensionTempla
 
 def load_template(path: str | Path) -> SuspensionTemplate:
     """Read and validate a suspension JSON file (TemplateError names field, value, rule)."""
+    from twistbeam.io import load_structured
+
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise TemplateError(f"suspension file {path}: not found") from None
-    except json.JSONDecodeError as e:
-        raise TemplateError(f"suspension file {path}: not valid JSON ({e})") from None
+        data = load_structured(path, "suspension file", suffixes=(".json",))
+    except InputError as e:
+        raise TemplateError(str(e)) from None
     return template_from_dict(data, f"file {path}")
 
 
