@@ -37,6 +37,13 @@ def print_error(message: str) -> None:
 class TwistbeamGroup(TyperGroup):
     """The top-level command group: catches `TwistbeamError` and interrupts once."""
 
+    def main(self, *args: Any, **kwargs: Any) -> Any:
+        # usage errors (a bad option value) as click's plain "Error: ..." line, not a box
+        from typer.core import _main
+
+        kwargs.setdefault("args", args[0] if args else None)
+        return _main(self, rich_markup_mode=None, **kwargs)
+
     def invoke(self, ctx: Any) -> Any:
         quiet_native_exit()
         with interruptible():
