@@ -278,8 +278,8 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
 
     from twistbeam.progress import Progress
 
-    n_before = len(samples) - len(todo)
-    bar = Progress("campaign", len(samples), done=n_before, enabled=progress)
+    n_before = sum(r["status"] != "pending" for r in records.values())
+    bar = Progress("campaign", n_before + len(todo), done=n_before, enabled=progress)
     failed = sum(r.get("status") == "failed" for r in records.values())
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
@@ -357,16 +357,16 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool now: cancel what has not started, kill the workers (their samples are
-    rerun on resume; a sample's files are written atomically, status last), and join, so
-    that neither this process nor an orphan worker carries on."""
-    pool.shutdown(wait=False, cancel_futures=True)
+    """Stop a pool now: kill the workers (their samples are rerun on resume; a sample's files
+    are written atomically, status last), cancel what has not started, and join, so that
+    neither this process nor an orphan worker carries on."""
+    # take the workers before shutdown(), which forgets them
     procs = list((getattr(pool, "_processes", None) or {}).values())
     for p in procs:
         p.terminate()
     for p in procs:
         p.join(timeout=5)
-    pool.shutdown(wait=True)
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _write_manifest(out: Path, head: dict, samples: list[CampaignSample],
