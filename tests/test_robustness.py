@@ -447,13 +447,14 @@ def test_progress_lines_when_not_a_terminal():
 class _Run:
     """A `twistbeam` subprocess whose stderr is read line by line in a thread."""
 
-    def __init__(self, args: list[str], cwd: Path, **env: str) -> None:
+    def __init__(self, args: list[str], cwd: Path, group: bool = False, **env: str) -> None:
+        self.group = group  # signals go to the whole process group, like a terminal's Ctrl-C
         self.lines: list[str] = []
         full_env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1",
                     "TWISTBEAM_PROGRESS_INTERVAL": "0", **env}
         self.p = subprocess.Popen([sys.executable, "-m", "twistbeam.cli", *map(str, args)],
                                   cwd=cwd, env=full_env, stdout=subprocess.PIPE,
-                                  stderr=subprocess.PIPE, text=True)
+                                  stderr=subprocess.PIPE, text=True, start_new_session=group)
         self._t = threading.Thread(target=self._read, daemon=True)
         self._t.start()
 
@@ -474,7 +475,10 @@ class _Run:
 
     def stop(self, sig: int, timeout: float) -> tuple[int, float, str, str]:
         t0 = time.monotonic()
-        self.p.send_signal(sig)
+        if self.group:
+            os.killpg(self.p.pid, sig)
+        else:
+            self.p.send_signal(sig)
         try:
             out = self.p.stdout.read() if self.p.wait(timeout) is not None else ""
         except subprocess.TimeoutExpired:
@@ -573,11 +577,12 @@ def test_campaign_interrupt_stops_workers_and_kill_leaves_no_orphan(tmp_path):
     assert not [w for w in workers if _alive(w)], "orphan worker"
 
 
-def test_fe_interrupt_with_two_workers_stops_cleanly(tmp_path):
+@pytest.mark.parametrize("group", [False, True], ids=["parent", "process-group"])
+def test_fe_interrupt_with_two_workers_stops_cleanly(tmp_path, group):
     settings = tmp_path / "fe.json"
     settings.write_text(json.dumps({"mesh": {"n_links": 4}, "twist_steps": 8}))
     run = _Run(["fe", "--settings", settings, "-j", "2", "-o", tmp_path / "fe"], tmp_path,
-               TWISTBEAM_CACHE=str(tmp_path / "cache"))
+               group=group, TWISTBEAM_CACHE=str(tmp_path / "cache"))
     end = time.monotonic() + 60
     while len([c for c in _children(run.p.pid) if _alive(c)]) < 3 and time.monotonic() < end:
         time.sleep(0.1)
