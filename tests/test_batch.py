@@ -8,8 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from twistbeam.errors import InputError
 from optimise_standins import closed_form_beam, standin_responses
 
 from twistbeam.batch import (
@@ -19,6 +17,7 @@ from twistbeam.batch import (
     write_batch,
 )
 from twistbeam.design import DESIGN_SPACE
+from twistbeam.errors import InputError
 from twistbeam.optimise.cases import load_case
 from twistbeam.optimise.problem import Evaluator, score
 

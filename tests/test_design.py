@@ -98,7 +98,7 @@ def test_design_file_errors_name_the_field(tmp_path) -> None:
     p.write_text("{not json")
     with pytest.raises(DesignError, match="not valid JSON"):
         load_design(p)
-    with pytest.raises(DesignError, match="missing.toml: not found"):
+    with pytest.raises(DesignError, match=r"missing\.toml: not found"):
         load_design(tmp_path / "missing.toml")
 
 

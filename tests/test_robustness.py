@@ -134,11 +134,11 @@ def test_utf8_bom_is_accepted(tmp_path):
     p = tmp_path / "excel.csv"
     p.write_bytes("\ufeffname,L_upper,L_lower,T,R\nd1,85,85,5.5,20\n".encode())
     (d,) = load_batch(p)
-    assert d.name == "d1" and d.design.T == pytest.approx(5.5e-3)
+    assert d.name == "d1" and pytest.approx(5.5e-3) == d.design.T
     j = tmp_path / "d.json"
     j.write_bytes(b"\xef\xbb\xbf" + json.dumps(
         {"units": "mm", "L_upper": 85, "L_lower": 85, "T": 5.5, "R": 20}).encode())
-    assert load_design(j).R == pytest.approx(0.02)
+    assert pytest.approx(0.02) == load_design(j).R
 
 
 def test_binary_files_are_refused_in_one_line(tmp_path):
@@ -188,7 +188,7 @@ def test_csv_booleans_are_strict(tmp_path, cell):
     with pytest.raises(BatchInputError, match=rf"field enforce_bounds, value '{cell}'"):
         load_batch(p)
     p.write_text("L_upper,L_lower,T,R,enforce_bounds\n85,85,9,20,False\n")
-    assert load_batch(p)[0].design.T == pytest.approx(9e-3)
+    assert pytest.approx(9e-3) == load_batch(p)[0].design.T
 
 
 def test_geometry_limits_keep_the_mesh_sane():
@@ -532,6 +532,7 @@ def test_evaluate_interrupt_keeps_partial_results_and_resumes(tmp_path, batch_fi
     run = _Run(["evaluate", batch_file, "-o", out], tmp_path)
     run.wait_for(r"evaluating designs: ([3-9]|\d\d+)/400", timeout=120)
     code, dt, _, err = run.stop(sig, timeout=20)
+    assert dt < 15, dt
     assert code == 130, err
     assert "Traceback" not in err and "Terminating" not in err, err
     assert re.search(r"interrupted: \d+ of 400 designs evaluated, written to .*out.json "

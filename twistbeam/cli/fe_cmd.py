@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import app, console, resolve_design, validate_app
+from twistbeam.cli.app import app, console, err_console, resolve_design, validate_app
 from twistbeam.errors import InputError
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path, format_validation_error, read_text_file
@@ -97,7 +97,8 @@ def validate_fe(
     d = resolve_design(design, normalised)
     s = _settings(settings, None, coarse)
     try:
-        figs = validate(d, out, s, convergence=convergence, vtk=vtk)
+        figs = validate(d, out, s, convergence=convergence, vtk=vtk,
+                        progress=lambda m: err_console.print(m, markup=False))
     except KeyboardInterrupt:
         raise InterruptedRunError(_kept_message(out)) from None
     console.print((out / "report.md").read_text(), markup=False)

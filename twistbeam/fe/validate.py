@@ -120,8 +120,14 @@ def _pct(x: float) -> str:
 
 
 def validate(design: Design, out_dir: str | Path, settings: FESettings | None = None, *,
-             convergence: bool = True, vtk: bool = False, cache_dir=None) -> dict:
-    """Run (a)-(e) and write the report; returns the figures."""
+             convergence: bool = True, vtk: bool = False, cache_dir=None,
+             progress=None) -> dict:
+    """Run (a)-(e) and write the report; returns the figures. progress: called with a
+    one-line description before each stage (long runs must not be silent)."""
+    def say(what: str) -> None:
+        if progress is not None:
+            progress(f"{what} ({time.perf_counter() - t0:.0f} s)")
+
     settings = settings or FESettings()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -131,6 +137,7 @@ def validate(design: Design, out_dir: str | Path, settings: FESettings | None = 
                   "settings": settings.key()}
     twist = {}
     for ec in END_CONDITIONS:
+        say(f"validate fe: twist test, end condition {ec}")
         s = settings.model_copy(update={"end_condition": ec, "twist_signs": "positive"})
         twist[ec] = twist_figures(design, s, cache_dir)
     nl, lin = twist[settings.end_condition].pop("_results")
@@ -140,9 +147,12 @@ def validate(design: Design, out_dir: str | Path, settings: FESettings | None = 
         twist[ec].pop("_results", None)
     figs["twist"] = twist
     _plot_end_conditions(design, settings, twist, out / "fe_end_conditions.png", cache_dir)
+    say("validate fe: bending tests")
     figs["bending"] = bending_figures(design, settings, cache_dir)
     if convergence:
+        say("validate fe: mesh convergence study")
         figs["convergence"] = convergence_table(design, settings, cache_dir=cache_dir)
+    say("validate fe: CalculiX cross-check")
     figs["calculix"] = ccx_figures(design, settings, twist[settings.end_condition]["moment_Nm"])
     if vtk:
         full = run_virtual_tests(design, settings, cache_dir=cache_dir)
