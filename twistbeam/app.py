@@ -22,6 +22,7 @@ import numpy as np
 from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, save_design
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.section import Section
+from twistbeam.suspension.model import SuspensionModel
 
 BeamModel = Callable[[Design], LumpedBeam]
 
@@ -68,7 +69,9 @@ class Explorer:
 
     def __init__(self, beam_model: BeamModel | None = None, model_name: str | None = None,
                  out_dir: Path = Path("results/app"), figure=None,
-                 start: Design | None = None) -> None:
+                 start: Design | None = None, template=None) -> None:
+        """template: the vehicle (SuspensionTemplate; None: the shipped baseline car); the
+        beam model must give beams of its beam length."""
         from twistbeam.suspension.kc import KCSettings
         from twistbeam.suspension.template import baseline_template
 
@@ -77,9 +80,9 @@ class Explorer:
         self.beam_model = beam_model
         self.model_name = model_name or getattr(beam_model, "__name__", "custom")
         self.out_dir = Path(out_dir)
-        self.template = baseline_template()
+        self.template = template if template is not None else baseline_template()
         self.settings = KCSettings()
-        self._model = None
+        self._model: SuspensionModel | None = None
         self.baseline = self.evaluate(DESIGN_SPACE.baseline())
         self.current = self.baseline if start is None else self.evaluate(start)
         self.message = ""
@@ -223,11 +226,13 @@ class Explorer:
 
 
 def run_window(beam_model: BeamModel | None = None, model_name: str | None = None,
-               out_dir: Path = Path("results/app"), start: Design | None = None) -> None:
+               out_dir: Path = Path("results/app"), start: Design | None = None,
+               template=None) -> None:
     """Open the explorer in an interactive window (blocks until it is closed)."""
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(14, 8))
-    explorer = Explorer(beam_model, model_name, out_dir, figure=fig, start=start)
-    fig._twistbeam_explorer = explorer  # keep widgets alive while the window is open
+    explorer = Explorer(beam_model, model_name, out_dir, figure=fig, start=start,
+                        template=template)
+    fig._twistbeam_explorer = explorer  # type: ignore[attr-defined]  # keep widgets alive while the window is open
     plt.show()

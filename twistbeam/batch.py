@@ -152,7 +152,7 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
             rec[h] = c.strip()
         for h in CSV_REQUIRED:  # numbers: convert here so the message shows the cell text
             with contextlib.suppress(ValueError):  # pydantic reports it with field and value
-                rec[h] = float(rec[h])
+                rec[h] = float(str(rec[h]))
         if "enforce_bounds" in rec:  # strict: anything else is refused by DesignFile
             rec["enforce_bounds"] = CSV_BOOLEANS.get(str(rec["enforce_bounds"]).lower(),
                                                      rec["enforce_bounds"])

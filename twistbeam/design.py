@@ -45,7 +45,7 @@ class DesignError(InputError):
 class Template:
     """Fixed (non-design) parameters of the section and beam.
 
-    included_angle: angle between the two legs [rad] (DESIGN.md: 90 deg).
+    included_angle: angle between the two legs [rad] (docs/conventions.md §3: 90 deg).
     length: beam length along y [m].
     min_straight: margin by which each leg must be longer than the arc's tangent length [m],
         so that every leg keeps a straight part that can be meshed.
@@ -70,6 +70,22 @@ class Template:
     def half_angle(self) -> float:
         """Half the included angle [rad]: each leg's angle to the horizontal."""
         return 0.5 * self.included_angle
+
+    def key(self) -> dict[str, float]:
+        """A stable, rounded representation for cache keys and files: length [mm],
+        included angle [deg], min_straight [mm] (1e-6 mm / 1e-9 deg)."""
+        return {"length_mm": round(self.length / MM, 6),
+                "included_angle_deg": round(math.degrees(self.included_angle), 9),
+                "min_straight_mm": round(self.min_straight / MM, 6)}
+
+    @classmethod
+    def from_key(cls, d: dict[str, float]) -> Template:
+        """Inverse of `key` (missing entries take the defaults)."""
+        t = cls()
+        return cls(included_angle=math.radians(d.get("included_angle_deg",
+                                                     math.degrees(t.included_angle))),
+                   length=d.get("length_mm", t.length / MM) * MM,
+                   min_straight=d.get("min_straight_mm", t.min_straight / MM) * MM)
 
 
 @dataclass(frozen=True)
@@ -103,7 +119,7 @@ class Design:
 
 
 def check_feasible(d: Design, template: Template | None = None) -> None:
-    """Raise `DesignError` naming the first violated geometric rule (DESIGN.md section 3)."""
+    """Raise `DesignError` naming the first violated geometric rule (docs/conventions.md §3)."""
     template = template or Template()
     for name in VARIABLES:
         value = getattr(d, name)
@@ -147,7 +163,7 @@ class Bounds:
 
 @dataclass(frozen=True)
 class DesignSpace:
-    """Box bounds of the design variables (DESIGN.md section 3) and the [-1, 1] mapping."""
+    """Box bounds of the design variables (docs/conventions.md §3) and the [-1, 1] mapping."""
 
     L_upper: Bounds = Bounds(60 * MM, 110 * MM)
     L_lower: Bounds = Bounds(60 * MM, 110 * MM)
@@ -229,7 +245,7 @@ class DesignFile(BaseModel):
     T: float
     R: float
     enforce_bounds: bool = Field(
-        True, description="Reject designs outside the design space (DESIGN.md section 3)."
+        True, description="Reject designs outside the design space (docs/conventions.md §3)."
     )
     name: str | None = None
 

@@ -31,17 +31,29 @@ def parse_origin_mm(text: str) -> tuple[float, float, float]:
 def export_adm(
     beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
     out: Path = typer.Option(Path("results/twistbeam.adm"), "-o", "--out", help=".adm file"),
-    origin_mm: str = typer.Option(
-        "150,0,0", "--origin-mm",
+    origin_mm: str | None = typer.Option(
+        None, "--origin-mm",
         help="model-frame position of the beam frame origin (virtual-apex line at mid-length) "
-        "[mm]; default: the baseline vehicle"),
+        "[mm]; default: the vehicle's beam_origin (baseline vehicle of docs/conventions.md "
+        "§4: 150,0,0)"),
+    suspension: Path | None = typer.Option(
+        None, "--suspension", help="vehicle file: places the beam at its beam_origin and "
+        "checks the beam length (default: the shipped baseline car)"),
 ) -> None:
     """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
+    from twistbeam.cli.vehicle_cmd import resolve_vehicle
     from twistbeam.export.adams import write_adm
     from twistbeam.lumped.beam import LumpedBeam
 
-    origin = parse_origin_mm(origin_mm)
-    check_output_path(out, suffixes=(".adm",), inputs=[beam])
+    origin = parse_origin_mm(origin_mm) if origin_mm is not None else None
+    check_output_path(out, suffixes=(".adm",), inputs=[beam, suspension])
+    vehicle = resolve_vehicle(suspension)
+    if origin is None:
+        origin = (vehicle.beam_origin[0], vehicle.beam_origin[1], vehicle.beam_origin[2])
     lb = LumpedBeam.load(beam)
+    if abs(lb.length - vehicle.beam_length) > 1e-6:
+        raise UserError(f"{beam}: length = {lb.length * 1e3:g} mm: rule 'equal to vehicle "
+                        f"{vehicle.name!r} beam_length = {vehicle.beam_length * 1e3:g} mm' "
+                        "(identify it with --suspension of that vehicle)")
     path = write_adm(lb, out, origin=origin)
     console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}", markup=False)

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import app, console, err_console, resolve_design, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam
 from twistbeam.errors import InputError
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path, format_validation_error, read_text_file
@@ -47,20 +48,26 @@ def fe(
     linear: bool = typer.Option(False, "--linear", help="small-displacement run"),
     out: Path = typer.Option(Path("results/fe"), "-o", "--out", help="output folder"),
     vtk: bool = typer.Option(False, "--vtk", help="write VTK files of every step"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Run the five FE virtual tests of a design (cached) and save results, plot and VTK."""
+    """Run the five FE virtual tests of a design (cached) and save results, plot and VTK; the
+    beam spans the vehicle's beam length."""
     from twistbeam.fe import run_virtual_tests
     from twistbeam.fe.output import end_twist, plot_moment_angle, write_vtk_steps
 
-    check_output_path(out, kind="dir", inputs=[design, settings])
+    check_output_path(out, kind="dir", inputs=[design, settings, suspension])
     d = resolve_design(design, normalised)
     s = _settings(settings, end_condition, False)
+    vehicle, beam = resolve_beam(suspension)
+    console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm",
+                  markup=False)
     try:
-        res = run_virtual_tests(d, s, processes=processes, linear=linear, progress=True)
+        res = run_virtual_tests(d, s, processes=processes, linear=linear, progress=True,
+                                template=beam)
         tw = res.get("twist")
         lin = None
         if tw is not None and not linear:
-            lin = run_virtual_tests(d, s, tests=["twist"], linear=True)["twist"]
+            lin = run_virtual_tests(d, s, tests=["twist"], linear=True, template=beam)["twist"]
     except KeyboardInterrupt:
         raise InterruptedRunError(_kept_message(out)) from None
     for name, r in res.items():

@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, resolve_design, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path, load_structured
 
@@ -41,24 +42,28 @@ def identify(
     fe_settings: Path | None = typer.Option(None, "--fe-settings", help="FESettings JSON"),
     cache_dir: Path | None = typer.Option(None, help="FE result cache"),
     processes: int = typer.Option(1, min=1, help="parallel FE processes"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Run (or take from the FE cache) the virtual tests and write the identified LumpedBeam."""
+    """Run (or take from the FE cache) the virtual tests and write the identified LumpedBeam
+    (on the vehicle's beam length)."""
     from twistbeam.lumped.identify import identify as run
 
-    check_output_path(out, suffixes=(".json",), inputs=[design, fe_settings])
+    check_output_path(out, suffixes=(".json",), inputs=[design, fe_settings, suspension])
     s = _settings(n, hinges, twist_form, fe_settings)
     d = resolve_design(design, normalised)
+    vehicle, geo = resolve_beam(suspension)
     try:
-        beam = run(d, s, cache_dir=cache_dir, processes=processes)
+        beam = run(d, s, cache_dir=cache_dir, processes=processes, template=geo)
     except KeyboardInterrupt:
         raise InterruptedRunError(_kept()) from None
     beam.save(out)
-    diag = beam.provenance["identification"]
-    console.print(f"LumpedBeam n = {beam.n}, mass {beam.mass:.4f} kg -> {out}", markup=False)
+    diag = beam.provenance.diagnostics()
+    console.print(f"LumpedBeam n = {beam.n}, length {beam.length * 1e3:g} mm (vehicle "
+                  f"{vehicle.name!r}), mass {beam.mass:.4f} kg -> {out}", markup=False)
     console.print("chain vs FE end twist, worst load step: table "
-                  f"{100 * diag['twist_chain_error_table']['max_rel']:.3f} %, eq1 "
-                  f"{100 * diag['twist_chain_error_eq1']['max_rel']:.3f} %; Eq. 1 fit residual "
-                  f"(worst hinge RMS) {100 * diag['eq1_fit_residual_rms_max']:.3f} %")
+                  f"{100 * diag.twist_chain_error_table.max_rel:.3f} %, eq1 "
+                  f"{100 * diag.twist_chain_error_eq1.max_rel:.3f} %; Eq. 1 fit residual "
+                  f"(worst hinge RMS) {100 * diag.eq1_fit_residual_rms_max:.3f} %")
     k = beam.hinges[beam.n // 2].kx
     console.print(f"middle hinge kx = {k * math.pi / 180:.1f} N m/deg")
 

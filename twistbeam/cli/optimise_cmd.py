@@ -9,6 +9,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console
+from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
 
@@ -47,12 +48,11 @@ def picks_mm_table(res) -> Table:
 
 
 def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
-              processes: int, verify: bool, resume: bool, fallback_theory: bool) -> None:
+              processes: int, verify: bool, resume: bool, fallback_theory: bool,
+              suspension: Path | None = None, surrogate: Path | None = None) -> None:
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
-        beam_model_factory,
-        kc_responses,
         kc_stroke_curves,
         responses_factory_for,
     )
@@ -64,8 +64,8 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                       inputs=[case] if case.endswith((".json", ".toml")) else [])
     study = load_case(case)  # validated before any computation
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
-    kc_responses()  # fails now, clearly, if the K&C model is missing
-    factory = beam_model_factory(beam_model)
+    vm = vehicle_models(suspension, surrogate)  # vehicle checked before any work
+    factory = vm.beam_factory(beam_model)
     try:
         beam_fn = factory()
     except ModelUnavailableError as e:
@@ -75,19 +75,22 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                           "--beam-model surrogate-theory (the surrogate trained on beam theory "
                           "instead of FE); every output names the model used.")
         beam_model = "surrogate-theory"
-        factory = beam_model_factory(beam_model)
+        factory = vm.beam_factory(beam_model)
         beam_fn = factory()
     cache = out / "evaluations.jsonl"
     if not resume:
         cache.unlink(missing_ok=True)
-    console.print(f"case '{study.name}', beam model '{beam_model}', population "
+    console.print(f"vehicle '{vm.vehicle.name}' (beam {vm.beam.length * 1e3:g} mm, track "
+                  f"{vm.vehicle.track * 1e3:g} mm); case '{study.name}', beam model "
+                  f"'{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
-                  f"{settings.processes} processes")
-    responses = responses_factory_for(study.kc)
+                  f"{settings.processes} processes", markup=False)
+    responses = responses_factory_for(study.kc, vm.kc_vehicle)
     try:
         res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
                                responses_model="kc (Exudyn K&C, evaluate_responses"
-                               + (f", settings {study.kc})" if study.kc else ")"),
+                               + (f", settings {study.kc_overrides})" if study.kc_overrides
+                                  else ")"),
                                cache_file=cache, progress=True)
     except KeyboardInterrupt:
         raise InterruptedRunError(
@@ -97,8 +100,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     if verify:
         console.print("verifying A, B, C with the lumped model identified from their own FE "
                       "(minutes per design) ...")
-        verification = verify_picks(res, responses_factory=responses)
-    report = write_results(res, out, curves_fn=kc_stroke_curves(), beam_fn=beam_fn,
+        verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
+                                    responses_factory=responses)
+    report = write_results(res, out, curves_fn=kc_stroke_curves(vm.kc_vehicle), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
     from rich.console import Console
@@ -125,11 +129,14 @@ def optimise(
                                 help="re-evaluate A, B, C with FE-identified lumped models"),
     resume: bool = typer.Option(True, "--resume/--fresh",
                                 help="reuse evaluations cached in the output folder"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
 ) -> None:
     """NSGA-II on a case study: Pareto set, population, picks A/B/C, plots, markdown report."""
     name = Path(case).stem if case.endswith((".json", ".toml")) else case
     _optimise(case, beam_model, out or Path("results") / name, pop_size, n_gen, seed,
-              processes, verify, resume, fallback_theory=False)
+              processes, verify, resume, fallback_theory=False, suspension=suspension,
+              surrogate=surrogate)
 
 
 @app.command()
@@ -156,6 +163,8 @@ def evaluate(
                                     help="also compute f1/f2 for this case study"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     processes: int = typer.Option(1, "--processes", min=1, help="worker processes"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
 ) -> None:
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT.
 
@@ -172,21 +181,25 @@ def evaluate(
         write_batch,
     )
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
+    from twistbeam.optimise.models import responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
-    check_output_path(output, inputs=(input,) + ((Path(case),) if case else ()))
+    inputs = [p for p in (input, Path(case) if case else None, suspension, surrogate) if p]
+    check_output_path(output, inputs=tuple(inputs))
     designs = load_batch(input)
     check_in_box(designs)
     study = load_case(case) if case else None
-    kc_responses()
-    factory = beam_model_factory(beam_model)
-    responses = responses_factory_for(study.kc if study else {})
+    vm = vehicle_models(suspension, surrogate)
+    factory = vm.beam_factory(beam_model)
+    if beam_model == "surrogate":
+        factory()  # a surrogate that does not fit the vehicle is refused here, before work
+    responses = responses_factory_for(study.kc if study else None, vm.kc_vehicle)
     # evaluations are also appended to a hidden file beside the output: an interrupted run
     # resumes from it; it is removed once the output is complete
     journal = output.with_name(f".{output.name}.evaluations.jsonl")
     meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
-            "case": None, "n_designs": len(designs)}
+            "vehicle": vm.vehicle.name, "vehicle_file": str(suspension) if suspension else None,
+            "beam": vm.beam.key(), "case": None, "n_designs": len(designs)}
     with EvaluationPool(factory, responses, processes, cache_file=journal) as pool:
         resolved = None
         if study is not None:

@@ -1,4 +1,7 @@
-"""`twistbeam validate suspension`: lumped vs flexible body vs full nonlinear FE."""
+"""`twistbeam validate suspension`: lumped vs flexible body vs full nonlinear FE.
+
+See docs/validation.md.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, console, resolve_design, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_vehicle
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
 
@@ -34,6 +38,7 @@ def suspension(
                                    "form, end condition, n = 12/24/48) against the same full FE"),
     out: Path = typer.Option(Path("results/validate_suspension"), "-o", "--out",
                              help="report directory"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
     """Run opposite/parallel stroke and lateral force with the lumped, flexible-body and full
     FE models; write the Figure 12/13 report (markdown + PNG + JSON)."""
@@ -46,7 +51,7 @@ def suspension(
         raise UserError(f"--modes = {n_modes}: rule 'modes >= 0'")
     if beam not in ("identified", "theory"):
         raise UserError(f"--beam = {beam!r}: rule 'identified or theory'")
-    check_output_path(out, kind="dir", inputs=[design])
+    check_output_path(out, kind="dir", inputs=[design, suspension])
     kc = KCSettings(stroke_step=step_mm * 1e-3)  # a ValidationError names field, value, rule
     fe = None
     if end_condition is not None:
@@ -55,21 +60,22 @@ def suspension(
         fe = FESettings(mesh=MeshSpec(n_links=n), end_condition=end_condition).model_dump()
     ids = IdentifySettings(n=n, hinge_placement=hinge_placement, twist_form=twist_form, fe=fe)
     d = resolve_design(design, normalised)
+    vehicle = resolve_vehicle(suspension)
     try:
-        _study(d, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out)
+        _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out)
     except KeyboardInterrupt:
         raise InterruptedRunError("the FE tests and analyses that finished are in the FE "
                                   "cache; rerun the same command to reuse them") from None
 
 
-def _study(d, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) -> None:
+def _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) -> None:
     from rich.markup import escape
 
     from twistbeam.mesh import MeshSettings
     from twistbeam.reference.study import COARSE_MESH, run_study, write_report
 
-    res = run_study(d, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc, n_modes=n_modes,
-                    identify_settings=ids, beam=beam, beam_fe=beam_fe,
+    res = run_study(d, vehicle, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc,
+                    n_modes=n_modes, identify_settings=ids, beam=beam, beam_fe=beam_fe,
                     progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"))
     md = write_report(res, out)
     console.print(md.read_text(), markup=False)
@@ -82,8 +88,9 @@ def _study(d, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) -> None:
         )
 
         beams = variant_beams(d, ids,
-                              progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"))
-        err = compare_variants(res.results["full_fe"], beams, kc=kc)
+                              progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"),
+                              template=vehicle.beam_template())
+        err = compare_variants(res.results["full_fe"], beams, vehicle, kc=kc)
         text = decisions_markdown(err)
         atomic_write_text(out / "decisions.md", "# Modelling choices vs the full FE\n\n" + text)
         atomic_write_json(out / "decisions.json", err)

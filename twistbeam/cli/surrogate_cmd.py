@@ -1,4 +1,4 @@
-"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate`."""
+"""`twistbeam campaign`, `twistbeam train`, `twistbeam validate surrogate` (docs/surrogate.md)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, validate_app
+from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam, resolve_vehicle
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path, format_validation_error, load_structured
 
@@ -39,7 +40,7 @@ def _identify_settings(identify: str, settings_file: Path | None):
         return None
     from pydantic import ValidationError
 
-    from twistbeam.lumped.identify import IdentifySettings
+    from twistbeam.lumped.identify import IdentifySettings  # lazy: CLI start-up time
 
     if settings_file is None:
         return IdentifySettings()
@@ -71,19 +72,25 @@ def campaign(
                                      " finished samples stay in the manifest)"),
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs."""
+    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs, on the
+    vehicle's beam length."""
     from twistbeam.surrogate.campaign import IDENTIFY_FUNCTIONS, run_campaign, standard_samples
 
     if identify not in IDENTIFY_FUNCTIONS:
         raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
-    check_output_path(out, option="--out", kind="dir", inputs=[identify_settings])
+    check_output_path(out, option="--out", kind="dir", inputs=[identify_settings, suspension])
+    vehicle, beam = resolve_beam(suspension)
     settings = _identify_settings(identify, identify_settings)
     samples = standard_samples(heldout, seed)
+    console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm",
+                  markup=False)
     try:
         man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
                            processes=processes, settings=settings, cache_dir=cache_dir,
-                           fe_processes=fe_processes, retry_failed=retry_failed, limit=limit)
+                           fe_processes=fe_processes, retry_failed=retry_failed, limit=limit,
+                           template=beam, vehicle=vehicle.name)
     except KeyboardInterrupt:
         done = _count_done(out)
         raise InterruptedRunError(
@@ -122,8 +129,12 @@ def train(
     links: str | None = typer.Option(None, "--links", help="section | rbf"),
     smoothing: float | None = typer.Option(None, "--smoothing"),
     settings_file: Path | None = typer.Option(None, "--settings", help="SurrogateSettings JSON"),
+    suspension: Path | None = typer.Option(
+        None, "--suspension", help="vehicle the surrogate is for: its beam must be the "
+        "campaign's (default: take the beam geometry from the campaign)"),
 ) -> None:
-    """Fit the surrogate to a campaign's Box-Behnken samples and save it."""
+    """Fit the surrogate to a campaign's Box-Behnken samples and save it (it records the beam
+    geometry it was trained for)."""
     from twistbeam.surrogate.campaign import campaign_info, check_complete, load_campaign
     from twistbeam.surrogate.model import Surrogate, shipped_path
 
@@ -133,13 +144,30 @@ def train(
     info = campaign_info(campaign_dir)
     check_complete(campaign_dir)
     samples = load_campaign(campaign_dir, "train")
+    from twistbeam.design import Template
+
+    try:
+        beam = Template.from_key(info.get("beam") or Template().key())
+    except ValueError as e:
+        raise UserError(f"{campaign_dir}/campaign.json: beam {info.get('beam')}: {e}") from None
+    if suspension is not None:
+        _, want = resolve_beam(suspension)
+        if want != beam:
+            raise UserError(f"{campaign_dir}: campaign beam {beam.key()} vs vehicle "
+                            f"{suspension} beam {want.key()}: rule 'train on a campaign run "
+                            f"with --suspension {suspension}'")
+    if target.resolve() == shipped_path().resolve() and beam != Template():
+        raise UserError(f"{campaign_dir}: beam length {beam.length * 1e3:g} mm: rule 'the "
+                        "shipped surrogate is the baseline car's (1200 mm beam)' (give --out, "
+                        "e.g. beside the vehicle file as <vehicle>.surrogate.json)")
     if target.resolve() == shipped_path().resolve() and info["identify"] != _fe_name():
         raise UserError(f"{campaign_dir} was identified with {info['identify']}: rule 'the "
                         "shipped surrogate is trained on the FE campaign' (give --out elsewhere)")
     meta = {"training_source": info["identify"], "identify_settings": info.get("settings"),
             "identify_settings_hash": info.get("settings_hash"),
-            "campaign_created": info.get("created"), "samples": len(samples)}
-    sur = Surrogate.fit(samples, settings, meta)
+            "campaign_created": info.get("created"), "samples": len(samples),
+            "vehicle": info.get("vehicle")}
+    sur = Surrogate.fit(samples, settings, meta, template=beam)
     sur.save(target)
     console.print(f"surrogate {sur.id} ({len(samples)} samples, {settings.kernel}, "
                   f"normalise={settings.normalise}, twist={settings.twist}) -> {target} "
@@ -168,14 +196,17 @@ def validate_surrogate(
     links: str | None = typer.Option(None, "--links"),
     smoothing: float | None = typer.Option(None, "--smoothing"),
     settings_file: Path | None = typer.Option(None, "--settings"),
+    suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
 ) -> None:
-    """Leave-one-out and held-out validation of the surrogate (report.md + PNGs)."""
+    """Leave-one-out and held-out validation of the surrogate (report.md + PNGs), K&C on the
+    vehicle the campaign was run for."""
     from twistbeam.surrogate.validate import validate_campaign
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
     check_output_path(out, option="--out", kind="dir")
+    vehicle = resolve_vehicle(suspension) if suspension is not None else None
     r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                          kc_table_points)
+                          kc_table_points, vehicle=vehicle)
     s = r["studies"]["default"]["summary"]
     console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
                   f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "

@@ -10,8 +10,9 @@ import multiprocessing as mp
 import sys
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.errors import InputError
 from twistbeam.fe import cache
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
@@ -25,23 +26,26 @@ SOLVE_COUNT = {"n": 0}
 
 
 def _worker(args: tuple) -> tuple[str, VirtualTestResult | None, FEConvergenceError | None]:
-    design, test, settings_json, linear = args
+    design, test, settings_json, linear, template = args
     settings = FESettings.model_validate_json(settings_json)
     try:
-        return test, run_test(design, test, settings, linear), None
+        return test, run_test(design, test, settings, linear, template=template), None
     except FEConvergenceError as e:
         return test, None, e
 
 
 def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
                       tests: Iterable[TestName] = TEST_NAMES, cache_dir: Path | None = None,
-                      processes: int = 1, linear: bool = False,
-                      progress: bool = False) -> dict[str, VirtualTestResult]:
+                      processes: int = 1, linear: bool = False, progress: bool = False,
+                      template: Template | None = None) -> dict[str, VirtualTestResult]:
     """Run (or read from the cache) the requested virtual tests of a design.
 
     settings: FESettings (default FESettings()); tests: subset of TEST_NAMES; cache_dir:
     default $TWISTBEAM_CACHE or ~/.cache/twistbeam; processes: parallel worker processes;
-    linear: small-displacement run of the same model. Returns {test name: result}.
+    linear: small-displacement run of the same model; template: the beam geometry (length,
+    included angle; default `Template()`, the baseline's 1.2 m beam), part of the cache key.
+    Returns {test name: result}. A second run of the same design waits for the first's
+    per-entry lock (`cache.EntryLock`) and reuses its results.
     Raises FEConvergenceError (after saving the converged part as `<key>-partial.*` in the
     cache folder, path in `.partial_path`) if a test fails; tests that converged are cached.
     """
@@ -56,20 +60,23 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
     cdir = Path(cache_dir) if cache_dir is not None else cache.default_cache_dir()
     version = code_version()
     dmm = design_mm(design)
-    keys = {t: cache.cache_key(dmm, settings.key(), t, linear, version) for t in tests}
+    template = template or Template()
+    keys: dict[str, str] = {t: cache.cache_key(dmm, settings.key(), t, linear, version,
+                                               template.key()) for t in tests}
     out: dict[str, VirtualTestResult] = {}
     locks: dict[str, cache.EntryLock] = {}
     try:
         todo = _claim(cdir, keys, tests, out, locks, wait=False)
         if progress and out:
             sys.stderr.write(f"FE virtual tests: {', '.join(out)} from the cache ({cdir})\n")
-        failure = _solve(design, settings, todo, keys, cdir, out, processes, linear, progress)
+        failure = _solve(design, settings, todo, keys, cdir, out, processes, linear, progress,
+                         template)
         # tests another run was solving: wait for its lock, then read (or solve) them
         rest = [t for t in tests if t not in out and t not in todo]
         if rest and failure is None:
             todo = _claim(cdir, keys, rest, out, locks, wait=True)
             failure = _solve(design, settings, todo, keys, cdir, out, processes, linear,
-                             progress)
+                             progress, template)
     finally:
         for lock in locks.values():
             lock.release()
@@ -78,10 +85,10 @@ def run_virtual_tests(design: Design, settings: FESettings | None = None, *,
     return {t: out[t] for t in tests}
 
 
-def _claim(cdir: Path, keys: dict[str, str], tests: list[str], out: dict,
-           locks: dict[str, cache.EntryLock], wait: bool) -> list[str]:
+def _claim(cdir: Path, keys: dict[str, str], tests: list[TestName], out: dict,
+           locks: dict[str, cache.EntryLock], wait: bool) -> list[TestName]:
     """Tests to solve here: not cached, and their entry lock taken (waiting if `wait`)."""
-    todo = []
+    todo: list[TestName] = []
     for t in tests:
         hit = cache.lookup(cdir, keys[t])
         if hit is None:
@@ -97,19 +104,20 @@ def _claim(cdir: Path, keys: dict[str, str], tests: list[str], out: dict,
     return todo
 
 
-def _solve(design: Design, settings: FESettings, todo: list[str], keys: dict[str, str],
-           cdir: Path, out: dict, processes: int, linear: bool, progress: bool
-           ) -> FEConvergenceError | None:
+def _solve(design: Design, settings: FESettings, todo: list[TestName], keys: dict[str, str],
+           cdir: Path, out: dict, processes: int, linear: bool, progress: bool,
+           template: Template) -> FEConvergenceError | None:
     """Solve the tests `todo` (in a pool if processes > 1), caching each as it finishes."""
     from twistbeam.progress import Progress
 
     # longest first (the twist test) so the pool finishes evenly
     todo = sorted(todo, key=lambda t: t != "twist")
-    jobs = [(design, t, settings.model_dump_json(), linear) for t in todo]
+    jobs = [(design, t, settings.model_dump_json(), linear, template) for t in todo]
     failure: FEConvergenceError | None = None
     if not jobs:
         return None
-    pool = None
+    results: Iterable[tuple[str, VirtualTestResult | None, FEConvergenceError | None]]
+    pool: Any = None  # multiprocessing.pool.Pool when parallel
     if processes == 1 or len(jobs) == 1:
         results = map(_worker, jobs)
     else:

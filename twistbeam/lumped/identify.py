@@ -14,14 +14,14 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 import twistbeam
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.fe.results import VirtualTestResult
+from twistbeam.fe.settings import FESettings, MeshSpec
 from twistbeam.lumped.beam import Hinge, LumpedBeam
 from twistbeam.lumped.chain_statics import bending_tip, twist_end
 from twistbeam.lumped.hinge_loads import (
@@ -33,53 +33,13 @@ from twistbeam.lumped.hinge_loads import (
 )
 from twistbeam.lumped.hinges import end_to_end, hinge_spans
 from twistbeam.lumped.mass import link_mass_properties
+from twistbeam.lumped.provenance import Identification, Provenance
+from twistbeam.lumped.settings import IdentifySettings, MomentAt, MomentSource
 from twistbeam.lumped.shear import shear_stiffness
 from twistbeam.lumped.twist_fit import FoldedPoints, fit_eq1, fold_branches, table_spring
 from twistbeam.section import Section
 
 REQUIRED_TESTS = ("twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz")
-
-
-class IdentifySettings(BaseModel):
-    """How the lumped model is identified.
-
-    n: number of links (>= 2; the FE mesh stations are aligned with them).
-    hinge_placement: hinge points on the 'shear_centre' axis (default: the twist axis of an
-        open section) or at the 'centroid' (the paper's geometric centre).
-    twist_form: which twist spring is stored as Hinge.twist: 'table' (PCHIP through the FE
-        points; default, reproduces the FE better, see docs/lumped.md) or 'eq1' (paper Eq. 1).
-    bending_average: hinge bending stiffness from the 'mean' of the force- and moment-case
-        stiffness (paper Figure 8, default), or the 'force' or 'moment' case alone.
-    bending_moment_at: the force case's hinge moment taken at the 'hinge' point (paper) or
-        as the 'span_mean' over the hinge's span (default; makes the force and moment
-        cases agree exactly for a uniform Euler-Bernoulli beam, docs/lumped.md).
-    moment_source: hinge moments from 'statics' of the applied loads (default) or the FE
-        internal moments 'fe'.
-    shear_springs: give each hinge translational springs (x, z: transverse shear stiffness
-        from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
-        the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
-        rigid ball joints (the paper's model).
-    fe: FE settings (`twistbeam.fe.FESettings` as a dict, or None for the FE defaults with
-        the mesh aligned to n).
-    """
-
-    model_config = ConfigDict(extra="forbid")
-
-    n: int = Field(24, ge=2, description="number of links")
-    hinge_placement: Literal["centroid", "shear_centre"] = "shear_centre"
-    twist_form: Literal["eq1", "table"] = "table"
-    bending_average: Literal["mean", "force", "moment"] = "mean"
-    bending_moment_at: Literal["hinge", "span_mean"] = "span_mean"
-    moment_source: Literal["statics", "fe"] = "statics"
-    shear_springs: bool = True
-    fe: dict[str, Any] | None = None
-
-    @field_validator("n")
-    @classmethod
-    def _n_int(cls, v: int) -> int:
-        if v < 2:
-            raise ValueError(f"n = {v}: rule 'n >= 2'")
-        return v
 
 
 def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
@@ -99,8 +59,18 @@ def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
                              "nonlinear virtual tests'")
 
 
+def _check_length(results: dict[str, VirtualTestResult], template: Template) -> None:
+    """The virtual tests' stations must end at y = L/2 of the template's beam."""
+    for name, r in results.items():
+        y_end = float(np.max(r.station_y))
+        if abs(y_end - 0.5 * template.length) > 1e-9:
+            raise ValueError(f"results[{name!r}]: computed on a beam of length "
+                             f"{2 * y_end:.6g} m: rule 'equal to the template length "
+                             f"{template.length:.6g} m'")
+
+
 def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[float, float],
-                 source: str = "statics"):
+                 source: MomentSource = "statics"):
     """Per hinge of the whole beam: the folded twist-test points (`FoldedPoints`: angle [rad],
     moment [N m], branch asymmetry), and the HingeCurves they came from."""
     cur = hinge_curves(results["twist"], n, ref_xz, source, "hinge")
@@ -114,8 +84,8 @@ def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[fl
 
 
 def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
-                      ref_xz: tuple[float, float], source: str = "statics",
-                      at: str = "hinge") -> dict[str, dict[str, np.ndarray]]:
+                      ref_xz: tuple[float, float], source: MomentSource = "statics",
+                      at: MomentAt = "hinge") -> dict[str, dict[str, np.ndarray]]:
     """Whole-beam bending stiffness per hinge [N m/rad]: {'kx'|'kz': {'force'|'moment': (n-1,)}}.
 
     Identified on the half beam's hinges and mirrored (hinge j <-> n - 2 - j); the clamp hinge
@@ -139,14 +109,20 @@ def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
 
 
 def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
-                      settings: IdentifySettings | None = None) -> LumpedBeam:
-    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run)."""
+                      settings: IdentifySettings | None = None,
+                      template: Template | None = None) -> LumpedBeam:
+    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run).
+
+    template: the beam geometry the results were computed on (default `Template()`); the
+    results' station positions must span its length."""
     s = settings or IdentifySettings()
+    template = template or Template()
     _check_results(results, s.n)
+    _check_length(results, template)
     n = s.n
-    section = Section(design)
+    section = Section(design, template)
     props = section.properties
-    ref_xz = tuple(props.shear_centre)   # the FE station reference axis (contract)
+    ref_xz = props.shear_centre   # the FE station reference axis (contract)
     hinge_xz = props.shear_centre if s.hinge_placement == "shear_centre" else props.centroid
     links = link_mass_properties(section, n)
 
@@ -205,14 +181,10 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
         b = beam_with_twist_form(beam, form)
         diag[f"twist_chain_error_{form}"] = chain_twist_error(b, load_t, fe_end)
     diag["bending_chain_error"] = chain_bending_errors(beam, results)
-    beam.provenance = {
-        "design_mm": design.as_mm(),
-        "identify_settings": s.model_dump(),
-        "fe_settings": rt.settings,
-        "fe_code_version": rt.code_version,
-        "code_version": twistbeam.__version__,
-        "identification": diag,
-    }
+    beam.provenance = Provenance(
+        design_mm=design.as_mm(), identify_settings=s, fe_settings=rt.settings,
+        fe_code_version=rt.code_version, code_version=twistbeam.__version__,
+        identification=Identification.model_validate(diag), beam=template.key())
     return beam
 
 
@@ -255,27 +227,28 @@ def chain_bending_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult]
 
 
 def identify(design: Design, settings: IdentifySettings | None = None, *,
-             cache_dir=None, processes: int = 1) -> LumpedBeam:
-    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam."""
-    from twistbeam.fe import run_virtual_tests
+             cache_dir=None, processes: int = 1, template: Template | None = None) -> LumpedBeam:
+    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam.
+
+    template: the beam geometry (length from the vehicle, included angle); default
+    `Template()`, the baseline car's 1.2 m beam."""
+    from twistbeam.fe.runner import run_virtual_tests  # lazy: loads OpenSeesPy
 
     s = settings or IdentifySettings()
+    template = template or Template()
     fe_settings = fe_settings_for(s)
-    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes)
-    return build_lumped_beam(design, results, s)
+    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes,
+                                template=template)
+    return build_lumped_beam(design, results, s, template)
 
 
-def fe_settings_for(s: IdentifySettings):
-    """FESettings for an IdentifySettings: its `fe` dict (whose mesh n_links must equal n) or
-    the FE defaults with the mesh aligned to n (and >= 48 element rows along the beam)."""
-    from twistbeam.fe import FESettings, MeshSpec
-
+def fe_settings_for(s: IdentifySettings) -> FESettings:
+    """FESettings for an IdentifySettings: its `fe` (whose mesh has n links, checked when the
+    settings were built) or the FE defaults with the mesh aligned to n (and >= 48 element rows
+    along the beam)."""
     if s.fe is None:
-        # keep >= 48 element rows along the beam for every n (DESIGN.md section 7), as
+        # keep >= 48 element rows along the beam for every n (docs/conventions.md §7), as
         # `twistbeam validate lumped` does
         return FESettings(mesh=MeshSpec(n_links=s.n,
                                         along_per_half_link=max(1, -(-24 // s.n))))
-    fe = FESettings.model_validate(s.fe)
-    if fe.mesh.n_links != s.n:
-        raise ValueError(f"fe.mesh.n_links = {fe.mesh.n_links}: rule 'equal to n = {s.n}'")
-    return fe
+    return s.fe

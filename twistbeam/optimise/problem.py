@@ -10,7 +10,7 @@ turns raw evaluations into objectives. Raw evaluations are cached by the design 
 appended to a JSONL file when given), so an interrupted run resumes by replaying the cache:
 a seeded NSGA-II asks for the same designs again.
 
-Infeasible geometry: every design inside the DESIGN.md box is geometrically feasible
+Infeasible geometry: every design inside the design box (docs/conventions.md §3) is feasible
 (`box_is_feasible` proves it on the binding corners), but if a design is infeasible or its
 evaluation fails (model error, solver failure), it is not dropped silently: it gets the
 constraint value g = 1 > 0 (pymoo treats g <= 0 as feasible; NSGA-II's constrained
@@ -26,6 +26,7 @@ import multiprocessing as mp
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pymoo.core.problem import Problem
@@ -82,7 +83,7 @@ def design_of(u: Sequence[float], space: DesignSpace = DESIGN_SPACE) -> Design:
 
 
 def box_is_feasible(space: DesignSpace = DESIGN_SPACE, template: Template | None = None) -> bool:
-    """True if every design in the box satisfies the geometric rules of DESIGN.md section 3.
+    """True if every design in the box satisfies the geometric rules of docs/conventions.md §3.
 
     The rules are 'T < R' and 'R / tan(half angle) + margin <= each leg'; both are monotone in
     each variable, so the binding designs are the corners (max T, min R) and (max R, min legs).
@@ -222,7 +223,7 @@ class EvaluationPool:
         self._loaded_keys: set[tuple[float, ...]] = set()
         if processes == 1:
             self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
-            self._pool = None
+            self._pool: Any = None
         else:
             self._local = None
             methods = mp.get_all_start_methods()
@@ -250,7 +251,9 @@ class EvaluationPool:
         """Evaluate `todo` in order. Each finished evaluation goes into `self.cache` at once,
         so that an interrupt keeps it (`partial_results`); `progress.advance` per design."""
         if self._pool is None:
-            evs = (self._local(list(u)) for u in todo)
+            assert self._local is not None  # one of the two is always set
+            local = self._local
+            evs = (local(list(u)) for u in todo)
         else:
             chunk = max(1, min(8, len(todo) // (4 * self.processes)))
             evs = self._pool.imap(_work, [list(u) for u in todo], chunksize=chunk)
@@ -311,6 +314,8 @@ class EvaluationPool:
         return self.cache.get(_key(u))
 
     def _append(self, evs: list[RawEvaluation]) -> None:
+        if self.cache_file is None:
+            return
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
         with self.cache_file.open("a") as f:
             for ev in evs:

@@ -9,12 +9,12 @@ tied to reference nodes on the shear-centre axis by stiff corotational spokes,
 that translation.
 
 Per side, the trailing arm, spindle and beam-end weld form one rigid body: a star of very stiff
-corotational elastic beams (exact under large rotation, unlike OpenSees `rigidLink`, DESIGN.md
-section 7) from the spindle mount to the pivot, the wheel centre, the spring seat, the beam's
-end reference node and the contact patch (`contact_drop` below the wheel centre). Alternative
-beam ('beam_elements'): a chain of corotational elasticBeamColumn elements with the section's
-EA, principal EI and GJ on the shear-centre axis -- beam-theory physics (no Wagner stiffening,
-no warping restraint) in the same suspension, a check of the assembly.
+corotational elastic beams (exact under large rotation, unlike OpenSees `rigidLink`,
+docs/conventions.md §7) from the spindle mount to the pivot, the wheel centre, the spring seat,
+the beam's end reference node and the contact patch (`contact_drop` below the wheel centre).
+Alternative beam ('beam_elements'): a chain of corotational elasticBeamColumn elements with the
+section's EA, principal EI and GJ on the shear-centre axis -- beam-theory physics (no Wagner
+stiffening, no warping restraint) in the same suspension, a check of the assembly.
 
 Pivot bushings: zeroLength from a fixed ground node, six uncoupled springs in the template's
 bushing frame (`-orient` local x = bushing axis, local y). zeroLength's frame is set once and
@@ -126,7 +126,8 @@ class FullSuspensionFE:
         self.template = template or baseline_template()
         self.settings = settings or FullFESettings()
         self.material = material
-        self.section = Section(design, material=material)
+        # the shell beam spans the vehicle's beam length
+        self.section = Section(design, self.template.beam_template(), material=material)
         self.contact_drop = contact_drop
         L = self.section.template.length
         if abs(L - self.template.beam_length) > 1e-6:
@@ -231,7 +232,9 @@ class FullSuspensionFE:
         # build_model used node tags 1..N+2, element tags 1..E+spokes, geomTransf 1 and 2
         self._t = _Tags({"node": fe.n_nodes + 2, "ele": fe.n_shells + n_spokes,
                          "transf": 2, "mat": 0})
-        return int(fe.ref_tags[0]), int(fe.ref_tags[1])
+        low, high = fe.ref_tags
+        assert low is not None and high is not None  # both ends tied above
+        return int(low), int(high)
 
     def _build_beam_elements(self) -> tuple[int, int]:
         """Corotational elasticBeamColumn chain on the shear-centre axis, principal axes."""
@@ -258,7 +261,7 @@ class FullSuspensionFE:
 
         ops.wipeAnalysis()
         # non-zero sp values need Transformation ('Plain' silently assumes them zero); the
-        # spokes are elements, so there is no partly fixed MP master (DESIGN.md section 7)
+        # spokes are elements, so there is no partly fixed MP master (docs/conventions.md §7)
         ops.constraints("Transformation")
         ops.numberer("RCM")
         ops.system("UmfPack")

@@ -19,22 +19,26 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.suspension.kc import KCSettings, LateralResult, StrokeResult
+from twistbeam.suspension.model import SuspensionModel
 from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 COARSE_MESH = MeshSettings(n_links=12, along_per_half_link=1, across_lower=3, across_arc=2,
                            across_upper=3)
 RESPONSES = ("toe", "camber", "spindle_x", "roll_moment")
-UNITS = {"toe": ("deg", np.degrees), "camber": ("deg", np.degrees),
-         "spindle_x": ("mm", lambda v: 1e3 * v), "roll_moment": ("N m", lambda v: v)}
+UNITS: dict[str, tuple[str, Callable[[Any], Any]]] = {
+    "toe": ("deg", np.degrees), "camber": ("deg", np.degrees),
+    "spindle_x": ("mm", lambda v: 1e3 * v), "roll_moment": ("N m", lambda v: v)}
 MODELS = ("lumped", "flexible", "full_fe", "beam_fe")
 LARGE_STROKE = 0.030  # [m]: "large stroke" = |s| >= 30 mm
 
@@ -92,11 +96,10 @@ def run_fe_sweep(fe, kc: KCSettings) -> dict:
 
 
 def lumped_sweep(beam: LumpedBeam, template: SuspensionTemplate, kc: KCSettings,
-                 model=None) -> tuple[dict, float, object]:
+                 model: SuspensionModel | None = None
+                 ) -> tuple[dict, float, SuspensionModel]:
     """(results, wall time [s] incl. build, model) of the lumped beam; `model` reused via
     update() if given (the time then excludes the build)."""
-    from twistbeam.suspension.model import SuspensionModel
-
     t0 = time.perf_counter()
     if model is None:
         model = SuspensionModel(template, beam, contact_drop=kc.contact_drop)
@@ -107,24 +110,27 @@ def lumped_sweep(beam: LumpedBeam, template: SuspensionTemplate, kc: KCSettings,
 
 
 def lumped_beam_for(design: Design, identify_settings=None, beam: str = "identified",
-                    cache_dir=None) -> tuple[LumpedBeam, str]:
+                    cache_dir=None, template: Template | None = None) -> tuple[LumpedBeam, str]:
     """The lumped beam of the study: FE-identified (`twistbeam.lumped.identify`, FE results
-    cached) or, beam='theory', thin-walled beam theory. Returns (beam, description)."""
+    cached) or, beam='theory', thin-walled beam theory, on the beam geometry `template`
+    (default the baseline's). Returns (beam, description)."""
     from twistbeam.lumped.identify import IdentifySettings, identify
 
     s = identify_settings or IdentifySettings()
     if beam == "theory":
         from twistbeam.lumped.theory import theory_lumped_beam
 
-        return (theory_lumped_beam(design, n=s.n, hinge_placement=s.hinge_placement),
+        return (theory_lumped_beam(design, n=s.n, hinge_placement=s.hinge_placement,
+                                   template=template),
                 "beam theory (twistbeam.lumped.theory)")
     if beam != "identified":
         raise ValueError(f"beam = {beam!r}: rule 'identified or theory'")
-    b = identify(design, s, cache_dir=cache_dir)
-    fe = b.provenance.get("fe_settings", {})
+    b = identify(design, s, cache_dir=cache_dir, template=template)
+    fe = b.provenance.fe_settings
     return b, (f"FE-identified (n = {s.n}, hinges at {s.hinge_placement}, twist spring "
-               f"{s.twist_form}, twist-test end condition {fe.get('end_condition')}, FE mesh "
-               f"{fe.get('mesh')})")
+               f"{s.twist_form}, twist-test end condition "
+               f"{fe.end_condition if fe else None}, FE mesh "
+               f"{fe.mesh.model_dump() if fe else None})")
 
 
 @dataclass
@@ -168,7 +174,8 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
 
     say("lumped beam (identification; FE virtual tests from the cache or run now)")
     t0 = time.perf_counter()
-    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir)
+    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir,
+                                 template.beam_template())
     offline["lumped_identification"] = time.perf_counter() - t0
     say("lumped model (kc SuspensionModel)")
     # warm-up (imports, Exudyn's first symbolic user functions): not part of a model's time
@@ -181,7 +188,7 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
 
     say("flexible body (Craig-Bampton)")
     t0 = time.perf_counter()
-    cb = reduce_beam(BeamMesh(Section(design), mesh), STEEL, n_modes)
+    cb = reduce_beam(BeamMesh(Section(design, template.beam_template()), mesh), STEEL, n_modes)
     offline["craig_bampton"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)

@@ -46,11 +46,12 @@ from typing import Any, Literal
 import numpy as np
 
 from twistbeam import __version__
-from twistbeam.design import DESIGN_SPACE, Design, DesignError
+from twistbeam.design import DESIGN_SPACE, Design, DesignError, Template
 from twistbeam.errors import InputError
 from twistbeam.interrupt import worker_init
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.lumped.identify import identify
 
 CAMPAIGN_SCHEMA = 1
 Role = Literal["train", "heldout"]
@@ -67,30 +68,28 @@ class CampaignError(InputError):
 
 
 def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                processes: int = 1) -> LumpedBeam:
-    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`)."""
-    try:
-        from twistbeam.lumped.identify import identify
-    except ImportError as e:
-        raise CampaignError(f"FE identification is not available ({e}); it comes with the "
-                            "lumped module (issue 4)") from None
-    return identify(design, settings, cache_dir=cache_dir, processes=processes)
+                processes: int = 1, template: Template | None = None) -> LumpedBeam:
+    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`) on the beam
+    geometry `template` (default `Template()`)."""
+    return identify(design, settings, cache_dir=cache_dir, processes=processes,
+                    template=template)
 
 
 def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                    processes: int = 1) -> LumpedBeam:
+                    processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """The beam-theory LumpedBeam (`twistbeam.lumped.theory`), no FE: for testing the pipeline
     and as a limit case. `settings` may carry `n` and `hinge_placement`."""
     from twistbeam.lumped.theory import theory_lumped_beam
 
     n = getattr(settings, "n", 24) if settings is not None else 24
-    hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
-        "shear_centre"
-    return theory_lumped_beam(design, n=n, hinge_placement=hp)
+    hp: Literal["centroid", "shear_centre"] = (
+        getattr(settings, "hinge_placement", "shear_centre") if settings is not None
+        else "shear_centre")
+    return theory_lumped_beam(design, n=n, hinge_placement=hp, template=template)
 
 
 def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                       processes: int = 1) -> LumpedBeam:
+                       processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """The real identification (`build_lumped_beam`) applied to closed-form beam-theory virtual
     tests (`twistbeam.lumped.synthetic`, warping restraint raising GJ by 30 % at the ends), no
     FE: non-uniform hinges and both twist forms, for testing the surrogate pipeline."""
@@ -99,9 +98,10 @@ def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path 
     from twistbeam.section import Section
 
     s = settings if settings is not None else IdentifySettings()
-    results = beam_theory_results(Section(design), s.n, end_boost=0.3)
-    beam = build_lumped_beam(design, results, s)
-    beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
+    template = template or Template()
+    results = beam_theory_results(Section(design, template), s.n, end_boost=0.3)
+    beam = build_lumped_beam(design, results, s, template)
+    beam.provenance.source = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
     return beam
 
 
@@ -118,7 +118,7 @@ def _settings_json(settings: Any) -> Any:
         return None
     if hasattr(settings, "model_dump"):
         return settings.model_dump(mode="json")
-    if dataclasses.is_dataclass(settings):
+    if dataclasses.is_dataclass(settings) and not isinstance(settings, type):
         return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
     return json.loads(json.dumps(settings, default=str))
 
@@ -175,7 +175,8 @@ def _as_samples(designs: Sequence[Design | CampaignSample]) -> list[CampaignSamp
 
 
 def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: IdentifyFn,
-             settings: Any, cache_dir: str | None, fe_processes: int) -> dict[str, Any]:
+             settings: Any, cache_dir: str | None, fe_processes: int,
+             template: Template | None = None) -> dict[str, Any]:
     """Identify one sample, write beam.json then status.json (worker process)."""
     d = Path(sample_dir)
     design = Design(*design_m)
@@ -184,8 +185,14 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
     status: dict[str, Any] = {"name": name, "design_key": design.key(), "pid": os.getpid(),
                               "started": _iso(started)}
     try:
+        kw: dict[str, Any] = {}
+        if _takes_template(identify_fn):
+            kw["template"] = template or Template()
+        elif template is not None and template != Template():
+            raise TypeError(f"identify function {_fn_name(identify_fn)} takes no 'template': "
+                            "rule 'a campaign on another beam needs template=...'")
         beam = identify_fn(design, settings, cache_dir=Path(cache_dir) if cache_dir else None,
-                           processes=fe_processes)
+                           processes=fe_processes, **kw)
         if not isinstance(beam, LumpedBeam):
             raise TypeError(f"identify function returned {type(beam).__name__}, "
                             "rule 'a LumpedBeam'")
@@ -198,6 +205,17 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
     status["finished"] = _iso(time.time())
     atomic_write_json(d / "status.json", status)
     return status
+
+
+def _takes_template(fn: IdentifyFn) -> bool:
+    """Whether an identify function accepts the beam geometry (`template=`)."""
+    import inspect
+
+    try:
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == "template" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def _iso(t: float) -> str:
@@ -233,9 +251,13 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  identify_fn: IdentifyFn = fe_identify, processes: int = 2,
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
-                 progress: bool = True, limit: int | None = None) -> dict[str, Any]:
+                 progress: bool = True, template: Template | None = None,
+                 vehicle: str | None = None, limit: int | None = None) -> dict[str, Any]:
     """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
 
+    template: the beam geometry every sample is identified on (default `Template()`, the
+    baseline's 1.2 m beam; a vehicle's comes from `SuspensionTemplate.beam_template()`),
+    recorded in campaign.json as `beam`; vehicle: the vehicle's name, recorded for reports.
     limit: compute only the first `limit` samples now (quick checks); the manifest still
     lists every sample, so finished ones are never dropped from it.
     """
@@ -246,20 +268,22 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     samples = _as_samples(designs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    template = template or Template()
     head = {"schema_version": CAMPAIGN_SCHEMA, "identify": _fn_name(identify_fn),
-            "settings": _settings_json(settings)}
+            "settings": _settings_json(settings), "beam": template.key()}
     head["settings_hash"] = content_hash(head["settings"])
     cpath = out / "campaign.json"
     if cpath.exists():
         old = json.loads(cpath.read_text())
-        for k in ("schema_version", "identify", "settings_hash"):
+        old.setdefault("beam", Template().key())  # written before beam geometry was recorded
+        for k in ("schema_version", "identify", "settings_hash", "beam"):
             if old.get(k) != head[k]:
                 raise CampaignError(f"{out}: campaign {k} = {old.get(k)!r}, this run has "
                                     f"{head[k]!r}: rule 'a campaign directory holds one identify "
                                     "function and settings' (use another --out directory)")
         head = old
     else:
-        head.update(created=_iso(time.time()), code_version=__version__)
+        head.update(created=_iso(time.time()), code_version=__version__, vehicle=vehicle)
         atomic_write_json(cpath, head)
 
     records: dict[str, dict[str, Any]] = {}
@@ -284,7 +308,8 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
     args = {s.name: (s.name, s.design.as_array().tolist(), str(out / "samples" / s.name),
-                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes)
+                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes,
+                     template)
             for s in todo}
 
     def finish(s: CampaignSample, st: dict[str, Any]) -> None:
@@ -340,10 +365,11 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
                 try:
                     st = f.result()
                 except BrokenProcessPool:
-                    st = _read_status(Path(args[s.name][2]), s.design)
-                    if st is None:
+                    read = _read_status(Path(args[s.name][2]), s.design)
+                    if read is None:
                         lost.append(s)
                         continue
+                    st = read
                 except Exception as e:  # e.g. the identify function cannot be pickled
                     st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
                           "error": f"{type(e).__name__}: {e}", "wall_time_s": None}

@@ -1,5 +1,5 @@
 """SuspensionTemplate: the hardpoints, bushings, coil springs and beam placement of a twist-beam
-rear suspension (DESIGN.md section 4 is the shipped baseline,
+rear suspension (docs/conventions.md §4 is the shipped baseline,
 `twistbeam/data/baseline_suspension.json`).
 
 Vehicle axes ISO 8855 (x forward, y left, z up), origin midway between the wheel centres.
@@ -23,6 +23,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from twistbeam.design import Template
 from twistbeam.errors import InputError
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -212,7 +213,12 @@ class SuspensionTemplate(BaseModel):
     mirror: True requires the right side to be the mirror image of the left (y -> -y); the
     right side may then be omitted and is generated.
     beam_origin: where the beam frame origin (virtual-apex line at mid-length) sits [m].
-    beam_length: the beam length the template expects [m] (checked against the LumpedBeam).
+    beam_length: the beam length [m]: the FE virtual tests, the mesh, the identified and the
+        surrogate LumpedBeam all use it (`beam_template()`); the beam ends (y = +-L/2 about
+        beam_origin) are welded to the arms at the spindle mounts.
+    cg_height, wheelbase: optional vehicle data [m] (centre-of-mass height above the wheel
+        centres' ground plane, wheelbase) for the anti-lift / anti-squat figures of the K&C
+        suite; not used by the static K&C tests.
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -222,6 +228,8 @@ class SuspensionTemplate(BaseModel):
     mirror: bool = True
     beam_origin: Vec3 = Field(description="[m]")
     beam_length: float = Field(gt=0, description="[m]")
+    cg_height: float | None = Field(None, gt=0, description="centre-of-mass height [m]")
+    wheelbase: float | None = Field(None, gt=0, description="wheelbase [m]")
     left: Side
     right: Side | None = None
 
@@ -240,8 +248,9 @@ class SuspensionTemplate(BaseModel):
         fl = LENGTH[units.length]
         if isinstance(d.get("beam_origin"), list):
             d["beam_origin"] = [float(x) * fl for x in d["beam_origin"]]
-        if isinstance(d.get("beam_length"), int | float):
-            d["beam_length"] = float(d["beam_length"]) * fl
+        for key in ("beam_length", "cg_height", "wheelbase"):
+            if isinstance(d.get(key), int | float) and not isinstance(d.get(key), bool):
+                d[key] = float(d[key]) * fl
         for side in ("left", "right"):
             if isinstance(d.get(side), dict):
                 d[side] = _to_si(d[side], units)
@@ -265,12 +274,25 @@ class SuspensionTemplate(BaseModel):
     # -- derived geometry --------------------------------------------------------------------
     @property
     def sides(self) -> dict[str, Side]:
-        return {"left": self.left, "right": self.right}
+        return {"left": self.left, "right": self.right_side}
+
+    @property
+    def right_side(self) -> Side:
+        """The right side (always present after validation: given or mirrored)."""
+        if self.right is None:
+            raise ValueError("right: missing: rule 'right side required when mirror = false'")
+        return self.right
 
     @property
     def track(self) -> float:
         """Wheel-centre track [m]."""
-        return float(self.left.wheel_centre[1] - self.right.wheel_centre[1])
+        return float(self.left.wheel_centre[1] - self.right_side.wheel_centre[1])
+
+    def beam_template(self) -> Template:
+        """The beam geometry of this vehicle (`twistbeam.design.Template`): its beam length,
+        the section template's included angle and leg margin. This is what the FE virtual
+        tests, the identification and a surrogate are bound to."""
+        return Template(length=self.beam_length)
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | Path, units: Literal["mm", "SI"] = "mm") -> None:
@@ -287,7 +309,9 @@ class SuspensionTemplate(BaseModel):
         d["units"] = {"length": "mm", "translational_stiffness": "N/mm",
                       "rotational_stiffness": "N m/deg"}
         d["beam_origin"] = [x * fl for x in d["beam_origin"]]
-        d["beam_length"] *= fl
+        for key in ("beam_length", "cg_height", "wheelbase"):
+            if d.get(key) is not None:
+                d[key] *= fl
         for side in ("left", "right"):
             s = d[side]
             for k in ("wheel_centre", "spindle_mount"):
@@ -315,18 +339,22 @@ def template_from_dict(data: dict, source: str = "template") -> SuspensionTempla
 
 
 def load_template(path: str | Path) -> SuspensionTemplate:
-    """Read and validate a suspension JSON file (TemplateError names field, value, rule)."""
+    """Read and validate a suspension (vehicle) file, JSON or TOML by suffix (TemplateError
+    names field, value, rule)."""
     from twistbeam.io import load_structured
 
     path = Path(path)
     try:
-        data = load_structured(path, "suspension file", suffixes=(".json",))
+        data = load_structured(path, "suspension file", suffixes=(".json", ".toml"))
     except InputError as e:
         raise TemplateError(str(e)) from None
+    if not isinstance(data, dict):
+        raise TemplateError(f"suspension file {path}: top level is {type(data).__name__}: "
+                            "rule 'an object of template fields'")
     return template_from_dict(data, f"file {path}")
 
 
 def baseline_template() -> SuspensionTemplate:
-    """The shipped baseline vehicle (DESIGN.md section 4)."""
+    """The shipped baseline vehicle (docs/conventions.md §4)."""
     return load_template(Path(__file__).resolve().parent.parent / "data" /
                          "baseline_suspension.json")
