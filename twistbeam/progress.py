@@ -13,7 +13,7 @@ import os
 import sys
 import time
 from types import TracebackType
-from typing import IO
+from typing import IO, Any
 
 
 def _interval() -> float:
@@ -35,8 +35,8 @@ class Progress:
         self.enabled = enabled
         self.stream = stream if stream is not None else sys.stderr
         self.interval = _interval() if interval is None else interval
-        self._bar = None
-        self._task = None
+        self._bar: Any = None  # rich.progress.Progress on a terminal
+        self._task: Any = None
         self._t0 = time.perf_counter()
         self._last = self._t0
 

@@ -213,7 +213,7 @@ def evaluate(
         except KeyboardInterrupt:
             from twistbeam.design import DESIGN_SPACE
 
-            raws = [pool.lookup(DESIGN_SPACE.to_normalised(d.design)) for d in designs]
+            raws = [pool.lookup(DESIGN_SPACE.to_normalised(d.design).tolist()) for d in designs]
             records = batch_records(designs, raws, resolved)
             n = sum(r is not None for r in raws)
             write_batch(output, records, {**meta, "partial": True, "n_evaluated": n})

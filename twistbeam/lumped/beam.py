@@ -261,7 +261,7 @@ class LumpedBeam(BaseModel):
         for h in self.hinges:
             tab = next((t for t in (h.twist, h.twist_alternative)
                         if t is not None and t.kind == "table"), None)
-            if tab is None:
+            if tab is None or tab.angles is None:
                 return None
             total += float(tab.angles[-1])
         return total
