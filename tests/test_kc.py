@@ -317,15 +317,15 @@ def test_kc_command_writes_curves_and_plots(tmp_path):
         __import__(mod)
     beam = tmp_path / "beam.json"
     beam_theory_beam().save(beam)
+    out = tmp_path / "kc"
     res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o",
-                                   str(tmp_path / "kc")])
+                                   str(out)])
     assert res.exit_code == 0, res.output
-    out = tmp_path / "kc" / "opposite"  # one file set per test
     assert "roll_stiffness_Nm_per_deg" in res.output
-    for name in ("opposite_stroke.csv", "opposite_stroke.json", "metrics.json",
+    for name in ("opposite_stroke.csv", "opposite_stroke.json", "opposite_metrics.json",
                  "opposite_stroke.png", "roll_moment.png"):
         assert (out / name).stat().st_size > 0, name
-    metrics = json.loads((out / "metrics.json").read_text())
+    metrics = json.loads((out / "opposite_metrics.json").read_text())
     assert metrics["roll_stiffness_Nm_per_deg"] > metrics["roll_stiffness_free_twist_Nm_per_deg"]
     header = (out / "opposite_stroke.csv").read_text().splitlines()[0]
     assert "left_toe_deg" in header and "roll_moment_Nm" in header

@@ -606,3 +606,21 @@ def test_no_opensees_noise_after_commands(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert "Terminating" not in p.stdout + p.stderr
+
+
+@pytest.mark.mbs
+def test_kc_tests_keep_their_own_file_sets(tmp_path):
+    from twistbeam.lumped.theory import theory_lumped_beam
+
+    beam = tmp_path / "beam.json"
+    theory_lumped_beam(DESIGN_SPACE.baseline(), n=8).save(beam)
+    out = tmp_path / "kc"
+    r = _cli("kc", "--beam", beam, "--test", "opposite", "--step", "10", "-o", out)
+    assert r.exit_code == 0, r.output
+    opposite = json.loads((out / "opposite_metrics.json").read_text())
+    r = _cli("kc", "--beam", beam, "--test", "lateral", "-o", out)
+    assert r.exit_code == 0, r.output
+    assert json.loads((out / "opposite_metrics.json").read_text()) == opposite  # kept
+    lateral = json.loads((out / "lateral_metrics.json").read_text())
+    assert "lateral_steer_deg_per_kN" in lateral and "roll_stiffness_Nm_per_deg" in opposite
+    assert (out / "lateral_force.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

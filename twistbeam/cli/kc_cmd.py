@@ -61,11 +61,12 @@ def kc(
                                            help="suspension template JSON (default baseline)"),
     test: str = typer.Option("opposite", "--test", help="opposite | parallel | lateral"),
     out: Path = typer.Option(Path("results/kc"), "-o", "--out",
-                             help="output folder; each test writes its own file set in it"),
+                             help="output folder; each test writes its own file set "
+                             "(<test>_stroke.* or lateral_force.*, <test>_metrics.json, PNGs)"),
     stroke_mm: float = typer.Option(40.0, "--stroke", help="max stroke [mm]"),
     step_mm: float = typer.Option(2.0, "--step", help="stroke grid step [mm]"),
 ) -> None:
-    """Run one K&C test; print the metrics; write CSV, JSON and PNG plots to OUT/<test>/."""
+    """Run one K&C test; print the metrics; write CSV, JSON and PNG plots (one set per test)."""
     from twistbeam.suspension import kc as kcm
     from twistbeam.suspension.model import SuspensionModel
     from twistbeam.suspension.plots import plot_lateral, plot_roll, plot_stroke
@@ -79,7 +80,7 @@ def kc(
     if abs(n - round(n)) > 1e-6:
         raise UserError(f"--step = {step_mm:g} mm: rule '--stroke ({stroke_mm:g} mm) is a whole "
                         "number of steps'")
-    folder = out / test
+    folder = out
     check_output_path(folder, option="-o", kind="dir", inputs=[beam, suspension])
     settings = kcm.KCSettings(stroke_max=stroke_mm * 1e-3, stroke_step=step_mm * 1e-3)
     lb, tpl = _load_inputs(beam, suspension)
@@ -93,7 +94,8 @@ def kc(
         if test == "lateral":
             lat = kcm.lateral_force(model, settings)
             metrics = lat.metrics()
-            paths = kcm.write_results(folder, lateral=lat, metrics=metrics)
+            paths = kcm.write_results(folder, lateral=lat, metrics=metrics,
+                                      metrics_name=f"{test}_metrics.json")
             paths.append(plot_lateral(lat, folder / "lateral_force.png"))
         else:
             fn = kcm.opposite_stroke if test == "opposite" else kcm.parallel_stroke
@@ -107,10 +109,12 @@ def kc(
                     res.roll_stiffness_free_twist * math.pi / 180)
                 metrics["roll_stiffness_beam_share_Nm_per_deg"] = (
                     (k - res.roll_stiffness_free_twist) * math.pi / 180)
-                paths = kcm.write_results(folder, stroke=res, metrics=metrics)
+                paths = kcm.write_results(folder, stroke=res, metrics=metrics,
+                                          metrics_name=f"{test}_metrics.json")
                 paths.append(plot_roll(res, folder / "roll_moment.png"))
             else:
-                paths = kcm.write_results(folder, stroke=res, metrics=metrics)
+                paths = kcm.write_results(folder, stroke=res, metrics=metrics,
+                                          metrics_name=f"{test}_metrics.json")
             paths.append(plot_stroke(res, folder / f"{test}_stroke.png"))
     except BaseException as e:
         # Exudyn turns a Ctrl-C inside its solver into a solver error: ask the stop flag

@@ -365,8 +365,10 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
 
 
 def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
-                  lateral: LateralResult | None = None, metrics: dict | None = None) -> list[Path]:
-    """CSV of the curves + JSON of curves and metrics (atomic). Returns the written paths."""
+                  lateral: LateralResult | None = None, metrics: dict | None = None,
+                  metrics_name: str = "metrics.json") -> list[Path]:
+    """CSV of the curves + JSON of curves and metrics (atomic), the metrics also alone in
+    `metrics_name`. Returns the written paths."""
     from twistbeam.io import atomic_write_json, atomic_write_text
 
     out = Path(out_dir)
@@ -389,6 +391,6 @@ def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
                           {"curves": {c: list(tab[c]) for c in cols}, "metrics": metrics or {}})
         paths.append(out / f"{name}.json")
     if metrics is not None:
-        atomic_write_json(out / "metrics.json", metrics)
-        paths.append(out / "metrics.json")
+        atomic_write_json(out / metrics_name, metrics)
+        paths.append(out / metrics_name)
     return paths
