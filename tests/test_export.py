@@ -126,10 +126,10 @@ def test_cli_export(tmp_path, beam) -> None:
     assert r.exit_code == 0, r.output
     assert "PART/106" in (tmp_path / "b.adm").read_text()
     r = CliRunner().invoke(app, ["export", "adm", "--beam", str(f), "--origin-mm", "1,2"])
-    assert r.exit_code == 2 and "three numbers" in r.output
+    assert r.exit_code == 2 and "three finite numbers" in r.output
     (tmp_path / "bad.json").write_text("{}")
     r = CliRunner().invoke(app, ["export", "adm", "--beam", str(tmp_path / "bad.json")])
-    assert r.exit_code == 2 and "not a valid LumpedBeam" in r.output
+    assert r.exit_code == 2 and "LumpedBeam file" in r.output and "n: missing" in r.output
 
 
 def test_hinge_translational_springs_replace_the_ball_joint() -> None:

@@ -87,6 +87,8 @@ def _json_default(o: Any) -> Any:
         return o.item()
     if isinstance(o, Path):
         return str(o)
+    if hasattr(o, "model_dump"):  # a pydantic model nested in a plain dict
+        return o.model_dump(mode="json")
     raise TypeError(f"cannot serialise {type(o).__name__} to JSON")
 
 

@@ -207,7 +207,7 @@ def evaluate(
             if base is not None and not base.ok:
                 raise UserError(f"baseline cannot be evaluated: {base.error}")
             resolved = study.resolve(base.responses if base else None)
-            meta["case"] = resolved.model_dump()
+            meta["case"] = resolved.model_dump(mode="json")
         try:
             records = evaluate_batch(designs, pool, resolved, progress=True)
         except KeyboardInterrupt:
