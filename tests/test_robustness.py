@@ -68,7 +68,8 @@ def test_output_path_check_names_the_problem(tmp_path):
     for kw, msg in cases:
         with pytest.raises(InputError, match=re.escape(msg)):
             check_output_path(**kw)
-    assert check_output_path(tmp_path / "new" / "o.json", suffixes=(".json",)).parent.is_dir()
+    new = check_output_path(tmp_path / "new" / "o.json", suffixes=(".json",))
+    assert not new.parent.exists()  # a refused run leaves nothing behind; writers create it
 
 
 @pytest.mark.parametrize("args", [

@@ -182,8 +182,8 @@ def check_output_path(path: str | Path, *, option: str = "-o",
     """Check an output path before any computation; returns it. `InputError` if it is not
     usable: a file wanted where a directory is (or the reverse), a path under an existing
     file, a folder where nothing can be created, one of `inputs`, or (for files) a suffix
-    outside `suffixes` (the suffix names the format written). Creates missing parent
-    folders (they would be created anyway) and probes them with a temporary file.
+    outside `suffixes` (the suffix names the format written). Creates nothing: it probes the
+    nearest existing folder with a temporary file (the writers create missing folders).
     """
     path = Path(path)
     where = f"{option} {path}"
@@ -202,8 +202,9 @@ def check_output_path(path: str | Path, *, option: str = "-o",
         raise InputError(f"{where}: unsupported format {path.suffix or '(no suffix)'!r}: rule "
                          f"'the suffix names the format: {', '.join(suffixes)}'")
     folder = path if kind == "dir" else path.parent
+    while not folder.exists() and folder != folder.parent:  # nothing is created here
+        folder = folder.parent
     try:
-        folder.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(prefix=".twistbeam-probe.", dir=folder)
         os.close(fd)
         os.unlink(probe)
