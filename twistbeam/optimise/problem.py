@@ -299,8 +299,8 @@ class EvaluationPool:
         `twistbeam.progress.Progress` advanced per computed design."""
         rows = [[float(v) for v in u] for u in U]
         todo = [u for u in dict.fromkeys(_key(u) for u in rows) if u not in self.cache]
-        if progress is not None:
-            progress.advance(len(rows) - len(todo))
+        if progress is not None and len(rows) > len(todo):
+            progress.advance(len(rows) - len(todo))  # already known
         if todo:
             new = self._compute(todo, progress)
             self.n_computed += len(new)
