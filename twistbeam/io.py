@@ -12,6 +12,7 @@ writes, content hashes and the one formatter of validation errors.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import io
 import json
@@ -89,6 +90,8 @@ def _json_default(o: Any) -> Any:
         return str(o)
     if hasattr(o, "model_dump"):  # a pydantic model nested in a plain dict
         return o.model_dump(mode="json")
+    if dataclasses.is_dataclass(o) and not isinstance(o, type):
+        return dataclasses.asdict(o)
     raise TypeError(f"cannot serialise {type(o).__name__} to JSON")
 
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 import multiprocessing as mp
+import re
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -154,15 +155,20 @@ def factory_name(f: object) -> str:
 
     from twistbeam.io import content_hash
 
+    def digest(obj: object) -> str:
+        try:
+            return content_hash(obj, length=12)
+        except TypeError:  # not JSON-able: its repr without memory addresses
+            return content_hash(re.sub(r" at 0x[0-9a-fA-F]+", "", repr(obj)), length=12)
+
     if isinstance(f, functools.partial):
-        args = content_hash({"args": list(f.args), "kw": f.keywords}, length=12)
+        args = digest({"args": list(f.args), "kw": f.keywords})
         return f"{factory_name(f.func)}({args})"
     module = getattr(f, "__module__", None)
     qualname = getattr(f, "__qualname__", None)
     if module is None or qualname is None:  # an instance: its class and its content
         cls = type(f)
-        state = getattr(f, "__dict__", {})
-        return f"{cls.__module__}.{cls.__qualname__}({content_hash(state, length=12)})"
+        return f"{cls.__module__}.{cls.__qualname__}({digest(getattr(f, '__dict__', {}))})"
     return f"{module}.{qualname}"
 
 
