@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 SLOW = ("twistbeam fe ", "twistbeam identify ")
 NOT_RUN = {
-    "twistbeam app": "needs a display; tests/test_app.py drives the explorer",
+    "twistbeam app": "serves the web app until stopped; tests/test_webapp.py drives it in Chromium",
     "twistbeam validate fe | lumped": "several minutes of FE each; tests/test_fe.py, "
                                       "tests/test_lumped.py, tests/test_reference.py",
     "twistbeam campaign": "hours of FE; tests/test_surrogate.py runs the campaign machinery",

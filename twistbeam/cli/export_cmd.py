@@ -40,7 +40,10 @@ def export_adm(
         None, "--suspension", help="vehicle file: places the beam at its beam_origin and "
         "checks the beam length (default: the shipped baseline car)"),
 ) -> None:
-    """Write the LumpedBeam as ADAMS .adm: parts, spherical joints, bushings, twist SFORCEs."""
+    """Write the LumpedBeam as ADAMS .adm: a part per link; per hinge a twist spline +
+    SFORCE, and either a spherical joint + bushing (bending springs; ball-joint hinges) or a
+    6x6 FIELD (shear, axial on the centroid line, bending; hinges with translational
+    springs)."""
     from twistbeam.cli.vehicle_cmd import resolve_vehicle
     from twistbeam.export.adams import write_adm
     from twistbeam.lumped.beam import LumpedBeam
@@ -57,3 +60,27 @@ def export_adm(
                         "(identify it with --suspension of that vehicle)")
     path = write_adm(lb, out, origin=origin)
     console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}", markup=False)
+
+
+@export_app.command("suspension")
+def export_suspension(
+    beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
+    suspension: Path | None = typer.Option(None, "--suspension",
+                                           help="suspension/vehicle JSON (default baseline)"),
+    out: Path = typer.Option(Path("results/twistbeam_suspension.adm"), "-o", "--out",
+                             help=".adm file (the .acf is written beside it)"),
+) -> None:
+    """Write the whole suspension with the beam as ADAMS .adm (arms, welds, pivot bushings,
+    coil springs, the rig's motions and forces, requests) and an .acf running the rig suite."""
+    from twistbeam.export.adams_suspension import write_suspension_adm
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.suspension.template import baseline_template, load_template
+
+    check_output_path(out, suffixes=(".adm",), inputs=[beam, suspension])
+    lb = LumpedBeam.load(beam)  # InputError naming file, field, value, rule
+    tpl = load_template(suspension) if suspension else baseline_template()
+    try:
+        adm, acf = write_suspension_adm(lb, tpl, out)
+    except ValueError as e:  # beam and suspension do not fit together
+        raise UserError(str(e)) from None
+    console.print(f"{lb.n} beam parts + 2 arms, {tpl.name}: {adm}, {acf}", markup=False)

@@ -70,7 +70,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         beam_fn = factory()
     except ModelUnavailableError as e:
         if not fallback_theory:
-            raise
+            raise UserError(str(e)) from None
         err_console.print(f"[bold yellow]warning:[/] {e}\n  -> falling back to "
                           "--beam-model surrogate-theory (the surrogate trained on beam theory "
                           "instead of FE); every output names the model used.")

@@ -57,7 +57,8 @@ def campaign(
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
     seed: int = typer.Option(2006, "--seed", help="seed of the held-out designs"),
-    processes: int = typer.Option(2, "--processes", min=1, help="parallel sample processes"),
+    processes: int = typer.Option(2, "--processes", "-j", min=1,
+                                  help="parallel sample processes"),
     fe_processes: int = typer.Option(1, "--fe-processes", min=1,
                                      help="processes inside one identification"),
     identify: str = typer.Option("fe", "--identify",
@@ -96,16 +97,17 @@ def campaign(
         raise InterruptedRunError(
             f"{done} finished samples are kept in {out}/samples; rerun the same command to "
             "resume (the samples in flight are recomputed)") from None
-    c = man["counts"]
-    console.print(f"{out}: {c['done']} done, {c['failed']} failed, {c['pending']} pending; "
-                  f"this run {man['this_run_wall_time_s']:.1f} s wall, sum of sample times "
-                  f"{man['sample_wall_time_s_sum']:.1f} s", markup=False)
-    bad = [r for r in man["samples"] if r["status"] == "failed"]
-    for r in bad:
-        console.print(f"  {r['name']}: {r['status']}: {r['error']}", markup=False,
-                      highlight=False, style="red")
-    if c["pending"] and limit is None:
-        bad.append(c["pending"])
+    c = man.counts
+    console.print(f"{out}: {c.done} done, {c.failed} failed, {c.pending} pending; "
+                  f"this run {man.this_run_wall_time_s:.1f} s wall, sum of sample times "
+                  f"{man.sample_wall_time_s_sum:.1f} s", markup=False)
+    bad: list[object] = [r for r in man.samples if r.status == "failed"]
+    for r in man.samples:
+        if r.status == "failed":
+            console.print(f"  {r.name}: {r.status}: {r.error}", markup=False,
+                          highlight=False, style="red")
+    if c.pending and limit is None:
+        bad.append(c.pending)
     if bad:
         raise typer.Exit(1)
 
@@ -147,9 +149,9 @@ def train(
     from twistbeam.design import Template
 
     try:
-        beam = Template.from_key(info.get("beam") or Template().key())
+        beam = Template.from_key(info.beam)
     except ValueError as e:
-        raise UserError(f"{campaign_dir}/campaign.json: beam {info.get('beam')}: {e}") from None
+        raise UserError(f"{campaign_dir}/campaign.json: beam {info.beam}: {e}") from None
     if suspension is not None:
         _, want = resolve_beam(suspension)
         if want != beam:
@@ -160,13 +162,13 @@ def train(
         raise UserError(f"{campaign_dir}: beam length {beam.length * 1e3:g} mm: rule 'the "
                         "shipped surrogate is the baseline car's (1200 mm beam)' (give --out, "
                         "e.g. beside the vehicle file as <vehicle>.surrogate.json)")
-    if target.resolve() == shipped_path().resolve() and info["identify"] != _fe_name():
-        raise UserError(f"{campaign_dir} was identified with {info['identify']}: rule 'the "
+    if target.resolve() == shipped_path().resolve() and info.identify != _fe_name():
+        raise UserError(f"{campaign_dir} was identified with {info.identify}: rule 'the "
                         "shipped surrogate is trained on the FE campaign' (give --out elsewhere)")
-    meta = {"training_source": info["identify"], "identify_settings": info.get("settings"),
-            "identify_settings_hash": info.get("settings_hash"),
-            "campaign_created": info.get("created"), "samples": len(samples),
-            "vehicle": info.get("vehicle")}
+    meta = {"training_source": info.identify, "identify_settings": info.settings,
+            "identify_settings_hash": info.settings_hash,
+            "campaign_created": info.created, "samples": len(samples),
+            "vehicle": info.vehicle}
     sur = Surrogate.fit(samples, settings, meta, template=beam)
     sur.save(target)
     console.print(f"surrogate {sur.id} ({len(samples)} samples, {settings.kernel}, "

@@ -24,7 +24,6 @@ vehicle they model the shipped baseline car. Tests inject their own.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,8 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from twistbeam.codehash import source_hash
 from twistbeam.design import Design, Template
 from twistbeam.errors import InputError
+from twistbeam.fe.cache import default_cache_dir
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.lumped.identify import identify
 from twistbeam.lumped.theory import theory_lumped_beam
@@ -87,10 +88,6 @@ def theory_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
     return functools.partial(theory_lumped_beam, template=template)
 
 
-def _cache_dir() -> Path:
-    return Path(os.environ.get("TWISTBEAM_CACHE", Path.home() / ".cache" / "twistbeam"))
-
-
 def surrogate_theory_beam_model(template: Template | None = None, **_: Any) -> BeamModel:
     """The surrogate pipeline with FE replaced by beam theory (named 'surrogate-theory').
 
@@ -99,11 +96,10 @@ def surrogate_theory_beam_model(template: Template | None = None, **_: Any) -> B
     It costs what the production surrogate costs per prediction, so it measures the speed of
     the real pipeline before an FE-trained surrogate is shipped; its physics is beam theory's.
     Fitted once (about 15 s) and cached in $TWISTBEAM_CACHE (default ~/.cache/twistbeam),
-    keyed by the code version, the surrogate settings, the source of the theory module and
-    the beam geometry `template` (default the baseline's).
+    keyed by the code version, the surrogate settings, the source of the modules the theory
+    and surrogate import (`twistbeam.codehash`) and the beam geometry `template` (default the
+    baseline's).
     """
-    import inspect
-
     from twistbeam import __version__
     from twistbeam.io import content_hash
     from twistbeam.lumped import theory
@@ -118,11 +114,12 @@ def surrogate_theory_beam_model(template: Template | None = None, **_: Any) -> B
     settings = SurrogateSettings()
     tpl = template or Template()
     parts: dict[str, Any] = {"v": __version__, "s": settings.model_dump(),
-                             "theory": inspect.getsource(theory)}
+                             "code": source_hash("twistbeam.lumped.theory",
+                                                 "twistbeam.surrogate.model")}
     if tpl != Template():  # the baseline's cache file keeps its name
         parts["beam"] = tpl.key()
     key = content_hash(parts)
-    path = _cache_dir() / f"surrogate-theory-{key}.json"
+    path = default_cache_dir() / f"surrogate-theory-{key}.json"
     if path.exists():
         return Surrogate.load(path, expect_settings=settings).predict
     designs = designs_from_normalised(box_behnken(), label="Box-Behnken point")
