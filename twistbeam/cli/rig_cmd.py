@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from twistbeam.cli.app import UserError, app, console, resolve_design, user_errors, validate_app
+from twistbeam.cli.app import UserError, app, console, resolve_design, validate_app
 
 
 def _beam(path: Path | None):
@@ -18,33 +18,18 @@ def _beam(path: Path | None):
         from twistbeam.lumped.theory import theory_lumped_beam
 
         return theory_lumped_beam(DESIGN_SPACE.baseline()), "baseline (beam theory)"
-    from pydantic import ValidationError
-
-    from twistbeam.io import format_validation_error
     from twistbeam.lumped.beam import LumpedBeam
 
-    try:
-        return LumpedBeam.load(path), path.stem
-    except FileNotFoundError:
-        raise UserError(f"beam file {path}: not found") from None
-    except ValidationError as e:
-        raise UserError(format_validation_error(f"beam file {path}: not a valid LumpedBeam",
-                                                e)) from None
-    except (OSError, ValueError) as e:
-        raise UserError(f"beam file {path}: not a valid LumpedBeam file: {e}") from None
+    return LumpedBeam.load(path), path.stem  # InputError naming file, field, value, rule
 
 
 def _template(path: Path | None):
-    from twistbeam.suspension.template import TemplateError, baseline_template, load_template
+    from twistbeam.suspension.template import baseline_template, load_template
 
-    try:
-        return load_template(path) if path else baseline_template()
-    except TemplateError as e:
-        raise UserError(str(e)) from None
+    return load_template(path) if path else baseline_template()
 
 
 @app.command()
-@user_errors
 def rig(
     beam: Path | None = typer.Option(None, "--beam", help="LumpedBeam JSON (default: the "
                                      "baseline design's beam-theory beam)"),
@@ -108,7 +93,6 @@ def rig(
 
 
 @validate_app.command("rig")
-@user_errors
 def validate_rig(
     design: Path | None = typer.Option(None, "--design", help="design JSON (default baseline)"),
     normalised: str | None = typer.Option(None, "--normalised", help="a,b,c,d in [-1, 1]"),
