@@ -330,7 +330,7 @@ def test_campaign_resume_recomputes_a_truncated_sample(tmp_path):
     beam.write_text(beam.read_text()[:300])  # status.json still says done
     (tmp_path / "c" / "manifest.json").write_text("{stale")  # rebuilt from the sample files
     man = run_campaign(samples, tmp_path / "c", **kw)
-    assert man["counts"]["done"] == 2
+    assert man.counts.done == 2
     LumpedBeam.load(beam)
 
 
