@@ -77,9 +77,6 @@ class TwistSpring(BaseModel):
                                  ">= 3'")
             if x[0] != 0.0 or self.moments[0] != 0.0 or np.any(np.diff(x) <= 0):
                 raise ValueError("twist spring table: rule 'angles increase from 0, moment(0)=0'")
-            if not np.all(np.isfinite(self.moments)) or np.any(np.diff(self.moments) <= 0):
-                raise ValueError(f"twist spring table: moments {_short(self.moments)}: rule "
-                                 "'moments increase with the angle (a positive stiffness)'")
         return self
 
     # -- evaluation --------------------------------------------------------------------------
@@ -147,20 +144,6 @@ class Link(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    @model_validator(mode="after")
-    def _physical(self) -> Link:
-        if not self.y_start < self.y_end:
-            raise ValueError(f"link y_start = {self.y_start:g} m, y_end = {self.y_end:g} m: "
-                             "rule 'y_start < y_end'")
-        if not self.y_start - 1e-9 <= self.com[1] <= self.y_end + 1e-9:
-            raise ValueError(f"link com y = {self.com[1]:g} m: rule 'inside the link's span "
-                             f"{self.y_start:g} .. {self.y_end:g} m'")
-        ev = np.linalg.eigvalsh(self.inertia_tensor())
-        scale = max(float(np.max(np.abs(ev))), 1e-300)
-        if np.any(ev <= 0) or ev[0] + ev[1] < ev[2] * (1 - 1e-6) - 1e-12 * scale:
-            raise ValueError(f"link inertia = {_short(self.inertia)}: rule 'a physical inertia "
-                             "tensor (principal moments > 0, each <= the sum of the other two)'")
-        return self
 
     mass: float = Field(gt=0, description="[kg]")
     com: Vec3 = Field(description="mass centre (x, y, z) [m], beam frame")
@@ -226,33 +209,57 @@ class LumpedBeam(BaseModel):
         if len(self.hinges) != self.n - 1:
             raise ValueError(f"hinges: {len(self.hinges)} given: rule 'exactly n - 1 = "
                              f"{self.n - 1} hinges'")
-        if self.units != SI_UNITS:
-            raise ValueError(f"units = {self.units!r}: rule 'the file is in SI ({SI_UNITS})'")
-        self._check_geometry()
         return self
 
-    def _check_geometry(self) -> None:
+    def physical_problem(self) -> str | None:
+        """The first physical inconsistency of a beam read from a file, or None: units not SI,
+        a twist table whose moment does not increase with the angle, an inertia tensor that
+        is not one, links that do not tile the beam length in order, a hinge not where its two
+        links meet or off the beam. Checked by `load` (code may build stand-ins freely)."""
+        if self.units != SI_UNITS:
+            return f"units = {self.units!r}: rule 'the file is in SI ({SI_UNITS})'"
+        for i, h in enumerate(self.hinges):
+            for name, t in (("twist", h.twist), ("twist_alternative", h.twist_alternative)):
+                if t is not None and t.kind == "table" and t.moments is not None and (
+                        not np.all(np.isfinite(t.moments)) or np.any(np.diff(t.moments) <= 0)):
+                    return (f"hinges.{i}.{name}: moments {_short(t.moments)}: rule 'moments "
+                            "increase with the angle (a positive stiffness)'")
+        for i, link in enumerate(self.links):
+            if not link.y_start < link.y_end:
+                return (f"links.{i}: y_start = {link.y_start:g} m, y_end = {link.y_end:g} m: "
+                        "rule 'y_start < y_end'")
+            if not link.y_start - 1e-9 <= link.com[1] <= link.y_end + 1e-9:
+                return (f"links.{i}.com y = {link.com[1]:g} m: rule 'inside the link's span "
+                        f"{link.y_start:g} .. {link.y_end:g} m'")
+            ev = np.linalg.eigvalsh(link.inertia_tensor())
+            if np.any(ev <= 0) or ev[0] + ev[1] < ev[2] * (1 - 1e-6):
+                return (f"links.{i}: inertia = {_short(link.inertia)}: rule 'a physical inertia "
+                        "tensor (principal moments > 0, each <= the sum of the other two)'")
+        return self._geometry_problem()
+
+    def _geometry_problem(self) -> str | None:
         """Links tile a span of the beam's length in order (-L/2 .. L/2 for a whole beam);
         hinge i sits between links i and i+1."""
         tol = 1e-6 * self.length
         span = self.links[-1].y_end - self.links[0].y_start
         if abs(span - self.length) > tol:
-            raise ValueError(f"links span {self.links[0].y_start:g} .. {self.links[-1].y_end:g} "
-                             f"m: rule 'the links cover the beam length {self.length:g} m'")
+            return (f"links span {self.links[0].y_start:g} .. {self.links[-1].y_end:g} "
+                    f"m: rule 'the links cover the beam length {self.length:g} m'")
         for i, h in enumerate(self.hinges):
             a, b = self.links[i], self.links[i + 1]
             if abs(a.y_end - b.y_start) > tol:
-                raise ValueError(f"links[{i}].y_end = {a.y_end:g} m, links[{i + 1}].y_start = "
-                                 f"{b.y_start:g} m: rule 'consecutive links meet'")
+                return (f"links[{i}].y_end = {a.y_end:g} m, links[{i + 1}].y_start = "
+                        f"{b.y_start:g} m: rule 'consecutive links meet'")
             if abs(h.point[1] - a.y_end) > tol:
-                raise ValueError(f"hinges[{i}].point y = {h.point[1]:g} m: rule 'the hinge sits "
-                                 f"where links {i} and {i + 1} meet, y = {a.y_end:g} m'")
+                return (f"hinges[{i}].point y = {h.point[1]:g} m: rule 'the hinge sits "
+                        f"where links {i} and {i + 1} meet, y = {a.y_end:g} m'")
             for j, axis in ((0, "x"), (2, "z")):
                 centre = 0.5 * (a.com[j] + b.com[j])
                 if abs(h.point[j] - centre) > HINGE_OFFSET_MAX:
-                    raise ValueError(f"hinges[{i}].point {axis} = {h.point[j]:g} m: rule 'on "
-                                     f"the beam: within {HINGE_OFFSET_MAX:g} m of the links' "
-                                     f"mass centres ({axis} = {centre:g} m)'")
+                    return (f"hinges[{i}].point {axis} = {h.point[j]:g} m: rule 'on "
+                            f"the beam: within {HINGE_OFFSET_MAX:g} m of the links' "
+                            f"mass centres ({axis} = {centre:g} m)'")
+        return None
 
     def identified_twist_range(self) -> float | None:
         """End-to-end twist [rad] the twist tables span (sum over hinges of the last table
@@ -288,7 +295,11 @@ class LumpedBeam(BaseModel):
 
         raw = load_structured(path, "LumpedBeam file", suffixes=(".json",))
         try:  # strict: in a file a number is a number, never a string or a boolean
-            return cls.model_validate(raw, strict=True)
+            beam = cls.model_validate(raw, strict=True)
         except ValidationError as e:
             raise InputError(format_validation_error(
                 f"LumpedBeam file {path}: invalid", e)) from None
+        problem = beam.physical_problem()
+        if problem is not None:
+            raise InputError(f"LumpedBeam file {path}: invalid\n  {problem}")
+        return beam
