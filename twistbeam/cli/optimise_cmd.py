@@ -9,6 +9,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
@@ -49,7 +50,8 @@ def picks_mm_table(res) -> Table:
 
 def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
               processes: int, verify: bool, resume: bool, fallback_theory: bool,
-              suspension: Path | None = None, surrogate: Path | None = None) -> None:
+              suspension: Path | None = None, surrogate: Path | None = None,
+              cluster: str | None = None) -> None:
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import (
         ModelUnavailableError,
@@ -63,6 +65,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     check_output_path(out, kind="dir",
                       inputs=[case] if case.endswith((".json", ".toml")) else [])
     study = load_case(case)  # validated before any computation
+    checked(cluster)
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
     vm = vehicle_models(suspension, surrogate)  # vehicle checked before any work
     factory = vm.beam_factory(beam_model)
@@ -84,24 +87,28 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                   f"{vm.vehicle.track * 1e3:g} mm); case '{study.name}', beam model "
                   f"'{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
-                  f"{settings.processes} processes", markup=False)
+                  + (f"on {cluster}" if cluster else f"{settings.processes} processes"),
+                  markup=False)
     responses = responses_factory_for(study.kc, vm.kc_vehicle)
     try:
-        res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
-                               responses_model="kc (Exudyn K&C, evaluate_responses"
-                               + (f", settings {study.kc_overrides})" if study.kc_overrides
-                                  else ")"),
-                               cache_file=cache, progress=True)
+        with cluster_errors():
+            res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                                   responses_model="kc (Exudyn K&C, evaluate_responses"
+                                   + (f", settings {study.kc_overrides})"
+                                      if study.kc_overrides else ")"),
+                                   cache_file=cache, progress=True, cluster=cluster)
     except KeyboardInterrupt:
         raise InterruptedRunError(
             f"the evaluations computed so far are kept in {cache}; rerun the same command "
             "(--resume is the default) to replay them and carry on") from None
-    verification = None
-    if verify:
-        console.print("verifying A, B, C with the lumped model identified from their own FE "
-                      "(minutes per design) ...")
-        verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
-                                    responses_factory=responses)
+    with cluster_errors():
+        verification = None
+        if verify:
+            console.print("verifying A, B, C with the lumped model identified from their own "
+                          "FE (minutes per design) ...")
+            verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
+                                        responses_factory=responses, processes=processes,
+                                        cluster=cluster)
     report = write_results(res, out, curves_fn=kc_stroke_curves(vm.kc_vehicle), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console
@@ -131,12 +138,13 @@ def optimise(
                                 help="reuse evaluations cached in the output folder"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
     surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """NSGA-II on a case study: Pareto set, population, picks A/B/C, plots, markdown report."""
     name = Path(case).stem if case.endswith((".json", ".toml")) else case
     _optimise(case, beam_model, out or Path("results") / name, pop_size, n_gen, seed,
               processes, verify, resume, fallback_theory=False, suspension=suspension,
-              surrogate=surrogate)
+              surrogate=surrogate, cluster=cluster)
 
 
 @app.command()
@@ -165,6 +173,7 @@ def evaluate(
     processes: int = typer.Option(1, "--processes", min=1, help="worker processes"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
     surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT.
 
@@ -188,6 +197,7 @@ def evaluate(
     check_output_path(output, inputs=tuple(inputs))
     designs = load_batch(input)
     check_in_box(designs)
+    checked(cluster)
     study = load_case(case) if case else None
     vm = vehicle_models(suspension, surrogate)
     factory = vm.beam_factory(beam_model)
@@ -200,7 +210,8 @@ def evaluate(
     meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
             "vehicle": vm.vehicle.name, "vehicle_file": str(suspension) if suspension else None,
             "beam": vm.beam.key(), "case": None, "n_designs": len(designs)}
-    with EvaluationPool(factory, responses, processes, cache_file=journal) as pool:
+    with cluster_errors(), EvaluationPool(factory, responses, processes, cache_file=journal,
+                                          cluster=cluster) as pool:
         resolved = None
         if study is not None:
             base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None

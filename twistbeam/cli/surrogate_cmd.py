@@ -9,6 +9,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, validate_app
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam, resolve_vehicle
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path, format_validation_error, load_structured
@@ -56,7 +57,13 @@ def _identify_settings(identify: str, settings_file: Path | None):
 def campaign(
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
-    seed: int = typer.Option(2006, "--seed", help="seed of the held-out designs"),
+    seed: int = typer.Option(2006, "--seed", help="seed of the held-out and --samples designs"),
+    samples: int = typer.Option(0, "--samples", min=0,
+                                help="add N space-filling training designs to the 25 "
+                                "Box-Behnken ones (resumable; with sobol a larger N keeps the "
+                                "earlier ones)"),
+    sampler: str = typer.Option("sobol", "--sampler", help="'sobol' (scrambled Sobol prefix, "
+                                "default) or 'lhs' (Latin hypercube) for --samples"),
     processes: int = typer.Option(2, "--processes", "-j", min=1,
                                   help="parallel sample processes"),
     fe_processes: int = typer.Option(1, "--fe-processes", min=1,
@@ -74,9 +81,10 @@ def campaign(
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
-    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs, on the
-    vehicle's beam length."""
+    """Run (or resume) the surrogate's campaign: 25 Box-Behnken (+ --samples) + held-out
+    designs, on the vehicle's beam length."""
     from twistbeam.surrogate.campaign import IDENTIFY_FUNCTIONS, run_campaign, standard_samples
 
     if identify not in IDENTIFY_FUNCTIONS:
@@ -84,14 +92,22 @@ def campaign(
     check_output_path(out, option="--out", kind="dir", inputs=[identify_settings, suspension])
     vehicle, beam = resolve_beam(suspension)
     settings = _identify_settings(identify, identify_settings)
-    samples = standard_samples(heldout, seed)
+    checked(cluster)
+    from twistbeam.surrogate.doe import SPACE_FILLING_METHODS
+
+    if sampler not in SPACE_FILLING_METHODS:
+        raise UserError(f"--sampler = {sampler!r}: rule 'one of "
+                        f"{', '.join(SPACE_FILLING_METHODS)}'")
+    designs = standard_samples(heldout, seed, samples, sampler)
     console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm",
                   markup=False)
     try:
-        man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
-                           processes=processes, settings=settings, cache_dir=cache_dir,
-                           fe_processes=fe_processes, retry_failed=retry_failed, limit=limit,
-                           template=beam, vehicle=vehicle.name)
+        with cluster_errors():
+            man = run_campaign(designs, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
+                               processes=processes, settings=settings, cache_dir=cache_dir,
+                               fe_processes=fe_processes, retry_failed=retry_failed,
+                               limit=limit, template=beam, vehicle=vehicle.name,
+                               cluster=cluster)
     except KeyboardInterrupt:
         done = _count_done(out)
         raise InterruptedRunError(
@@ -219,4 +235,30 @@ def validate_surrogate(
                       "0.0089)")
     elif r["kc_note"]:
         console.print(r["kc_note"], markup=False)
+    console.print(f"report: {out / 'report.md'}", markup=False)
+
+
+@validate_app.command("density")
+def validate_density(
+    campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory with "
+                                      "`campaign --samples N` space-filling samples"),
+    out: Path = typer.Option(Path("results/validate-density"), "--out", help="report folder"),
+    sizes: str | None = typer.Option(None, "--sizes", help="comma-separated numbers of "
+                                     "space-filling samples to add to the 25 Box-Behnken ones "
+                                     "(default 0, 8, 16, 32, ... up to all)"),
+) -> None:
+    """Surrogate LOO and held-out errors as the training set grows (report.md + PNG)."""
+    from twistbeam.surrogate.density import density_study
+
+    try:
+        ns = None if sizes is None else [int(v) for v in sizes.split(",") if v.strip()]
+    except ValueError:
+        raise UserError(f"--sizes = {sizes!r}: rule 'comma-separated integers'") from None
+    check_output_path(out, option="--out", kind="dir")
+    r = density_study(campaign_dir, out, ns)
+    for row in r["rows"]:
+        he, lo = row["heldout"], row["loo"]
+        console.print(f"{row['n_train']:4d} samples: held-out twist M max "
+                      f"{he['max_twist_rel']:.2e}, kx {he['max_kx_rel']:.2e}; LOO twist M max "
+                      f"{lo['max_twist_rel']:.2e}")
     console.print(f"report: {out / 'report.md'}", markup=False)
