@@ -357,17 +357,22 @@ class LocalPool(Executor):
         """Drop the queued tasks and kill the running ones' workers (an interrupt or a failed
         map must not wait for them; shutdown() alone would leave them running, and the
         interpreter's exit would then wait for them)."""
-        for f in self._futures:
-            f.cancel()
         self._futures.clear()
-        if self._pool is not None:
-            procs = list((getattr(self._pool, "_processes", None) or {}).values())
-            for p in procs:  # taken before shutdown(), which forgets them
+        if self._pool is None:
+            return
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        if not procs:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+        else:
+            # kill the workers (taken before shutdown(), which forgets them); the pool then
+            # fails its pending futures as broken and its manager thread ends. Futures are
+            # not cancelled one by one: the manager would then fail on them (InvalidStateError)
+            for p in procs:
                 p.terminate()
             for p in procs:
                 p.join(timeout=5)
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+            self._pool.shutdown(wait=True)
+        self._pool = None
 
     def close(self) -> None:
         if self._pool is not None:
