@@ -172,15 +172,18 @@ class BeamMesh:
 
     # -- output ----------------------------------------------------------------------------
     def to_meshio(self, point_data: dict[str, np.ndarray] | None = None,
-                  displacement: np.ndarray | None = None):
-        """A meshio.Mesh (optionally displaced by an (N, 3) field) with point data."""
+                  displacement: np.ndarray | None = None,
+                  cell_data: dict[str, np.ndarray] | None = None):
+        """A meshio.Mesh (optionally displaced by an (N, 3) field) with point data and cell
+        data (arrays of length E, or (E, k))."""
         import meshio
 
         pts = self.nodes if displacement is None else self.nodes + displacement
         pd = {"station": self._station_of_node()}
         pd.update(point_data or {})
-        return meshio.Mesh(pts, [("quad", self.quads)], point_data=pd,
-                           cell_data={"thickness": [np.full(len(self.quads), self.thickness)]})
+        cd = {"thickness": [np.full(len(self.quads), self.thickness)]}
+        cd.update({k: [np.asarray(v)] for k, v in (cell_data or {}).items()})
+        return meshio.Mesh(pts, [("quad", self.quads)], point_data=pd, cell_data=cd)
 
     def _station_of_node(self) -> np.ndarray:
         """Station number for nodes on a station ring, -1 elsewhere."""

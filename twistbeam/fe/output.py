@@ -25,7 +25,8 @@ def write_vtk_steps(result: VirtualTestResult, out_dir: str | Path,
                     scale: float = 1.0) -> list[Path]:
     """One .vtu per converged step: displaced mesh with point data 'section_rotation' (the
     ring-fit rotation vector of each node's row, interpolated in y between stations) [rad],
-    'node_rotation' (OpenSees nodal rotation DOFs) [rad] and 'displacement' [m]."""
+    'node_rotation' (OpenSees nodal rotation DOFs) [rad] and 'displacement' [m]; and, when the
+    result has shell stresses, cell data (per shell, MPa; `stress_cell_data`) for contours."""
     if result.node_displacement is None:
         raise ValueError(f"result of '{result.test}' has no node_displacement: cannot write VTK")
     mesh = result_mesh(result)
@@ -37,9 +38,30 @@ def write_vtk_steps(result: VirtualTestResult, out_dir: str | Path,
                                for c in range(3)])
         u = result.node_displacement[p]
         name = f"{result.test}{'_linear' if result.linear else ''}_step{p:03d}"
+        cells = stress_cell_data(result, p) if result.shell_forces is not None else None
         paths.append(mesh.write_vtk(out / name, displacement=scale * u[:, :3], point_data={
-            "section_rotation": rot, "node_rotation": u[:, 3:], "displacement": u[:, :3]}))
+            "section_rotation": rot, "node_rotation": u[:, 3:], "displacement": u[:, :3]},
+            cell_data=cells))
     return paths
+
+
+def stress_cell_data(result: VirtualTestResult, step: int) -> dict[str, np.ndarray]:
+    """Per-shell stress fields of one step for ParaView [MPa]: 'von_mises_top/mid/bottom',
+    'von_mises_max' (largest of the three surfaces), 'principal_top/bottom' ((E, 2): s_max,
+    s_min), 'stress_top/mid/bottom' ((E, 3): s11 along the beam, s22 around the section,
+    s12), 'section_forces' ((E, 8) N11 N22 N12 [N/m] M11 M22 M12 [N m/m] Q13 Q23 [N/m])."""
+    from twistbeam.fe.stress import SURFACES, principal, von_mises
+
+    s = result.surface_stress()[step] * 1e-6  # (E, 3 surfaces, 3 components) [MPa]
+    vm = von_mises(s)
+    out: dict[str, np.ndarray] = {"von_mises_max": vm.max(axis=1)}
+    for i, name in enumerate(SURFACES):
+        out[f"von_mises_{name}"] = vm[:, i]
+        out[f"stress_{name}"] = s[:, i]
+        if name != "mid":
+            out[f"principal_{name}"] = principal(s[:, i])
+    out["section_forces"] = np.asarray(result.shell_forces)[step]
+    return out
 
 
 def end_twist(result: VirtualTestResult) -> np.ndarray:

@@ -47,7 +47,7 @@ ARRAY_FIELDS = (
                          #           Fx, Fy, Fz [N], Mx, My, Mz [N m]
 )
 
-OPTIONAL_ARRAYS = ("node_displacement",)
+OPTIONAL_ARRAYS = ("node_displacement", "shell_forces")
 
 
 def _plain(v):
@@ -86,6 +86,26 @@ class VirtualTestResult:
     info: dict = field(default_factory=dict)
     node_displacement: np.ndarray | None = None  # (P, N, 6) optional: all shell-node DOFs
                                                  # (ux uy uz [m], accumulated rotations [rad])
+    shell_forces: np.ndarray | None = None  # (P, E, 8) optional: element-mean section forces
+                                            # of every shell, N11 N22 N12 [N/m], M11 M22 M12
+                                            # [N m/m], Q13 Q23 [N/m], local axis 1 along the
+                                            # beam (twistbeam.fe.stress)
+
+    def surface_stress(self) -> np.ndarray:
+        """(P, E, 3, 3) surface stresses: step, element, surface (top, mid, bottom),
+        component (s11 along the beam, s22 around the section, s12) [Pa]."""
+        from twistbeam.fe.stress import surface_stress
+
+        if self.shell_forces is None:
+            raise ValueError(f"result of '{self.test}' has no shell_forces (computed before "
+                             "stresses were recorded): rule 're-run the virtual test'")
+        return surface_stress(self.shell_forces, self.design["T"] * 1e-3)
+
+    def von_mises(self) -> np.ndarray:
+        """(P, E, 3) von Mises stress per step, element and surface (top, mid, bottom) [Pa]."""
+        from twistbeam.fe.stress import von_mises
+
+        return von_mises(self.surface_stress())
 
     def meta(self) -> dict:
         d = {k: v for k, v in self.__dict__.items() if k not in ARRAY_FIELDS + OPTIONAL_ARRAYS}

@@ -30,6 +30,7 @@ from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
 from twistbeam.fe.settings import FESettings
+from twistbeam.fe.stress import section_forces
 from twistbeam.mesh import BeamMesh
 from twistbeam.section import Section
 
@@ -83,7 +84,7 @@ def code_version() -> str:
 
     root = Path(__file__).resolve().parents[1]
     physics = ("model.py", "ties.py", "rotation.py", "virtual_tests.py", "settings.py",
-               "results.py")
+               "results.py", "stress.py")
     files = [root / "fe" / f for f in physics] + [root / "mesh.py", root / "section.py",
                                                   root / "design.py"]
     h = hashlib.sha256()
@@ -125,6 +126,7 @@ class _Recorder:
                    ref_reaction=reac)
         if self.keep_nodes:
             row["node_displacement"] = u
+        row["shell_forces"] = section_forces(m.n_shells)
         self.rows.append(row)
 
     def stacked(self) -> dict[str, np.ndarray]:
@@ -300,6 +302,11 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
 # moments) flip x and y.
 _POLAR = np.array([1.0, 1.0, -1.0])
 _AXIAL = np.array([-1.0, -1.0, 1.0])
+# Section forces (N11 N22 N12 M11 M22 M12 Q13 Q23, local axis 1 = y) of the mirrored shell:
+# the mirrored shell's axis 2 runs the other way round the section (its nodes are numbered in
+# the same j order), which flips the shear terms N12, M12 and Q23 ... (checked against a
+# solved negative branch in tests/test_stress.py)
+_SHELL_MIRROR = np.array([1.0, 1.0, -1.0, 1.0, 1.0, -1.0, 1.0, -1.0])
 
 
 def _mirrored(rec: _Recorder, mesh: BeamMesh) -> _Recorder:
@@ -309,6 +316,8 @@ def _mirrored(rec: _Recorder, mesh: BeamMesh) -> _Recorder:
     na = mesh.n_across_nodes
     perm = (np.arange(len(mesh.nodes)) // na) * na + (na - 1 - np.arange(len(mesh.nodes)) % na)
     six = np.concatenate([_POLAR, _AXIAL])
+    ne = na - 1  # shells per row: shell j of a row mirrors shell na - 2 - j
+    eperm = (np.arange(len(mesh.quads)) // ne) * ne + (ne - 1 - np.arange(len(mesh.quads)) % ne)
     out = _Recorder(rec.model, rec.keep_nodes)
     for r in rec.rows:
         m = dict(load=-r["load"], rotation=r["rotation"] * _AXIAL,
@@ -319,6 +328,8 @@ def _mirrored(rec: _Recorder, mesh: BeamMesh) -> _Recorder:
                  ref_reaction=r["ref_reaction"] * six)
         if "node_displacement" in r:
             m["node_displacement"] = r["node_displacement"][perm] * six
+        if "shell_forces" in r:
+            m["shell_forces"] = r["shell_forces"][eperm] * _SHELL_MIRROR
         out.rows.append(m)
     return out
 
