@@ -1,0 +1,141 @@
+"""Stresses: FE shell stresses vs closed forms, the lumped stress model, constraints (cheap)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from twistbeam.design import DESIGN_SPACE
+from twistbeam.fe import FESettings, MeshSpec
+from twistbeam.fe import stress as st
+from twistbeam.fe.output import result_mesh
+from twistbeam.fe.virtual_tests import run_test
+from twistbeam.section import Section
+
+BASE = DESIGN_SPACE.baseline()
+# coarse: 6 links (12 rows along), 3-2-3 across; a whole-beam twist solve takes ~2 s
+COARSE = MeshSpec(n_links=6, across_lower=3, across_arc=2, across_upper=3)
+# the Wagner and bending checks need the membrane field resolved across the legs and the
+# apex (6-4-6; whole beam 384 shells, ~8 s)
+CHECK = MeshSpec(n_links=12, across_lower=6, across_arc=4, across_upper=6)
+
+
+def _centres(result):
+    mesh = result_mesh(result)
+    return mesh, mesh.nodes[mesh.quads].mean(axis=1)
+
+
+def test_surface_stress_formulas():
+    """sigma = N/t +- 6 M/t^2; von Mises and principal values of known plane states."""
+    f = np.zeros(8)
+    f[0], f[3] = 1000.0, 2.0  # N11 [N/m], M11 [N m/m]
+    s = st.surface_stress(f, 0.01)
+    assert s[:, 0] == pytest.approx([1e5 + 1.2e5, 1e5, 1e5 - 1.2e5])
+    assert st.von_mises(np.array([0.0, 0.0, 1.0])) == pytest.approx(np.sqrt(3))
+    assert st.von_mises(np.array([2.0, 2.0, 0.0])) == pytest.approx(2.0)
+    assert st.principal(np.array([1.0, -1.0, 0.0])) == pytest.approx([1.0, -1.0])
+    assert st.max_shear(np.array([0.0, 0.0, 3.0])) == pytest.approx(3.0)
+
+
+@pytest.fixture(scope="module")
+def twist5():
+    return run_test(BASE, "twist", FESettings(mesh=COARSE, twist_deg=20.0, twist_steps=2,
+                                              twist_signs="positive"))
+
+
+@pytest.mark.fe
+def test_twist_shear_stress_matches_saint_venant(twist5):
+    """Mid-span surface shear of the free twist vs tau = G t theta' (theta' measured from the
+    mid-span rings), within 3 % on the leg and apex shells away from the free edges; the
+    mid-surface shear vanishes (open section: no shear flow)."""
+    sec = Section(BASE)
+    mesh, c = _centres(twist5)
+    s = twist5.surface_stress()
+    k = len(twist5.stations) // 2
+    y = twist5.station_y
+    per_row = mesh.n_across_nodes - 1
+    rows = np.flatnonzero(np.abs(c[::per_row, 1] - y[k]) < 0.5 * (y[1] - y[0]) + 1e-9)
+    interior = np.arange(1, per_row - 1)  # the free-edge shells carry the boundary layer
+    for step in (1, 2):  # 10 deg and 20 deg
+        ry = twist5.rotation[step, :, 1]
+        rate = (ry[k + 1] - ry[k - 1]) / (y[k + 1] - y[k - 1])
+        tau = sec.material.G * BASE.T * rate
+        e = (rows[:, None] * per_row + interior[None, :]).ravel()
+        top, mid, bot = s[step, e, 0, 2], s[step, e, 1, 2], s[step, e, 2, 2]
+        assert np.abs(np.abs(top) / tau - 1).max() < 0.03
+        assert np.abs(np.abs(bot) / tau - 1).max() < 0.05
+        assert np.abs(mid).max() < 0.03 * tau
+    # the stress measure grows with the twist
+    peak = st.peak_von_mises(twist5.shell_forces, BASE.T).max(axis=1)
+    assert np.all(np.diff(peak) > 0)
+
+
+@pytest.fixture(scope="module")
+def twist_wagner():
+    return run_test(BASE, "twist", FESettings(mesh=CHECK, twist_deg=20.0, twist_steps=1,
+                                              twist_signs="positive"))
+
+
+@pytest.mark.fe
+def test_twist_wagner_axial_stress(twist_wagner):
+    """At 20 deg the mid-span axial stress is the Wagner helix stress of a free-warping,
+    axially free beam, E theta'^2 (r^2 - Ip/A) / 2 (r from the shear centre), within 10 % of
+    its largest value."""
+    sec = Section(BASE)
+    p = sec.properties
+    mesh, c = _centres(twist_wagner)
+    k = len(twist_wagner.stations) // 2
+    y = twist_wagner.station_y
+    ry = twist_wagner.rotation[-1, :, 1]
+    rate = (ry[k + 1] - ry[k - 1]) / (y[k + 1] - y[k - 1])
+    row = np.abs(c[:, 1] - y[k]) < 0.5 * (y[1] - y[0]) + 1e-9
+    r2 = (c[row, 0] - p.shear_centre[0]) ** 2 + (c[row, 2] - p.shear_centre[1]) ** 2
+    pred = sec.material.E * rate**2 * (r2 - p.Ip_sc / p.area) / 2
+    fe = twist_wagner.surface_stress()[-1, row, 1, 0]
+    assert np.abs(fe - pred).max() < 0.10 * np.abs(pred).max()
+
+
+@pytest.mark.fe
+@pytest.mark.parametrize("case", ["bend_mx", "bend_mz"])
+def test_bending_stress_matches_beam_theory(case):
+    """Half beam under a tip moment: the mid-surface axial stress at l/2 from the clamp is
+    -Mx (z - zc) / Ix (resp. Mz (x - xc) / Iz) within 3 % of M c / I, shell by shell."""
+    r = run_test(BASE, case, FESettings(mesh=CHECK, bend_steps=1))
+    p = Section(BASE).properties
+    mesh, c = _centres(r)
+    ym = 0.25 * mesh.length
+    per_row = mesh.n_across_nodes - 1
+    yr = c[::per_row, 1]
+    row_idx = int(np.argmin(np.abs(yr - ym)))
+    e = np.arange(row_idx * per_row, (row_idx + 1) * per_row)
+    M = float(r.load[-1])
+    if case == "bend_mx":
+        pred = -M * (c[e, 2] - p.centroid[1]) / p.Ix
+    else:
+        pred = M * (c[e, 0] - p.centroid[0]) / p.Iz
+    fe = r.surface_stress()[-1, e, 1, 0]
+    assert np.abs(fe - pred).max() < 0.03 * np.abs(pred).max()
+
+
+@pytest.mark.fe
+def test_mirrored_branch_stresses_equal_solved(tmp_path):
+    """The mirrored negative twist branch's section forces equal a solved negative branch."""
+    tiny = MeshSpec(n_links=6, across_lower=2, across_arc=2, across_upper=2)
+    kw = dict(mesh=tiny, twist_deg=10.0, twist_steps=1)
+    a = run_test(BASE, "twist", FESettings(twist_signs="auto", **kw))
+    b = run_test(BASE, "twist", FESettings(twist_signs="both", **kw))
+    scale = np.abs(b.shell_forces).max(axis=(0, 1))
+    assert np.all(np.abs(a.shell_forces[0] - b.shell_forces[0]).max(axis=0) < 1e-4 * scale)
+    # saved and read back; VTK cell data for ParaView
+    a.save(tmp_path / "r")
+    back = type(a).from_file(tmp_path / "r")
+    assert np.array_equal(back.shell_forces, a.shell_forces)
+    import meshio
+
+    from twistbeam.fe.output import write_vtk_steps
+
+    paths = write_vtk_steps(a, tmp_path / "vtk")
+    m = meshio.read(paths[-1])
+    vm = m.cell_data["von_mises_max"][0]
+    assert vm.max() == pytest.approx(a.von_mises()[-1].max() * 1e-6, rel=1e-6)
+    assert m.cell_data["principal_top"][0].shape == (len(vm), 2)
