@@ -19,6 +19,8 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from twistbeam.lumped.stress import BeamStress
+
 SCHEMA_VERSION = 1
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -175,6 +177,9 @@ class LumpedBeam(BaseModel):
     hinges: list[Hinge]
     provenance: dict = Field(default_factory=dict,
                              description="design, settings and code version that produced it")
+    stress: BeamStress | None = Field(
+        None, description="per-hinge surface stress from the hinge state "
+        "(`twistbeam.lumped.stress`); None: not identified (older files, surrogate beams)")
 
     @model_validator(mode="after")
     def _check(self) -> LumpedBeam:

@@ -59,6 +59,8 @@ class IdentifySettings(BaseModel):
         from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
         the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
         rigid ball joints (the paper's model).
+    stress: identify the stress model (`LumpedBeam.stress`, `twistbeam.lumped.stress`) when
+        the FE results carry shell stresses.
     fe: FE settings (`twistbeam.fe.FESettings` as a dict, or None for the FE defaults with
         the mesh aligned to n).
     """
@@ -72,6 +74,7 @@ class IdentifySettings(BaseModel):
     bending_moment_at: Literal["hinge", "span_mean"] = "span_mean"
     moment_source: Literal["statics", "fe"] = "statics"
     shear_springs: bool = True
+    stress: bool = True
     fe: dict[str, Any] | None = None
 
     @field_validator("n")
@@ -181,8 +184,13 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
                             kx=float(kx[i]), kz=float(kz[i]), twist=main,
                             twist_alternative=alt,
                             translational=None if trans is None else trans[i].tolist()))
+    beam_stress = None
+    if s.stress and all(results[t].shell_forces is not None for t in REQUIRED_TESTS):
+        from twistbeam.lumped.stress import identify_stress
+
+        beam_stress = identify_stress(results, n, ref_xz, design.T)
     beam = LumpedBeam(n=n, length=L, hinge_placement=s.hinge_placement, links=links,
-                      hinges=hinges)
+                      hinges=hinges, stress=beam_stress)
 
     # diagnostics: telescoping of the hinge angles, chain vs FE for both twist forms
     rt = results["twist"]

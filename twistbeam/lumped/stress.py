@@ -1,0 +1,279 @@
+"""Stress in the lumped model: per hinge, the peak surface stress from the hinge's state.
+
+Identification (`identify_stress`, from the same FE virtual tests as the springs):
+- Stress span of hinge i: the shells between the mid-planes of its two links (stations
+  2i+1 .. 2i+3). The outer halves of the two end links (within L/(2n) of the tied ends, 25 mm
+  at n = 24) belong to no span: there the rigid tie makes the FE stress mesh-dependent (it grows
+  without bound under refinement, docs/stress.md), so the model does not report it.
+- Twist: the surface stress tensors (s11 along the beam, s22 around the section, s12) of the
+  span's shells at every level of the twist test, against the hinge's own twist angle
+  (`twistbeam.lumped.hinge_loads.hinge_curves`, the angle the twist spring is identified on):
+  a table over the signed angle, interpolated linearly (the stress is nonlinear in the twist:
+  Wagner's axial stress grows with theta'^2).
+- Bending and shear, linear: stress per unit hinge moment Mx, Mz [Pa/(N m)] from the tip-moment
+  tests and per unit hinge shear force Vx, Vz [Pa/N] from the tip-force tests minus the part of
+  their moment at the hinge point (Vz = -dMx/dy, Vx = dMz/dy, the statics of a beam loaded at
+  its ends). The bending tests load the half beam y >= 0; the hinges of the other half take
+  the mirror image y -> -y (s12 changes sign; under the mirrored load the hinge moments keep
+  their sign and the shear forces change it).
+- Superposition: sigma = T_i(theta_y) + Mx U_Mx + Mz U_Mz + Vx U_Vx + Vz U_Vz, per point; the
+  von Mises stress of the sum is maximised over the points. Checked against the full
+  nonlinear FE of the suspension in docs/stress.md.
+- Points kept per hinge: the `n_points` surface points (shell, top or bottom surface; the mid
+  surface never has the largest von Mises stress, it is the mean of the two) most stressed
+  under any one of the load kinds at the virtual tests' load levels: first the 4 most stressed
+  under each kind, then by the largest of them.
+
+Evaluation (`evaluate`): hinge states -> `StressState` (peak von Mises, where). Vectorised
+over hinges and points; no FE, no model solve.
+Units: Pa, rad, N, N m, m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+
+BASES: tuple[str, ...] = ("Mx", "Mz", "Vx", "Vz")
+SURFACE_NAMES: tuple[str, ...] = ("top", "mid", "bottom")
+N_POINTS = 24
+PER_KIND = 4
+
+
+class BeamStress(BaseModel):
+    """The lumped model's stress data (optional field `LumpedBeam.stress`), H hinges, L twist
+    levels, K points per hinge (JSON; nested lists)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    units: str = ("Pa; unit_stress Pa/(N m) for Mx, Mz and Pa/N for Vx, Vz; angles rad; "
+                  "points m (beam frame); components s11 along the beam, s22 around the "
+                  "section, s12")
+    twist_angles: list[list[float]] = Field(description="(H, L) hinge twist angles [rad], "
+                                            "ascending per hinge")
+    twist_stress: list[list[list[list[float]]]] = Field(description="(H, L, K, 3) [Pa]")
+    unit_stress: list[list[list[list[float]]]] = Field(description="(H, 4, K, 3): per unit "
+                                                       "Mx, Mz [Pa/(N m)], Vx, Vz [Pa/N]")
+    points: list[list[list[float]]] = Field(description="(H, K, 3) shell centre on the "
+                                            "midline, undeformed [m]")
+    surfaces: list[list[int]] = Field(description="(H, K) 0 top (+normal side), 2 bottom")
+    end_distance: float = Field(description="distance of the first and last stress span from "
+                                "the tied ends [m]")
+    provenance: dict = Field(default_factory=dict)
+
+    _arr: dict[str, np.ndarray] | None = PrivateAttr(default=None)
+
+    @model_validator(mode="after")
+    def _shapes(self) -> BeamStress:
+        a = self.arrays()
+        H, L = a["angles"].shape
+        if L < 2 or np.any(np.diff(a["angles"], axis=1) <= 0):
+            raise ValueError("stress.twist_angles: rule 'per hinge at least 2 angles, strictly "
+                             "increasing'")
+        K = a["points"].shape[1]
+        want = {"twist": (H, L, K, 3), "unit": (H, 4, K, 3), "points": (H, K, 3),
+                "surfaces": (H, K)}
+        for k, shape in want.items():
+            if a[k].shape != shape:
+                raise ValueError(f"stress.{k}: shape {a[k].shape}: rule '{shape}'")
+        return self
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The data as numpy arrays (built once)."""
+        if self._arr is None:
+            self._arr = {"angles": np.asarray(self.twist_angles, float),
+                         "twist": np.asarray(self.twist_stress, float),
+                         "unit": np.asarray(self.unit_stress, float),
+                         "points": np.asarray(self.points, float),
+                         "surfaces": np.asarray(self.surfaces, int)}
+        return self._arr
+
+    @property
+    def n_hinges(self) -> int:
+        return len(self.twist_angles)
+
+
+@dataclass
+class HingeState:
+    """Loads of every hinge in one state: twist angle theta_y [rad] (the twist spring's
+    angle), bending moments Mx, Mz [N m] and shear forces Vx, Vz [N] in the hinge mid-frame
+    (`twistbeam.mbs.chain` conventions: angle of link i+1 relative to link i)."""
+
+    twist: np.ndarray
+    Mx: np.ndarray
+    Mz: np.ndarray
+    Vx: np.ndarray
+    Vz: np.ndarray
+
+    def loads(self) -> np.ndarray:
+        """(H, 4) Mx, Mz, Vx, Vz."""
+        return np.column_stack([self.Mx, self.Mz, self.Vx, self.Vz])
+
+
+@dataclass
+class StressState:
+    """Peak surface von Mises stress of one state: peak [Pa], the hinge it is at, its station
+    (2 hinge + 2), point (x, y, z) [m] and surface; per_hinge (H,) peaks [Pa]."""
+
+    peak: float
+    hinge: int
+    station: int
+    point: tuple[float, float, float]
+    surface: str
+    per_hinge: np.ndarray
+
+    def as_dict(self) -> dict:
+        return {"peak_MPa": self.peak * 1e-6, "hinge": self.hinge, "station": self.station,
+                "y_m": self.point[1], "point_m": list(self.point), "surface": self.surface}
+
+
+def _von_mises(s: np.ndarray) -> np.ndarray:
+    a, b, c = s[..., 0], s[..., 1], s[..., 2]
+    return np.sqrt(np.maximum(a * a - a * b + b * b + 3.0 * c * c, 0.0))
+
+
+def point_stress(stress: BeamStress, state: HingeState) -> np.ndarray:
+    """(H, K, 3) stress components at every kept point [Pa] (twist table + linear bases)."""
+    a = stress.arrays()
+    ang, tw = a["angles"], a["twist"]
+    H, L = ang.shape
+    th = np.asarray(state.twist, float)
+    # interval per hinge (linear extrapolation beyond the table's ends)
+    idx = np.clip(np.sum(ang <= th[:, None], axis=1) - 1, 0, L - 2)
+    rows = np.arange(H)
+    a0, a1 = ang[rows, idx], ang[rows, idx + 1]
+    w = ((th - a0) / (a1 - a0))[:, None, None]
+    s = (1.0 - w) * tw[rows, idx] + w * tw[rows, idx + 1]
+    return s + np.einsum("hb,hbkc->hkc", state.loads(), a["unit"])
+
+
+def evaluate(stress: BeamStress, state: HingeState) -> StressState:
+    """Peak surface von Mises stress of the beam in `state` and where it is."""
+    vm = _von_mises(point_stress(stress, state))          # (H, K)
+    per_hinge = vm.max(axis=1)
+    h = int(np.argmax(per_hinge))
+    k = int(np.argmax(vm[h]))
+    a = stress.arrays()
+    p = a["points"][h, k]
+    return StressState(peak=float(vm[h, k]), hinge=h, station=2 * h + 2,
+                       point=(float(p[0]), float(p[1]), float(p[2])),
+                       surface=SURFACE_NAMES[int(a["surfaces"][h, k])], per_hinge=per_hinge)
+
+
+# -- identification -----------------------------------------------------------------------------
+def _mirror(s: np.ndarray) -> np.ndarray:
+    """Stress components at the mirror point y -> -y: s12 changes sign."""
+    return s * np.array([1.0, 1.0, -1.0])
+
+
+def identify_stress(results: dict, n: int, ref_xz: tuple[float, float],
+                    thickness: float, n_points: int = N_POINTS) -> BeamStress:
+    """`BeamStress` from the nonlinear virtual tests (whole-beam 'twist', half-beam
+    'bend_mx', 'bend_mz', 'bend_fx', 'bend_fz', each with `shell_forces`), n links, the FE
+    station reference axis ref_xz (shear centre), wall thickness [m]."""
+    from twistbeam.fe.output import result_mesh
+    from twistbeam.fe.stress import surface_stress
+    from twistbeam.lumped.hinge_loads import hinge_curves, tip_load
+
+    tw = results["twist"]
+    for name in ("twist", "bend_mx", "bend_mz", "bend_fx", "bend_fz"):
+        if results[name].shell_forces is None:
+            raise ValueError(f"results[{name!r}] has no shell_forces: rule 'FE results with "
+                             "stresses (re-run the virtual tests)'")
+    mesh = result_mesh(tw)
+    half = result_mesh(results["bend_mx"])
+    per_row = mesh.n_across_nodes - 1
+    m = mesh.settings.along_per_half_link
+    centres = mesh.nodes[mesh.quads].mean(axis=1)
+    n_rows = len(mesh.row_y) - 1
+    half_rows = len(half.row_y) - 1
+    # whole-beam shell (row r, j) <-> half-beam shell (row r - (n_rows - half_rows), j) for
+    # y > 0; its mirror (row n_rows - 1 - r, j) for y < 0
+    offset = n_rows - half_rows
+
+    def S(name: str) -> np.ndarray:  # (E_half, 3 surfaces, 3) at the last (full-load) step
+        r = results[name]
+        return surface_stress(r.shell_forces[-1], thickness)
+
+    def load(name: str) -> float:
+        F, M = tip_load(results[name])
+        axis = 0 if name.endswith("x") else 2
+        return float((M if name.startswith("bend_m") else F)[-1, axis])
+
+    u_mx = S("bend_mx") / load("bend_mx")
+    u_mz = S("bend_mz") / load("bend_mz")
+    y_tip = float(half.row_y[-1])
+    f_fz, f_fx = S("bend_fz") / load("bend_fz"), S("bend_fx") / load("bend_fx")
+
+    twc = hinge_curves(tw, n, ref_xz, "statics", "hinge")
+    order = np.argsort(twc.angles[:, 0, 1])
+    surf_stress_tw = surface_stress(tw.shell_forces, thickness)     # (P, E, 3, 3)
+    y_st = mesh.station_y(np.arange(2 * n + 1))
+    ref = {"Mx": 1.5e3, "Mz": 1.5e3, "Vx": 3e3, "Vz": 3e3}
+    out: dict[str, list] = {k: [] for k in ("angles", "twist", "unit", "points", "surfaces")}
+    for h in range(n - 1):
+        y_h = float(y_st[2 * h + 2])
+        rows = [r for r in range(n_rows)
+                if y_st[2 * h + 1] < 0.5 * (mesh.row_y[r] + mesh.row_y[r + 1]) < y_st[2 * h + 3]]
+        elems = np.array([r * per_row + j for r in rows for j in range(per_row)])
+        # bases per shell of the span (E_span, 3 surfaces, 3 components)
+        bases = np.zeros((4, len(elems), 3, 3))
+        for q, e in enumerate(elems):
+            r, j = divmod(int(e), per_row)
+            if centres[e, 1] > 0:
+                eh = (r - offset) * per_row + j
+                sgn_v = 1.0
+                mir = False
+            else:
+                eh = (n_rows - 1 - r - offset) * per_row + j
+                sgn_v = -1.0
+                mir = True
+            yh = y_h if not mir else -y_h  # the hinge as the half test sees it
+            vals = [u_mx[eh], u_mz[eh],
+                    sgn_v * (f_fx[eh] + (y_tip - yh) * u_mz[eh]),
+                    sgn_v * (f_fz[eh] - (y_tip - yh) * u_mx[eh])]
+            for b, v in enumerate(vals):
+                bases[b, q] = _mirror(v) if mir else v
+        # twist table on this hinge's own angle
+        ang = twc.angles[order, h, 1]
+        tws = surf_stress_tw[order][:, elems]                         # (P, E_span, 3, 3)
+        keep = np.concatenate([[True], np.diff(ang) > 1e-12])
+        ang, tws = ang[keep], tws[keep]
+        # candidate points: top and bottom surfaces
+        cand = [(q, sface) for q in range(len(elems)) for sface in (0, 2)]
+        scores = []
+        for b, name in enumerate(BASES):
+            scores.append([_von_mises(bases[b, q, sface]) * ref[name] for q, sface in cand])
+        scores.append([_von_mises(tws[-1, q, sface]) for q, sface in cand])
+        scores.append([_von_mises(tws[0, q, sface]) for q, sface in cand])
+        sc = np.array(scores)                                          # (kinds, C)
+        chosen: list[int] = []
+        for row in sc:
+            for c in np.argsort(-row)[:PER_KIND]:
+                if int(c) not in chosen:
+                    chosen.append(int(c))
+        for c in np.argsort(-sc.max(axis=0)):
+            if len(chosen) >= min(n_points, len(cand)):
+                break
+            if int(c) not in chosen:
+                chosen.append(int(c))
+        chosen = chosen[:min(n_points, len(cand))]
+        qs = np.array([cand[c][0] for c in chosen])
+        ss = np.array([cand[c][1] for c in chosen])
+        out["angles"].append(ang.tolist())
+        out["twist"].append(tws[:, qs, ss].tolist())
+        out["unit"].append(bases[:, qs, ss].tolist())
+        out["points"].append(centres[elems[qs]].tolist())
+        out["surfaces"].append(ss.tolist())
+    # every hinge's table needs the same number of levels
+    L = min(len(a) for a in out["angles"])
+    if any(len(a) != L for a in out["angles"]):
+        raise ValueError("twist test: hinges with repeated angles: rule 'the same twist levels "
+                         "at every hinge'")
+    return BeamStress(twist_angles=out["angles"], twist_stress=out["twist"],
+                      unit_stress=out["unit"], points=out["points"], surfaces=out["surfaces"],
+                      end_distance=float(y_st[1] - y_st[0]),
+                      provenance={"n_points": n_points, "per_kind": PER_KIND,
+                                  "reference_loads": ref, "thickness_m": thickness})

@@ -1,0 +1,148 @@
+"""Beam stress in the suspension: strength load cases and the lumped model's peak stress.
+
+Load cases (`StressLoadCases`, SI; in a case file's `[stress]` table or the vehicle's):
+- 'roll': full opposite wheel-centre stroke, left +roll_stroke, right -roll_stroke
+  (default 0.04 m, the K&C test's largest stroke);
+- 'lateral': lateral force at both contact patches, same direction (+y: the tyre forces of a
+  left-hand turn), lateral_force per wheel (default 2500 N: 0.8 g on a rear axle load of
+  640 kg, 0.8 x 9.81 x 640 / 2);
+- 'cornering': the combination of a left-hand turn, the body rolling to the outside: the
+  outer (right) wheel in bump, the inner (left) one in rebound, by cornering_stroke
+  (default 0.03 m), with the lateral force cornering_lateral_force (default 2500 N) on both.
+Each case is solved for the load and its reverse (the right-hand turn; roll the other way),
+from the design position in `ramp_steps` load steps. Per case: the peak surface von Mises
+stress over both (`peak`), the von Mises stress of half the difference of the two stress
+states, maximised over the points (`amplitude`: the alternating stress of the fully reversed
+load, for fatigue), and where the peak is.
+
+Hinge state (`hinge_state`): read from the solved Exudyn model -- per hinge connector its
+rotation (the hinge angles in the mid-frame, `twistbeam.mbs.chain`), its local torque (the
+spring moments) and, for hinges with translational springs, its local force (the shear
+forces); for rigid ball joints the shear force is the statics of a beam loaded at its ends,
+Vz = -dMx/dy, Vx = dMz/dy, from the hinge moments along the beam.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from twistbeam.lumped.stress import HingeState, StressState, evaluate, point_stress
+from twistbeam.suspension.model import SuspensionModel
+
+CASE_NAMES: tuple[str, ...] = ("roll", "lateral", "cornering")
+
+
+class StressLoadCases(BaseModel):
+    """Amplitudes of the strength load cases (module docstring). Strokes [m], forces [N]
+    per wheel at the contact patch."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    roll_stroke: float = Field(0.04, gt=0, le=0.2, description="[m] opposite stroke")
+    lateral_force: float = Field(2500.0, gt=0, le=2e4, description="[N] per wheel")
+    cornering_stroke: float = Field(0.03, ge=0, le=0.2, description="[m] outer wheel bump")
+    cornering_lateral_force: float = Field(2500.0, ge=0, le=2e4, description="[N] per wheel")
+    ramp_steps: int = Field(4, ge=1, le=100, description="load steps from the design position")
+
+    def loads(self, case: str) -> tuple[float, float, float, float]:
+        """(left stroke [m], right stroke [m], left F_y [N], right F_y [N]) of a case."""
+        if case == "roll":
+            return self.roll_stroke, -self.roll_stroke, 0.0, 0.0
+        if case == "lateral":
+            return 0.0, 0.0, self.lateral_force, self.lateral_force
+        if case == "cornering":
+            return (-self.cornering_stroke, self.cornering_stroke,
+                    self.cornering_lateral_force, self.cornering_lateral_force)
+        raise ValueError(f"stress load case {case!r}: rule 'one of {', '.join(CASE_NAMES)}'")
+
+
+@dataclass
+class CaseStress:
+    """One load case: peak surface von Mises stress [Pa] over the load and its reverse, the
+    stress amplitude [Pa], where the peak is (station, y [m], surface) and both states."""
+
+    case: str
+    peak: float
+    amplitude: float
+    station: int
+    y: float
+    surface: str
+    states: tuple[StressState, StressState]
+
+    def responses(self) -> dict[str, float]:
+        """Scalar responses, units in the names."""
+        return {f"stress_{self.case}_peak_MPa": self.peak * 1e-6,
+                f"stress_{self.case}_amplitude_MPa": self.amplitude * 1e-6,
+                f"stress_{self.case}_peak_y_m": self.y}
+
+
+def hinge_state(model: SuspensionModel) -> HingeState:
+    """Hinge loads of the model's current (solved) state."""
+    import exudyn as exu
+
+    ovt = exu.OutputVariableType
+    mbs = model.mbs
+    beam = model.beam
+    H = beam.n - 1
+    rot = np.empty((H, 3))
+    torque = np.empty((H, 3))
+    force = np.zeros((H, 3))
+    for i, spring in enumerate(model.chain.springs):
+        rot[i] = mbs.GetObjectOutput(spring, ovt.Rotation)
+        torque[i] = mbs.GetObjectOutput(spring, ovt.TorqueLocal)
+        if beam.hinges[i].translational is not None:
+            force[i] = mbs.GetObjectOutput(spring, ovt.ForceLocal)
+    Mx, Mz = torque[:, 0], torque[:, 2]
+    if any(h.translational is None for h in beam.hinges):
+        y = np.array([h.point[1] for h in beam.hinges])
+        rigid = np.array([h.translational is None for h in beam.hinges])
+        force[rigid, 2] = -np.gradient(Mx, y)[rigid]
+        force[rigid, 0] = np.gradient(Mz, y)[rigid]
+    return HingeState(twist=rot[:, 1], Mx=Mx, Mz=Mz, Vx=force[:, 0], Vz=force[:, 2])
+
+
+def _solve_case(model: SuspensionModel, loads: tuple[float, float, float, float], steps: int,
+                name: str) -> HingeState:
+    sl, sr, fl, fr = loads
+    model.solve((sl, 0.0, 1), (sr, 0.0, 1), lateral=(fl, fr), ramp=steps, test=f"stress {name}")
+    return hinge_state(model)
+
+
+def case_stress(model: SuspensionModel, cases: StressLoadCases, case: str) -> CaseStress:
+    """Solve a load case and its reverse in `model` and evaluate the beam's stress."""
+    beam = model.beam
+    if beam.stress is None:
+        raise ValueError("LumpedBeam.stress is None: rule 'a beam identified with stresses "
+                         "(twistbeam identify from FE results with shell stresses)'")
+    loads = cases.loads(case)
+    plus = _solve_case(model, loads, cases.ramp_steps, case)
+    minus = _solve_case(model, tuple(-v for v in loads), cases.ramp_steps, case + " reversed")
+    sp, sm = evaluate(beam.stress, plus), evaluate(beam.stress, minus)
+    half_diff = 0.5 * (point_stress(beam.stress, plus) - point_stress(beam.stress, minus))
+    a, b, c = half_diff[..., 0], half_diff[..., 1], half_diff[..., 2]
+    amp = float(np.sqrt(np.maximum(a * a - a * b + b * b + 3 * c * c, 0.0)).max())
+    top = sp if sp.peak >= sm.peak else sm
+    return CaseStress(case=case, peak=top.peak, amplitude=amp, station=top.station,
+                      y=top.point[1], surface=top.surface, states=(sp, sm))
+
+
+def stress_responses(model: SuspensionModel, cases: StressLoadCases | None = None
+                     ) -> dict[str, float]:
+    """Stress responses of every load case plus `stress_peak_MPa` (the largest peak) and
+    `stress_amplitude_MPa` (the largest amplitude); empty if the beam has no stress model."""
+    if model.beam.stress is None:
+        return {}
+    cases = cases or StressLoadCases()
+    out: dict[str, float] = {}
+    peaks, amps = [], []
+    for name in CASE_NAMES:
+        cs = case_stress(model, cases, name)
+        out.update(cs.responses())
+        peaks.append(cs.peak)
+        amps.append(cs.amplitude)
+    out["stress_peak_MPa"] = max(peaks) * 1e-6
+    out["stress_amplitude_MPa"] = max(amps) * 1e-6
+    return out
