@@ -13,6 +13,7 @@ from twistbeam.fe.virtual_tests import run_test
 from twistbeam.section import Section
 
 BASE = DESIGN_SPACE.baseline()
+BASE_LENGTH = Section(BASE).template.length
 # coarse: 6 links (12 rows along), 3-2-3 across; a whole-beam twist solve takes ~2 s
 COARSE = MeshSpec(n_links=6, across_lower=3, across_arc=2, across_upper=3)
 # the Wagner and bending checks need the membrane field resolved across the legs and the
@@ -139,3 +140,100 @@ def test_mirrored_branch_stresses_equal_solved(tmp_path):
     vm = m.cell_data["von_mises_max"][0]
     assert vm.max() == pytest.approx(a.von_mises()[-1].max() * 1e-6, rel=1e-6)
     assert m.cell_data["principal_top"][0].shape == (len(vm), 2)
+
+
+# -- the lumped stress model ---------------------------------------------------------------------
+LUMPED_MESH = MeshSpec(n_links=6, across_lower=3, across_arc=2, across_upper=3)
+
+
+@pytest.fixture(scope="module")
+def beam6(tmp_path_factory):
+    from twistbeam.lumped.identify import identify
+    from twistbeam.lumped.settings import IdentifySettings
+
+    cache = tmp_path_factory.mktemp("fe-cache")
+    return identify(BASE, IdentifySettings(n=6, fe=FESettings(mesh=LUMPED_MESH)),
+                    cache_dir=cache, processes=1)
+
+
+def _state(H, twist=0.0, Mx=0.0, Mz=0.0, Vx=0.0, Vz=0.0):
+    from twistbeam.lumped.stress import HingeState
+
+    f = np.full
+    return HingeState(f(H, twist), f(H, Mx), f(H, Mz), f(H, Vx), f(H, Vz))
+
+
+@pytest.mark.fe
+def test_lumped_stress_bending_matches_beam_theory(beam6):
+    """Per unit hinge moment Mx the stress model gives the beam-theory fibre stress
+    M (z - zc) / Ix at each hinge's most stressed point (a shell centre) within 6 % (the
+    3-2-3 test mesh; the FE itself is checked to 3 % on a finer mesh above), and that point
+    is on the extreme fibre row of shells."""
+    from twistbeam.lumped.stress import point_stress
+
+    p = Section(BASE).properties
+    s = point_stress(beam6.stress, _state(beam6.n - 1, Mx=1000.0))
+    vm = st.von_mises(s)
+    a = beam6.stress.arrays()
+    zmax = np.abs(a["points"][..., 2] - p.centroid[1]).max()
+    for h in range(1, beam6.n - 2):
+        k = int(np.argmax(vm[h]))
+        z = a["points"][h, k, 2] - p.centroid[1]
+        assert abs(z) == pytest.approx(zmax)
+        assert vm[h, k] == pytest.approx(1000.0 * abs(z) / p.Ix, rel=0.06)
+
+
+@pytest.mark.fe
+def test_lumped_stress_twist_matches_saint_venant(beam6):
+    """Small hinge twist theta over a middle hinge's span l: von Mises sqrt(3) G t theta / l
+    (pure Saint-Venant shear) within 5 %."""
+    from twistbeam.lumped.stress import evaluate
+
+    theta = 0.005
+    l_span = BASE_LENGTH / beam6.n
+    res = evaluate(beam6.stress, _state(beam6.n - 1, twist=theta))
+    tau = Section(BASE).material.G * BASE.T * theta / l_span
+    assert res.per_hinge[2] == pytest.approx(np.sqrt(3) * tau, rel=0.05)
+
+
+@pytest.mark.fe
+def test_lumped_stress_grows_with_twist_and_load(beam6, tmp_path):
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.lumped.stress import evaluate
+
+    H = beam6.n - 1
+    tw = [evaluate(beam6.stress, _state(H, twist=t)).peak for t in (0.0, 0.01, 0.02, 0.04)]
+    assert np.all(np.diff(tw) > 0)
+    # nonlinear in the twist: beyond the table the stress keeps the table's last slope, and
+    # inside it the secant stress per rad changes (Wagner's axial stress ~ theta^2)
+    ld = [evaluate(beam6.stress, _state(H, twist=0.01, Mz=m)).peak for m in (0, 300, 600)]
+    assert np.all(np.diff(ld) > 0)
+    # JSON round trip; a beam file without stress still loads
+    beam6.save(tmp_path / "b.json")
+    back = LumpedBeam.load(tmp_path / "b.json")
+    assert back.stress is not None
+    assert evaluate(back.stress, _state(H, twist=0.02)).peak == pytest.approx(tw[2])
+    import json
+
+    raw = json.loads((tmp_path / "b.json").read_text())
+    raw.pop("stress")
+    assert LumpedBeam.model_validate(raw).stress is None
+
+
+@pytest.mark.fe
+def test_kc_stress_responses_grow_with_roll(beam6):
+    """The strength load cases run in the suspension model: roll stress grows with the roll
+    stroke, the reversed load is part of the amplitude, and the peak lies inside the beam."""
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.stress import StressLoadCases, case_stress
+    from twistbeam.suspension.template import baseline_template
+
+    m = SuspensionModel(baseline_template(), beam6)
+    small = case_stress(m, StressLoadCases(roll_stroke=0.02), "roll")
+    big = case_stress(m, StressLoadCases(roll_stroke=0.04), "roll")
+    assert 1.6 < big.peak / small.peak < 2.4
+    assert big.amplitude <= big.peak * (1 + 1e-9)
+    assert abs(big.y) < BASE_LENGTH / 2
+    lat = case_stress(m, StressLoadCases(), "lateral")
+    corner = case_stress(m, StressLoadCases(), "cornering")
+    assert lat.peak > 0 and corner.peak > 0

@@ -15,7 +15,9 @@ Identification (`identify_stress`, from the same FE virtual tests as the springs
   their moment at the hinge point (Vz = -dMx/dy, Vx = dMz/dy, the statics of a beam loaded at
   its ends). The bending tests load the half beam y >= 0; the hinges of the other half take
   the mirror image y -> -y (s12 changes sign; under the mirrored load the hinge moments keep
-  their sign and the shear forces change it).
+  their sign and the shear forces change it). The middle hinge's span touches the half test's
+  clamp; its bending fields are taken from the next hinge's span (the clamp's restraint of the
+  Poisson contraction would otherwise lower its von Mises stress by ~11 %).
 - Superposition: sigma = T_i(theta_y) + Mx U_Mx + Mz U_Mz + Vx U_Vx + Vz U_Vz, per point; the
   von Mises stress of the sum is maximised over the points. Checked against the full
   nonlinear FE of the suspension in docs/stress.md.
@@ -231,6 +233,13 @@ def identify_stress(results: dict, n: int, ref_xz: tuple[float, float],
                 sgn_v = -1.0
                 mir = True
             yh = y_h if not mir else -y_h  # the hinge as the half test sees it
+            if eh // per_row < m:
+                # the half test's clamp (all DOFs of the y = 0 ring) restrains the walls'
+                # Poisson contraction next to it (von Mises 11 % low there, docs/stress.md);
+                # the unit fields vary slowly along the beam, so the middle hinge takes them
+                # from the same place in the next hinge's span
+                eh += 2 * m * per_row
+                yh += 2 * float(y_st[1] - y_st[0])
             vals = [u_mx[eh], u_mz[eh],
                     sgn_v * (f_fx[eh] + (y_tip - yh) * u_mz[eh]),
                     sgn_v * (f_fz[eh] - (y_tip - yh) * u_mx[eh])]

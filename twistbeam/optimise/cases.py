@@ -82,14 +82,15 @@ def known_responses() -> dict[str, str]:
     """Response names a case may use -> unit (contract names plus the Responses model's)."""
     names = dict(CONTRACT_RESPONSES)
     for fname, info in Responses.model_fields.items():
-        if info.annotation is float and fname not in names:
+        if info.annotation in (float, float | None) and fname not in names:
             names[fname] = _unit_from_name(fname)
     return names
 
 
 def _unit_from_name(name: str) -> str:
     for suffix, unit in (("_deg_per_kN", "deg/kN"), ("_Nm_per_deg", "N m/deg"), ("_deg", "deg"),
-                         ("_mm", "mm"), ("_N_per_mm", "N/mm")):
+                         ("_mm", "mm"), ("_N_per_mm", "N/mm"), ("_MPa", "MPa"), ("_kg", "kg"),
+                         ("_m", "m")):
         if name.endswith(suffix):
             return unit
     return "?"

@@ -37,6 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
+from twistbeam.suspension.stress import StressLoadCases, stress_responses
 from twistbeam.suspension.template import SuspensionTemplate
 
 
@@ -46,7 +47,9 @@ class KCSettings(BaseModel):
     design position to the first grid point; lateral_steps: load steps of the lateral test;
     metric: which kinematic metric feeds the Responses' bump/rebound fields;
     beam_share: also compute the beam's share of roll stiffness (one more solve);
-    free_twist_factor: twist-spring scale for 'nearly free' twist."""
+    free_twist_factor: twist-spring scale for 'nearly free' twist;
+    strength: the strength load cases for the beam stress (`twistbeam.suspension.stress`;
+    evaluated when the beam has a stress model), None: no stress responses."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -60,6 +63,7 @@ class KCSettings(BaseModel):
     metric: Literal["integral", "end"] = "integral"
     beam_share: bool = False
     free_twist_factor: float = Field(1e-3, gt=0, lt=1)
+    strength: StressLoadCases | None = Field(default_factory=StressLoadCases)
 
     @model_validator(mode="after")
     def _grid(self) -> KCSettings:
@@ -307,6 +311,19 @@ class Responses(BaseModel):
     lateral_opposite_camber_deg_per_kN: float
     roll_stiffness_beam_share_Nm_per_deg: float | None = None
     beam_mass_kg: float
+    # beam stress in the strength load cases (twistbeam.suspension.stress); None when the
+    # beam has no stress model or KCSettings.strength is None
+    stress_roll_peak_MPa: float | None = None
+    stress_roll_amplitude_MPa: float | None = None
+    stress_roll_peak_y_m: float | None = None
+    stress_lateral_peak_MPa: float | None = None
+    stress_lateral_amplitude_MPa: float | None = None
+    stress_lateral_peak_y_m: float | None = None
+    stress_cornering_peak_MPa: float | None = None
+    stress_cornering_amplitude_MPa: float | None = None
+    stress_cornering_peak_y_m: float | None = None
+    stress_peak_MPa: float | None = None
+    stress_amplitude_MPa: float | None = None
 
 
 def responses_from(beam: LumpedBeam, stroke: StrokeResult, lateral: LateralResult,
@@ -361,7 +378,10 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
     stroke = opposite_stroke(model, settings)
     lateral = lateral_force(model, settings)
     free = roll_stiffness_free_twist(model, settings) if settings.beam_share else None
-    return responses_from(beam, stroke, lateral, settings, free)
+    out = responses_from(beam, stroke, lateral, settings, free)
+    if settings.strength is not None and beam.stress is not None:
+        out = out.model_copy(update=stress_responses(model, settings.strength))
+    return out
 
 
 def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
