@@ -52,3 +52,16 @@ def standin_responses(beam: LumpedBeam) -> dict[str, float]:
 
 def standin_responses_factory():
     return standin_responses
+
+
+def standin_stress_responses(beam: LumpedBeam) -> dict[str, float]:
+    """The stand-in responses plus a smooth monotone stand-in beam stress [MPa] (lower for a
+    stiffer twist spring relative to its bending stiffness); plumbing only, not physics."""
+    out = standin_responses(beam)
+    kt = beam.hinges[0].twist.initial_stiffness
+    out["stress_peak_MPa"] = 150.0 + 4.0e7 / beam.hinges[0].kz + 0.05 * kt
+    return out
+
+
+def standin_stress_responses_factory():
+    return standin_stress_responses

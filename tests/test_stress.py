@@ -237,3 +237,91 @@ def test_kc_stress_responses_grow_with_roll(beam6):
     lat = case_stress(m, StressLoadCases(), "lateral")
     corner = case_stress(m, StressLoadCases(), "cornering")
     assert lat.peak > 0 and corner.peak > 0
+
+
+# -- constraints in case files and NSGA-II ---------------------------------------------------------
+def _case(constraints, **kw):
+    from twistbeam.optimise.cases import parse_case
+
+    return parse_case({"name": "strength", "responses": [{"name": "bump_toe_deg",
+                                                           "target": "baseline"},
+                                                          {"name": "roll_stiffness_Nm_per_deg",
+                                                           "target": "baseline"}],
+                       "constraints": constraints, **kw})
+
+
+@pytest.mark.parametrize("bad, words", [
+    ({"response": "stress_max", "upper": 1.0}, ["constraints.0.response", "stress_max", "rule"]),
+    ({"response": "stress_peak_MPa"}, ["constraints.0", "no bound", "rule"]),
+    ({"response": "stress_peak_MPa", "lower": 300.0, "upper": 200.0},
+     ["lower = 300", "upper = 200", "rule 'lower < upper'"]),
+    ({"response": "stress_peak_MPa", "upper": "basline"}, ["constraints.0.upper", "basline"]),
+    ({"response": "stress_peak_MPa", "upper": 1.0, "limit": 2}, ["constraints.0.limit"]),
+    ({"response": "stress_peak_MPa", "upper": "baseline", "baseline_factor": -1},
+     ["constraints.0.baseline_factor", "-1"]),
+])
+def test_bad_constraints_are_refused_naming_field_value_rule(bad, words):
+    from twistbeam.optimise.cases import CaseError
+
+    with pytest.raises(CaseError) as e:
+        _case([bad])
+    for w in words:
+        assert w in str(e.value)
+
+
+def test_constraints_resolve_and_measure_margins():
+    c = _case([{"response": "stress_peak_MPa", "upper": "baseline", "baseline_factor": 1.1},
+               {"response": "bump_toe_deg", "lower": -0.2, "upper": 0.0}])
+    base = {"bump_toe_deg": -0.1, "roll_stiffness_Nm_per_deg": 400.0, "stress_peak_MPa": 200.0}
+    r = c.resolve(base)
+    assert r.constraints[0].upper == pytest.approx(220.0)
+    assert r.constraints[0].source == ["baseline"]
+    assert r.margins({**base, "stress_peak_MPa": 230.0}) == pytest.approx([-10.0, 0.1])
+    g = r.constraint_g({**base, "stress_peak_MPa": 230.0, "bump_toe_deg": 0.05})
+    assert g[0] == pytest.approx(10.0 / 220.0) and g[1] > 0
+    # a 'baseline' bound on a response the models do not compute is refused before the run
+    from twistbeam.optimise.cases import CaseError
+
+    with pytest.raises(CaseError, match="stress_peak_MPa.*baseline"):
+        c.resolve({"bump_toe_deg": -0.1, "roll_stiffness_Nm_per_deg": 400.0})
+
+
+SMALL_GA = dict(pop_size=12, n_gen=6, seed=3, processes=1)
+
+
+def test_nsga2_constraint_is_met_by_the_picks():
+    from optimise_standins import closed_form_beam_factory, standin_stress_responses_factory
+
+    from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+
+    case = _case([{"response": "stress_peak_MPa", "upper": "baseline"}])
+    res = run_optimisation(case, closed_form_beam_factory, standin_stress_responses_factory,
+                           OptimiseSettings(**SMALL_GA), progress=False, ranges=False)
+    limit = res.baseline.responses["stress_peak_MPa"]
+    assert res.case.constraints[0].upper == pytest.approx(limit)
+    for i in res.front:
+        e = res.population[i]
+        assert e.satisfied and e.responses["stress_peak_MPa"] <= limit
+        assert e.margins[0] == pytest.approx(limit - e.responses["stress_peak_MPa"])
+    # unconstrained, the lightest design is more stressed than the baseline: the constraint
+    # changed the answer (otherwise this test would not test anything)
+    free = run_optimisation(_case([]), closed_form_beam_factory,
+                            standin_stress_responses_factory, OptimiseSettings(**SMALL_GA),
+                            progress=False, ranges=False)
+    assert free.pick("A").responses["stress_peak_MPa"] > limit
+    assert res.pick("A").f1 > free.pick("A").f1
+
+
+def test_infeasible_only_case_names_the_violated_constraint():
+    from optimise_standins import closed_form_beam_factory, standin_stress_responses_factory
+
+    from twistbeam.design import DesignError
+    from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+
+    case = _case([{"response": "stress_peak_MPa", "upper": 1.0}])
+    with pytest.raises(DesignError) as e:
+        run_optimisation(case, closed_form_beam_factory, standin_stress_responses_factory,
+                         OptimiseSettings(**SMALL_GA), progress=False, ranges=False)
+    msg = str(e.value)
+    assert "no design satisfies" in msg and "stress_peak_MPa <= 1 MPa" in msg
+    assert "closest: stress_peak_MPa" in msg

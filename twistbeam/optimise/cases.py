@@ -32,6 +32,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from twistbeam.errors import InputError
+from twistbeam.optimise.constraints import Constraint, ResolvedConstraint
 from twistbeam.suspension.kc import KCSettings, Responses
 
 # The response names of the K&C stage (`twistbeam.suspension.kc.Responses`) the shipped cases
@@ -149,6 +150,9 @@ class CaseStudy(BaseModel):
     kc: KCSettings = Field(default_factory=KCSettings, description="K&C settings for this "
                            "case (twistbeam.suspension.kc.KCSettings, SI), e.g. "
                            "{metric = 'end'} for the values at +-40 mm")
+    constraints: list[Constraint] = Field(
+        default_factory=list, description="bounds on responses, NSGA-II constraints "
+        "(twistbeam.optimise.constraints)")
 
     @property
     def kc_overrides(self) -> dict[str, object]:
@@ -174,7 +178,8 @@ class CaseStudy(BaseModel):
 
     @property
     def needs_baseline(self) -> bool:
-        return any(t.target == "baseline" for t in self.responses)
+        return (any(t.target == "baseline" for t in self.responses)
+                or any(c.needs_baseline for c in self.constraints))
 
     def resolve(self, baseline_responses: Mapping[str, float] | None = None) -> ResolvedCase:
         """Numeric targets and weights; 'baseline' targets need the baseline's responses."""
@@ -191,11 +196,15 @@ class CaseStudy(BaseModel):
             targets.append(target)
             weights.append(float(w))
         units = known_responses()
+        try:
+            cons = [c.resolve(baseline_responses, units[c.response]) for c in self.constraints]
+        except ValueError as e:
+            raise CaseError(str(e)) from None
         return ResolvedCase(name=self.name, description=self.description,
                             names=self.response_names, targets=targets, weights=weights,
                             units=[units[n] for n in self.response_names],
                             target_source=["baseline" if t.target == "baseline" else "file"
-                                           for t in self.responses])
+                                           for t in self.responses], constraints=cons)
 
 
 class ResolvedCase(BaseModel):
@@ -210,6 +219,21 @@ class ResolvedCase(BaseModel):
     weights: list[float]
     units: list[str]
     target_source: list[Literal["file", "baseline"]]
+    constraints: list[ResolvedConstraint] = Field(default_factory=list)
+
+    def constraint_g(self, responses: Mapping[str, float]) -> list[float]:
+        """Relative violation per constraint (<= 0 satisfied; pymoo's G)."""
+        try:
+            return [c.g(responses) for c in self.constraints]
+        except KeyError as e:
+            raise CaseError(str(e.args[0])) from None
+
+    def margins(self, responses: Mapping[str, float]) -> list[float]:
+        """Margin per constraint in the response's unit (>= 0 satisfied)."""
+        try:
+            return [c.margin(responses) for c in self.constraints]
+        except KeyError as e:
+            raise CaseError(str(e.args[0])) from None
 
     def terms(self, responses: Mapping[str, float]) -> list[float]:
         """w_i |r_i - target_i| per response [-]."""

@@ -71,6 +71,15 @@ class Evaluation:
     terms: list[float]
     feasible: bool
     error: str | None = None
+    # the case's constraints (twistbeam.optimise.constraints): relative violation g (<= 0
+    # satisfied) and margin in the response's unit (>= 0 satisfied), per constraint
+    constraint_g: list[float] = field(default_factory=list)
+    margins: list[float] = field(default_factory=list)
+
+    @property
+    def satisfied(self) -> bool:
+        """A valid evaluation that satisfies every constraint of the case."""
+        return self.feasible and all(g <= 0.0 for g in self.constraint_g)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -293,22 +302,27 @@ def score(raw: RawEvaluation, case: ResolvedCase, space: DesignSpace = DESIGN_SP
         dmm = dict(zip(("L_upper", "L_lower", "T", "R"), (x / MM).tolist(), strict=True))
     if not raw.ok:
         return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, PENALTY, PENALTY,
-                          [], False, raw.error)
+                          [], False, raw.error, [1.0] * len(case.constraints),
+                          [math.nan] * len(case.constraints))
     terms = case.terms(raw.responses)
     return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, raw.mass_kg, float(sum(terms)),
-                      terms, True, None)
+                      terms, True, None, case.constraint_g(raw.responses),
+                      case.margins(raw.responses))
 
 
 class TwistBeamProblem(Problem):
     """pymoo problem over the population at once (the pool maps over it).
 
-    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]), one inequality
-    constraint g = 0 for a valid evaluation, 1 for an infeasible or failed one.
+    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]); inequality
+    constraints (pymoo's G, <= 0 satisfied): g = 0 for a valid evaluation, 1 for an infeasible
+    or failed one, then one per case constraint (its relative violation,
+    `twistbeam.optimise.constraints`).
     """
 
     def __init__(self, case: ResolvedCase, pool: EvaluationPool,
                  space: DesignSpace = DESIGN_SPACE) -> None:
-        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
+        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1 + len(case.constraints), xl=-1.0,
+                         xu=1.0)
         self.case = case
         self.pool = pool
         self.space = space
@@ -318,4 +332,4 @@ class TwistBeamProblem(Problem):
         evs = [score(r, self.case, self.space) for r in self.pool.map(X)]
         self.n_failed += sum(not e.feasible for e in evs)
         out["F"] = np.array([[e.f1, e.f2] for e in evs])
-        out["G"] = np.array([[0.0 if e.feasible else 1.0] for e in evs])
+        out["G"] = np.array([[0.0 if e.feasible else 1.0, *e.constraint_g] for e in evs])

@@ -80,6 +80,9 @@ def pick_table(res: OptimisationResult) -> list[dict]:
             **{f"{n}_norm": u for n, u in zip(VARIABLES, e.u, strict=True)},
             **{f"{n}_mm": e.design_mm[n] for n in VARIABLES},
             "responses": dict(e.responses), "terms": list(e.terms),
+            "constraint_margins": {con.label: m for con, m
+                                   in zip(res.case.constraints, e.margins, strict=True)},
+            "satisfies_constraints": e.satisfied,
         })
     return rows
 
@@ -192,6 +195,15 @@ def markdown_report(res: OptimisationResult, curves_ok: bool,
     for n, t in zip(c.names, c.targets, strict=True):
         vals = " | ".join(_fmt(res.pick(k).responses[n]) for k in LABELS)
         lines.append(f"| {n} | {_fmt(t)} | {_fmt(res.baseline.responses[n])} | {vals} |")
+    if c.constraints:
+        lines += ["", "Constraints (NSGA-II constraints, not penalties; margin = distance to the "
+                  "bound in the response's unit, >= 0 satisfied):", "",
+                  "| constraint | source | baseline margin | A | B | C |",
+                  "|---|---|---|---|---|---|"]
+        for i, con in enumerate(c.constraints):
+            vals = " | ".join(_fmt(res.pick(k).margins[i]) for k in LABELS)
+            lines.append(f"| {con.label} | {', '.join(con.source)} | "
+                         f"{_fmt(res.baseline.margins[i])} | {vals} |")
     lines += ["", "| section | baseline | A | B | C |", "|---|---|---|---|---|",
               "| drawing | ![](section_baseline.png) | ![](section_A.png) | ![](section_B.png) "
               "| ![](section_C.png) |", ""]

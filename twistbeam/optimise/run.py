@@ -124,6 +124,27 @@ class _Progress:
             self._progress.stop()
 
 
+def no_feasible_message(case: ResolvedCase, population: list[Evaluation]) -> str:
+    """Why no design of `population` is feasible: failed evaluations, or the constraints
+    that no valid design satisfies (each with its best value and the bound)."""
+    valid = [e for e in population if e.feasible]
+    if not valid:
+        return ("no feasible design in the final population: every evaluation failed; see "
+                "the errors in population.json")
+    parts = []
+    for i, c in enumerate(case.constraints):
+        if all(e.constraint_g[i] > 0 for e in valid):
+            best = max(valid, key=lambda e: e.margins[i])
+            parts.append(f"'{c.label}' (closest: {c.response} = "
+                         f"{best.responses[c.response]:.6g} {c.unit})")
+    if not parts:  # each constraint met somewhere, never all at once
+        parts = [f"'{c.label}'" for c in case.constraints]
+        return (f"no design satisfies all constraints of case '{case.name}' together: "
+                f"{', '.join(parts)} ({len(valid)} valid designs)")
+    return (f"no design satisfies case '{case.name}': constraint {', '.join(parts)} violated "
+            f"by all {len(valid)} valid designs of the final population")
+
+
 def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      responses_factory: ResponsesFactory, settings: OptimiseSettings | None = None,
                      *, beam_model: str = "injected", responses_model: str = "injected",
@@ -163,11 +184,10 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
             sample = [score(r, resolved) for r in raws]
         n_eval, n_cached, tag = pool.n_computed, pool.n_cached, pool.tag
     F = np.array([[e.f1, e.f2] for e in population])
-    feasible = np.array([e.feasible for e in population])
+    feasible = np.array([e.satisfied for e in population])
     front = non_dominated(F, feasible)
     if front.size == 0:
-        raise DesignError("no feasible design in the final population; see the errors in "
-                          "population.json")
+        raise DesignError(no_feasible_message(resolved, population))
     front = front[np.argsort(F[front, 0], kind="stable")]
     return OptimisationResult(
         case=resolved, settings=settings, beam_model=beam_model,

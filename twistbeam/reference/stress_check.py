@@ -1,0 +1,114 @@
+"""Validation of the lumped model's beam stress against the full nonlinear FE of the suspension.
+
+For a design and each strength load case (`twistbeam.suspension.stress.StressLoadCases`):
+- full FE (`twistbeam.reference.fullfe.FullSuspensionFE`, shell beam): the wheel-centre strokes
+  as prescribed vertical displacements, the lateral forces at the contact patches, ramped
+  together in `steps` load steps from the design position; then the shells' surface von Mises
+  stress (`twistbeam.fe.stress`), its peak over the shells at least the lumped model's
+  `end_distance` from the tied beam ends (the same region the lumped model reports), and where;
+- lumped: the design's LumpedBeam (with its stress model) in the Exudyn suspension model,
+  `twistbeam.suspension.stress.case_stress` (the '+' load).
+`python -m twistbeam.reference.stress_check --design 85,85,5.5,20 -o results/stress-check`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam.design import Design
+from twistbeam.fe.stress import section_forces, von_mises, surface_stress
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.mesh import MeshSettings
+from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
+from twistbeam.suspension.model import SIDES
+from twistbeam.suspension.stress import CASE_NAMES, StressLoadCases
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+
+
+def full_fe_case_peak(design: Design, loads: tuple[float, float, float, float],
+                      end_distance: float, *, template: SuspensionTemplate | None = None,
+                      mesh: MeshSettings | None = None, steps: int = 4) -> dict:
+    """Peak surface von Mises stress [MPa] of the full-suspension FE under (left stroke,
+    right stroke [m], left F_y, right F_y [N]), over the shells >= end_distance [m] from the
+    beam ends; with its y [m] (beam frame), surface and the peak over all shells."""
+    import openseespy.opensees as ops
+
+    fe = FullSuspensionFE(design, template, FullFESettings(mesh=mesh or MeshSettings()))
+    fe.build()
+    sl, sr, fl, fr = loads
+    ops.timeSeries("Linear", 1)
+    ops.pattern("Plain", 1, 1)
+    for name, s, f in zip(SIDES, (sl, sr), (fl, fr), strict=True):
+        ops.sp(fe.nodes[name]["wheel_centre"], 3, float(s))
+        ops.load(fe.nodes[name]["contact"], 0.0, float(f), 0.0, 0.0, 0.0, 0.0)
+    fe._analysis()
+    for k in range(steps):
+        fe._advance(1.0 / steps, "stress load case", k / steps)
+    shell = fe.shell
+    forces = section_forces(shell.n_shells)
+    vm = von_mises(surface_stress(forces, design.T))          # (E, 3 surfaces)
+    centres = shell.mesh.nodes[shell.mesh.quads].mean(axis=1)
+    half = shell.mesh.length / 2
+    inside = np.abs(centres[:, 1]) <= half - end_distance + 1e-9
+    e_all = int(np.argmax(vm.max(axis=1)))
+    cand = np.flatnonzero(inside)
+    e = int(cand[np.argmax(vm[cand].max(axis=1))])
+    srf = int(np.argmax(vm[e]))
+    return {"peak_MPa": float(vm[e, srf]) * 1e-6, "y_m": float(centres[e, 1]),
+            "point_m": centres[e].tolist(), "surface": ("top", "mid", "bottom")[srf],
+            "peak_all_MPa": float(vm[e_all].max()) * 1e-6, "y_all_m": float(centres[e_all, 1])}
+
+
+def compare(design: Design, beam: LumpedBeam, cases: StressLoadCases | None = None, *,
+            template: SuspensionTemplate | None = None, mesh: MeshSettings | None = None
+            ) -> list[dict]:
+    """Per load case: lumped vs full-FE peak stress and location ('+' load)."""
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.stress import case_stress
+
+    if beam.stress is None:
+        raise ValueError("beam.stress is None: rule 'a LumpedBeam identified with stresses'")
+    cases = cases or StressLoadCases()
+    template = template or baseline_template()
+    model = SuspensionModel(template, beam)
+    rows = []
+    for name in CASE_NAMES:
+        t0 = time.perf_counter()
+        cs = case_stress(model, cases, name)
+        lump = cs.states[0]
+        ref = full_fe_case_peak(design, cases.loads(name), beam.stress.end_distance,
+                                template=template, mesh=mesh, steps=cases.ramp_steps)
+        rows.append({"case": name, "lumped_MPa": lump.peak * 1e-6, "lumped_y_m": lump.point[1],
+                     "lumped_surface": lump.surface, "full_fe_MPa": ref["peak_MPa"],
+                     "full_fe_y_m": ref["y_m"], "full_fe_surface": ref["surface"],
+                     "full_fe_all_MPa": ref["peak_all_MPa"], "full_fe_all_y_m": ref["y_all_m"],
+                     "difference": lump.peak * 1e-6 / ref["peak_MPa"] - 1.0,
+                     "seconds": time.perf_counter() - t0})
+        print(json.dumps(rows[-1]), flush=True)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--design", default="85,85,5.5,20", help="L_upper,L_lower,T,R [mm]")
+    ap.add_argument("--beam", required=True, help="LumpedBeam JSON (with stress) of the design")
+    ap.add_argument("-o", "--out", default="results/stress-check")
+    a = ap.parse_args()
+    d = Design.from_mm(*(float(v) for v in a.design.split(",")))
+    beam = LumpedBeam.load(a.beam)
+    mesh = MeshSettings(n_links=beam.n)
+    rows = compare(d, beam, mesh=mesh)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    from twistbeam.io import atomic_write_json
+
+    atomic_write_json(out / f"stress-check-{a.design.replace(',', '_')}.json", rows)
+
+
+if __name__ == "__main__":
+    main()
