@@ -47,8 +47,8 @@ def run(repeat: int = 20) -> dict:
     states = []
     for name in CASE_NAMES:
         for sgn in (1.0, -1.0):
-            states.append(_solve_case(model, tuple(sgn * v for v in cases.loads(name)),
-                                      cases.ramp_steps, name))
+            sl, sr, fl, fr = (sgn * v for v in cases.loads(name))
+            states.append(_solve_case(model, (sl, sr, fl, fr), cases.ramp_steps, name))
 
     def stress_only() -> None:
         for i in range(0, 6, 2):
@@ -60,7 +60,7 @@ def run(repeat: int = 20) -> dict:
                     + 3 * d[..., 2] ** 2).max()
 
     ev_best, ev_med = _best(stress_only, repeat)
-    hs_best, hs_med = _best(lambda: hinge_state(model), repeat)
+    hs_best, _ = _best(lambda: hinge_state(model), repeat)
     with_s = kc.KCSettings(stroke_step=0.004)
     without = kc.KCSettings(stroke_step=0.004, strength=None)
     kc.evaluate_responses(beam, settings=with_s)  # warm-up / model build

@@ -243,7 +243,9 @@ def test_evaluate_responses_fields(kc):
     r = kc.evaluate_responses(beam_theory_beam(), settings=kc.KCSettings(beam_share=True))
     d = r.model_dump()
     for k, v in d.items():
-        if k != "metric":
+        if k.startswith("stress_"):  # a beam without a stress model has no stress responses
+            assert v is None, k
+        elif k != "metric":
             assert v is not None and math.isfinite(v), k
     assert r.bump_camber_deg < 0 < r.rebound_camber_deg
     assert r.roll_stiffness_beam_share_Nm_per_deg > 0

@@ -84,7 +84,7 @@ def test_twist_wagner_axial_stress(twist_wagner):
     its largest value."""
     sec = Section(BASE)
     p = sec.properties
-    mesh, c = _centres(twist_wagner)
+    _, c = _centres(twist_wagner)
     k = len(twist_wagner.stations) // 2
     y = twist_wagner.station_y
     ry = twist_wagner.rotation[-1, :, 1]
@@ -282,7 +282,7 @@ def test_constraints_resolve_and_measure_margins():
     # a 'baseline' bound on a response the models do not compute is refused before the run
     from twistbeam.optimise.cases import CaseError
 
-    with pytest.raises(CaseError, match="stress_peak_MPa.*baseline"):
+    with pytest.raises(CaseError, match=r"stress_peak_MPa.*baseline"):
         c.resolve({"bump_toe_deg": -0.1, "roll_stiffness_Nm_per_deg": 400.0})
 
 

@@ -143,9 +143,10 @@ def build_model(mesh: BeamMesh, *, linear: bool, tie_low: bool, tie_high: bool,
         ops.node(i + 1, float(x), float(y), float(z))
     ops.section("ElasticMembranePlateSection", SHELL_SECTION, mat.E, mat.nu, mesh.thickness,
                 mat.rho)
-    extra = [] if linear else ["-corotational"]
+    extra: list[str | float] = [] if linear else ["-corotational"]
     # local axis 1 along the beam (y): the recorded section forces are then N11 = axial,
     # N22 = around the section (twistbeam.fe.stress); the response is frame-invariant
+    # (checked: the same element with and without -local gives the same forces, permuted)
     extra += ["-local", 0.0, 1.0, 0.0]
     for e, q in enumerate(mesh.quads):
         ops.element("ASDShellQ4", e + 1, *(int(n) + 1 for n in q), SHELL_SECTION, *extra)

@@ -66,6 +66,7 @@ def run_study(design: Design, meshes=STUDY_MESHES, tests=("twist", "bend_fz", "b
             t0 = time.perf_counter()
             r = run_test(design, t, settings)
             y, peak = row_peaks(r)
+            assert r.shell_forces is not None  # recorded by every run_test
             data[label][t] = {"y": y.tolist(), "peak_MPa": (peak * 1e-6).tolist(),
                               "load": float(r.load[-1]), "n_shells": int(r.shell_forces.shape[1]),
                               "seconds": time.perf_counter() - t0}

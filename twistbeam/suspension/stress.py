@@ -120,7 +120,8 @@ def case_stress(model: SuspensionModel, cases: StressLoadCases, case: str) -> Ca
                          "(twistbeam identify from FE results with shell stresses)'")
     loads = cases.loads(case)
     plus = _solve_case(model, loads, cases.ramp_steps, case)
-    minus = _solve_case(model, tuple(-v for v in loads), cases.ramp_steps, case + " reversed")
+    sl, sr, fl, fr = loads
+    minus = _solve_case(model, (-sl, -sr, -fl, -fr), cases.ramp_steps, case + " reversed")
     sp, sm = evaluate(beam.stress, plus), evaluate(beam.stress, minus)
     half_diff = 0.5 * (point_stress(beam.stress, plus) - point_stress(beam.stress, minus))
     a, b, c = half_diff[..., 0], half_diff[..., 1], half_diff[..., 2]
