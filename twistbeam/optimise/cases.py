@@ -55,7 +55,7 @@ DEFAULT_FLOORS: dict[str, float] = {
     "compliance": 0.02,  # deg/kN
 }
 
-SHIPPED_CASES = ("lightweight", "paper", "paper-end")
+SHIPPED_CASES = ("lightweight", "paper", "paper-end", "lightweight-strength")
 
 
 class CaseError(InputError):
