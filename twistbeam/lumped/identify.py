@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 import twistbeam
-from twistbeam.design import Design
+from twistbeam.design import Design, Template
 from twistbeam.fe.results import VirtualTestResult
 from twistbeam.fe.settings import FESettings, MeshSpec
 from twistbeam.lumped.beam import Hinge, LumpedBeam
@@ -57,6 +57,16 @@ def _check_results(results: dict[str, VirtualTestResult], n: int) -> None:
         if r.linear:
             raise ValueError(f"results[{name!r}] is a linear run: rule 'identify from the "
                              "nonlinear virtual tests'")
+
+
+def _check_length(results: dict[str, VirtualTestResult], template: Template) -> None:
+    """The virtual tests' stations must end at y = L/2 of the template's beam."""
+    for name, r in results.items():
+        y_end = float(np.max(r.station_y))
+        if abs(y_end - 0.5 * template.length) > 1e-9:
+            raise ValueError(f"results[{name!r}]: computed on a beam of length "
+                             f"{2 * y_end:.6g} m: rule 'equal to the template length "
+                             f"{template.length:.6g} m'")
 
 
 def twist_points(results: dict[str, VirtualTestResult], n: int, ref_xz: tuple[float, float],
@@ -99,12 +109,18 @@ def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
 
 
 def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
-                      settings: IdentifySettings | None = None) -> LumpedBeam:
-    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run)."""
+                      settings: IdentifySettings | None = None,
+                      template: Template | None = None) -> LumpedBeam:
+    """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run).
+
+    template: the beam geometry the results were computed on (default `Template()`); the
+    results' station positions must span its length."""
     s = settings or IdentifySettings()
+    template = template or Template()
     _check_results(results, s.n)
+    _check_length(results, template)
     n = s.n
-    section = Section(design)
+    section = Section(design, template)
     props = section.properties
     ref_xz = props.shear_centre   # the FE station reference axis (contract)
     hinge_xz = props.shear_centre if s.hinge_placement == "shear_centre" else props.centroid
@@ -173,7 +189,7 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
     beam.provenance = Provenance(
         design_mm=design.as_mm(), identify_settings=s, fe_settings=rt.settings,
         fe_code_version=rt.code_version, code_version=twistbeam.__version__,
-        identification=Identification.model_validate(diag))
+        identification=Identification.model_validate(diag), beam=template.key())
     return beam
 
 
@@ -216,14 +232,19 @@ def chain_bending_errors(beam: LumpedBeam, results: dict[str, VirtualTestResult]
 
 
 def identify(design: Design, settings: IdentifySettings | None = None, *,
-             cache_dir=None, processes: int = 1) -> LumpedBeam:
-    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam."""
+             cache_dir=None, processes: int = 1, template: Template | None = None) -> LumpedBeam:
+    """Run (or take from the cache) the five nonlinear virtual tests and identify the beam.
+
+    template: the beam geometry (length from the vehicle, included angle); default
+    `Template()`, the baseline car's 1.2 m beam."""
     from twistbeam.fe.runner import run_virtual_tests  # lazy: loads OpenSeesPy
 
     s = settings or IdentifySettings()
+    template = template or Template()
     fe_settings = fe_settings_for(s)
-    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes)
-    return build_lumped_beam(design, results, s)
+    results = run_virtual_tests(design, fe_settings, cache_dir=cache_dir, processes=processes,
+                                template=template)
+    return build_lumped_beam(design, results, s, template)
 
 
 def fe_settings_for(s: IdentifySettings) -> FESettings:

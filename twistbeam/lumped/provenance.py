@@ -115,6 +115,9 @@ class Provenance(_Record):
     fe_code_version: str | None = None
     identification: Identification | None = None
     surrogate: SurrogatePrediction | None = None
+    beam: dict[str, float] | None = Field(
+        None, description="beam geometry the beam was built for (`twistbeam.design.Template."
+        "key()`: length_mm, included_angle_deg, min_straight_mm)")
 
     def diagnostics(self) -> Identification:
         """The identification diagnostics; a clear error for beams that were not identified
