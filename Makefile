@@ -8,7 +8,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 SYSLIBS := libblas3 liblapack3
 
-.PHONY: run test bench lint sysdeps clean-cache
+.PHONY: run test bench lint sysdeps chromium clean-cache
 
 # OpenSeesPy's Linux binary links against the system BLAS/LAPACK; without them
 # `import openseespy` fails with an unhelpful message, so check first.
@@ -23,6 +23,17 @@ sysdeps:
 	  { echo "twistbeam: apt-get failed. Run: apt-get install -y$$missing"; exit 1; }; \
 	fi
 
+# The web app's browser tests and latency benchmark drive the system Chromium (Playwright
+# cannot download a browser here): Debian package `chromium`, /usr/bin/chromium.
+chromium:
+	@[ -x /usr/bin/chromium ] || { \
+	  echo "twistbeam: the web app's browser tests need the Debian package chromium - installing it"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; elif command -v sudo >/dev/null; then SUDO="sudo"; else \
+	    echo "twistbeam: cannot install chromium (not root, no sudo). Run: apt-get install -y chromium"; exit 1; fi; \
+	  $$SUDO apt-get install -y chromium >/dev/null 2>&1 || \
+	  { $$SUDO apt-get update >/dev/null 2>&1 && $$SUDO apt-get install -y chromium >/dev/null; } || \
+	  { echo "twistbeam: apt-get failed. Run: apt-get install -y chromium"; exit 1; }; }
+
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 
@@ -34,13 +45,13 @@ $(STAMP): pyproject.toml constraints.txt | $(BIN)/python
 run: sysdeps $(STAMP)
 	$(BIN)/twistbeam run
 
-test: sysdeps $(STAMP)
+test: sysdeps chromium $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
-bench: sysdeps $(STAMP)
+bench: sysdeps chromium $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
 lint: $(STAMP)

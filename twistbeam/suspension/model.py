@@ -10,8 +10,10 @@ are welded to the arms (ObjectJointGeneric, all six axes). Elements:
 - wheel-centre drivers: a coordinate constraint on each arm node's z coordinate (the wheel
   centre), offset by a symbolic user function of the load parameter t; the wheel centre stays
   free in x, y and all rotations (frictionless pads);
-- lateral loads: a fixed-direction force at the contact patch (a point fixed to the wheel,
-  `contact_drop` below the wheel centre at design position).
+- rig loads (`WheelLoads`): fixed-direction forces at the contact patch (a point fixed to the
+  wheel, `contact_drop` below the wheel centre at design position) and at the wheel centre,
+  and a torque on the wheel, all in global axes (the lateral, braking, traction and
+  aligning-torque tests of `twistbeam.suspension.kc` and `twistbeam.suspension.rig`).
 No gravity. One SolveStatic per test: every grid point is a load step (optionally with
 substeps), recorded by sensors. Fast settings (docs/conventions.md §7): Rxyz nodes, EigenSparse,
 modified Newton.
@@ -24,6 +26,7 @@ not updated (they do not enter a static test without gravity).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -46,6 +49,34 @@ class RawSweep:
     position: dict[str, np.ndarray]
     rotation: dict[str, np.ndarray]
     force: dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class WheelLoads:
+    """The rig's loads on one wheel, global (ISO 8855) axes: `contact` force at the contact
+    patch (the point `contact_drop` below the wheel centre, fixed to the wheel) [N], `centre`
+    force at the wheel centre [N], `torque` on the wheel [N m]."""
+
+    contact: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    centre: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point: np.ndarray,
+                      body_origin: np.ndarray, stiffness: np.ndarray) -> None:
+    """A 6x6 spring between ground and a body, both markers at `point` [m] with the axes
+    `frame` (columns = local axes in vehicle coordinates); `body_origin` is the body's
+    reference point [m]. Non-intrinsic (ADAMS-like bushing), stiffness in the local frame."""
+    import exudyn as exu
+    from exudyn.itemInterface import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper
+
+    mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localHT=exu.HT(
+        rotation=frame.tolist(), translation=point.tolist())))
+    ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localHT=exu.HT(
+        rotation=frame.tolist(), translation=(point - body_origin).tolist())))
+    mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+        markerNumbers=[mg, ma], stiffness=np.asarray(stiffness).tolist(),
+        useIntrinsicFormulation=False))
 
 
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
@@ -89,11 +120,11 @@ class SuspensionModel:
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
         from exudyn.itemInterface import (
             LoadForceVector,
+            LoadTorqueVector,
             MarkerBodyRigid,
             MarkerNodeCoordinate,
             NodePointGround,
             ObjectConnectorCoordinate,
-            ObjectConnectorRigidBodySpringDamper,
             ObjectGround,
             SensorNode,
             SensorObject,
@@ -111,6 +142,8 @@ class SuspensionModel:
         # named symbolic variables of the stroke path (changed per test, no re-recording)
         self._path = {"scale": esym.Real("path_scale", 1.0), "ramp": esym.Real("path_ramp", 1.0)}
         self.arm_nodes, self.arm_bodies, self.drivers, self.loads = {}, {}, {}, {}
+        self.centre_loads: dict[str, int] = {}
+        self.torque_loads: dict[str, int] = {}
         self.sensors: dict[str, dict[str, int]] = {}
         self._keep: list = []
         for name in SIDES:
@@ -126,29 +159,13 @@ class SuspensionModel:
             # pivot bushing: both markers in the bushing frame
             bush = side.pivot
             A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
-            c = np.asarray(bush.centre)
-            mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground,
-                                               localHT=exu.HT(rotation=A.tolist(),
-                                                              translation=c.tolist())))
-            ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
-                                               localHT=exu.HT(rotation=A.tolist(),
-                                                              translation=(c - wc).tolist())))
-            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-                markerNumbers=[mg, ma], stiffness=bush.stiffness_matrix().tolist(),
-                useIntrinsicFormulation=False))
+            _ground_connector(mbs, ground, body, A, np.asarray(bush.centre), wc,
+                              bush.stiffness_matrix())
             # coil spring along its fixed direction
             spr = side.spring
             B = _frame_from_direction(np.asarray(spr.direction))
-            seat = np.asarray(spr.seat)
-            mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground,
-                                               localHT=exu.HT(rotation=B.tolist(),
-                                                              translation=seat.tolist())))
-            ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
-                                               localHT=exu.HT(rotation=B.tolist(),
-                                                              translation=(seat - wc).tolist())))
-            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-                markerNumbers=[mg, ma], stiffness=np.diag([0, 0, spr.rate, 0, 0, 0]).tolist(),
-                useIntrinsicFormulation=False))
+            _ground_connector(mbs, ground, body, B, np.asarray(spr.seat), wc,
+                              np.diag([0, 0, spr.rate, 0, 0, 0]))
             self._weld_beam(mbs, name, body, wc)
             # wheel-centre stroke driver on the node's z coordinate
             v0 = esym.Real(f"v0_{name}", 0.0)
@@ -167,6 +184,12 @@ class SuspensionModel:
                                                localPosition=[0.0, 0.0, -self.contact_drop]))
             self.loads[name] = int(mbs.AddLoad(LoadForceVector(markerNumber=mc,
                                                                loadVector=[0.0, 0.0, 0.0])))
+            # rig loads: a force at the wheel centre and a torque on the wheel (global axes)
+            mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+            self.centre_loads[name] = int(mbs.AddLoad(LoadForceVector(
+                markerNumber=mw, loadVector=[0.0, 0.0, 0.0])))
+            self.torque_loads[name] = int(mbs.AddLoad(LoadTorqueVector(
+                markerNumber=mw, loadVector=[0.0, 0.0, 0.0])))
             ovt = exu.OutputVariableType
             self.sensors[name] = {
                 "position": int(mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
@@ -255,13 +278,15 @@ class SuspensionModel:
 
     def solve(self, left: tuple[float, float, int], right: tuple[float, float, int], *,
               lateral: tuple[float, float] = (0.0, 0.0), ramp: int = 1, substeps: int = 1,
-              test: str = "test") -> RawSweep:
+              test: str = "test", loads: dict[str, WheelLoads] | None = None) -> RawSweep:
         """One static solve along a stroke path and record every grid point.
 
         left, right: (v0, dv, P): wheel-centre z offsets v0 + k dv [m], k = 0 .. P-1 (same P).
         The path reaches v0 in `ramp` steps from the design position, then walks the grid;
         each interval has `substeps` load steps. lateral: (F_left, F_right) [N] along y at
-        the contact patches, ramped with the load factor (full at the end).
+        the contact patches, ramped with the load factor (full at the end). loads: per side
+        the rig's general wheel loads (`WheelLoads`, global axes), ramped alike; when given,
+        they replace `lateral`.
         """
 
         P = left[2]
@@ -270,8 +295,16 @@ class SuspensionModel:
         for name, (v0, dv, _) in zip(SIDES, (left, right), strict=True):
             self._path[f"v0_{name}"].SetValue(float(v0))
             self._path[f"dv_{name}"].SetValue(float(dv))
-        for name, F in zip(SIDES, lateral, strict=True):
-            self.mbs.SetLoadParameter(self.loads[name], "loadVector", [0.0, float(F), 0.0])
+        if loads is None:
+            loads = {name: WheelLoads(contact=(0.0, float(F), 0.0))
+                     for name, F in zip(SIDES, lateral, strict=True)}
+        for name in SIDES:
+            w = loads.get(name, WheelLoads())
+            self.mbs.SetLoadParameter(self.loads[name], "loadVector", list(map(float, w.contact)))
+            self.mbs.SetLoadParameter(self.centre_loads[name], "loadVector",
+                                      list(map(float, w.centre)))
+            self.mbs.SetLoadParameter(self.torque_loads[name], "loadVector",
+                                      list(map(float, w.torque)))
         try:
             return self._solve_and_record(ramp, P, substeps, full_newton=False, test=test)
         except KCSolveError:
@@ -312,6 +345,7 @@ class SuspensionModel:
                     # centre, + up (checked: bump compresses the coil, F > 0)
                     vals = vals[:, 0]
                 store[name] = vals
+        self.last_rotation = out.rotation  # the rig metrics need the full rotations
         return out
 
 

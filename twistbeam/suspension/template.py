@@ -35,6 +35,13 @@ ROT_K = {"N m/deg": 180.0 / math.pi, "N m/rad": 1.0}
 MIRROR_TOL = 1e-6  # [m] and [-] (unit vectors)
 
 
+
+def _unit_vector(name: str, v: list[float]) -> list[float]:
+    """`v` if it is a unit vector (to 1e-6), else the field's error."""
+    if abs(np.linalg.norm(v) - 1.0) > 1e-6:
+        raise ValueError(f"{name} {v}: rule 'unit vector'")
+    return v
+
 class TemplateError(InputError):
     """A suspension file or template that breaks a rule (message names field, value, rule)."""
 
@@ -102,9 +109,7 @@ class CoilSpring(BaseModel):
     @field_validator("direction")
     @classmethod
     def _unit(cls, v: list[float]) -> list[float]:
-        if abs(np.linalg.norm(v) - 1.0) > 1e-6:
-            raise ValueError(f"direction {v}: rule 'unit vector'")
-        return v
+        return _unit_vector("direction", v)
 
 
 class Side(BaseModel):
@@ -124,9 +129,7 @@ class Side(BaseModel):
     @field_validator("spin_axis")
     @classmethod
     def _unit(cls, v: list[float]) -> list[float]:
-        if abs(np.linalg.norm(v) - 1.0) > 1e-6:
-            raise ValueError(f"spin_axis {v}: rule 'unit vector'")
-        return v
+        return _unit_vector("spin_axis", v)
 
 
 def _mirror_side(s: Side) -> Side:
@@ -214,7 +217,10 @@ class SuspensionTemplate(BaseModel):
         beam_origin) are welded to the arms at the spindle mounts.
     cg_height, wheelbase: optional vehicle data [m] (centre-of-mass height above the wheel
         centres' ground plane, wheelbase) for the anti-lift / anti-squat figures of the K&C
-        suite; not used by the static K&C tests.
+        suite; not used by the static K&C tests. When absent the suite uses a compact car's
+        0.55 m and 2.60 m (`twistbeam.suspension.rig`).
+    rear_brake_share: the rear axle's share of the braking force (default 0.30), for the
+        anti-lift figure.
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -226,6 +232,8 @@ class SuspensionTemplate(BaseModel):
     beam_length: float = Field(gt=0, description="[m]")
     cg_height: float | None = Field(None, gt=0, description="centre-of-mass height [m]")
     wheelbase: float | None = Field(None, gt=0, description="wheelbase [m]")
+    rear_brake_share: float = Field(0.30, gt=0, le=1, description="rear axle's share of the "
+                                    "braking force [-] (K&C suite: anti-lift)")
     left: Side
     right: Side | None = None
 
