@@ -88,13 +88,14 @@ def known_responses() -> dict[str, str]:
             names[fname] = _unit_from_name(fname)
     # the rig suite's metrics: opt-in responses (computed only when a case names them)
     for fname, (unit, _test, _doc) in RIG_METRICS.items():
-        names.setdefault(fname, unit)
+        if fname not in CONTRACT_RESPONSES:
+            names[fname] = unit  # their own unit (not guessed from the name)
     return names
 
 
 def _unit_from_name(name: str) -> str:
     for suffix, unit in (("_deg_per_kN", "deg/kN"), ("_Nm_per_deg", "N m/deg"), ("_deg", "deg"),
-                         ("_mm", "mm"), ("_N_per_mm", "N/mm"), ("_MPa", "MPa"), ("_kg", "kg"),
+                         ("_N_per_mm", "N/mm"), ("_mm", "mm"), ("_MPa", "MPa"), ("_kg", "kg"),
                          ("_m", "m")):
         if name.endswith(suffix):
             return unit
