@@ -325,3 +325,53 @@ def test_infeasible_only_case_names_the_violated_constraint():
     msg = str(e.value)
     assert "no design satisfies" in msg and "stress_peak_MPa <= 1 MPa" in msg
     assert "closest: stress_peak_MPa" in msg
+
+
+# -- the surrogate carries the stress model ------------------------------------------------------
+def test_surrogate_interpolates_a_stress_model_and_skips_per_design_points():
+    """Training beams whose stress model (same points in mesh order) depends linearly on the
+    normalised design: the RBF with its degree-1 polynomial reproduces it exactly at a new
+    design; beams whose points are chosen per design are not interpolated (stress None)."""
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.lumped.stress import BeamStress
+    from twistbeam.surrogate import Surrogate, TrainingSample, box_behnken, designs_from_normalised
+    from test_surrogate import fast_beam
+
+    rng = np.random.default_rng(5)
+    H, L, K = 23, 3, 4
+    base = {"twist": rng.normal(size=(H, L, K, 3)) * 1e8, "unit": rng.normal(size=(H, 4, K, 3))
+            * 1e5, "points": rng.normal(size=(H, K, 3)) * 0.05}
+    slope = rng.normal(size=4)
+
+    def stress_of(u: np.ndarray, surfaces) -> BeamStress:
+        f = 1.0 + 0.1 * float(slope @ u)
+        ang = np.tile([-0.02, 0.0, 0.02], (H, 1)) * f
+        return BeamStress(twist_angles=ang.tolist(), twist_stress=(base["twist"] * f).tolist(),
+                          unit_stress=(base["unit"] * f).tolist(),
+                          points=(base["points"] * f).tolist(), surfaces=surfaces,
+                          end_distance=0.1)
+
+    us = box_behnken()
+    designs = designs_from_normalised(us, label="bb")
+    same = [[0, 2, 0, 2]] * H
+    samples = []
+    for i, (u, d) in enumerate(zip(us, designs, strict=True)):
+        b: LumpedBeam = fast_beam(d)
+        b = b.model_copy(update={"stress": stress_of(np.asarray(u, float), same)})
+        samples.append(TrainingSample(f"s{i}", d, b))
+    sur = Surrogate.fit(samples)
+    assert sur.has_stress
+    u_new = np.array([0.3, -0.2, 0.1, 0.4])
+    from twistbeam.design import DESIGN_SPACE
+
+    pred = sur.predict(DESIGN_SPACE.from_normalised(u_new)).stress
+    want = stress_of(u_new, same).arrays()
+    got = pred.arrays()
+    for k in ("angles", "twist", "unit", "points"):
+        assert np.allclose(got[k], want[k], rtol=1e-6, atol=1e-9 * np.abs(want[k]).max()), k
+    # points chosen per design (different surfaces) -> not interpolable -> no stress model
+    mixed = [s if i else TrainingSample(s.name, s.design, s.beam.model_copy(update={
+        "stress": stress_of(np.zeros(4), [[2, 0, 2, 0]] * H)})) for i, s in enumerate(samples)]
+    sur2 = Surrogate.fit(mixed)
+    assert not sur2.has_stress
+    assert sur2.predict(DESIGN_SPACE.from_normalised(u_new)).stress is None

@@ -207,6 +207,9 @@ class LumpedBeam(BaseModel):
         if len(self.hinges) != self.n - 1:
             raise ValueError(f"hinges: {len(self.hinges)} given: rule 'exactly n - 1 = "
                              f"{self.n - 1} hinges'")
+        if self.stress is not None and self.stress.n_hinges != self.n - 1:
+            raise ValueError(f"stress: {self.stress.n_hinges} hinges: rule 'exactly n - 1 = "
+                             f"{self.n - 1} hinges'")
         return self
 
     @property

@@ -161,7 +161,7 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
     if s.stress and all(results[t].shell_forces is not None for t in REQUIRED_TESTS):
         from twistbeam.lumped.stress import identify_stress
 
-        beam_stress = identify_stress(results, n, ref_xz, design.T)
+        beam_stress = identify_stress(results, n, ref_xz, design.T, s.stress_points)
     beam = LumpedBeam(n=n, length=L, hinge_placement=s.hinge_placement, links=links,
                       hinges=hinges, stress=beam_stress)
 

@@ -38,6 +38,8 @@ class IdentifySettings(BaseModel):
         rigid ball joints (the paper's model).
     stress: identify the stress model (`LumpedBeam.stress`, `twistbeam.lumped.stress`) when
         the FE results carry shell stresses.
+    stress_points: surface points kept per hinge (the most stressed); None: every point of
+        the hinge's span in mesh order, the same for every design (for surrogate training).
     fe: the FE settings of the virtual tests (`twistbeam.fe.FESettings`; a dict is validated
         into one), or None for the FE defaults with the mesh aligned to n. Their mesh must
         have n links (checked on construction).
@@ -53,6 +55,7 @@ class IdentifySettings(BaseModel):
     moment_source: MomentSource = "statics"
     shear_springs: bool = True
     stress: bool = True
+    stress_points: int | None = Field(24, ge=1)
     fe: FESettings | None = None
 
     @field_validator("n")

@@ -171,10 +171,13 @@ def _mirror(s: np.ndarray) -> np.ndarray:
 
 
 def identify_stress(results: dict, n: int, ref_xz: tuple[float, float],
-                    thickness: float, n_points: int = N_POINTS) -> BeamStress:
+                    thickness: float, n_points: int | None = N_POINTS) -> BeamStress:
     """`BeamStress` from the nonlinear virtual tests (whole-beam 'twist', half-beam
     'bend_mx', 'bend_mz', 'bend_fx', 'bend_fz', each with `shell_forces`), n links, the FE
-    station reference axis ref_xz (shear centre), wall thickness [m]."""
+    station reference axis ref_xz (shear centre), wall thickness [m]. n_points: points kept
+    per hinge (the most stressed, see the module docstring); None keeps every top and bottom
+    surface point of the span in mesh order (the same points for every design of one mesh:
+    what the surrogate needs to interpolate the stress model)."""
     from twistbeam.fe.output import result_mesh
     from twistbeam.fe.stress import surface_stress
     from twistbeam.lumped.hinge_loads import hinge_curves, tip_load
@@ -259,16 +262,19 @@ def identify_stress(results: dict, n: int, ref_xz: tuple[float, float],
         scores.append([_von_mises(tws[0, q, sface]) for q, sface in cand])
         sc = np.array(scores)                                          # (kinds, C)
         chosen: list[int] = []
-        for row in sc:
+        if n_points is None:
+            chosen = list(range(len(cand)))
+        for row in (sc if n_points is not None else []):
             for c in np.argsort(-row)[:PER_KIND]:
                 if int(c) not in chosen:
                     chosen.append(int(c))
+        keep_n = len(cand) if n_points is None else min(n_points, len(cand))
         for c in np.argsort(-sc.max(axis=0)):
-            if len(chosen) >= min(n_points, len(cand)):
+            if len(chosen) >= keep_n:
                 break
             if int(c) not in chosen:
                 chosen.append(int(c))
-        chosen = chosen[:min(n_points, len(cand))]
+        chosen = chosen[:keep_n]
         qs = np.array([cand[c][0] for c in chosen])
         ss = np.array([cand[c][1] for c in chosen])
         out["angles"].append(ang.tolist())

@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -293,6 +293,69 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
                       hinges=hinges, provenance=provenance)
 
 
+class _StressInterpolant:
+    """The lumped stress model (`LumpedBeam.stress`) interpolated like the other quantities.
+
+    Fitted only when every training beam has a stress model with the same shapes and the same
+    points in mesh order (identified with `IdentifySettings.stress_points = None`: every
+    surface point of each hinge's span, so point k is the same shell and surface in every
+    design); otherwise None (predictions then have `stress = None`). One RBF (the surrogate's
+    kernel and degree) over the flattened twist angles [rad], twist stresses and unit stresses
+    [MPa, MPa/kN(m)] and point positions [m].
+    """
+
+    def __init__(self, rbf: Any, Y: np.ndarray, shapes: dict[str, tuple[int, ...]],
+                 surfaces: list[list[int]], end_distance: float) -> None:
+        self.rbf, self.Y, self.shapes = rbf, Y, shapes
+        self.surfaces, self.end_distance = surfaces, end_distance
+
+    ORDER: tuple[str, ...] = ("angles", "twist", "unit", "points")
+    SCALE: ClassVar[dict[str, float]] = {"angles": 1.0, "twist": 1e-6, "unit": 1e-3,
+                                         "points": 1.0}
+
+    @classmethod
+    def fit(cls, samples: list[TrainingSample], u: np.ndarray,
+            settings: SurrogateSettings) -> _StressInterpolant | None:
+        st = [smp.beam.stress for smp in samples]
+        if any(x is None for x in st):
+            return None
+        a0 = st[0].arrays()  # type: ignore[union-attr]
+        shapes = {k: tuple(a0[k].shape) for k in cls.ORDER}
+        rows = []
+        for x in st:
+            a = x.arrays()  # type: ignore[union-attr]
+            if ({k: tuple(a[k].shape) for k in cls.ORDER} != shapes
+                    or not np.array_equal(a["surfaces"], a0["surfaces"])):
+                return None  # points chosen per design: not interpolable
+            rows.append(np.concatenate([a[k].ravel() * cls.SCALE[k] for k in cls.ORDER]))
+        Y = np.array(rows)
+        from scipy.interpolate import RBFInterpolator
+
+        rbf = RBFInterpolator(u, Y, kernel=settings.kernel, degree=settings.degree,
+                              smoothing=settings.smoothing, epsilon=settings.epsilon)
+        return cls(rbf, Y, shapes, a0["surfaces"].tolist(),
+                   float(st[0].end_distance))  # type: ignore[union-attr]
+
+    def predict(self, u: np.ndarray):
+        from twistbeam.lumped.stress import BeamStress
+
+        v = self.rbf(u[None, :])[0]
+        out: dict[str, np.ndarray] = {}
+        o = 0
+        for k in self.ORDER:
+            size = int(np.prod(self.shapes[k]))
+            out[k] = v[o:o + size].reshape(self.shapes[k]) / self.SCALE[k]
+            o += size
+        if np.any(np.diff(out["angles"], axis=1) <= 0):
+            raise SurrogateError("predicted stress-table twist angles are not increasing: the "
+                                 "design is too far from the training samples")
+        return BeamStress(twist_angles=out["angles"].tolist(),
+                          twist_stress=out["twist"].tolist(), unit_stress=out["unit"].tolist(),
+                          points=out["points"].tolist(), surfaces=self.surfaces,
+                          end_distance=self.end_distance,
+                          provenance={"source": "surrogate (interpolated stress model)"})
+
+
 # ---------------------------------------------------------------------------------------------
 # the surrogate
 # ---------------------------------------------------------------------------------------------
@@ -335,8 +398,11 @@ class Surrogate:
             raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
                                  f"samples with {settings.kernel}/degree {settings.degree}: {e}"
                                  ) from None
+        self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings)
         key: dict[str, Any] = {"settings": settings.model_dump(), "u": self.u_train.round(9),
                                "y": Y.round(9)}
+        if self._stress is not None:  # ids of surrogates without stress stay as they were
+            key["stress"] = self._stress.Y.round(6)
         if self.template != Template():  # the baseline's ids stay as they were
             key["beam"] = self.template.key()
         self.id = content_hash(key)
@@ -424,7 +490,15 @@ class Surrogate:
                 surrogate_id=self.id, normalised=u.round(12).tolist(),
                 extrapolated=bool(outside), training_source=self.meta.get("training_source"),
                 settings=self.settings.model_dump()))
-        return _beam_from_features(design, v, self.layout, self.settings, prov)
+        beam = _beam_from_features(design, v, self.layout, self.settings, prov)
+        if self._stress is not None:
+            beam.stress = self._stress.predict(u)
+        return beam
+
+    @property
+    def has_stress(self) -> bool:
+        """True if the training beams carried stress models (then predictions do too)."""
+        return self._stress is not None
 
     def predict_normalised(self, u: np.ndarray | list[float], *,
                            extrapolate: bool = False) -> LumpedBeam:
