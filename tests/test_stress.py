@@ -332,10 +332,11 @@ def test_surrogate_interpolates_a_stress_model_and_skips_per_design_points():
     """Training beams whose stress model (same points in mesh order) depends linearly on the
     normalised design: the RBF with its degree-1 polynomial reproduces it exactly at a new
     design; beams whose points are chosen per design are not interpolated (stress None)."""
+    from test_surrogate import fast_beam
+
     from twistbeam.lumped.beam import LumpedBeam
     from twistbeam.lumped.stress import BeamStress
     from twistbeam.surrogate import Surrogate, TrainingSample, box_behnken, designs_from_normalised
-    from test_surrogate import fast_beam
 
     rng = np.random.default_rng(5)
     H, L, K = 23, 3, 4
