@@ -271,7 +271,9 @@ def test_evaluate_responses_fields(kc):
     for k, v in d.items():
         if k == "metric":
             continue
-        if k in RIG_METRICS and kc.Responses.model_fields[k].default is None:
+        if k.startswith("stress_"):  # a beam without a stress model has no stress responses
+            assert v is None, k
+        elif k in RIG_METRICS and kc.Responses.model_fields[k].default is None:
             assert v is None, k  # rig-suite responses are opt-in (tests/test_rig.py)
         else:
             assert v is not None and math.isfinite(v), k

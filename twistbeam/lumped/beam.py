@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy.interpolate import PchipInterpolator
 
 from twistbeam.lumped.provenance import Provenance
+from twistbeam.lumped.stress import BeamStress
 
 SCHEMA_VERSION = 1
 SI_UNITS = "SI: m, kg, kg m^2, rad, N m, N m/rad; beam frame x fwd, y along, z up"
@@ -198,6 +199,9 @@ class LumpedBeam(BaseModel):
     provenance: Provenance = Field(default_factory=Provenance,
                                    description="design, settings and code version that "
                                    "produced it")
+    stress: BeamStress | None = Field(
+        None, description="per-hinge surface stress from the hinge state "
+        "(`twistbeam.lumped.stress`); None: not identified (older files, surrogate beams)")
 
     @model_validator(mode="after")
     def _check(self) -> LumpedBeam:
@@ -208,6 +212,9 @@ class LumpedBeam(BaseModel):
             raise ValueError(f"links: {len(self.links)} given: rule 'exactly n = {self.n} links'")
         if len(self.hinges) != self.n - 1:
             raise ValueError(f"hinges: {len(self.hinges)} given: rule 'exactly n - 1 = "
+                             f"{self.n - 1} hinges'")
+        if self.stress is not None and self.stress.n_hinges != self.n - 1:
+            raise ValueError(f"stress: {self.stress.n_hinges} hinges: rule 'exactly n - 1 = "
                              f"{self.n - 1} hinges'")
         return self
 

@@ -38,6 +38,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
 from twistbeam.suspension.rig_metrics import RIG_METRICS
+from twistbeam.suspension.stress import StressLoadCases, stress_responses
 from twistbeam.suspension.template import SuspensionTemplate
 
 
@@ -51,7 +52,9 @@ class KCSettings(BaseModel):
     Rig suite (`twistbeam.suspension.rig`): gradient_range [m]: half-width of the stroke range
     of the gradient fits; longitudinal_force [N] (braking, traction); aligning_torque [N m];
     force_points: recorded steps of a force test; rig_metrics: rig metric names that
-    `evaluate_responses` also computes (opt-in; only the tests they need are run)."""
+    `evaluate_responses` also computes (opt-in; only the tests they need are run).
+    strength: the strength load cases for the beam stress (`twistbeam.suspension.stress`;
+    evaluated when the beam has a stress model), None: no stress responses."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -65,6 +68,7 @@ class KCSettings(BaseModel):
     metric: Literal["integral", "end"] = "integral"
     beam_share: bool = False
     free_twist_factor: float = Field(1e-3, gt=0, lt=1)
+    strength: StressLoadCases | None = Field(default_factory=StressLoadCases)
     gradient_range: float = Field(0.01, gt=0, description="[m]")
     longitudinal_force: float = Field(1000.0, gt=0, description="[N]")
     aligning_torque: float = Field(100.0, gt=0, description="[N m]")
@@ -326,6 +330,19 @@ class Responses(BaseModel):
     lateral_opposite_camber_deg_per_kN: float
     roll_stiffness_beam_share_Nm_per_deg: float | None = None
     beam_mass_kg: float
+    # beam stress in the strength load cases (twistbeam.suspension.stress); None when the
+    # beam has no stress model or KCSettings.strength is None
+    stress_roll_peak_MPa: float | None = None
+    stress_roll_amplitude_MPa: float | None = None
+    stress_roll_peak_y_m: float | None = None
+    stress_lateral_peak_MPa: float | None = None
+    stress_lateral_amplitude_MPa: float | None = None
+    stress_lateral_peak_y_m: float | None = None
+    stress_cornering_peak_MPa: float | None = None
+    stress_cornering_amplitude_MPa: float | None = None
+    stress_cornering_peak_y_m: float | None = None
+    stress_peak_MPa: float | None = None
+    stress_amplitude_MPa: float | None = None
     # rig-suite metrics (`twistbeam.suspension.rig.RIG_METRICS`): None unless asked for in
     # KCSettings.rig_metrics (opt-in, so that the default evaluation stays fast)
     wheel_rate_N_per_mm: float | None = None
@@ -415,6 +432,8 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         extra = [n for n in settings.rig_metrics if getattr(r, n) is None]
         if extra:
             r = r.model_copy(update=rig_responses(model, extra, settings, stroke, opp_rotation))
+    if settings.strength is not None and beam.stress is not None:
+        r = r.model_copy(update=stress_responses(model, settings.strength))
     return r
 
 
