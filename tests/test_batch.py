@@ -17,6 +17,7 @@ from twistbeam.batch import (
     write_batch,
 )
 from twistbeam.design import DESIGN_SPACE
+from twistbeam.errors import InputError
 from twistbeam.optimise.cases import load_case
 from twistbeam.optimise.problem import Evaluator, score
 
@@ -121,7 +122,7 @@ def test_round_trip_matches_direct_evaluation(tmp_path, suffix):
 
 
 def test_output_suffix_checked(tmp_path):
-    with pytest.raises(BatchInputError, match=r"output is \.json or \.csv"):
+    with pytest.raises(InputError, match=r"unsupported format '\.xlsx'.*\.json, \.csv"):
         write_batch(tmp_path / "o.xlsx", [])
 
 

@@ -179,7 +179,10 @@ def test_bad_suspension_files(tmp_path):
         with pytest.raises(TemplateError, match=pattern):
             load_template(p)
 
-    check(lambda d: d["left"].pop("wheel_centre"), r"field 'left.wheel_centre' missing")
+    check(lambda d: d["left"].pop("wheel_centre"), r"left.wheel_centre: missing")
+    # units are required: without them the numbers would be read as metres silently
+    check(lambda d: d.__setitem__("units", {}), r"units.length: missing")
+    check(lambda d: d.pop("units"), r"units: missing")
     check(lambda d: d["right"]["pivot"]["centre"].__setitem__(0, 480.0),
           r"not mirrored.*right.pivot.centre")
     check(lambda d: d["left"]["pivot"].__setitem__("frame", [[1, 0, 0], [0.1, 1, 0], [0, 0, 1]]),
@@ -268,7 +271,9 @@ def test_evaluate_responses_fields(kc):
     for k, v in d.items():
         if k == "metric":
             continue
-        if k in RIG_METRICS and kc.Responses.model_fields[k].default is None:
+        if k.startswith("stress_"):  # a beam without a stress model has no stress responses
+            assert v is None, k
+        elif k in RIG_METRICS and kc.Responses.model_fields[k].default is None:
             assert v is None, k  # rig-suite responses are opt-in (tests/test_rig.py)
         else:
             assert v is not None and math.isfinite(v), k
@@ -342,13 +347,14 @@ def test_kc_command_writes_curves_and_plots(tmp_path):
     beam = tmp_path / "beam.json"
     beam_theory_beam().save(beam)
     out = tmp_path / "kc"
-    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o", str(out)])
+    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o",
+                                   str(out)])
     assert res.exit_code == 0, res.output
     assert "roll_stiffness_Nm_per_deg" in res.output
-    for name in ("opposite_stroke.csv", "opposite_stroke.json", "metrics.json",
+    for name in ("opposite_stroke.csv", "opposite_stroke.json", "opposite_metrics.json",
                  "opposite_stroke.png", "roll_moment.png"):
         assert (out / name).stat().st_size > 0, name
-    metrics = json.loads((out / "metrics.json").read_text())
+    metrics = json.loads((out / "opposite_metrics.json").read_text())
     assert metrics["roll_stiffness_Nm_per_deg"] > metrics["roll_stiffness_free_twist_Nm_per_deg"]
     header = (out / "opposite_stroke.csv").read_text().splitlines()[0]
     assert "left_toe_deg" in header and "roll_moment_Nm" in header

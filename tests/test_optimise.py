@@ -302,6 +302,9 @@ def test_model_tag_has_no_process_address() -> None:
     from twistbeam.optimise.problem import model_tag
     from twistbeam.suspension.kc import KCSettings
 
-    tag = model_tag(beam_model_factory("theory"), responses_factory_for(KCSettings(
-        stroke_step=0.004)))
-    assert " at 0x" not in tag and "stroke_step=0.004" in tag
+    def tag(step: float) -> str:
+        return model_tag(beam_model_factory("theory"),
+                         responses_factory_for(KCSettings(stroke_step=step)))
+
+    assert " at 0x" not in tag(0.004)
+    assert tag(0.004) == tag(0.004) != tag(0.002)  # stable, and it still tells settings apart

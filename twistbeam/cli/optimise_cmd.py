@@ -5,12 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
-from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.app import UserError, app, console, err_console
 from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
-from twistbeam.errors import InputError
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
                    "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
@@ -25,7 +27,7 @@ def picks_table(res) -> Table:
     t = Table(title=f"case '{res.case.name}', beam model '{res.beam_model}'",
               header_style="bold")
     for col in ("", "mass [kg]", "d mass", "f2", "d f2", "T", "L_upper", "L_lower", "R"):
-        t.add_column(col, justify="right", no_wrap=True)
+        t.add_column(escape(col), justify="right", no_wrap=True)  # '[kg]' is not markup
     for r in pick_table(res):
         t.add_row(r["design"], f"{r['f1_mass_kg']:.3f}", f"{r['mass_change_pct']:+.1f}%",
                   f"{r['f2_deviation']:.3f}", f"{r['f2_change']:+.3f}",
@@ -37,7 +39,7 @@ def picks_mm_table(res) -> Table:
     """The same designs in mm."""
     from twistbeam.optimise.report import pick_table
 
-    t = Table(title="the same designs [mm]", header_style="bold")
+    t = Table(title=escape("the same designs [mm]"), header_style="bold")
     for col in ("", "T", "L_upper", "L_lower", "R"):
         t.add_column(col, justify="right", no_wrap=True)
     for r in pick_table(res):
@@ -60,6 +62,8 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
     from twistbeam.optimise.verify import verify_picks
 
+    check_output_path(out, kind="dir",
+                      inputs=[case] if case.endswith((".json", ".toml")) else [])
     study = load_case(case)  # validated before any computation
     checked(cluster)
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
@@ -83,14 +87,21 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                   f"{vm.vehicle.track * 1e3:g} mm); case '{study.name}', beam model "
                   f"'{beam_model}', population "
                   f"{settings.pop_size} x {settings.n_gen} generations, seed {settings.seed}, "
-                  + (f"on {cluster}" if cluster else f"{settings.processes} processes"))
+                  + (f"on {cluster}" if cluster else f"{settings.processes} processes"),
+                  markup=False)
     responses = responses_factory_for(study.kc, vm.kc_vehicle)
+    try:
+        with cluster_errors():
+            res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                                   responses_model="kc (Exudyn K&C, evaluate_responses"
+                                   + (f", settings {study.kc_overrides})"
+                                      if study.kc_overrides else ")"),
+                                   cache_file=cache, progress=True, cluster=cluster)
+    except KeyboardInterrupt:
+        raise InterruptedRunError(
+            f"the evaluations computed so far are kept in {cache}; rerun the same command "
+            "(--resume is the default) to replay them and carry on") from None
     with cluster_errors():
-        res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
-                               responses_model="kc (Exudyn K&C, evaluate_responses"
-                               + (f", settings {study.kc_overrides})"
-                                  if study.kc_overrides else ")"),
-                               cache_file=cache, progress=True, cluster=cluster)
         verification = None
         if verify:
             console.print("verifying A, B, C with the lumped model identified from their own "
@@ -111,17 +122,16 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 
 
 @app.command()
-@user_errors
 def optimise(
     case: str = typer.Option("lightweight", "--case",
                              help="'lightweight' (default), 'paper', or a case file .json/.toml"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     out: Path | None = typer.Option(None, "-o", "--out",
                                     help="output folder (default results/<case>)"),
-    pop_size: int = typer.Option(50, "--pop-size", help="NSGA-II population"),
-    n_gen: int = typer.Option(50, "--generations", help="NSGA-II generations"),
+    pop_size: int = typer.Option(50, "--pop-size", min=2, help="NSGA-II population"),
+    n_gen: int = typer.Option(50, "--generations", min=1, help="NSGA-II generations"),
     seed: int = typer.Option(1, "--seed", help="random seed"),
-    processes: int = typer.Option(2, "--processes", help="worker processes"),
+    processes: int = typer.Option(2, "--processes", min=1, help="worker processes"),
     verify: bool = typer.Option(False, "--verify/--no-verify",
                                 help="re-evaluate A, B, C with FE-identified lumped models"),
     resume: bool = typer.Option(True, "--resume/--fresh",
@@ -138,10 +148,9 @@ def optimise(
 
 
 @app.command()
-@user_errors
 def run(
     out: Path = typer.Option(Path("results/lightweight"), "-o", "--out", help="output folder"),
-    processes: int = typer.Option(2, "--processes", help="worker processes"),
+    processes: int = typer.Option(2, "--processes", min=1, help="worker processes"),
     verify: bool = typer.Option(False, "--verify/--no-verify",
                                 help="also verify A, B, C against their own FE (minutes)"),
 ) -> None:
@@ -155,37 +164,53 @@ def run(
 
 
 @app.command()
-@user_errors
 def evaluate(
     input: Path = typer.Argument(..., help="designs: .json (DesignFile objects) or .csv"),
     output: Path = typer.Option(..., "-o", "--output", help="results: .json or .csv"),
     case: str | None = typer.Option(None, "--case",
                                     help="also compute f1/f2 for this case study"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
-    processes: int = typer.Option(1, "--processes", help="worker processes"),
+    processes: int = typer.Option(1, "--processes", min=1, help="worker processes"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
     surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
     cluster: str | None = cluster_option(),
 ) -> None:
-    """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
-    from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
+    """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT.
+
+    Exit status 0 if every design was evaluated, 1 if any failed (the error column says
+    why), 130 if interrupted (the designs evaluated so far are written, marked partial; the
+    same command resumes from them).
+    """
+    from twistbeam.batch import (
+        batch_records,
+        check_in_box,
+        check_output_path,
+        evaluate_batch,
+        load_batch,
+        write_batch,
+    )
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
+    inputs = [p for p in (input, Path(case) if case else None, suspension, surrogate) if p]
+    check_output_path(output, inputs=tuple(inputs))
     designs = load_batch(input)
-    check_output_path(output)
+    check_in_box(designs)
     checked(cluster)
     study = load_case(case) if case else None
     vm = vehicle_models(suspension, surrogate)
     factory = vm.beam_factory(beam_model)
     if beam_model == "surrogate":
-        try:  # a surrogate that does not fit the vehicle is refused here, before work
-            factory()
-        except InputError as e:
-            raise UserError(str(e)) from None
+        factory()  # a surrogate that does not fit the vehicle is refused here, before work
     responses = responses_factory_for(study.kc if study else None, vm.kc_vehicle)
-    with cluster_errors(), EvaluationPool(factory, responses, processes,
+    # evaluations are also appended to a hidden file beside the output: an interrupted run
+    # resumes from it; it is removed once the output is complete
+    journal = output.with_name(f".{output.name}.evaluations.jsonl")
+    meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
+            "vehicle": vm.vehicle.name, "vehicle_file": str(suspension) if suspension else None,
+            "beam": vm.beam.key(), "case": None, "n_designs": len(designs)}
+    with cluster_errors(), EvaluationPool(factory, responses, processes, cache_file=journal,
                                           cluster=cluster) as pool:
         resolved = None
         if study is not None:
@@ -193,12 +218,26 @@ def evaluate(
             if base is not None and not base.ok:
                 raise UserError(f"baseline cannot be evaluated: {base.error}")
             resolved = study.resolve(base.responses if base else None)
-        records = evaluate_batch(designs, pool, resolved)
-    meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
-            "vehicle": vm.vehicle.name, "vehicle_file": str(suspension) if suspension else None,
-            "beam": vm.beam.key(),
-            "case": resolved.model_dump() if resolved else None, "n_designs": len(records)}
-    write_batch(output, records, meta)
-    failed = sum(bool(r["error"]) for r in records)
-    console.print(f"{len(records)} designs evaluated ({failed} failed) with beam model "
-                  f"'{beam_model}': {output}")
+            meta["case"] = resolved.model_dump(mode="json")
+        try:
+            records = evaluate_batch(designs, pool, resolved, progress=True)
+        except KeyboardInterrupt:
+            from twistbeam.design import DESIGN_SPACE
+
+            raws = [pool.lookup(DESIGN_SPACE.to_normalised(d.design).tolist()) for d in designs]
+            records = batch_records(designs, raws, resolved)
+            n = sum(r is not None for r in raws)
+            write_batch(output, records, {**meta, "partial": True, "n_evaluated": n})
+            raise InterruptedRunError(
+                f"{n} of {len(designs)} designs evaluated, written to {output} marked partial "
+                "(meta.partial; the others have error 'not evaluated'); rerun the same command "
+                f"to evaluate the rest (kept in {journal})") from None
+    write_batch(output, records, {**meta, "partial": False})
+    journal.unlink(missing_ok=True)
+    failed = [r for r in records if r["error"]]
+    console.print(f"{len(records)} designs evaluated ({len(failed)} failed) with beam model "
+                  f"'{beam_model}': {output}", markup=False)
+    if failed:
+        err_console.print(f"error: {len(failed)} of {len(records)} designs failed, e.g. "
+                          f"{failed[0]['name']}: {failed[0]['error']}", markup=False)
+        raise typer.Exit(1)

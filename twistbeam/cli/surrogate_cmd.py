@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors, validate_app
+from twistbeam.cli.app import UserError, app, console, validate_app
 from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam, resolve_vehicle
+from twistbeam.interrupt import InterruptedRunError
+from twistbeam.io import check_output_path, format_validation_error, load_structured
 
 
 def _settings_from_options(kernel: str | None, normalise: str | None, twist: str | None,
@@ -20,20 +23,15 @@ def _settings_from_options(kernel: str | None, normalise: str | None, twist: str
 
     base = {}
     if settings_file is not None:
-        try:
-            base = json.loads(settings_file.read_text())
-        except (OSError, json.JSONDecodeError) as e:
-            raise UserError(f"{settings_file}: cannot read surrogate settings: {e}") from None
+        base = load_structured(settings_file, "surrogate settings file", suffixes=(".json",))
     for k, v in (("kernel", kernel), ("normalise", normalise), ("twist", twist),
                  ("links", links), ("smoothing", smoothing)):
         if v is not None:
             base[k] = v
     try:
-        return SurrogateSettings(**base)
+        return SurrogateSettings.model_validate(base)
     except ValidationError as e:
-        err = e.errors()[0]
-        raise UserError(f"surrogate settings: {'.'.join(map(str, err['loc']))} = "
-                        f"{err.get('input')!r}: {err['msg']}") from None
+        raise UserError(format_validation_error("surrogate settings: invalid", e)) from None
 
 
 def _identify_settings(identify: str, settings_file: Path | None):
@@ -41,18 +39,21 @@ def _identify_settings(identify: str, settings_file: Path | None):
         if settings_file is not None:
             raise UserError("--identify-settings applies to --identify fe / synthetic only")
         return None
+    from pydantic import ValidationError
+
     from twistbeam.lumped.identify import IdentifySettings  # lazy: CLI start-up time
 
     if settings_file is None:
         return IdentifySettings()
+    raw = load_structured(settings_file, "identify settings file", suffixes=(".json",))
     try:
-        return IdentifySettings.model_validate(json.loads(settings_file.read_text()))
-    except (OSError, json.JSONDecodeError, ValueError) as e:
-        raise UserError(f"{settings_file}: invalid identify settings: {e}") from None
+        return IdentifySettings.model_validate(raw)
+    except ValidationError as e:
+        raise UserError(format_validation_error(f"{settings_file}: invalid identify settings",
+                                                e)) from None
 
 
 @app.command()
-@user_errors
 def campaign(
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
@@ -75,7 +76,8 @@ def campaign(
                                                   help="IdentifySettings JSON (fe)"),
     cache_dir: Path | None = typer.Option(None, "--cache-dir", help="FE result cache"),
     limit: int | None = typer.Option(None, "--limit", min=1,
-                                     help="only the first N samples (quick checks)"),
+                                     help="compute only the first N samples now (quick checks;"
+                                     " finished samples stay in the manifest)"),
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
@@ -83,15 +85,11 @@ def campaign(
 ) -> None:
     """Run (or resume) the surrogate's campaign: 25 Box-Behnken (+ --samples) + held-out
     designs, on the vehicle's beam length."""
-    from twistbeam.surrogate.campaign import (
-        IDENTIFY_FUNCTIONS,
-        CampaignError,
-        run_campaign,
-        standard_samples,
-    )
+    from twistbeam.surrogate.campaign import IDENTIFY_FUNCTIONS, run_campaign, standard_samples
 
     if identify not in IDENTIFY_FUNCTIONS:
         raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
+    check_output_path(out, option="--out", kind="dir", inputs=[identify_settings, suspension])
     vehicle, beam = resolve_beam(suspension)
     settings = _identify_settings(identify, identify_settings)
     checked(cluster)
@@ -100,29 +98,45 @@ def campaign(
     if sampler not in SPACE_FILLING_METHODS:
         raise UserError(f"--sampler = {sampler!r}: rule 'one of "
                         f"{', '.join(SPACE_FILLING_METHODS)}'")
-    designs = standard_samples(heldout, seed, samples, sampler)[:limit]
-    console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm")
+    designs = standard_samples(heldout, seed, samples, sampler)
+    console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm",
+                  markup=False)
     try:
         with cluster_errors():
             man = run_campaign(designs, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
                                processes=processes, settings=settings, cache_dir=cache_dir,
                                fe_processes=fe_processes, retry_failed=retry_failed,
-                               template=beam, vehicle=vehicle.name, cluster=cluster)
-    except CampaignError as e:
-        raise UserError(str(e)) from None
+                               limit=limit, template=beam, vehicle=vehicle.name,
+                               cluster=cluster)
+    except KeyboardInterrupt:
+        done = _count_done(out)
+        raise InterruptedRunError(
+            f"{done} finished samples are kept in {out}/samples; rerun the same command to "
+            "resume (the samples in flight are recomputed)") from None
     c = man.counts
     console.print(f"{out}: {c.done} done, {c.failed} failed, {c.pending} pending; "
                   f"this run {man.this_run_wall_time_s:.1f} s wall, sum of sample times "
-                  f"{man.sample_wall_time_s_sum:.1f} s")
-    bad = [r for r in man.samples if r.status != "done"]
-    for r in bad:
-        console.print(f"  [red]{r.name}[/]: {r.status}: {r.error}", highlight=False)
+                  f"{man.sample_wall_time_s_sum:.1f} s", markup=False)
+    bad: list[object] = [r for r in man.samples if r.status == "failed"]
+    for r in man.samples:
+        if r.status == "failed":
+            console.print(f"  {r.name}: {r.status}: {r.error}", markup=False,
+                          highlight=False, style="red")
+    if c.pending and limit is None:
+        bad.append(c.pending)
     if bad:
         raise typer.Exit(1)
 
 
+def _count_done(out: Path) -> int:
+    n = 0
+    for p in (out / "samples").glob("*/status.json"):
+        with contextlib.suppress(OSError, ValueError):
+            n += json.loads(p.read_text()).get("status") == "done"
+    return n
+
+
 @app.command()
-@user_errors
 def train(
     campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
     out: Path | None = typer.Option(None, "--out", help="surrogate file (default: the shipped "
@@ -139,15 +153,15 @@ def train(
 ) -> None:
     """Fit the surrogate to a campaign's Box-Behnken samples and save it (it records the beam
     geometry it was trained for)."""
-    from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
-    from twistbeam.surrogate.model import Surrogate, SurrogateError, shipped_path
+    from twistbeam.surrogate.campaign import campaign_info, check_complete, load_campaign
+    from twistbeam.surrogate.model import Surrogate, shipped_path
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
-    try:
-        info = campaign_info(campaign_dir)
-        samples = load_campaign(campaign_dir, "train")
-    except CampaignError as e:
-        raise UserError(str(e)) from None
+    target = out or shipped_path()
+    check_output_path(target, option="--out", suffixes=(".json",))
+    info = campaign_info(campaign_dir)
+    check_complete(campaign_dir)
+    samples = load_campaign(campaign_dir, "train")
     from twistbeam.design import Template
 
     try:
@@ -160,7 +174,6 @@ def train(
             raise UserError(f"{campaign_dir}: campaign beam {beam.key()} vs vehicle "
                             f"{suspension} beam {want.key()}: rule 'train on a campaign run "
                             f"with --suspension {suspension}'")
-    target = out or shipped_path()
     if target.resolve() == shipped_path().resolve() and beam != Template():
         raise UserError(f"{campaign_dir}: beam length {beam.length * 1e3:g} mm: rule 'the "
                         "shipped surrogate is the baseline car's (1200 mm beam)' (give --out, "
@@ -172,10 +185,7 @@ def train(
             "identify_settings_hash": info.settings_hash,
             "campaign_created": info.created, "samples": len(samples),
             "vehicle": info.vehicle}
-    try:
-        sur = Surrogate.fit(samples, settings, meta, template=beam)
-    except SurrogateError as e:
-        raise UserError(str(e)) from None
+    sur = Surrogate.fit(samples, settings, meta, template=beam)
     sur.save(target)
     console.print(f"surrogate {sur.id} ({len(samples)} samples, {settings.kernel}, "
                   f"normalise={settings.normalise}, twist={settings.twist}) -> {target} "
@@ -189,7 +199,6 @@ def _fe_name() -> str:
 
 
 @validate_app.command("surrogate")
-@user_errors
 def validate_surrogate(
     campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory"),
     out: Path = typer.Option(Path("results/validate-surrogate"), "--out", help="report folder"),
@@ -209,16 +218,13 @@ def validate_surrogate(
 ) -> None:
     """Leave-one-out and held-out validation of the surrogate (report.md + PNGs), K&C on the
     vehicle the campaign was run for."""
-    from twistbeam.surrogate.campaign import CampaignError
     from twistbeam.surrogate.validate import validate_campaign
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
+    check_output_path(out, option="--out", kind="dir")
     vehicle = resolve_vehicle(suspension) if suspension is not None else None
-    try:
-        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                              kc_table_points, vehicle=vehicle)
-    except CampaignError as e:
-        raise UserError(str(e)) from None
+    r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
+                          kc_table_points, vehicle=vehicle)
     s = r["studies"]["default"]["summary"]
     console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
                   f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "
@@ -228,12 +234,11 @@ def validate_surrogate(
                       f"deg, spindle x {s['rmse_spindle_x_mm']:.2e} mm (paper 0.0084, 0.0174, "
                       "0.0089)")
     elif r["kc_note"]:
-        console.print(r["kc_note"])
-    console.print(f"report: {out / 'report.md'}")
+        console.print(r["kc_note"], markup=False)
+    console.print(f"report: {out / 'report.md'}", markup=False)
 
 
 @validate_app.command("density")
-@user_errors
 def validate_density(
     campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory with "
                                       "`campaign --samples N` space-filling samples"),
@@ -243,20 +248,17 @@ def validate_density(
                                      "(default 0, 8, 16, 32, ... up to all)"),
 ) -> None:
     """Surrogate LOO and held-out errors as the training set grows (report.md + PNG)."""
-    from twistbeam.surrogate.campaign import CampaignError
     from twistbeam.surrogate.density import density_study
 
     try:
         ns = None if sizes is None else [int(v) for v in sizes.split(",") if v.strip()]
     except ValueError:
         raise UserError(f"--sizes = {sizes!r}: rule 'comma-separated integers'") from None
-    try:
-        r = density_study(campaign_dir, out, ns)
-    except CampaignError as e:
-        raise UserError(str(e)) from None
+    check_output_path(out, option="--out", kind="dir")
+    r = density_study(campaign_dir, out, ns)
     for row in r["rows"]:
         he, lo = row["heldout"], row["loo"]
         console.print(f"{row['n_train']:4d} samples: held-out twist M max "
                       f"{he['max_twist_rel']:.2e}, kx {he['max_kx_rel']:.2e}; LOO twist M max "
                       f"{lo['max_twist_rel']:.2e}")
-    console.print(f"report: {out / 'report.md'}")
+    console.print(f"report: {out / 'report.md'}", markup=False)

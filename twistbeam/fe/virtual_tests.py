@@ -33,6 +33,7 @@ from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
 from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult, design_mm
 from twistbeam.fe.settings import FESettings
+from twistbeam.fe.stress import section_forces
 from twistbeam.mesh import BeamMesh
 from twistbeam.section import Section
 
@@ -75,6 +76,12 @@ class FEConvergenceError(SolverError):
             f"FE test '{test}' did not converge: reached {level_reached:.6g} of {target:.6g} "
             f"{unit} for design ({dstr}){'; ' + detail if detail else ''}")
 
+    def __str__(self) -> str:
+        text = super().__str__()
+        if self.partial_path is not None:
+            text += f" (partial result saved to {self.partial_path})"
+        return text
+
 
 def code_version() -> str:
     """twistbeam version + hash of the modules the virtual tests import (`twistbeam.codehash`;
@@ -110,6 +117,7 @@ class _Recorder:
             internal_force=fint, internal_moment=mint, ref_displacement=disp, ref_reaction=reac)
         if self.keep_nodes:
             row["node_displacement"] = u
+        row["shell_forces"] = section_forces(m.n_shells)
         self.rows.append(row)
 
     def stacked(self) -> dict[str, np.ndarray]:
@@ -289,6 +297,11 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
 # moments) flip x and y.
 _POLAR = np.array([1.0, 1.0, -1.0])
 _AXIAL = np.array([-1.0, -1.0, 1.0])
+# Section forces (N11 N22 N12 M11 M22 M12 Q13 Q23, local axis 1 = y) of the mirrored shell:
+# the mirrored shell's axis 2 runs the other way round the section (its nodes are numbered in
+# the same j order), which flips the shear terms N12, M12 and Q23 ... (checked against a
+# solved negative branch in tests/test_stress.py)
+_SHELL_MIRROR = np.array([1.0, 1.0, -1.0, 1.0, 1.0, -1.0, 1.0, -1.0])
 
 
 def _mirrored(rec: _Recorder, mesh: BeamMesh) -> _Recorder:
@@ -298,6 +311,8 @@ def _mirrored(rec: _Recorder, mesh: BeamMesh) -> _Recorder:
     na = mesh.n_across_nodes
     perm = (np.arange(len(mesh.nodes)) // na) * na + (na - 1 - np.arange(len(mesh.nodes)) % na)
     six = np.concatenate([_POLAR, _AXIAL])
+    ne = na - 1  # shells per row: shell j of a row mirrors shell na - 2 - j
+    eperm = (np.arange(len(mesh.quads)) // ne) * ne + (ne - 1 - np.arange(len(mesh.quads)) % ne)
     out = _Recorder(rec.model, rec.keep_nodes)
     for r in rec.rows:
         m = dict(load=-r["load"], rotation=r["rotation"] * _AXIAL,
@@ -308,6 +323,8 @@ def _mirrored(rec: _Recorder, mesh: BeamMesh) -> _Recorder:
                  ref_reaction=r["ref_reaction"] * six)
         if "node_displacement" in r:
             m["node_displacement"] = r["node_displacement"][perm] * six
+        if "shell_forces" in r:
+            m["shell_forces"] = r["shell_forces"][eperm] * _SHELL_MIRROR
         out.rows.append(m)
     return out
 

@@ -157,8 +157,13 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
                             kx=float(kx[i]), kz=float(kz[i]), twist=main,
                             twist_alternative=alt,
                             translational=None if trans is None else trans[i].tolist()))
+    beam_stress = None
+    if s.stress and all(results[t].shell_forces is not None for t in REQUIRED_TESTS):
+        from twistbeam.lumped.stress import identify_stress
+
+        beam_stress = identify_stress(results, n, ref_xz, design.T, s.stress_points)
     beam = LumpedBeam(n=n, length=L, hinge_placement=s.hinge_placement, links=links,
-                      hinges=hinges)
+                      hinges=hinges, stress=beam_stress)
 
     # diagnostics: telescoping of the hinge angles, chain vs FE for both twist forms
     rt = results["twist"]

@@ -21,10 +21,8 @@ used for lateral compliance camber, the other per-kN response.) Shipped cases li
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -32,6 +30,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from twistbeam.errors import InputError
+from twistbeam.optimise.constraints import Constraint, ResolvedConstraint
 from twistbeam.suspension.kc import KCSettings, Responses
 from twistbeam.suspension.rig_metrics import RIG_METRICS
 
@@ -55,7 +54,7 @@ DEFAULT_FLOORS: dict[str, float] = {
     "compliance": 0.02,  # deg/kN
 }
 
-SHIPPED_CASES = ("lightweight", "paper", "paper-end")
+SHIPPED_CASES = ("lightweight", "paper", "paper-end", "lightweight-strength")
 
 
 class CaseError(InputError):
@@ -83,17 +82,19 @@ def known_responses() -> dict[str, str]:
     """Response names a case may use -> unit (contract names plus the Responses model's)."""
     names = dict(CONTRACT_RESPONSES)
     for fname, info in Responses.model_fields.items():
-        if info.annotation is float and fname not in names:
+        if info.annotation in (float, float | None) and fname not in names:
             names[fname] = _unit_from_name(fname)
     # the rig suite's metrics: opt-in responses (computed only when a case names them)
     for fname, (unit, _test, _doc) in RIG_METRICS.items():
-        names.setdefault(fname, unit)
+        if fname not in CONTRACT_RESPONSES:
+            names[fname] = unit  # their own unit (not guessed from the name)
     return names
 
 
 def _unit_from_name(name: str) -> str:
     for suffix, unit in (("_deg_per_kN", "deg/kN"), ("_Nm_per_deg", "N m/deg"), ("_deg", "deg"),
-                         ("_mm", "mm"), ("_N_per_mm", "N/mm")):
+                         ("_N_per_mm", "N/mm"), ("_mm", "mm"), ("_MPa", "MPa"), ("_kg", "kg"),
+                         ("_m", "m")):
         if name.endswith(suffix):
             return unit
     return "?"
@@ -152,6 +153,9 @@ class CaseStudy(BaseModel):
     kc: KCSettings = Field(default_factory=KCSettings, description="K&C settings for this "
                            "case (twistbeam.suspension.kc.KCSettings, SI), e.g. "
                            "{metric = 'end'} for the values at +-40 mm")
+    constraints: list[Constraint] = Field(
+        default_factory=list, description="bounds on responses, NSGA-II constraints "
+        "(twistbeam.optimise.constraints)")
 
     @property
     def kc_overrides(self) -> dict[str, object]:
@@ -188,7 +192,8 @@ class CaseStudy(BaseModel):
 
     @property
     def needs_baseline(self) -> bool:
-        return any(t.target == "baseline" for t in self.responses)
+        return (any(t.target == "baseline" for t in self.responses)
+                or any(c.needs_baseline for c in self.constraints))
 
     def resolve(self, baseline_responses: Mapping[str, float] | None = None) -> ResolvedCase:
         """Numeric targets and weights; 'baseline' targets need the baseline's responses."""
@@ -205,11 +210,15 @@ class CaseStudy(BaseModel):
             targets.append(target)
             weights.append(float(w))
         units = known_responses()
+        try:
+            cons = [c.resolve(baseline_responses, units[c.response]) for c in self.constraints]
+        except ValueError as e:
+            raise CaseError(str(e)) from None
         return ResolvedCase(name=self.name, description=self.description,
                             names=self.response_names, targets=targets, weights=weights,
                             units=[units[n] for n in self.response_names],
                             target_source=["baseline" if t.target == "baseline" else "file"
-                                           for t in self.responses])
+                                           for t in self.responses], constraints=cons)
 
 
 class ResolvedCase(BaseModel):
@@ -224,6 +233,21 @@ class ResolvedCase(BaseModel):
     weights: list[float]
     units: list[str]
     target_source: list[Literal["file", "baseline"]]
+    constraints: list[ResolvedConstraint] = Field(default_factory=list)
+
+    def constraint_g(self, responses: Mapping[str, float]) -> list[float]:
+        """Relative violation per constraint (<= 0 satisfied; pymoo's G)."""
+        try:
+            return [c.g(responses) for c in self.constraints]
+        except KeyError as e:
+            raise CaseError(str(e.args[0])) from None
+
+    def margins(self, responses: Mapping[str, float]) -> list[float]:
+        """Margin per constraint in the response's unit (>= 0 satisfied)."""
+        try:
+            return [c.margin(responses) for c in self.constraints]
+        except KeyError as e:
+            raise CaseError(str(e.args[0])) from None
 
     def terms(self, responses: Mapping[str, float]) -> list[float]:
         """w_i |r_i - target_i| per response [-]."""
@@ -255,17 +279,14 @@ def parse_case(raw: object, source: str = "case") -> CaseStudy:
 
 def load_case_file(path: str | Path) -> CaseStudy:
     """Read a case file (.json or .toml)."""
+    from twistbeam.errors import InputError
+    from twistbeam.io import load_structured
+
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise CaseError(f"{path}: cannot read case file ({e.strerror})") from e
-    loader: Callable[[str], object] = (tomllib.loads if path.suffix.lower() == ".toml"
-                                       else json.loads)
-    try:
-        raw = loader(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
-        raise CaseError(f"{path}: not valid {path.suffix.lstrip('.').upper()}: {e}") from e
+        raw = load_structured(path, "case file")
+    except InputError as e:
+        raise CaseError(str(e)) from None
     return parse_case(raw, str(path))
 
 

@@ -20,9 +20,9 @@ is kept in the record and counted in the report.
 
 from __future__ import annotations
 
-import functools
 import json
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -32,7 +32,8 @@ from pymoo.core.problem import Problem
 
 from twistbeam.codehash import source_hash
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
-from twistbeam.executor import Executor, open_executor
+from twistbeam.executor import ClusterError, Executor, open_executor
+from twistbeam.interrupt import raise_if_stopped, stop_requested
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
     BeamModel,
@@ -72,6 +73,15 @@ class Evaluation:
     terms: list[float]
     feasible: bool
     error: str | None = None
+    # the case's constraints (twistbeam.optimise.constraints): relative violation g (<= 0
+    # satisfied) and margin in the response's unit (>= 0 satisfied), per constraint
+    constraint_g: list[float] = field(default_factory=list)
+    margins: list[float] = field(default_factory=list)
+
+    @property
+    def satisfied(self) -> bool:
+        """A valid evaluation that satisfies every constraint of the case."""
+        return self.feasible and all(g <= 0.0 for g in self.constraint_g)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -118,6 +128,9 @@ class Evaluator:
         except DesignError as e:
             return RawEvaluation(uu, error=f"infeasible design: {e}")
         except Exception as e:  # a solver failure must not kill the whole run; it is reported
+            # ... unless it is a Ctrl-C that a native solver (Exudyn) turned into an error:
+            # the design did not fail, the run was stopped
+            raise_if_stopped()
             return RawEvaluation(uu, error=f"{type(e).__name__}: {e}")
 
 
@@ -144,16 +157,33 @@ def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactor
     """Name of a (beam model, responses model) pair, for caches and reports."""
     from twistbeam import __version__
 
-    def name(f: object) -> str:
-        if isinstance(f, functools.partial):
-            # a partial's repr holds its function's address, different in every process: the
-            # tag would never match a cache written by another run
-            args = [repr(a) for a in f.args] + [f"{k}={v!r}" for k, v in f.keywords.items()]
-            return f"{name(f.func)}({', '.join(args)})"
-        return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
+    return (f"{factory_name(beam_factory)}|{factory_name(responses_factory)}|twistbeam "
+            f"{__version__}|code {code_fingerprint()}")
 
-    return (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
-            f"code {code_fingerprint()}")
+
+def factory_name(f: object) -> str:
+    """A stable name of a factory: module.qualname, and for a `functools.partial` the name of
+    its function plus a content hash of its arguments (never a repr with a memory address,
+    which would change every run and defeat the cache)."""
+    import functools
+
+    from twistbeam.io import content_hash
+
+    def digest(obj: object) -> str:
+        try:
+            return content_hash(obj, length=12)
+        except TypeError:  # not JSON-able: its repr without memory addresses
+            return content_hash(re.sub(r" at 0x[0-9a-fA-F]+", "", repr(obj)), length=12)
+
+    if isinstance(f, functools.partial):
+        args = digest({"args": list(f.args), "kw": f.keywords})
+        return f"{factory_name(f.func)}({args})"
+    module = getattr(f, "__module__", None)
+    qualname = getattr(f, "__qualname__", None)
+    if module is None or qualname is None:  # an instance: its class and its content
+        cls = type(f)
+        return f"{cls.__module__}.{cls.__qualname__}({digest(getattr(f, '__dict__', {}))})"
+    return f"{module}.{qualname}"
 
 
 def code_fingerprint() -> str:
@@ -236,15 +266,52 @@ class EvaluationPool:
         if cache_file is not None and BASELINE_KEY not in self._loaded_keys:
             self._append([base])
 
-    def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
+    def _compute(self, todo: list[tuple[float, ...]], progress=None) -> list[RawEvaluation]:
+        """Evaluate `todo` in order. Each finished evaluation goes into `self.cache` at once,
+        so that an interrupt keeps it (`partial_results`); `progress.advance` per design."""
         if self._pool is None:
-            assert self._local is not None
-            return [self._local(list(u)) for u in todo]
-        size = max(1, math.ceil(len(todo) / (4 * self._pool.n_workers)))
-        chunks = [[list(u) for u in todo[i:i + size]] for i in range(0, len(todo), size)]
+            assert self._local is not None  # one of the two is always set
+            local = self._local
+            return self._collect(((u, local(list(u))) for u in todo), todo, progress)
+        pool = self._pool
+        size = max(1, math.ceil(len(todo) / (4 * pool.n_workers)))
+        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
         bf, rf = self._factories
-        done = self._pool.map(_eval_chunk, [(bf, rf, c) for c in chunks])
-        return [ev for chunk in done for ev in chunk]
+        for i, c in enumerate(chunks):
+            pool.submit(str(i), _eval_chunk, (bf, rf, [list(u) for u in c]))
+
+        def arrived():
+            for o in pool.as_completed():
+                if o.error is not None:
+                    raise o.error
+                if o.lost:
+                    raise ClusterError(f"chunk {o.key} of the evaluations: the process running "
+                                       "it died (a crash in native code or out of memory)")
+                yield from zip(chunks[int(o.key)], o.value, strict=True)
+
+        return self._collect(arrived(), todo, progress)
+
+    def _collect(self, arrived, todo: list[tuple[float, ...]], progress
+                 ) -> list[RawEvaluation]:
+        """Put each evaluation into `self.cache` as it arrives, so that an interrupt keeps it
+        (it is also appended to the cache file then, for resume)."""
+        out: list[RawEvaluation] = []
+        try:
+            for u, ev in arrived:
+                if stop_requested():  # Exudyn may have swallowed the Ctrl-C
+                    raise KeyboardInterrupt
+                self.cache[u] = ev
+                out.append(ev)
+                if progress is not None:
+                    progress.advance(failed=not ev.ok)
+        except BaseException:
+            if self._pool is not None:  # stop the workers now
+                self._pool.cancel()
+            if self.cache_file is not None and out:
+                self._append(out)  # kept for resume
+            self.n_computed += len(out)
+            raise
+        return [self.cache[u] for u in todo]
 
     def _load_cache(self, path: Path) -> None:
         text = path.read_text()
@@ -262,19 +329,25 @@ class EvaluationPool:
             self.cache[_key(ev.u)] = ev
             self._loaded_keys.add(_key(ev.u))
 
-    def map(self, U: np.ndarray | Sequence[Sequence[float]]) -> list[RawEvaluation]:
-        """Raw evaluations of the rows of U (normalised designs), in order."""
+    def map(self, U: np.ndarray | Sequence[Sequence[float]], progress=None
+            ) -> list[RawEvaluation]:
+        """Raw evaluations of the rows of U (normalised designs), in order. `progress`: a
+        `twistbeam.progress.Progress` advanced per computed design."""
         rows = [[float(v) for v in u] for u in U]
         todo = [u for u in dict.fromkeys(_key(u) for u in rows) if u not in self.cache]
+        if progress is not None and len(rows) > len(todo):
+            progress.advance(len(rows) - len(todo))  # already known
         if todo:
-            new = self._compute(todo)
-            for u, ev in zip(todo, new, strict=True):
-                self.cache[u] = ev
+            new = self._compute(todo, progress)
             self.n_computed += len(new)
             if self.cache_file is not None:
                 self._append(new)
         self.n_cached += len(rows) - len(todo)
         return [self.cache[_key(u)] for u in rows]
+
+    def lookup(self, u: Sequence[float]) -> RawEvaluation | None:
+        """The evaluation of design u if it has been computed (e.g. before an interrupt)."""
+        return self.cache.get(_key(u))
 
     def _append(self, evs: list[RawEvaluation]) -> None:
         if self.cache_file is None:
@@ -304,22 +377,27 @@ def score(raw: RawEvaluation, case: ResolvedCase, space: DesignSpace = DESIGN_SP
     dmm = space.from_normalised(np.asarray(raw.u, dtype=float), enforce=False).as_mm()
     if not raw.ok:
         return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, PENALTY, PENALTY,
-                          [], False, raw.error)
+                          [], False, raw.error, [1.0] * len(case.constraints),
+                          [math.nan] * len(case.constraints))
     terms = case.terms(raw.responses)
     return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, raw.mass_kg, float(sum(terms)),
-                      terms, True, None)
+                      terms, True, None, case.constraint_g(raw.responses),
+                      case.margins(raw.responses))
 
 
 class TwistBeamProblem(Problem):
     """pymoo problem over the population at once (the pool maps over it).
 
-    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]), one inequality
-    constraint g = 0 for a valid evaluation, 1 for an infeasible or failed one.
+    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]); inequality
+    constraints (pymoo's G, <= 0 satisfied): g = 0 for a valid evaluation, 1 for an infeasible
+    or failed one, then one per case constraint (its relative violation,
+    `twistbeam.optimise.constraints`).
     """
 
     def __init__(self, case: ResolvedCase, pool: EvaluationPool,
                  space: DesignSpace = DESIGN_SPACE) -> None:
-        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
+        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1 + len(case.constraints), xl=-1.0,
+                         xu=1.0)
         self.case = case
         self.pool = pool
         self.space = space
@@ -329,4 +407,4 @@ class TwistBeamProblem(Problem):
         evs = [score(r, self.case, self.space) for r in self.pool.map(X)]
         self.n_failed += sum(not e.feasible for e in evs)
         out["F"] = np.array([[e.f1, e.f2] for e in evs])
-        out["G"] = np.array([[0.0 if e.feasible else 1.0] for e in evs])
+        out["G"] = np.array([[0.0 if e.feasible else 1.0, *e.constraint_g] for e in evs])

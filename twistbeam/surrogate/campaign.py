@@ -14,8 +14,10 @@ Layout of `out_dir`:
     samples/<name>/status.json  written last by the worker: 'done' (beam.json complete) or
                              'failed' with the error message and traceback
 
-Resume: a sample whose status.json says 'done' for the same design, with its beam.json present,
-is never recomputed; everything else (never started, interrupted, failed when
+Resume: the manifest is rebuilt from the sample files (never trusted: a killed run leaves it
+stale). A sample whose status.json says 'done' for the same design, with a beam.json that loads
+and validates as a LumpedBeam, is never recomputed (a truncated or corrupt beam.json is
+recomputed); everything else (never started, interrupted, failed when
 `retry_failed=True`) is run. A killed run therefore loses at most the samples in flight.
 A sample that raises is recorded as 'failed' with its error and the others carry on. A worker
 process that dies (e.g. a crash inside a native solver) breaks the pool; the samples it held
@@ -266,8 +268,11 @@ def _read_status(sample_dir: Path, design: Design) -> dict[str, Any] | None:
         raise CampaignError(f"{sample_dir}: holds design {st.get('design_key')} but the campaign "
                             f"asks for {design.key()} under the same name: rule 'one design per "
                             "sample name' (use another --out directory)")
-    if st.get("status") == "done" and not (sample_dir / "beam.json").exists():
-        return None
+    if st.get("status") == "done":
+        try:  # a truncated or corrupt beam.json is recomputed, not trusted
+            LumpedBeam.load(sample_dir / "beam.json")
+        except InputError:
+            return None
     return st
 
 
@@ -281,14 +286,18 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
                  progress: bool = True, template: Template | None = None,
-                 vehicle: str | None = None, cluster: str | None = None) -> Manifest:
+                 vehicle: str | None = None, cluster: str | None = None,
+                 limit: int | None = None) -> Manifest:
     """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
 
     template: the beam geometry every sample is identified on (default `Template()`, the
     baseline's 1.2 m beam; a vehicle's comes from `SuspensionTemplate.beam_template()`),
     recorded in campaign.json as `beam`; vehicle: the vehicle's name, recorded for reports.
     cluster: None runs on `processes` local processes; 'tcp://host:port' or 'local:N' on Dask
-    (`twistbeam.executor`; the workers return the beams and this process writes the files)."""
+    (`twistbeam.executor`; the workers return the beams and this process writes the files).
+    limit: compute only the first `limit` samples now (quick checks); the manifest still
+    lists every sample, so finished ones are never dropped from it.
+    """
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     if not callable(identify_fn):
@@ -321,21 +330,22 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
 
     records: dict[str, dict[str, Any]] = {}
     todo: list[CampaignSample] = []
+    allowed = {s.name for s in samples[:limit]} if limit is not None else None
     for s in samples:
         st = _read_status(out / "samples" / s.name, s.design)
         if st is not None and (st["status"] == "done" or not retry_failed):
             records[s.name] = st
         else:
             records[s.name] = {"status": "pending"}
-            todo.append(s)
+            if allowed is None or s.name in allowed:
+                todo.append(s)
     t_start = time.perf_counter()
     _write_manifest(out, head, samples, records, 0.0)
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from twistbeam.progress import Progress
 
-    bar = Progress(TextColumn("campaign"), BarColumn(), MofNCompleteColumn(),
-                   TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(),
-                   disable=not progress)
+    n_before = sum(r["status"] != "pending" for r in records.values())
+    bar = Progress("campaign", n_before + len(todo), done=n_before, enabled=progress)
     failed = sum(r.get("status") == "failed" for r in records.values())
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
@@ -352,12 +362,10 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
             _write_sample(out / "samples" / s.name, st, st.pop("beam_json", None))
         records[s.name] = st
         failed += st["status"] == "failed"
-        bar.update(task, advance=1, failed=failed)
+        bar.advance(failed=st["status"] == "failed")
         _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
 
     with bar:
-        task = bar.add_task("campaign", total=len(samples), failed=failed,
-                            completed=len(samples) - len(todo))
         try:
             suspects: list[CampaignSample] = []
             if todo:
@@ -468,6 +476,25 @@ def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
         raise CampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "
                             + "; ".join(missing) + " -- rerun `twistbeam campaign` to retry them")
     return res
+
+
+def check_complete(out_dir: str | Path) -> None:
+    """Refuse a standard campaign (Box-Behnken samples bb00..bb24) whose manifest lacks some
+    of them or has them unfinished, naming the missing samples: the surrogate is fitted on the
+    whole Box-Behnken design (a partial one gives a singular interpolation matrix)."""
+    try:
+        man = read_manifest(Path(out_dir) / "manifest.json")
+    except ManifestError as e:
+        raise CampaignError(str(e)) from None
+    rows = {r.name: r for r in man.samples if r.role == "train"}
+    expected = [s.name for s in standard_samples(0)]
+    if not set(rows) <= set(expected):
+        return  # a custom campaign: load_campaign checks what it lists
+    missing = [n for n in expected if n not in rows or rows[n].status != "done"]
+    if missing:
+        raise CampaignError(f"{out_dir}: {len(missing)} of {len(expected)} Box-Behnken samples "
+                            f"not done: {', '.join(missing)}: rule 'all of them to train' -- "
+                            "rerun `twistbeam campaign` on this directory (without --limit)")
 
 
 def campaign_info(out_dir: str | Path) -> CampaignHead:

@@ -111,6 +111,15 @@ class DesignEngine:
             self._model.update(beam)
         return self._model
 
+    def _with_stress(self, r, model: SuspensionModel) -> dict:
+        """The responses as a dict, with the beam stresses of the strength load cases when the
+        beam has a stress model (as `evaluate_responses` does)."""
+        if self.settings.strength is not None and model.beam.stress is not None:
+            from twistbeam.suspension.stress import stress_responses
+
+            r = r.model_copy(update=stress_responses(model, self.settings.strength))
+        return r.model_dump()
+
     def evaluate(self, design: Design) -> DesignResult:
         """The design's beam, K&C tests and responses (cached per design)."""
         key = tuple(design.key().values())
@@ -123,7 +132,7 @@ class DesignEngine:
             model = self._use(beam)
             stroke = opposite_stroke(model, self.settings)
             lateral = lateral_force(model, self.settings)
-            r = responses_from(beam, stroke, lateral, self.settings).model_dump()
+            r = self._with_stress(responses_from(beam, stroke, lateral, self.settings), model)
             res = DesignResult(design, beam, stroke, lateral,
                                {k: float(v) for k, v in r.items()
                                 if isinstance(v, float) and not isinstance(v, bool)})
@@ -138,7 +147,7 @@ class DesignEngine:
             model = self._use(beam)
             stroke = opposite_stroke(model, self.settings)
             lateral = lateral_force(model, self.settings)
-        r = responses_from(beam, stroke, lateral, self.settings).model_dump()
+            r = self._with_stress(responses_from(beam, stroke, lateral, self.settings), model)
         return stroke, {k: float(v) for k, v in r.items()
                         if isinstance(v, float) and not isinstance(v, bool)}
 

@@ -26,6 +26,8 @@ RESPONSE_ROWS: tuple[tuple[str, str, str], ...] = (
     ("rebound_toe_end_deg", "toe at -40 mm", "deg"),
     ("bump_camber_end_deg", "camber at +40 mm", "deg"),
     ("rebound_camber_end_deg", "camber at -40 mm", "deg"),
+    ("stress_peak_MPa", "beam stress, peak of the strength cases", "MPa"),
+    ("stress_amplitude_MPa", "beam stress, amplitude", "MPa"),
 )
 #: fields not shown (duplicates of the rows above)
 HIDDEN = {"bump_toe_mean_deg", "bump_camber_mean_deg", "rebound_toe_mean_deg",
