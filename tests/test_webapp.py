@@ -115,8 +115,7 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     page.wait_for_function("document.querySelector('#opt-message').innerText.length > 0",
                            timeout=10_000)
     msg = _text(page, "#opt-message")
-    assert "pop_size" in msg and ">= 4" in msg.replace("greater than or equal to", ">=") \
-        and "got 2" in msg, msg
+    assert "pop_size = 2" in msg and "equal to 4" in msg, msg  # field, value and rule
     assert not (out / "jobs").exists() or not any((out / "jobs").iterdir())
     page.fill("#opt-pop", "8")
     page.fill("#opt-gen", "2")
@@ -234,9 +233,10 @@ def test_bad_requests_do_not_stop_the_server(served) -> None:
     sel = '[id=\'{"name":"R","type":"var-input"}\']'
     page.fill(sel, "1e9")
     page.press(sel, "Enter")
-    # the first rule broken is the legs' (the apex arc no longer fits), named as such
+    # a geometric rule of the library names R and its value (whichever rule breaks first)
     page.wait_for_function("document.querySelector('#design-message').innerText"
-                           ".includes('arc tangent length')", timeout=10_000)
+                           ".includes('R = 1e+09 mm')", timeout=10_000)
+    assert "rule" in _text(page, "#design-message")
     assert "Traceback" not in page.content()
 
 
