@@ -500,3 +500,20 @@ def test_campaign_train_optimise_end_to_end_on_a_new_vehicle(tmp_path):
                             str(tmp_path / "opt")])
     assert r.exit_code == 0, r.output
     assert "beam 1180 mm" in r.output and (tmp_path / "opt" / "report.md").exists()
+
+
+def test_shipped_estate_surrogate_fits_the_estate_only():
+    """The estate's FE-trained surrogate (beside its vehicle file) is bound to its 1350 mm beam:
+    used by default for the estate, refused on the baseline car."""
+    from twistbeam.cli.vehicle_cmd import default_surrogate
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.surrogate import Surrogate, SurrogateError
+
+    path = default_surrogate(ESTATE)
+    assert path == VEHICLES / "midsize_estate.surrogate.json"
+    sur = Surrogate.load(path)
+    assert sur.meta["training_source"].endswith("fe_identify") and len(sur.samples) == 25
+    sur.check_beam(load_vehicle(ESTATE).beam_template())
+    with pytest.raises(SurrogateError, match="1350 \\(surrogate\\) vs 1200"):
+        sur.check_beam(baseline_template().beam_template(), "the baseline car")
+    assert sur.predict(DESIGN_SPACE.baseline()).length == pytest.approx(1.35)
