@@ -146,6 +146,27 @@ def test_model_reuse_equals_fresh_build(kc):
                                    rtol=1e-7)
 
 
+@mbs
+def test_model_reuse_equals_fresh_build_with_elastic_hinges(kc):
+    """Surrogate beams have translational hinge springs whose axial spring sits on the
+    centroid line: after `update` the coupling must use the new beam's centroid offset (a
+    fresh build is the reference; a stale offset moved the opposite lateral toe by 1.5 %)."""
+    from twistbeam.design import Design
+    from twistbeam.surrogate import load_shipped
+
+    sur = load_shipped()
+    b1 = sur.predict(Design.from_mm(85.0, 85.0, 5.5, 20.0))
+    b2 = sur.predict(Design.from_mm(60.0, 100.0, 4.0, 30.0))
+    assert b2.hinges[0].translational is not None
+    m = _model(b1)
+    kc.lateral_force(m)
+    assert m.update(b2) is True
+    reused = kc.lateral_force(m).metrics()
+    fresh = kc.lateral_force(_model(b2)).metrics()
+    for name, value in fresh.items():
+        assert reused[name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
+
+
 def test_bad_suspension_files(tmp_path):
     good = json.loads((Path(__file__).parent.parent / "twistbeam" / "data" /
                        "baseline_suspension.json").read_text())
@@ -158,7 +179,10 @@ def test_bad_suspension_files(tmp_path):
         with pytest.raises(TemplateError, match=pattern):
             load_template(p)
 
-    check(lambda d: d["left"].pop("wheel_centre"), r"field 'left.wheel_centre' missing")
+    check(lambda d: d["left"].pop("wheel_centre"), r"left.wheel_centre: missing")
+    # units are required: without them the numbers would be read as metres silently
+    check(lambda d: d.__setitem__("units", {}), r"units.length: missing")
+    check(lambda d: d.pop("units"), r"units: missing")
     check(lambda d: d["right"]["pivot"]["centre"].__setitem__(0, 480.0),
           r"not mirrored.*right.pivot.centre")
     check(lambda d: d["left"]["pivot"].__setitem__("frame", [[1, 0, 0], [0.1, 1, 0], [0, 0, 1]]),
@@ -241,9 +265,17 @@ def test_roll_stiffness_free_twist_equals_hand_calculation(kc):
 @mbs
 def test_evaluate_responses_fields(kc):
     r = kc.evaluate_responses(beam_theory_beam(), settings=kc.KCSettings(beam_share=True))
+    from twistbeam.suspension.rig_metrics import RIG_METRICS
+
     d = r.model_dump()
     for k, v in d.items():
-        if k != "metric":
+        if k == "metric":
+            continue
+        if k.startswith("stress_"):  # a beam without a stress model has no stress responses
+            assert v is None, k
+        elif k in RIG_METRICS and kc.Responses.model_fields[k].default is None:
+            assert v is None, k  # rig-suite responses are opt-in (tests/test_rig.py)
+        else:
             assert v is not None and math.isfinite(v), k
     assert r.bump_camber_deg < 0 < r.rebound_camber_deg
     assert r.roll_stiffness_beam_share_Nm_per_deg > 0
@@ -315,13 +347,14 @@ def test_kc_command_writes_curves_and_plots(tmp_path):
     beam = tmp_path / "beam.json"
     beam_theory_beam().save(beam)
     out = tmp_path / "kc"
-    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o", str(out)])
+    res = CliRunner().invoke(app, ["kc", "--beam", str(beam), "--test", "opposite", "-o",
+                                   str(out)])
     assert res.exit_code == 0, res.output
     assert "roll_stiffness_Nm_per_deg" in res.output
-    for name in ("opposite_stroke.csv", "opposite_stroke.json", "metrics.json",
+    for name in ("opposite_stroke.csv", "opposite_stroke.json", "opposite_metrics.json",
                  "opposite_stroke.png", "roll_moment.png"):
         assert (out / name).stat().st_size > 0, name
-    metrics = json.loads((out / "metrics.json").read_text())
+    metrics = json.loads((out / "opposite_metrics.json").read_text())
     assert metrics["roll_stiffness_Nm_per_deg"] > metrics["roll_stiffness_free_twist_Nm_per_deg"]
     header = (out / "opposite_stroke.csv").read_text().splitlines()[0]
     assert "left_toe_deg" in header and "roll_moment_Nm" in header

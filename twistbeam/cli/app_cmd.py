@@ -9,7 +9,7 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, err_console, user_errors
+from twistbeam.cli.app import UserError, app, console, err_console
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP
 
 
@@ -26,7 +26,6 @@ def _check_port(host: str, port: int) -> None:
 
 
 @app.command("app")
-@user_errors
 def app_command(
     host: str = typer.Option("127.0.0.1", "--host",
                              help="address to listen on (default: this machine only)"),
@@ -48,6 +47,9 @@ def app_command(
     from twistbeam.webapp.vehicle import VehicleChoice
 
     if snapshot is not None:
+        from twistbeam.io import check_output_path
+
+        check_output_path(snapshot, option="--snapshot", suffixes=(".png",))
         host, port = "127.0.0.1", free_port()
     elif port == 0:
         port = free_port(host)

@@ -22,17 +22,18 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing as mp
+import re
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from pymoo.core.problem import Problem
 
 from twistbeam.codehash import source_hash
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
+from twistbeam.executor import ClusterError, Executor, open_executor
+from twistbeam.interrupt import raise_if_stopped, stop_requested
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
     BeamModel,
@@ -72,6 +73,15 @@ class Evaluation:
     terms: list[float]
     feasible: bool
     error: str | None = None
+    # the case's constraints (twistbeam.optimise.constraints): relative violation g (<= 0
+    # satisfied) and margin in the response's unit (>= 0 satisfied), per constraint
+    constraint_g: list[float] = field(default_factory=list)
+    margins: list[float] = field(default_factory=list)
+
+    @property
+    def satisfied(self) -> bool:
+        """A valid evaluation that satisfies every constraint of the case."""
+        return self.feasible and all(g <= 0.0 for g in self.constraint_g)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -118,31 +128,62 @@ class Evaluator:
         except DesignError as e:
             return RawEvaluation(uu, error=f"infeasible design: {e}")
         except Exception as e:  # a solver failure must not kill the whole run; it is reported
+            # ... unless it is a Ctrl-C that a native solver (Exudyn) turned into an error:
+            # the design did not fail, the run was stopped
+            raise_if_stopped()
             return RawEvaluation(uu, error=f"{type(e).__name__}: {e}")
 
 
-_WORKER: Evaluator | None = None
+# Each worker process builds the models of a (beam, responses) factory pair once and reuses
+# them for every chunk it evaluates (the multibody model is not picklable, and building the
+# surrogate costs a second): keyed by the pickled factories.
+_WORKER_EVALUATORS: dict[bytes, Evaluator] = {}
 
 
-def _init_worker(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> None:
-    global _WORKER
-    _WORKER = Evaluator(beam_factory(), responses_factory())
+def _eval_chunk(task: tuple[BeamModelFactory, ResponsesFactory, list[list[float]]]
+                ) -> list[RawEvaluation]:
+    """Raw evaluations of a chunk of designs in a worker process (local pool or Dask)."""
+    import pickle
 
-
-def _work(u: list[float]) -> RawEvaluation:
-    assert _WORKER is not None
-    return _WORKER(u)
+    beam_factory, responses_factory, U = task
+    key = pickle.dumps((beam_factory, responses_factory))
+    ev = _WORKER_EVALUATORS.get(key)
+    if ev is None:
+        ev = _WORKER_EVALUATORS[key] = Evaluator(beam_factory(), responses_factory())
+    return [ev(u) for u in U]
 
 
 def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> str:
     """Name of a (beam model, responses model) pair, for caches and reports."""
     from twistbeam import __version__
 
-    def name(f: object) -> str:
-        return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
+    return (f"{factory_name(beam_factory)}|{factory_name(responses_factory)}|twistbeam "
+            f"{__version__}|code {code_fingerprint()}")
 
-    return (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
-            f"code {code_fingerprint()}")
+
+def factory_name(f: object) -> str:
+    """A stable name of a factory: module.qualname, and for a `functools.partial` the name of
+    its function plus a content hash of its arguments (never a repr with a memory address,
+    which would change every run and defeat the cache)."""
+    import functools
+
+    from twistbeam.io import content_hash
+
+    def digest(obj: object) -> str:
+        try:
+            return content_hash(obj, length=12)
+        except TypeError:  # not JSON-able: its repr without memory addresses
+            return content_hash(re.sub(r" at 0x[0-9a-fA-F]+", "", repr(obj)), length=12)
+
+    if isinstance(f, functools.partial):
+        args = digest({"args": list(f.args), "kw": f.keywords})
+        return f"{factory_name(f.func)}({args})"
+    module = getattr(f, "__module__", None)
+    qualname = getattr(f, "__qualname__", None)
+    if module is None or qualname is None:  # an instance: its class and its content
+        cls = type(f)
+        return f"{cls.__module__}.{cls.__qualname__}({digest(getattr(f, '__dict__', {}))})"
+    return f"{module}.{qualname}"
 
 
 def code_fingerprint() -> str:
@@ -181,13 +222,17 @@ def _same(a: RawEvaluation, b: RawEvaluation, rtol: float = 1e-12) -> bool:
 class EvaluationPool:
     """Raw evaluations over `processes` worker processes, with a cache (and JSONL file).
 
-    processes = 1 evaluates in this process. Use as a context manager (closes the pool).
+    processes = 1 evaluates in this process. cluster: evaluate on Dask instead
+    ('tcp://host:port' or 'local:N', `twistbeam.executor`); the order of the results, and so
+    a seeded NSGA-II run, does not depend on where they ran. Use as a context manager.
     """
 
     def __init__(self, beam_factory: BeamModelFactory, responses_factory: ResponsesFactory,
-                 processes: int = 2, cache_file: Path | None = None) -> None:
+                 processes: int = 2, cache_file: Path | None = None,
+                 cluster: str | None = None) -> None:
         if processes < 1:
             raise DesignError(f"processes = {processes}: rule 'processes >= 1'")
+        self._factories = (beam_factory, responses_factory)
         self.tag = model_tag(beam_factory, responses_factory)
         self.processes = processes
         self.cache: dict[tuple[float, ...], RawEvaluation] = {}
@@ -196,15 +241,14 @@ class EvaluationPool:
         self.n_cached = 0
         self.cache_discarded = False
         self._loaded_keys: set[tuple[float, ...]] = set()
-        if processes == 1:
-            self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
-            self._pool: Any = None
+        self._local: Evaluator | None = None
+        self._pool: Executor | None = None
+        if processes == 1 and cluster is None:
+            self._local = Evaluator(beam_factory(), responses_factory())
         else:
-            self._local = None
-            methods = mp.get_all_start_methods()
-            ctx = mp.get_context("fork" if "fork" in methods else "spawn")
-            self._pool = ctx.Pool(processes, initializer=_init_worker,
-                                  initargs=(beam_factory, responses_factory))
+            # fork where available: the workers inherit the imported modules (faster start)
+            self._pool = open_executor(cluster, processes, fresh_process=False,
+                                       start_method="fork")
         # The baseline is always computed afresh: it fails now, not in the middle of a
         # generation, if a model cannot be built, and it fingerprints the models: a cache
         # whose baseline differs (a re-fitted surrogate, changed K&C settings) is discarded.
@@ -222,12 +266,52 @@ class EvaluationPool:
         if cache_file is not None and BASELINE_KEY not in self._loaded_keys:
             self._append([base])
 
-    def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
+    def _compute(self, todo: list[tuple[float, ...]], progress=None) -> list[RawEvaluation]:
+        """Evaluate `todo` in order. Each finished evaluation goes into `self.cache` at once,
+        so that an interrupt keeps it (`partial_results`); `progress.advance` per design."""
         if self._pool is None:
             assert self._local is not None  # one of the two is always set
-            return [self._local(list(u)) for u in todo]
-        chunk = max(1, len(todo) // (4 * self.processes))
-        return self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
+            local = self._local
+            return self._collect(((u, local(list(u))) for u in todo), todo, progress)
+        pool = self._pool
+        size = max(1, math.ceil(len(todo) / (4 * pool.n_workers)))
+        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        bf, rf = self._factories
+        for i, c in enumerate(chunks):
+            pool.submit(str(i), _eval_chunk, (bf, rf, [list(u) for u in c]))
+
+        def arrived():
+            for o in pool.as_completed():
+                if o.error is not None:
+                    raise o.error
+                if o.lost:
+                    raise ClusterError(f"chunk {o.key} of the evaluations: the process running "
+                                       "it died (a crash in native code or out of memory)")
+                yield from zip(chunks[int(o.key)], o.value, strict=True)
+
+        return self._collect(arrived(), todo, progress)
+
+    def _collect(self, arrived, todo: list[tuple[float, ...]], progress
+                 ) -> list[RawEvaluation]:
+        """Put each evaluation into `self.cache` as it arrives, so that an interrupt keeps it
+        (it is also appended to the cache file then, for resume)."""
+        out: list[RawEvaluation] = []
+        try:
+            for u, ev in arrived:
+                if stop_requested():  # Exudyn may have swallowed the Ctrl-C
+                    raise KeyboardInterrupt
+                self.cache[u] = ev
+                out.append(ev)
+                if progress is not None:
+                    progress.advance(failed=not ev.ok)
+        except BaseException:
+            if self._pool is not None:  # stop the workers now
+                self._pool.cancel()
+            if self.cache_file is not None and out:
+                self._append(out)  # kept for resume
+            self.n_computed += len(out)
+            raise
+        return [self.cache[u] for u in todo]
 
     def _load_cache(self, path: Path) -> None:
         text = path.read_text()
@@ -245,19 +329,25 @@ class EvaluationPool:
             self.cache[_key(ev.u)] = ev
             self._loaded_keys.add(_key(ev.u))
 
-    def map(self, U: np.ndarray | Sequence[Sequence[float]]) -> list[RawEvaluation]:
-        """Raw evaluations of the rows of U (normalised designs), in order."""
+    def map(self, U: np.ndarray | Sequence[Sequence[float]], progress=None
+            ) -> list[RawEvaluation]:
+        """Raw evaluations of the rows of U (normalised designs), in order. `progress`: a
+        `twistbeam.progress.Progress` advanced per computed design."""
         rows = [[float(v) for v in u] for u in U]
         todo = [u for u in dict.fromkeys(_key(u) for u in rows) if u not in self.cache]
+        if progress is not None and len(rows) > len(todo):
+            progress.advance(len(rows) - len(todo))  # already known
         if todo:
-            new = self._compute(todo)
-            for u, ev in zip(todo, new, strict=True):
-                self.cache[u] = ev
+            new = self._compute(todo, progress)
             self.n_computed += len(new)
             if self.cache_file is not None:
                 self._append(new)
         self.n_cached += len(rows) - len(todo)
         return [self.cache[_key(u)] for u in rows]
+
+    def lookup(self, u: Sequence[float]) -> RawEvaluation | None:
+        """The evaluation of design u if it has been computed (e.g. before an interrupt)."""
+        return self.cache.get(_key(u))
 
     def _append(self, evs: list[RawEvaluation]) -> None:
         if self.cache_file is None:
@@ -269,8 +359,8 @@ class EvaluationPool:
 
     def close(self) -> None:
         if self._pool is not None:
-            self._pool.terminate()
-            self._pool.join()
+            self._pool.cancel()
+            self._pool.close()
             self._pool = None
 
     def __enter__(self) -> EvaluationPool:
@@ -287,22 +377,27 @@ def score(raw: RawEvaluation, case: ResolvedCase, space: DesignSpace = DESIGN_SP
     dmm = space.from_normalised(np.asarray(raw.u, dtype=float), enforce=False).as_mm()
     if not raw.ok:
         return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, PENALTY, PENALTY,
-                          [], False, raw.error)
+                          [], False, raw.error, [1.0] * len(case.constraints),
+                          [math.nan] * len(case.constraints))
     terms = case.terms(raw.responses)
     return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, raw.mass_kg, float(sum(terms)),
-                      terms, True, None)
+                      terms, True, None, case.constraint_g(raw.responses),
+                      case.margins(raw.responses))
 
 
 class TwistBeamProblem(Problem):
     """pymoo problem over the population at once (the pool maps over it).
 
-    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]), one inequality
-    constraint g = 0 for a valid evaluation, 1 for an infeasible or failed one.
+    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]); inequality
+    constraints (pymoo's G, <= 0 satisfied): g = 0 for a valid evaluation, 1 for an infeasible
+    or failed one, then one per case constraint (its relative violation,
+    `twistbeam.optimise.constraints`).
     """
 
     def __init__(self, case: ResolvedCase, pool: EvaluationPool,
                  space: DesignSpace = DESIGN_SPACE) -> None:
-        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
+        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1 + len(case.constraints), xl=-1.0,
+                         xu=1.0)
         self.case = case
         self.pool = pool
         self.space = space
@@ -312,4 +407,4 @@ class TwistBeamProblem(Problem):
         evs = [score(r, self.case, self.space) for r in self.pool.map(X)]
         self.n_failed += sum(not e.feasible for e in evs)
         out["F"] = np.array([[e.f1, e.f2] for e in evs])
-        out["G"] = np.array([[0.0 if e.feasible else 1.0] for e in evs])
+        out["G"] = np.array([[0.0 if e.feasible else 1.0, *e.constraint_g] for e in evs])

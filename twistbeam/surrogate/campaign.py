@@ -14,8 +14,10 @@ Layout of `out_dir`:
     samples/<name>/status.json  written last by the worker: 'done' (beam.json complete) or
                              'failed' with the error message and traceback
 
-Resume: a sample whose status.json says 'done' for the same design, with its beam.json present,
-is never recomputed; everything else (never started, interrupted, failed when
+Resume: the manifest is rebuilt from the sample files (never trusted: a killed run leaves it
+stale). A sample whose status.json says 'done' for the same design, with a beam.json that loads
+and validates as a LumpedBeam, is never recomputed (a truncated or corrupt beam.json is
+recomputed); everything else (never started, interrupted, failed when
 `retry_failed=True`) is run. A killed run therefore loses at most the samples in flight.
 A sample that raises is recorded as 'failed' with its error and the others carry on. A worker
 process that dies (e.g. a crash inside a native solver) breaks the pool; the samples it held
@@ -30,13 +32,11 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import json
-import multiprocessing as mp
 import os
+import socket
 import time
 import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -46,7 +46,8 @@ import numpy as np
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, Template
 from twistbeam.errors import InputError
-from twistbeam.io import atomic_write_json, content_hash
+from twistbeam.executor import Executor, open_executor, parse_cluster
+from twistbeam.io import atomic_write_json, atomic_write_text, content_hash
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.lumped.identify import identify
 from twistbeam.surrogate.manifest import (
@@ -143,13 +144,28 @@ class CampaignSample:
     design: Design
 
 
-def standard_samples(heldout: int = 6, seed: int = 2006) -> list[CampaignSample]:
-    """The 25 Box-Behnken training samples (bb00..bb24) + `heldout` Latin-hypercube designs
-    (lhs00..), all checked feasible (`doe.designs_from_normalised`)."""
-    from twistbeam.surrogate.doe import box_behnken, designs_from_normalised, latin_hypercube
+def standard_samples(heldout: int = 6, seed: int = 2006, samples: int = 0,
+                     sampler: str = "sobol") -> list[CampaignSample]:
+    """The 25 Box-Behnken training samples (bb00..bb24), `samples` space-filling training
+    samples (sf000.., `doe.space_filling(samples, sampler, seed)`) and `heldout`
+    Latin-hypercube designs (lhs00..), all checked feasible (`doe.designs_from_normalised`).
+
+    Names are stable: with 'sobol', rerunning with a larger `samples` in the same directory
+    keeps every finished sample and adds the new ones (resume); a name that would now hold
+    another design (e.g. 'lhs' with another count) is refused by `run_campaign`."""
+    from twistbeam.surrogate.doe import (
+        box_behnken,
+        designs_from_normalised,
+        latin_hypercube,
+        space_filling,
+    )
 
     out = [CampaignSample(f"bb{i:02d}", "train", d) for i, d in
            enumerate(designs_from_normalised(box_behnken(), label="Box-Behnken point"))]
+    if samples:
+        out += [CampaignSample(f"sf{i:03d}", "train", d) for i, d in enumerate(
+            designs_from_normalised(space_filling(samples, sampler, seed),
+                                    label=f"{sampler} point"))]
     if heldout:
         out += [CampaignSample(f"lhs{i:02d}", "heldout", d) for i, d in enumerate(
             designs_from_normalised(latin_hypercube(heldout, seed), label="held-out point"))]
@@ -180,16 +196,18 @@ def _as_samples(designs: Sequence[Design | CampaignSample]) -> list[CampaignSamp
 # ---------------------------------------------------------------------------------------------
 
 
-def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: IdentifyFn,
+def _run_one(name: str, design_m: list[float], sample_dir: str | None, identify_fn: IdentifyFn,
              settings: Any, cache_dir: str | None, fe_processes: int,
              template: Template | None = None) -> dict[str, Any]:
-    """Identify one sample, write beam.json then status.json (worker process)."""
-    d = Path(sample_dir)
+    """Identify one sample (worker process). With a `sample_dir` the worker writes beam.json
+    then status.json there (local pool); with None it returns the beam's JSON as
+    status['beam_json'] and the caller writes both (a cluster worker needs no shared disk)."""
     design = Design(*design_m)
     started = time.time()
     t0 = time.perf_counter()
     status: dict[str, Any] = {"name": name, "design_key": design.key(), "pid": os.getpid(),
-                              "started": _iso(started)}
+                              "host": socket.gethostname(), "started": _iso(started)}
+    beam_json = None
     try:
         kw: dict[str, Any] = {}
         if _takes_template(identify_fn):
@@ -202,15 +220,25 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
         if not isinstance(beam, LumpedBeam):
             raise TypeError(f"identify function returned {type(beam).__name__}, "
                             "rule 'a LumpedBeam'")
-        beam.save(d / "beam.json")
+        beam_json = beam.model_dump_json(indent=2) + "\n"
         status.update(status="done", error=None)
     except Exception as e:
         status.update(status="failed", error=f"{type(e).__name__}: {e}",
                       traceback=traceback.format_exc())
     status["wall_time_s"] = round(time.perf_counter() - t0, 4)
     status["finished"] = _iso(time.time())
-    atomic_write_json(d / "status.json", status)
+    if sample_dir is None:
+        return {**status, "beam_json": beam_json}
+    _write_sample(Path(sample_dir), status, beam_json)
     return status
+
+
+def _write_sample(d: Path, status: dict[str, Any], beam_json: str | None) -> None:
+    """beam.json (if done), then status.json, each atomically: a repeated task (a retried
+    sample) rewrites the same files, a torn one leaves no status and is recomputed."""
+    if beam_json is not None:
+        atomic_write_text(d / "beam.json", beam_json)
+    atomic_write_json(d / "status.json", status)
 
 
 def _takes_template(fn: IdentifyFn) -> bool:
@@ -240,8 +268,11 @@ def _read_status(sample_dir: Path, design: Design) -> dict[str, Any] | None:
         raise CampaignError(f"{sample_dir}: holds design {st.get('design_key')} but the campaign "
                             f"asks for {design.key()} under the same name: rule 'one design per "
                             "sample name' (use another --out directory)")
-    if st.get("status") == "done" and not (sample_dir / "beam.json").exists():
-        return None
+    if st.get("status") == "done":
+        try:  # a truncated or corrupt beam.json is recomputed, not trusted
+            LumpedBeam.load(sample_dir / "beam.json")
+        except InputError:
+            return None
     return st
 
 
@@ -255,17 +286,24 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
                  progress: bool = True, template: Template | None = None,
-                 vehicle: str | None = None) -> Manifest:
+                 vehicle: str | None = None, cluster: str | None = None,
+                 limit: int | None = None) -> Manifest:
     """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
 
     template: the beam geometry every sample is identified on (default `Template()`, the
     baseline's 1.2 m beam; a vehicle's comes from `SuspensionTemplate.beam_template()`),
-    recorded in campaign.json as `beam`; vehicle: the vehicle's name, recorded for reports."""
+    recorded in campaign.json as `beam`; vehicle: the vehicle's name, recorded for reports.
+    cluster: None runs on `processes` local processes; 'tcp://host:port' or 'local:N' on Dask
+    (`twistbeam.executor`; the workers return the beams and this process writes the files).
+    limit: compute only the first `limit` samples now (quick checks); the manifest still
+    lists every sample, so finished ones are never dropped from it.
+    """
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     if not callable(identify_fn):
         raise CampaignError(f"identify_fn = {identify_fn!r}: rule 'callable'")
     samples = _as_samples(designs)
+    spec = parse_cluster(cluster)  # a bad --cluster fails before anything runs
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     template = template or Template()
@@ -292,96 +330,95 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
 
     records: dict[str, dict[str, Any]] = {}
     todo: list[CampaignSample] = []
+    allowed = {s.name for s in samples[:limit]} if limit is not None else None
     for s in samples:
         st = _read_status(out / "samples" / s.name, s.design)
         if st is not None and (st["status"] == "done" or not retry_failed):
             records[s.name] = st
         else:
             records[s.name] = {"status": "pending"}
-            todo.append(s)
+            if allowed is None or s.name in allowed:
+                todo.append(s)
     t_start = time.perf_counter()
     _write_manifest(out, head, samples, records, 0.0)
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from twistbeam.progress import Progress
 
-    bar = Progress(TextColumn("campaign"), BarColumn(), MofNCompleteColumn(),
-                   TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(),
-                   disable=not progress)
+    n_before = sum(r["status"] != "pending" for r in records.values())
+    bar = Progress("campaign", n_before + len(todo), done=n_before, enabled=progress)
     failed = sum(r.get("status") == "failed" for r in records.values())
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
-    args = {s.name: (s.name, s.design.as_array().tolist(), str(out / "samples" / s.name),
-                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes,
-                     template)
+    on_dask = spec.kind != "pool"
+    args = {s.name: (s.name, s.design.as_array().tolist(),
+                     None if on_dask else str(out / "samples" / s.name), identify_fn, settings,
+                     str(cache_dir) if cache_dir else None, fe_processes, template)
             for s in todo}
 
     def finish(s: CampaignSample, st: dict[str, Any]) -> None:
         nonlocal failed
+        if on_dask and st.get("status") != "pending":  # a cluster worker wrote nothing here
+            st = dict(st)
+            _write_sample(out / "samples" / s.name, st, st.pop("beam_json", None))
         records[s.name] = st
         failed += st["status"] == "failed"
-        bar.update(task, advance=1, failed=failed)
+        bar.advance(failed=st["status"] == "failed")
         _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
 
     with bar:
-        task = bar.add_task("campaign", total=len(samples), failed=failed,
-                            completed=len(samples) - len(todo))
         try:
-            if not todo:
-                pass
-            elif processes == 1 and not fresh_process:
-                for s in todo:  # in this process (debugging, cheap identify functions)
-                    finish(s, _run_one(*args[s.name]))
-            else:
-                suspects = _run_pool(todo, args, processes, fresh_process, finish)
-                # A worker died and broke the pool: every sample it held is suspect. Rerun
-                # each alone in its own process, so only the one that really crashes fails.
-                for s in suspects:
-                    left = _run_pool([s], args, 1, True, finish)
-                    if left:
-                        st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
-                              "error": "worker process died (a crash in native code, e.g. the "
-                              "FE solver, or out of memory); rerun to retry",
-                              "wall_time_s": None, "finished": _iso(time.time())}
+            suspects: list[CampaignSample] = []
+            if todo:
+                with open_executor(spec, min(processes, len(todo)),
+                                   fresh_process=fresh_process) as ex:
+                    suspects = _run_all(ex, todo, args, finish, out)
+            for s in suspects:
+                left = []
+                if not on_dask:
+                    # A local worker died and broke the pool: every sample it held is suspect.
+                    # Rerun each alone in its own process, so only the one that really crashes
+                    # fails. (Dask already rescheduled it on other workers, and gave up.)
+                    with open_executor(None, 1, fresh_process=True) as ex1:
+                        left = _run_all(ex1, [s], args, finish, out)
+                if on_dask or left:
+                    st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                          "error": "worker process died (a crash in native code, e.g. the "
+                          "FE solver, or out of memory); rerun to retry",
+                          "wall_time_s": None, "finished": _iso(time.time())}
+                    if not on_dask:
                         atomic_write_json(out / "samples" / s.name / "status.json", st)
-                        finish(s, st)
+                    finish(s, st)
         except BaseException:
             _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
             raise
     return _write_manifest(out, head, samples, records, time.perf_counter() - t_start)
 
 
-def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int,
-              fresh_process: bool, finish: Callable[[CampaignSample, dict], None]
-              ) -> list[CampaignSample]:
-    """Run samples on a spawn process pool; returns those lost to a broken pool."""
-    ctx = mp.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(processes, len(todo)), mp_context=ctx,
-                               max_tasks_per_child=1 if fresh_process else None)
+def _run_all(ex: Executor, todo: list[CampaignSample], args: dict[str, tuple],
+             finish: Callable[[CampaignSample, dict], None], out: Path
+             ) -> list[CampaignSample]:
+    """Run samples on an executor; returns those whose process died before finishing them."""
+    by_name = {s.name: s for s in todo}
+    for s in todo:
+        ex.submit(s.name, _run_one, *args[s.name])
     lost: list[CampaignSample] = []
-    try:
-        futures = {pool.submit(_run_one, *args[s.name]): s for s in todo}
-        pending = set(futures)
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for f in done:
-                s = futures[f]
-                try:
-                    st = f.result()
-                except BrokenProcessPool:
-                    read = _read_status(Path(args[s.name][2]), s.design)
-                    if read is None:
-                        lost.append(s)
-                        continue
-                    st = read
-                except Exception as e:  # e.g. the identify function cannot be pickled
-                    st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
-                          "error": f"{type(e).__name__}: {e}", "wall_time_s": None}
-                    atomic_write_json(Path(args[s.name][2]) / "status.json", st)
-                finish(s, st)
-    except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
+    for o in ex.as_completed():
+        s = by_name[o.key]
+        worker_writes = args[s.name][2] is not None  # local pool: the worker wrote its files
+        sample_dir = out / "samples" / s.name
+        if o.lost:
+            st = _read_status(sample_dir, s.design) if worker_writes else None
+            if st is None:
+                lost.append(s)
+                continue
+        elif o.error is not None:  # e.g. the identify function cannot be pickled
+            st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
+                  "error": f"{type(o.error).__name__}: {o.error}", "wall_time_s": None}
+            if worker_writes:
+                atomic_write_json(sample_dir / "status.json", st)
+        else:
+            st = o.value
+        finish(s, st)
     return lost
 
 
@@ -439,6 +476,25 @@ def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
         raise CampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "
                             + "; ".join(missing) + " -- rerun `twistbeam campaign` to retry them")
     return res
+
+
+def check_complete(out_dir: str | Path) -> None:
+    """Refuse a standard campaign (Box-Behnken samples bb00..bb24) whose manifest lacks some
+    of them or has them unfinished, naming the missing samples: the surrogate is fitted on the
+    whole Box-Behnken design (a partial one gives a singular interpolation matrix)."""
+    try:
+        man = read_manifest(Path(out_dir) / "manifest.json")
+    except ManifestError as e:
+        raise CampaignError(str(e)) from None
+    rows = {r.name: r for r in man.samples if r.role == "train"}
+    expected = [s.name for s in standard_samples(0)]
+    if not set(rows) <= set(expected):
+        return  # a custom campaign: load_campaign checks what it lists
+    missing = [n for n in expected if n not in rows or rows[n].status != "done"]
+    if missing:
+        raise CampaignError(f"{out_dir}: {len(missing)} of {len(expected)} Box-Behnken samples "
+                            f"not done: {', '.join(missing)}: rule 'all of them to train' -- "
+                            "rerun `twistbeam campaign` on this directory (without --limit)")
 
 
 def campaign_info(out_dir: str | Path) -> CampaignHead:
