@@ -325,6 +325,10 @@ def test_exudyn_chain_reproduces_synthetic_tests(synth24):
     # The Exudyn chain's 'table' springs abort the interpreter at the time of writing
     # (mbs branch, 609e39d); the Eq. 1 form is used here.
     beam = beam_with_twist_form(beam, "eq1")
+    # the synthetic tests (beam theory) and chain_statics have no bending-twist coupling
+    # (with it the end-held twist differs by 2.5e-4, the hinges bending under the twist)
+    for h in beam.hinges:
+        h.twist_bending = [0.0, 0.0]
     r = res["twist"]
     sel = r.load > 0
     fe_end = r.rotation[sel, -1, 1] - r.rotation[sel, 0, 1]

@@ -169,6 +169,11 @@ class Hinge(BaseModel):
     translational: Vec3 | None = Field(
         None, description="translational springs of the hinge along its frame's x (shear), "
         "y (axial), z (shear) [N/m]; None: a rigid ball joint (the paper's model)")
+    twist_bending: Annotated[list[float], Field(min_length=2, max_length=2)] = Field(
+        default_factory=lambda: [0.0, 0.0],
+        description="bending-twist (Wagner) coupling (c_x, c_z) [N m/rad^2]: the bending "
+        "moments get c_x theta_y^2 and c_z theta_y^2, the twist moment 2 theta_y (c_x theta_x "
+        "+ c_z theta_z) (`twistbeam.lumped.wagner`); zeros: independent springs (the paper)")
 
     @model_validator(mode="after")
     def _check_translational(self) -> Hinge:

@@ -37,6 +37,7 @@ from twistbeam.lumped.provenance import Identification, Provenance
 from twistbeam.lumped.settings import IdentifySettings, MomentAt, MomentSource
 from twistbeam.lumped.shear import shear_stiffness
 from twistbeam.lumped.twist_fit import FoldedPoints, fit_eq1, fold_branches, table_spring
+from twistbeam.lumped.wagner import twist_bending_coefficients
 from twistbeam.section import Section
 
 REQUIRED_TESTS = ("twist", "bend_fx", "bend_fz", "bend_mx", "bend_mz")
@@ -143,9 +144,11 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
     kx, kz = pick(bend["kx"]), pick(bend["kz"])
     L = section.template.length
     trans = None
+    span_len = np.array([(sp.hi - sp.lo) * L / (2 * n) for sp in hinge_spans(n)])
+    coupling = twist_bending_coefficients(section, kx, kz, span_len) if s.twist_bending \
+        else np.zeros((n - 1, 2))
     shear = shear_stiffness(results, n, section, ref_xz) if s.shear_springs else None
     if shear is not None:
-        span_len = np.array([(sp.hi - sp.lo) * L / (2 * n) for sp in hinge_spans(n)])
         axial = section.material.E * props.area / span_len
         trans = np.column_stack([shear["sx"], axial, shear["sz"]])
     hinges = []
@@ -156,7 +159,8 @@ def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
         hinges.append(Hinge(point=[float(hinge_xz[0]), float(y), float(hinge_xz[1])],
                             kx=float(kx[i]), kz=float(kz[i]), twist=main,
                             twist_alternative=alt,
-                            translational=None if trans is None else trans[i].tolist()))
+                            translational=None if trans is None else trans[i].tolist(),
+                            twist_bending=[float(v) for v in coupling[i]]))
     beam = LumpedBeam(n=n, length=L, hinge_placement=s.hinge_placement, links=links,
                       hinges=hinges)
 

@@ -36,6 +36,9 @@ class IdentifySettings(BaseModel):
         from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
         the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
         rigid ball joints (the paper's model).
+    twist_bending: give each hinge the bending-twist (Wagner) coupling of its section
+        (`twistbeam.lumped.wagner`: a twisted monosymmetric beam bends; closed form from the
+        section and the identified kx, kz); False: independent springs (the paper's model).
     fe: the FE settings of the virtual tests (`twistbeam.fe.FESettings`; a dict is validated
         into one), or None for the FE defaults with the mesh aligned to n. Their mesh must
         have n links (checked on construction).
@@ -50,6 +53,7 @@ class IdentifySettings(BaseModel):
     bending_moment_at: MomentAt = "span_mean"
     moment_source: MomentSource = "statics"
     shear_springs: bool = True
+    twist_bending: bool = True
     fe: FESettings | None = None
 
     @field_validator("n")

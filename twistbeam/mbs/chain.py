@@ -125,9 +125,8 @@ class ChainHandles:
             mbs.SetObjectParameter(self.springs[i], "stiffness",
                                    _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness,
                                               h.translational, self.axial_offsets[i]))
-            if self.twist_kind == "eq1":
-                mbs.SetObjectParameter(self.springs[i], "offset", _eq1_offset(h.twist))
-            else:
+            mbs.SetObjectParameter(self.springs[i], "offset", _offset(h))
+            if self.twist_kind != "eq1":
                 for reals, values in zip(self._table_vars[i], _table_coefficients(h.twist),
                                          strict=True):
                     for var, v in zip(reals, values, strict=True):
@@ -178,6 +177,24 @@ def _eq1_offset(t: TwistSpring) -> list[float]:
     # the Eq. 1 parameters to the shared symbolic function, so updates need no re-recording
     _, a, b, c1, c2 = t.eq1_parameters
     return [a, b, c1, c2, 0.0, 0.0]
+
+
+def _offset(hinge) -> list[float]:
+    """The connector's 'offset' vector, which carries the hinge's parameters: 0-3 the Eq. 1
+    parameters (eq1 springs; zeros for tables), 4-5 the bending-twist coupling (c_x, c_z)
+    [N m/rad^2] (`Hinge.twist_bending`)."""
+    head = _eq1_offset(hinge.twist)[:4] if hinge.twist.kind == "eq1" else [0.0] * 4
+    return [*head, float(hinge.twist_bending[0]), float(hinge.twist_bending[1])]
+
+
+def _with_coupling(forces: list, rotation, offset) -> list:
+    """Add the bending-twist (Wagner) coupling to [fx, fy, fz, mx, my, mz]: the energy
+    (c_x theta_x + c_z theta_z) theta_y^2 (`twistbeam.lumped.wagner`), c in offset[4:6]."""
+    th = rotation[1]
+    cx, cz = offset[4], offset[5]
+    fx, fy, fz, mx, my, mz = forces
+    return [fx, fy, fz, mx + cx * th * th, my + 2.0 * th * (cx * rotation[0] + cz * rotation[2]),
+            mz + cz * th * th]
 
 
 def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -233,11 +250,13 @@ def _eq1_function(coupled: bool = False):
                             esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
         if coupled:
             fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-            return [fx, fy, fz, mx, esym.sign(th) * f, mz]
+            return _with_coupling([fx, fy, fz, mx, esym.sign(th) * f, mz], rotation, offset)
         # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
-        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
-                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
+        return _with_coupling([stiffness[0, 0] * displacement[0],
+                               stiffness[1, 1] * displacement[1],
+                               stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                               esym.sign(th) * f, stiffness[5, 5] * rotation[2]],
+                              rotation, offset)
 
     return twist_eq1
 
@@ -267,11 +286,13 @@ def _table_function(xs, coef, n_pts: int, coupled: bool = False):
         f = node(0, n_pts - 1)
         if coupled:
             fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-            return [fx, fy, fz, mx, esym.sign(th) * f, mz]
+            return _with_coupling([fx, fy, fz, mx, esym.sign(th) * f, mz], rotation, offset)
         # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
-        return [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
-                stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                esym.sign(th) * f, stiffness[5, 5] * rotation[2]]
+        return _with_coupling([stiffness[0, 0] * displacement[0],
+                               stiffness[1, 1] * displacement[1],
+                               stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                               esym.sign(th) * f, stiffness[5, 5] * rotation[2]],
+                              rotation, offset)
 
     return twist_table
 
@@ -376,7 +397,6 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
                 itemTypeName="ObjectConnectorRigidBodySpringDamper")
             handles._keep.append(handles._eq1[elastic])
         uf = handles._eq1[elastic]
-        offset = _eq1_offset(hinge.twist)
     else:
         esym = exu.symbolic
         arrays = _table_coefficients(hinge.twist)
@@ -391,7 +411,7 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
         handles._keep.append(uf)
         handles._table_vars.append(vs)
         handles.table_sizes.append(len(arrays[0]))
-        offset = [0.0] * 6
+    offset = _offset(hinge)
     handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
                                                         handles.joint_stiffness,

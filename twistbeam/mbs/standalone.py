@@ -85,6 +85,24 @@ def chain_twist(beam: LumpedBeam, moments: Sequence[float] | np.ndarray, *,
 
     Positive M twists the high-y end positively about +y relative to the low-y end.
     """
+    return np.array([_relative_y_angle(np.eye(3), A)
+                     for A in _twisted_chain(beam, moments, [1, 0, 1, 1, 0, 1], steps)])
+
+
+def chain_twist_free(beam: LumpedBeam, moments: Sequence[float] | np.ndarray, *,
+                     steps: int = 10) -> np.ndarray:
+    """Rotation vectors (P, 3) [rad] of the high-y end link relative to the low-y one under
+    end moments about y [N m], the low end clamped, the high end free (a cantilever with a
+    torque at its tip): a twisted monosymmetric beam bends (`twistbeam.lumped.wagner`)."""
+    from scipy.spatial.transform import Rotation
+
+    return np.array([Rotation.from_matrix(A).as_rotvec()
+                     for A in _twisted_chain(beam, moments, [0, 0, 0, 0, 0, 0], steps)])
+
+
+def _twisted_chain(beam: LumpedBeam, moments, axes_high: list[int], steps: int
+                   ) -> list[np.ndarray]:
+    """R_low^T R_high per moment: low end clamped, high end constrained in `axes_high`."""
     import exudyn as exu
     from exudyn.itemInterface import (
         LoadTorqueVector,
@@ -100,8 +118,7 @@ def chain_twist(beam: LumpedBeam, moments: Sequence[float] | np.ndarray, *,
     half = beam.length / 2
     ends = [(0, beam.hinges[0].point, -half), (beam.n - 1, beam.hinges[-1].point, half)]
     markers = []
-    for (link, hp, y), axes in zip(ends, ([1, 1, 1, 1, 1, 1],
-                                          [1, 0, 1, 1, 0, 1]), strict=True):
+    for (link, hp, y), axes in zip(ends, ([1, 1, 1, 1, 1, 1], axes_high), strict=True):
         ref = np.array([hp[0], y, hp[2]])
         mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=ref.tolist()))
         mb = mbs.AddMarker(MarkerBodyRigid(bodyNumber=h.bodies[link],
@@ -116,8 +133,8 @@ def chain_twist(beam: LumpedBeam, moments: Sequence[float] | np.ndarray, *,
         _solve(mbs, steps, residual_tolerance(beam))
         R = [np.asarray(mbs.GetNodeOutput(h.nodes[k], exu.OutputVariableType.RotationMatrix))
              .reshape(3, 3) for k in (0, -1)]
-        out.append(_relative_y_angle(R[0], R[1]))
-    return np.array(out)
+        out.append(R[0].T @ R[1])
+    return out
 
 
 def _solve(mbs, steps: int, abs_tol: float = 1e-6) -> None:

@@ -1,0 +1,66 @@
+"""Bending-twist (Wagner) coupling of the hinges: a twisted monosymmetric beam bends.
+
+When a beam twists at a rate kappa [rad/m] about its shear-centre axis, a wall fibre at radius
+r from that axis becomes a helix and is stretched by (1/2) kappa^2 r^2 (the term behind the
+Wagner twist stiffening). With no axial force and no end moments the section answers with a
+uniform axial strain and two curvatures (the beam *bends*) so that the fibre stresses
+E (eps_0 + x chi_z - z chi_x + kappa^2 r^2 / 2) have zero resultants (x, z from the centroid):
+
+    Iz chi_z - Ixz chi_x = -(1/2) kappa^2 beta_x,   Ixz chi_z - Ix chi_x = -(1/2) kappa^2 beta_z,
+    beta_x = int x r^2 dA,  beta_z = int z r^2 dA   (the monosymmetry integrals, [m^5]).
+
+For the open V (symmetric about its x axis) beta_z = 0 and beta_x != 0: twisting the beam
+bends it fore-aft, i.e. yaws its ends -- toe, even in the twist. A chain of rigid links with
+independent rotational springs lacks this; beam elements without the Wagner term lack it too.
+Measured against the full nonlinear shell FE of the suspension (docs/validation.md): the
+opposite-stroke toe RMSE falls from 2.5 / 1.3 / 5.1 % to 0.5 / 0.5 / 0.2 % of the range
+(baseline / light / heavy).
+
+In the chain, hinge i (span l_i, the identification's span, twist angle theta_y = kappa l_i)
+gets the rest bending angles theta_0 = chi l_i, i.e. spring moments k (theta - theta_0). With
+the energy (1/2) k (theta - theta_0)^2 linearised in theta_0 (which is second order):
+M_x += c_x theta_y^2, M_z += c_z theta_y^2, M_y += 2 theta_y (c_x theta_x + c_z theta_z),
+c_x = kx theta_x0 / theta_y^2 ... with the signs of the hinge angles (`twistbeam.mbs.chain`):
+the strain of a fibre at x is +x theta_z' and at z is -z theta_x'.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from twistbeam.section import Section
+
+
+def monosymmetry_integrals(section: Section) -> tuple[float, float]:
+    """(beta_x, beta_z) = (int x r^2 dA, int z r^2 dA) [m^5]: x, z from the centroid, r from
+    the shear centre (the wall quadrature of the section properties)."""
+    p = section.properties
+    pts, wts = section.wall_quadrature(16, 64, 16)
+    d = pts - np.asarray(p.shear_centre)
+    r2 = np.sum(d * d, axis=-1)
+    c = np.asarray(p.centroid)
+    return (float(np.sum(wts * r2 * (pts[..., 0] - c[0]))),
+            float(np.sum(wts * r2 * (pts[..., 1] - c[1]))))
+
+
+def rest_curvatures(section: Section) -> tuple[float, float]:
+    """(chi_x, chi_z) [1/m per (rad/m)^2]: the free beam's bending curvatures per kappa^2
+    (module docstring)."""
+    p = section.properties
+    bx, bz = monosymmetry_integrals(section)
+    a = np.array([[p.Iz, -p.Ixz], [p.Ixz, -p.Ix]])
+    chi_z, chi_x = np.linalg.solve(a, [-0.5 * bx, -0.5 * bz])
+    return float(chi_x), float(chi_z)
+
+
+def twist_bending_coefficients(section: Section, kx: np.ndarray, kz: np.ndarray,
+                               span: np.ndarray) -> np.ndarray:
+    """(H, 2) coefficients (c_x, c_z) [N m/rad^2] of the hinges (bending springs kx, kz
+    [N m/rad], spans [m]): M_x += c_x theta_y^2, M_z += c_z theta_y^2.
+
+    Rest angle theta_0 = chi kappa^2 l = chi theta_y^2 / l; the hinge moment
+    k (theta - theta_0) = k theta - k chi theta_y^2 / l, so c = -k chi / l.
+    """
+    chi_x, chi_z = rest_curvatures(section)
+    span = np.asarray(span, dtype=float)
+    return np.column_stack([-np.asarray(kx) * chi_x / span, -np.asarray(kz) * chi_z / span])

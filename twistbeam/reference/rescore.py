@@ -1,0 +1,134 @@
+"""Re-score a stored validation report's lumped model against its stored full-FE truth.
+
+The full nonlinear shell FE of the suspension (`reference.fullfe`) costs minutes per design;
+the lumped model costs tens of milliseconds. When only the lumped chain changes (the Exudyn
+assembly in `twistbeam.mbs.chain`, not the identification), `rescore(report_dir)` rebuilds the
+report's identified `LumpedBeam` (stored in `validation_suspension.json`, `info.lumped_beam`),
+runs kc's sweep with the *current* code on the report's grid, and compares it with the report's
+stored full-FE curves by the study's own error measures (`study.kc_errors`). The full-FE side
+is not re-run: the result is valid as long as the FE suspension and the vehicle template are
+unchanged since the report was written (`validate suspension` re-runs both).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.reference.study import kc_errors, lumped_sweep
+from twistbeam.suspension.kc import KCSettings, LateralResult, StrokeResult, WheelCurves
+from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+
+SIDES = ("left", "right")
+
+
+def stroke_from_table(test: str, table: dict, track: float) -> StrokeResult:
+    """A `StrokeResult` from `StrokeResult.table()` columns (mm, deg, N)."""
+    wheels = {}
+    for s in SIDES:
+        wheels[s] = WheelCurves(
+            toe=np.radians(table[f"{s}_toe_deg"]), camber=np.radians(table[f"{s}_camber_deg"]),
+            spindle_x=1e-3 * np.asarray(table[f"{s}_spindle_x_mm"]),
+            wc_y=1e-3 * np.asarray(table[f"{s}_wc_y_mm"]),
+            wc_z=1e-3 * np.asarray(table[f"{s}_wc_z_mm"]),
+            force_z=np.asarray(table[f"{s}_force_z_N"], dtype=float))
+    return StrokeResult(test=test, stroke=1e-3 * np.asarray(table["stroke_left_mm"]),  # type: ignore[arg-type]
+                        wheels=wheels, track=track)
+
+
+def lateral_from_table(force: float, table: dict) -> LateralResult:
+    """A `LateralResult` (end values only) from `LateralResult.table()` rows."""
+    out = LateralResult(force=force)
+    t = table.get("table", table)
+    for i, case in enumerate(t["case"]):
+        w = t["wheel"][i]
+
+        def one(v: float, scale: float) -> np.ndarray:
+            return np.array([scale * v])
+
+        out.cases.setdefault(case, {})[w] = WheelCurves(
+            toe=one(t["toe_deg"][i], math.pi / 180), camber=one(t["camber_deg"][i], math.pi / 180),
+            spindle_x=one(t["spindle_x_mm"][i], 1e-3), wc_y=one(t["wc_y_mm"][i], 1e-3),
+            wc_z=np.zeros(1), force_z=one(t["force_z_N"][i], 1.0))
+    return out
+
+
+def stored_results(report_json: dict, model: str, track: float) -> dict:
+    r = report_json["results"][model]
+    kc = report_json["info"]["kc"]
+    return {"opposite": stroke_from_table("opposite", r["opposite"], track),
+            "parallel": stroke_from_table("parallel", r["parallel"], track),
+            "lateral": lateral_from_table(kc["lateral_force"], r["lateral"])}
+
+
+def stored_beam(data: dict) -> LumpedBeam:
+    """The report's `LumpedBeam`; a report older than the current provenance schema gets the
+    default (empty) provenance -- provenance is a record, the chain does not read it."""
+    try:
+        return LumpedBeam.model_validate(data)
+    except ValueError:
+        return LumpedBeam.model_validate({k: v for k, v in data.items() if k != "provenance"})
+
+
+def rescore(report_dir: Path, template: SuspensionTemplate | None = None,
+            beam: LumpedBeam | None = None) -> dict:
+    """{'stored': errors of the report's lumped curves, 'now': errors of the current code's
+    lumped model} against the report's full FE; each {'opposite': kc_errors(...),
+    'parallel': kc_errors(..., 'parallel')}. beam: the lumped beam of 'now' (default: the
+    report's stored beam, i.e. only the chain/suspension code is new; pass
+    `twistbeam.lumped.identify(design)` for the current identification too)."""
+    d = json.loads((Path(report_dir) / "validation_suspension.json").read_text())
+    template = template or baseline_template()
+    track = float(template.track)
+    kc = KCSettings(**d["info"]["kc"])
+    beam = beam or stored_beam(d["info"]["lumped_beam"])
+    ref = stored_results(d, "full_fe", track)
+    old = stored_results(d, "lumped", track)
+    now, _, _ = lumped_sweep(beam, template, kc)
+    return {name: {t: kc_errors(res, ref, t) for t in ("opposite", "parallel")}
+            for name, res in (("stored", old), ("now", now))}
+
+
+ROWS = [("toe RMSE % p-p, opposite stroke", "opposite", "toe", "rmse_pct"),
+        ("camber RMSE %", "opposite", "camber", "rmse_pct"),
+        ("spindle x RMSE %", "opposite", "spindle_x", "rmse_pct"),
+        ("roll moment RMSE %", "opposite", "roll_moment", "rmse_pct"),
+        ("roll stiffness err %", "opposite", "roll_stiffness", "err_pct"),
+        ("lateral (compliance) steer err %", "opposite", "lateral_steer_deg_per_kN", "err_pct"),
+        ("opposite lateral toe err %", "opposite", "lateral_opposite_toe_deg_per_kN",
+         "err_pct"),
+        ("parallel toe RMSE %", "parallel", "toe", "rmse_pct"),
+        ("parallel camber RMSE %", "parallel", "camber", "rmse_pct"),
+        ("parallel spindle x RMSE %", "parallel", "spindle_x", "rmse_pct")]
+
+
+def main(dirs: list[str]) -> None:
+    """Markdown tables: the report's stored lumped model, the current identification without
+    and with the bending-twist coupling, and the report's flexible body, all against the
+    report's full FE."""
+    from twistbeam.design import Design
+    from twistbeam.lumped.identify import IdentifySettings, identify
+
+    for p in dirs:
+        d = json.loads((Path(p) / "validation_suspension.json").read_text())
+        dm = d["design_mm"]
+        design = Design.from_mm(dm["L_upper"], dm["L_lower"], dm["T"], dm["R"])
+        off = rescore(Path(p), beam=identify(design, IdentifySettings(twist_bending=False)))
+        on = rescore(Path(p), beam=identify(design))
+        flex = d["errors"]["flexible"]
+        print(f"## {p} (grid {d['info']['kc']['stroke_step'] * 1e3:g} mm)\n"
+              "| metric | stored lumped (report) | lumped, no coupling | lumped, coupling "
+              "(default) | flexible body (report) |\n|---|---|---|---|---|")
+        for label, t, q, k in ROWS:
+            print(f"| {label} | {on['stored'][t][q][k]:+.2f} | {off['now'][t][q][k]:+.2f} | "
+                  f"{on['now'][t][q][k]:+.2f} | {flex[t][q][k]:+.2f} |")
+
+
+if __name__ == "__main__":
+    import sys
+
+    main(sys.argv[1:])
