@@ -16,10 +16,11 @@ from twistbeam.suspension.kc import KCSettings
 
 SMALL = KCSettings(stroke_max=0.010, stroke_step=0.010)
 # CI tolerances of the coarse study (lumped vs full FE, both on COARSE_MESH), docs/validation.md
-# (measured: toe 3.82, camber 0.07, spindle x 0.23, roll moment 0.12 % p-p; roll stiffness
-# +0.45 %, lateral steer -3.1 % with n = 12; the 2 % goals hold at the default mesh, n = 24)
-TOL_RMSE_PCT = {"toe": 5.0, "camber": 0.5, "spindle_x": 1.0, "roll_moment": 1.0}
-TOL_ROLL_PCT = 1.0
+# (measured with the bending-twist coupling: toe 0.49, camber 0.07, spindle x 0.03, roll moment
+# 0.01 % p-p; roll stiffness +0.05 %, lateral steer -2.8 % with n = 12; without the coupling
+# toe 3.88 %, roll stiffness +0.47 %; the 2 % goals hold at the default mesh, n = 24)
+TOL_RMSE_PCT = {"toe": 1.5, "camber": 0.5, "spindle_x": 1.0, "roll_moment": 1.0}
+TOL_ROLL_PCT = 0.5
 TOL_STEER_PCT = 5.0
 
 

@@ -31,26 +31,51 @@ import numpy as np
 from twistbeam.section import Section
 
 
-def monosymmetry_integrals(section: Section) -> tuple[float, float]:
+def monosymmetry_integrals(section: Section, centroid: tuple[float, float] | None = None,
+                           shear_centre: tuple[float, float] | None = None
+                           ) -> tuple[float, float]:
     """(beta_x, beta_z) = (int x r^2 dA, int z r^2 dA) [m^5]: x, z from the centroid, r from
-    the shear centre (the wall quadrature of the section properties)."""
-    p = section.properties
+    the shear centre (the wall quadrature of the section properties); centroid and shear
+    centre default to `section.properties` (a sectionproperties analysis)."""
+    if centroid is None or shear_centre is None:
+        p = section.properties
+        centroid, shear_centre = p.centroid, p.shear_centre
     pts, wts = section.wall_quadrature(16, 64, 16)
-    d = pts - np.asarray(p.shear_centre)
+    d = pts - np.asarray(shear_centre)
     r2 = np.sum(d * d, axis=-1)
-    c = np.asarray(p.centroid)
+    c = np.asarray(centroid)
     return (float(np.sum(wts * r2 * (pts[..., 0] - c[0]))),
             float(np.sum(wts * r2 * (pts[..., 1] - c[1]))))
 
 
+def curvatures_from(Ix: float, Iz: float, Ixz: float, beta_x: float, beta_z: float
+                    ) -> tuple[float, float]:
+    """(chi_x, chi_z) [1/m per (rad/m)^2] from the central second moments [m^4] and the
+    monosymmetry integrals [m^5] (module docstring)."""
+    a = np.array([[Iz, -Ixz], [Ixz, -Ix]])
+    chi_z, chi_x = np.linalg.solve(a, [-0.5 * beta_x, -0.5 * beta_z])
+    return float(chi_x), float(chi_z)
+
+
 def rest_curvatures(section: Section) -> tuple[float, float]:
     """(chi_x, chi_z) [1/m per (rad/m)^2]: the free beam's bending curvatures per kappa^2
-    (module docstring)."""
+    (module docstring), from `section.properties`."""
     p = section.properties
-    bx, bz = monosymmetry_integrals(section)
-    a = np.array([[p.Iz, -p.Ixz], [p.Ixz, -p.Ix]])
-    chi_z, chi_x = np.linalg.solve(a, [-0.5 * bx, -0.5 * bz])
-    return float(chi_x), float(chi_z)
+    return curvatures_from(p.Ix, p.Iz, p.Ixz, *monosymmetry_integrals(section))
+
+
+def coefficients(chi: tuple[float, float], kx: np.ndarray, kz: np.ndarray,
+                 span: np.ndarray) -> np.ndarray:
+    """(H, 2) (c_x, c_z) = -(kx chi_x, kz chi_z) / span [N m/rad^2]."""
+    span = np.asarray(span, dtype=float)
+    return np.column_stack([-np.asarray(kx) * chi[0] / span, -np.asarray(kz) * chi[1] / span])
+
+
+def hinge_span_lengths(n: int, length: float) -> np.ndarray:
+    """(n - 1,) [m]: the identification's hinge spans (`lumped.hinges.hinge_spans`)."""
+    from twistbeam.lumped.hinges import hinge_spans
+
+    return np.array([(sp.hi - sp.lo) * length / (2 * n) for sp in hinge_spans(n)])
 
 
 def twist_bending_coefficients(section: Section, kx: np.ndarray, kz: np.ndarray,
@@ -61,6 +86,4 @@ def twist_bending_coefficients(section: Section, kx: np.ndarray, kz: np.ndarray,
     Rest angle theta_0 = chi kappa^2 l = chi theta_y^2 / l; the hinge moment
     k (theta - theta_0) = k theta - k chi theta_y^2 / l, so c = -k chi / l.
     """
-    chi_x, chi_z = rest_curvatures(section)
-    span = np.asarray(span, dtype=float)
-    return np.column_stack([-np.asarray(kx) * chi_x / span, -np.asarray(kz) * chi_z / span])
+    return coefficients(rest_curvatures(section), kx, kz, span)

@@ -42,6 +42,7 @@ from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_text, content_hash
+from twistbeam.lumped import wagner
 from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
 from twistbeam.lumped.provenance import Provenance, SurrogatePrediction
 from twistbeam.section import STEEL
@@ -286,8 +287,13 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
             raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
                                  "N m/rad: rule 'bending stiffness > 0' (too far from the "
                                  "training samples)")
+    # the bending-twist coupling is a closed form of the section and the bending springs
+    # (`twistbeam.lumped.wagner`, as `identify` sets it): computed, not interpolated
+    tb = wagner.coefficients(ref.twist_bending_chi, kx, kz,
+                             wagner.hinge_span_lengths(n, lay.length))
     hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i],
-                    translational=None if trans is None else trans[i].tolist())
+                    translational=None if trans is None else trans[i].tolist(),
+                    twist_bending=[float(v) for v in tb[i]])
               for i in range(h)]
     return LumpedBeam(n=n, length=lay.length, hinge_placement=lay.hinge_placement, links=links,
                       hinges=hinges, provenance=provenance)
