@@ -451,7 +451,15 @@ def test_fe_beam_in_exudyn_equals_chain_statics(fe48):
     assert beam.hinges[3].translational is not None
     r = res["twist"]
     q = r.load[[0, -1]]
+    # chain_statics has no bending-twist coupling; with it the end-held twist of this beam is
+    # 0.28 % larger at 20 deg (the hinges bend a little under the twist: the identified kz and
+    # hinge twists are not exactly EI/l and kappa l; docs/lumped.md)
+    coupled = chain_twist(beam, q)
+    beam = beam.model_copy(deep=True)
+    for h in beam.hinges:
+        h.twist_bending = [0.0, 0.0]
     np.testing.assert_allclose(chain_twist(beam, q), twist_end(beam, q), rtol=1e-6)
+    np.testing.assert_allclose(coupled, twist_end(beam, q), rtol=5e-3)
     hb = half_test_beam(beam)
     for test, case in (("bend_fz", "fz"), ("bend_fx", "fx"), ("bend_mx", "mx")):
         # at 5 % of the FE load (the linear range of chain_statics): the centroid-line axial
