@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, user_errors, validate_app
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam, resolve_vehicle
 
 
@@ -55,7 +56,13 @@ def _identify_settings(identify: str, settings_file: Path | None):
 def campaign(
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
-    seed: int = typer.Option(2006, "--seed", help="seed of the held-out designs"),
+    seed: int = typer.Option(2006, "--seed", help="seed of the held-out and --samples designs"),
+    samples: int = typer.Option(0, "--samples", min=0,
+                                help="add N space-filling training designs to the 25 "
+                                "Box-Behnken ones (resumable; with sobol a larger N keeps the "
+                                "earlier ones)"),
+    sampler: str = typer.Option("sobol", "--sampler", help="'sobol' (scrambled Sobol prefix, "
+                                "default) or 'lhs' (Latin hypercube) for --samples"),
     processes: int = typer.Option(2, "--processes", "-j", min=1,
                                   help="parallel sample processes"),
     fe_processes: int = typer.Option(1, "--fe-processes", min=1,
@@ -72,9 +79,10 @@ def campaign(
     retry_failed: bool = typer.Option(True, "--retry-failed/--keep-failed",
                                       help="rerun samples that failed before"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
-    """Run (or resume) the surrogate's campaign: 25 Box-Behnken + held-out designs, on the
-    vehicle's beam length."""
+    """Run (or resume) the surrogate's campaign: 25 Box-Behnken (+ --samples) + held-out
+    designs, on the vehicle's beam length."""
     from twistbeam.surrogate.campaign import (
         IDENTIFY_FUNCTIONS,
         CampaignError,
@@ -86,13 +94,20 @@ def campaign(
         raise UserError(f"--identify = {identify!r}: rule 'one of {sorted(IDENTIFY_FUNCTIONS)}'")
     vehicle, beam = resolve_beam(suspension)
     settings = _identify_settings(identify, identify_settings)
-    samples = standard_samples(heldout, seed)[:limit]
+    checked(cluster)
+    from twistbeam.surrogate.doe import SPACE_FILLING_METHODS
+
+    if sampler not in SPACE_FILLING_METHODS:
+        raise UserError(f"--sampler = {sampler!r}: rule 'one of "
+                        f"{', '.join(SPACE_FILLING_METHODS)}'")
+    designs = standard_samples(heldout, seed, samples, sampler)[:limit]
     console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm")
     try:
-        man = run_campaign(samples, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
-                           processes=processes, settings=settings, cache_dir=cache_dir,
-                           fe_processes=fe_processes, retry_failed=retry_failed,
-                           template=beam, vehicle=vehicle.name)
+        with cluster_errors():
+            man = run_campaign(designs, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
+                               processes=processes, settings=settings, cache_dir=cache_dir,
+                               fe_processes=fe_processes, retry_failed=retry_failed,
+                               template=beam, vehicle=vehicle.name, cluster=cluster)
     except CampaignError as e:
         raise UserError(str(e)) from None
     c = man.counts
@@ -214,4 +229,34 @@ def validate_surrogate(
                       "0.0089)")
     elif r["kc_note"]:
         console.print(r["kc_note"])
+    console.print(f"report: {out / 'report.md'}")
+
+
+@validate_app.command("density")
+@user_errors
+def validate_density(
+    campaign_dir: Path = typer.Option(..., "--campaign", help="campaign directory with "
+                                      "`campaign --samples N` space-filling samples"),
+    out: Path = typer.Option(Path("results/validate-density"), "--out", help="report folder"),
+    sizes: str | None = typer.Option(None, "--sizes", help="comma-separated numbers of "
+                                     "space-filling samples to add to the 25 Box-Behnken ones "
+                                     "(default 0, 8, 16, 32, ... up to all)"),
+) -> None:
+    """Surrogate LOO and held-out errors as the training set grows (report.md + PNG)."""
+    from twistbeam.surrogate.campaign import CampaignError
+    from twistbeam.surrogate.density import density_study
+
+    try:
+        ns = None if sizes is None else [int(v) for v in sizes.split(",") if v.strip()]
+    except ValueError:
+        raise UserError(f"--sizes = {sizes!r}: rule 'comma-separated integers'") from None
+    try:
+        r = density_study(campaign_dir, out, ns)
+    except CampaignError as e:
+        raise UserError(str(e)) from None
+    for row in r["rows"]:
+        he, lo = row["heldout"], row["loo"]
+        console.print(f"{row['n_train']:4d} samples: held-out twist M max "
+                      f"{he['max_twist_rel']:.2e}, kx {he['max_kx_rel']:.2e}; LOO twist M max "
+                      f"{lo['max_twist_rel']:.2e}")
     console.print(f"report: {out / 'report.md'}")
