@@ -32,15 +32,18 @@ from twistbeam.section import Section
 
 
 def monosymmetry_integrals(section: Section, centroid: tuple[float, float] | None = None,
-                           shear_centre: tuple[float, float] | None = None
+                           shear_centre: tuple[float, float] | None = None,
+                           segments: tuple[int, int, int] = (16, 64, 16)
                            ) -> tuple[float, float]:
     """(beta_x, beta_z) = (int x r^2 dA, int z r^2 dA) [m^5]: x, z from the centroid, r from
     the shear centre (the wall quadrature of the section properties); centroid and shear
-    centre default to `section.properties` (a sectionproperties analysis)."""
+    centre default to `section.properties` (a sectionproperties analysis). segments: wall
+    quadrature segments (lower leg, arc, upper leg); 3-point Gauss is exact for the cubic
+    integrand on the straight legs, so (1, 8, 1) is within 3e-5 of the default."""
     if centroid is None or shear_centre is None:
         p = section.properties
         centroid, shear_centre = p.centroid, p.shear_centre
-    pts, wts = section.wall_quadrature(16, 64, 16)
+    pts, wts = section.wall_quadrature(*segments)
     d = pts - np.asarray(shear_centre)
     r2 = np.sum(d * d, axis=-1)
     c = np.asarray(centroid)

@@ -156,7 +156,7 @@ def reference_stiffness(design: Design, n: int, template: Template | None = None
     # legs 110/60 mm 0.49), so the ratio the RBF learns stays near 1 over the box.
     coupling = 1.0 - g.Ixz**2 / (g.Ix * g.Iz)
     chi = curvatures_from(g.Ix, g.Iz, g.Ixz,
-                          *monosymmetry_integrals(section, g.centroid, sc))
+                          *monosymmetry_integrals(section, g.centroid, sc, (1, 8, 1)))
     return ReferenceStiffness(kx=material.E * g.Ix * coupling / ell,
                               kz=material.E * g.Iz * coupling / ell,
                               kt=material.G * section.thin_walled_J() / ell,
