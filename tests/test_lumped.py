@@ -542,3 +542,22 @@ def test_cli_identify_rejects_bad_n_before_any_fe(tmp_path):
     assert re.search(r"\bn\b", out) and re.search(r"\b1\b", out), out
     assert re.search(r"(>=|greater than or equal to) 2", out), out
     assert "Traceback" not in out and not (tmp_path / "b.json").exists()
+
+
+def test_add_twist_bending_equals_identification(base, synth24):
+    """`wagner.add_twist_bending` on a beam identified without the coupling gives what the
+    identification gives with it (used to update beams identified before the coupling)."""
+    from twistbeam.lumped.wagner import add_twist_bending, rest_curvatures
+
+    d, s = base
+    res, beam = synth24
+    off = build_lumped_beam(d, res, IdentifySettings(n=24, twist_bending=False))
+    assert all(h.twist_bending == [0.0, 0.0] for h in off.hinges)
+    got = np.array([h.twist_bending for h in add_twist_bending(off, d).hinges])
+    want = np.array([h.twist_bending for h in beam.hinges])
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+    # interior hinge: c_z = -kz chi_z / (L / n), positive for the V (chi_z < 0)
+    h = beam.hinges[10]
+    ell = beam.length / beam.n
+    assert h.twist_bending[1] == pytest.approx(-h.kz * rest_curvatures(s)[1] / ell)
+    assert h.twist_bending[1] > 0

@@ -62,15 +62,3 @@ def test_chain_bends_when_twisted_as_the_closed_form():
         assert abs(r[0]) < 0.02 * abs(expected)
     assert abs(rv[1][2] / rv[0][2] - (rv[1][1] / rv[0][1]) ** 2) < 0.02   # quadratic in twist
 
-
-def test_surrogate_closed_form_matches_identification():
-    """The surrogate's fast rest curvature (exact polygon moments, thin-walled shear centre,
-    coarse quadrature) against the identification's (sectionproperties shear centre): 0.2 %
-    measured on the box corners; an asymmetric design included."""
-    from twistbeam.design import Design
-    from twistbeam.surrogate.reference import reference_stiffness
-
-    for mm in ((85, 85, 5.5, 20), (60, 110, 4, 30)):
-        d = Design.from_mm(*mm)
-        chi = rest_curvatures(Section(d))[1]
-        assert reference_stiffness(d, 24).twist_bending_chi[1] == pytest.approx(chi, rel=5e-3)

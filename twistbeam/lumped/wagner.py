@@ -74,13 +74,6 @@ def coefficients(chi: tuple[float, float], kx: np.ndarray, kz: np.ndarray,
     return np.column_stack([-np.asarray(kx) * chi[0] / span, -np.asarray(kz) * chi[1] / span])
 
 
-def hinge_span_lengths(n: int, length: float) -> np.ndarray:
-    """(n - 1,) [m]: the identification's hinge spans (`lumped.hinges.hinge_spans`)."""
-    from twistbeam.lumped.hinges import hinge_spans
-
-    return np.array([(sp.hi - sp.lo) * length / (2 * n) for sp in hinge_spans(n)])
-
-
 def twist_bending_coefficients(section: Section, kx: np.ndarray, kz: np.ndarray,
                                span: np.ndarray) -> np.ndarray:
     """(H, 2) coefficients (c_x, c_z) [N m/rad^2] of the hinges (bending springs kx, kz
@@ -90,3 +83,22 @@ def twist_bending_coefficients(section: Section, kx: np.ndarray, kz: np.ndarray,
     k (theta - theta_0) = k theta - k chi theta_y^2 / l, so c = -k chi / l.
     """
     return coefficients(rest_curvatures(section), kx, kz, span)
+
+
+def add_twist_bending(beam, design, template=None):
+    """A copy of an identified `LumpedBeam` (without the coupling) with the coupling that
+    `identify` gives it from the same FE results: the coefficients depend only on the section
+    and the beam's own kx, kz and hinge spans, so no FE is needed (used to bring beams
+    identified before the coupling -- a campaign's, the shipped surrogate's -- up to date)."""
+    from twistbeam.design import Template
+    from twistbeam.lumped.hinges import hinge_spans
+
+    n = beam.n
+    section = Section(design, template or Template(length=beam.length))
+    span = np.array([(sp.hi - sp.lo) * beam.length / (2 * n) for sp in hinge_spans(n)])
+    c = twist_bending_coefficients(section, np.array([h.kx for h in beam.hinges]),
+                                   np.array([h.kz for h in beam.hinges]), span)
+    out = beam.model_copy(deep=True)
+    for h, ci in zip(out.hinges, c, strict=True):
+        h.twist_bending = [float(v) for v in ci]
+    return out

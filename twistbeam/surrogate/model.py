@@ -42,7 +42,6 @@ from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_text, content_hash
-from twistbeam.lumped import wagner
 from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
 from twistbeam.lumped.provenance import Provenance, SurrogatePrediction
 from twistbeam.section import STEEL
@@ -161,6 +160,7 @@ class _Layout:
     hinge_placement: str
     translational: bool = False  # hinges carry shear/axial springs (interpolated as logs)
     template: Template = field(default_factory=Template)  # beam geometry (length == `length`)
+    twist_bending: bool = False  # hinges carry the bending-twist coupling (interpolated)
 
     @property
     def h(self) -> int:
@@ -206,9 +206,17 @@ def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings,
     if beam.hinges[0].translational is not None:
         # shear and axial hinge springs [N/m] span decades over the box: interpolate logs
         parts.append(np.log(np.array([hg.translational for hg in beam.hinges])).ravel())
+    if _has_twist_bending(beam):
+        # bending-twist coupling (c_x, c_z) [N m/rad^2] (`twistbeam.lumped.wagner`); c_x is ~0
+        # for symmetric sections, so raw values, not ratios
+        parts.append(np.array([hg.twist_bending for hg in beam.hinges]).ravel())
     if s.links == "rbf":
         parts.append(np.array([[lk.mass, *lk.com, *lk.inertia] for lk in beam.links]).ravel())
     return np.concatenate(parts)
+
+
+def _has_twist_bending(beam: LumpedBeam) -> bool:
+    return any(v != 0.0 for hg in beam.hinges for v in hg.twist_bending)
 
 
 def _eq1_spring(hg: Hinge) -> TwistSpring | None:
@@ -269,6 +277,10 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
     if lay.translational:
         trans = np.exp(v[o:o + 3 * h].reshape(h, 3))
         o += 3 * h
+    tb = np.zeros((h, 2))
+    if lay.twist_bending:
+        tb = v[o:o + 2 * h].reshape(h, 2)
+        o += 2 * h
     if s.links == "rbf":
         lv = v[o:o + 10 * n].reshape(n, 10)
         o += 10 * n
@@ -287,10 +299,6 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
             raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
                                  "N m/rad: rule 'bending stiffness > 0' (too far from the "
                                  "training samples)")
-    # the bending-twist coupling is a closed form of the section and the bending springs
-    # (`twistbeam.lumped.wagner`, as `identify` sets it): computed, not interpolated
-    tb = wagner.coefficients(ref.twist_bending_chi, kx, kz,
-                             wagner.hinge_span_lengths(n, lay.length))
     hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i],
                     translational=None if trans is None else trans[i].tolist(),
                     twist_bending=[float(v) for v in tb[i]])
@@ -327,7 +335,8 @@ class Surrogate:
         self._check_samples()
         b0 = self.samples[0].beam
         self.layout = _Layout(b0.n, b0.length, b0.hinge_placement,
-                              b0.hinges[0].translational is not None, self.template)
+                              b0.hinges[0].translational is not None, self.template,
+                              _has_twist_bending(b0))
         self.u_train = np.array([space.to_normalised(s.design) for s in self.samples])
         Y = (feature_matrix(self.samples, settings, self.template) if features is None
              else features)
@@ -371,6 +380,9 @@ class Surrogate:
             if smp.name in names:
                 raise SurrogateError(f"sample {smp.name!r}: rule 'sample names are unique'")
             names.add(smp.name)
+            if _has_twist_bending(b) != _has_twist_bending(b0):
+                raise SurrogateError(f"sample {smp.name!r}: rule 'all samples have the hinges' "
+                                     "bending-twist coupling, or none has' (re-identify)")
             if (b.hinges[0].translational is None) != (b0.hinges[0].translational is None):
                 raise SurrogateError(f"sample {smp.name!r}: rule 'all samples have hinge "
                                      "translational springs, or none has'")

@@ -27,7 +27,6 @@ import numpy as np
 
 from twistbeam.design import Design, Template
 from twistbeam.lumped.beam import Link
-from twistbeam.lumped.wagner import curvatures_from, monosymmetry_integrals
 from twistbeam.section import STEEL, Material, Section
 
 
@@ -131,9 +130,6 @@ class ReferenceStiffness:
     kt3: float  # E In / (2 ell^3) [N m/rad^3]
     shear_centre: tuple[float, float]  # thin-walled (x, z) [m]
     centroid: tuple[float, float]  # exact (x, z) [m]
-    # bending-twist rest curvatures (chi_x, chi_z) per kappa^2 [1/m per (rad/m)^2]
-    # (`twistbeam.lumped.wagner`, exact polygon moments, thin-walled shear centre)
-    twist_bending_chi: tuple[float, float] = (0.0, 0.0)
 
     def twist_secant(self, theta: np.ndarray) -> np.ndarray:
         """M_ref(theta) / theta [N m/rad] (theta > 0 [rad])."""
@@ -155,10 +151,8 @@ def reference_stiffness(design: Design, n: int, template: Template | None = None
     # rotation free, E (Ix - Ixz^2/Iz): the identified hinge springs follow it (baseline 1.0,
     # legs 110/60 mm 0.49), so the ratio the RBF learns stays near 1 over the box.
     coupling = 1.0 - g.Ixz**2 / (g.Ix * g.Iz)
-    chi = curvatures_from(g.Ix, g.Iz, g.Ixz,
-                          *monosymmetry_integrals(section, g.centroid, sc, (1, 8, 1)))
     return ReferenceStiffness(kx=material.E * g.Ix * coupling / ell,
                               kz=material.E * g.Iz * coupling / ell,
                               kt=material.G * section.thin_walled_J() / ell,
                               kt3=material.E * In / (2.0 * ell**3), shear_centre=sc,
-                              centroid=g.centroid, twist_bending_chi=chi)
+                              centroid=g.centroid)
