@@ -23,6 +23,9 @@ class MeshError(InputError):
     """Bad mesh settings; the message names the setting, its value and the rule."""
 
 
+MESH_SUFFIXES = (".vtu", ".vtk")  # the formats write_vtk writes, named by suffix
+
+
 @dataclass(frozen=True)
 class MeshSettings:
     """Mesh density.
@@ -172,15 +175,18 @@ class BeamMesh:
 
     # -- output ----------------------------------------------------------------------------
     def to_meshio(self, point_data: dict[str, np.ndarray] | None = None,
-                  displacement: np.ndarray | None = None):
-        """A meshio.Mesh (optionally displaced by an (N, 3) field) with point data."""
+                  displacement: np.ndarray | None = None,
+                  cell_data: dict[str, np.ndarray] | None = None):
+        """A meshio.Mesh (optionally displaced by an (N, 3) field) with point data and cell
+        data (arrays of length E, or (E, k))."""
         import meshio
 
         pts = self.nodes if displacement is None else self.nodes + displacement
         pd = {"station": self._station_of_node()}
         pd.update(point_data or {})
-        return meshio.Mesh(pts, [("quad", self.quads)], point_data=pd,
-                           cell_data={"thickness": [np.full(len(self.quads), self.thickness)]})
+        cd = {"thickness": [np.full(len(self.quads), self.thickness)]}
+        cd.update({k: [np.asarray(v)] for k, v in (cell_data or {}).items()})
+        return meshio.Mesh(pts, [("quad", self.quads)], point_data=pd, cell_data=cd)
 
     def _station_of_node(self) -> np.ndarray:
         """Station number for nodes on a station ring, -1 elsewhere."""
@@ -190,12 +196,19 @@ class BeamMesh:
         return out
 
     def write_vtk(self, path: str | Path, **kwargs) -> Path:
-        """Write a .vtu file (ParaView) atomically; returns the path."""
+        """Write a VTK file (ParaView) atomically: XML .vtu, or legacy .vtk, by suffix (.vtu
+        if there is none); returns the path. Any other suffix is an `InputError`."""
         import tempfile
 
+        from twistbeam.errors import InputError
         from twistbeam.io import atomic_write_bytes
 
-        path = Path(path).with_suffix(".vtu")
+        path = Path(path)
+        if not path.suffix:
+            path = path.with_suffix(".vtu")
+        if path.suffix.lower() not in MESH_SUFFIXES:
+            raise InputError(f"{path}: unsupported format {path.suffix!r}: rule 'one of "
+                             f"{', '.join(MESH_SUFFIXES)}'")
         with tempfile.TemporaryDirectory() as tmp:
             t = Path(tmp) / path.name
             self.to_meshio(**kwargs).write(t)

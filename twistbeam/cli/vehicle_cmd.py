@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors
+from twistbeam.cli.app import UserError, app, console
+from twistbeam.io import check_output_path
 
 if TYPE_CHECKING:
     from twistbeam.design import Template
@@ -25,14 +26,11 @@ SUSPENSION_HELP = ("vehicle file (suspension template JSON/TOML; default: the sh
 
 def resolve_vehicle(path: Path | None) -> SuspensionTemplate:
     """The vehicle of `--suspension FILE` (checked: `twistbeam.vehicle.check_vehicle`), or the
-    shipped baseline. Bad files raise `UserError` (one line, exit status 2)."""
-    from twistbeam.suspension.template import TemplateError, baseline_template
+    shipped baseline. Bad files raise `TemplateError` (an `InputError`: one line, exit 2)."""
+    from twistbeam.suspension.template import baseline_template
     from twistbeam.vehicle import load_vehicle
 
-    try:
-        return load_vehicle(path) if path is not None else baseline_template()
-    except TemplateError as e:
-        raise UserError(str(e)) from None
+    return load_vehicle(path) if path is not None else baseline_template()
 
 
 def resolve_beam(path: Path | None) -> tuple[SuspensionTemplate, Template]:
@@ -104,7 +102,6 @@ def vehicle_models(suspension: Path | None, surrogate: Path | None = None) -> Ve
 
 
 @vehicle_app.command("new")
-@user_errors
 def vehicle_new(
     hardpoints: Path = typer.Option(..., "--hardpoints", help="hardpoint CSV: name,x,y,z [mm], "
                                     "left side (hpl_/plain), right side (hpr_) optional"),
@@ -114,21 +111,13 @@ def vehicle_new(
     force: bool = typer.Option(False, "--force", help="overwrite an existing file"),
 ) -> None:
     """Build a vehicle file from a hardpoint table and a properties file (geometry checked)."""
-    from twistbeam.suspension.template import TemplateError
     from twistbeam.vehicle.hardpoints import load_hardpoints
 
-    if out.suffix.lower() not in (".json", ".toml"):
-        raise UserError(f"-o {out}: rule 'a .json or .toml file'")
+    check_output_path(out, suffixes=(".json", ".toml"), inputs=[hardpoints, properties])
     if out.exists() and not force:
         raise UserError(f"-o {out}: exists: rule 'a new file' (give --force to overwrite)")
-    try:
-        t = load_hardpoints(hardpoints, properties)
-    except TemplateError as e:
-        raise UserError(str(e)) from None
-    try:
-        save_vehicle(t, out)
-    except OSError as e:
-        raise UserError(f"-o {out}: cannot write ({e.strerror or e})") from None
+    t = load_hardpoints(hardpoints, properties)
+    save_vehicle(t, out)
     console.print(f"vehicle {t.name!r}: track {t.track * 1e3:g} mm, beam {t.beam_length * 1e3:g}"
                   f" mm at x = {t.beam_origin[0] * 1e3:g} mm -> {out}")
 
@@ -172,22 +161,22 @@ def toml_text(d: dict) -> str:
 
 
 @vehicle_app.command("show")
-@user_errors
 def vehicle_show(
     vehicle: Path = typer.Argument(..., help="vehicle file (.json / .toml)"),
     png: Path | None = typer.Option(None, "--png", help="plan/side-view PNG (default: "
                                     "results/<vehicle stem>.png)"),
 ) -> None:
     """Print a vehicle's hardpoints, rates and derived geometry; draw its plan and side view."""
+    from rich.markup import escape
     from rich.table import Table
 
     from twistbeam.vehicle.plot import plot_vehicle
 
     t = resolve_vehicle(vehicle)
     assert t.right is not None
-    tab = Table(title=f"{t.name} ({vehicle})", header_style="bold")
-    for col in ("hardpoint [mm]", "left x", "y", "z", "right x", "y", "z"):
-        tab.add_column(col, justify="right" if col != "hardpoint [mm]" else "left")
+    tab = Table(title=escape(f"{t.name} ({vehicle})"), header_style="bold")
+    for col in ("hardpoint [mm]", "left x", "y", "z", "right x", "y", "z"):  # [mm] is no markup
+        tab.add_column(escape(col), justify="right" if col != "hardpoint [mm]" else "left")
     half = 0.5 * t.beam_length
     o = t.beam_origin
     rows = [("wheel centre", t.left.wheel_centre, t.right.wheel_centre),

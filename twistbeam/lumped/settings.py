@@ -39,6 +39,10 @@ class IdentifySettings(BaseModel):
     twist_bending: give each hinge the bending-twist (Wagner) coupling of its section
         (`twistbeam.lumped.wagner`: a twisted monosymmetric beam bends; closed form from the
         section and the identified kx, kz); False: independent springs (the paper's model).
+    stress: identify the stress model (`LumpedBeam.stress`, `twistbeam.lumped.stress`) when
+        the FE results carry shell stresses.
+    stress_points: surface points kept per hinge (the most stressed); None: every point of
+        the hinge's span in mesh order, the same for every design (for surrogate training).
     fe: the FE settings of the virtual tests (`twistbeam.fe.FESettings`; a dict is validated
         into one), or None for the FE defaults with the mesh aligned to n. Their mesh must
         have n links (checked on construction).
@@ -54,6 +58,8 @@ class IdentifySettings(BaseModel):
     moment_source: MomentSource = "statics"
     shear_springs: bool = True
     twist_bending: bool = True
+    stress: bool = True
+    stress_points: int | None = Field(24, ge=1)
     fe: FESettings | None = None
 
     @field_validator("n")
