@@ -325,6 +325,10 @@ def test_exudyn_chain_reproduces_synthetic_tests(synth24):
     # The Exudyn chain's 'table' springs abort the interpreter at the time of writing
     # (mbs branch, 609e39d); the Eq. 1 form is used here.
     beam = beam_with_twist_form(beam, "eq1")
+    # the synthetic tests (beam theory) and chain_statics have no bending-twist coupling
+    # (with it the end-held twist differs by 2.5e-4, the hinges bending under the twist)
+    for h in beam.hinges:
+        h.twist_bending = [0.0, 0.0]
     r = res["twist"]
     sel = r.load > 0
     fe_end = r.rotation[sel, -1, 1] - r.rotation[sel, 0, 1]
@@ -447,7 +451,15 @@ def test_fe_beam_in_exudyn_equals_chain_statics(fe48):
     assert beam.hinges[3].translational is not None
     r = res["twist"]
     q = r.load[[0, -1]]
+    # chain_statics has no bending-twist coupling; with it the end-held twist of this beam is
+    # 0.28 % larger at 20 deg (the hinges bend a little under the twist: the identified kz and
+    # hinge twists are not exactly EI/l and kappa l; docs/lumped.md)
+    coupled = chain_twist(beam, q)
+    beam = beam.model_copy(deep=True)
+    for h in beam.hinges:
+        h.twist_bending = [0.0, 0.0]
     np.testing.assert_allclose(chain_twist(beam, q), twist_end(beam, q), rtol=1e-6)
+    np.testing.assert_allclose(coupled, twist_end(beam, q), rtol=5e-3)
     hb = half_test_beam(beam)
     for test, case in (("bend_fz", "fz"), ("bend_fx", "fx"), ("bend_mx", "mx")):
         # at 5 % of the FE load (the linear range of chain_statics): the centroid-line axial
@@ -530,3 +542,22 @@ def test_cli_identify_rejects_bad_n_before_any_fe(tmp_path):
     assert re.search(r"\bn\b", out) and re.search(r"\b1\b", out), out
     assert re.search(r"(>=|greater than or equal to) 2", out), out
     assert "Traceback" not in out and not (tmp_path / "b.json").exists()
+
+
+def test_add_twist_bending_equals_identification(base, synth24):
+    """`wagner.add_twist_bending` on a beam identified without the coupling gives what the
+    identification gives with it (used to update beams identified before the coupling)."""
+    from twistbeam.lumped.wagner import add_twist_bending, rest_curvatures
+
+    d, s = base
+    res, beam = synth24
+    off = build_lumped_beam(d, res, IdentifySettings(n=24, twist_bending=False))
+    assert all(h.twist_bending == [0.0, 0.0] for h in off.hinges)
+    got = np.array([h.twist_bending for h in add_twist_bending(off, d).hinges])
+    want = np.array([h.twist_bending for h in beam.hinges])
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+    # interior hinge: c_z = -kz chi_z / (L / n), positive for the V (chi_z < 0)
+    h = beam.hinges[10]
+    ell = beam.length / beam.n
+    assert h.twist_bending[1] == pytest.approx(-h.kz * rest_curvatures(s)[1] / ell)
+    assert h.twist_bending[1] > 0
