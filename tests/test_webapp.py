@@ -115,8 +115,8 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     page.wait_for_function("document.querySelector('#opt-message').innerText.length > 0",
                            timeout=10_000)
     msg = _text(page, "#opt-message")
-    assert "pop_size" in msg and ">= 4" in msg.replace("greater than or equal to", ">=") \
-        and "got 2" in msg, msg
+    # the project's one format: field = value: rule
+    assert "pop_size = 2" in msg and ">= 4" in msg.replace("greater than or equal to", ">="), msg
     assert not (out / "jobs").exists() or not any((out / "jobs").iterdir())
     page.fill("#opt-pop", "8")
     page.fill("#opt-gen", "2")

@@ -132,11 +132,6 @@ def check_feasible(d: Design, template: Template | None = None) -> None:
     if d.T < MIN_T:
         raise DesignError(f"T = {d.T / MM:g} mm: rule 'T >= {MIN_T / MM:g} mm' (thinner walls "
                           "make the section and shell meshes explode)")
-    for name in ("L_upper", "L_lower", "R"):
-        ratio = getattr(d, name) / d.T
-        if ratio > MAX_SLENDERNESS:
-            raise DesignError(f"{name} = {getattr(d, name) / MM:g} mm, T = {d.T / MM:g} mm: rule "
-                              f"'{name} / T <= {MAX_SLENDERNESS:g}' (mesh size)")
     if d.T >= d.R:
         raise DesignError(
             f"T = {d.T / MM:g} mm, R = {d.R / MM:g} mm: rule 'T < R' "
@@ -151,6 +146,11 @@ def check_feasible(d: Design, template: Template | None = None) -> None:
                 f"{tangent / MM:g} mm plus margin {template.min_straight / MM:g} mm "
                 f"must not exceed {name}' (the arc is longer than the leg)"
             )
+    for name in ("L_upper", "L_lower", "R"):
+        ratio = getattr(d, name) / d.T
+        if ratio > MAX_SLENDERNESS:
+            raise DesignError(f"{name} = {getattr(d, name) / MM:g} mm, T = {d.T / MM:g} mm: rule "
+                              f"'{name} / T <= {MAX_SLENDERNESS:g}' (mesh size)")
 
 
 @dataclass(frozen=True)
