@@ -36,6 +36,9 @@ class IdentifySettings(BaseModel):
         from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
         the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
         rigid ball joints (the paper's model).
+    twist_bending: give each hinge the bending-twist (Wagner) coupling of its section
+        (`twistbeam.lumped.wagner`: a twisted monosymmetric beam bends; closed form from the
+        section and the identified kx, kz); False: independent springs (the paper's model).
     stress: identify the stress model (`LumpedBeam.stress`, `twistbeam.lumped.stress`) when
         the FE results carry shell stresses.
     stress_points: surface points kept per hinge (the most stressed); None: every point of
@@ -54,6 +57,7 @@ class IdentifySettings(BaseModel):
     bending_moment_at: MomentAt = "span_mean"
     moment_source: MomentSource = "statics"
     shear_springs: bool = True
+    twist_bending: bool = True
     stress: bool = True
     stress_points: int | None = Field(24, ge=1)
     fe: FESettings | None = None
