@@ -234,9 +234,9 @@ def test_bad_requests_do_not_stop_the_server(served) -> None:
     sel = '[id=\'{"name":"R","type":"var-input"}\']'
     page.fill(sel, "1e9")
     page.press(sel, "Enter")
-    # a geometric rule of the library names R and its value (whichever rule breaks first)
+    # the first rule broken is the legs' (the apex arc no longer fits), named as such
     page.wait_for_function("document.querySelector('#design-message').innerText"
-                           ".includes('R = 1e+09 mm')", timeout=10_000)
+                           ".includes('arc tangent length')", timeout=10_000)
     assert "rule" in _text(page, "#design-message")
     assert "Traceback" not in page.content()
 
