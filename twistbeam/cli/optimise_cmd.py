@@ -43,6 +43,22 @@ def picks_mm_table(res) -> Table:
     return t
 
 
+def picks_layout_table(res) -> Table | None:
+    """The free layout variables of the same designs (None if only the section is free)."""
+    from twistbeam.optimise.report import pick_table
+
+    space = res.space
+    if space is None or not space.has_layout:
+        return None
+    t = Table(title="layout of the same designs", header_style="bold")
+    t.add_column("", justify="right")
+    for n in space.layout_names:
+        t.add_column(n, justify="right")
+    for r in pick_table(res):
+        t.add_row(r["design"], *(f"{r['layout'][n]:.4g}" for n in space.layout_names))
+    return t
+
+
 def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, seed: int,
               processes: int, verify: bool, resume: bool, fallback_theory: bool) -> None:
     from twistbeam.optimise.cases import load_case
@@ -96,6 +112,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     wide = Console(width=max(console.width, 100), file=console.file)
     wide.print(picks_table(res))
     wide.print(picks_mm_table(res))
+    lay = picks_layout_table(res)
+    if lay is not None:
+        wide.print(lay)
     console.print(f"NSGA-II {res.ga_time_s:.1f} s ({res.n_evaluations} evaluations computed, "
                   f"{res.n_failed} failed); report: {report}")
 

@@ -27,7 +27,14 @@ symmetry of the opposite stroke by 3.4e-4 deg in camber at +-40 mm; the intrinsi
 8e-8 deg at the suspension model's Newton tolerance (docs/suspension.md).
 
 Frames and units: the beam frame of `twistbeam.lumped.beam` (x fwd, y along, z up) is placed
-with its axes parallel to the global axes and its origin at `origin` [m]. SI throughout.
+with its origin at `origin` [m] and turned by `section_angle` [rad] about the global y axis
+(the beam axis; `section_rotation`). Angle 0: beam axes = global axes. Otherwise link mass
+centres and hinge points are rotated about the beam axis through `origin`, and every hinge
+spring acts in the rotated (section) frame: the connector's joint frames are the link frames
+turned by the same rotation (`rotationMarker0/1`), so the hinge stiffness tensors -- diagonal
+in the section frame where the beam was identified -- are those of the identified beam,
+rotated. The link bodies themselves keep global axes (their Rxyz rotation parameters would be
+singular at a 90 deg reference rotation about y). SI throughout.
 """
 
 from __future__ import annotations
@@ -67,6 +74,8 @@ class ChainHandles:
     origin: np.ndarray
     twist_kind: str
     joint_stiffness: float = 0.0
+    # rotation of the beam (section) frame about the global y axis, as a matrix
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     table_sizes: list[int] = field(default_factory=list)
     # per hinge: True if built with its own translational springs (no spherical joint)
     elastic_joints: list[bool] = field(default_factory=list)
@@ -252,13 +261,22 @@ def _table_coefficients(t: TwistSpring) -> tuple[np.ndarray, ...]:
     return x, c0, c1, c2, c3
 
 
+def section_rotation(angle: float) -> np.ndarray:
+    """Rotation matrix of the section frame turned by `angle` [rad] about the beam (y) axis,
+    right-handed: + turns forward (+x) towards down (-z), so with the V opening forward at 0
+    it opens downward at +90 deg and rearward at 180 deg."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
 def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 0.0), *,
-                    joint_stiffness: float = 0.0) -> ChainHandles:
+                    joint_stiffness: float = 0.0, section_angle: float = 0.0) -> ChainHandles:
     """Add the n rigid links and n-1 spring-loaded ball joints of `beam` to `mbs`.
 
     Each link is a rigid body with an Rxyz rotation node at its mass centre (mass [kg] and
     inertia about the mass centre [kg m^2] from the LumpedBeam); `origin` [m] is the global
-    position of the beam frame origin (beam axes = global axes). Returns the item numbers.
+    position of the beam frame origin; `section_angle` [rad] turns the beam frame about the
+    global y axis (`section_rotation`; module docstring). Returns the item numbers.
     The caller assembles and solves; nothing is constrained to ground here.
     joint_stiffness [N/m]: 0 (default) makes each ball joint an exact ObjectJointSpherical;
     > 0 a penalty ball joint of that translational stiffness in the spring connector.
@@ -273,12 +291,14 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
         raise ValueError(f"LumpedBeam twist springs: kinds {sorted(kinds)}: rule 'all hinges "
                          "use the same TwistSpring kind'")
     kind = kinds.pop()
+    Q = section_rotation(section_angle)
     nodes, bodies, com_markers = [], [], []
     for link in beam.links:
         com = np.asarray(link.com, dtype=float)
         d = mbs.CreateRigidBody(
-            referencePosition=(origin + com).tolist(),
-            inertia=RigidBodyInertia(mass=link.mass, inertiaTensor=link.inertia_tensor()),
+            referencePosition=(origin + Q @ com).tolist(),
+            inertia=RigidBodyInertia(mass=link.mass,
+                                     inertiaTensor=Q @ link.inertia_tensor() @ Q.T),
             nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
         nodes.append(int(d["nodeNumber"]))
         bodies.append(int(d["bodyNumber"]))
@@ -286,13 +306,14 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
                                                               localPosition=[0.0, 0.0, 0.0]))))
     handles = ChainHandles(nodes=nodes, bodies=bodies, com_markers=com_markers, hinge_markers=[],
                            joints=[], springs=[], origin=origin, twist_kind=kind,
-                           joint_stiffness=float(joint_stiffness))
+                           joint_stiffness=float(joint_stiffness), rotation=Q)
     for i, h in enumerate(beam.hinges):
         p = np.asarray(h.point, dtype=float)
         m0 = mbs.AddMarker(MarkerBodyRigid(
-            bodyNumber=bodies[i], localPosition=(p - beam.links[i].com).tolist()))
+            bodyNumber=bodies[i], localPosition=(Q @ (p - beam.links[i].com)).tolist()))
         m1 = mbs.AddMarker(MarkerBodyRigid(
-            bodyNumber=bodies[i + 1], localPosition=(p - beam.links[i + 1].com).tolist()))
+            bodyNumber=bodies[i + 1],
+            localPosition=(Q @ (p - beam.links[i + 1].com)).tolist()))
         add_hinge(mbs, int(m0), int(m1), h, handles)
     return handles
 
@@ -344,4 +365,6 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
         markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
                                                         handles.joint_stiffness,
                                                         hinge.translational),
-        offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))
+        offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf,
+        # springs act in the section frame (identity unless the beam frame is turned)
+        rotationMarker0=handles.rotation.tolist(), rotationMarker1=handles.rotation.tolist()))))

@@ -16,7 +16,10 @@ is a relative deviation and a near-zero target cannot blow its weight up. Defaul
 (DESIGN.md names the 0.02 deg/kN floor for compliance steer; the same floor is used for lateral
 compliance camber, the other per-kN response.) Shipped cases live in
 ``twistbeam/data/cases/``: ``paper``, ``paper-end`` (the same targets on the values at
-+-40 mm instead of the integral means) and ``lightweight`` (the default).
++-40 mm instead of the integral means), ``lightweight`` (the default), ``axle`` (lightweight
+targets, section and layout free) and ``paper-layout`` (the paper's targets, section and layout
+free). A case lists its free variables and their bounds in ``[[variables]]``
+(`twistbeam.optimise.variables`); without it the four section variables are free.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from twistbeam.design import DesignError
+from twistbeam.optimise.variables import DesignVectorSpace, VariableBounds, space_from_bounds
+from twistbeam.suspension.layout import Layout
 
 # The response names of the K&C contract (DESIGN.md / HELPERS.md interface of branch kc), with
 # their unit. `twistbeam.suspension.kc.Responses` may offer more float fields; those are accepted
@@ -54,7 +59,7 @@ DEFAULT_FLOORS: dict[str, float] = {
     "compliance": 0.02,  # deg/kN
 }
 
-SHIPPED_CASES = ("lightweight", "paper", "paper-end")
+SHIPPED_CASES = ("lightweight", "paper", "paper-end", "axle", "paper-layout")
 
 
 class CaseError(DesignError):
@@ -152,6 +157,29 @@ class CaseStudy(BaseModel):
     kc: dict[str, object] = Field(default_factory=dict, description="K&C settings for this "
                                   "case (fields of twistbeam.suspension.kc.KCSettings, SI), "
                                   "e.g. {metric = 'end'} for the values at +-40 mm")
+
+    variables: list[VariableBounds] | None = Field(
+        None, min_length=1, description="free variables with bounds (section variables in mm, "
+        "layout variables in the unit of their name); default: the four section variables "
+        "over the whole box (the paper's setup). Variables not listed keep the baseline "
+        "section / the vehicle's layout (docs/optimisation.md 'Free variables').")
+
+    @field_validator("variables")
+    @classmethod
+    def _unique_variables(cls, v: list[VariableBounds] | None) -> list[VariableBounds] | None:
+        if v is None:
+            return v
+        seen: set[str] = set()
+        for b in v:
+            if b.name in seen:
+                raise ValueError(f"variables.name = {b.name!r} listed twice: rule 'each "
+                                 "variable once'")
+            seen.add(b.name)
+        return v
+
+    def space(self, vehicle_layout: Layout | None = None) -> DesignVectorSpace:
+        """The design space of this case (free variables and bounds; `variables`)."""
+        return space_from_bounds(self.variables, vehicle_layout)
 
     @field_validator("kc")
     @classmethod

@@ -14,7 +14,8 @@ model is not picklable) and reuses it for every design it evaluates:
   ``fe`` -- `twistbeam.lumped.identify`, the lumped model identified from the design's own
   nonlinear FE (minutes per design; used to verify picks).
 - responses model, ``Callable[[LumpedBeam], dict[str, float]]``, named ``kc`` -- the Exudyn
-  K&C tests, `twistbeam.suspension.kc.evaluate_responses`.
+  K&C tests, `twistbeam.suspension.kc.evaluate_responses`; when the case frees layout
+  variables it is called as ``(beam, layout)`` and applies the `Layout` to the vehicle.
 
 Factories are module-level callables (picklable by reference). Tests inject their own.
 """
@@ -154,15 +155,28 @@ def responses_as_dict(r: Any) -> dict[str, float]:
 
 @dataclass
 class KCResponses:
-    """The K&C responses of the baseline suspension (Exudyn), `evaluate_responses` per beam."""
+    """The K&C responses of the baseline suspension (Exudyn), `evaluate_responses` per beam.
+
+    Called with a `Layout` as well, it applies the layout to the template first
+    (`twistbeam.suspension.layout.apply_layout`: hardpoints move, rates change)."""
 
     template: Any = None
     settings: Any = None
 
-    def __call__(self, beam: LumpedBeam) -> dict[str, float]:
+    def __call__(self, beam: LumpedBeam, layout: Any = None) -> dict[str, float]:
         from twistbeam.suspension.kc import evaluate_responses
 
-        return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
+        template = self.template
+        if layout is not None and layout.given():
+            from twistbeam.suspension.layout import apply_layout
+            from twistbeam.suspension.template import baseline_template
+
+            if self._base is None:
+                self._base = template or baseline_template()
+            template = apply_layout(self._base, layout)
+        return responses_as_dict(evaluate_responses(beam, template, self.settings))
+
+    _base: Any = None
 
 
 def kc_responses_with(settings: Mapping[str, Any]) -> ResponsesModel:
@@ -197,6 +211,7 @@ def kc_responses() -> ResponsesModel:
 def kc_stroke_curves(template: Any = None, settings: Any = None):
     """Callable LumpedBeam -> opposite-stroke curves of the left wheel, or None without kc.
 
+    Called as (beam, layout) it applies the `Layout` to the template first.
     Curves (arrays over the stroke grid): stroke_mm (left wheel, + bump; right wheel -s),
     toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
     """
@@ -207,10 +222,12 @@ def kc_stroke_curves(template: Any = None, settings: Any = None):
     except ImportError:
         return None
 
-    def curves(beam: LumpedBeam) -> dict:
+    def curves(beam: LumpedBeam, layout: Any = None) -> dict:
+        from twistbeam.suspension.layout import apply_layout
 
         st = settings or KCSettings()
-        model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
+        t = apply_layout(template or baseline_template(), layout)
+        model = SuspensionModel(t, beam, contact_drop=st.contact_drop)
         res = opposite_stroke(model, st)
         left = res.wheels["left"]
         return {

@@ -1,7 +1,9 @@
 """The optimisation problem: normalised design -> (f1 mass, f2 deviation), evaluated in parallel.
 
-Variables: the four normalised design variables u in [-1, 1] (L_upper, L_lower, T, R;
-`twistbeam.design.DESIGN_SPACE`). Objectives (paper Eqs. 3-4): f1 = beam mass
+Variables: the free variables of the case normalised to [-1, 1] over their bounds
+(`twistbeam.optimise.variables.DesignVectorSpace`; default the four section variables L_upper,
+L_lower, T, R over `twistbeam.design.DESIGN_SPACE`). A vector splits into the section `Design`
+(-> beam model) and the `Layout` (-> the responses model, which applies it to the vehicle). Objectives (paper Eqs. 3-4): f1 = beam mass
 `LumpedBeam.mass` [kg], f2 = sum_i w_i |r_i - target_i| [-] (`ResolvedCase.f2`).
 
 Workers compute the *raw* evaluation (mass and responses) with their own beam model and
@@ -39,6 +41,7 @@ from twistbeam.optimise.models import (
     ResponsesModel,
     responses_as_dict,
 )
+from twistbeam.optimise.variables import DesignVectorSpace, default_space
 
 PENALTY = 1.0e6  # objective value of a failed / infeasible evaluation
 
@@ -59,7 +62,9 @@ class RawEvaluation:
 
 @dataclass
 class Evaluation:
-    """One evaluated design with its objectives. Variables normalised and in mm."""
+    """One evaluated design with its objectives. u: the free variables normalised;
+    design_mm: the four section variables [mm]; layout: the free layout variables [their
+    units, named]."""
 
     u: list[float]
     design_mm: dict[str, float]
@@ -70,6 +75,7 @@ class Evaluation:
     terms: list[float]
     feasible: bool
     error: str | None = None
+    layout: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -93,22 +99,30 @@ def box_is_feasible(space: DesignSpace = DESIGN_SPACE, template: Template | None
 
 
 class Evaluator:
-    """Raw evaluation of designs with one beam model and one responses model (one process)."""
+    """Raw evaluation of designs with one beam model and one responses model (one process).
+
+    space: the design-vector space (default: the four section variables). When it has layout
+    variables, the responses model is called as ``responses_model(beam, layout)``.
+    """
 
     def __init__(self, beam_model: BeamModel, responses_model: ResponsesModel,
-                 space: DesignSpace = DESIGN_SPACE) -> None:
+                 space: DesignVectorSpace | None = None) -> None:
         self.beam_model = beam_model
         self.responses_model = responses_model
-        self.space = space
+        self.space = space or default_space()
 
     def beam(self, u: Sequence[float]):
-        return self.beam_model(design_of(u, self.space))
+        return self.beam_model(self.space.split(u)[0])
 
     def __call__(self, u: Sequence[float]) -> RawEvaluation:
         uu = [float(v) for v in u]
         try:
-            beam = self.beam(uu)
-            resp = responses_as_dict(self.responses_model(beam))
+            design, layout = self.space.split(uu)
+            beam = self.beam_model(design)
+            if self.space.has_layout:
+                resp = responses_as_dict(self.responses_model(beam, layout))  # type: ignore[call-arg]
+            else:
+                resp = responses_as_dict(self.responses_model(beam))
             bad = [k for k, v in resp.items() if not math.isfinite(v)]
             if bad:
                 return RawEvaluation(uu, beam.mass, resp, f"non-finite responses {bad}")
@@ -122,9 +136,10 @@ class Evaluator:
 _WORKER: Evaluator | None = None
 
 
-def _init_worker(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> None:
+def _init_worker(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory,
+                 space: DesignVectorSpace | None = None) -> None:
     global _WORKER
-    _WORKER = Evaluator(beam_factory(), responses_factory())
+    _WORKER = Evaluator(beam_factory(), responses_factory(), space)
 
 
 def _work(u: list[float]) -> RawEvaluation:
@@ -132,15 +147,22 @@ def _work(u: list[float]) -> RawEvaluation:
     return _WORKER(u)
 
 
-def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory) -> str:
-    """Name of a (beam model, responses model) pair, for caches and reports."""
+def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactory,
+              space: DesignVectorSpace | None = None) -> str:
+    """Name of a (beam model, responses model) pair (and a non-default design space: a
+    normalised vector means other designs in another space), for caches and reports."""
     from twistbeam import __version__
 
     def name(f: object) -> str:
         return f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
 
-    return (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
-            f"code {code_fingerprint()}")
+    tag = (f"{name(beam_factory)}|{name(responses_factory)}|twistbeam {__version__}|"
+           f"code {code_fingerprint()}")
+    if space is not None and not space.is_default:
+        from twistbeam.io import content_hash
+
+        tag += f"|space {content_hash(space.describe())}"
+    return tag
 
 
 def code_fingerprint() -> str:
@@ -184,13 +206,17 @@ class EvaluationPool:
     """Raw evaluations over `processes` worker processes, with a cache (and JSONL file).
 
     processes = 1 evaluates in this process. Use as a context manager (closes the pool).
+    space: the design-vector space of the rows (default: the four section variables).
     """
 
     def __init__(self, beam_factory: BeamModelFactory, responses_factory: ResponsesFactory,
-                 processes: int = 2, cache_file: Path | None = None) -> None:
+                 processes: int = 2, cache_file: Path | None = None,
+                 space: DesignVectorSpace | None = None) -> None:
         if processes < 1:
             raise DesignError(f"processes = {processes}: rule 'processes >= 1'")
-        self.tag = model_tag(beam_factory, responses_factory)
+        self.space = space or default_space()
+        self.baseline_key = _key(self.space.baseline_u())
+        self.tag = model_tag(beam_factory, responses_factory, self.space)
         self.processes = processes
         self.cache: dict[tuple[float, ...], RawEvaluation] = {}
         self.cache_file = cache_file
@@ -199,29 +225,30 @@ class EvaluationPool:
         self.cache_discarded = False
         self._loaded_keys: set[tuple[float, ...]] = set()
         if processes == 1:
-            self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory())
+            self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory(),
+                                                      self.space)
             self._pool = None
         else:
             self._local = None
             methods = mp.get_all_start_methods()
             ctx = mp.get_context("fork" if "fork" in methods else "spawn")
             self._pool = ctx.Pool(processes, initializer=_init_worker,
-                                  initargs=(beam_factory, responses_factory))
+                                  initargs=(beam_factory, responses_factory, self.space))
         # The baseline is always computed afresh: it fails now, not in the middle of a
         # generation, if a model cannot be built, and it fingerprints the models: a cache
         # whose baseline differs (a re-fitted surrogate, changed K&C settings) is discarded.
-        base = self._compute([BASELINE_KEY])[0]
+        base = self._compute([self.baseline_key])[0]
         self.n_computed += 1
         if cache_file is not None and cache_file.exists():
             self._load_cache(cache_file)
-            old = self.cache.get(BASELINE_KEY)
+            old = self.cache.get(self.baseline_key)
             if old is not None and not _same(old, base):
                 self.cache.clear()
                 self._loaded_keys.clear()
                 self.cache_discarded = True
                 cache_file.unlink()
-        self.cache[BASELINE_KEY] = base
-        if cache_file is not None and BASELINE_KEY not in self._loaded_keys:
+        self.cache[self.baseline_key] = base
+        if cache_file is not None and self.baseline_key not in self._loaded_keys:
             self._append([base])
 
     def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
@@ -279,35 +306,35 @@ class EvaluationPool:
         self.close()
 
 
-def score(raw: RawEvaluation, case: ResolvedCase, space: DesignSpace = DESIGN_SPACE
+def score(raw: RawEvaluation, case: ResolvedCase, space: DesignVectorSpace | None = None
           ) -> Evaluation:
     """Objectives of a raw evaluation: f1 = mass [kg], f2 = weighted deviation [-]."""
-    try:
-        dmm = {k: v for k, v in design_of(raw.u, space).as_mm().items()}
-    except DesignError:
-        x = 0.5 * (space.lower + space.upper) + 0.5 * (space.upper - space.lower) * np.array(raw.u)
-        dmm = dict(zip(("L_upper", "L_lower", "T", "R"), (x / MM).tolist(), strict=True))
+    space = space or default_space()
+    vals = space.values(raw.u)
+    base = space.section_space.baseline().as_mm()
+    dmm = {k: vals.get(k, base[k]) for k in ("L_upper", "L_lower", "T", "R")}
+    layout = {k: vals[k] for k in space.layout_names}
     if not raw.ok:
         return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, PENALTY, PENALTY,
-                          [], False, raw.error)
+                          [], False, raw.error, layout)
     terms = case.terms(raw.responses)
     return Evaluation(raw.u, dmm, raw.mass_kg, raw.responses, raw.mass_kg, float(sum(terms)),
-                      terms, True, None)
+                      terms, True, None, layout)
 
 
 class TwistBeamProblem(Problem):
     """pymoo problem over the population at once (the pool maps over it).
 
-    n_var = 4 (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation [-]), one inequality
-    constraint g = 0 for a valid evaluation, 1 for an infeasible or failed one.
+    n_var = the pool's free variables (normalised, [-1, 1]), n_obj = 2 (mass [kg], deviation
+    [-]), one inequality constraint g = 0 for a valid evaluation, 1 for an infeasible or
+    failed one.
     """
 
-    def __init__(self, case: ResolvedCase, pool: EvaluationPool,
-                 space: DesignSpace = DESIGN_SPACE) -> None:
-        super().__init__(n_var=4, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
+    def __init__(self, case: ResolvedCase, pool: EvaluationPool) -> None:
+        super().__init__(n_var=pool.space.n, n_obj=2, n_ieq_constr=1, xl=-1.0, xu=1.0)
         self.case = case
         self.pool = pool
-        self.space = space
+        self.space = pool.space
         self.n_failed = 0
 
     def _evaluate(self, X: np.ndarray, out: dict, *args: object, **kwargs: object) -> None:

@@ -8,6 +8,8 @@ Files (all written atomically):
   ranges.json           range of each response over the design box (if measured)
   run.json              settings, models, timings, counts, resolved targets and weights
   pareto.png            the paper's Figure 17: population, front darkened, baseline, A/B/C
+  sensitivity.json/.png Morris indices of every response to every free variable (heat map)
+  hypervolume.png       hypervolume of each generation (convergence)
   section_<X>.png       section drawing of baseline, A, B, C
   curves.png            opposite-stroke toe, camber, spindle x of baseline, A, B, C (if a
                         curves model is given)
@@ -26,8 +28,10 @@ import numpy as np
 
 from twistbeam.design import VARIABLES
 from twistbeam.io import atomic_write_json, atomic_write_text
-from twistbeam.optimise.problem import Evaluation, design_of
+from twistbeam.optimise.problem import Evaluation
 from twistbeam.optimise.run import OptimisationResult
+from twistbeam.optimise.sensitivity import Sensitivity
+from twistbeam.optimise.variables import DesignVectorSpace, default_space
 
 LABELS = ("A", "B", "C")
 PICK_MEANING = {"A": "minimum mass", "B": "minimum deviation", "C": "knee of the front"}
@@ -35,13 +39,22 @@ PICK_MEANING = {"A": "minimum mass", "B": "minimum deviation", "C": "knee of the
 CurvesFn = Callable[[object], Mapping[str, np.ndarray]]
 
 
-def evaluation_row(e: Evaluation, response_names: list[str], extra: dict | None = None) -> dict:
-    """Flat record of one evaluation (for CSV and JSON)."""
+def _space(res: OptimisationResult) -> DesignVectorSpace:
+    return res.space or default_space()
+
+
+def evaluation_row(e: Evaluation, response_names: list[str], extra: dict | None = None,
+                   space: DesignVectorSpace | None = None) -> dict:
+    """Flat record of one evaluation (for CSV and JSON): normalised free variables, the four
+    section variables [mm], the free layout variables [their units], objectives, responses."""
+    space = space or default_space()
     row: dict[str, object] = dict(extra or {})
-    for name, u in zip(VARIABLES, e.u, strict=True):
+    for name, u in zip(space.names, e.u, strict=True):
         row[f"{name}_norm"] = u
     for name in VARIABLES:
         row[f"{name}_mm"] = e.design_mm[name]
+    for name, v in e.layout.items():
+        row[name] = v
     row["f1_mass_kg"] = e.f1 if e.feasible else math.nan
     row["f2_deviation"] = e.f2 if e.feasible else math.nan
     row["feasible"] = e.feasible
@@ -69,15 +82,20 @@ def rows_to_csv(rows: list[dict]) -> str:
 def pick_table(res: OptimisationResult) -> list[dict]:
     """Rows baseline, A, B, C: objectives, changes against the baseline, variables."""
     b = res.baseline
+    space = _space(res)
+    base_vals = space.baseline_values()
     rows = []
     for label, e in [("baseline", b)] + [(k, res.pick(k)) for k in LABELS]:
+        norm = dict(zip(space.names, e.u, strict=True))
         rows.append({
-            "design": label, "meaning": PICK_MEANING.get(label, "centre of the box"),
+            "design": label, "meaning": PICK_MEANING.get(label, "the vehicle's own design"),
             "f1_mass_kg": e.f1, "f2_deviation": e.f2,
             "mass_change_pct": 100.0 * (e.f1 - b.f1) / b.f1,
             "f2_change": e.f2 - b.f2,
-            **{f"{n}_norm": u for n, u in zip(VARIABLES, e.u, strict=True)},
+            # section variables that are not free sit at the baseline (normalised 0)
+            **{f"{n}_norm": norm.get(n, 0.0) for n in VARIABLES},
             **{f"{n}_mm": e.design_mm[n] for n in VARIABLES},
+            "layout": {n: e.layout.get(n, base_vals[n]) for n in space.layout_names},
             "responses": dict(e.responses), "terms": list(e.terms),
         })
     return rows
@@ -185,7 +203,10 @@ def markdown_report(res: OptimisationResult, curves_ok: bool,
             f"{r['L_upper_norm']:+.3f} | {r['L_lower_norm']:+.3f} | {r['R_norm']:+.3f} | "
             f"{r['T_mm']:.2f}, {r['L_upper_mm']:.1f}, {r['L_lower_mm']:.1f}, "
             f"{r['R_mm']:.1f} |")
-    lines += ["", "(variables normalised to [-1, 1], listed in the paper's Table 3 order)", "",
+    lines += ["", "(section variables normalised to [-1, 1] over the section box, listed in "
+              "the paper's Table 3 order)", ""]
+    lines += layout_pick_lines(res)
+    lines += ["",
               "Responses of the picks:", "",
               "| response | target | baseline | A | B | C |", "|---|---|---|---|---|---|"]
     for n, t in zip(c.names, c.targets, strict=True):
@@ -198,6 +219,16 @@ def markdown_report(res: OptimisationResult, curves_ok: bool,
         lines += ["Opposite-stroke curves (left wheel):", "", "![curves](curves.png)", ""]
     else:
         lines += ["(opposite-stroke curves not drawn: no curves model available)", ""]
+    lines += free_variables_lines(res)
+    if res.hv_history:
+        lines += ["## Convergence", "", "![hypervolume](hypervolume.png)", "",
+                  f"Hypervolume of each generation's feasible designs (objectives normalised "
+                  f"over the whole run, reference point 1.1, 1.1): first "
+                  f"{res.hv_history[0]:.4f}, last {res.hv_history[-1]:.4f}; the last 10 % of "
+                  f"the generations changed it by "
+                  f"{hv_tail_change(res.hv_history):+.2e}.", ""]
+    if res.sensitivity is not None:
+        lines += sensitivity_section(res.sensitivity)
     if res.ranges:
         lines += range_section(res)
     if verification is not None:
@@ -205,12 +236,114 @@ def markdown_report(res: OptimisationResult, curves_ok: bool,
     return "\n".join(lines) + "\n"
 
 
+def hv_tail_change(hv: list[float]) -> float:
+    """Hypervolume change over the last 10 % of the generations (at least one)."""
+    k = max(1, len(hv) // 10)
+    return float(hv[-1] - hv[-1 - k]) if len(hv) > k else 0.0
+
+
+def layout_pick_lines(res: OptimisationResult) -> list[str]:
+    """Table of the free layout variables of baseline, A, B, C (empty if none is free)."""
+    space = _space(res)
+    if not space.has_layout:
+        return []
+    names = space.layout_names
+    lines = ["Layout of the picks (free layout variables; the vehicle's values for the "
+             "baseline):", "",
+             "| design | " + " | ".join(f"{n}" for n in names) + " |",
+             "|---|" + "---|" * len(names)]
+    for r in pick_table(res):
+        lines.append(f"| {r['design']} | " + " | ".join(f"{r['layout'][n]:.4g}" for n in names)
+                     + " |")
+    bounds = {v.name: v for v in space.variables}
+    lines.append("| bounds | " + " | ".join(f"{bounds[n].lower:g} .. {bounds[n].upper:g}"
+                                             for n in names) + " |")
+    return [*lines, ""]
+
+
+def free_variables_lines(res: OptimisationResult) -> list[str]:
+    """The free variables and their bounds."""
+    rows = _space(res).describe()
+    lines = ["## Free variables", "", "| variable | kind | unit | lower | upper | baseline |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['name']} | {r['kind']} | {r['unit']} | {r['lower']:g} | "
+                     f"{r['upper']:g} | {r['baseline']:.4g} |")
+    return [*lines, ""]
+
+
+def sensitivity_section(sens: Sensitivity) -> list[str]:
+    """Morris table (mu* per response and variable) and the plain statement of the drivers."""
+    lines = ["## Sensitivity: which variable moves which response", "",
+             f"Morris elementary effects (SALib, {sens.r} trajectories, 4 levels, seed "
+             f"{sens.seed}; {sens.n_evaluations} evaluations, {sens.n_failed} failed). mu* = "
+             "mean absolute change of the response (its unit) when one variable moves over its "
+             "whole bound range; sigma (in sensitivity.json) measures interaction and "
+             "nonlinearity.", "", "![sensitivity](sensitivity.png)", "",
+             "| response | unit | " + " | ".join(sens.variables) + " | top drivers |",
+             "|---|---|" + "---|" * (len(sens.variables) + 1)]
+    for name, unit, row in zip(sens.responses, sens.response_units, sens.mu_star, strict=True):
+        cells = " | ".join("n/a" if m is None else f"{m:.3g}" for m in row)
+        top = ", ".join(v for v, m in sens.top(name) if m > 0)
+        lines.append(f"| {name} | {unit} | {cells} | {top or 'n/a'} |")
+    return [*lines, ""]
+
+
+def plot_sensitivity(sens: Sensitivity, path: Path) -> Path:
+    """Heat map of mu* normalised per response (row max = 1), values annotated."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twistbeam.report.figures import save_figure
+
+    M = np.array([[np.nan if m is None else m for m in row] for row in sens.mu_star], float)
+    rmax = np.nanmax(np.where(np.isfinite(M), M, 0.0), axis=1, keepdims=True)
+    N = M / np.where(rmax > 0, rmax, 1.0)
+    fig, ax = plt.subplots(figsize=(1.0 + 0.9 * len(sens.variables),
+                                    1.2 + 0.45 * len(sens.responses)))
+    im = ax.imshow(N, cmap="viridis", vmin=0, vmax=1, aspect="auto")
+    ax.set_xticks(range(len(sens.variables)), sens.variables, rotation=40, ha="right",
+                  fontsize=8)
+    ax.set_yticks(range(len(sens.responses)),
+                  [f"{n} [{u}]" for n, u in zip(sens.responses, sens.response_units,
+                                                strict=True)], fontsize=8)
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            if np.isfinite(M[i, j]):
+                ax.text(j, i, f"{M[i, j]:.2g}", ha="center", va="center", fontsize=6.5,
+                        color="white" if N[i, j] < 0.6 else "black")
+    fig.colorbar(im, ax=ax, label="mu* / row max")
+    ax.set_title("Morris mu*: response change over each variable's bound range", fontsize=9)
+    return save_figure(fig, path)
+
+
+def plot_hypervolume(hv: list[float], path: Path, title: str) -> Path:
+    """Hypervolume of each generation."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twistbeam.report.figures import save_figure
+
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    ax.plot(range(1, len(hv) + 1), hv, "o-", ms=3)
+    ax.set_xlabel("generation")
+    ax.set_ylabel("hypervolume (normalised objectives)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    return save_figure(fig, path)
+
+
 def range_section(res: OptimisationResult) -> list[str]:
     """What the section can move: table and a plain statement."""
     rr = res.ranges or []
-    lines = ["## What the section can move", "",
-             f"Each response over {len(res.range_sample or [])} designs (Box-Behnken 25 + the 16 "
-             "corners of the box), same models. 'span / scale' is (max - min) w, i.e. how "
+    sample = ("Box-Behnken 25 + the 16 corners of the box" if _space(res).n == 4 else
+              "the Morris sample of the sensitivity study")
+    lines = ["## What the free variables can move", "",
+             f"Each response over {len(res.range_sample or [])} designs ({sample}), same models. 'span / scale' is (max - min) w, i.e. how "
              "much that term of f2 can change at all; 'best |r - target|' is the closest any "
              "sampled design gets.", "",
              "| response | unit | target | baseline | min | max | span / scale | target in range "
@@ -225,10 +358,11 @@ def range_section(res: OptimisationResult) -> list[str]:
     floor_f2 = sum(r.weight * r.best_abs_deviation for r in rr)
     best = min(e.f2 for e in res.front_evaluations)
     lines += ["", "In plain words:", "",
-              f"- The section moves {', '.join(movable) or 'none of the responses'} by at "
+              f"- The free variables move {', '.join(movable) or 'none of the responses'} by at "
               "least 5 % of its target scale over the box"
               + (f"; {', '.join(fixed)} change(s) by less than 5 % of the target scale: they "
-                 "are set by the suspension hardpoints and bushings, not by the beam section."
+                 "are set by what is not free here (hardpoints and bushings, when only the "
+                 "section is free)."
                  if fixed else "."),
               f"- Lowest f2 reached: {best:.4f} on the Pareto front (baseline "
               f"{res.baseline.f2:.4f}). Even if every response could reach its own best value "
@@ -236,12 +370,12 @@ def range_section(res: OptimisationResult) -> list[str]:
               "(sum of the best terms)."]
     out_of_reach = [r for r in rr if not r.target_inside]
     if out_of_reach:
-        lines.append("- Targets outside the range the section can reach on this vehicle: "
+        lines.append("- Targets outside the range the free variables reach on this vehicle: "
                      + "; ".join(f"{r.name} target {_fmt(r.target)} vs reachable "
                                  f"[{_fmt(r.min)}, {_fmt(r.max)}] {r.unit}"
                                  for r in out_of_reach) + ".")
     else:
-        lines.append("- Every target lies inside the range the section reaches on this "
+        lines.append("- Every target lies inside the range the free variables reach on this "
                      "vehicle.")
     return [*lines, ""]
 
@@ -274,10 +408,11 @@ def write_results(res: OptimisationResult, out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     names = res.case.names
+    space = _space(res)
     front_set = set(int(i) for i in res.front)
-    pop_rows = [evaluation_row(e, names, {"index": i, "pareto": i in front_set})
+    pop_rows = [evaluation_row(e, names, {"index": i, "pareto": i in front_set}, space)
                 for i, e in enumerate(res.population)]
-    front_rows = [evaluation_row(res.population[i], names, {"index": int(i)})
+    front_rows = [evaluation_row(res.population[i], names, {"index": int(i)}, space)
                   for i in res.front]
     atomic_write_text(out / "population.csv", rows_to_csv(pop_rows))
     atomic_write_json(out / "population.json", pop_rows)
@@ -292,17 +427,28 @@ def write_results(res: OptimisationResult, out_dir: str | Path,
         "model_tag": res.model_tag, "wall_time_s": res.wall_time_s, "ga_time_s": res.ga_time_s,
         "n_evaluations": res.n_evaluations, "n_cached": res.n_cached,
         "n_failed": res.n_failed, "picks": res.picks.as_dict(),
-        "knee_distance": res.picks.knee_distance})
+        "knee_distance": res.picks.knee_distance, "variables": space.describe(),
+        "hv_history": res.hv_history})
     plot_pareto(res, out / "pareto.png")
+    if res.sensitivity is not None:
+        atomic_write_json(out / "sensitivity.json", res.sensitivity.as_dict())
+        plot_sensitivity(res.sensitivity, out / "sensitivity.png")
+    if res.hv_history:
+        plot_hypervolume(res.hv_history, out / "hypervolume.png",
+                         f"case '{res.case.name}': NSGA-II convergence")
     designs = {"baseline": res.baseline, **{k: res.pick(k) for k in LABELS}}
     for label, e in designs.items():
-        d = design_of(e.u)
+        d = space.split(e.u)[0]
         draw_section(Section(d), out / f"section_{label}.png",
                      title=f"{label}: {PICK_MEANING.get(label, 'baseline')}, "
                      f"{e.f1:.2f} kg, f2 = {e.f2:.3f}")
     curves_ok = False
     if curves_fn is not None and beam_fn is not None:
-        curves = {label: curves_fn(beam_fn(design_of(e.u))) for label, e in designs.items()}
+        curves = {}
+        for label, e in designs.items():
+            d, lay = space.split(e.u)
+            curves[label] = (curves_fn(beam_fn(d), lay) if space.has_layout  # type: ignore[call-arg]
+                             else curves_fn(beam_fn(d)))
         plot_curves(curves, out / "curves.png",
                     f"opposite stroke, case '{res.case.name}', beam model {res.beam_model}")
         atomic_write_json(out / "curves.json", {k: {kk: np.asarray(vv).tolist()

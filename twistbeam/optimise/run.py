@@ -28,9 +28,16 @@ from twistbeam.optimise.problem import (
     TwistBeamProblem,
     score,
 )
-from twistbeam.optimise.sensitivity import ResponseRange, response_ranges
+from twistbeam.optimise.sensitivity import (
+    ResponseRange,
+    Sensitivity,
+    morris_sample,
+    morris_sensitivity,
+    response_ranges,
+)
+from twistbeam.optimise.variables import DesignVectorSpace
 
-BASELINE_U = [0.0, 0.0, 0.0, 0.0]
+BASELINE_U = [0.0, 0.0, 0.0, 0.0]  # the baseline of the default (section-only) space
 
 
 class OptimiseSettings(BaseModel):
@@ -43,6 +50,8 @@ class OptimiseSettings(BaseModel):
                        "random initial population)")
     seed: int = Field(1, ge=0, description="random seed of NSGA-II")
     processes: int = Field(2, ge=1, description="worker processes for the evaluations")
+    morris_r: int = Field(10, ge=2, description="Morris trajectories of the sensitivity study "
+                          "(r (k + 1) evaluations for k free variables)")
 
 
 @dataclass
@@ -65,6 +74,9 @@ class OptimisationResult:
     model_tag: str
     ranges: list[ResponseRange] | None = None
     range_sample: list[Evaluation] | None = None
+    space: DesignVectorSpace | None = None
+    sensitivity: Sensitivity | None = None
+    hv_history: list[float] | None = None  # normalised hypervolume of each generation
 
     def pick(self, label: str) -> Evaluation:
         return self.population[getattr(self.picks, label)]
@@ -83,6 +95,7 @@ class _Progress:
         self.enabled = enabled
         self.n_gen = n_gen
         self._progress = None
+        self.history: list[np.ndarray] = []  # feasible objectives of each generation
         outer = self
 
         class _CB(Callback):
@@ -109,11 +122,12 @@ class _Progress:
         return self
 
     def step(self, algorithm) -> None:
-        if self._progress is None:
-            return
         F = algorithm.pop.get("F")
         G = algorithm.pop.get("G")
         ok = (G[:, 0] <= 0) if G is not None else np.ones(len(F), bool)
+        self.history.append(np.array(F[ok], dtype=float))
+        if self._progress is None:
+            return
         text = (f"min mass {F[ok, 0].min():.3f} kg, min f2 {F[ok, 1].min():.4f}" if ok.any()
                 else "no feasible design yet")
         self._progress.update(self._task, advance=1, description=text)
@@ -123,30 +137,50 @@ class _Progress:
             self._progress.stop()
 
 
+def hypervolume_history(history: list[np.ndarray]) -> list[float]:
+    """Hypervolume of each generation's feasible objectives, both objectives normalised to
+    [0, 1] over every generation's feasible points (ideal 0, worst 1), reference point
+    (1.1, 1.1); pymoo's HV indicator. Rises to a plateau when NSGA-II has converged."""
+    from pymoo.indicators.hv import HV
+
+    pts = [F for F in history if len(F)]
+    if not pts:
+        return [0.0] * len(history)
+    allF = np.vstack(pts)
+    lo, hi = allF.min(axis=0), allF.max(axis=0)
+    scale = np.where(hi > lo, hi - lo, 1.0)
+    hv = HV(ref_point=np.array([1.1, 1.1]))
+    return [float(hv((F - lo) / scale)) if len(F) else 0.0 for F in history]
+
+
 def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      responses_factory: ResponsesFactory, settings: OptimiseSettings | None = None,
                      *, beam_model: str = "injected", responses_model: str = "injected",
                      cache_file: Path | None = None, progress: bool = True,
-                     ranges: bool = True) -> OptimisationResult:
+                     ranges: bool = True, sensitivity: bool = True,
+                     space: DesignVectorSpace | None = None) -> OptimisationResult:
     """Run NSGA-II on `case` with the given model factories (see `models.py`).
 
     cache_file: JSONL of raw evaluations; an interrupted run with the same settings resumes
     from it. ranges: also measure each response's range over the box
-    (`sensitivity.box_sample`, 41 designs) with the same models. Raises DesignError if the
-    baseline design cannot be evaluated.
+    (`sensitivity.box_sample`, 41 designs; with layout variables free, the Morris sample)
+    with the same models. sensitivity: Morris indices of every response to every free
+    variable. space: the free variables (default: the case's, `CaseStudy.space`). Raises
+    DesignError if the baseline design cannot be evaluated.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
     settings = settings or OptimiseSettings()
+    space = space or case.space()
     t0 = time.perf_counter()
     with EvaluationPool(beam_factory, responses_factory, settings.processes,
-                        cache_file=cache_file) as pool:
-        base_raw = pool.map([BASELINE_U])[0]
+                        cache_file=cache_file, space=space) as pool:
+        base_raw = pool.map([space.baseline_u()])[0]
         if not base_raw.ok:
             raise DesignError(f"the baseline design cannot be evaluated: {base_raw.error}")
         resolved = case.resolve(base_raw.responses)
-        baseline = score(base_raw, resolved)
+        baseline = score(base_raw, resolved, space)
         problem = TwistBeamProblem(resolved, pool)
         algorithm = NSGA2(pop_size=settings.pop_size, eliminate_duplicates=True)
         t_ga = time.perf_counter()
@@ -155,11 +189,20 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                            callback=prog.callback, verbose=False)
         t_ga = time.perf_counter() - t_ga
         X = res.pop.get("X")
-        population = [score(r, resolved) for r in pool.map(X)]
-        rr = sample = None
+        population = [score(r, resolved, space) for r in pool.map(X)]
+        rr = sample = sens = None
+        U_sens = None
+        if sensitivity:
+            sens, U_sens, _ = morris_sensitivity(pool, resolved, settings.morris_r,
+                                                 settings.seed)
         if ranges:
-            rr, _, raws = response_ranges(pool, resolved, base_raw)
-            sample = [score(r, resolved) for r in raws]
+            if space.n == 4 and (space.is_default or U_sens is None):
+                U = None  # Box-Behnken 25 + 16 corners (the section-only report, unchanged)
+            else:
+                U = U_sens if U_sens is not None else morris_sample(space.names, 10,
+                                                                   settings.seed)
+            rr, _, raws = response_ranges(pool, resolved, base_raw, U)
+            sample = [score(r, resolved, space) for r in raws]
         n_eval, n_cached, tag = pool.n_computed, pool.n_cached, pool.tag
     F = np.array([[e.f1, e.f2] for e in population])
     feasible = np.array([e.feasible for e in population])
@@ -173,4 +216,5 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
         responses_model=responses_model, baseline=baseline, population=population,
         front=front, picks=pick(F, front), wall_time_s=time.perf_counter() - t0, ga_time_s=t_ga,
         n_evaluations=n_eval, n_cached=n_cached, n_failed=problem.n_failed, model_tag=tag,
-        ranges=rr, range_sample=sample)
+        ranges=rr, range_sample=sample, space=space, sensitivity=sens,
+        hv_history=hypervolume_history(prog.history))

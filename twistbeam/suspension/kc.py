@@ -337,13 +337,17 @@ def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
                   settings: KCSettings) -> SuspensionModel:
     from twistbeam.io import content_hash
 
-    key = content_hash({"t": template.model_dump(), "drop": settings.contact_drop})
+    # keyed by the template without its layout fields, so that a layout change
+    # (`twistbeam.suspension.layout`) reuses the slot instead of keeping one model per layout
+    from twistbeam.suspension.layout import layout_free_key
+
+    key = content_hash({"t": layout_free_key(template), "drop": settings.contact_drop})
     model = _MODELS.get(key)
     if model is None:
         model = _MODELS[key] = SuspensionModel(template, beam,
                                                contact_drop=settings.contact_drop)
     else:
-        model.update(beam)
+        model.update(beam, template)
     return model
 
 

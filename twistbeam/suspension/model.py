@@ -23,6 +23,7 @@ not updated (they do not enter a static test without gravity).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -188,7 +189,8 @@ class SuspensionModel:
         from twistbeam.mbs.chain import add_lumped_beam
 
         self.chain = add_lumped_beam(mbs, beam, origin=self.template.beam_origin,
-                                     joint_stiffness=self.joint_stiffness)
+                                     joint_stiffness=self.joint_stiffness,
+                                     section_angle=math.radians(self.template.section_angle_deg))
         self._built_links = list(beam.links)
         self._hinge_points = [h.point for h in beam.hinges]
 
@@ -199,16 +201,24 @@ class SuspensionModel:
 
         beam = self.beam
         link = 0 if name == "right" else beam.n - 1
-        p = np.asarray(self.template.beam_origin) + np.asarray(beam.links[link].com)
+        p = np.asarray(self.template.beam_origin) + self.chain.rotation @ np.asarray(
+            beam.links[link].com)
         mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=(p - wc).tolist()))
         mbs.AddObject(ObjectJointGeneric(markerNumbers=[mw, self.chain.com_markers[link]],
                                          constrainedAxes=[1, 1, 1, 1, 1, 1]))
 
     # -- reuse -------------------------------------------------------------------------------
-    def update(self, beam: LumpedBeam) -> bool:
-        """Use `beam` in this model. Returns True if the built model was reused (same n and
-        twist-spring kind / table sizes: springs and hinge points set in place), False if it
-        had to be rebuilt."""
+    def update(self, beam: LumpedBeam, template: SuspensionTemplate | None = None) -> bool:
+        """Use `beam` (and `template`, if given) in this model. Returns True if the built model
+        was reused (same template, same n and twist-spring kind / table sizes: springs and
+        hinge points set in place), False if it had to be rebuilt (another template, e.g. a
+        layout applied by `twistbeam.suspension.layout.apply_layout`, is always a rebuild)."""
+        if template is not None and template != self.template:
+            self.template = template
+            self._check_beam(beam)
+            self.beam = beam
+            self._build(beam)
+            return False
         self._check_beam(beam)
         if self.chain.compatible(beam):
             self.chain.update(self.mbs, beam)
@@ -225,12 +235,13 @@ class SuspensionModel:
         points = [h.point for h in beam.hinges]
         if points == self._hinge_points:
             return
+        Q = self.chain.rotation  # link bodies keep global axes: local = Q (beam-frame offset)
         for i, p in enumerate(np.asarray(points, dtype=float)):
             m0, m1 = self.chain.hinge_markers[i]
-            self.mbs.SetMarkerParameter(m0, "localPosition",
-                                        (p - np.asarray(self._built_links[i].com)).tolist())
-            self.mbs.SetMarkerParameter(m1, "localPosition",
-                                        (p - np.asarray(self._built_links[i + 1].com)).tolist())
+            self.mbs.SetMarkerParameter(
+                m0, "localPosition", (Q @ (p - np.asarray(self._built_links[i].com))).tolist())
+            self.mbs.SetMarkerParameter(
+                m1, "localPosition", (Q @ (p - np.asarray(self._built_links[i + 1].com))).tolist())
         self._hinge_points = points  # no re-Assemble needed (reuse test: equal to a fresh build)
 
     # -- solving -----------------------------------------------------------------------------

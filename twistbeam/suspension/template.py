@@ -209,6 +209,10 @@ class SuspensionTemplate(BaseModel):
     right side may then be omitted and is generated.
     beam_origin: where the beam frame origin (virtual-apex line at mid-length) sits [m].
     beam_length: the beam length the template expects [m] (checked against the LumpedBeam).
+    section_angle_deg: orientation of the beam's section frame about the beam axis (vehicle
+        y) [deg], right-handed about +y: 0 = the section as identified (the V opens forward),
+        +90 = opens downward, 180 = opens rearward; the beam turns about its virtual-apex line
+        (`twistbeam.mbs.chain.section_rotation`, docs/suspension.md "Layout").
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -218,6 +222,8 @@ class SuspensionTemplate(BaseModel):
     mirror: bool = True
     beam_origin: Vec3 = Field(description="[m]")
     beam_length: float = Field(gt=0, description="[m]")
+    section_angle_deg: float = Field(0.0, ge=-180.0, le=180.0,
+                                     description="section orientation about the beam axis [deg]")
     left: Side
     right: Side | None = None
 
