@@ -10,6 +10,10 @@ Input, by suffix:
   ``enforce_bounds``.
 - ``.csv``: a header row with ``L_upper,L_lower,T,R`` and optionally ``units`` (per row;
   default 'mm'), ``name`` and ``enforce_bounds``; one design per row.
+Either format may also give layout variables (`twistbeam.suspension.layout.LAYOUT_NAMES`, e.g.
+``beam_x_mm``, ``coil_rate_N_per_mm``; units in the names): JSON as fields of the design
+object, CSV as columns (an empty cell keeps the vehicle's value). They are applied to the
+vehicle in the multibody model; the section still goes to the beam model.
 Every design is validated before any computation; all problems are reported together, each
 naming the row (or list index), the field, the value and the rule.
 
@@ -25,16 +29,17 @@ import csv
 import io
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from pydantic import ValidationError
 
 from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, DesignError, DesignFile
 from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.suspension.layout import LAYOUT_NAMES, Layout
 
 CSV_REQUIRED = VARIABLES
-CSV_OPTIONAL = ("units", "name", "enforce_bounds")
+CSV_OPTIONAL = ("units", "name", "enforce_bounds", *LAYOUT_NAMES)
 MAX_ERRORS_SHOWN = 20
 
 
@@ -49,6 +54,7 @@ class BatchDesign:
     name: str
     design: Design
     where: str
+    layout: Layout = field(default_factory=Layout)
 
 
 def _pydantic_problems(where: str, err: ValidationError, raw: object) -> list[str]:
@@ -71,13 +77,23 @@ def _validate(where: str, raw: object, default_name: str) -> tuple[BatchDesign |
     if not isinstance(raw, dict):
         return None, [f"{where}: value {raw!r}: rule 'a design object with units, L_upper, "
                       "L_lower, T, R'"]
+    lay_raw = {k: raw[k] for k in LAYOUT_NAMES if k in raw and raw[k] is not None}
+    sec_raw = {k: v for k, v in raw.items() if k not in LAYOUT_NAMES}
+    problems: list[str] = []
+    layout = Layout()
     try:
-        df = DesignFile.model_validate(raw)
+        layout = Layout.model_validate(lay_raw)
     except ValidationError as e:
-        return None, _pydantic_problems(where, e, raw)
+        problems += _pydantic_problems(where, e, lay_raw)
+    try:
+        df = DesignFile.model_validate(sec_raw)
+    except ValidationError as e:
+        return None, problems + _pydantic_problems(where, e, sec_raw)
     except DesignError as e:
-        return None, [f"{where}: {e}"]
-    return BatchDesign(df.name or default_name, df.to_design(), where), []
+        return None, [*problems, f"{where}: {e}"]
+    if problems:
+        return None, problems
+    return BatchDesign(df.name or default_name, df.to_design(), where, layout), []
 
 
 def _raise(path: Path, problems: list[str]) -> None:
@@ -146,6 +162,13 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
         for h in CSV_REQUIRED:  # numbers: convert here so the message shows the cell text
             with contextlib.suppress(ValueError):  # pydantic reports it with field and value
                 rec[h] = float(rec[h])
+        for h in LAYOUT_NAMES:
+            if h in rec:
+                if rec[h] == "":
+                    rec.pop(h)  # empty cell: the vehicle's value
+                    continue
+                with contextlib.suppress(ValueError):
+                    rec[h] = float(rec[h])
         if "enforce_bounds" in rec:
             rec["enforce_bounds"] = str(rec["enforce_bounds"]).lower() in ("1", "true", "yes")
         if not rec.get("name"):
@@ -194,15 +217,37 @@ def check_output_path(path: str | Path) -> Path:
     return path
 
 
+def batch_space(designs: list[BatchDesign]):
+    """The design-vector space a batch needs: the section box plus every layout variable
+    that some design sets (over its hard limits); the default section space if none does."""
+    from twistbeam.optimise.variables import all_free_space, default_space
+
+    used = [n for n in LAYOUT_NAMES if any(n in d.layout.given() for d in designs)]
+    return all_free_space(layout_names=used) if used else default_space()
+
+
 def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False
                    ) -> list[dict]:
-    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`).
+    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`)
+    whose space is `batch_space(designs)` (the default section space if no design sets a
+    layout variable).
 
     case: a `ResolvedCase` (f2 and its terms are added) or None.
     """
     from twistbeam.optimise.problem import EvaluationPool
 
-    U = [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
+    space = evaluator.space
+    vehicle = space.baseline_values()
+    U = []
+    for d in designs:
+        vals = {**vehicle, **d.design.as_mm(), **d.layout.given()}
+        missing = sorted(set(d.layout.given()) - set(space.names))
+        if missing:
+            raise BatchInputError(f"{d.where}: layout variable(s) {missing}: rule 'the "
+                                  "evaluator's space must include every layout variable the "
+                                  "batch sets (use batch_space)'")
+        U.append(space.normalise(vals) if space.has_layout else
+                 DESIGN_SPACE.to_normalised(d.design).tolist())
     if isinstance(evaluator, EvaluationPool):
         raws = evaluator.map(U)
     else:
@@ -212,8 +257,10 @@ def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: b
     records = []
     for d, u, raw in zip(designs, U, raws, strict=True):
         rec: dict[str, object] = {"name": d.name}
-        rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=True)})
+        rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=False)})
         rec.update({f"{n}_mm": v for n, v in d.design.as_mm().items()})
+        rec.update({n: vehicle[n] if n not in d.layout.given() else d.layout.given()[n]
+                    for n in space.layout_names})
         rec["mass_kg"] = raw.mass_kg
         rec.update(raw.responses)
         if case is not None and raw.ok:

@@ -170,7 +170,13 @@ def evaluate(
     processes: int = typer.Option(1, "--processes", help="worker processes"),
 ) -> None:
     """Batch mode: evaluate the designs of INPUT (mass, K&C responses, f2) into OUTPUT."""
-    from twistbeam.batch import check_output_path, evaluate_batch, load_batch, write_batch
+    from twistbeam.batch import (
+        batch_space,
+        check_output_path,
+        evaluate_batch,
+        load_batch,
+        write_batch,
+    )
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
@@ -181,10 +187,11 @@ def evaluate(
     kc_responses()
     factory = beam_model_factory(beam_model)
     responses = responses_factory_for(study.kc if study else {})
-    with EvaluationPool(factory, responses, processes) as pool:
+    space = batch_space(designs)  # the section, plus the layout variables the batch sets
+    with EvaluationPool(factory, responses, processes, space=space) as pool:
         resolved = None
         if study is not None:
-            base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None
+            base = pool.map([space.baseline_u()])[0] if study.needs_baseline else None
             if base is not None and not base.ok:
                 raise UserError(f"baseline cannot be evaluated: {base.error}")
             resolved = study.resolve(base.responses if base else None)

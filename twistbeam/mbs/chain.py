@@ -30,8 +30,8 @@ Frames and units: the beam frame of `twistbeam.lumped.beam` (x fwd, y along, z u
 with its origin at `origin` [m] and turned by `section_angle` [rad] about the global y axis
 (the beam axis; `section_rotation`). Angle 0: beam axes = global axes. Otherwise link mass
 centres and hinge points are rotated about the beam axis through `origin`, and every hinge
-spring acts in the rotated (section) frame: the connector's joint frames are the link frames
-turned by the same rotation (`rotationMarker0/1`), so the hinge stiffness tensors -- diagonal
+spring acts in the rotated (section) frame: the hinge markers' frames are the link frames
+turned by the same rotation (`localHT`), so the hinge stiffness tensors -- diagonal
 in the section frame where the beam was identified -- are those of the identified beam,
 rotated. The link bodies themselves keep global axes (their Rxyz rotation parameters would be
 singular at a 90 deg reference rotation about y). SI throughout.
@@ -82,6 +82,18 @@ class ChainHandles:
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
     _table_vars: list = field(default_factory=list, repr=False)
+
+    def hinge_marker_placement(self, offset: Sequence[float] | np.ndarray) -> dict:
+        """MarkerBodyRigid keyword for a hinge marker at `offset` [m] from its link's mass
+        centre, given in the beam frame: the position turned by the section rotation, and --
+        when the section is turned -- the marker frame turned with it, so that the hinge
+        springs (which act in the marker frames) act in the section frame."""
+        local = self.rotation @ np.asarray(offset, dtype=float)
+        if np.array_equal(self.rotation, np.eye(3)):
+            return {"localPosition": local.tolist()}
+        import exudyn as exu
+
+        return {"localHT": exu.HT(rotation=self.rotation.tolist(), translation=local.tolist())}
 
     @property
     def first_body(self) -> int:
@@ -310,10 +322,10 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
     for i, h in enumerate(beam.hinges):
         p = np.asarray(h.point, dtype=float)
         m0 = mbs.AddMarker(MarkerBodyRigid(
-            bodyNumber=bodies[i], localPosition=(Q @ (p - beam.links[i].com)).tolist()))
+            bodyNumber=bodies[i], **handles.hinge_marker_placement(p - beam.links[i].com)))
         m1 = mbs.AddMarker(MarkerBodyRigid(
             bodyNumber=bodies[i + 1],
-            localPosition=(Q @ (p - beam.links[i + 1].com)).tolist()))
+            **handles.hinge_marker_placement(p - beam.links[i + 1].com)))
         add_hinge(mbs, int(m0), int(m1), h, handles)
     return handles
 
@@ -365,6 +377,4 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles) -> 
         markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
                                                         handles.joint_stiffness,
                                                         hinge.translational),
-        offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf,
-        # springs act in the section frame (identity unless the beam frame is turned)
-        rotationMarker0=handles.rotation.tolist(), rotationMarker1=handles.rotation.tolist()))))
+        offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))

@@ -3,8 +3,9 @@
 Variables: the free variables of the case normalised to [-1, 1] over their bounds
 (`twistbeam.optimise.variables.DesignVectorSpace`; default the four section variables L_upper,
 L_lower, T, R over `twistbeam.design.DESIGN_SPACE`). A vector splits into the section `Design`
-(-> beam model) and the `Layout` (-> the responses model, which applies it to the vehicle). Objectives (paper Eqs. 3-4): f1 = beam mass
-`LumpedBeam.mass` [kg], f2 = sum_i w_i |r_i - target_i| [-] (`ResolvedCase.f2`).
+(-> beam model) and the `Layout` (-> the responses model, which applies it to the vehicle).
+Objectives (paper Eqs. 3-4): f1 = beam mass `LumpedBeam.mass` [kg],
+f2 = sum_i w_i |r_i - target_i| [-] (`ResolvedCase.f2`).
 
 Workers compute the *raw* evaluation (mass and responses) with their own beam model and
 responses model, built once per process from picklable factories (`models.py`); the parent
@@ -32,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from pymoo.core.problem import Problem
 
-from twistbeam.design import DESIGN_SPACE, MM, Design, DesignError, DesignSpace, Template
+from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
     BeamModel,

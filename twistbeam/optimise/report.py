@@ -343,8 +343,9 @@ def range_section(res: OptimisationResult) -> list[str]:
     sample = ("Box-Behnken 25 + the 16 corners of the box" if _space(res).n == 4 else
               "the Morris sample of the sensitivity study")
     lines = ["## What the free variables can move", "",
-             f"Each response over {len(res.range_sample or [])} designs ({sample}), same models. 'span / scale' is (max - min) w, i.e. how "
-             "much that term of f2 can change at all; 'best |r - target|' is the closest any "
+             f"Each response over {len(res.range_sample or [])} designs ({sample}), same "
+             "models. 'span / scale' is (max - min) w, i.e. how much that term of f2 can "
+             "change at all; 'best |r - target|' is the closest any "
              "sampled design gets.", "",
              "| response | unit | target | baseline | min | max | span / scale | target in range "
              "| best abs(r - target) | best term |", "|---|---|---|---|---|---|---|---|---|---|"]

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, ConfigDict, ValidationInfo, field_validator
 
 from twistbeam.suspension.template import SuspensionTemplate, template_from_dict
 
@@ -101,13 +101,12 @@ class Layout(BaseModel):
     bushing_axial_N_per_mm: float | None = None
     coil_rate_N_per_mm: float | None = None
 
-    @model_validator(mode="after")
-    def _limits(self) -> Layout:
-        for name in LAYOUT_NAMES:
-            value = getattr(self, name)
-            if value is not None:
-                check_layout_value(name, value)
-        return self
+    @field_validator(*LAYOUT_NAMES)
+    @classmethod
+    def _limits(cls, value: float | None, info: ValidationInfo) -> float | None:
+        if value is not None:
+            check_layout_value(str(info.field_name), value)
+        return value
 
     def given(self) -> dict[str, float]:
         """The variables this layout sets (name -> value in its unit)."""

@@ -235,13 +235,12 @@ class SuspensionModel:
         points = [h.point for h in beam.hinges]
         if points == self._hinge_points:
             return
-        Q = self.chain.rotation  # link bodies keep global axes: local = Q (beam-frame offset)
+        place = self.chain.hinge_marker_placement  # turned with the section (chain.py)
         for i, p in enumerate(np.asarray(points, dtype=float)):
             m0, m1 = self.chain.hinge_markers[i]
-            self.mbs.SetMarkerParameter(
-                m0, "localPosition", (Q @ (p - np.asarray(self._built_links[i].com))).tolist())
-            self.mbs.SetMarkerParameter(
-                m1, "localPosition", (Q @ (p - np.asarray(self._built_links[i + 1].com))).tolist())
+            for m, link in ((m0, i), (m1, i + 1)):
+                ((key, value),) = place(p - np.asarray(self._built_links[link].com)).items()
+                self.mbs.SetMarkerParameter(m, key, value)
         self._hinge_points = points  # no re-Assemble needed (reuse test: equal to a fresh build)
 
     # -- solving -----------------------------------------------------------------------------
