@@ -65,7 +65,6 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     from twistbeam.optimise.models import (
         ModelUnavailableError,
         beam_model_factory,
-        kc_responses,
         kc_stroke_curves,
         responses_factory_for,
     )
@@ -75,7 +74,6 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 
     study = load_case(case)  # validated before any computation
     settings = OptimiseSettings(pop_size=pop_size, n_gen=n_gen, seed=seed, processes=processes)
-    kc_responses()  # fails now, clearly, if the K&C model is missing
     factory = beam_model_factory(beam_model)
     try:
         beam_fn = factory()
@@ -97,7 +95,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     responses = responses_factory_for(study.kc)
     res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
                            responses_model="kc (Exudyn K&C, evaluate_responses"
-                           + (f", settings {study.kc})" if study.kc else ")"),
+                           + (f", settings {study.kc_overrides})" if study.kc_overrides else ")"),
                            cache_file=cache, progress=True)
     verification = None
     if verify:
@@ -178,15 +176,14 @@ def evaluate(
         write_batch,
     )
     from twistbeam.optimise.cases import load_case
-    from twistbeam.optimise.models import beam_model_factory, kc_responses, responses_factory_for
+    from twistbeam.optimise.models import beam_model_factory, responses_factory_for
     from twistbeam.optimise.problem import EvaluationPool
 
     designs = load_batch(input)
     check_output_path(output)
     study = load_case(case) if case else None
-    kc_responses()
     factory = beam_model_factory(beam_model)
-    responses = responses_factory_for(study.kc if study else {})
+    responses = responses_factory_for(study.kc if study else None)
     space = batch_space(designs)  # the section, plus the layout variables the batch sets
     with EvaluationPool(factory, responses, processes, space=space) as pool:
         resolved = None

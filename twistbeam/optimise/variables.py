@@ -32,6 +32,7 @@ from twistbeam.suspension.layout import (
     check_layout_value,
     layout_of,
 )
+from twistbeam.suspension.template import baseline_template
 
 ALL_VARIABLES: tuple[str, ...] = (*VARIABLES, *LAYOUT_NAMES)
 
@@ -178,8 +179,6 @@ def default_space(vehicle_layout: Layout | None = None) -> DesignVectorSpace:
 
 
 def _baseline_vehicle_layout() -> Layout:
-    from twistbeam.suspension.template import baseline_template
-
     return layout_of(baseline_template())
 
 

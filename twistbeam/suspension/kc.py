@@ -1,6 +1,6 @@
-"""K&C tests on the SuspensionModel and the metrics derived from them (DESIGN.md section 6).
+"""K&C tests on the SuspensionModel and the metrics derived from them (docs/conventions.md §6).
 
-Signs (DESIGN.md section 2): toe + = toe-in; camber + = top of the wheel outward; both from
+Signs (docs/conventions.md §2): toe + = toe-in; camber + = top of the wheel outward; both from
 the wheel's spin axis relative to the design position. Stroke s: wheel-centre z, + up. Spindle
 x: wheel-centre x displacement, + forward. Wheel-centre force: the driver's vertical force on
 the wheel centre, + up.
@@ -36,6 +36,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
+from twistbeam.suspension.layout import layout_free_key
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
 from twistbeam.suspension.template import SuspensionTemplate
 
@@ -339,8 +340,6 @@ def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
 
     # keyed by the template without its layout fields, so that a layout change
     # (`twistbeam.suspension.layout`) reuses the slot instead of keeping one model per layout
-    from twistbeam.suspension.layout import layout_free_key
-
     key = content_hash({"t": layout_free_key(template), "drop": settings.contact_drop})
     model = _MODELS.get(key)
     if model is None:
