@@ -168,7 +168,7 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
                     rec.pop(h)  # empty cell: the vehicle's value
                     continue
                 with contextlib.suppress(ValueError):
-                    rec[h] = float(rec[h])
+                    rec[h] = float(str(rec[h]))
         if "enforce_bounds" in rec:
             rec["enforce_bounds"] = str(rec["enforce_bounds"]).lower() in ("1", "true", "yes")
         if not rec.get("name"):

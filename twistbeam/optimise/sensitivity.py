@@ -150,7 +150,8 @@ def morris_sensitivity(pool: EvaluationPool, case: ResolvedCase, r: int = 10, se
     units = known_responses()
     rows = [*resp_names, "f2_deviation"]
     row_units = [units.get(n, "kg" if n.endswith("_kg") else "?") for n in resp_names] + ["-"]
-    mu, sg = [], []
+    mu: list[list[float | None]] = []
+    sg: list[list[float | None]] = []
     for name in rows:
         if name == "f2_deviation":
             y = np.array([case.f2(rw.responses) if rw.ok else np.nan for rw in raws])

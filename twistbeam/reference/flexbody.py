@@ -74,6 +74,9 @@ class FlexibleSuspensionModel(SuspensionModel):
         import exudyn.itemInterface as ei  # noqa: N813
         from exudyn.FEM import ObjectFFRFreducedOrderInterface
 
+        if self.template.section_angle_deg != 0.0:
+            raise ValueError(f"section_angle_deg = {self.template.section_angle_deg:g}: rule "
+                             "'the flexible-body reference places the beam unturned (0)'")
         o = np.asarray(self.template.beam_origin, dtype=float)
         frame = cb.ref[0]
         cms = ObjectFFRFreducedOrderInterface(_FEMData(cb, frame),

@@ -132,6 +132,9 @@ class FullSuspensionFE:
         if abs(L - self.template.beam_length) > 1e-6:
             raise ValueError(f"beam length = {L} m: rule 'equal to the template's beam_length "
                              f"= {self.template.beam_length} m'")
+        if self.template.section_angle_deg != 0.0:
+            raise ValueError(f"section_angle_deg = {self.template.section_angle_deg:g}: rule "
+                             "'the full-FE reference places the beam unturned (0)'")
         self.origin = np.asarray(self.template.beam_origin, dtype=float)
 
     @property
