@@ -121,7 +121,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 @user_errors
 def optimise(
     case: str = typer.Option("lightweight", "--case",
-                             help="'lightweight' (default), 'paper', or a case file .json/.toml"),
+                             help="shipped case: 'lightweight' (default), 'paper', 'paper-end', "
+                             "'axle' (section + layout free), 'paper-layout'; or a case file "
+                             ".json/.toml"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     out: Path | None = typer.Option(None, "-o", "--out",
                                     help="output folder (default results/<case>)"),
