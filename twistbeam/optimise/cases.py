@@ -94,7 +94,7 @@ def known_responses() -> dict[str, str]:
 
 def _unit_from_name(name: str) -> str:
     for suffix, unit in (("_deg_per_kN", "deg/kN"), ("_Nm_per_deg", "N m/deg"), ("_deg", "deg"),
-                         ("_mm", "mm"), ("_N_per_mm", "N/mm")):
+                         ("_mm", "mm"), ("_N_per_mm", "N/mm"), ("_kg", "kg")):
         if name.endswith(suffix):
             return unit
     return "?"
