@@ -217,13 +217,15 @@ def check_output_path(path: str | Path) -> Path:
     return path
 
 
-def batch_space(designs: list[BatchDesign]):
+def batch_space(designs: list[BatchDesign], vehicle_layout: Layout | None = None):
     """The design-vector space a batch needs: the section box plus every layout variable
-    that some design sets (over its hard limits); the default section space if none does."""
+    that some design sets (over its hard limits); the default section space if none does.
+    vehicle_layout: the vehicle's own layout (`layout_of`; None: the baseline car)."""
     from twistbeam.optimise.variables import all_free_space, default_space
 
     used = [n for n in LAYOUT_NAMES if any(n in d.layout.given() for d in designs)]
-    return all_free_space(layout_names=used) if used else default_space()
+    return (all_free_space(vehicle_layout, layout_names=used) if used
+            else default_space(vehicle_layout))
 
 
 def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False

@@ -21,14 +21,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import openseespy.opensees as ops
 
-from twistbeam.design import Design
+from twistbeam import __version__
+from twistbeam.codehash import source_hash
+from twistbeam.design import Design, Template
 from twistbeam.errors import SolverError
 from twistbeam.fe.model import FEModel, build_model
-from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult
+from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult, design_mm
 from twistbeam.fe.settings import FESettings
 from twistbeam.mesh import BeamMesh
 from twistbeam.section import Section
@@ -66,7 +69,7 @@ class FEConvergenceError(SolverError):
         self.unit = unit
         self.partial = partial
         self.detail = detail
-        self.partial_path = None
+        self.partial_path: Path | None = None
         dstr = ", ".join(f"{k} {v:g} mm" for k, v in design.items())
         super().__init__(
             f"FE test '{test}' did not converge: reached {level_reached:.6g} of {target:.6g} "
@@ -74,27 +77,9 @@ class FEConvergenceError(SolverError):
 
 
 def code_version() -> str:
-    """twistbeam version + hash of the source files that define the FE results (plots and
-    reports excluded, so editing them keeps the cache)."""
-    import hashlib
-    from pathlib import Path
-
-    from twistbeam import __version__
-
-    root = Path(__file__).resolve().parents[1]
-    physics = ("model.py", "ties.py", "rotation.py", "virtual_tests.py", "settings.py",
-               "results.py")
-    files = [root / "fe" / f for f in physics] + [root / "mesh.py", root / "section.py",
-                                                  root / "design.py"]
-    h = hashlib.sha256()
-    for f in files:
-        h.update(f.name.encode())
-        h.update(f.read_bytes())
-    return f"{__version__}+{h.hexdigest()[:10]}"
-
-
-def design_mm(design: Design) -> dict[str, float]:
-    return {k: round(getattr(design, k) * 1e3, 9) for k in ("L_upper", "L_lower", "T", "R")}
+    """twistbeam version + hash of the modules the virtual tests import (`twistbeam.codehash`;
+    plots and reports are not imported by them, so editing those keeps the cache)."""
+    return f"{__version__}+{source_hash('twistbeam.fe.virtual_tests', length=10)}"
 
 
 class _Recorder:
@@ -120,9 +105,9 @@ class _Recorder:
             fint[i], mint[i] = m.cut_resultant(int(k), u, fit)
         disp, reac = m.ref_state()
         reac = np.where(np.isnan(reac), reac, reac + applied)
-        row = dict(load=np.float64(load), rotation=rot, translation=tr, fit_residual=res,
-                   internal_force=fint, internal_moment=mint, ref_displacement=disp,
-                   ref_reaction=reac)
+        row: dict[str, np.ndarray] = dict(
+            load=np.asarray(load, dtype=float), rotation=rot, translation=tr, fit_residual=res,
+            internal_force=fint, internal_moment=mint, ref_displacement=disp, ref_reaction=reac)
         if self.keep_nodes:
             row["node_displacement"] = u
         self.rows.append(row)
@@ -190,23 +175,26 @@ class _StepFailedError(Exception):
 def _result(test: TestName, design: Design, settings: FESettings, linear: bool, mesh: BeamMesh,
             rec: _Recorder, t0: float, info: dict) -> VirtualTestResult:
     data = rec.stacked()
+    info = {**info, "beam": mesh.section.template.key()}
     return VirtualTestResult(
-        test=test, design=design_mm(design), settings=settings.key(), code_version=code_version(),
+        test=test, design=design, settings=settings, code_version=code_version(),
         linear=linear, stations=mesh.stations.copy(), station_y=mesh.station_y(mesh.stations),
         wall_time=time.perf_counter() - t0, info=info, **data)
 
 
 def run_test(design: Design, test: TestName, settings: FESettings, linear: bool = False,
-             *, first_step_factor: float = 1.0) -> VirtualTestResult:
+             *, template: Template | None = None,
+             first_step_factor: float = 1.0) -> VirtualTestResult:
     """Solve one virtual test in this process (wipes OpenSees' global model).
 
-    first_step_factor multiplies the first step (> 1 forces a too-large first step; used to
-    exercise step cutting in the tests).
+    template: the beam geometry (length, included angle; default `Template()`, the baseline
+    car's 1.2 m beam); the mesh spans that length. first_step_factor multiplies the first step
+    (> 1 forces a too-large first step; used to exercise step cutting in the tests).
     """
     if test not in TEST_NAMES:
         raise ValueError(f"test = {test!r}: rule 'one of {', '.join(TEST_NAMES)}'")
     t0 = time.perf_counter()
-    section = Section(design)
+    section = Section(design, template or Template())
     ms = settings.mesh.to_mesh_settings()
     if test == "twist":
         return _run_twist(design, section, ms, settings, linear, t0, first_step_factor)
@@ -241,7 +229,7 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
         # path independent); 'continuation': one ramp through all levels.
         runs = ([[lv] for lv in levels] if settings.twist_path == "restart" and not linear
                 else [levels])
-        rec = None
+        rec: _Recorder | None = None
         stats = {"attempts": 0, "converged": 0, "cuts": 0}
         for run_levels in runs:
             model = build_model(mesh, linear=linear, tie_low=True, tie_high=True,
@@ -289,6 +277,7 @@ def _run_twist(design: Design, section: Section, ms, settings: FESettings, linea
             for k in stats:
                 stats[k] += st[k]
         info["stats"]["+" if sgn > 0 else "-"] = stats
+        assert rec is not None  # runs is never empty
         branches.append(rec)
     if settings.twist_signs == "auto" and symmetric:
         branches.append(_mirrored(branches[0], mesh))

@@ -29,10 +29,12 @@ import multiprocessing as mp
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pymoo.core.problem import Problem
 
+from twistbeam.codehash import source_hash
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
@@ -167,23 +169,19 @@ def model_tag(beam_factory: BeamModelFactory, responses_factory: ResponsesFactor
 
 
 def code_fingerprint() -> str:
-    """Hash of the sources and data an evaluation depends on (modules upstream of optimise).
+    """Hash of the sources and data an evaluation depends on: every module the models import
+    (`twistbeam.codehash`, from the real import graph) and the shipped data files.
 
     Part of the cache tag, so that a cache written by other code (a fixed K&C model, a new
-    surrogate file) is not replayed.
+    surrogate file, a mesh change) is not replayed.
     """
     import hashlib
 
     root = Path(__file__).resolve().parent.parent
-    files = sorted(p for sub in ("lumped", "mbs", "suspension", "surrogate", "fe")
-                   for p in (root / sub).rglob("*.py"))
-    files += [root / n for n in ("design.py", "section.py", "optimise/models.py")]
-    files += sorted((root / "data").glob("*.json"))
-    h = hashlib.sha256()
-    for p in files:
-        if p.exists():
-            h.update(str(p.relative_to(root)).encode())
-            h.update(p.read_bytes())
+    h = hashlib.sha256(source_hash("twistbeam.optimise.models").encode())
+    for p in sorted((root / "data").glob("*.json")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
     return h.hexdigest()[:16]
 
 
@@ -228,7 +226,7 @@ class EvaluationPool:
         if processes == 1:
             self._local: Evaluator | None = Evaluator(beam_factory(), responses_factory(),
                                                       self.space)
-            self._pool = None
+            self._pool: Any = None
         else:
             self._local = None
             methods = mp.get_all_start_methods()
@@ -254,6 +252,7 @@ class EvaluationPool:
 
     def _compute(self, todo: list[tuple[float, ...]]) -> list[RawEvaluation]:
         if self._pool is None:
+            assert self._local is not None  # one of the two is always set
             return [self._local(list(u)) for u in todo]
         chunk = max(1, len(todo) // (4 * self.processes))
         return self._pool.map(_work, [list(u) for u in todo], chunksize=chunk)
@@ -289,6 +288,8 @@ class EvaluationPool:
         return [self.cache[_key(u)] for u in rows]
 
     def _append(self, evs: list[RawEvaluation]) -> None:
+        if self.cache_file is None:
+            return
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
         with self.cache_file.open("a") as f:
             for ev in evs:

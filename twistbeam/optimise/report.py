@@ -28,6 +28,7 @@ import numpy as np
 
 from twistbeam.design import VARIABLES
 from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.optimise.problem import Evaluation
 from twistbeam.optimise.run import OptimisationResult
 from twistbeam.optimise.sensitivity import Sensitivity
@@ -36,7 +37,7 @@ from twistbeam.optimise.variables import DesignVectorSpace, default_space
 LABELS = ("A", "B", "C")
 PICK_MEANING = {"A": "minimum mass", "B": "minimum deviation", "C": "knee of the front"}
 # Curves: stroke [mm] -> dict of arrays, from the K&C opposite-stroke test
-CurvesFn = Callable[[object], Mapping[str, np.ndarray]]
+CurvesFn = Callable[[LumpedBeam], Mapping[str, np.ndarray]]
 
 
 def _space(res: OptimisationResult) -> DesignVectorSpace:

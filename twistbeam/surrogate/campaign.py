@@ -44,14 +44,23 @@ from typing import Any, Literal
 import numpy as np
 
 from twistbeam import __version__
-from twistbeam.design import DESIGN_SPACE, Design, DesignError
+from twistbeam.design import DESIGN_SPACE, Design, DesignError, Template
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json, content_hash
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.lumped.identify import identify
+from twistbeam.surrogate.manifest import (
+    CampaignHead,
+    Counts,
+    Manifest,
+    ManifestError,
+    ManifestSample,
+    Role,
+    read_head,
+    read_manifest,
+)
 
 CAMPAIGN_SCHEMA = 1
-Role = Literal["train", "heldout"]
 IdentifyFn = Callable[..., LumpedBeam]
 
 
@@ -65,25 +74,28 @@ class CampaignError(InputError):
 
 
 def fe_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                processes: int = 1) -> LumpedBeam:
-    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`)."""
-    return identify(design, settings, cache_dir=cache_dir, processes=processes)
+                processes: int = 1, template: Template | None = None) -> LumpedBeam:
+    """FE virtual tests + identification (`twistbeam.lumped.identify.identify`) on the beam
+    geometry `template` (default `Template()`)."""
+    return identify(design, settings, cache_dir=cache_dir, processes=processes,
+                    template=template)
 
 
 def theory_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                    processes: int = 1) -> LumpedBeam:
+                    processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """The beam-theory LumpedBeam (`twistbeam.lumped.theory`), no FE: for testing the pipeline
     and as a limit case. `settings` may carry `n` and `hinge_placement`."""
     from twistbeam.lumped.theory import theory_lumped_beam
 
     n = getattr(settings, "n", 24) if settings is not None else 24
-    hp = getattr(settings, "hinge_placement", "shear_centre") if settings is not None else \
-        "shear_centre"
-    return theory_lumped_beam(design, n=n, hinge_placement=hp)
+    hp: Literal["centroid", "shear_centre"] = (
+        getattr(settings, "hinge_placement", "shear_centre") if settings is not None
+        else "shear_centre")
+    return theory_lumped_beam(design, n=n, hinge_placement=hp, template=template)
 
 
 def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path | None = None,
-                       processes: int = 1) -> LumpedBeam:
+                       processes: int = 1, template: Template | None = None) -> LumpedBeam:
     """The real identification (`build_lumped_beam`) applied to closed-form beam-theory virtual
     tests (`twistbeam.lumped.synthetic`, warping restraint raising GJ by 30 % at the ends), no
     FE: non-uniform hinges and both twist forms, for testing the surrogate pipeline."""
@@ -92,9 +104,10 @@ def synthetic_identify(design: Design, settings: Any = None, *, cache_dir: Path 
     from twistbeam.section import Section
 
     s = settings if settings is not None else IdentifySettings()
-    results = beam_theory_results(Section(design), s.n, end_boost=0.3)
-    beam = build_lumped_beam(design, results, s)
-    beam.provenance["source"] = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
+    template = template or Template()
+    results = beam_theory_results(Section(design, template), s.n, end_boost=0.3)
+    beam = build_lumped_beam(design, results, s, template)
+    beam.provenance.source = "synthetic virtual tests (twistbeam.lumped.synthetic), no FE"
     return beam
 
 
@@ -111,7 +124,7 @@ def _settings_json(settings: Any) -> Any:
         return None
     if hasattr(settings, "model_dump"):
         return settings.model_dump(mode="json")
-    if dataclasses.is_dataclass(settings):
+    if dataclasses.is_dataclass(settings) and not isinstance(settings, type):
         return json.loads(json.dumps(dataclasses.asdict(settings), default=str))
     return json.loads(json.dumps(settings, default=str))
 
@@ -168,7 +181,8 @@ def _as_samples(designs: Sequence[Design | CampaignSample]) -> list[CampaignSamp
 
 
 def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: IdentifyFn,
-             settings: Any, cache_dir: str | None, fe_processes: int) -> dict[str, Any]:
+             settings: Any, cache_dir: str | None, fe_processes: int,
+             template: Template | None = None) -> dict[str, Any]:
     """Identify one sample, write beam.json then status.json (worker process)."""
     d = Path(sample_dir)
     design = Design(*design_m)
@@ -177,8 +191,14 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
     status: dict[str, Any] = {"name": name, "design_key": design.key(), "pid": os.getpid(),
                               "started": _iso(started)}
     try:
+        kw: dict[str, Any] = {}
+        if _takes_template(identify_fn):
+            kw["template"] = template or Template()
+        elif template is not None and template != Template():
+            raise TypeError(f"identify function {_fn_name(identify_fn)} takes no 'template': "
+                            "rule 'a campaign on another beam needs template=...'")
         beam = identify_fn(design, settings, cache_dir=Path(cache_dir) if cache_dir else None,
-                           processes=fe_processes)
+                           processes=fe_processes, **kw)
         if not isinstance(beam, LumpedBeam):
             raise TypeError(f"identify function returned {type(beam).__name__}, "
                             "rule 'a LumpedBeam'")
@@ -191,6 +211,17 @@ def _run_one(name: str, design_m: list[float], sample_dir: str, identify_fn: Ide
     status["finished"] = _iso(time.time())
     atomic_write_json(d / "status.json", status)
     return status
+
+
+def _takes_template(fn: IdentifyFn) -> bool:
+    """Whether an identify function accepts the beam geometry (`template=`)."""
+    import inspect
+
+    try:
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == "template" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def _iso(t: float) -> str:
@@ -223,8 +254,13 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
                  identify_fn: IdentifyFn = fe_identify, processes: int = 2,
                  settings: Any = None, *, cache_dir: str | Path | None = None,
                  fe_processes: int = 1, retry_failed: bool = True, fresh_process: bool = True,
-                 progress: bool = True) -> dict[str, Any]:
-    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json)."""
+                 progress: bool = True, template: Template | None = None,
+                 vehicle: str | None = None) -> Manifest:
+    """Run (or resume) a campaign; returns the manifest (also in out_dir/manifest.json).
+
+    template: the beam geometry every sample is identified on (default `Template()`, the
+    baseline's 1.2 m beam; a vehicle's comes from `SuspensionTemplate.beam_template()`),
+    recorded in campaign.json as `beam`; vehicle: the vehicle's name, recorded for reports."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise CampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     if not callable(identify_fn):
@@ -232,21 +268,27 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     samples = _as_samples(designs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    head = {"schema_version": CAMPAIGN_SCHEMA, "identify": _fn_name(identify_fn),
-            "settings": _settings_json(settings)}
-    head["settings_hash"] = content_hash(head["settings"])
+    template = template or Template()
+    sjson = _settings_json(settings)
+    head = CampaignHead(schema_version=CAMPAIGN_SCHEMA, identify=_fn_name(identify_fn),
+                        settings=sjson, settings_hash=content_hash(sjson), beam=template.key())
     cpath = out / "campaign.json"
     if cpath.exists():
-        old = json.loads(cpath.read_text())
-        for k in ("schema_version", "identify", "settings_hash"):
-            if old.get(k) != head[k]:
-                raise CampaignError(f"{out}: campaign {k} = {old.get(k)!r}, this run has "
-                                    f"{head[k]!r}: rule 'a campaign directory holds one identify "
-                                    "function and settings' (use another --out directory)")
+        try:
+            old = read_head(cpath)  # a file without `beam` predates it: the baseline beam
+        except ManifestError as e:
+            raise CampaignError(str(e)) from None
+        for k in ("schema_version", "identify", "settings_hash", "beam"):
+            if getattr(old, k) != getattr(head, k):
+                raise CampaignError(f"{out}: campaign {k} = {getattr(old, k)!r}, this run has "
+                                    f"{getattr(head, k)!r}: rule 'a campaign directory holds "
+                                    "one identify function and settings' (use another --out "
+                                    "directory)")
         head = old
     else:
-        head.update(created=_iso(time.time()), code_version=__version__)
-        atomic_write_json(cpath, head)
+        head = head.model_copy(update={"created": _iso(time.time()),
+                                       "code_version": __version__, "vehicle": vehicle})
+        atomic_write_json(cpath, head.model_dump(mode="json"))
 
     records: dict[str, dict[str, Any]] = {}
     todo: list[CampaignSample] = []
@@ -269,7 +311,8 @@ def run_campaign(designs: Sequence[Design | CampaignSample], out_dir: str | Path
     for s in todo:
         (out / "samples" / s.name).mkdir(parents=True, exist_ok=True)
     args = {s.name: (s.name, s.design.as_array().tolist(), str(out / "samples" / s.name),
-                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes)
+                     identify_fn, settings, str(cache_dir) if cache_dir else None, fe_processes,
+                     template)
             for s in todo}
 
     def finish(s: CampaignSample, st: dict[str, Any]) -> None:
@@ -325,10 +368,11 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
                 try:
                     st = f.result()
                 except BrokenProcessPool:
-                    st = _read_status(Path(args[s.name][2]), s.design)
-                    if st is None:
+                    read = _read_status(Path(args[s.name][2]), s.design)
+                    if read is None:
                         lost.append(s)
                         continue
+                    st = read
                 except Exception as e:  # e.g. the identify function cannot be pickled
                     st = {"name": s.name, "design_key": s.design.key(), "status": "failed",
                           "error": f"{type(e).__name__}: {e}", "wall_time_s": None}
@@ -341,24 +385,23 @@ def _run_pool(todo: list[CampaignSample], args: dict[str, tuple], processes: int
     return lost
 
 
-def _write_manifest(out: Path, head: dict, samples: list[CampaignSample],
-                    records: dict[str, dict], elapsed: float) -> dict[str, Any]:
+def _write_manifest(out: Path, head: CampaignHead, samples: list[CampaignSample],
+                    records: dict[str, dict], elapsed: float) -> Manifest:
     rows = []
     for s in samples:
         r = records.get(s.name, {})
-        rows.append({
-            "name": s.name, "role": s.role, "design_mm": s.design.as_mm(),
-            "normalised": np.round(DESIGN_SPACE.to_normalised(s.design), 12).tolist(),
-            "status": r.get("status", "pending"), "wall_time_s": r.get("wall_time_s"),
-            "error": r.get("error"), "pid": r.get("pid"), "finished": r.get("finished"),
-            "beam": f"samples/{s.name}/beam.json" if r.get("status") == "done" else None})
-    counts = {k: sum(r["status"] == k for r in rows) for k in ("done", "failed", "pending")}
-    times = [r["wall_time_s"] for r in rows if r["status"] == "done" and r["wall_time_s"]]
-    man = {"campaign": head, "counts": counts,
-           "this_run_wall_time_s": round(elapsed, 3),
-           "sample_wall_time_s_sum": round(float(sum(times)), 3) if times else 0.0,
-           "samples": rows}
-    atomic_write_json(out / "manifest.json", man)
+        rows.append(ManifestSample(
+            name=s.name, role=s.role, design_mm=s.design.as_mm(),
+            normalised=np.round(DESIGN_SPACE.to_normalised(s.design), 12).tolist(),
+            status=r.get("status", "pending"), wall_time_s=r.get("wall_time_s"),
+            error=r.get("error"), pid=r.get("pid"), finished=r.get("finished"),
+            beam=f"samples/{s.name}/beam.json" if r.get("status") == "done" else None))
+    counts = Counts(**{k: sum(r.status == k for r in rows) for k in ("done", "failed", "pending")})
+    times = [r.wall_time_s for r in rows if r.status == "done" and r.wall_time_s]
+    man = Manifest(campaign=head, counts=counts, this_run_wall_time_s=round(elapsed, 3),
+                   sample_wall_time_s_sum=round(float(sum(times)), 3) if times else 0.0,
+                   samples=rows)
+    man.save(out / "manifest.json")
     return man
 
 
@@ -376,33 +419,31 @@ def load_campaign(out_dir: str | Path, role: Role | None = "train", *,
     from twistbeam.surrogate.model import TrainingSample
 
     out = Path(out_dir)
-    mpath = out / "manifest.json"
-    if not mpath.exists():
-        raise CampaignError(f"{out}: no manifest.json: rule 'a campaign directory written by "
-                            "`twistbeam campaign`'")
-    man = json.loads(mpath.read_text())
+    try:
+        man = read_manifest(out / "manifest.json")
+    except ManifestError as e:
+        raise CampaignError(str(e)) from None
     res, missing = [], []
-    for r in man["samples"]:
-        if role is not None and r["role"] != role:
+    for r in man.samples:
+        if role is not None and r.role != role:
             continue
-        if r["status"] != "done":
-            missing.append(f"{r['name']} ({r['status']}: {r.get('error')})")
+        if r.status != "done" or r.beam is None:
+            missing.append(f"{r.name} ({r.status}: {r.error})")
             continue
-        mm = r["design_mm"]
         try:
-            design = Design.from_mm(mm["L_upper"], mm["L_lower"], mm["T"], mm["R"])
+            design = r.design()
         except DesignError as e:
-            raise CampaignError(f"{out}: sample {r['name']}: {e}") from None
-        res.append(TrainingSample(r["name"], design, LumpedBeam.load(out / r["beam"])))
+            raise CampaignError(f"{out}: sample {r.name}: {e}") from None
+        res.append(TrainingSample(r.name, design, LumpedBeam.load(out / r.beam)))
     if missing and not allow_missing:
         raise CampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "
                             + "; ".join(missing) + " -- rerun `twistbeam campaign` to retry them")
     return res
 
 
-def campaign_info(out_dir: str | Path) -> dict[str, Any]:
-    """campaign.json of a campaign directory."""
-    p = Path(out_dir) / "campaign.json"
-    if not p.exists():
-        raise CampaignError(f"{out_dir}: no campaign.json: rule 'a campaign directory'")
-    return json.loads(p.read_text())
+def campaign_info(out_dir: str | Path) -> CampaignHead:
+    """campaign.json of a campaign directory (validated)."""
+    try:
+        return read_head(Path(out_dir) / "campaign.json")
+    except ManifestError as e:
+        raise CampaignError(str(e)) from None
