@@ -161,7 +161,7 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
             rec[h] = c.strip()
         for h in CSV_REQUIRED:  # numbers: convert here so the message shows the cell text
             with contextlib.suppress(ValueError):  # pydantic reports it with field and value
-                rec[h] = float(rec[h])
+                rec[h] = float(str(rec[h]))
         for h in LAYOUT_NAMES:
             if h in rec:
                 if rec[h] == "":

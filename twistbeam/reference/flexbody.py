@@ -71,7 +71,7 @@ class FlexibleSuspensionModel(SuspensionModel):
             raise ValueError(f"flexible beam length = {L} m: rule 'equal to the template's "
                              f"beam_length = {self.template.beam_length} m'")
 
-    def update(self, beam) -> bool:
+    def update(self, beam, template: SuspensionTemplate | None = None) -> bool:
         raise NotImplementedError("FlexibleSuspensionModel: build a new model for a new beam")
 
     def _add_beam(self, mbs: Any, cb: Any) -> None:  # cb: CraigBamptonBeam
