@@ -36,9 +36,22 @@ def _one_eval_with_layout(case, n: int = 20) -> dict[str, float]:
         raw = ev(u)  # every u has its own layout: applied and the model rebuilt
         total.append(time.perf_counter() - t0)
         assert raw.ok, raw.error
+    # the same section changes with the layout held (no rebuild: springs updated in place),
+    # in the same run, for the ratio
+    same = []
+    fixed = space.values(U[2])
+    lay_idx = [i for i, v in enumerate(space.variables) if v.kind == "layout"]
+    for u in U[2:]:
+        v = np.array(u, dtype=float)
+        v[lay_idx] = np.asarray(space.normalise(fixed))[lay_idx]
+        t0 = time.perf_counter()
+        ev(v)
+        same.append(time.perf_counter() - t0)
     return {"eval_with_layout_ms_median": 1e3 * statistics.median(total),
             "eval_with_layout_ms_mean": 1e3 * statistics.fmean(total),
-            "beam_model_ms_median": 1e3 * statistics.median(beam_t)}
+            "eval_same_layout_ms_median": 1e3 * statistics.median(same[1:]),
+            "beam_model_ms_median": 1e3 * statistics.median(beam_t),
+            "load_average": round(os.getloadavg()[0], 2)}
 
 
 def run() -> dict[str, object]:
