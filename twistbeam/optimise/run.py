@@ -170,8 +170,8 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      *, beam_model: str = "injected", responses_model: str = "injected",
                      cache_file: Path | None = None, progress: bool = True,
                      ranges: bool = True, on_generation: GenerationHook | None = None,
-                     sensitivity: bool = True, space: DesignVectorSpace | None = None
-                     ) -> OptimisationResult:
+                     sensitivity: bool = True, space: DesignVectorSpace | None = None,
+                     cluster: str | None = None) -> OptimisationResult:
     """Run NSGA-II on `case` with the given model factories (see `models.py`).
 
     cache_file: JSONL of raw evaluations; an interrupted run with the same settings resumes
@@ -180,8 +180,9 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
     with the same models. on_generation: called after every generation with the current
     population (live progress, e.g. the web app's Pareto plot). sensitivity: Morris indices
     of every response to every free variable. space: the free variables (default: the
-    case's, `CaseStudy.space`). Raises DesignError if the baseline design cannot be
-    evaluated.
+    case's, `CaseStudy.space`). cluster: evaluate on Dask ('tcp://host:port' or 'local:N')
+    instead of `settings.processes` local processes (same results). Raises DesignError if
+    the baseline design cannot be evaluated.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
@@ -190,7 +191,7 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
     space = space or case.space()
     t0 = time.perf_counter()
     with EvaluationPool(beam_factory, responses_factory, settings.processes,
-                        cache_file=cache_file, space=space) as pool:
+                        cache_file=cache_file, cluster=cluster, space=space) as pool:
         base_raw = pool.map([space.baseline_u()])[0]
         if not base_raw.ok:
             raise DesignError(f"the baseline design cannot be evaluated: {base_raw.error}")
