@@ -108,6 +108,7 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                                + (f", settings {study.kc_overrides})"
                                   if study.kc_overrides else ")"),
                                cache_file=cache, progress=True, cluster=cluster,
+                               sensitivity=True,
                                # free variables not listed keep this vehicle's layout
                                space=study.space(layout_of(vm.vehicle)))
         verification = None

@@ -170,7 +170,7 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
                      *, beam_model: str = "injected", responses_model: str = "injected",
                      cache_file: Path | None = None, progress: bool = True,
                      ranges: bool = True, on_generation: GenerationHook | None = None,
-                     sensitivity: bool = True, space: DesignVectorSpace | None = None,
+                     sensitivity: bool = False, space: DesignVectorSpace | None = None,
                      cluster: str | None = None) -> OptimisationResult:
     """Run NSGA-II on `case` with the given model factories (see `models.py`).
 
@@ -178,10 +178,11 @@ def run_optimisation(case: CaseStudy, beam_factory: BeamModelFactory,
     from it. ranges: also measure each response's range over the box
     (`sensitivity.box_sample`, 41 designs; with layout variables free, the Morris sample)
     with the same models. on_generation: called after every generation with the current
-    population (live progress, e.g. the web app's Pareto plot). sensitivity: Morris indices
-    of every response to every free variable. space: the free variables (default: the
-    case's, `CaseStudy.space`). cluster: evaluate on Dask ('tcp://host:port' or 'local:N')
-    instead of `settings.processes` local processes (same results). Raises DesignError if
+    population (live progress, e.g. the web app's Pareto plot). sensitivity: also the Morris
+    indices of every response to every free variable (the CLI's `optimise` asks for them).
+    space: the free variables (default: the case's, `CaseStudy.space`). cluster: evaluate
+    on Dask ('tcp://host:port' or 'local:N') instead of `settings.processes` local processes
+    (same results). Raises DesignError if
     the baseline design cannot be evaluated.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
