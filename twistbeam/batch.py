@@ -10,10 +10,9 @@ Input, by suffix:
   ``enforce_bounds``.
 - ``.csv``: a header row with ``L_upper,L_lower,T,R`` and optionally ``units`` (per row;
   default 'mm'), ``name`` and ``enforce_bounds``; one design per row.
-Either format may also give layout variables (`twistbeam.suspension.layout.LAYOUT_NAMES`, e.g.
-``beam_x_mm``, ``coil_rate_N_per_mm``; units in the names): JSON as fields of the design
-object, CSV as columns (an empty cell keeps the vehicle's value). They are applied to the
-vehicle in the multibody model; the section still goes to the beam model.
+Either format may also give layout variables (`twistbeam.suspension.layout.LAYOUT_NAMES`;
+units in the names): JSON as fields of the design object, CSV as columns (an empty cell keeps
+the vehicle's value). They are applied to the vehicle in the multibody model.
 Every design is validated before any computation; all problems are reported together, each
 naming the row (or list index), the field, the value and the rule.
 
@@ -35,12 +34,20 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from twistbeam.design import DESIGN_SPACE, VARIABLES, Design, DesignError, DesignFile
-from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.io import (
+    atomic_write_json,
+    atomic_write_text,
+    error_rule,
+    read_text_file,
+    validation_problems,
+)
+from twistbeam.io import check_output_path as _check_path
 from twistbeam.suspension.layout import LAYOUT_NAMES, Layout
 
 CSV_REQUIRED = VARIABLES
 CSV_OPTIONAL = ("units", "name", "enforce_bounds", *LAYOUT_NAMES)
 MAX_ERRORS_SHOWN = 20
+CSV_BOOLEANS = {"true": True, "false": False, "1": True, "0": False, "yes": True, "no": False}
 
 
 class BatchInputError(DesignError):
@@ -54,21 +61,20 @@ class BatchDesign:
     name: str
     design: Design
     where: str
-    layout: Layout = field(default_factory=Layout)
+    layout: Layout = field(default_factory=Layout)  # layout variables the design sets
 
 
 def _pydantic_problems(where: str, err: ValidationError, raw: object) -> list[str]:
     out = []
-    for e in err.errors():
+    for e, line in zip(err.errors(include_url=False), validation_problems(err), strict=True):
         loc = ".".join(str(p) for p in e["loc"])
-        msg = e["msg"].removeprefix("Value error, ")
         if not loc:
-            out.append(f"{where}, design: {msg}")
+            out.append(f"{where}, design: {line}")
         elif e["type"] == "missing":
-            out.append(f"{where}, field {loc}: missing: rule 'field required'")
-        else:
+            out.append(f"{where}, field {line}")
+        else:  # the value as written in the file (a CSV cell is shown as its text)
             value = raw.get(loc) if isinstance(raw, dict) else None
-            out.append(f"{where}, field {loc}, value {value!r}: {msg}")
+            out.append(f"{where}, field {loc}, value {value!r}: {error_rule(e)}")
     return out
 
 
@@ -169,8 +175,9 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
                     continue
                 with contextlib.suppress(ValueError):
                     rec[h] = float(str(rec[h]))
-        if "enforce_bounds" in rec:
-            rec["enforce_bounds"] = str(rec["enforce_bounds"]).lower() in ("1", "true", "yes")
+        if "enforce_bounds" in rec:  # strict: anything else is refused by DesignFile
+            rec["enforce_bounds"] = CSV_BOOLEANS.get(str(rec["enforce_bounds"]).lower(),
+                                                     rec["enforce_bounds"])
         if not rec.get("name"):
             rec.pop("name", None)
         out.append((where, rec))
@@ -183,10 +190,7 @@ def load_batch(path: str | Path) -> list[BatchDesign]:
     suffix = path.suffix.lower()
     if suffix not in (".json", ".csv"):
         raise BatchInputError(f"{path}: suffix {suffix!r}: rule 'input is .json or .csv'")
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise BatchInputError(f"{path}: cannot read ({e.strerror})") from None
+    text = read_text_file(path, "batch input")
     raws = _json_designs(path, text) if suffix == ".json" else _csv_designs(path, text)
     if not raws:
         raise BatchInputError(f"{path}: no designs: rule 'at least one design'")
@@ -208,13 +212,29 @@ def load_batch(path: str | Path) -> list[BatchDesign]:
     return designs
 
 
-def check_output_path(path: str | Path) -> Path:
-    """The output path, if its suffix is .json or .csv (checked before computing)."""
-    path = Path(path)
-    if path.suffix.lower() not in (".json", ".csv"):
-        raise BatchInputError(f"-o {path}: suffix {path.suffix!r}: rule 'output is .json or "
-                              ".csv'")
-    return path
+def check_output_path(path: str | Path, inputs: tuple[str | Path, ...] = ()) -> Path:
+    """The output path, checked before computing (`twistbeam.io.check_output_path`): .json
+    or .csv, writable, not one of the inputs."""
+    return _check_path(path, suffixes=(".json", ".csv"), inputs=inputs)
+
+
+def check_in_box(designs: list[BatchDesign], space=DESIGN_SPACE) -> None:
+    """Refuse (up front) designs outside the design box: the batch evaluators work on the
+    normalised box [-1, 1] (the surrogate is fitted there), so they would all fail later."""
+    problems = []
+    for d in designs:
+        try:
+            space.check_bounds(d.design)
+        except DesignError as e:
+            problems.append(f"{d.where} ({d.name}): {e}")
+    if problems:
+        shown = problems[:MAX_ERRORS_SHOWN]
+        more = len(problems) - len(shown)
+        raise BatchInputError(
+            f"{len(problems)} design(s) outside the design box, nothing was computed: rule "
+            "'batch evaluation works inside the box' (enforce_bounds = false is for section, "
+            "mesh, fe and identify):\n  " + "\n  ".join(shown)
+            + (f"\n  ... and {more} more" if more else ""))
 
 
 def batch_space(designs: list[BatchDesign], vehicle_layout: Layout | None = None):
@@ -228,41 +248,42 @@ def batch_space(designs: list[BatchDesign], vehicle_layout: Layout | None = None
             else default_space(vehicle_layout))
 
 
-def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False
-                   ) -> list[dict]:
-    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`)
-    whose space is `batch_space(designs)` (the default section space if no design sets a
-    layout variable).
-
-    case: a `ResolvedCase` (f2 and its terms are added) or None.
-    """
-    from twistbeam.optimise.problem import EvaluationPool
-
-    space = evaluator.space
+def batch_vectors(designs: list[BatchDesign], space=None) -> list[list[float]]:
+    """Normalised design vectors of the designs in `space` (default: section only); layout
+    variables a design does not set keep the vehicle's values."""
+    if space is None or not space.has_layout:
+        return [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
     vehicle = space.baseline_values()
     U = []
     for d in designs:
-        vals = {**vehicle, **d.design.as_mm(), **d.layout.given()}
         missing = sorted(set(d.layout.given()) - set(space.names))
         if missing:
             raise BatchInputError(f"{d.where}: layout variable(s) {missing}: rule 'the "
                                   "evaluator's space must include every layout variable the "
                                   "batch sets (use batch_space)'")
-        U.append(space.normalise(vals) if space.has_layout else
-                 DESIGN_SPACE.to_normalised(d.design).tolist())
-    if isinstance(evaluator, EvaluationPool):
-        raws = evaluator.map(U)
-    else:
-        raws = []
-        for u in _maybe_progress(U, progress):
-            raws.append(evaluator(u))
+        U.append(space.normalise({**vehicle, **d.design.as_mm(), **d.layout.given()}))
+    return U
+
+
+def batch_records(designs: list[BatchDesign], raws: list, case=None, space=None
+                  ) -> list[dict]:
+    """Result records of designs and their raw evaluations (None: not evaluated, e.g. the
+    run was interrupted; such a record has error 'not evaluated'). space: as
+    `batch_vectors` (its layout columns are written)."""
     records = []
-    for d, u, raw in zip(designs, U, raws, strict=True):
+    vehicle = space.baseline_values() if space is not None else {}
+    for d, raw in zip(designs, raws, strict=True):
+        u = DESIGN_SPACE.to_normalised(d.design).tolist()
         rec: dict[str, object] = {"name": d.name}
-        rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=False)})
+        rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=True)})
         rec.update({f"{n}_mm": v for n, v in d.design.as_mm().items()})
-        rec.update({n: vehicle[n] if n not in d.layout.given() else d.layout.given()[n]
-                    for n in space.layout_names})
+        if space is not None:
+            rec.update({n: d.layout.given().get(n, vehicle[n]) for n in space.layout_names})
+        if raw is None:
+            rec["mass_kg"] = math.nan
+            rec["error"] = NOT_EVALUATED
+            records.append(rec)
+            continue
         rec["mass_kg"] = raw.mass_kg
         rec.update(raw.responses)
         if case is not None and raw.ok:
@@ -275,13 +296,29 @@ def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: b
     return records
 
 
-def _maybe_progress(items, enabled: bool):
-    if not enabled:
-        yield from items
-        return
-    from rich.progress import track
+NOT_EVALUATED = "not evaluated (the run was interrupted)"
 
-    yield from track(items, description="evaluating designs")
+
+def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: bool = False
+                   ) -> list[dict]:
+    """Evaluate designs with a raw evaluator (`problem.Evaluator` or an `EvaluationPool`).
+
+    case: a `ResolvedCase` (f2 and its terms are added) or None.
+    """
+    from twistbeam.optimise.problem import EvaluationPool
+    from twistbeam.progress import Progress
+
+    space = getattr(evaluator, "space", None)
+    U = batch_vectors(designs, space)
+    with Progress("evaluating designs", len(U), enabled=progress) as bar:
+        if isinstance(evaluator, EvaluationPool):
+            raws = evaluator.map(U, progress=bar)
+        else:
+            raws = []
+            for u in U:
+                raws.append(evaluator(u))
+                bar.advance(failed=not raws[-1].ok)
+    return batch_records(designs, raws, case, space)
 
 
 def write_batch(path: str | Path, records: list[dict], meta: dict | None = None) -> Path:

@@ -58,6 +58,7 @@ from pathlib import Path
 from typing import Any
 
 from twistbeam.errors import InputError, TwistbeamError
+from twistbeam.interrupt import worker_init
 
 #: packages whose versions must agree between this process and every worker
 SOLVER_PACKAGES = ("openseespy", "exudyn")
@@ -325,9 +326,11 @@ class LocalPool(Executor):
 
     def _get_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
+            # workers ignore Ctrl-C (this process stops them) and die with it
             self._pool = ProcessPoolExecutor(
                 max_workers=self.n_workers, mp_context=mp.get_context(self.start_method),
-                max_tasks_per_child=1 if self.fresh_process else None)
+                max_tasks_per_child=1 if self.fresh_process else None,
+                initializer=worker_init)
         return self._pool
 
     def submit(self, key: str, fn: Callable[..., Any], *args: Any) -> None:
@@ -351,12 +354,25 @@ class LocalPool(Executor):
                 self._pool = None
 
     def cancel(self) -> None:
-        for f in self._futures:
-            f.cancel()
+        """Drop the queued tasks and kill the running ones' workers (an interrupt or a failed
+        map must not wait for them; shutdown() alone would leave them running, and the
+        interpreter's exit would then wait for them)."""
         self._futures.clear()
-        if self._pool is not None:
+        if self._pool is None:
+            return
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        if not procs:
             self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
+        else:
+            # kill the workers (taken before shutdown(), which forgets them); the pool then
+            # fails its pending futures as broken and its manager thread ends. Futures are
+            # not cancelled one by one: the manager would then fail on them (InvalidStateError)
+            for p in procs:
+                p.terminate()
+            for p in procs:
+                p.join(timeout=5)
+            self._pool.shutdown(wait=True)
+        self._pool = None
 
     def close(self) -> None:
         if self._pool is not None:

@@ -2,18 +2,32 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, user_errors
+from twistbeam.cli.app import UserError, app, console
+from twistbeam.io import check_output_path
 
 export_app = typer.Typer(help="Export the lumped model to other tools.", no_args_is_help=True)
 app.add_typer(export_app, name="export")
 
+ORIGIN_RULE = "rule 'three finite numbers x,y,z in mm'"
+
+
+def parse_origin_mm(text: str) -> tuple[float, float, float]:
+    """'x,y,z' [mm] -> (x, y, z) [m]; finite numbers only."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise UserError(f"--origin-mm = {text!r}: {ORIGIN_RULE}") from None
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise UserError(f"--origin-mm = {text!r}: {ORIGIN_RULE}")
+    return vals[0] * 1e-3, vals[1] * 1e-3, vals[2] * 1e-3
+
 
 @export_app.command("adm")
-@user_errors
 def export_adm(
     beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
     out: Path = typer.Option(Path("results/twistbeam.adm"), "-o", "--out", help=".adm file"),
@@ -30,42 +44,25 @@ def export_adm(
     SFORCE, and either a spherical joint + bushing (bending springs; ball-joint hinges) or a
     6x6 FIELD (shear, axial on the centroid line, bending; hinges with translational
     springs)."""
-    from pydantic import ValidationError
-
     from twistbeam.cli.vehicle_cmd import resolve_vehicle
     from twistbeam.export.adams import write_adm
     from twistbeam.lumped.beam import LumpedBeam
 
+    origin = parse_origin_mm(origin_mm) if origin_mm is not None else None
+    check_output_path(out, suffixes=(".adm",), inputs=[beam, suspension])
     vehicle = resolve_vehicle(suspension)
-    if origin_mm is None:
-        origin = list(vehicle.beam_origin)
-    else:
-        try:
-            origin = [float(v) * 1e-3 for v in origin_mm.split(",")]
-        except ValueError:
-            raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'"
-                            ) from None
-        if len(origin) != 3:
-            raise UserError(f"--origin-mm = {origin_mm!r}: rule 'three numbers x,y,z in mm'")
-    from twistbeam.io import format_validation_error
-
-    try:
-        lb = LumpedBeam.load(beam)
-    except ValidationError as e:
-        msg = format_validation_error(f"{beam}: not a valid LumpedBeam file", e)
-        raise UserError(msg) from None
-    except (OSError, ValueError) as e:
-        raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
+    if origin is None:
+        origin = (vehicle.beam_origin[0], vehicle.beam_origin[1], vehicle.beam_origin[2])
+    lb = LumpedBeam.load(beam)
     if abs(lb.length - vehicle.beam_length) > 1e-6:
         raise UserError(f"{beam}: length = {lb.length * 1e3:g} mm: rule 'equal to vehicle "
                         f"{vehicle.name!r} beam_length = {vehicle.beam_length * 1e3:g} mm' "
                         "(identify it with --suspension of that vehicle)")
-    path = write_adm(lb, out, origin=(origin[0], origin[1], origin[2]))
-    console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}")
+    path = write_adm(lb, out, origin=origin)
+    console.print(f"{lb.n} parts, {lb.n - 1} hinges, {lb.mass:.3f} kg: {path}", markup=False)
 
 
 @export_app.command("suspension")
-@user_errors
 def export_suspension(
     beam: Path = typer.Option(..., "--beam", help="LumpedBeam JSON (twistbeam identify)"),
     suspension: Path | None = typer.Option(None, "--suspension",
@@ -75,23 +72,15 @@ def export_suspension(
 ) -> None:
     """Write the whole suspension with the beam as ADAMS .adm (arms, welds, pivot bushings,
     coil springs, the rig's motions and forces, requests) and an .acf running the rig suite."""
-    from pydantic import ValidationError
-
     from twistbeam.export.adams_suspension import write_suspension_adm
-    from twistbeam.io import format_validation_error
     from twistbeam.lumped.beam import LumpedBeam
-    from twistbeam.suspension.template import TemplateError, baseline_template, load_template
+    from twistbeam.suspension.template import baseline_template, load_template
 
+    check_output_path(out, suffixes=(".adm",), inputs=[beam, suspension])
+    lb = LumpedBeam.load(beam)  # InputError naming file, field, value, rule
+    tpl = load_template(suspension) if suspension else baseline_template()
     try:
-        lb = LumpedBeam.load(beam)
-    except ValidationError as e:
-        raise UserError(format_validation_error(f"{beam}: not a valid LumpedBeam file",
-                                                e)) from None
-    except (OSError, ValueError) as e:
-        raise UserError(f"{beam}: not a valid LumpedBeam file: {e}") from None
-    try:
-        tpl = load_template(suspension) if suspension else baseline_template()
         adm, acf = write_suspension_adm(lb, tpl, out)
-    except (TemplateError, ValueError) as e:
+    except ValueError as e:  # beam and suspension do not fit together
         raise UserError(str(e)) from None
-    console.print(f"{lb.n} beam parts + 2 arms, {tpl.name}: {adm}, {acf}")
+    console.print(f"{lb.n} beam parts + 2 arms, {tpl.name}: {adm}, {acf}", markup=False)

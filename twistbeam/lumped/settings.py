@@ -36,6 +36,10 @@ class IdentifySettings(BaseModel):
         from the force cases, `twistbeam.lumped.shear`; y: E A / l_span), so the chain has
         the walls' shear compliance (5 % of the Fz tip deflection of the baseline); False:
         rigid ball joints (the paper's model).
+    stress: identify the stress model (`LumpedBeam.stress`, `twistbeam.lumped.stress`) when
+        the FE results carry shell stresses.
+    stress_points: surface points kept per hinge (the most stressed); None: every point of
+        the hinge's span in mesh order, the same for every design (for surrogate training).
     fe: the FE settings of the virtual tests (`twistbeam.fe.FESettings`; a dict is validated
         into one), or None for the FE defaults with the mesh aligned to n. Their mesh must
         have n links (checked on construction).
@@ -50,6 +54,8 @@ class IdentifySettings(BaseModel):
     bending_moment_at: MomentAt = "span_mean"
     moment_source: MomentSource = "statics"
     shear_springs: bool = True
+    stress: bool = True
+    stress_points: int | None = Field(24, ge=1)
     fe: FESettings | None = None
 
     @field_validator("n")

@@ -39,6 +39,7 @@ from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.suspension.layout import layout_free_key
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
 from twistbeam.suspension.rig_metrics import RIG_METRICS
+from twistbeam.suspension.stress import StressLoadCases, stress_responses
 from twistbeam.suspension.template import SuspensionTemplate
 
 
@@ -52,7 +53,9 @@ class KCSettings(BaseModel):
     Rig suite (`twistbeam.suspension.rig`): gradient_range [m]: half-width of the stroke range
     of the gradient fits; longitudinal_force [N] (braking, traction); aligning_torque [N m];
     force_points: recorded steps of a force test; rig_metrics: rig metric names that
-    `evaluate_responses` also computes (opt-in; only the tests they need are run)."""
+    `evaluate_responses` also computes (opt-in; only the tests they need are run).
+    strength: the strength load cases for the beam stress (`twistbeam.suspension.stress`;
+    evaluated when the beam has a stress model), None: no stress responses."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -66,6 +69,7 @@ class KCSettings(BaseModel):
     metric: Literal["integral", "end"] = "integral"
     beam_share: bool = False
     free_twist_factor: float = Field(1e-3, gt=0, lt=1)
+    strength: StressLoadCases | None = Field(default_factory=StressLoadCases)
     gradient_range: float = Field(0.01, gt=0, description="[m]")
     longitudinal_force: float = Field(1000.0, gt=0, description="[N]")
     aligning_torque: float = Field(100.0, gt=0, description="[N m]")
@@ -327,6 +331,19 @@ class Responses(BaseModel):
     lateral_opposite_camber_deg_per_kN: float
     roll_stiffness_beam_share_Nm_per_deg: float | None = None
     beam_mass_kg: float
+    # beam stress in the strength load cases (twistbeam.suspension.stress); None when the
+    # beam has no stress model or KCSettings.strength is None
+    stress_roll_peak_MPa: float | None = None
+    stress_roll_amplitude_MPa: float | None = None
+    stress_roll_peak_y_m: float | None = None
+    stress_lateral_peak_MPa: float | None = None
+    stress_lateral_amplitude_MPa: float | None = None
+    stress_lateral_peak_y_m: float | None = None
+    stress_cornering_peak_MPa: float | None = None
+    stress_cornering_amplitude_MPa: float | None = None
+    stress_cornering_peak_y_m: float | None = None
+    stress_peak_MPa: float | None = None
+    stress_amplitude_MPa: float | None = None
     # rig-suite metrics (`twistbeam.suspension.rig.RIG_METRICS`): None unless asked for in
     # KCSettings.rig_metrics (opt-in, so that the default evaluation stays fast)
     wheel_rate_N_per_mm: float | None = None
@@ -418,12 +435,16 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         extra = [n for n in settings.rig_metrics if getattr(r, n) is None]
         if extra:
             r = r.model_copy(update=rig_responses(model, extra, settings, stroke, opp_rotation))
+    if settings.strength is not None and beam.stress is not None:
+        r = r.model_copy(update=stress_responses(model, settings.strength))
     return r
 
 
 def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
-                  lateral: LateralResult | None = None, metrics: dict | None = None) -> list[Path]:
-    """CSV of the curves + JSON of curves and metrics (atomic). Returns the written paths."""
+                  lateral: LateralResult | None = None, metrics: dict | None = None,
+                  metrics_name: str = "metrics.json") -> list[Path]:
+    """CSV of the curves + JSON of curves and metrics (atomic), the metrics also alone in
+    `metrics_name`. Returns the written paths."""
     from twistbeam.io import atomic_write_json, atomic_write_text
 
     out = Path(out_dir)
@@ -446,6 +467,6 @@ def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
                           {"curves": {c: list(tab[c]) for c in cols}, "metrics": metrics or {}})
         paths.append(out / f"{name}.json")
     if metrics is not None:
-        atomic_write_json(out / "metrics.json", metrics)
-        paths.append(out / "metrics.json")
+        atomic_write_json(out / metrics_name, metrics)
+        paths.append(out / metrics_name)
     return paths
