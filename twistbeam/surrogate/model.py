@@ -160,6 +160,7 @@ class _Layout:
     hinge_placement: str
     translational: bool = False  # hinges carry shear/axial springs (interpolated as logs)
     template: Template = field(default_factory=Template)  # beam geometry (length == `length`)
+    twist_bending: bool = False  # hinges carry the bending-twist coupling (interpolated)
 
     @property
     def h(self) -> int:
@@ -205,9 +206,17 @@ def _features(design: Design, beam: LumpedBeam, s: SurrogateSettings,
     if beam.hinges[0].translational is not None:
         # shear and axial hinge springs [N/m] span decades over the box: interpolate logs
         parts.append(np.log(np.array([hg.translational for hg in beam.hinges])).ravel())
+    if _has_twist_bending(beam):
+        # bending-twist coupling (c_x, c_z) [N m/rad^2] (`twistbeam.lumped.wagner`); c_x is ~0
+        # for symmetric sections, so raw values, not ratios
+        parts.append(np.array([hg.twist_bending for hg in beam.hinges]).ravel())
     if s.links == "rbf":
         parts.append(np.array([[lk.mass, *lk.com, *lk.inertia] for lk in beam.links]).ravel())
     return np.concatenate(parts)
+
+
+def _has_twist_bending(beam: LumpedBeam) -> bool:
+    return any(v != 0.0 for hg in beam.hinges for v in hg.twist_bending)
 
 
 def _eq1_spring(hg: Hinge) -> TwistSpring | None:
@@ -268,6 +277,10 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
     if lay.translational:
         trans = np.exp(v[o:o + 3 * h].reshape(h, 3))
         o += 3 * h
+    tb = np.zeros((h, 2))
+    if lay.twist_bending:
+        tb = v[o:o + 2 * h].reshape(h, 2)
+        o += 2 * h
     if s.links == "rbf":
         lv = v[o:o + 10 * n].reshape(n, 10)
         o += 10 * n
@@ -287,7 +300,8 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
                                  "N m/rad: rule 'bending stiffness > 0' (too far from the "
                                  "training samples)")
     hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i],
-                    translational=None if trans is None else trans[i].tolist())
+                    translational=None if trans is None else trans[i].tolist(),
+                    twist_bending=[float(v) for v in tb[i]])
               for i in range(h)]
     return LumpedBeam(n=n, length=lay.length, hinge_placement=lay.hinge_placement, links=links,
                       hinges=hinges, provenance=provenance)
@@ -384,7 +398,8 @@ class Surrogate:
         self._check_samples()
         b0 = self.samples[0].beam
         self.layout = _Layout(b0.n, b0.length, b0.hinge_placement,
-                              b0.hinges[0].translational is not None, self.template)
+                              b0.hinges[0].translational is not None, self.template,
+                              _has_twist_bending(b0))
         self.u_train = np.array([space.to_normalised(s.design) for s in self.samples])
         Y = (feature_matrix(self.samples, settings, self.template) if features is None
              else features)
@@ -431,6 +446,9 @@ class Surrogate:
             if smp.name in names:
                 raise SurrogateError(f"sample {smp.name!r}: rule 'sample names are unique'")
             names.add(smp.name)
+            if _has_twist_bending(b) != _has_twist_bending(b0):
+                raise SurrogateError(f"sample {smp.name!r}: rule 'all samples have the hinges' "
+                                     "bending-twist coupling, or none has' (re-identify)")
             if (b.hinges[0].translational is None) != (b0.hinges[0].translational is None):
                 raise SurrogateError(f"sample {smp.name!r}: rule 'all samples have hinge "
                                      "translational springs, or none has'")
