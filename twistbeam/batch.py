@@ -10,6 +10,9 @@ Input, by suffix:
   ``enforce_bounds``.
 - ``.csv``: a header row with ``L_upper,L_lower,T,R`` and optionally ``units`` (per row;
   default 'mm'), ``name`` and ``enforce_bounds``; one design per row.
+Either format may also give layout variables (`twistbeam.suspension.layout.LAYOUT_NAMES`;
+units in the names): JSON as fields of the design object, CSV as columns (an empty cell keeps
+the vehicle's value). They are applied to the vehicle in the multibody model.
 Every design is validated before any computation; all problems are reported together, each
 naming the row (or list index), the field, the value and the rule.
 
@@ -25,7 +28,7 @@ import csv
 import io
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from pydantic import ValidationError
@@ -39,9 +42,10 @@ from twistbeam.io import (
     validation_problems,
 )
 from twistbeam.io import check_output_path as _check_path
+from twistbeam.suspension.layout import LAYOUT_NAMES, Layout
 
 CSV_REQUIRED = VARIABLES
-CSV_OPTIONAL = ("units", "name", "enforce_bounds")
+CSV_OPTIONAL = ("units", "name", "enforce_bounds", *LAYOUT_NAMES)
 MAX_ERRORS_SHOWN = 20
 CSV_BOOLEANS = {"true": True, "false": False, "1": True, "0": False, "yes": True, "no": False}
 
@@ -57,6 +61,7 @@ class BatchDesign:
     name: str
     design: Design
     where: str
+    layout: Layout = field(default_factory=Layout)  # layout variables the design sets
 
 
 def _pydantic_problems(where: str, err: ValidationError, raw: object) -> list[str]:
@@ -78,13 +83,23 @@ def _validate(where: str, raw: object, default_name: str) -> tuple[BatchDesign |
     if not isinstance(raw, dict):
         return None, [f"{where}: value {raw!r}: rule 'a design object with units, L_upper, "
                       "L_lower, T, R'"]
+    lay_raw = {k: raw[k] for k in LAYOUT_NAMES if k in raw and raw[k] is not None}
+    sec_raw = {k: v for k, v in raw.items() if k not in LAYOUT_NAMES}
+    problems: list[str] = []
+    layout = Layout()
     try:
-        df = DesignFile.model_validate(raw)
+        layout = Layout.model_validate(lay_raw)
     except ValidationError as e:
-        return None, _pydantic_problems(where, e, raw)
+        problems += _pydantic_problems(where, e, lay_raw)
+    try:
+        df = DesignFile.model_validate(sec_raw)
+    except ValidationError as e:
+        return None, problems + _pydantic_problems(where, e, sec_raw)
     except DesignError as e:
-        return None, [f"{where}: {e}"]
-    return BatchDesign(df.name or default_name, df.to_design(), where), []
+        return None, [*problems, f"{where}: {e}"]
+    if problems:
+        return None, problems
+    return BatchDesign(df.name or default_name, df.to_design(), where, layout), []
 
 
 def _raise(path: Path, problems: list[str]) -> None:
@@ -153,6 +168,13 @@ def _csv_designs(path: Path, text: str) -> list[tuple[str, object]]:
         for h in CSV_REQUIRED:  # numbers: convert here so the message shows the cell text
             with contextlib.suppress(ValueError):  # pydantic reports it with field and value
                 rec[h] = float(str(rec[h]))
+        for h in LAYOUT_NAMES:
+            if h in rec:
+                if rec[h] == "":
+                    rec.pop(h)  # empty cell: the vehicle's value
+                    continue
+                with contextlib.suppress(ValueError):
+                    rec[h] = float(str(rec[h]))
         if "enforce_bounds" in rec:  # strict: anything else is refused by DesignFile
             rec["enforce_bounds"] = CSV_BOOLEANS.get(str(rec["enforce_bounds"]).lower(),
                                                      rec["enforce_bounds"])
@@ -215,15 +237,48 @@ def check_in_box(designs: list[BatchDesign], space=DESIGN_SPACE) -> None:
             + (f"\n  ... and {more} more" if more else ""))
 
 
-def batch_records(designs: list[BatchDesign], raws: list, case=None) -> list[dict]:
+def batch_space(designs: list[BatchDesign], vehicle_layout: Layout | None = None):
+    """The design-vector space a batch needs: the section box plus every layout variable
+    that some design sets (over its hard limits); the default section space if none does.
+    vehicle_layout: the vehicle's own layout (`layout_of`; None: the baseline car)."""
+    from twistbeam.optimise.variables import all_free_space, default_space
+
+    used = [n for n in LAYOUT_NAMES if any(n in d.layout.given() for d in designs)]
+    return (all_free_space(vehicle_layout, layout_names=used) if used
+            else default_space(vehicle_layout))
+
+
+def batch_vectors(designs: list[BatchDesign], space=None) -> list[list[float]]:
+    """Normalised design vectors of the designs in `space` (default: section only); layout
+    variables a design does not set keep the vehicle's values."""
+    if space is None or not space.has_layout:
+        return [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
+    vehicle = space.baseline_values()
+    U = []
+    for d in designs:
+        missing = sorted(set(d.layout.given()) - set(space.names))
+        if missing:
+            raise BatchInputError(f"{d.where}: layout variable(s) {missing}: rule 'the "
+                                  "evaluator's space must include every layout variable the "
+                                  "batch sets (use batch_space)'")
+        U.append(space.normalise({**vehicle, **d.design.as_mm(), **d.layout.given()}))
+    return U
+
+
+def batch_records(designs: list[BatchDesign], raws: list, case=None, space=None
+                  ) -> list[dict]:
     """Result records of designs and their raw evaluations (None: not evaluated, e.g. the
-    run was interrupted; such a record has error 'not evaluated')."""
+    run was interrupted; such a record has error 'not evaluated'). space: as
+    `batch_vectors` (its layout columns are written)."""
     records = []
+    vehicle = space.baseline_values() if space is not None else {}
     for d, raw in zip(designs, raws, strict=True):
         u = DESIGN_SPACE.to_normalised(d.design).tolist()
         rec: dict[str, object] = {"name": d.name}
         rec.update({f"{n}_norm": v for n, v in zip(VARIABLES, u, strict=True)})
         rec.update({f"{n}_mm": v for n, v in d.design.as_mm().items()})
+        if space is not None:
+            rec.update({n: d.layout.given().get(n, vehicle[n]) for n in space.layout_names})
         if raw is None:
             rec["mass_kg"] = math.nan
             rec["error"] = NOT_EVALUATED
@@ -253,7 +308,8 @@ def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: b
     from twistbeam.optimise.problem import EvaluationPool
     from twistbeam.progress import Progress
 
-    U = [DESIGN_SPACE.to_normalised(d.design).tolist() for d in designs]
+    space = getattr(evaluator, "space", None)
+    U = batch_vectors(designs, space)
     with Progress("evaluating designs", len(U), enabled=progress) as bar:
         if isinstance(evaluator, EvaluationPool):
             raws = evaluator.map(U, progress=bar)
@@ -262,7 +318,7 @@ def evaluate_batch(designs: list[BatchDesign], evaluator, case=None, progress: b
             for u in U:
                 raws.append(evaluator(u))
                 bar.advance(failed=not raws[-1].ok)
-    return batch_records(designs, raws, case)
+    return batch_records(designs, raws, case, space)
 
 
 def write_batch(path: str | Path, records: list[dict], meta: dict | None = None) -> Path:

@@ -13,6 +13,7 @@ from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
+from twistbeam.suspension.layout import layout_of
 
 BEAM_MODEL_HELP = ("beam model design -> LumpedBeam: 'surrogate' (shipped RBF surrogate, "
                    "default), 'surrogate-theory' (the surrogate trained on beam theory, not "
@@ -45,6 +46,22 @@ def picks_mm_table(res) -> Table:
     for r in pick_table(res):
         t.add_row(r["design"], f"{r['T_mm']:.2f}", f"{r['L_upper_mm']:.1f}",
                   f"{r['L_lower_mm']:.1f}", f"{r['R_mm']:.1f}")
+    return t
+
+
+def picks_layout_table(res) -> Table | None:
+    """The free layout variables of the picks (None if only the section is free)."""
+    from twistbeam.optimise.report import pick_table
+
+    space = res.space
+    if space is None or not space.has_layout:
+        return None
+    t = Table(title="layout of the same designs", header_style="bold")
+    t.add_column("", justify="right")
+    for n in space.layout_names:
+        t.add_column(n, justify="right")
+    for r in pick_table(res):
+        t.add_row(r["design"], *(f"{r['layout'][n]:.4g}" for n in space.layout_names))
     return t
 
 
@@ -96,7 +113,10 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                                    responses_model="kc (Exudyn K&C, evaluate_responses"
                                    + (f", settings {study.kc_overrides})"
                                       if study.kc_overrides else ")"),
-                                   cache_file=cache, progress=True, cluster=cluster)
+                                   cache_file=cache, progress=True, cluster=cluster,
+                                   sensitivity=True,
+                                   # free variables not listed keep this vehicle's layout
+                                   space=study.space(layout_of(vm.vehicle)))
     except KeyboardInterrupt:
         raise InterruptedRunError(
             f"the evaluations computed so far are kept in {cache}; rerun the same command "
@@ -117,6 +137,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
     wide = Console(width=max(console.width, 100), file=console.file)
     wide.print(picks_table(res))
     wide.print(picks_mm_table(res))
+    lay = picks_layout_table(res)
+    if lay is not None:
+        wide.print(lay)
     console.print(f"NSGA-II {res.ga_time_s:.1f} s ({res.n_evaluations} evaluations computed, "
                   f"{res.n_failed} failed); report: {report}")
 
@@ -124,7 +147,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
 @app.command()
 def optimise(
     case: str = typer.Option("lightweight", "--case",
-                             help="'lightweight' (default), 'paper', or a case file .json/.toml"),
+                             help="shipped case: 'lightweight' (default), 'paper', 'paper-end', "
+                             "'axle' (section + layout free), 'paper-layout'; or a case file "
+                             ".json/.toml"),
     beam_model: str = typer.Option("surrogate", "--beam-model", help=BEAM_MODEL_HELP),
     out: Path | None = typer.Option(None, "-o", "--out",
                                     help="output folder (default results/<case>)"),
@@ -183,6 +208,8 @@ def evaluate(
     """
     from twistbeam.batch import (
         batch_records,
+        batch_space,
+        batch_vectors,
         check_in_box,
         check_output_path,
         evaluate_batch,
@@ -210,11 +237,13 @@ def evaluate(
     meta = {"input": str(input), "beam_model": beam_model, "responses_model": "kc",
             "vehicle": vm.vehicle.name, "vehicle_file": str(suspension) if suspension else None,
             "beam": vm.beam.key(), "case": None, "n_designs": len(designs)}
+    # the section, plus the layout variables the batch sets (others: the vehicle's)
+    space = batch_space(designs, layout_of(vm.vehicle))
     with cluster_errors(), EvaluationPool(factory, responses, processes, cache_file=journal,
-                                          cluster=cluster) as pool:
+                                          cluster=cluster, space=space) as pool:
         resolved = None
         if study is not None:
-            base = pool.map([[0.0, 0.0, 0.0, 0.0]])[0] if study.needs_baseline else None
+            base = pool.map([space.baseline_u()])[0] if study.needs_baseline else None
             if base is not None and not base.ok:
                 raise UserError(f"baseline cannot be evaluated: {base.error}")
             resolved = study.resolve(base.responses if base else None)
@@ -222,10 +251,8 @@ def evaluate(
         try:
             records = evaluate_batch(designs, pool, resolved, progress=True)
         except KeyboardInterrupt:
-            from twistbeam.design import DESIGN_SPACE
-
-            raws = [pool.lookup(DESIGN_SPACE.to_normalised(d.design).tolist()) for d in designs]
-            records = batch_records(designs, raws, resolved)
+            raws = [pool.lookup(u) for u in batch_vectors(designs, space)]
+            records = batch_records(designs, raws, resolved, space)
             n = sum(r is not None for r in raws)
             write_batch(output, records, {**meta, "partial": True, "n_evaluated": n})
             raise InterruptedRunError(

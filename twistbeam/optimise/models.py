@@ -14,7 +14,8 @@ model is not picklable) and reuses it for every design it evaluates:
   ``fe`` -- `twistbeam.lumped.identify`, the lumped model identified from the design's own
   nonlinear FE (minutes per design; used to verify picks).
 - responses model, ``Callable[[LumpedBeam], dict[str, float]]``, named ``kc`` -- the Exudyn
-  K&C tests, `twistbeam.suspension.kc.evaluate_responses`.
+  K&C tests, `twistbeam.suspension.kc.evaluate_responses`; when the case frees layout
+  variables it is called as ``(beam, layout)`` and applies the `Layout` to the vehicle.
 
 Factories are module-level callables (picklable by reference), or `functools.partial`s of
 them bound to a vehicle's beam geometry (`twistbeam.design.Template`) and suspension template:
@@ -40,6 +41,7 @@ from twistbeam.lumped.identify import identify
 from twistbeam.lumped.theory import theory_lumped_beam
 from twistbeam.surrogate.model import Surrogate, load_shipped
 from twistbeam.suspension.kc import KCSettings, evaluate_responses, opposite_stroke
+from twistbeam.suspension.layout import Layout, apply_layout
 from twistbeam.suspension.model import SuspensionModel
 from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
@@ -190,13 +192,23 @@ def responses_as_dict(r: Any) -> dict[str, float]:
 @dataclass
 class KCResponses:
     """The K&C responses of a suspension (Exudyn), `evaluate_responses` per beam; `template`:
-    the vehicle's SuspensionTemplate (None: the shipped baseline car)."""
+    the vehicle's SuspensionTemplate (None: the shipped baseline car).
+
+    Called with a `Layout` as well, it applies the layout to the template first
+    (`twistbeam.suspension.layout.apply_layout`: hardpoints move, rates change)."""
 
     template: SuspensionTemplate | None = None
     settings: KCSettings | None = None
 
-    def __call__(self, beam: LumpedBeam) -> dict[str, float]:
-        return responses_as_dict(evaluate_responses(beam, self.template, self.settings))
+    def __call__(self, beam: LumpedBeam, layout: Layout | None = None) -> dict[str, float]:
+        template = self.template
+        if layout is not None and layout.given():
+            if self._base is None:
+                self._base = template or baseline_template()
+            template = apply_layout(self._base, layout)
+        return responses_as_dict(evaluate_responses(beam, template, self.settings))
+
+    _base: SuspensionTemplate | None = None
 
 
 def kc_responses_with(settings: KCSettings | None,
@@ -228,13 +240,15 @@ def kc_stroke_curves(template: SuspensionTemplate | None = None,
                      ) -> Callable[[LumpedBeam], dict[str, np.ndarray]]:
     """Callable LumpedBeam -> opposite-stroke curves of the left wheel.
 
+    Called as (beam, layout) it applies the `Layout` to the template first.
     Curves (arrays over the stroke grid): stroke_mm (left wheel, + bump; right wheel -s),
     toe_deg (+ toe-in), camber_deg (+ top out), spindle_x_mm (+ forward).
     """
 
-    def curves(beam: LumpedBeam) -> dict[str, np.ndarray]:
+    def curves(beam: LumpedBeam, layout: Layout | None = None) -> dict[str, np.ndarray]:
         st = settings or KCSettings()
-        model = SuspensionModel(template or baseline_template(), beam, contact_drop=st.contact_drop)
+        t = apply_layout(template or baseline_template(), layout)
+        model = SuspensionModel(t, beam, contact_drop=st.contact_drop)
         res = opposite_stroke(model, st)
         left = res.wheels["left"]
         return {

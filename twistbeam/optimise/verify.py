@@ -27,7 +27,8 @@ def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam
     """Per pick: f1, f2 and responses from the run's model vs the FE-identified model.
 
     The picks are evaluated on `processes` local processes or on a Dask `cluster`."""
-    tasks = [(fe_factory, responses_factory, [res.pick(label).u]) for label in labels]
+    space = res.space  # the run's free variables: a pick's layout is verified with it
+    tasks = [(fe_factory, responses_factory, space, [res.pick(label).u]) for label in labels]
     with open_executor(cluster, min(processes, len(tasks)), fresh_process=False,
                        start_method="fork") as ex:
         raws = [chunk[0] for chunk in ex.map(_eval_chunk, tasks)]
@@ -37,7 +38,7 @@ def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam
         if not raw.ok:
             rows.append({"design": label, "u": e.u, "error": raw.error, "quantities": []})
             continue
-        fe = score(raw, res.case)
+        fe = score(raw, res.case, space)
         q: list[dict[str, object]] = [
             {"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
             {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]

@@ -71,13 +71,16 @@ class FlexibleSuspensionModel(SuspensionModel):
             raise ValueError(f"flexible beam length = {L} m: rule 'equal to the template's "
                              f"beam_length = {self.template.beam_length} m'")
 
-    def update(self, beam) -> bool:
+    def update(self, beam, template: SuspensionTemplate | None = None) -> bool:
         raise NotImplementedError("FlexibleSuspensionModel: build a new model for a new beam")
 
     def _add_beam(self, mbs: Any, cb: Any) -> None:  # cb: CraigBamptonBeam
         import exudyn.itemInterface as ei  # noqa: N813
         from exudyn.FEM import ObjectFFRFreducedOrderInterface
 
+        if self.template.section_angle_deg != 0.0:
+            raise ValueError(f"section_angle_deg = {self.template.section_angle_deg:g}: rule "
+                             "'the flexible-body reference places the beam unturned (0)'")
         o = np.asarray(self.template.beam_origin, dtype=float)
         frame = cb.ref[0]
         cms = ObjectFFRFreducedOrderInterface(_FEMData(cb, frame),

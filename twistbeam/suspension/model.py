@@ -25,6 +25,7 @@ not updated (they do not enter a static test without gravity).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -211,7 +212,8 @@ class SuspensionModel:
         from twistbeam.mbs.chain import add_lumped_beam
 
         self.chain = add_lumped_beam(mbs, beam, origin=self.template.beam_origin,
-                                     joint_stiffness=self.joint_stiffness)
+                                     joint_stiffness=self.joint_stiffness,
+                                     section_angle=math.radians(self.template.section_angle_deg))
         self._built_links = list(beam.links)
         self._hinge_points = [h.point for h in beam.hinges]
 
@@ -222,16 +224,24 @@ class SuspensionModel:
 
         beam = self.beam
         link = 0 if name == "right" else beam.n - 1
-        p = np.asarray(self.template.beam_origin) + np.asarray(beam.links[link].com)
+        p = np.asarray(self.template.beam_origin) + self.chain.rotation @ np.asarray(
+            beam.links[link].com)
         mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=(p - wc).tolist()))
         mbs.AddObject(ObjectJointGeneric(markerNumbers=[mw, self.chain.com_markers[link]],
                                          constrainedAxes=[1, 1, 1, 1, 1, 1]))
 
     # -- reuse -------------------------------------------------------------------------------
-    def update(self, beam: LumpedBeam) -> bool:
-        """Use `beam` in this model. Returns True if the built model was reused (same n and
-        twist-spring kind / table sizes: springs and hinge points set in place), False if it
-        had to be rebuilt."""
+    def update(self, beam: LumpedBeam, template: SuspensionTemplate | None = None) -> bool:
+        """Use `beam` (and `template`, if given) in this model. Returns True if the built model
+        was reused (same template, same n and twist-spring kind / table sizes: springs and
+        hinge points set in place), False if it had to be rebuilt (another template, e.g. a
+        layout applied by `twistbeam.suspension.layout.apply_layout`, is always a rebuild)."""
+        if template is not None and template != self.template:
+            self.template = template
+            self._check_beam(beam)
+            self.beam = beam
+            self._build(beam)
+            return False
         self._check_beam(beam)
         if self.chain.compatible(beam):
             self.chain.update(self.mbs, beam)
@@ -248,12 +258,12 @@ class SuspensionModel:
         points = [h.point for h in beam.hinges]
         if points == self._hinge_points:
             return
+        place = self.chain.hinge_marker_placement  # turned with the section (chain.py)
         for i, p in enumerate(np.asarray(points, dtype=float)):
             m0, m1 = self.chain.hinge_markers[i]
-            self.mbs.SetMarkerParameter(m0, "localPosition",
-                                        (p - np.asarray(self._built_links[i].com)).tolist())
-            self.mbs.SetMarkerParameter(m1, "localPosition",
-                                        (p - np.asarray(self._built_links[i + 1].com)).tolist())
+            for m, link in ((m0, i), (m1, i + 1)):
+                ((key, value),) = place(p - np.asarray(self._built_links[link].com)).items()
+                self.mbs.SetMarkerParameter(m, key, value)
         self._hinge_points = points  # no re-Assemble needed (reuse test: equal to a fresh build)
 
     # -- solving -----------------------------------------------------------------------------

@@ -225,6 +225,10 @@ class SuspensionTemplate(BaseModel):
         0.55 m and 2.60 m (`twistbeam.suspension.rig`).
     rear_brake_share: the rear axle's share of the braking force (default 0.30), for the
         anti-lift figure.
+    section_angle_deg: orientation of the beam's section frame about the beam axis (vehicle
+        y) [deg], right-handed about +y: 0 = the section as identified (the V opens forward),
+        +90 = opens downward, 180 = opens rearward; the beam turns about its virtual-apex line
+        (`twistbeam.mbs.chain.section_rotation`, docs/suspension.md "Layout").
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -234,6 +238,8 @@ class SuspensionTemplate(BaseModel):
     mirror: bool = True
     beam_origin: Vec3 = Field(description="[m]")
     beam_length: float = Field(gt=0, description="[m]")
+    section_angle_deg: float = Field(0.0, ge=-180.0, le=180.0,
+                                     description="section orientation about the beam axis [deg]")
     cg_height: float | None = Field(None, gt=0, description="centre-of-mass height [m]")
     wheelbase: float | None = Field(None, gt=0, description="wheelbase [m]")
     rear_brake_share: float = Field(0.30, gt=0, le=1, description="rear axle's share of the "
