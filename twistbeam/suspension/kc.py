@@ -275,7 +275,8 @@ def lateral_force(model: SuspensionModel, settings: KCSettings | None = None) ->
 
 
 def scaled_twist(beam: LumpedBeam, factor: float) -> LumpedBeam:
-    """The beam with every twist spring's moment scaled by `factor` (bending unchanged)."""
+    """The beam with every twist spring's moment, and the bending-twist coupling, scaled by
+    `factor` (bending springs unchanged)."""
     hinges = []
     for h in beam.hinges:
         t = h.twist
@@ -286,7 +287,10 @@ def scaled_twist(beam: LumpedBeam, factor: float) -> LumpedBeam:
             angles, moments = t.table
             tw = TwistSpring(kind="table", angles=angles.tolist(),
                              moments=(moments * factor).tolist())
-        hinges.append(h.model_copy(update={"twist": tw}))
+        # the bending-twist (Wagner) coupling is part of the twist response: left at full
+        # size beside a nearly free twist spring it makes the hinge energy indefinite
+        hinges.append(h.model_copy(update={
+            "twist": tw, "twist_bending": [c * factor for c in h.twist_bending]}))
     return beam.model_copy(update={"hinges": hinges})
 
 
