@@ -221,6 +221,20 @@ def _with_coupling(forces: list, rotation, offset) -> list:
             mz + cz * th * th]
 
 
+def _hinge_forces(stiffness, displacement, rotation, offset, twist_moment, coupled: bool
+                  ) -> list:
+    """[fx, fy, fz, mx, my, mz] of a hinge connector given its (nonlinear) twist moment:
+    the linear springs (the full 6x6 with the centroid-line coupling if `coupled`, else the
+    diagonal) plus the bending-twist coupling."""
+    if coupled:
+        fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
+        return _with_coupling([fx, fy, fz, mx, twist_moment, mz], rotation, offset)
+    # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
+    return _with_coupling([stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                           stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                           twist_moment, stiffness[5, 5] * rotation[2]], rotation, offset)
+
+
 def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Node slopes of the monotone PCHIP interpolant (Fritsch-Butland weighted harmonic mean
     inside, the shape-preserving three-point formula at the ends), as scipy's
@@ -272,15 +286,8 @@ def _eq1_function(coupled: bool = False):
         power = a * esym.pow(esym.max(x, _X_MIN), b)
         f = esym.IfThenElse(x < c1, k * x,
                             esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
-        if coupled:
-            fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-            return _with_coupling([fx, fy, fz, mx, esym.sign(th) * f, mz], rotation, offset)
-        # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
-        return _with_coupling([stiffness[0, 0] * displacement[0],
-                               stiffness[1, 1] * displacement[1],
-                               stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                               esym.sign(th) * f, stiffness[5, 5] * rotation[2]],
-                              rotation, offset)
+        return _hinge_forces(stiffness, displacement, rotation, offset,
+                             esym.sign(th) * f, coupled)
 
     return twist_eq1
 
@@ -308,15 +315,8 @@ def _table_function(xs, coef, n_pts: int, coupled: bool = False):
             return esym.IfThenElse(x < xs[mid], node(lo, mid - 1), node(mid, hi))
 
         f = node(0, n_pts - 1)
-        if coupled:
-            fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-            return _with_coupling([fx, fy, fz, mx, esym.sign(th) * f, mz], rotation, offset)
-        # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
-        return _with_coupling([stiffness[0, 0] * displacement[0],
-                               stiffness[1, 1] * displacement[1],
-                               stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                               esym.sign(th) * f, stiffness[5, 5] * rotation[2]],
-                              rotation, offset)
+        return _hinge_forces(stiffness, displacement, rotation, offset,
+                             esym.sign(th) * f, coupled)
 
     return twist_table
 

@@ -97,6 +97,15 @@ def known_responses() -> dict[str, str]:
     return names
 
 
+def check_response_name(v: str) -> str:
+    """`v` if it names a known response (`known_responses`); else ValueError with the rule
+    (shared by objective terms and constraints, so both name the same set)."""
+    names = known_responses()
+    if v not in names:
+        raise ValueError(f"unknown response {v!r}: rule 'one of {', '.join(names)}'")
+    return v
+
+
 def _unit_from_name(name: str) -> str:
     for suffix, unit in (("_deg_per_kN", "deg/kN"), ("_Nm_per_deg", "N m/deg"), ("_deg", "deg"),
                          ("_N_per_mm", "N/mm"), ("_mm", "mm"), ("_MPa", "MPa"), ("_kg", "kg"),
@@ -124,10 +133,7 @@ class ResponseTerm(BaseModel):
     @field_validator("name")
     @classmethod
     def _known(cls, v: str) -> str:
-        names = known_responses()
-        if v not in names:
-            raise ValueError(f"unknown response {v!r}: rule 'one of {', '.join(names)}'")
-        return v
+        return check_response_name(v)
 
     @field_validator("target")
     @classmethod

@@ -44,12 +44,9 @@ class Constraint(BaseModel):
     @field_validator("response")
     @classmethod
     def _known(cls, v: str) -> str:
-        from twistbeam.optimise.cases import known_responses
+        from twistbeam.optimise.cases import check_response_name
 
-        names = known_responses()
-        if v not in names:
-            raise ValueError(f"unknown response {v!r}: rule 'one of {', '.join(names)}'")
-        return v
+        return check_response_name(v)
 
     @field_validator("lower", "upper")
     @classmethod
