@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from beam_theory import beam_theory_beam
+from kc_limits import assert_rigid_axle_parallel_stroke
 
 from twistbeam.suspension.template import (
     TemplateError,
@@ -71,22 +72,7 @@ def test_rigid_axle_parallel_stroke_rotates_about_bushing_line(kc):
     cr = np.array(t.right.pivot.centre)
     assert np.allclose(np.cross(c - cr, [0, 1, 0]), 0)  # the bushing line is parallel to y
     beam = beam_theory_beam(scale={"kx": STIFF, "kz": STIFF, "ky": STIFF})
-    r = kc.parallel_stroke(_model(beam, t))
-    rvec = np.array(t.left.wheel_centre) - c
-    for k, s in enumerate(r.stroke):
-        from scipy.optimize import brentq
-
-        def dz(a, s=s):
-            return rvec[2] * (math.cos(a) - 1) - rvec[0] * math.sin(a) - s
-
-        a = brentq(dz, -0.5, 0.5)
-        dx = rvec[0] * (math.cos(a) - 1) + rvec[2] * math.sin(a)
-        for side in ("left", "right"):
-            w = r.wheels[side]
-            assert w.spindle_x[k] == pytest.approx(dx, abs=2e-6)
-            assert abs(math.degrees(w.toe[k])) < 1e-4
-            assert abs(math.degrees(w.camber[k])) < 1e-4
-    assert abs(r.wheels["left"].spindle_x[0]) > 1e-3  # 40 mm stroke moves the spindle > 1 mm
+    assert_rigid_axle_parallel_stroke(kc.parallel_stroke(_model(beam, t)), t)
 
 
 @pytest.fixture(scope="module")

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 from beam_theory import beam_theory_beam
+from kc_limits import assert_rigid_axle_parallel_stroke
 
 from twistbeam.suspension.layout import (
     LAYOUT_NAMES,
@@ -130,7 +131,6 @@ def test_rigid_beam_limits_hold_at_a_new_layout():
     angle);
     translationally rigid bushings: parallel stroke rotates the axle about the bushing line,
     dx from the circle about that line, toe = camber = 0."""
-    from scipy.optimize import brentq
 
     from twistbeam.suspension import kc
     from twistbeam.suspension.model import SuspensionModel
@@ -147,20 +147,8 @@ def test_rigid_beam_limits_hold_at_a_new_layout():
         assert math.degrees(r.wheels["right"].camber[i]) == pytest.approx(expect[i], abs=1e-3)
 
     rigid = _scaled_bushings(t2, 1e4)
-    r = kc.parallel_stroke(SuspensionModel(rigid, _rigid_beam()))
-    c = np.array(rigid.left.pivot.centre)
-    rvec = np.array(rigid.left.wheel_centre) - c
-    for k, s in enumerate(r.stroke):
-        def dz(a, s=s):
-            return rvec[2] * (math.cos(a) - 1) - rvec[0] * math.sin(a) - s
-
-        a = brentq(dz, -0.5, 0.5)
-        dx = rvec[0] * (math.cos(a) - 1) + rvec[2] * math.sin(a)
-        for side in ("left", "right"):
-            w = r.wheels[side]
-            assert w.spindle_x[k] == pytest.approx(dx, abs=2e-6)
-            assert abs(math.degrees(w.toe[k])) < 1e-4
-            assert abs(math.degrees(w.camber[k])) < 1e-4
+    assert_rigid_axle_parallel_stroke(kc.parallel_stroke(SuspensionModel(rigid, _rigid_beam())),
+                                      rigid)
 
 
 def _rotated_by_hand(beam, quarter_turns: int):

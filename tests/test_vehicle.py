@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from beam_theory import beam_theory_beam
+from kc_limits import assert_rigid_axle_parallel_stroke
 from typer.testing import CliRunner
 
 from twistbeam.design import Template
@@ -399,25 +400,12 @@ def test_estate_rigid_beam_opposite_camber_is_asin_of_its_track():
 def test_estate_rigid_axle_parallel_stroke_rotates_about_its_bushing_line():
     """Rigid beam, translationally rigid bushings: rotation about the bushing line (x = 500,
     z = 40 mm here): dz = r_z (cos a - 1) - r_x sin a = s, dx = r_x (cos a - 1) + r_z sin a."""
-    from scipy.optimize import brentq
 
     from twistbeam.suspension.kc import parallel_stroke
     from twistbeam.suspension.model import SuspensionModel
 
     t = _estate(1e4)
-    c = np.array(t.left.pivot.centre)
-    r = parallel_stroke(SuspensionModel(t, _rigid_beam()))
-    rvec = np.array(t.left.wheel_centre) - c
-    for k, s in enumerate(r.stroke):
-        a = brentq(lambda a, s=s: rvec[2] * (math.cos(a) - 1) - rvec[0] * math.sin(a) - s,
-                   -0.5, 0.5)
-        dx = rvec[0] * (math.cos(a) - 1) + rvec[2] * math.sin(a)
-        for side in ("left", "right"):
-            w = r.wheels[side]
-            assert w.spindle_x[k] == pytest.approx(dx, abs=2e-6)
-            assert abs(math.degrees(w.toe[k])) < 1e-4
-            assert abs(math.degrees(w.camber[k])) < 1e-4
-    assert abs(r.wheels["left"].spindle_x[0]) > 1e-3
+    assert_rigid_axle_parallel_stroke(parallel_stroke(SuspensionModel(t, _rigid_beam())), t)
 
 
 @pytest.mark.mbs

@@ -50,6 +50,26 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")  # the formats save_figure writes, named by suffix
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 130) -> Path:
+    """Save a matplotlib figure atomically in the format its suffix names (PNG, SVG or PDF;
+    PNG for any other suffix) and close it (if pyplot-managed). The one figure writer of
+    every stage (FE plots, reports), so all honour the same suffix rule and atomic write."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    fmt = suffix[1:] if suffix in FIGURE_SUFFIXES else "png"
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=dpi, bbox_inches="tight")
+    if fig.canvas.manager is not None:  # created by pyplot: release it
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+    return path
+
+
 def _umask() -> int:
     """The process umask, read without changing it where the system allows."""
     try:

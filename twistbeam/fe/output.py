@@ -85,7 +85,7 @@ def plot_moment_angle(nonlinear: VirtualTestResult, linear: VirtualTestResult | 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from twistbeam.io import atomic_write_bytes
+    from twistbeam.io import save_figure
 
     n = (len(nonlinear.stations) - 1) // 2
     kmid = int(nonlinear.stations[n])
@@ -104,10 +104,5 @@ def plot_moment_angle(nonlinear: VirtualTestResult, linear: VirtualTestResult | 
         ax.legend()
     fig.suptitle(title or "Moment-angle, twist test")
     fig.tight_layout()
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    save_figure(fig, path, dpi=110)
     return Path(path)

@@ -167,14 +167,13 @@ def validate(design: Design, out_dir: str | Path, settings: FESettings | None = 
 
 
 def _plot_end_conditions(design, settings, twist, path, cache_dir) -> None:
-    import io
 
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from twistbeam.io import atomic_write_bytes
+    from twistbeam.io import save_figure
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for ec in END_CONDITIONS:
@@ -189,10 +188,7 @@ def _plot_end_conditions(design, settings, twist, path, cache_dir) -> None:
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    save_figure(fig, path, dpi=110)
 
 
 def _markdown(f: dict) -> str:

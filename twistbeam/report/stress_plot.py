@@ -17,7 +17,6 @@ from twistbeam.fe.results import VirtualTestResult
 def plot_unrolled(result: VirtualTestResult, step: int, path: str | Path,
                   title: str = "") -> Path:
     """Write a PNG of the per-shell peak surface von Mises stress [MPa] at `step`."""
-    import io
 
     import matplotlib
 
@@ -25,7 +24,7 @@ def plot_unrolled(result: VirtualTestResult, step: int, path: str | Path,
     import matplotlib.pyplot as plt
 
     from twistbeam.fe.output import result_mesh
-    from twistbeam.io import atomic_write_bytes
+    from twistbeam.io import save_figure
 
     mesh = result_mesh(result)
     vm = result.von_mises()[step].max(axis=1) * 1e-6
@@ -40,8 +39,5 @@ def plot_unrolled(result: VirtualTestResult, step: int, path: str | Path,
     ax.set_ylabel("s around the midline [mm]\n(lower tip -> apex -> upper tip)")
     ax.set_title(title or f"{result.test}, step {step}, load {float(result.load[step]):.4g}")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    save_figure(fig, path, dpi=110)
     return Path(path)
