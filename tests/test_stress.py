@@ -278,7 +278,10 @@ def test_constraints_resolve_and_measure_margins():
     assert r.constraints[0].source == ["baseline"]
     assert r.margins({**base, "stress_peak_MPa": 230.0}) == pytest.approx([-10.0, 0.1])
     g = r.constraint_g({**base, "stress_peak_MPa": 230.0, "bump_toe_deg": 0.05})
-    assert g[0] == pytest.approx(10.0 / 220.0) and g[1] > 0
+    from twistbeam.optimise.constraints import FEASIBILITY_TOL
+
+    # relative violation, less the documented tolerance (a design at its bound is feasible)
+    assert g[0] == pytest.approx(10.0 / 220.0 - FEASIBILITY_TOL) and g[1] > 0
     # a 'baseline' bound on a response the models do not compute is refused before the run
     from twistbeam.optimise.cases import CaseError
 

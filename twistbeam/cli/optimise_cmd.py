@@ -121,6 +121,8 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         raise InterruptedRunError(
             f"the evaluations computed so far are kept in {cache}; rerun the same command "
             "(--resume is the default) to replay them and carry on") from None
+    for why in res.case.dropped:
+        err_console.print(f"[bold yellow]warning:[/] {why}", markup=True)
     with cluster_errors():
         verification = None
         if verify:

@@ -186,10 +186,14 @@ def train(
             "campaign_created": info.created, "samples": len(samples),
             "vehicle": info.vehicle}
     sur = Surrogate.fit(samples, settings, meta, template=beam)
+    if sur.stress_point_index is not None:  # which of the campaign beams' points it kept
+        sur.meta["stress_point_index"] = sur.stress_point_index
     sur.save(target)
+    stress = (f"stress model, {settings.stress_points} points per hinge" if sur.has_stress
+              else "no stress model (the campaign's beams carry none, or per-design points)")
     console.print(f"surrogate {sur.id} ({len(samples)} samples, {settings.kernel}, "
-                  f"normalise={settings.normalise}, twist={settings.twist}) -> {target} "
-                  f"({target.stat().st_size / 1024:.0f} KiB)")
+                  f"normalise={settings.normalise}, twist={settings.twist}; {stress}) -> "
+                  f"{target} ({target.stat().st_size / 1024:.0f} KiB)", markup=False)
 
 
 def _fe_name() -> str:

@@ -292,3 +292,102 @@ def identify_stress(results: dict, n: int, ref_xz: tuple[float, float],
                       end_distance=float(y_st[1] - y_st[0]),
                       provenance={"n_points": n_points, "per_kind": PER_KIND,
                                   "reference_loads": ref, "thickness_m": thickness})
+
+
+# -- a design-independent point set (for the surrogate) -----------------------------------------
+#: significant digits of the stresses a surrogate stores (`subset`)
+SELECTION_SIGNIFICANT_DIGITS = 6
+
+
+def _round_sig(a: np.ndarray, digits: int) -> np.ndarray:
+    """`a` rounded to `digits` significant digits (elementwise; zeros stay zero)."""
+    a = np.asarray(a, float)
+    mag = np.where(a == 0.0, 1.0, np.abs(a))
+    scale = 10.0 ** (digits - 1 - np.floor(np.log10(mag)))
+    return np.round(a * scale) / scale
+
+
+def subset(stress: BeamStress, index: list[list[int]],
+           digits: int | None = SELECTION_SIGNIFICANT_DIGITS) -> BeamStress:
+    """The stress model restricted to the points `index[h]` of each hinge h (positions in
+    `stress.points[h]`), stresses rounded to `digits` significant digits (None: as they are;
+    6 digits change a stress by <= 5e-7 of itself and keep surrogate files small)."""
+    a = stress.arrays()
+    if len(index) != stress.n_hinges:
+        raise ValueError(f"point index for {len(index)} hinges: rule 'one list per hinge "
+                         f"({stress.n_hinges})'")
+    K = a["points"].shape[1]
+    if any(not ix or min(ix) < 0 or max(ix) >= K for ix in index):
+        raise ValueError(f"point index: rule 'non-empty lists of positions 0..{K - 1}'")
+    if len({len(i) for i in index}) != 1:
+        raise ValueError("point index: rule 'the same number of points at every hinge'")
+    rows = np.arange(stress.n_hinges)[:, None]
+    ix = np.array(index)
+
+    def rnd(x: np.ndarray) -> list:
+        return (x if digits is None else _round_sig(x, digits)).tolist()
+
+    tw = a["twist"][rows[:, :, None], np.arange(a["angles"].shape[1])[None, :, None],
+                    ix[:, None, :]]
+    un = a["unit"][rows[:, :, None], np.arange(len(BASES))[None, :, None], ix[:, None, :]]
+    return BeamStress(twist_angles=stress.twist_angles, twist_stress=rnd(tw),
+                      unit_stress=rnd(un), points=a["points"][rows, ix].tolist(),
+                      surfaces=a["surfaces"][rows, ix].tolist(),
+                      end_distance=stress.end_distance,
+                      provenance={**stress.provenance, "subset_of": K,
+                                  "significant_digits": digits})
+
+
+def _selection_scores(stress: BeamStress) -> np.ndarray:
+    """(H, S, K) von Mises stress of every point in S selection states [Pa]: each linear basis
+    alone at its reference load (both signs are the same von Mises), the twist table's end
+    levels alone, and each end level with each basis at +-its reference load."""
+    a = stress.arrays()
+    ref = np.array([stress.provenance.get("reference_loads", {}).get(b, r)
+                    for b, r in zip(BASES, (1.5e3, 1.5e3, 3e3, 3e3), strict=True)])
+    lin = a["unit"] * ref[None, :, None, None]                       # (H, 4, K, 3)
+    ends = a["twist"][:, [0, -1]]                                    # (H, 2, K, 3)
+    states = [lin[:, b] for b in range(len(BASES))]
+    for e in range(2):
+        states.append(ends[:, e])
+        for b in range(len(BASES)):
+            for sgn in (1.0, -1.0):
+                states.append(ends[:, e] + sgn * lin[:, b])
+    return _von_mises(np.stack(states, axis=1))                      # (H, S, K)
+
+
+def common_points(models: list[BeamStress], n_points: int) -> list[list[int]]:
+    """A design-independent point set: per hinge, `n_points` positions (into the models'
+    point lists, which must be the same points in mesh order: identified with
+    `n_points=None`) chosen greedily: over every model (design) and selection state
+    (`_selection_scores`) the coverage is the ratio of the peak over the chosen points to
+    the peak over all points; each step adds the point that most raises the mean plus the
+    worst coverage. Returns sorted positions per hinge."""
+    if not models:
+        raise ValueError("common_points: rule 'at least one stress model'")
+    a0 = models[0].arrays()
+    for m in models[1:]:
+        a = m.arrays()
+        if a["points"].shape != a0["points"].shape or not np.array_equal(a["surfaces"],
+                                                                         a0["surfaces"]):
+            raise ValueError("stress models with different point sets: rule 'every model "
+                             "identified with every point of the mesh (n_points=None)'")
+    H, K = a0["surfaces"].shape
+    if n_points >= K:
+        return [list(range(K)) for _ in range(H)]
+    sc = np.stack([_selection_scores(m) for m in models], axis=1)    # (H, D, S, K)
+    rel = sc / np.maximum(sc.max(axis=-1, keepdims=True), 1e-30)     # 1 at each state's peak
+    out: list[list[int]] = []
+    for h in range(H):
+        r = rel[h].reshape(-1, K)                                    # (D*S, K)
+        cover = np.zeros(r.shape[0])
+        chosen: list[int] = []
+        for _ in range(n_points):
+            cand = np.maximum(cover[:, None], r)                     # (D*S, K)
+            gain = cand.mean(axis=0) + cand.min(axis=0)
+            gain[chosen] = -np.inf
+            k = int(np.argmax(gain))
+            chosen.append(k)
+            cover = cand[:, k]
+        out.append(sorted(chosen))
+    return out

@@ -16,10 +16,12 @@ is a relative deviation and a near-zero target cannot blow its weight up. Defaul
 (docs/conventions.md §6 names the 0.02 deg/kN floor for compliance steer; the same floor is
 used for lateral compliance camber, the other per-kN response.) Shipped cases live in
 ``twistbeam/data/cases/``: ``paper``, ``paper-end`` (the same targets on the values at
-+-40 mm instead of the integral means), ``lightweight`` (the default), ``axle`` (lightweight
-targets, section and layout free) and ``paper-layout`` (the paper's targets, section and layout
-free). A case lists its free variables and their bounds in ``[[variables]]``
-(`twistbeam.optimise.variables`); without it the four section variables are free.
++-40 mm instead of the integral means), ``lightweight`` (the default: the baseline's K&C
+behaviour at lower mass and no more beam stress than the baseline), ``axle`` (lightweight
+targets and stress constraint, section and layout free) and ``paper-layout`` (the paper's
+targets, section and layout free). A case lists its free variables and their bounds in
+``[[variables]]`` (`twistbeam.optimise.variables`); without it the four section variables
+are free.
 """
 
 from __future__ import annotations
@@ -59,8 +61,7 @@ DEFAULT_FLOORS: dict[str, float] = {
     "compliance": 0.02,  # deg/kN
 }
 
-SHIPPED_CASES = ("lightweight", "paper", "paper-end", "lightweight-strength", "axle",
-                 "paper-layout")
+SHIPPED_CASES = ("lightweight", "paper", "paper-end", "axle", "paper-layout")
 
 
 class CaseError(InputError):
@@ -227,8 +228,10 @@ class CaseStudy(BaseModel):
 
     @property
     def needs_baseline(self) -> bool:
+        # an optional constraint is checked against the baseline's responses (dropped when
+        # the models do not compute its response)
         return (any(t.target == "baseline" for t in self.responses)
-                or any(c.needs_baseline for c in self.constraints))
+                or any(c.needs_baseline or not c.required for c in self.constraints))
 
     def resolve(self, baseline_responses: Mapping[str, float] | None = None) -> ResolvedCase:
         """Numeric targets and weights; 'baseline' targets need the baseline's responses."""
@@ -245,15 +248,25 @@ class CaseStudy(BaseModel):
             targets.append(target)
             weights.append(float(w))
         units = known_responses()
+        kept, dropped = [], []
+        for c in self.constraints:
+            if (not c.required and baseline_responses is not None
+                    and c.response not in baseline_responses):
+                dropped.append(f"constraint on {c.response!r} not applied: the models do not "
+                               f"compute {c.response!r} (stress responses need a beam model "
+                               "with a stress model: the shipped surrogate or --beam-model fe)")
+            else:
+                kept.append(c)
         try:
-            cons = [c.resolve(baseline_responses, units[c.response]) for c in self.constraints]
+            cons = [c.resolve(baseline_responses, units[c.response]) for c in kept]
         except ValueError as e:
             raise CaseError(str(e)) from None
         return ResolvedCase(name=self.name, description=self.description,
                             names=self.response_names, targets=targets, weights=weights,
                             units=[units[n] for n in self.response_names],
                             target_source=["baseline" if t.target == "baseline" else "file"
-                                           for t in self.responses], constraints=cons)
+                                           for t in self.responses], constraints=cons,
+                            dropped=dropped)
 
 
 class ResolvedCase(BaseModel):
@@ -269,6 +282,8 @@ class ResolvedCase(BaseModel):
     units: list[str]
     target_source: list[Literal["file", "baseline"]]
     constraints: list[ResolvedConstraint] = Field(default_factory=list)
+    #: optional constraints not applied, each with why (`Constraint.required`)
+    dropped: list[str] = Field(default_factory=list)
 
     def constraint_g(self, responses: Mapping[str, float]) -> list[float]:
         """Relative violation per constraint (<= 0 satisfied; pymoo's G)."""

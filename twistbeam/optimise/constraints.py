@@ -12,12 +12,22 @@ design's own response (computed with the same models as the run), times ``baseli
 
 or a limit in MPa: ``upper = 250.0``.
 
+``required = false`` (the shipped ``lightweight`` and ``axle`` cases' stress constraint): when
+the models do not compute the response -- a beam model without a stress model, e.g.
+``--beam-model theory`` or a surrogate trained without stresses -- the constraint is dropped
+and the run says so (console, report, `ResolvedCase.dropped`) instead of refusing to run.
+Required constraints (the default) on a response the models do not compute stop the run
+before NSGA-II starts.
+
 In the optimisation each bound is one pymoo inequality constraint g <= 0 (not a penalty):
-g = (r - upper) / s or (lower - r) / s, with s = max(|bound|, floor) so that every g is a
-relative violation (floor: 1e-9 in the response's unit). NSGA-II's constrained domination ranks
-any design that satisfies all constraints before any that does not, and infeasible designs by
-their total violation. Margins (bound minus response, in the response's unit, >= 0 satisfied)
-are reported for the picks.
+g = (r - upper) / s - tol or (lower - r) / s - tol, with s = max(|bound|, floor) so that every
+g is a relative violation (floor: 1e-9 in the response's unit), and tol = `FEASIBILITY_TOL`
+= 1e-6: a design exactly at its bound (the baseline at a 'baseline' bound) is feasible, and so
+is one within 1e-6 of it, above the ~1e-7 scatter of one design's K&C responses between
+worker processes (README, "the picks vary a little between runs"). NSGA-II's constrained
+domination ranks any design that satisfies all constraints before any that does not, and
+infeasible designs by their total violation. Margins (bound minus response, in the
+response's unit, >= 0 satisfied) are reported for the picks.
 """
 
 from __future__ import annotations
@@ -30,6 +40,9 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 Bound = float | Literal["baseline"] | None
 
+#: relative tolerance of a bound (module docstring)
+FEASIBILITY_TOL = 1e-6
+
 
 class Constraint(BaseModel):
     """One ``[[constraints]]`` entry (see the module docstring)."""
@@ -40,6 +53,8 @@ class Constraint(BaseModel):
     lower: Bound = Field(None, description="lower bound [unit] or 'baseline'")
     upper: Bound = Field(None, description="upper bound [unit] or 'baseline'")
     baseline_factor: float = Field(1.0, gt=0, description="multiplies a 'baseline' bound")
+    required: bool = Field(True, description="False: dropped (and reported) when the models "
+                           "do not compute the response (module docstring)")
 
     @field_validator("response")
     @classmethod
@@ -129,7 +144,7 @@ class ResolvedConstraint(BaseModel):
         for b, sign in ((self.upper, 1.0), (self.lower, -1.0)):
             if b is not None:
                 out = max(out, sign * (r - b) / max(abs(b), 1e-9))
-        return out
+        return out - FEASIBILITY_TOL
 
     def margin(self, responses: Mapping[str, float]) -> float:
         """Distance to the nearest bound in the response's unit (>= 0 satisfied)."""

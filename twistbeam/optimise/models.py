@@ -221,11 +221,18 @@ def kc_responses_with(settings: KCSettings | None,
 def responses_factory_for(kc_settings: KCSettings | None,
                           vehicle: SuspensionTemplate | None = None) -> ResponsesFactory:
     """Picklable factory of the K&C responses with these settings (default if None or if
-    they equal the defaults) on the vehicle `vehicle` (None: the baseline car)."""
+    they equal the defaults) on the vehicle `vehicle` (None: the baseline car). The strength
+    load cases: the settings' fields over the vehicle's over the defaults
+    (`twistbeam.suspension.load_cases`), resolved here, where both are known."""
     import functools
+
+    from twistbeam.suspension.load_cases import resolve_load_cases
 
     if (kc_settings is None or kc_settings == KCSettings()) and vehicle is None:
         return kc_responses
+    if kc_settings is not None and vehicle is not None:
+        kc_settings = kc_settings.model_copy(
+            update={"strength": resolve_load_cases(kc_settings.strength, vehicle.strength)})
     return functools.partial(kc_responses_with, kc_settings, vehicle)
 
 

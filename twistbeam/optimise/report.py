@@ -225,6 +225,11 @@ def markdown_report(res: OptimisationResult, curves_ok: bool,
             vals = " | ".join(_fmt(res.pick(k).margins[i]) for k in LABELS)
             lines.append(f"| {con.label} | {', '.join(con.source)} | "
                          f"{_fmt(res.baseline.margins[i])} | {vals} |")
+            vals = " | ".join(_fmt(res.pick(k).responses[con.response]) for k in LABELS)
+            lines.append(f"| {con.response} value [{con.unit}] | | "
+                         f"{_fmt(res.baseline.responses[con.response])} | {vals} |")
+    for why in c.dropped:
+        lines += ["", f"**Not applied:** {why}."]
     lines += ["", "| section | baseline | A | B | C |", "|---|---|---|---|---|",
               "| drawing | ![](section_baseline.png) | ![](section_A.png) | ![](section_B.png) "
               "| ![](section_C.png) |", ""]

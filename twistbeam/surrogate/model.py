@@ -84,6 +84,10 @@ class SurrogateSettings(BaseModel):
         "ratio", description="interpolate stiffness / beam-theory reference, log, or raw")
     links: Literal["section", "rbf"] = Field(
         "section", description="link mass properties exactly from the section, or interpolated")
+    stress_points: int = Field(
+        12, ge=1, le=10_000, description="surface points per hinge the stress model keeps: "
+        "a design-independent set chosen from training beams that carry every point "
+        "(`twistbeam.lumped.stress.common_points`, docs/surrogate.md)")
 
     @model_validator(mode="after")
     def _check(self) -> SurrogateSettings:
@@ -307,6 +311,32 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
                       hinges=hinges, provenance=provenance)
 
 
+def _common_stress_points(samples: list[TrainingSample], n_points: int
+                          ) -> tuple[list[TrainingSample], list[list[int]] | None]:
+    """The samples with their stress models cut to one design-independent point set of
+    `n_points` per hinge (`twistbeam.lumped.stress.common_points`, stresses rounded to 6
+    significant digits), and that set; unchanged (and None) unless every sample carries a
+    stress model with the same, more than `n_points`, points in mesh order."""
+    st = [s.beam.stress for s in samples]
+    if any(x is None for x in st):
+        return samples, None
+    a0 = st[0].arrays()  # type: ignore[union-attr]
+    if a0["points"].shape[1] <= n_points:
+        return samples, None
+    for x in st[1:]:
+        a = x.arrays()  # type: ignore[union-attr]
+        if a["points"].shape != a0["points"].shape or not np.array_equal(a["surfaces"],
+                                                                         a0["surfaces"]):
+            return samples, None  # points chosen per design: not interpolable
+    from twistbeam.lumped.stress import common_points, subset
+
+    index = common_points(st, n_points)  # type: ignore[arg-type]
+    out = [TrainingSample(s.name, s.design, s.beam.model_copy(
+        update={"stress": subset(s.beam.stress, index)}))  # type: ignore[arg-type]
+        for s in samples]
+    return out, index
+
+
 class _StressInterpolant:
     """The lumped stress model (`LumpedBeam.stress`) interpolated like the other quantities.
 
@@ -395,6 +425,11 @@ class Surrogate:
             raise SurrogateError("0 training samples: rule 'at least 6 samples'")
         #: the beam geometry the surrogate was trained for (length from the training beams)
         self.template = _beam_template(self.samples[0].beam, template)
+        #: per hinge, the positions of the stress points kept in the training beams' full
+        #: point lists (None: the samples' stress models were kept as given)
+        self.stress_point_index: list[list[int]] | None = None
+        self.samples, self.stress_point_index = _common_stress_points(self.samples,
+                                                                      settings.stress_points)
         self._check_samples()
         b0 = self.samples[0].beam
         self.layout = _Layout(b0.n, b0.length, b0.hinge_placement,
@@ -414,8 +449,10 @@ class Surrogate:
                                  f"samples with {settings.kernel}/degree {settings.degree}: {e}"
                                  ) from None
         self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings)
-        key: dict[str, Any] = {"settings": settings.model_dump(), "u": self.u_train.round(9),
-                               "y": Y.round(9)}
+        # ids of surrogates without stress stay as they were: stress_points does not enter
+        key: dict[str, Any] = {"settings": settings.model_dump(
+            exclude=None if self._stress is not None else {"stress_points"}),
+            "u": self.u_train.round(9), "y": Y.round(9)}
         if self._stress is not None:  # ids of surrogates without stress stay as they were
             key["stress"] = self._stress.Y.round(6)
         if self.template != Template():  # the baseline's ids stay as they were

@@ -10,7 +10,13 @@ the one identified for that design:
    camber(s) [deg] and spindle x(s) [mm] of the left wheel with both beams, RMSE of the
    difference over the stroke grid (the paper's Table 1: 0.0084, 0.0174, 0.0089, presumably deg,
    deg and mm -- the units of its Figure 12), and the error of every case-study response
-   relative to max(|response|, floor) (docs/conventions.md §6).
+   relative to max(|response|, floor) (docs/conventions.md §6);
+3. beam stress (beams with a stress model, `LumpedBeam.stress`): the peak surface von Mises
+   stress and the stress amplitude of each strength load case (`twistbeam.suspension.stress`,
+   default amplitudes), relative to the identified beam's value. The identified beams of the
+   campaign carry every surface point of the mesh; the surrogate keeps a design-independent
+   subset (`SurrogateSettings.stress_points`), so the error contains the subset's loss, which
+   is also reported alone: the identified beam cut to the surrogate's points vs all points.
 
 The report (markdown + PNG) also compares interpolation options (normalisation, kernel, twist
 representation, link mass properties) on the same cases, so every default is backed by numbers.
@@ -51,6 +57,10 @@ PAPER_TABLE1 = {"toe_deg": 0.0084, "camber_deg": 0.0174, "spindle_x_mm": 0.0089}
 FLOORS = {"bump_toe_deg": 0.1, "rebound_toe_deg": 0.1, "bump_camber_deg": 0.5,
           "rebound_camber_deg": 0.5, "roll_stiffness_Nm_per_deg": 10.0,
           "lateral_steer_deg_per_kN": 0.02, "lateral_camber_deg_per_kN": 0.02}
+#: stress responses compared (MPa; floor 1 MPa: the error is relative to the FE value)
+STRESS_FLOORS = {f"stress_{c}_{q}_MPa": 1.0 for c in ("roll", "lateral", "cornering")
+                 for q in ("peak", "amplitude")}
+ALL_FLOORS = {**FLOORS, **STRESS_FLOORS}
 #: twist moments are compared at these fractions of each truth spring's identified range
 CHECK_FRACTIONS = np.linspace(0.05, 1.0, 20)
 
@@ -64,7 +74,8 @@ CHECK_FRACTIONS = np.linspace(0.05, 1.0, 20)
 class KCBackend:
     """`evaluate(beam)` -> (curves, responses): curves = {'stroke_mm', 'toe_deg', 'camber_deg',
     'spindle_x_mm'} of the left wheel in the opposite stroke; responses = {name: value}, the
-    case-study responses (names of `FLOORS`)."""
+    case-study responses (names of `FLOORS`) and, for beams with a stress model, the stress
+    responses (names of `STRESS_FLOORS`)."""
 
     evaluate: Callable[[LumpedBeam], tuple[dict[str, np.ndarray], dict[str, float]]]
     name: str = "custom"
@@ -76,7 +87,10 @@ def suspension_backend(template: SuspensionTemplate | None = None) -> KCBackend:
     opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
     result can depend on the order of the cases (at commit a3daf40 reusing one model via
     `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed
-    at commit 1e57cc8)."""
+    at commit 1e57cc8). Beams with a stress model also get the strength load cases
+    (`twistbeam.suspension.stress.stress_responses`, default amplitudes)."""
+    from twistbeam.suspension.stress import resolve_load_cases, stress_responses
+
     settings = KCSettings()
     name = "baseline template" if template is None else f"vehicle {template.name!r}"
     template = template or baseline_template()
@@ -90,7 +104,12 @@ def suspension_backend(template: SuspensionTemplate | None = None) -> KCBackend:
         curves = {"stroke_mm": np.asarray(stroke.stroke) * 1e3,
                   "toe_deg": np.degrees(w.toe), "camber_deg": np.degrees(w.camber),
                   "spindle_x_mm": np.asarray(w.spindle_x) * 1e3}
-        return curves, {k: float(resp[k]) for k in FLOORS if k in resp}
+        out = {k: float(resp[k]) for k in FLOORS if k in resp}
+        if beam.stress is not None:
+            st = stress_responses(model, resolve_load_cases(settings.strength,
+                                                            template.strength))
+            out.update({k: float(st[k]) for k in STRESS_FLOORS})
+        return curves, out
 
     return KCBackend(evaluate, f"twistbeam.suspension ({name}, KCSettings())")
 
@@ -165,12 +184,28 @@ def kc_errors(pred: LumpedBeam, truth: LumpedBeam, kc: KCBackend,
     out: dict[str, Any] = {}
     for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
         out[f"rmse_{k}"] = float(np.sqrt(np.mean((cp[k] - ct[k]) ** 2)))
-    for k, fl in FLOORS.items():
+    for k, fl in ALL_FLOORS.items():
         if k in rt and k in rp:
             out[f"resp_{k}"] = abs(rp[k] - rt[k]) / max(abs(rt[k]), fl)
             out[f"value_{k}"] = rt[k]
     out["curves"] = {"pred": cp, "truth": ct}
     return out
+
+
+def subset_loss(truth: LumpedBeam, index: list[list[int]], kc: KCBackend,
+                truth_eval: tuple[dict, dict]) -> dict[str, float]:
+    """Relative change of each stress response when the identified beam's stress model is cut
+    to the point set `index` (`twistbeam.lumped.stress.subset`): signed, (subset - all) /
+    all, <= 0 (a subset cannot see a larger peak)."""
+    from twistbeam.lumped.stress import subset
+
+    if truth.stress is None:
+        return {}
+    cut = truth.model_copy(update={"stress": subset(truth.stress, index)})
+    _, rc = kc.evaluate(cut)
+    rt = truth_eval[1]
+    return {k: (rc[k] - rt[k]) / max(abs(rt[k]), fl) for k, fl in STRESS_FLOORS.items()
+            if k in rc and k in rt}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -185,6 +220,9 @@ class Case:
     lumped: dict[str, float]
     kc: dict[str, Any] | None = None
     error: str | None = None
+    #: stress responses of the identified beam cut to the surrogate's point set, relative
+    #: change vs all points (`subset_loss`); None without stress models
+    subset: dict[str, float] | None = None
 
 
 @dataclass
@@ -206,19 +244,34 @@ class Study:
             for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
                 s[f"rmse_{k}"] = math.sqrt(float(np.mean([x[f"rmse_{k}"] ** 2 for x in kcs])))
                 s[f"max_case_rmse_{k}"] = max(x[f"rmse_{k}"] for x in kcs)
-            for k in FLOORS:
+            for k in ALL_FLOORS:
                 vals = [x[f"resp_{k}"] for x in kcs if f"resp_{k}" in x]
                 if vals:
                     s[f"max_resp_{k}"] = max(vals)
+                for kind in ("loo", "heldout"):
+                    vals = [c.kc[f"resp_{k}"] for c in ok
+                            if c.kind == kind and c.kc and f"resp_{k}" in c.kc]
+                    if vals:
+                        s[f"max_{kind}_resp_{k}"] = max(vals)
+                        s[f"mean_{kind}_resp_{k}"] = float(np.mean(vals))
+        subs = [c.subset for c in ok if c.subset]
+        for k in STRESS_FLOORS:
+            vals = [x[k] for x in subs if k in x]
+            if vals:
+                s[f"worst_subset_{k}"] = min(vals)
         s["failed_cases"] = float(len(self.cases) - len(ok))
         return s
 
 
 def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
               settings: SurrogateSettings, kc: KCBackend | None = None,
-              meta: dict | None = None, truth_cache: dict[str, tuple] | None = None) -> Study:
+              meta: dict | None = None, truth_cache: dict[str, tuple] | None = None,
+              subset_check: bool = False) -> Study:
     """LOO over `train` and prediction of each `heldout` design by the full surrogate.
-    `truth_cache`: K&C results of the identified beams by sample name (filled as computed)."""
+    `truth_cache`: K&C results of the identified beams by sample name (filled as computed).
+    subset_check: also measure the loss of the surrogate's stress point set on each case's
+    identified beam (`subset_loss`; the point set of the surrogate that predicts it, so a
+    left-out design never chose its own points)."""
     truth_cache = {} if truth_cache is None else truth_cache
     t0 = time.perf_counter()
     st = Study(settings)
@@ -240,6 +293,9 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
                 if name not in truth_cache:
                     truth_cache[name] = kc.evaluate(target.beam)
                 case.kc = kc_errors(pred, target.beam, kc, truth_cache[name])
+                if subset_check and sur.stress_point_index is not None:
+                    case.subset = subset_loss(target.beam, sur.stress_point_index, kc,
+                                              truth_cache[name])
         except (SurrogateError, ValueError, RuntimeError) as e:  # incl. K&C solve failures
             case = Case(name, kind, {}, error=f"{type(e).__name__}: {e}")
         st.cases.append(case)
@@ -247,8 +303,10 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
     return st
 
 
-def option_variants(base: SurrogateSettings, eq1_available: bool) -> dict[str, SurrogateSettings]:
-    """The interpolation options compared in the report (each differs from `base` in one)."""
+def option_variants(base: SurrogateSettings, eq1_available: bool,
+                    stress_available: bool = False) -> dict[str, SurrogateSettings]:
+    """The interpolation options compared in the report (each differs from `base` in one);
+    stress_available: also the stress point budgets 6 and 24 per hinge."""
     v = {"default": base}
     upd: dict[str, dict[str, object]] = {"twist grid fixed 0-1 deg": {"twist_grid_max_deg": 1.0},
            "normalise=log": {"normalise": "log"}, "normalise=none": {"normalise": "none"},
@@ -258,6 +316,8 @@ def option_variants(base: SurrogateSettings, eq1_available: bool) -> dict[str, S
            "links=section": {"links": "section"}}
     if eq1_available:
         upd["twist=eq1"] = {"twist": "eq1"}
+    if stress_available:
+        upd.update({f"stress_points={k}": {"stress_points": k} for k in (6, 24)})
     for k, u in upd.items():
         s = SurrogateSettings(**{**base.model_dump(), **u})
         if s != base:
@@ -302,14 +362,16 @@ def validate_campaign(campaign_dir: str | Path,
         kc = resampling_backend(kc, kc_table_points)
     meta = {"training_source": info.identify}
     truth: dict[str, tuple] = {}
-    main = run_study(train, heldout, settings, kc, meta, truth)
+    main = run_study(train, heldout, settings, kc, meta, truth, subset_check=True)
     eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
+    has_stress = all(s.beam.stress is not None for s in train)
     variants: dict[str, Study] = {"default": main}
     if compare:
-        for name, vs in option_variants(settings, eq1).items():
+        for name, vs in option_variants(settings, eq1, has_stress).items():
             if name != "default":
                 try:
-                    variants[name] = run_study(train, heldout, vs, kc, meta, truth)
+                    variants[name] = run_study(train, heldout, vs, kc, meta, truth,
+                                               subset_check=name.startswith("stress_points"))
                 except SurrogateError as e:
                     variants[name] = Study(vs, [Case("-", "-", {}, error=str(e))])
     figs = _plots(main, variants, out)
@@ -319,7 +381,8 @@ def validate_campaign(campaign_dir: str | Path,
               "n_train": len(train), "n_heldout": len(heldout), "kc": kc.name if kc else None,
               "kc_note": kc_note, "paper_table1": PAPER_TABLE1, "studies": summ,
               "cases": [{"name": c.name, "kind": c.kind, "lumped": c.lumped, "error": c.error,
-                         "kc": {k: v for k, v in (c.kc or {}).items() if k != "curves"}}
+                         "kc": {k: v for k, v in (c.kc or {}).items() if k != "curves"},
+                         "subset": c.subset}
                         for c in main.cases]}
     atomic_write_json(out / "summary.json", result)
     atomic_write_text(out / "report.md", _markdown(result, main, figs))
@@ -378,6 +441,8 @@ def _markdown(r: dict, main: Study, figs: list[str]) -> str:
                 v = s[f"max_resp_{key}"]
                 L.append(f"| {key} | {fl} | {v:.3%} | {'yes' if v <= 0.01 else 'NO'} |")
         L.append("")
+    if any(f"max_resp_{k}" in s for k in STRESS_FLOORS):
+        L += _stress_markdown(r, main)
     L += ["## Interpolation options (max over all cases)", "",
           "| option | kx | kz | twist | twist (worst case median) | hinge point [mm] | link props "
           "| toe RMSE | camber RMSE | spindle x RMSE | worst response | failed cases |",
@@ -395,6 +460,56 @@ def _markdown(r: dict, main: Study, figs: list[str]) -> str:
     L.append("")
     L += [f"![{Path(f).stem}]({Path(f).name})" for f in figs]
     return "\n".join(L) + "\n"
+
+
+def _stress_markdown(r: dict, main: Study) -> list[str]:
+    """The stress section of the report: LOO / held-out errors per stress response, the
+    point set's own loss, and the point budgets compared."""
+    s = r["studies"]["default"]["summary"]
+    k_pts = main.settings.stress_points
+    L = ["## Beam stress (strength load cases, default amplitudes)", "",
+         "Error of the surrogate's peak von Mises stress and stress amplitude per load case "
+         "against the identified beam with every surface point of the mesh, "
+         "|surrogate - identified| / identified; the surrogate keeps "
+         f"{k_pts} points per hinge (`stress_points`). 'point set alone': the identified beam "
+         "cut to the surrogate's points vs all points (worst case, signed; the point set of "
+         "each LOO fold is chosen without the left-out design).", "",
+         "| response | LOO mean | LOO max | held-out mean | held-out max | point set alone "
+         "(worst) |", "|---|---|---|---|---|---|"]
+    for key in STRESS_FLOORS:
+        if f"max_resp_{key}" not in s:
+            continue
+        L.append(f"| {key} | {_fmt(s.get(f'mean_loo_resp_{key}'), '.2%')} | "
+                 f"{_fmt(s.get(f'max_loo_resp_{key}'), '.2%')} | "
+                 f"{_fmt(s.get(f'mean_heldout_resp_{key}'), '.2%')} | "
+                 f"{_fmt(s.get(f'max_heldout_resp_{key}'), '.2%')} | "
+                 f"{_fmt(s.get(f'worst_subset_{key}'), '+.2%')} |")
+    L += ["", "| case | kind | " + " | ".join(k.removeprefix("stress_").removesuffix("_MPa")
+                                              for k in STRESS_FLOORS) + " |",
+          "|---|---|" + "---|" * len(STRESS_FLOORS)]
+    for c in main.cases:
+        if c.error or not c.kc:
+            continue
+        cells = " | ".join(
+            f"{c.kc.get(f'value_{k}', float('nan')):.1f} MPa, {_fmt(c.kc.get(f'resp_{k}'), '.1%')}"
+            for k in STRESS_FLOORS)
+        L.append(f"| {c.name} | {c.kind} | {cells} |")
+    L += ["", "(identified value, surrogate error)", ""]
+    budgets = {n: st["summary"] for n, st in r["studies"].items()
+               if n == "default" or n.startswith("stress_points")}
+    if len(budgets) > 1:
+        L += ["Point budgets (max over all cases of the surrogate's error; worst loss of the "
+              "point set alone):", "",
+              "| option | " + " | ".join(k.removeprefix("stress_").removesuffix("_MPa")
+                                        for k in STRESS_FLOORS) + " |",
+              "|---|" + "---|" * len(STRESS_FLOORS)]
+        for n, sm in budgets.items():
+            label = f"default ({k_pts})" if n == "default" else n
+            L.append(f"| {label} | " + " | ".join(
+                f"{_fmt(sm.get(f'max_resp_{k}'), '.2%')} / "
+                f"{_fmt(sm.get(f'worst_subset_{k}'), '+.2%')}" for k in STRESS_FLOORS) + " |")
+        L.append("")
+    return L
 
 
 def _plots(main: Study, variants: dict[str, Study], out: Path) -> list[str]:

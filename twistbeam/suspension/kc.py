@@ -39,7 +39,7 @@ from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.suspension.layout import layout_free_key
 from twistbeam.suspension.model import SIDES, RawSweep, SuspensionModel
 from twistbeam.suspension.rig_metrics import RIG_METRICS
-from twistbeam.suspension.stress import StressLoadCases, stress_responses
+from twistbeam.suspension.stress import StressLoadCases, resolve_load_cases, stress_responses
 from twistbeam.suspension.template import SuspensionTemplate
 
 
@@ -55,7 +55,9 @@ class KCSettings(BaseModel):
     force_points: recorded steps of a force test; rig_metrics: rig metric names that
     `evaluate_responses` also computes (opt-in; only the tests they need are run).
     strength: the strength load cases for the beam stress (`twistbeam.suspension.stress`;
-    evaluated when the beam has a stress model), None: no stress responses."""
+    evaluated when the beam has a stress model), None: no stress responses. Fields it does not
+    set come from the vehicle's `strength`, then the defaults
+    (`twistbeam.suspension.load_cases.resolve_load_cases`)."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -439,8 +441,9 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         extra = [n for n in settings.rig_metrics if getattr(r, n) is None]
         if extra:
             r = r.model_copy(update=rig_responses(model, extra, settings, stroke, opp_rotation))
-    if settings.strength is not None and beam.stress is not None:
-        r = r.model_copy(update=stress_responses(model, settings.strength))
+    cases = resolve_load_cases(settings.strength, template.strength)
+    if cases is not None and beam.stress is not None:
+        r = r.model_copy(update=stress_responses(model, cases))
     return r
 
 

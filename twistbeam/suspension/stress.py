@@ -1,6 +1,7 @@
 """Beam stress in the suspension: strength load cases and the lumped model's peak stress.
 
-Load cases (`StressLoadCases`, SI; in a case file's `[stress]` table or the vehicle's):
+Load cases (`StressLoadCases`, `twistbeam.suspension.load_cases`, SI; a case file's
+`[kc.strength]` table over the vehicle file's `strength` over the built-in defaults):
 - 'roll': full opposite wheel-centre stroke, left +roll_stroke, right -roll_stroke
   (default 0.04 m, the K&C test's largest stroke);
 - 'lateral': lateral force at both contact patches, same direction (+y: the tyre forces of a
@@ -27,38 +28,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 
 from twistbeam.lumped.stress import HingeState, StressState, evaluate, point_stress
+from twistbeam.suspension.load_cases import CASE_NAMES, StressLoadCases, resolve_load_cases
 from twistbeam.suspension.model import SuspensionModel
 
-CASE_NAMES: tuple[str, ...] = ("roll", "lateral", "cornering")
-
-
-class StressLoadCases(BaseModel):
-    """Amplitudes of the strength load cases (module docstring). Strokes [m], forces [N]
-    per wheel at the contact patch."""
-
-    model_config = ConfigDict(extra="forbid")
-
-    roll_stroke: float = Field(0.04, gt=0, le=0.2, description="[m] opposite stroke")
-    lateral_force: float = Field(2500.0, gt=0, le=2e4, description="[N] per wheel")
-    cornering_stroke: float = Field(0.03, ge=0, le=0.2, description="[m] outer wheel bump")
-    cornering_lateral_force: float = Field(2500.0, ge=0, le=2e4, description="[N] per wheel")
-    ramp_steps: int = Field(2, ge=1, le=100, description="load steps from the design position "
-                            "(1, 2, 4 and 8 give the same stresses to 1e-4, measured)")
-
-    def loads(self, case: str) -> tuple[float, float, float, float]:
-        """(left stroke [m], right stroke [m], left F_y [N], right F_y [N]) of a case."""
-        if case == "roll":
-            return self.roll_stroke, -self.roll_stroke, 0.0, 0.0
-        if case == "lateral":
-            return 0.0, 0.0, self.lateral_force, self.lateral_force
-        if case == "cornering":
-            return (-self.cornering_stroke, self.cornering_stroke,
-                    self.cornering_lateral_force, self.cornering_lateral_force)
-        raise ValueError(f"stress load case {case!r}: rule 'one of {', '.join(CASE_NAMES)}'")
-
+__all__ = ["CASE_NAMES", "CaseStress", "StressLoadCases", "case_stress", "hinge_state",
+           "resolve_load_cases", "stress_responses"]
 
 @dataclass
 class CaseStress:

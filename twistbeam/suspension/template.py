@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from twistbeam.design import Template
 from twistbeam.errors import InputError
+from twistbeam.suspension.load_cases import StressLoadCases
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
@@ -41,6 +42,31 @@ def _unit_vector(name: str, v: list[float]) -> list[float]:
     if abs(np.linalg.norm(v) - 1.0) > 1e-6:
         raise ValueError(f"{name} {v}: rule 'unit vector'")
     return v
+
+#: the lengths of a vehicle file's `strength` object (in the file's length unit)
+STRENGTH_LENGTHS = ("roll_stroke", "cornering_stroke")
+
+
+def _check_strength_length(key: str, value: float, factor: float, unit: str) -> None:
+    """Refuse a strength stroke outside its bounds in the file's own unit (the SI check after
+    the conversion would name a value the file does not contain)."""
+    import annotated_types as at
+
+    lo = hi = None
+    strict = False
+    for m in StressLoadCases.model_fields[key].metadata:
+        if isinstance(m, at.Gt):
+            lo, strict = float(m.gt), True  # type: ignore[arg-type]
+        elif isinstance(m, at.Ge):
+            lo = float(m.ge)  # type: ignore[arg-type]
+        elif isinstance(m, at.Le):
+            hi = float(m.le)  # type: ignore[arg-type]
+    v = value * factor
+    if (lo is not None and (v <= lo if strict else v < lo)) or (hi is not None and v > hi):
+        a = f"{lo / factor:g} {'<' if strict else '<='} " if lo is not None else ""
+        b = f" <= {hi / factor:g}" if hi is not None else ""
+        raise ValueError(f"strength.{key} = {value:g} {unit}: rule '{a}{key}{b} {unit}'")
+
 
 class TemplateError(InputError):
     """A suspension file or template that breaks a rule (message names field, value, rule)."""
@@ -225,6 +251,11 @@ class SuspensionTemplate(BaseModel):
         0.55 m and 2.60 m (`twistbeam.suspension.rig`).
     rear_brake_share: the rear axle's share of the braking force (default 0.30), for the
         anti-lift figure.
+    strength: optional amplitudes of the strength load cases for this vehicle
+        (`twistbeam.suspension.load_cases.StressLoadCases`: roll_stroke, lateral_force,
+        cornering_stroke, cornering_lateral_force, ramp_steps; strokes in the file's length
+        unit, forces in N); the fields it sets replace the built-in defaults, a case file's
+        `[kc.strength]` replaces both (docs/vehicle.md).
     section_angle_deg: orientation of the beam's section frame about the beam axis (vehicle
         y) [deg], right-handed about +y: 0 = the section as identified (the V opens forward),
         +90 = opens downward, 180 = opens rearward; the beam turns about its virtual-apex line
@@ -244,6 +275,8 @@ class SuspensionTemplate(BaseModel):
     wheelbase: float | None = Field(None, gt=0, description="wheelbase [m]")
     rear_brake_share: float = Field(0.30, gt=0, le=1, description="rear axle's share of the "
                                     "braking force [-] (K&C suite: anti-lift)")
+    strength: StressLoadCases | None = Field(
+        None, description="strength load-case amplitudes of this vehicle (SI inside)")
     left: Side
     right: Side | None = None
 
@@ -268,6 +301,13 @@ class SuspensionTemplate(BaseModel):
         for side in ("left", "right"):
             if isinstance(d.get(side), dict):
                 d[side] = _to_si(d[side], units)
+        if isinstance(d.get("strength"), dict):
+            st = dict(d["strength"])
+            for key in STRENGTH_LENGTHS:
+                if isinstance(st.get(key), int | float) and not isinstance(st.get(key), bool):
+                    _check_strength_length(key, float(st[key]), fl, units.length)
+                    st[key] = float(st[key]) * fl
+            d["strength"] = st
         d["units"] = SI_UNITS.model_dump()
         return d
 
@@ -317,6 +357,8 @@ class SuspensionTemplate(BaseModel):
 
     def to_dict(self, units: Literal["mm", "SI"] = "mm") -> dict:
         d = self.model_dump()
+        if self.strength is not None:  # only what the file set: defaults stay defaults
+            d["strength"] = self.strength.model_dump(exclude_unset=True)
         if units == "SI":
             return d
         fl, ft, fr = 1e3, 1e-3, math.pi / 180.0
@@ -335,6 +377,10 @@ class SuspensionTemplate(BaseModel):
             s["pivot"]["rotational"] = [x * fr for x in s["pivot"]["rotational"]]
             s["spring"]["seat"] = [x * fl for x in s["spring"]["seat"]]
             s["spring"]["rate"] *= ft
+        if d.get("strength"):
+            for key in STRENGTH_LENGTHS:
+                if key in d["strength"]:
+                    d["strength"][key] *= fl
         return d
 
 
