@@ -363,7 +363,10 @@ def test_surrogate_interpolates_a_stress_model_and_skips_per_design_points():
         b: LumpedBeam = fast_beam(d)
         b = b.model_copy(update={"stress": stress_of(np.asarray(u, float), same)})
         samples.append(TrainingSample(f"s{i}", d, b))
-    sur = Surrogate.fit(samples)
+    from twistbeam.surrogate import SurrogateSettings
+
+    # raw stresses: a field linear in u is reproduced exactly (degree-1 polynomial)
+    sur = Surrogate.fit(samples, SurrogateSettings(stress_normalise="none"))
     assert sur.has_stress
     u_new = np.array([0.3, -0.2, 0.1, 0.4])
     from twistbeam.design import DESIGN_SPACE
@@ -372,6 +375,25 @@ def test_surrogate_interpolates_a_stress_model_and_skips_per_design_points():
     want = stress_of(u_new, same).arrays()
     got = pred.arrays()
     for k in ("angles", "twist", "unit", "points"):
+        assert np.allclose(got[k], want[k], rtol=1e-6, atol=1e-9 * np.abs(want[k]).max()), k
+    # 'ratio' (default): a field = its beam-theory scale x a linear function is exact
+    from twistbeam.surrogate.model import _StressInterpolant
+
+    def scaled(u: np.ndarray, design) -> BeamStress:
+        a = stress_of(u, same).arrays()
+        sc = _StressInterpolant.scales(design, None, True)
+        return BeamStress(twist_angles=a["angles"].tolist(),
+                          twist_stress=(a["twist"] * sc["twist"]).tolist(),
+                          unit_stress=(a["unit"] * sc["unit"]).tolist(),
+                          points=a["points"].tolist(), surfaces=same, end_distance=0.1)
+
+    ratio = [TrainingSample(s.name, s.design, s.beam.model_copy(update={
+        "stress": scaled(np.asarray(u, float), s.design)})) for s, u in zip(samples, us,
+                                                                             strict=True)]
+    d_new = DESIGN_SPACE.from_normalised(u_new)
+    got = Surrogate.fit(ratio).predict(d_new).stress.arrays()
+    want = scaled(u_new, d_new).arrays()
+    for k in ("twist", "unit"):
         assert np.allclose(got[k], want[k], rtol=1e-6, atol=1e-9 * np.abs(want[k]).max()), k
     # points chosen per design (different surfaces) -> not interpolable -> no stress model
     mixed = [s if i else TrainingSample(s.name, s.design, s.beam.model_copy(update={

@@ -88,6 +88,9 @@ class SurrogateSettings(BaseModel):
         12, ge=1, le=10_000, description="surface points per hinge the stress model keeps: "
         "a design-independent set chosen from training beams that carry every point "
         "(`twistbeam.lumped.stress.common_points`, docs/surrogate.md)")
+    stress_normalise: Literal["ratio", "none"] = Field(
+        "ratio", description="interpolate the stress model's stresses divided by their "
+        "beam-theory scales (`reference.stress_reference`: T, c/I, 1/A), or raw")
 
     @model_validator(mode="after")
     def _check(self) -> SurrogateSettings:
@@ -345,50 +348,75 @@ class _StressInterpolant:
     surface point of each hinge's span, so point k is the same shell and surface in every
     design); otherwise None (predictions then have `stress = None`). One RBF (the surrogate's
     kernel and degree) over the flattened twist angles [rad], twist stresses and unit stresses
-    [MPa, MPa/kN(m)] and point positions [m].
+    [MPa, MPa/kN(m)] and point positions [m]; with `stress_normalise='ratio'` the stresses are
+    divided by their beam-theory scales first (T, c/I, 1/A: the RBF learns a slowly varying
+    ratio, as for the springs) and multiplied back at the predicted design.
     """
 
     def __init__(self, rbf: Any, Y: np.ndarray, shapes: dict[str, tuple[int, ...]],
-                 surfaces: list[list[int]], end_distance: float) -> None:
+                 surfaces: list[list[int]], end_distance: float, normalise: bool,
+                 template: Template | None) -> None:
         self.rbf, self.Y, self.shapes = rbf, Y, shapes
         self.surfaces, self.end_distance = surfaces, end_distance
+        self.normalise, self.template = normalise, template
+
+    @staticmethod
+    def scales(design: Design, template: Template | None, normalise: bool
+               ) -> dict[str, np.ndarray | float]:
+        """Per block the factor its values are divided by before interpolation: the
+        beam-theory scales of `reference.stress_reference` (twist: T; unit stresses per Mx,
+        Mz: c/I; per Vx, Vz: 1/A), or 1."""
+        if not normalise:
+            return {"twist": 1.0, "unit": 1.0}
+        from twistbeam.surrogate.reference import stress_reference
+
+        r = stress_reference(design, template)
+        return {"twist": r.twist,
+                "unit": np.array([r.Mx, r.Mz, r.V, r.V])[None, :, None, None]}
+
+    @classmethod
+    def _row(cls, a: dict[str, np.ndarray], sc: dict[str, np.ndarray | float]) -> np.ndarray:
+        return np.concatenate([(a[k] / sc.get(k, 1.0)).ravel() * cls.SCALE[k]
+                               for k in cls.ORDER])
 
     ORDER: tuple[str, ...] = ("angles", "twist", "unit", "points")
     SCALE: ClassVar[dict[str, float]] = {"angles": 1.0, "twist": 1e-6, "unit": 1e-3,
                                          "points": 1.0}
 
     @classmethod
-    def fit(cls, samples: list[TrainingSample], u: np.ndarray,
-            settings: SurrogateSettings) -> _StressInterpolant | None:
+    def fit(cls, samples: list[TrainingSample], u: np.ndarray, settings: SurrogateSettings,
+            template: Template | None = None) -> _StressInterpolant | None:
         st = [smp.beam.stress for smp in samples]
         if any(x is None for x in st):
             return None
         a0 = st[0].arrays()  # type: ignore[union-attr]
         shapes = {k: tuple(a0[k].shape) for k in cls.ORDER}
         rows = []
-        for x in st:
+        norm = settings.stress_normalise == "ratio"
+        for smp, x in zip(samples, st, strict=True):
             a = x.arrays()  # type: ignore[union-attr]
             if ({k: tuple(a[k].shape) for k in cls.ORDER} != shapes
                     or not np.array_equal(a["surfaces"], a0["surfaces"])):
                 return None  # points chosen per design: not interpolable
-            rows.append(np.concatenate([a[k].ravel() * cls.SCALE[k] for k in cls.ORDER]))
+            rows.append(cls._row(a, cls.scales(smp.design, template, norm)))
         Y = np.array(rows)
         from scipy.interpolate import RBFInterpolator
 
         rbf = RBFInterpolator(u, Y, kernel=settings.kernel, degree=settings.degree,
                               smoothing=settings.smoothing, epsilon=settings.epsilon)
         return cls(rbf, Y, shapes, a0["surfaces"].tolist(),
-                   float(st[0].end_distance))  # type: ignore[union-attr]
+                   float(st[0].end_distance), norm, template)  # type: ignore[union-attr]
 
-    def predict(self, u: np.ndarray):
+    def predict(self, u: np.ndarray, design: Design):
         from twistbeam.lumped.stress import BeamStress
 
         v = self.rbf(u[None, :])[0]
+        sc = self.scales(design, self.template, self.normalise)
         out: dict[str, np.ndarray] = {}
         o = 0
         for k in self.ORDER:
             size = int(np.prod(self.shapes[k]))
-            out[k] = v[o:o + size].reshape(self.shapes[k]) / self.SCALE[k]
+            out[k] = v[o:o + size].reshape(self.shapes[k]) / self.SCALE[k] * sc.get(k, 1.0)
             o += size
         if np.any(np.diff(out["angles"], axis=1) <= 0):
             raise SurrogateError("predicted stress-table twist angles are not increasing: the "
@@ -448,13 +476,16 @@ class Surrogate:
             raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
                                  f"samples with {settings.kernel}/degree {settings.degree}: {e}"
                                  ) from None
-        self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings)
-        # ids of surrogates without stress stay as they were: stress_points does not enter
+        self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings,
+                                              self.template)
+        # ids of surrogates without stress stay as they were: the stress settings do not enter
         key: dict[str, Any] = {"settings": settings.model_dump(
-            exclude=None if self._stress is not None else {"stress_points"}),
+            exclude=None if self._stress is not None else {"stress_points",
+                                                           "stress_normalise"}),
             "u": self.u_train.round(9), "y": Y.round(9)}
         if self._stress is not None:  # ids of surrogates without stress stay as they were
-            key["stress"] = self._stress.Y.round(6)
+            Ys = self._stress.Y  # relative to each column's largest value: 6 digits of each
+            key["stress"] = (Ys / np.maximum(np.abs(Ys).max(axis=0), 1e-300)).round(6)
         if self.template != Template():  # the baseline's ids stay as they were
             key["beam"] = self.template.key()
         self.id = content_hash(key)
@@ -547,7 +578,7 @@ class Surrogate:
                 settings=self.settings.model_dump()))
         beam = _beam_from_features(design, v, self.layout, self.settings, prov)
         if self._stress is not None:
-            beam.stress = self._stress.predict(u)
+            beam.stress = self._stress.predict(u, design)
         return beam
 
     @property

@@ -156,3 +156,26 @@ def reference_stiffness(design: Design, n: int, template: Template | None = None
                               kt=material.G * section.thin_walled_J() / ell,
                               kt3=material.E * In / (2.0 * ell**3), shear_centre=sc,
                               centroid=g.centroid)
+
+
+@dataclass(frozen=True)
+class StressReference:
+    """Beam-theory scales of the stress model's fields (normalise the interpolated stress):
+    twist [m]: the wall thickness T (Saint-Venant surface shear G T theta'); Mx, Mz [1/m^3]:
+    c / I, the extreme-fibre distance from the centroid over the second moment (M c / I);
+    V [1/m^2]: 1 / A (mean shear stress per unit shear force)."""
+
+    twist: float
+    Mx: float
+    Mz: float
+    V: float
+
+
+def stress_reference(design: Design, template: Template | None = None) -> StressReference:
+    """`StressReference` of a design from the wall polygon (polygon integrals, no FE)."""
+    section = Section(design, template or Template())
+    g = polygon_geometry(section)
+    P = section.wall_polygon()
+    cx = float(np.max(np.abs(P[:, 0] - g.centroid[0])))
+    cz = float(np.max(np.abs(P[:, 1] - g.centroid[1])))
+    return StressReference(twist=design.T, Mx=cz / g.Ix, Mz=cx / g.Iz, V=1.0 / g.area)

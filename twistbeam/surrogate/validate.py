@@ -196,7 +196,8 @@ def subset_loss(truth: LumpedBeam, index: list[list[int]], kc: KCBackend,
                 truth_eval: tuple[dict, dict]) -> dict[str, float]:
     """Relative change of each stress response when the identified beam's stress model is cut
     to the point set `index` (`twistbeam.lumped.stress.subset`): signed, (subset - all) /
-    all, <= 0 (a subset cannot see a larger peak)."""
+    all, <= 0 up to the 6-digit rounding of the cut stresses (a subset cannot see a larger
+    peak)."""
     from twistbeam.lumped.stress import subset
 
     if truth.stress is None:
@@ -306,7 +307,8 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
 def option_variants(base: SurrogateSettings, eq1_available: bool,
                     stress_available: bool = False) -> dict[str, SurrogateSettings]:
     """The interpolation options compared in the report (each differs from `base` in one);
-    stress_available: also the stress point budgets 6 and 24 per hinge."""
+    stress_available: also the stress point budgets 6 and 24 per hinge and the raw (not
+    normalised) stress interpolation."""
     v = {"default": base}
     upd: dict[str, dict[str, object]] = {"twist grid fixed 0-1 deg": {"twist_grid_max_deg": 1.0},
            "normalise=log": {"normalise": "log"}, "normalise=none": {"normalise": "none"},
@@ -318,6 +320,7 @@ def option_variants(base: SurrogateSettings, eq1_available: bool,
         upd["twist=eq1"] = {"twist": "eq1"}
     if stress_available:
         upd.update({f"stress_points={k}": {"stress_points": k} for k in (6, 24)})
+        upd["stress_normalise=none"] = {"stress_normalise": "none"}
     for k, u in upd.items():
         s = SurrogateSettings(**{**base.model_dump(), **u})
         if s != base:
@@ -496,9 +499,9 @@ def _stress_markdown(r: dict, main: Study) -> list[str]:
         L.append(f"| {c.name} | {c.kind} | {cells} |")
     L += ["", "(identified value, surrogate error)", ""]
     budgets = {n: st["summary"] for n, st in r["studies"].items()
-               if n == "default" or n.startswith("stress_points")}
+               if n == "default" or n.startswith("stress_")}
     if len(budgets) > 1:
-        L += ["Point budgets (max over all cases of the surrogate's error; worst loss of the "
+        L += ["Stress options (max over all cases of the surrogate's error; worst loss of the "
               "point set alone):", "",
               "| option | " + " | ".join(k.removeprefix("stress_").removesuffix("_MPa")
                                         for k in STRESS_FLOORS) + " |",
