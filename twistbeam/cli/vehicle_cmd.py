@@ -215,6 +215,18 @@ def vehicle_show(
             ("cg height", "-" if t.cg_height is None else f"{t.cg_height * 1e3:g}", "mm"),
             ("wheelbase", "-" if t.wheelbase is None else f"{t.wheelbase * 1e3:g}", "mm")):
         info.add_row(q, v, u)
+    # the strength load cases in effect without a case file (vehicle file > defaults)
+    from twistbeam.suspension.load_cases import StressLoadCases, resolve_load_cases
+
+    sc = resolve_load_cases(StressLoadCases(), t.strength)
+    assert sc is not None
+    src = "vehicle" if t.strength is not None and t.strength.model_fields_set else "default"
+    for q, v, u in (
+            ("strength: roll stroke (opposite)", f"{sc.roll_stroke * 1e3:g}", "mm"),
+            ("strength: lateral force per wheel", f"{sc.lateral_force:g}", "N"),
+            ("strength: cornering stroke / lateral force",
+             f"{sc.cornering_stroke * 1e3:g} / {sc.cornering_lateral_force:g}", "mm / N")):
+        info.add_row(f"{q} ({src})", v, u)
     console.print(info)
     target = png or Path("results") / (vehicle.stem + ".png")
     target.parent.mkdir(parents=True, exist_ok=True)
