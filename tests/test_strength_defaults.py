@@ -228,3 +228,13 @@ def test_bad_vehicle_load_cases_are_refused_with_exit_2(tmp_path, bad, words):
     r = CliRunner().invoke(app, ["vehicle", "show", str(f), "--png", str(tmp_path / "x.png")])
     assert r.exit_code == 2 and "strength" in r.output and "Traceback" not in r.output
     assert not (tmp_path / "x.png").exists()
+
+
+def test_bad_case_file_load_cases_are_refused():
+    from twistbeam.optimise.cases import CaseError, parse_case
+
+    with pytest.raises(CaseError) as e:
+        parse_case({"name": "x", "responses": [{"name": "bump_toe_deg", "target": 0.0}],
+                    "kc": {"strength": {"lateral_force": -1.0}}}, "c.toml")
+    assert "kc.strength.lateral_force = -1" in str(e.value)
+    assert "greater than 0" in str(e.value)
