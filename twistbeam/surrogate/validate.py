@@ -341,12 +341,13 @@ def validate_campaign(campaign_dir: str | Path,
                       out_dir: str | Path = "results/validate-surrogate",
                       settings: SurrogateSettings | None = None,
                       kc: KCBackend | str | None = "auto",
-                      compare: bool = True, kc_table_points: int | None = None,
+                      compare: bool | list[str] = True, kc_table_points: int | None = None,
                       vehicle: SuspensionTemplate | None = None) -> dict[str, Any]:
     """Run the study on a campaign directory and write report.md, summary.json and PNGs.
 
     kc='auto' uses `twistbeam.suspension` (`suspension_backend`); None skips the system-level
-    part (the report says so); a `KCBackend` is used as given.
+    part (the report says so); a `KCBackend` is used as given. compare: also the interpolation
+    options of `option_variants` (a list: only the variants named).
     vehicle: the SuspensionTemplate of the K&C comparison (None: the baseline car); its beam
     must be the campaign's (`CampaignError` naming both otherwise)."""
 
@@ -371,7 +372,7 @@ def validate_campaign(campaign_dir: str | Path,
     variants: dict[str, Study] = {"default": main}
     if compare:
         for name, vs in option_variants(settings, eq1, has_stress).items():
-            if name != "default":
+            if name != "default" and (compare is True or name in compare):
                 try:
                     variants[name] = run_study(train, heldout, vs, kc, meta, truth,
                                                subset_check=name.startswith("stress_points"))
