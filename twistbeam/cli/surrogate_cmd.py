@@ -212,6 +212,8 @@ def validate_surrogate(
         "before the K&C runs (workaround for K&C models that cannot take long tables)"),
     compare: bool = typer.Option(True, "--compare/--no-compare",
                                  help="also compare interpolation options"),
+    only: list[str] | None = typer.Option(None, "--only", help="compare only this option "
+                                          "(repeatable), e.g. 'stress_points=6'"),
     kernel: str | None = typer.Option(None, "--kernel"),
     normalise: str | None = typer.Option(None, "--normalise"),
     twist: str | None = typer.Option(None, "--twist"),
@@ -227,8 +229,9 @@ def validate_surrogate(
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
     check_output_path(out, option="--out", kind="dir")
     vehicle = resolve_vehicle(suspension) if suspension is not None else None
-    r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                          kc_table_points, vehicle=vehicle)
+    r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None,
+                          list(only) if (only and compare) else compare, kc_table_points,
+                          vehicle=vehicle)
     s = r["studies"]["default"]["summary"]
     console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
                   f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "

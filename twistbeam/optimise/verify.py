@@ -24,7 +24,8 @@ def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam
                  responses_factory: ResponsesFactory = kc_responses,
                  labels: tuple[str, ...] = ("A", "B", "C"), processes: int = 1,
                  cluster: str | None = None) -> list[dict[str, object]]:
-    """Per pick: f1, f2 and responses from the run's model vs the FE-identified model.
+    """Per pick: f1, f2, the objective's and the constrained responses from the run's model
+    vs the FE-identified model.
 
     The picks are evaluated on `processes` local processes or on a Dask `cluster`."""
     space = res.space  # the run's free variables: a pick's layout is verified with it
@@ -42,7 +43,12 @@ def verify_picks(res: OptimisationResult, fe_factory: BeamModelFactory = fe_beam
         q: list[dict[str, object]] = [
             {"name": "f1_mass_kg", "model": e.f1, "fe": fe.f1, "error": e.f1 - fe.f1},
             {"name": "f2_deviation", "model": e.f2, "fe": fe.f2, "error": e.f2 - fe.f2}]
-        for n in res.case.names:
+        # the objective's responses, then the constrained ones (e.g. the beam stress)
+        names = list(res.case.names)
+        names += [c.response for c in res.case.constraints if c.response not in names]
+        for n in names:
+            if n not in e.responses or n not in fe.responses:
+                continue  # e.g. a stress constraint the FE-identified beam cannot evaluate
             q.append({"name": n, "model": e.responses[n], "fe": fe.responses[n],
                       "error": e.responses[n] - fe.responses[n]})
         rows.append({"design": label, "u": e.u, "error": None, "quantities": q})
