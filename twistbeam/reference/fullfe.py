@@ -16,14 +16,21 @@ Alternative beam ('beam_elements'): a chain of corotational elasticBeamColumn el
 section's EA, principal EI and GJ on the shear-centre axis -- beam-theory physics (no Wagner
 stiffening, no warping restraint) in the same suspension, a check of the assembly.
 
-Pivot bushings: zeroLength from a fixed ground node, six uncoupled springs in the template's
-bushing frame (`-orient` local x = bushing axis, local y). zeroLength's frame is set once and
-never rotates, and its deformation is the difference of the two nodes' DOFs (rotations:
-OpenSees' accumulated rotation DOFs). With one node on the ground this is a bushing frame fixed
-to the body -- the same as Exudyn's non-intrinsic RigidBodySpringDamper with both markers in the
-bushing frame (`twistbeam.suspension.model`) for the torsional part (the arm turns about the
-bushing axis, up to ~5 deg at 40 mm); the conical/radial parts stay small (second-order
-difference). Coil springs: zeroLength along the template's (vertical) spring direction only.
+Pivot bushings (`bushing='corotational'`, default): per bushing two elastic corotational beams
+along the bushing axis, each clamped to a ground node at +-l from the bushing centre and joined
+at the arm's pivot node -- a double cantilever whose translation-rotation couplings cancel, so
+that at the pivot it is the template's diagonal 6x6 stiffness in the bushing frame (axial EA/l
+and torsion GJ/l per beam = half of k_axial, k_torsion; per bending plane radial 24 EI/l^3 and
+conical 8 EI/l, which fixes l = sqrt(3 k_conical / k_radial); one pair per bending plane when
+the two planes need another l). An elastic body that is exact under large rotation: its
+energy is objective and symmetric about the bushing axis and mid-plane, like a rubber bush
+(docs/decisions.md, "Pivot bushing: rotation measure": a 5 deg turn about an axis 20 deg off
+the bushing axis needs the same second-order moment as the energy 1/2 v'Kv of the rotation
+vector v, to 0.1 %). `bushing='zero_length'`: the former zeroLength of six uncoupled springs
+from a fixed ground node; its rotational deformation is the difference of OpenSees'
+accumulated rotation DOFs, i.e. moment = K v in the fixed bushing frame, which leaves out that
+second-order moment (kept to reproduce earlier reports).
+Coil springs: zeroLength along the template's (vertical) spring direction only.
 Wheel-centre strokes: non-zero `sp` on the vertical DOF (x, y, rotations free); the vertical
 reaction is the driver's force on the wheel centre. Toe and camber: `twistbeam.suspension.kc
 .wheel_angles` of the arm rotation, the Kabsch fit of the arm star's six nodes
@@ -73,6 +80,8 @@ class FullFESettings:
     tol: Newton tolerance on the displacement increment norm [m / rad].
     rigid_factor: E of the arm-star spokes relative to steel (x10 must not change results).
     tie_stiffness: E of the beam-end tie spokes relative to steel (as `FESettings`).
+    bushing: 'corotational' (double cantilever of corotational beams, default) or
+    'zero_length' (see the module docstring).
     """
 
     beam: Literal["shell", "beam_elements"] = "shell"
@@ -84,8 +93,11 @@ class FullFESettings:
     max_iter: int = 30
     rigid_factor: float = 1e4
     tie_stiffness: float = 1e4
+    bushing: Literal["corotational", "zero_length"] = "corotational"
 
     def __post_init__(self) -> None:
+        if self.bushing not in ("corotational", "zero_length"):
+            raise ValueError(f"bushing = {self.bushing!r}: rule 'corotational or zero_length'")
         if self.beam not in ("shell", "beam_elements"):
             raise ValueError(f"beam = {self.beam!r}: rule 'shell or beam_elements'")
         if self.n_elements < 2:
@@ -108,6 +120,45 @@ class _Tags:
     def __call__(self, kind: str) -> int:
         self._n[kind] = self._n.get(kind, 0) + 1
         return self._n[kind]
+
+
+@dataclass(frozen=True)
+class BushingBeams:
+    """One pair of the double-cantilever bushing: each beam `length` [m] long, E, G [Pa], A
+    [m^2], J, Iy (bending about the bushing's local y), Iz (about local z) [m^4]."""
+
+    length: float
+    E: float
+    G: float
+    A: float
+    J: float
+    Iy: float
+    Iz: float
+
+
+def bushing_beams(b, E: float = 2.1e11) -> list[BushingBeams]:
+    """The corotational beam pairs that give bushing `b` (template Bushing) its diagonal
+    stiffness at the centre: a pair of beams of length l clamped at +-l on the axis has, at the
+    joint, axial 2 EA/l, torsion 2 GJ/l, radial 24 EI/l^3 and conical 8 EI/l per bending plane
+    and no translation-rotation coupling. Local y radial + conical about z use Iz; local z
+    radial + conical about y use Iy. One pair when both planes give the same l, else one pair
+    per plane (the other plane's bending 1e-9 of its own)."""
+    ka, kry, krz = map(float, b.translational)
+    kt, kcy, kcz = map(float, b.rotational)
+    G = E / 2.6
+    l_y = math.sqrt(3.0 * kcz / kry)   # plane x-y: radial along y, conical about z
+    l_z = math.sqrt(3.0 * kcy / krz)   # plane x-z: radial along z, conical about y
+
+    def pair(length: float, share: float, Iy: float, Iz: float) -> BushingBeams:
+        return BushingBeams(length=length, E=E, G=G, A=share * ka * length / (2 * E),
+                            J=share * kt * length / (2 * G), Iy=Iy, Iz=Iz)
+
+    if abs(l_y - l_z) <= 1e-9 * max(l_y, l_z):
+        return [pair(l_y, 1.0, kcy * l_y / (8 * E), kcz * l_y / (8 * E))]
+    tiny = 1e-9
+    Iz = kcz * l_y / (8 * E)
+    Iy = kcy * l_z / (8 * E)
+    return [pair(l_y, 1.0, tiny * Iz, Iz), pair(l_z, tiny, Iy, tiny * Iy)]
 
 
 def _perp(axis: np.ndarray) -> list[float]:
@@ -190,17 +241,7 @@ class FullSuspensionFE:
             for k in ("pivot", "wheel_centre", "seat", "beam_end"):
                 self._spoke(n["spindle_mount"], n[k])
             self._spoke(n["wheel_centre"], n["contact"])
-            # bushing: ground node at the centre, six springs in the bushing frame
-            b = side.pivot
-            gb = self._node(b.centre)
-            ops.fix(gb, 1, 1, 1, 1, 1, 1)
-            mats = []
-            for kval in (*b.translational, *b.rotational):
-                m = self._t("mat")
-                ops.uniaxialMaterial("Elastic", m, float(kval))
-                mats.append(m)
-            ops.element("zeroLength", self._t("ele"), gb, n["pivot"], "-mat", *mats,
-                        "-dir", 1, 2, 3, 4, 5, 6, "-orient", *b.frame[0], *b.frame[1])
+            self._bushing(side.pivot, n["pivot"])
             # coil spring along its direction only
             spr = side.spring
             gs = self._node(spr.seat)
@@ -216,6 +257,32 @@ class FullSuspensionFE:
         self._star0 = {name: np.array([ops.nodeCoord(n[k]) for k in STAR_POINTS])
                        for name, n in nodes.items()}
         return nodes
+
+    def _bushing(self, b, pivot: int) -> None:
+        """The pivot bushing `b` (template Bushing) between the ground and the node `pivot`."""
+        import openseespy.opensees as ops
+
+        if self.settings.bushing == "zero_length":
+            gb = self._node(b.centre)
+            ops.fix(gb, 1, 1, 1, 1, 1, 1)
+            mats = []
+            for kval in (*b.translational, *b.rotational):
+                m = self._t("mat")
+                ops.uniaxialMaterial("Elastic", m, float(kval))
+                mats.append(m)
+            ops.element("zeroLength", self._t("ele"), gb, pivot, "-mat", *mats,
+                        "-dir", 1, 2, 3, 4, 5, 6, "-orient", *b.frame[0], *b.frame[1])
+            return
+        for pair in bushing_beams(b):
+            axis = np.asarray(b.frame[0], dtype=float)
+            c = np.asarray(b.centre, dtype=float)
+            for sign in (-1.0, 1.0):
+                g = self._node(c + sign * pair.length * axis)
+                ops.fix(g, 1, 1, 1, 1, 1, 1)
+                i, j = (g, pivot) if sign < 0 else (pivot, g)
+                # local y, z of the beam = the bushing's y, z (vecxz = bushing z)
+                self._elastic(i, j, pair.A, pair.E, pair.G, pair.J, Iy=pair.Iy, Iz=pair.Iz,
+                              vecxz=list(map(float, b.frame[2])))
 
     def _build_beam(self) -> tuple[int, int]:
         import openseespy.opensees as ops

@@ -4,9 +4,16 @@ Bodies: two rigid trailing arms, each with its spindle (one rigid body per side,
 the wheel centre), and the n links of the LumpedBeam (`twistbeam.mbs.chain`), whose end links
 are welded to the arms (ObjectJointGeneric, all six axes). Elements:
 - pivot bushings: ObjectConnectorRigidBodySpringDamper between ground and arm, both markers
-  in the bushing frame, diagonal 6x6 stiffness, `useIntrinsicFormulation=False` (ADAMS-like);
-- coil springs: the same connector with only the stiffness along the spring direction, between
-  ground and the arm seat (a fixed-direction spring, no preload at design position);
+  in the bushing frame, diagonal 6x6 stiffness, `useIntrinsicFormulation=True`: forces and
+  moments = stiffness x the SE(3) logarithm of the relative pose, in the mid frame -- to second
+  order the moment of the elastic energy 1/2 v'Kv of the rotation vector v, which is the energy of
+  a rubber bush symmetric about its axis and its mid-plane (docs/decisions.md, "Pivot bushing:
+  rotation measure"; the Tait-Bryan measure of the non-intrinsic formulation gives the
+  second-order moment with the wrong sign when the arm turns ~5 deg about an axis 20 deg off the
+  bushing axis);
+- coil springs: the same connector, non-intrinsic, with only the stiffness along the spring
+  direction, between ground and the arm seat (a fixed-direction spring, no preload at design
+  position);
 - wheel-centre drivers: a coordinate constraint on each arm node's z coordinate (the wheel
   centre), offset by a symbolic user function of the load parameter t; the wheel centre stays
   free in x, y and all rotations (frictionless pads);
@@ -64,10 +71,13 @@ class WheelLoads:
 
 
 def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point: np.ndarray,
-                      body_origin: np.ndarray, stiffness: np.ndarray) -> None:
+                      body_origin: np.ndarray, stiffness: np.ndarray, *,
+                      intrinsic: bool) -> None:
     """A 6x6 spring between ground and a body, both markers at `point` [m] with the axes
     `frame` (columns = local axes in vehicle coordinates); `body_origin` is the body's
-    reference point [m]. Non-intrinsic (ADAMS-like bushing), stiffness in the local frame."""
+    reference point [m]. Stiffness in the local frame; intrinsic: Exudyn's intrinsic
+    (mid-frame, SE(3) logarithm) formulation, else relative displacement and Tait-Bryan angles
+    in the ground marker's frame (see the module docstring)."""
     import exudyn as exu
     from exudyn.itemInterface import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper
 
@@ -77,7 +87,7 @@ def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point
         rotation=frame.tolist(), translation=(point - body_origin).tolist())))
     mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[mg, ma], stiffness=np.asarray(stiffness).tolist(),
-        useIntrinsicFormulation=False))
+        useIntrinsicFormulation=intrinsic))
 
 
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
@@ -161,12 +171,12 @@ class SuspensionModel:
             bush = side.pivot
             A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
             _ground_connector(mbs, ground, body, A, np.asarray(bush.centre), wc,
-                              bush.stiffness_matrix())
+                              bush.stiffness_matrix(), intrinsic=True)
             # coil spring along its fixed direction
             spr = side.spring
             B = _frame_from_direction(np.asarray(spr.direction))
             _ground_connector(mbs, ground, body, B, np.asarray(spr.seat), wc,
-                              np.diag([0, 0, spr.rate, 0, 0, 0]))
+                              np.diag([0, 0, spr.rate, 0, 0, 0]), intrinsic=False)
             self._weld_beam(mbs, name, body, wc)
             # wheel-centre stroke driver on the node's z coordinate
             v0 = esym.Real(f"v0_{name}", 0.0)
