@@ -65,8 +65,11 @@ def _exudyn_holding_moment(intrinsic: bool) -> np.ndarray:
     """The suspension's bushing connector (`model._ground_connector`) between the ground and a
     body held at the design-case rotation by a very stiff spring: the moment the holder needs."""
     import exudyn as exu
-    from exudyn.itemInterface import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper, \
-        ObjectGround
+    from exudyn.itemInterface import (
+        MarkerBodyRigid,
+        ObjectConnectorRigidBodySpringDamper,
+        ObjectGround,
+    )
     from exudyn.utilities import RigidBodyInertia
 
     from twistbeam.suspension.model import _ground_connector
