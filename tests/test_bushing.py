@@ -62,8 +62,9 @@ def test_closed_form_second_order_moment():
 
 
 def _exudyn_holding_moment(intrinsic: bool) -> np.ndarray:
-    """The suspension's bushing connector (`model._ground_connector`) between the ground and a
-    body held at the design-case rotation by a very stiff spring: the moment the holder needs."""
+    """The suspension's pivot bushing (`model.pivot_bushing`; intrinsic=False: the former single
+    non-intrinsic connector) between the ground and a body held at the design-case rotation by
+    a very stiff spring: the moment the holder needs."""
     import exudyn as exu
     from exudyn.itemInterface import (
         MarkerBodyRigid,
@@ -72,7 +73,7 @@ def _exudyn_holding_moment(intrinsic: bool) -> np.ndarray:
     )
     from exudyn.utilities import RigidBodyInertia
 
-    from twistbeam.suspension.model import _ground_connector
+    from twistbeam.suspension.model import _ground_connector, pivot_bushing
 
     bush = _bushing()
     c = np.asarray(bush.centre)
@@ -84,8 +85,11 @@ def _exudyn_holding_moment(intrinsic: bool) -> np.ndarray:
                             inertia=RigidBodyInertia(mass=1.0, inertiaTensor=np.eye(3)),
                             nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
     body = int(d["bodyNumber"])
-    _ground_connector(mbs, g, body, np.asarray(bush.frame).T, c, c, bush.stiffness_matrix(),
-                      intrinsic=intrinsic)
+    if intrinsic:
+        pivot_bushing(mbs, g, body, bush, c)
+    else:
+        _ground_connector(mbs, g, body, np.asarray(bush.frame).T, c, c,
+                          bush.stiffness_matrix(), intrinsic=False)
     mh = mbs.AddMarker(MarkerBodyRigid(bodyNumber=g, localHT=exu.HT(rotation=R.tolist(),
                                                                       translation=c.tolist())))
     mb = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
@@ -106,8 +110,8 @@ def _exudyn_holding_moment(intrinsic: bool) -> np.ndarray:
 
 @pytest.mark.mbs
 def test_suspension_bushing_matches_closed_form():
-    """Exudyn's intrinsic connector (the suspension's pivot bushing) holds the design-case
-    rotation with the closed-form moment; the Tait-Bryan (non-intrinsic) measure gets the
+    """The suspension's pivot bushing (rotations intrinsic) holds the design-case rotation with
+    the closed-form moment; the Tait-Bryan (non-intrinsic) measure gets the
     second-order moment about the bushing's vertical axis with the wrong sign."""
     bush = _bushing()
     A = np.asarray(bush.frame)

@@ -8,8 +8,9 @@ translations held (Exudyn) or free (OpenSees double cantilever), for
   - the elastic energy W = 1/2 v'Kv of the rotation vector v (finite differences; the bush
     symmetric about its axis and mid-plane has no cubic term) and its series Kv + 1/2 v x Kv;
   - ADAMS BUSHING: K times the projected angles AX, AY, AZ of the I marker in the J frame;
-  - Exudyn RigidBodySpringDamper, intrinsic (the suspension's pivot bushing) and not (the
-    former one: Tait-Bryan angles);
+  - Exudyn RigidBodySpringDamper: the suspension's pivot bushing (rotations intrinsic,
+    translations in the ground frame) and the former single non-intrinsic connector
+    (Tait-Bryan angles);
   - OpenSees: the full-FE reference's corotational double cantilever and the former zeroLength
     (moment = K times the accumulated rotation DOFs; here reached along one direction).
 
@@ -61,8 +62,9 @@ def adams_moment(bush, theta: float) -> np.ndarray:
 
 
 def exudyn_moment(bush, theta: float, intrinsic: bool) -> np.ndarray:
-    """The suspension's connector (`model._ground_connector`) between ground and a body held at
-    the rotation by a very stiff intrinsic spring: the holder's moment, vehicle axes [N m]."""
+    """The suspension's pivot bushing (`model.pivot_bushing`; intrinsic=False: the former
+    single non-intrinsic connector) between ground and a body held at the rotation by a very
+    stiff intrinsic spring: the holder's moment, vehicle axes [N m]."""
     import exudyn as exu
     from exudyn.itemInterface import (
         MarkerBodyRigid,
@@ -71,7 +73,7 @@ def exudyn_moment(bush, theta: float, intrinsic: bool) -> np.ndarray:
     )
     from exudyn.utilities import RigidBodyInertia
 
-    from twistbeam.suspension.model import _ground_connector
+    from twistbeam.suspension.model import _ground_connector, pivot_bushing
 
     c = np.asarray(bush.centre)
     R = _rotation(theta).as_matrix()
@@ -82,8 +84,11 @@ def exudyn_moment(bush, theta: float, intrinsic: bool) -> np.ndarray:
                             inertia=RigidBodyInertia(mass=1.0, inertiaTensor=np.eye(3)),
                             nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
     body = int(d["bodyNumber"])
-    _ground_connector(mbs, g, body, np.asarray(bush.frame).T, c, c, bush.stiffness_matrix(),
-                      intrinsic=intrinsic)
+    if intrinsic:
+        pivot_bushing(mbs, g, body, bush, c)
+    else:
+        _ground_connector(mbs, g, body, np.asarray(bush.frame).T, c, c,
+                          bush.stiffness_matrix(), intrinsic=False)
     mh = mbs.AddMarker(MarkerBodyRigid(bodyNumber=g, localHT=exu.HT(rotation=R.tolist(),
                                                                       translation=c.tolist())))
     mb = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
@@ -172,7 +177,7 @@ def table(bush, theta: float) -> list[tuple[str, np.ndarray]]:
     v = A @ _rotation(theta).as_rotvec()
     rows = [("energy 1/2 v'Kv (finite differences)", energy_moment(bush, theta)),
             ("ADAMS BUSHING (projected angles)", adams_moment(bush, theta)),
-            ("Exudyn intrinsic (suspension, now)", exudyn_moment(bush, theta, True)),
+            ("Exudyn pivot_bushing (suspension, now)", exudyn_moment(bush, theta, True)),
             ("Exudyn non-intrinsic (suspension, before)", exudyn_moment(bush, theta, False)),
             ("OpenSees corotational bushing (reference, now)",
              opensees_moment(bush, theta, "corotational")),

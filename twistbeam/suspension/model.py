@@ -3,14 +3,14 @@
 Bodies: two rigid trailing arms, each with its spindle (one rigid body per side, Rxyz node at
 the wheel centre), and the n links of the LumpedBeam (`twistbeam.mbs.chain`), whose end links
 are welded to the arms (ObjectJointGeneric, all six axes). Elements:
-- pivot bushings: ObjectConnectorRigidBodySpringDamper between ground and arm, both markers
-  in the bushing frame, diagonal 6x6 stiffness, `useIntrinsicFormulation=True`: forces and
-  moments = stiffness x the SE(3) logarithm of the relative pose, in the mid frame -- to second
-  order the moment of the elastic energy 1/2 v'Kv of the rotation vector v, which is the energy of
-  a rubber bush symmetric about its axis and its mid-plane (docs/decisions.md, "Pivot bushing:
-  rotation measure"; the Tait-Bryan measure of the non-intrinsic formulation gives the
-  second-order moment with the wrong sign when the arm turns ~5 deg about an axis 20 deg off the
-  bushing axis);
+- pivot bushings (`pivot_bushing`): two ObjectConnectorRigidBodySpringDampers between ground
+  and arm, both markers in the bushing frame, the diagonal 6x6 stiffness split: translations
+  non-intrinsic (relative displacement in the ground marker's axes, as ADAMS' BUSHING and the
+  full-FE reference), rotations intrinsic (moment = K x the rotation vector, in the mid frame:
+  to second order the moment of the elastic energy 1/2 v'Kv, the energy of a rubber bush
+  symmetric about its axis and its mid-plane). docs/decisions.md, "Pivot bushing: rotation
+  measure": the non-intrinsic Tait-Bryan measure gives the second-order moment with the wrong
+  sign when the arm turns ~5 deg about an axis 20 deg off the bushing axis;
 - coil springs: the same connector, non-intrinsic, with only the stiffness along the spring
   direction, between ground and the arm seat (a fixed-direction spring, no preload at design
   position);
@@ -90,6 +90,23 @@ def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point
         useIntrinsicFormulation=intrinsic))
 
 
+def pivot_bushing(mbs: Any, ground: int, body: int, bush: Any, body_origin: np.ndarray) -> None:
+    """The pivot bushing `bush` (template Bushing) between ground and the arm `body` (reference
+    point `body_origin` [m]), both markers in the bushing frame: the translational stiffness on
+    the relative displacement in the ground (J) marker's axes, as ADAMS' BUSHING and the
+    full-FE reference measure it; the rotational stiffness intrinsic (moment = K x the rotation
+    vector in the mid frame: to second order the energy 1/2 v'Kv of a bush symmetric about its
+    axis and mid-plane). docs/decisions.md, "Pivot bushing: rotation measure"."""
+    A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
+    K = bush.stiffness_matrix()
+    Kt, Kr = K.copy(), K.copy()
+    Kt[3:, 3:] = 0.0
+    Kr[:3, :3] = 0.0
+    c = np.asarray(bush.centre)
+    _ground_connector(mbs, ground, body, A, c, body_origin, Kt, intrinsic=False)
+    _ground_connector(mbs, ground, body, A, c, body_origin, Kr, intrinsic=True)
+
+
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
     """Rotation matrix whose third column is the unit vector d."""
     d = d / np.linalg.norm(d)
@@ -167,11 +184,7 @@ class SuspensionModel:
                 nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
             node, body = int(d["nodeNumber"]), int(d["bodyNumber"])
             self.arm_nodes[name], self.arm_bodies[name] = node, body
-            # pivot bushing: both markers in the bushing frame
-            bush = side.pivot
-            A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
-            _ground_connector(mbs, ground, body, A, np.asarray(bush.centre), wc,
-                              bush.stiffness_matrix(), intrinsic=True)
+            pivot_bushing(mbs, ground, body, side.pivot, wc)
             # coil spring along its fixed direction
             spr = side.spring
             B = _frame_from_direction(np.asarray(spr.direction))
