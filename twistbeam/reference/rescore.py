@@ -106,19 +106,24 @@ ROWS = [("toe RMSE % p-p, opposite stroke", "opposite", "toe", "rmse_pct"),
         ("parallel spindle x RMSE %", "parallel", "spindle_x", "rmse_pct")]
 
 
-def main(dirs: list[str]) -> None:
+def main(dirs: list[str], suspension: str | None = None) -> None:
     """Markdown tables: the report's stored lumped model, the current identification without
     and with the bending-twist coupling, and the report's flexible body, all against the
-    report's full FE."""
+    report's full FE. suspension: the vehicle file the reports were run on (default: the
+    baseline car)."""
     from twistbeam.design import Design
     from twistbeam.lumped.identify import IdentifySettings, identify
+    from twistbeam.suspension.template import load_template
 
+    template = load_template(suspension) if suspension else baseline_template()
     for p in dirs:
         d = json.loads((Path(p) / "validation_suspension.json").read_text())
         dm = d["design_mm"]
         design = Design.from_mm(dm["L_upper"], dm["L_lower"], dm["T"], dm["R"])
-        off = rescore(Path(p), beam=identify(design, IdentifySettings(twist_bending=False)))
-        on = rescore(Path(p), beam=identify(design))
+        bt = template.beam_template()
+        off = rescore(Path(p), template,
+                      identify(design, IdentifySettings(twist_bending=False), template=bt))
+        on = rescore(Path(p), template, identify(design, template=bt))
         flex = d["errors"]["flexible"]
         print(f"## {p} (grid {d['info']['kc']['stroke_step'] * 1e3:g} mm)\n"
               "| metric | stored lumped (report) | lumped, no coupling | lumped, coupling "
@@ -131,4 +136,10 @@ def main(dirs: list[str]) -> None:
 if __name__ == "__main__":
     import sys
 
-    main(sys.argv[1:])
+    args = sys.argv[1:]
+    veh = None
+    if "--suspension" in args:
+        i = args.index("--suspension")
+        veh = args[i + 1]
+        del args[i:i + 2]
+    main(args, veh)
