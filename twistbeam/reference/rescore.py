@@ -7,7 +7,11 @@ report's identified `LumpedBeam` (stored in `validation_suspension.json`, `info.
 runs kc's sweep with the *current* code on the report's grid, and compares it with the report's
 stored full-FE curves by the study's own error measures (`study.kc_errors`). The full-FE side
 is not re-run: the result is valid as long as the FE suspension and the vehicle template are
-unchanged since the report was written (`validate suspension` re-runs both).
+unchanged since the report was written (`validate suspension` re-runs both). `refresh` writes
+the report again with the current lumped model and flexible body (stored full FE).
+
+    python -m twistbeam.reference.rescore [--suspension FILE] DIR...
+    python -m twistbeam.reference.rescore [--suspension FILE] --refresh OUT_DIR DIR
 """
 
 from __future__ import annotations
@@ -93,6 +97,47 @@ def rescore(report_dir: Path, template: SuspensionTemplate | None = None,
             for name, res in (("stored", old), ("now", now))}
 
 
+def refresh(report_dir: Path, out_dir: Path, template: SuspensionTemplate | None = None) -> Path:
+    """Re-run a report's lumped model (its stored beam) and flexible body with the current
+    suspension code against the report's stored full FE, and write the report again into
+    `out_dir` (markdown, plots, JSON; `info.full_fe_from` names the source). For a change of
+    the Exudyn suspension only (the full FE and the template unchanged). Returns the markdown
+    path."""
+    import time
+
+    from twistbeam.design import Design
+    from twistbeam.mesh import BeamMesh, MeshSettings
+    from twistbeam.reference.craig_bampton import reduce_beam
+    from twistbeam.reference.flexbody import FlexibleSuspensionModel
+    from twistbeam.reference.study import StudyResult, run_kc_sweep, write_report
+    from twistbeam.section import STEEL, Section
+
+    d = json.loads((Path(report_dir) / "validation_suspension.json").read_text())
+    template = template or baseline_template()
+    kc = KCSettings(**d["info"]["kc"])
+    beam = stored_beam(d["info"]["lumped_beam"])
+    results = {"full_fe": stored_results(d, "full_fe", float(template.track))}
+    times = {"full_fe": d["times_s"]["full_fe"]}
+    lumped_sweep(beam, template, kc)  # warm-up, as run_study
+    results["lumped"], times["lumped"], lm = lumped_sweep(beam, template, kc)
+    _, times["lumped_reused"], _ = lumped_sweep(beam, template, kc, model=lm)
+    dm = d["design_mm"]
+    design = Design.from_mm(dm["L_upper"], dm["L_lower"], dm["T"], dm["R"])
+    info = dict(d["info"])
+    t0 = time.perf_counter()
+    cb = reduce_beam(BeamMesh(Section(design, template.beam_template()),
+                              MeshSettings(**info["mesh"])), STEEL, int(info["n_modes"]))
+    offline = {"craig_bampton": time.perf_counter() - t0}
+    t0 = time.perf_counter()
+    fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)
+    results["flexible"] = run_kc_sweep(fm, kc)
+    times["flexible"] = time.perf_counter() - t0
+    info["full_fe_from"] = str(report_dir)
+    res = StudyResult(design_mm=d["design_mm"], results=results, times=times, offline=offline,
+                      info=info)
+    return write_report(res, Path(out_dir))
+
+
 ROWS = [("toe RMSE % p-p, opposite stroke", "opposite", "toe", "rmse_pct"),
         ("camber RMSE %", "opposite", "camber", "rmse_pct"),
         ("spindle x RMSE %", "opposite", "spindle_x", "rmse_pct"),
@@ -137,9 +182,19 @@ if __name__ == "__main__":
     import sys
 
     args = sys.argv[1:]
-    veh = None
-    if "--suspension" in args:
-        i = args.index("--suspension")
-        veh = args[i + 1]
-        del args[i:i + 2]
-    main(args, veh)
+    veh = out = None
+    for flag in ("--suspension", "--refresh"):
+        if flag in args:
+            i = args.index(flag)
+            if flag == "--suspension":
+                veh = args[i + 1]
+            else:
+                out = args[i + 1]
+            del args[i:i + 2]
+    if out is not None:
+        from twistbeam.suspension.template import load_template
+
+        for p in args:
+            print(refresh(Path(p), Path(out), load_template(veh) if veh else None))
+    else:
+        main(args, veh)
