@@ -27,7 +27,6 @@ import pytest
 
 from twistbeam.executor import (
     ClusterInputError,
-    ClusterLostError,
     DaskExecutor,
     VersionMismatchError,
     local_versions,
@@ -62,12 +61,13 @@ class Procs:
         self.procs: list[subprocess.Popen] = []
         self.port = _free_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
+        self.env: dict[str, str] = {}  # extra environment of the processes started next
 
     def _start(self, args: list[str], log: str, pythonpath: str) -> subprocess.Popen:
         env = {**os.environ, "PYTHONPATH": pythonpath, "OMP_NUM_THREADS": "1",
-               "TWISTBEAM_CACHE": str(self.tmp / "cache")}
+               "TWISTBEAM_CACHE": str(self.tmp / "cache"), **self.env}
         # cwd: `python -m` puts it first on sys.path; it must not shadow PYTHONPATH
-        with open(self.tmp / log, "w") as err:  # the child keeps its own copy of the fd
+        with open(self.tmp / log, "a") as err:  # the child keeps its own copy of the fd
             p = subprocess.Popen([PY, "-m", *args], env=env, cwd=self.tmp,
                                  stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
         self.procs.append(p)
@@ -224,33 +224,181 @@ def test_worker_with_other_version_is_refused(procs, tmp_path):
     assert "\n" not in msg
 
 
-def test_lost_scheduler_stops_with_one_line_and_rerun_resumes(procs, tmp_path):
+def _cli(args: list[str], cwd: Path, env: dict[str, str], timeout: float = 120.0,
+         popen: bool = False):
+    """`twistbeam ARGS` with stand-in models (tests/cluster_cli_driver.py) in its own process."""
+    cmd = [PY, str(TESTS / "cluster_cli_driver.py"), *args]
+    full = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{TESTS}", "OMP_NUM_THREADS": "1",
+            "COLUMNS": "200", **env}
+    if popen:
+        return subprocess.Popen(cmd, cwd=cwd, env=full, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+    return subprocess.run(cmd, cwd=cwd, env=full, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _stopped_by_lost_scheduler(p: subprocess.Popen, timeout: float = 60.0) -> str:
+    """Wait for a CLI process whose scheduler was killed; its stderr (checked: one line)."""
+    try:
+        _, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise
+    assert p.returncode == 1, err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1, err  # no traceback, no log noise: one line
+    assert lines[0].startswith("error: lost the Dask scheduler tcp://127.0.0.1:"), err
+    assert "rerun the same command to resume" in lines[0]
+    return lines[0]
+
+
+def _calls_since(log: Path, t: float, kind: str | None = None) -> list[dict]:
+    from test_surrogate import _calls
+
+    return [c for c in _calls(log) if c["t0"] >= t and (kind is None or c["kind"] == kind)]
+
+
+def test_lost_scheduler_stops_campaign_and_rerun_resumes(procs, tmp_path):
+    """`twistbeam campaign --cluster` (a real CLI process): the scheduler killed mid-run ->
+    one line, exit 1, finished samples on disk; the rerun computes exactly the missing
+    ones, and the campaign equals an uninterrupted run (every beam byte for byte)."""
+    log = tmp_path / "log"
+    env = {"TWISTBEAM_STANDIN_SLEEP": "0.5", "TWISTBEAM_STANDIN_LOG": str(log)}
+    procs.env = env
     sched = procs.scheduler()
     procs.worker("a")
     procs.wait_workers(1)
-    from test_surrogate import _calls, cheap_identify
-
-    samples = _designs(6)
-    out, log = tmp_path / "c", tmp_path / "log"
-    settings = {"sleep": 0.8, "log": str(log)}
-    _when_done(out, 2, lambda: procs.kill(sched))
-    t0 = time.monotonic()
-    with pytest.raises(ClusterLostError) as e:
-        run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
-                     progress=False, cluster=procs.address, fresh_process=False)
-    assert time.monotonic() - t0 < 30
-    assert "lost the Dask scheduler" in str(e.value) and "rerun" in str(e.value)
-    assert "\n" not in str(e.value)
-    saved = {n for n in _beams(out)}
+    out = tmp_path / "c"
+    args = ["campaign", "--out", str(out), "--identify", "standin", "--heldout", "1",
+            "--limit", "6"]
+    p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
+    _when_done(out, 2, lambda: procs.kill(sched), timeout=90)
+    _stopped_by_lost_scheduler(p)
+    saved = _beams(out)
     assert 2 <= len(saved) < 6
+    assert json.loads((out / "manifest.json").read_text())["counts"]["done"] == len(saved)
+    # rerun the same command (here on the local pool: the workers stop with their scheduler)
+    t_rerun = time.time()  # an orphaned worker may still finish the task it held: not counted
+    r = _cli([*args, "--processes", "2"], tmp_path, env)
+    assert r.returncode == 0, r.stderr
+    recomputed = _calls_since(log, t_rerun)
+    assert len(recomputed) == 6 - len(saved)
+    assert not {json.dumps(c["design"], sort_keys=True) for c in recomputed} & {
+        json.dumps(json.loads((out / "samples" / n / "status.json").read_text())["design_key"],
+                   sort_keys=True) for n in saved}  # nothing saved was computed again
+    # an uninterrupted run of the same samples, in this process
+    from cluster_standins import slow_identify
+
+    from twistbeam.surrogate.campaign import standard_samples
+
+    ref = tmp_path / "ref"
+    run_campaign(standard_samples(1), ref, identify_fn=slow_identify, processes=1,
+                 fresh_process=False, progress=False, limit=6,
+                 settings=_standin_settings())
+    assert _beams(out) == _beams(ref) and len(_beams(ref)) == 6
     man = json.loads((out / "manifest.json").read_text())
-    assert man["counts"]["done"] == len(saved)
-    # rerun (here on the local pool): only the missing samples are computed
-    t_rerun = time.time()  # the orphaned worker may still finish the task it held: not counted
-    man = run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
-                       processes=2, fresh_process=False, progress=False)
-    assert man.counts.done == 6
-    assert len([c for c in _calls(log) if c["t0"] >= t_rerun]) == 6 - len(saved)
+    names = [s["name"] for s in man["samples"]]
+    assert len(names) == len(set(names)) == 26 and man["counts"]["done"] == 6
+
+
+def _standin_settings():
+    """The settings `twistbeam campaign --identify standin` records (IdentifySettings())."""
+    from twistbeam.lumped.identify import IdentifySettings
+
+    return IdentifySettings()
+
+
+def _journal(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
+
+
+def test_lost_scheduler_stops_optimise_and_verify_then_rerun_resumes(procs, tmp_path):
+    """`twistbeam optimise --verify --cluster` (a real CLI process, stand-in models): the
+    scheduler killed during NSGA-II, then (restarted) during the verification of the picks:
+    each time one line, exit 1, and every evaluation that arrived kept in evaluations.jsonl;
+    the rerun computes none of them again and gives the uninterrupted run's results."""
+    log = tmp_path / "log"
+    env = {"TWISTBEAM_STANDIN_SLEEP": "0.02", "TWISTBEAM_STANDIN_FE_SLEEP": "1.5",
+           "TWISTBEAM_STANDIN_LOG": str(log)}
+    procs.env = env
+    out = tmp_path / "o"
+    journal = out / "evaluations.jsonl"
+    args = ["optimise", "--case", "paper", "--beam-model", "surrogate", "--pop-size", "8",
+            "--generations", "3", "--seed", "3", "--verify", "-o", str(out)]
+
+    def cluster() -> subprocess.Popen:  # one worker: the workers stop with their scheduler
+        sched = procs.scheduler()
+        procs.worker("a")
+        procs.wait_workers(1)
+        return sched
+
+    # 1: killed during NSGA-II (after 6 evaluations of the beam model)
+    sched = cluster()
+    p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
+    threading.Thread(target=_kill_when, daemon=True, args=(
+        lambda: len(_calls_since(log, 0.0, "surrogate")) >= 6, lambda: procs.kill(sched),
+        90.0)).start()
+    _stopped_by_lost_scheduler(p)
+    first = _journal(journal)
+    assert 1 <= len(first) < 60  # the baseline and what arrived; far from the whole run
+    # 2: the same command on a restarted cluster, killed once one pick is verified
+    sched = cluster()
+    t2 = time.time()
+    p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
+    tags = {first[0]["tag"]}  # the optimisation's model; the verification's differs
+    threading.Thread(target=_kill_when, daemon=True, args=(
+        lambda: any(r["tag"] not in tags for r in _journal(journal)),
+        lambda: procs.kill(sched), 120.0)).start()
+    _stopped_by_lost_scheduler(p)
+    second = _journal(journal)
+    verified = [r for r in second if r["tag"] not in tags]
+    assert 1 <= len(verified) < 3
+    # nothing kept by run 1 was computed again by run 2 (the baseline is always recomputed)
+    kept1 = {_key_of(r["u"]) for r in first} - {_key_of([0.0] * 4)}
+    assert kept1 and not kept1 & _keys_called(_calls_since(log, t2, "surrogate"))
+    # 3: the same command again, here on local processes: completes
+    t3 = time.time()
+    r = _cli([*args, "--processes", "2"], tmp_path, env)
+    assert r.returncode == 0, r.stderr
+    kept2 = {json.dumps(r["u"]) + r["tag"] for r in second}
+    again = _calls_since(log, t3)
+    assert len([c for c in again if c["kind"] == "fe"]) == 3 - len(verified)
+    assert not {_key_of(r["u"]) for r in verified} & _keys_called(
+        [c for c in again if c["kind"] == "fe"])
+    final = _journal(journal)
+    keys = [json.dumps(r["u"]) + r["tag"] for r in final]
+    assert len(keys) == len(set(keys)) and kept2 <= set(keys)  # each evaluation once
+    # 4: the uninterrupted run, in one process, without sleeps
+    ref = tmp_path / "ref"
+    r = _cli([*args[:-1], str(ref), "--processes", "1"], tmp_path,
+             {"TWISTBEAM_STANDIN_LOG": str(tmp_path / "log-ref")})
+    assert r.returncode == 0, r.stderr
+    for f in ("population.json", "verification.json"):
+        assert json.loads((out / f).read_text()) == json.loads((ref / f).read_text()), f
+    assert len(json.loads((out / "verification.json").read_text())) == 3
+
+
+def _key_of(u: list[float]) -> str:
+    """The design key of a journal record's normalised vector, as the stand-ins log it."""
+    from twistbeam.optimise.problem import design_of
+
+    return json.dumps(design_of(u).key(), sort_keys=True)
+
+
+def _keys_called(calls: list[dict]) -> set[str]:
+    return {json.dumps(c["design"], sort_keys=True) for c in calls}
+
+
+def _kill_when(cond, action, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            if cond():
+                action()
+                return
+        except (OSError, ValueError):  # a file being written
+            pass
+        time.sleep(0.02)
 
 
 def test_executor_map_is_ordered_on_every_backend(tmp_path):

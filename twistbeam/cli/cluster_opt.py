@@ -7,7 +7,7 @@ from collections.abc import Iterator
 
 import typer
 
-from twistbeam.cli.app import UserError, err_console
+from twistbeam.cli.app import UserError, print_error
 from twistbeam.executor import CLUSTER_HELP, ClusterError, ClusterInputError, parse_cluster
 
 
@@ -32,5 +32,5 @@ def cluster_errors() -> Iterator[None]:
     try:
         yield
     except ClusterError as e:
-        err_console.print(f"[bold red]error:[/] {e}", highlight=False)
+        print_error(str(e))  # plain text: an address or message is never read as markup
         raise typer.Exit(2 if isinstance(e, ValueError) else 1) from None

@@ -121,14 +121,19 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         raise InterruptedRunError(
             f"the evaluations computed so far are kept in {cache}; rerun the same command "
             "(--resume is the default) to replay them and carry on") from None
-    with cluster_errors():
-        verification = None
-        if verify:
-            console.print("verifying A, B, C with the lumped model identified from their own "
-                          "FE (minutes per design) ...")
-            verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
-                                        responses_factory=responses, processes=processes,
-                                        cluster=cluster)
+    verification = None
+    if verify:
+        console.print("verifying A, B, C with the lumped model identified from their own "
+                      "FE (minutes per design) ...")
+        try:
+            with cluster_errors():
+                verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
+                                            responses_factory=responses, processes=processes,
+                                            cluster=cluster, cache_file=cache)
+        except KeyboardInterrupt:
+            raise InterruptedRunError(
+                f"the evaluations and verified picks so far are kept in {cache}; rerun the "
+                "same command (--resume is the default) to carry on") from None
     report = write_results(res, out, curves_fn=kc_stroke_curves(vm.kc_vehicle), beam_fn=beam_fn,
                            verification=verification)
     # the table is ~90 columns wide: never truncate it to a narrow (or non-terminal) console

@@ -35,7 +35,7 @@ from pymoo.core.problem import Problem
 
 from twistbeam.codehash import source_hash
 from twistbeam.design import DESIGN_SPACE, Design, DesignError, DesignSpace, Template
-from twistbeam.executor import ClusterError, Executor, open_executor
+from twistbeam.executor import ClusterError, DaskExecutor, Executor, open_executor
 from twistbeam.interrupt import raise_if_stopped, stop_requested
 from twistbeam.optimise.cases import ResolvedCase
 from twistbeam.optimise.models import (
@@ -241,6 +241,38 @@ def _same(a: RawEvaluation, b: RawEvaluation, rtol: float = 1e-12) -> bool:
                for x, y in vals)
 
 
+def read_journal(path: Path, tag: str) -> dict[tuple[float, ...], RawEvaluation]:
+    """The raw evaluations of model `tag` in the JSONL journal `path` (one record per line,
+    `append_journal`), by design key; a last line cut by an interrupt is dropped from the
+    file. Records of other models (other tags) are skipped, so one journal can hold the
+    evaluations of several models (the optimisation's and the verification's)."""
+    if not path.exists():
+        return {}
+    text = path.read_text()
+    if text and not text.endswith("\n"):  # a record cut by an interrupt: drop it
+        text = text[: text.rfind("\n") + 1]
+        path.write_text(text)
+    out: dict[tuple[float, ...], RawEvaluation] = {}
+    for line in text.splitlines():
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            continue  # a line cut by an interrupt
+        if rec.get("tag") != tag:
+            continue
+        ev = RawEvaluation(rec["u"], rec["mass_kg"], rec["responses"], rec["error"])
+        out[_key(ev.u)] = ev
+    return out
+
+
+def append_journal(path: Path, tag: str, evs: Sequence[RawEvaluation]) -> None:
+    """Append raw evaluations of model `tag` to the JSONL journal `path` (one line each)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("a") as f:
+        for ev in evs:
+            f.write(json.dumps({"tag": tag, **asdict(ev)}) + "\n")
+
+
 class EvaluationPool:
     """Raw evaluations over `processes` worker processes, with a cache (and JSONL file).
 
@@ -299,7 +331,12 @@ class EvaluationPool:
             local = self._local
             return self._collect(((u, local(list(u))) for u in todo), todo, progress)
         pool = self._pool
-        size = max(1, math.ceil(len(todo) / (4 * pool.n_workers)))
+        # on Dask one design per task: a lost scheduler then loses only the designs in
+        # flight (each finished one is kept for resume, `_collect`); the per-task overhead
+        # (milliseconds) is small against a K&C evaluation. Locally, chunks of about a
+        # quarter of the work per process.
+        size = (1 if isinstance(pool, DaskExecutor)
+                else max(1, math.ceil(len(todo) / (4 * pool.n_workers))))
         chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
         bf, rf = self._factories
         for i, c in enumerate(chunks):
@@ -339,20 +376,9 @@ class EvaluationPool:
         return [self.cache[u] for u in todo]
 
     def _load_cache(self, path: Path) -> None:
-        text = path.read_text()
-        if text and not text.endswith("\n"):  # a record cut by an interrupt: drop it
-            text = text[: text.rfind("\n") + 1]
-            path.write_text(text)
-        for line in text.splitlines():
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # a line cut by an interrupt
-            if rec.get("tag") != self.tag:
-                continue
-            ev = RawEvaluation(rec["u"], rec["mass_kg"], rec["responses"], rec["error"])
-            self.cache[_key(ev.u)] = ev
-            self._loaded_keys.add(_key(ev.u))
+        for k, ev in read_journal(path, self.tag).items():
+            self.cache[k] = ev
+            self._loaded_keys.add(k)
 
     def map(self, U: np.ndarray | Sequence[Sequence[float]], progress=None
             ) -> list[RawEvaluation]:
@@ -375,12 +401,8 @@ class EvaluationPool:
         return self.cache.get(_key(u))
 
     def _append(self, evs: list[RawEvaluation]) -> None:
-        if self.cache_file is None:
-            return
-        self.cache_file.parent.mkdir(parents=True, exist_ok=True)
-        with self.cache_file.open("a") as f:
-            for ev in evs:
-                f.write(json.dumps({"tag": self.tag, **asdict(ev)}) + "\n")
+        if self.cache_file is not None:
+            append_journal(self.cache_file, self.tag, evs)
 
     def close(self) -> None:
         if self._pool is not None:
