@@ -55,3 +55,18 @@ def slow_beam_factory(kind: str = "surrogate", log: str | None = None,
                       sleep: float = 0.0):
     """Beam-model factory (picklable by reference through functools.partial)."""
     return functools.partial(logged_beam, kind=kind, log=log, sleep=sleep)
+
+
+def standin_kc(beam: LumpedBeam):
+    """A `KCBackend.evaluate` stand-in: (curves, responses) as smooth closed forms of the
+    beam's springs (`optimise_standins.standin_responses`); plumbing only, not physics."""
+    import numpy as np
+    from optimise_standins import standin_responses
+
+    resp = standin_responses(beam)
+    kx = float(np.mean([h.kx for h in beam.hinges]))
+    s = np.linspace(-40.0, 40.0, 9)
+    curves = {"stroke_mm": s, "toe_deg": resp["bump_toe_deg"] * s / 40.0,
+              "camber_deg": resp["bump_camber_deg"] * s / 40.0 * (1 + 1e4 / kx),
+              "spindle_x_mm": 1e-3 * s**2 * (1 + beam.mass / 10.0)}
+    return curves, resp

@@ -401,6 +401,42 @@ def _kill_when(cond, action, timeout: float) -> None:
         time.sleep(0.02)
 
 
+def test_validation_studies_on_dask_equal_the_local_run(procs, tmp_path):
+    """`validate surrogate` (K&C of every case on the workers) and `validate density` (one
+    task per training-set size) on a scheduler and two workers: the same summary and rows as
+    in this process (closed-form campaign beams and a stand-in K&C backend)."""
+    import pickle
+
+    from cluster_standins import standin_kc
+    from test_surrogate import cheap_identify
+
+    from twistbeam.surrogate.campaign import standard_samples
+    from twistbeam.surrogate.density import density_study
+    from twistbeam.surrogate.validate import KCBackend, suspension_backend, validate_campaign
+
+    procs.scheduler()
+    procs.worker("a"), procs.worker("b")
+    camp = tmp_path / "camp"
+    run_campaign(standard_samples(1, samples=4), camp, identify_fn=cheap_identify,
+                 processes=1, fresh_process=False, progress=False)
+    kc = KCBackend(standin_kc, "stand-in K&C")
+    procs.wait_workers(2)
+    runs = {}
+    for where in (None, procs.address):
+        v = validate_campaign(camp, tmp_path / f"v-{bool(where)}", kc=kc, compare=False,
+                              cluster=where)
+        for st in v["studies"].values():
+            st.pop("wall_time_s")
+        d = density_study(camp, tmp_path / f"d-{bool(where)}", [0, 4], cluster=where)
+        runs[where] = (v, d["rows"])
+    (v0, d0), (v1, d1) = runs.values()
+    assert v0 == v1 and d0 == d1
+    assert len(v0["cases"]) == 30 and all(c["error"] is None and c["kc"] for c in v0["cases"])
+    assert [r["n_train"] for r in d0] == [25, 29]
+    # the real K&C backend can be sent to a worker (a partial of a module-level function)
+    pickle.loads(pickle.dumps(suspension_backend().evaluate))
+
+
 def test_executor_map_is_ordered_on_every_backend(tmp_path):
     """Inline, local pool and a LocalCluster return the same ordered results."""
     items = list(range(7))

@@ -10,6 +10,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, console, resolve_design, validate_app
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_vehicle
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
@@ -39,9 +40,11 @@ def suspension(
     out: Path = typer.Option(Path("results/validate_suspension"), "-o", "--out",
                              help="report directory"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """Run opposite/parallel stroke and lateral force with the lumped, flexible-body and full
-    FE models; write the Figure 12/13 report (markdown + PNG + JSON)."""
+    FE models; write the Figure 12/13 report (markdown + PNG + JSON). --cluster: the models
+    (and the --decisions variants' K&C) as independent tasks on Dask."""
     from twistbeam.lumped.identify import IdentifySettings
     from twistbeam.suspension.kc import KCSettings
 
@@ -52,6 +55,7 @@ def suspension(
     if beam not in ("identified", "theory"):
         raise UserError(f"--beam = {beam!r}: rule 'identified or theory'")
     check_output_path(out, kind="dir", inputs=[design, suspension])
+    checked(cluster)
     kc = KCSettings(stroke_step=step_mm * 1e-3)  # a ValidationError names field, value, rule
     fe = None
     if end_condition is not None:
@@ -62,13 +66,28 @@ def suspension(
     d = resolve_design(design, normalised)
     vehicle = resolve_vehicle(suspension)
     try:
-        _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out)
+        with cluster_errors():
+            _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out,
+                   cluster)
     except KeyboardInterrupt:
         raise InterruptedRunError("the FE tests and analyses that finished are in the FE "
                                   "cache; rerun the same command to reuse them") from None
 
 
-def _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) -> None:
+def _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out,
+           cluster=None) -> None:
+    if cluster is None:
+        _study_on(None, d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out)
+        return
+    from twistbeam.executor import open_executor
+
+    # a fresh interpreter per task: OpenSees keeps one model per process (as a campaign)
+    with open_executor(cluster, 1, fresh_process=True) as ex:
+        _study_on(ex, d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out)
+
+
+def _study_on(ex, d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out
+              ) -> None:
     from rich.markup import escape
 
     from twistbeam.mesh import MeshSettings
@@ -76,7 +95,8 @@ def _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) 
 
     res = run_study(d, vehicle, mesh=COARSE_MESH if coarse else MeshSettings(), kc=kc,
                     n_modes=n_modes, identify_settings=ids, beam=beam, beam_fe=beam_fe,
-                    progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"))
+                    progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"),
+                    executor=ex)
     md = write_report(res, out)
     console.print(md.read_text(), markup=False)
     if decisions:
@@ -90,7 +110,7 @@ def _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out) 
         beams = variant_beams(d, ids,
                               progress=lambda m: console.print(f"[cyan]running[/] {escape(m)}"),
                               template=vehicle.beam_template())
-        err = compare_variants(res.results["full_fe"], beams, vehicle, kc=kc)
+        err = compare_variants(res.results["full_fe"], beams, vehicle, kc=kc, executor=ex)
         text = decisions_markdown(err)
         atomic_write_text(out / "decisions.md", "# Modelling choices vs the full FE\n\n" + text)
         atomic_write_json(out / "decisions.json", err)

@@ -215,16 +215,19 @@ def validate_surrogate(
     smoothing: float | None = typer.Option(None, "--smoothing"),
     settings_file: Path | None = typer.Option(None, "--settings"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """Leave-one-out and held-out validation of the surrogate (report.md + PNGs), K&C on the
-    vehicle the campaign was run for."""
+    vehicle the campaign was run for (--cluster: the K&C runs of the cases on Dask)."""
     from twistbeam.surrogate.validate import validate_campaign
 
     settings = _settings_from_options(kernel, normalise, twist, links, smoothing, settings_file)
     check_output_path(out, option="--out", kind="dir")
+    checked(cluster)
     vehicle = resolve_vehicle(suspension) if suspension is not None else None
-    r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                          kc_table_points, vehicle=vehicle)
+    with cluster_errors():
+        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
+                              kc_table_points, vehicle=vehicle, cluster=cluster)
     s = r["studies"]["default"]["summary"]
     console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
                   f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "
@@ -246,8 +249,10 @@ def validate_density(
     sizes: str | None = typer.Option(None, "--sizes", help="comma-separated numbers of "
                                      "space-filling samples to add to the 25 Box-Behnken ones "
                                      "(default 0, 8, 16, 32, ... up to all)"),
+    cluster: str | None = cluster_option(),
 ) -> None:
-    """Surrogate LOO and held-out errors as the training set grows (report.md + PNG)."""
+    """Surrogate LOO and held-out errors as the training set grows (report.md + PNG;
+    --cluster: one task per training-set size on Dask)."""
     from twistbeam.surrogate.density import density_study
 
     try:
@@ -255,7 +260,9 @@ def validate_density(
     except ValueError:
         raise UserError(f"--sizes = {sizes!r}: rule 'comma-separated integers'") from None
     check_output_path(out, option="--out", kind="dir")
-    r = density_study(campaign_dir, out, ns)
+    checked(cluster)
+    with cluster_errors():
+        r = density_study(campaign_dir, out, ns, cluster=cluster)
     for row in r["rows"]:
         he, lo = row["heldout"], row["loo"]
         console.print(f"{row['n_train']:4d} samples: held-out twist M max "

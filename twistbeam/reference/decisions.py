@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from twistbeam.design import Design, Template
+from twistbeam.executor import Executor
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.suspension.kc import KCSettings
 from twistbeam.suspension.template import SuspensionTemplate
@@ -77,16 +78,34 @@ def variant_beams(design: Design, base=None, *, n_values: Sequence[int] = (12, 2
     return beams
 
 
+def _variant_errors(beam: LumpedBeam, template: SuspensionTemplate, kc: KCSettings,
+                    truth: dict) -> dict:
+    """One variant's errors against the truth, on a freshly built model (one task)."""
+    from twistbeam.reference.study import kc_errors, lumped_sweep
+
+    return kc_errors(lumped_sweep(beam, template, kc)[0], truth)
+
+
 def compare_variants(truth: dict, beams: dict[str, LumpedBeam],
                      template: SuspensionTemplate | None = None,
-                     kc: KCSettings | None = None) -> dict[str, dict]:
-    """Errors (`study.kc_errors`) of each beam's lumped model against the full-FE `truth`."""
+                     kc: KCSettings | None = None,
+                     executor: Executor | None = None) -> dict[str, dict]:
+    """Errors (`study.kc_errors`) of each beam's lumped model against the full-FE `truth`.
+
+    executor: one task per variant there (`twistbeam.executor`, e.g. a Dask cluster), each
+    on a freshly built model; None: in this process, reusing the built model between
+    compatible variants (`SuspensionModel.update`)."""
     from twistbeam.reference.study import kc_errors, lumped_sweep
     from twistbeam.suspension.template import baseline_template
 
     template = template or baseline_template()
     kc = kc or KCSettings(stroke_step=float(truth["opposite"].stroke[1]
                                             - truth["opposite"].stroke[0]))
+    if executor is not None:
+        names = list(beams)
+        values = executor.map(_variant_errors_task,
+                              [(beams[n], template, kc, truth) for n in names])
+        return dict(zip(names, values, strict=True))
     out = {}
     model = None
     for name, beam in beams.items():
@@ -94,6 +113,11 @@ def compare_variants(truth: dict, beams: dict[str, LumpedBeam],
         res, _, model = lumped_sweep(beam, template, kc, model=model if reuse else None)
         out[name] = kc_errors(res, truth)
     return out
+
+
+def _variant_errors_task(task: tuple[LumpedBeam, SuspensionTemplate, KCSettings, dict]
+                         ) -> dict:
+    return _variant_errors(*task)
 
 
 def decisions_markdown(errors: dict[str, dict]) -> str:

@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 
 from twistbeam.design import Design, Template
+from twistbeam.errors import SolverError
+from twistbeam.executor import Executor
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.suspension.kc import KCSettings, LateralResult, StrokeResult
@@ -149,72 +151,119 @@ class StudyResult:
         return [m for m in MODELS if m in self.results]
 
 
+def _lumped_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
+                  identify_settings, beam: str, cache_dir) -> dict[str, Any]:
+    """The lumped model's part of the study (one task): identification, then the sweep."""
+    t0 = time.perf_counter()
+    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir,
+                                 template.beam_template())
+    offline = time.perf_counter() - t0
+    # warm-up (imports, Exudyn's first symbolic user functions): not part of a model's time
+    lumped_sweep(lb, template, kc)
+    import exudyn.FEM  # noqa: F401  (the flexible body's import, likewise outside its time)
+
+    res, t, lm = lumped_sweep(lb, template, kc)
+    # the production path reuses the built model for the next design (update())
+    _, t_reused, _ = lumped_sweep(lb, template, kc, model=lm)
+    return {"results": res, "time": t, "time_reused": t_reused, "offline": offline,
+            "source": source, "retries": lm.retries, "beam": lb.model_dump(mode="json")}
+
+
+def _flexible_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
+                    mesh: MeshSettings, n_modes: int) -> dict[str, Any]:
+    """The flexible body's part of the study (one task): Craig-Bampton reduction, sweep."""
+    import exudyn.FEM  # noqa: F401  (imported outside the model's time, as in _lumped_model)
+
+    from twistbeam.reference.craig_bampton import reduce_beam
+    from twistbeam.reference.flexbody import FlexibleSuspensionModel
+    from twistbeam.section import STEEL, Section
+
+    t0 = time.perf_counter()
+    cb = reduce_beam(BeamMesh(Section(design, template.beam_template()), mesh), STEEL, n_modes)
+    offline = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)
+    res = run_kc_sweep(fm, kc)
+    return {"results": res, "time": time.perf_counter() - t0, "offline": offline,
+            "retries": fm.retries, "cb_frequencies_Hz": cb.frequencies.tolist()}
+
+
+def _fe_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
+              fe_settings) -> dict[str, Any]:
+    """A full-suspension FE's part of the study (one task): build and sweep."""
+    from twistbeam.reference.fullfe import FullSuspensionFE
+
+    t0 = time.perf_counter()
+    fe = FullSuspensionFE(design, template, fe_settings, contact_drop=kc.contact_drop)
+    res = run_fe_sweep(fe, kc)
+    return {"results": res, "time": time.perf_counter() - t0}
+
+
 def run_study(design: Design, template: SuspensionTemplate | None = None, *,
               mesh: MeshSettings | None = None, kc: KCSettings | None = None,
               n_modes: int = 12, identify_settings=None, beam: str = "identified",
-              beam_fe: bool = True, cache_dir=None, progress=None) -> StudyResult:
+              beam_fe: bool = True, cache_dir=None, progress=None,
+              executor: Executor | None = None) -> StudyResult:
     """Run the models on the same K&C sweep (see the module docstring).
 
     mesh: shell mesh of the full FE and the flexible body (default: the project's default
     mesh); kc: stroke grid etc. (default KCSettings(), 2 mm over +-40 mm); identify_settings:
     the lumped beam's identification (default IdentifySettings()).
+    executor: run the models (lumped incl. its identification, flexible body, full FE,
+    beam-element FE) as independent tasks there (`twistbeam.executor`, e.g. a Dask cluster;
+    each model's time is then measured on its worker, while the others run); None: one after
+    the other in this process.
     """
-    from twistbeam.reference.craig_bampton import reduce_beam
-    from twistbeam.reference.flexbody import FlexibleSuspensionModel
-    from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
-    from twistbeam.section import STEEL, Section
+    from twistbeam.reference.fullfe import FullFESettings
 
     template = template or baseline_template()
     mesh = mesh or MeshSettings()
     kc = kc or KCSettings()
     say = progress or (lambda msg: None)
-    results: dict = {}
-    times: dict = {}
-    offline: dict = {}
-
-    say("lumped beam (identification; FE virtual tests from the cache or run now)")
-    t0 = time.perf_counter()
-    lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir,
-                                 template.beam_template())
-    offline["lumped_identification"] = time.perf_counter() - t0
-    say("lumped model (kc SuspensionModel)")
-    # warm-up (imports, Exudyn's first symbolic user functions): not part of a model's time
-    lumped_sweep(lb, template, kc)
-    import exudyn.FEM  # noqa: F401  (the flexible body's import, likewise outside its time)
-
-    results["lumped"], times["lumped"], lm = lumped_sweep(lb, template, kc)
-    # the production path reuses the built model for the next design (update())
-    _, times["lumped_reused"], _ = lumped_sweep(lb, template, kc, model=lm)
-
-    say("flexible body (Craig-Bampton)")
-    t0 = time.perf_counter()
-    cb = reduce_beam(BeamMesh(Section(design, template.beam_template()), mesh), STEEL, n_modes)
-    offline["craig_bampton"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)
-    results["flexible"] = run_kc_sweep(fm, kc)
-    times["flexible"] = time.perf_counter() - t0
-
-    say("full nonlinear FE (shell)")
-    t0 = time.perf_counter()
-    fe = FullSuspensionFE(design, template, FullFESettings(beam="shell", mesh=mesh),
-                          contact_drop=kc.contact_drop)
-    results["full_fe"] = run_fe_sweep(fe, kc)
-    times["full_fe"] = time.perf_counter() - t0
+    tasks: dict[str, tuple[str, Callable[..., dict[str, Any]], tuple[Any, ...]]] = {
+        "lumped": ("lumped beam (identification; FE virtual tests from the cache or run now) "
+                   "and lumped model (kc SuspensionModel)", _lumped_model,
+                   (design, template, kc, identify_settings, beam, cache_dir)),
+        "flexible": ("flexible body (Craig-Bampton)", _flexible_model,
+                     (design, template, kc, mesh, n_modes)),
+        "full_fe": ("full nonlinear FE (shell)", _fe_model,
+                    (design, template, kc, FullFESettings(beam="shell", mesh=mesh)))}
     if beam_fe:
-        say("beam-element FE")
-        t0 = time.perf_counter()
-        fb = FullSuspensionFE(design, template,
-                              FullFESettings(beam="beam_elements", n_elements=48),
-                              contact_drop=kc.contact_drop)
-        results["beam_fe"] = run_fe_sweep(fb, kc)
-        times["beam_fe"] = time.perf_counter() - t0
+        tasks["beam_fe"] = ("beam-element FE", _fe_model,
+                            (design, template, kc,
+                             FullFESettings(beam="beam_elements", n_elements=48)))
+    out: dict[str, dict[str, Any]] = {}
+    if executor is None:
+        for name, (msg, fn, args) in tasks.items():
+            say(msg)
+            out[name] = fn(*args)
+    else:
+        for name, (_, fn, args) in tasks.items():
+            executor.submit(name, fn, *args)
+        say(f"{', '.join(tasks)}: {len(tasks)} tasks on {executor.description}")
+        for o in executor.as_completed():
+            if o.error is not None:
+                executor.cancel()
+                raise o.error
+            if o.lost:
+                executor.cancel()
+                raise SolverError(f"validation model {o.key}: the process running it died "
+                                  "(a crash in native code or out of memory)")
+            out[o.key] = o.value
+            say(f"{o.key} done ({o.value['time']:.3g} s)")
+    lump, flex = out["lumped"], out["flexible"]
+    results = {name: out[name]["results"] for name in tasks}
+    times = {name: out[name]["time"] for name in tasks}
+    times["lumped_reused"] = lump["time_reused"]
+    offline = {"lumped_identification": lump["offline"], "craig_bampton": flex["offline"]}
     return StudyResult(design_mm=design.as_mm(), results=results, times=times, offline=offline,
-                       info={"lumped_source": source, "mesh": mesh.__dict__,
+                       info={"lumped_source": lump["source"], "mesh": mesh.__dict__,
                              "n_modes": n_modes, "kc": kc.model_dump(),
-                             "flexible_retries": fm.retries, "lumped_retries": lm.retries,
-                             "cb_frequencies_Hz": cb.frequencies.tolist(),
-                             "lumped_beam": lb.model_dump(mode="json")})
+                             "flexible_retries": flex["retries"],
+                             "lumped_retries": lump["retries"],
+                             "cb_frequencies_Hz": flex["cb_frequencies_Hz"],
+                             "lumped_beam": lump["beam"],
+                             "ran_on": executor.description if executor else "this process"})
 
 
 MODEL_STYLE = {"full_fe": ("k-", "full FE (shell)"), "beam_fe": ("k:", "beam-element FE"),
@@ -298,8 +347,11 @@ def report_markdown(res: StudyResult, png: str) -> str:
         f"{m}: " + ", ".join(f"{r} {res.errors(m, 'parallel')[r]['rmse_pct']:.2f}"
                              for r in RESPONSES[:3]) for m in others)]
     t = res.times
+    ran_on = res.info.get("ran_on", "this process")
     lines += ["", "## Wall time for the same K&C sweep (opposite + parallel stroke, lateral same + "
-              "opposite; model build included), measured in this run\n",
+              "opposite; model build included), measured in this run"
+              + ("" if ran_on == "this process" else
+                 f" (each model on a worker of {ran_on}, concurrently)") + "\n",
               "| model | time [s] | / lumped |", "|---|---|---|"]
     for m in res.models:
         lines.append(f"| {m} | {t[m]:.3g} | {t[m] / t['lumped']:.1f} |")

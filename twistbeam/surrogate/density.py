@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from twistbeam.executor import open_executor
 from twistbeam.surrogate.model import (
     Surrogate,
     SurrogateSettings,
@@ -45,13 +46,35 @@ def _stats(rows: list[dict[str, float]]) -> dict[str, float]:
     return out
 
 
+def _row(task: tuple[list[TrainingSample], list[TrainingSample], SurrogateSettings, int]
+         ) -> dict[str, Any]:
+    """One training-set size: LOO refits over `train` and the held-out predictions of the
+    surrogate fitted to all of it (one task: the refits of one size share its features)."""
+    from twistbeam.surrogate.validate import lumped_errors
+
+    train, heldout, settings, n = task
+    Y = feature_matrix(train, settings)
+    loo = []
+    for i, smp in enumerate(train):
+        keep = [j for j in range(len(train)) if j != i]
+        sur = Surrogate.fit([train[j] for j in keep], settings, features=Y[keep])
+        loo.append(lumped_errors(sur.predict(smp.design, extrapolate=True), smp.beam))
+    full = Surrogate.fit(train, settings, features=Y)
+    held = [lumped_errors(full.predict(h.design, extrapolate=True), h.beam) for h in heldout]
+    return {"extra_samples": n, "n_train": len(train), "loo": _stats(loo),
+            "heldout": _stats(held)}
+
+
 def density_study(campaign_dir: str | Path, out_dir: str | Path,
                   sizes: list[int] | None = None,
-                  settings: SurrogateSettings | None = None) -> dict[str, Any]:
-    """Run the study on a campaign with extra samples; writes report.md, summary.json, PNG."""
+                  settings: SurrogateSettings | None = None,
+                  cluster: str | None = None) -> dict[str, Any]:
+    """Run the study on a campaign with extra samples; writes report.md, summary.json, PNG.
+
+    cluster: one task per training-set size on Dask ('tcp://host:port' or 'local:N',
+    `twistbeam.executor`); None: in this process, as before."""
     from twistbeam.io import atomic_write_json, atomic_write_text
     from twistbeam.surrogate.campaign import CampaignError, campaign_info, load_campaign
-    from twistbeam.surrogate.validate import lumped_errors
 
     settings = settings or SurrogateSettings()
     info = campaign_info(campaign_dir)
@@ -70,20 +93,8 @@ def density_study(campaign_dir: str | Path, out_dir: str | Path,
     if bad:
         raise CampaignError(f"sizes {bad}: rule '0 <= size <= {len(extra)} (the space-filling "
                             "samples done in the campaign)'")
-    rows = []
-    for n in sizes:
-        train: list[TrainingSample] = bb + extra[:n]
-        Y = feature_matrix(train, settings)
-        loo = []
-        for i, smp in enumerate(train):
-            keep = [j for j in range(len(train)) if j != i]
-            sur = Surrogate.fit([train[j] for j in keep], settings, features=Y[keep])
-            loo.append(lumped_errors(sur.predict(smp.design, extrapolate=True), smp.beam))
-        full = Surrogate.fit(train, settings, features=Y)
-        held = [lumped_errors(full.predict(h.design, extrapolate=True), h.beam)
-                for h in heldout]
-        rows.append({"extra_samples": n, "n_train": len(train),
-                     "loo": _stats(loo), "heldout": _stats(held)})
+    with open_executor(cluster, 1, fresh_process=False) as ex:  # no cluster: this process
+        rows = ex.map(_row, [(bb + extra[:n], heldout, settings, n) for n in sizes])
     out = Path(out_dir)
     fig = _plot(rows, out)
     result = {"campaign": str(campaign_dir), "identify": info.identify,

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from twistbeam.design import Template
+from twistbeam.executor import Executor, Inline, open_executor
 from twistbeam.io import atomic_write_json, atomic_write_text
 from twistbeam.lumped.beam import LumpedBeam, TwistSpring
 from twistbeam.report.figures import save_figure
@@ -76,23 +77,29 @@ def suspension_backend(template: SuspensionTemplate | None = None) -> KCBackend:
     opposite stroke + lateral force on a freshly built SuspensionModel per beam, so that no
     result can depend on the order of the cases (at commit a3daf40 reusing one model via
     `.update()` after a lateral-force run changed a later beam's bump toe by 0.026 deg; fixed
-    at commit 1e57cc8)."""
-    settings = KCSettings()
+    at commit 1e57cc8). `evaluate` is picklable (a partial of a module-level function), so
+    the cases can run on worker processes (`--cluster`)."""
+    import functools
+
     name = "baseline template" if template is None else f"vehicle {template.name!r}"
-    template = template or baseline_template()
+    return KCBackend(functools.partial(suspension_evaluate, template or baseline_template(),
+                                       KCSettings()),
+                     f"twistbeam.suspension ({name}, KCSettings())")
 
-    def evaluate(beam: LumpedBeam) -> tuple[dict[str, np.ndarray], dict[str, float]]:
-        model = SuspensionModel(template, beam, contact_drop=settings.contact_drop)
-        stroke = opposite_stroke(model, settings)
-        lateral = lateral_force(model, settings)
-        resp = responses_from(beam, stroke, lateral, settings).model_dump()
-        w = stroke.wheels["left"]
-        curves = {"stroke_mm": np.asarray(stroke.stroke) * 1e3,
-                  "toe_deg": np.degrees(w.toe), "camber_deg": np.degrees(w.camber),
-                  "spindle_x_mm": np.asarray(w.spindle_x) * 1e3}
-        return curves, {k: float(resp[k]) for k in FLOORS if k in resp}
 
-    return KCBackend(evaluate, f"twistbeam.suspension ({name}, KCSettings())")
+def suspension_evaluate(template: SuspensionTemplate, settings: KCSettings, beam: LumpedBeam
+                        ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """`KCBackend.evaluate` of `suspension_backend`: opposite stroke + lateral force of `beam`
+    on a fresh SuspensionModel of `template` -> (curves, responses) (see `KCBackend`)."""
+    model = SuspensionModel(template, beam, contact_drop=settings.contact_drop)
+    stroke = opposite_stroke(model, settings)
+    lateral = lateral_force(model, settings)
+    resp = responses_from(beam, stroke, lateral, settings).model_dump()
+    w = stroke.wheels["left"]
+    curves = {"stroke_mm": np.asarray(stroke.stroke) * 1e3,
+              "toe_deg": np.degrees(w.toe), "camber_deg": np.degrees(w.camber),
+              "spindle_x_mm": np.asarray(w.spindle_x) * 1e3}
+    return curves, {k: float(resp[k]) for k in FLOORS if k in resp}
 
 
 def _check_campaign_beam(campaign_dir: str | Path, info: CampaignHead,
@@ -124,9 +131,16 @@ def resample_tables(beam: LumpedBeam, points: int) -> LumpedBeam:
 
 
 def resampling_backend(kc: KCBackend, points: int) -> KCBackend:
-    """`kc` applied to `resample_tables(beam, points)`."""
-    return KCBackend(lambda b: kc.evaluate(resample_tables(b, points)),
+    """`kc` applied to `resample_tables(beam, points)` (picklable if `kc.evaluate` is)."""
+    import functools
+
+    return KCBackend(functools.partial(_resampled_evaluate, kc.evaluate, points),
                      f"{kc.name}, twist tables resampled to {points} points")
+
+
+def _resampled_evaluate(evaluate: Callable[[LumpedBeam], tuple[dict, dict]], points: int,
+                        beam: LumpedBeam) -> tuple[dict, dict]:
+    return evaluate(resample_tables(beam, points))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -161,7 +175,12 @@ def kc_errors(pred: LumpedBeam, truth: LumpedBeam, kc: KCBackend,
               truth_eval: tuple[dict, dict] | None = None) -> dict[str, Any]:
     """Stroke-curve RMSE (deg, deg, mm) and normalised response errors of one case
     (`truth_eval`: `kc.evaluate(truth)` if already known)."""
-    (cp, rp), (ct, rt) = kc.evaluate(pred), truth_eval or kc.evaluate(truth)
+    return compare_kc(kc.evaluate(pred), truth_eval or kc.evaluate(truth))
+
+
+def compare_kc(pred_eval: tuple[dict, dict], truth_eval: tuple[dict, dict]) -> dict[str, Any]:
+    """`kc_errors` from the two K&C evaluations (curves, responses) of `KCBackend.evaluate`."""
+    (cp, rp), (ct, rt) = pred_eval, truth_eval
     out: dict[str, Any] = {}
     for k in ("toe_deg", "camber_deg", "spindle_x_mm"):
         out[f"rmse_{k}"] = float(np.sqrt(np.mean((cp[k] - ct[k]) ** 2)))
@@ -171,6 +190,11 @@ def kc_errors(pred: LumpedBeam, truth: LumpedBeam, kc: KCBackend,
             out[f"value_{k}"] = rt[k]
     out["curves"] = {"pred": cp, "truth": ct}
     return out
+
+
+def _call(fn: Callable[[LumpedBeam], Any], beam: LumpedBeam) -> Any:
+    """fn(beam) on a worker (`Executor.submit` takes module-level functions)."""
+    return fn(beam)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -216,9 +240,14 @@ class Study:
 
 def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
               settings: SurrogateSettings, kc: KCBackend | None = None,
-              meta: dict | None = None, truth_cache: dict[str, tuple] | None = None) -> Study:
+              meta: dict | None = None, truth_cache: dict[str, tuple] | None = None,
+              executor: Executor | None = None) -> Study:
     """LOO over `train` and prediction of each `heldout` design by the full surrogate.
-    `truth_cache`: K&C results of the identified beams by sample name (filled as computed)."""
+    `truth_cache`: K&C results of the identified beams by sample name (filled as computed).
+
+    The refits and predictions (milliseconds each) run here; the K&C runs of the cases (an
+    Exudyn solve each, the cost of the study) go to `executor` (`twistbeam.executor`; None:
+    one by one in this process, in the order of the cases, as `Inline` does)."""
     truth_cache = {} if truth_cache is None else truth_cache
     t0 = time.perf_counter()
     st = Study(settings)
@@ -227,6 +256,7 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
         (s.name, "loo", [j for j in range(len(train)) if j != i], s) for i, s in enumerate(train)]
     jobs += [(s.name, "heldout", list(range(len(train))), s) for s in heldout]
     full = None
+    preds: dict[str, LumpedBeam] = {}
     for name, kind, keep, target in jobs:
         try:
             if kind == "heldout":
@@ -236,15 +266,48 @@ def run_study(train: list[TrainingSample], heldout: list[TrainingSample],
                 sur = Surrogate.fit([train[j] for j in keep], settings, meta, features=Y[keep])
             pred = sur.predict(target.design, extrapolate=True)
             case = Case(name, kind, lumped_errors(pred, target.beam))
-            if kc is not None:
-                if name not in truth_cache:
-                    truth_cache[name] = kc.evaluate(target.beam)
-                case.kc = kc_errors(pred, target.beam, kc, truth_cache[name])
-        except (SurrogateError, ValueError, RuntimeError) as e:  # incl. K&C solve failures
+            preds[name] = pred
+        except (SurrogateError, ValueError, RuntimeError) as e:
             case = Case(name, kind, {}, error=f"{type(e).__name__}: {e}")
         st.cases.append(case)
+    if kc is not None:
+        _kc_cases(st.cases, {t.name: t.beam for *_, t in jobs}, preds, kc, truth_cache,
+                  executor or Inline())
     st.wall_time_s = time.perf_counter() - t0
     return st
+
+
+def _kc_cases(cases: list[Case], truths: dict[str, LumpedBeam], preds: dict[str, LumpedBeam],
+              kc: KCBackend, truth_cache: dict[str, tuple], ex: Executor) -> None:
+    """K&C of every predicted beam (and of each identified beam not in `truth_cache`) on the
+    executor; each case gets its `kc` errors, or its error if a K&C run failed."""
+    for c in cases:
+        if c.error is None:
+            if c.name not in truth_cache:
+                ex.submit(f"truth:{c.name}", _call, kc.evaluate, truths[c.name])
+            ex.submit(f"pred:{c.name}", _call, kc.evaluate, preds[c.name])
+    evals: dict[str, Any] = {}
+    failed: dict[str, str] = {}
+    for o in ex.as_completed():
+        role, name = o.key.split(":", 1)
+        if o.lost:
+            failed.setdefault(name, "K&C run: the process running it died (a crash in native "
+                              "code or out of memory)")
+        elif o.error is not None:
+            if not isinstance(o.error, ValueError | RuntimeError):  # K&C solve failures only
+                ex.cancel()
+                raise o.error
+            failed.setdefault(name, f"{type(o.error).__name__}: {o.error}")
+        elif role == "truth":
+            truth_cache[name] = o.value
+        else:
+            evals[name] = o.value
+    for c in cases:
+        if c.error is None:
+            if c.name in failed:
+                c.lumped, c.error = {}, failed[c.name]
+            else:
+                c.kc = compare_kc(evals[c.name], truth_cache[c.name])
 
 
 def option_variants(base: SurrogateSettings, eq1_available: bool) -> dict[str, SurrogateSettings]:
@@ -279,8 +342,13 @@ def validate_campaign(campaign_dir: str | Path,
                       settings: SurrogateSettings | None = None,
                       kc: KCBackend | str | None = "auto",
                       compare: bool = True, kc_table_points: int | None = None,
-                      vehicle: SuspensionTemplate | None = None) -> dict[str, Any]:
+                      vehicle: SuspensionTemplate | None = None,
+                      cluster: str | None = None) -> dict[str, Any]:
     """Run the study on a campaign directory and write report.md, summary.json and PNGs.
+
+    cluster: run the K&C of the cases on Dask ('tcp://host:port' or 'local:N',
+    `twistbeam.executor`; the K&C backend must then be picklable, as `suspension_backend`
+    is); None: in this process, as before.
 
     kc='auto' uses `twistbeam.suspension` (`suspension_backend`); None skips the system-level
     part (the report says so); a `KCBackend` is used as given.
@@ -302,16 +370,17 @@ def validate_campaign(campaign_dir: str | Path,
         kc = resampling_backend(kc, kc_table_points)
     meta = {"training_source": info.identify}
     truth: dict[str, tuple] = {}
-    main = run_study(train, heldout, settings, kc, meta, truth)
-    eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
-    variants: dict[str, Study] = {"default": main}
-    if compare:
-        for name, vs in option_variants(settings, eq1).items():
-            if name != "default":
-                try:
-                    variants[name] = run_study(train, heldout, vs, kc, meta, truth)
-                except SurrogateError as e:
-                    variants[name] = Study(vs, [Case("-", "-", {}, error=str(e))])
+    with open_executor(cluster, 1, fresh_process=False) as ex:  # no cluster: this process
+        main = run_study(train, heldout, settings, kc, meta, truth, ex)
+        eq1 = all(_eq1_spring(h) is not None for s in train for h in s.beam.hinges)
+        variants: dict[str, Study] = {"default": main}
+        if compare:
+            for name, vs in option_variants(settings, eq1).items():
+                if name != "default":
+                    try:
+                        variants[name] = run_study(train, heldout, vs, kc, meta, truth, ex)
+                    except SurrogateError as e:
+                        variants[name] = Study(vs, [Case("-", "-", {}, error=str(e))])
     figs = _plots(main, variants, out)
     summ = {name: {"settings": st.settings.model_dump(), "summary": st.summary(),
                    "wall_time_s": round(st.wall_time_s, 3)} for name, st in variants.items()}
