@@ -437,6 +437,32 @@ def test_validation_studies_on_dask_equal_the_local_run(procs, tmp_path):
     pickle.loads(pickle.dumps(suspension_backend().evaluate))
 
 
+@pytest.mark.slow
+def test_suspension_study_on_dask_equals_the_local_run(tmp_path, monkeypatch):
+    """`validate suspension --cluster`: the models (lumped, flexible body, full shell FE) as
+    tasks of a LocalCluster, each in a fresh interpreter, give exactly the in-process
+    results (coarse mesh, 20 mm stroke grid, beam-theory lumped beam; ~1 min of FE)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.reference.study import COARSE_MESH, _jsonable, run_study
+    from twistbeam.suspension.kc import KCSettings
+
+    monkeypatch.setenv("TWISTBEAM_CACHE", str(tmp_path / "cache"))
+    kw = {"mesh": COARSE_MESH, "kc": KCSettings(stroke_step=0.02), "n_modes": 2,
+          "beam": "theory", "beam_fe": False}
+    d = DESIGN_SPACE.baseline()
+    a = run_study(d, **kw)
+    with open_executor("local:2", 1, fresh_process=True) as ex:
+        b = run_study(d, executor=ex, **kw)
+
+    def tables(r):
+        return {m: {t: _jsonable(x) for t, x in v.items()} for m, v in r.results.items()}
+
+    assert set(a.results) == {"lumped", "flexible", "full_fe"}
+    assert tables(a) == tables(b)
+    assert a.info["lumped_beam"] == b.info["lumped_beam"]
+    assert b.info["ran_on"].startswith("local Dask cluster of 2 workers")
+
+
 def test_executor_map_is_ordered_on_every_backend(tmp_path):
     """Inline, local pool and a LocalCluster return the same ordered results."""
     items = list(range(7))
@@ -475,8 +501,14 @@ def test_cli_bad_cluster_is_one_line_exit_2(tmp_path):
     for name in cli.COMMAND_MODULES:
         __import__(name)
     for args in (["campaign", "--out", str(tmp_path / "c"), "--identify", "theory"],
-                 ["optimise", "--beam-model", "theory", "-o", str(tmp_path / "o")]):
+                 ["optimise", "--beam-model", "theory", "-o", str(tmp_path / "o")],
+                 ["validate", "surrogate", "--campaign", str(tmp_path), "--out",
+                  str(tmp_path / "vs")],
+                 ["validate", "density", "--campaign", str(tmp_path), "--out",
+                  str(tmp_path / "vd")],
+                 ["validate", "suspension", "--coarse", "-o", str(tmp_path / "vsu")]):
         r = CliRunner().invoke(app, [*args, "--cluster", "host:8786"])
         assert r.exit_code == 2, r.output
         assert "--cluster = 'host:8786': rule" in r.output and "Traceback" not in r.output
-    assert not (tmp_path / "c").exists()  # refused before anything was written
+    for d in ("c", "vs", "vd", "vsu"):  # refused before anything was written
+        assert not (tmp_path / d).exists(), d

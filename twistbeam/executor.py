@@ -50,6 +50,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -164,9 +165,10 @@ def local_versions() -> dict[str, str]:
     return out
 
 
-def version_differences(mine: dict[str, str], theirs: dict[str, str]) -> list[str]:
-    """'package: worker X, here Y' for each package whose version differs."""
-    return [f"{k} {theirs.get(k, 'missing')!s} on the worker, {mine[k]} here"
+def version_differences(mine: dict[str, str], theirs: dict[str, str],
+                        where: str = "the worker") -> list[str]:
+    """'package X on the worker, Y here' for each package whose version differs."""
+    return [f"{k} {theirs.get(k, 'missing')!s} on {where}, {mine[k]} here"
             for k in mine if theirs.get(k) != mine[k]]
 
 
@@ -404,8 +406,13 @@ class DaskExecutor(Executor):
         if address is None:
             n = int(n_workers or 1)
             # one thread per worker: the FE and multibody solvers keep per-process state
-            self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                         host="127.0.0.1", dashboard_address=None)
+            with warnings.catch_warnings():
+                # its HTTP server (health checks) moves off a busy port 8787 with a warning
+                # that only means another Dask cluster runs on this machine
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                self._cluster = LocalCluster(n_workers=n, threads_per_worker=1,
+                                             processes=True, host="127.0.0.1",
+                                             dashboard_address=None)
             address = self._cluster.scheduler_address
             self.description = f"local Dask cluster of {n} workers ({address})"
         else:
@@ -456,7 +463,8 @@ class DaskExecutor(Executor):
                 "the same twistbeam, openseespy and exudyn on the scheduler and every worker "
                 "(docs/cluster.md)") from None
         for worker, v in theirs.items():
-            diff = version_differences(self.expected, v)
+            diff = version_differences(self.expected, v, "the scheduler" if worker ==
+                                       "scheduler" else "the worker")
             if diff:
                 raise VersionMismatchError(
                     f"--cluster {self.address}: {'' if worker == 'scheduler' else 'worker '}"

@@ -250,7 +250,7 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
                 raise SolverError(f"validation model {o.key}: the process running it died "
                                   "(a crash in native code or out of memory)")
             out[o.key] = o.value
-            say(f"{o.key} done ({o.value['time']:.3g} s)")
+            say(f"{o.key}: finished ({o.value['time']:.3g} s)")
     lump, flex = out["lumped"], out["flexible"]
     results = {name: out[name]["results"] for name in tasks}
     times = {name: out[name]["time"] for name in tasks}
