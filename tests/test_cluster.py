@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -245,8 +246,11 @@ def _stopped_by_lost_scheduler(p: subprocess.Popen, timeout: float = 60.0) -> st
         p.kill()
         raise
     assert p.returncode == 1, err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1, err  # no traceback, no log noise: one line
+    # besides the progress lines of a piped run (`twistbeam.progress`), one line: no
+    # traceback, no log noise
+    lines = [ln for ln in err.splitlines()
+             if ln.strip() and not re.match(r"^[\w -]+: \d+/\d+ done", ln)]
+    assert len(lines) == 1, err
     assert lines[0].startswith("error: lost the Dask scheduler tcp://127.0.0.1:"), err
     assert "rerun the same command to resume" in lines[0]
     return lines[0]
