@@ -21,6 +21,10 @@ from twistbeam.lumped.beam import LumpedBeam
 
 
 def _log(log: str | None, rec: dict) -> None:
+    """One file per call; `run` is $TWISTBEAM_STANDIN_RUN of the computing process (a test
+    labels each CLI run and each set of workers, so that a worker left over from an earlier
+    run, finishing a task it held, is not counted as the rerun's work)."""
+    rec = {**rec, "run": os.environ.get("TWISTBEAM_STANDIN_RUN")}
     if log:
         d = Path(log)
         d.mkdir(parents=True, exist_ok=True)

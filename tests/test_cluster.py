@@ -256,10 +256,11 @@ def _stopped_by_lost_scheduler(p: subprocess.Popen, timeout: float = 60.0) -> st
     return lines[0]
 
 
-def _calls_since(log: Path, t: float, kind: str | None = None) -> list[dict]:
+def _calls_of(log: Path, run: str, kind: str | None = None) -> list[dict]:
+    """The stand-ins' calls computed by processes labelled `run` ($TWISTBEAM_STANDIN_RUN)."""
     from test_surrogate import _calls
 
-    return [c for c in _calls(log) if c["t0"] >= t and (kind is None or c["kind"] == kind)]
+    return [c for c in _calls(log) if c["run"] == run and (kind is None or c["kind"] == kind)]
 
 
 def test_lost_scheduler_stops_campaign_and_rerun_resumes(procs, tmp_path):
@@ -267,7 +268,8 @@ def test_lost_scheduler_stops_campaign_and_rerun_resumes(procs, tmp_path):
     one line, exit 1, finished samples on disk; the rerun computes exactly the missing
     ones, and the campaign equals an uninterrupted run (every beam byte for byte)."""
     log = tmp_path / "log"
-    env = {"TWISTBEAM_STANDIN_SLEEP": "0.5", "TWISTBEAM_STANDIN_LOG": str(log)}
+    env = {"TWISTBEAM_STANDIN_SLEEP": "0.5", "TWISTBEAM_STANDIN_LOG": str(log),
+           "TWISTBEAM_STANDIN_RUN": "cluster"}
     procs.env = env
     sched = procs.scheduler()
     procs.worker("a")
@@ -281,11 +283,11 @@ def test_lost_scheduler_stops_campaign_and_rerun_resumes(procs, tmp_path):
     saved = _beams(out)
     assert 2 <= len(saved) < 6
     assert json.loads((out / "manifest.json").read_text())["counts"]["done"] == len(saved)
-    # rerun the same command (here on the local pool: the workers stop with their scheduler)
-    t_rerun = time.time()  # an orphaned worker may still finish the task it held: not counted
-    r = _cli([*args, "--processes", "2"], tmp_path, env)
+    # rerun the same command (here on the local pool: the workers stop with their scheduler,
+    # after finishing the tasks they held: those are not the rerun's)
+    r = _cli([*args, "--processes", "2"], tmp_path, {**env, "TWISTBEAM_STANDIN_RUN": "rerun"})
     assert r.returncode == 0, r.stderr
-    recomputed = _calls_since(log, t_rerun)
+    recomputed = _calls_of(log, "rerun")
     assert len(recomputed) == 6 - len(saved)
     assert not {json.dumps(c["design"], sort_keys=True) for c in recomputed} & {
         json.dumps(json.loads((out / "samples" / n / "status.json").read_text())["design_key"],
@@ -330,24 +332,24 @@ def test_lost_scheduler_stops_optimise_and_verify_then_rerun_resumes(procs, tmp_
     args = ["optimise", "--case", "paper", "--beam-model", "surrogate", "--pop-size", "8",
             "--generations", "3", "--seed", "3", "--verify", "-o", str(out)]
 
-    def cluster() -> subprocess.Popen:  # one worker: the workers stop with their scheduler
+    def cluster(run: str) -> subprocess.Popen:  # one worker: it stops with its scheduler
+        procs.env = {**env, "TWISTBEAM_STANDIN_RUN": run}
         sched = procs.scheduler()
         procs.worker("a")
         procs.wait_workers(1)
         return sched
 
     # 1: killed during NSGA-II (after 6 evaluations of the beam model)
-    sched = cluster()
+    sched = cluster("cluster-1")
     p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
     threading.Thread(target=_kill_when, daemon=True, args=(
-        lambda: len(_calls_since(log, 0.0, "surrogate")) >= 6, lambda: procs.kill(sched),
+        lambda: len(_calls_of(log, "cluster-1", "surrogate")) >= 6, lambda: procs.kill(sched),
         90.0)).start()
     _stopped_by_lost_scheduler(p)
     first = _journal(journal)
     assert 1 <= len(first) < 60  # the baseline and what arrived; far from the whole run
     # 2: the same command on a restarted cluster, killed once one pick is verified
-    sched = cluster()
-    t2 = time.time()
+    sched = cluster("cluster-2")
     p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
     tags = {first[0]["tag"]}  # the optimisation's model; the verification's differs
     threading.Thread(target=_kill_when, daemon=True, args=(
@@ -359,13 +361,12 @@ def test_lost_scheduler_stops_optimise_and_verify_then_rerun_resumes(procs, tmp_
     assert 1 <= len(verified) < 3
     # nothing kept by run 1 was computed again by run 2 (the baseline is always recomputed)
     kept1 = {_key_of(r["u"]) for r in first} - {_key_of([0.0] * 4)}
-    assert kept1 and not kept1 & _keys_called(_calls_since(log, t2, "surrogate"))
+    assert kept1 and not kept1 & _keys_called(_calls_of(log, "cluster-2", "surrogate"))
     # 3: the same command again, here on local processes: completes
-    t3 = time.time()
-    r = _cli([*args, "--processes", "2"], tmp_path, env)
+    r = _cli([*args, "--processes", "2"], tmp_path, {**env, "TWISTBEAM_STANDIN_RUN": "local"})
     assert r.returncode == 0, r.stderr
     kept2 = {json.dumps(r["u"]) + r["tag"] for r in second}
-    again = _calls_since(log, t3)
+    again = _calls_of(log, "local")
     assert len([c for c in again if c["kind"] == "fe"]) == 3 - len(verified)
     assert not {_key_of(r["u"]) for r in verified} & _keys_called(
         [c for c in again if c["kind"] == "fe"])
