@@ -468,6 +468,23 @@ def test_suspension_study_on_dask_equals_the_local_run(tmp_path, monkeypatch):
     assert b.info["ran_on"].startswith("local Dask cluster of 2 workers")
 
 
+@pytest.mark.slow
+def test_rig_check_on_dask_equals_the_local_run():
+    """`validate rig --cluster`: the full-FE rig tests as tasks of a LocalCluster (a fresh
+    model and interpreter each) give exactly the rows of the in-process run, which reuses
+    one FE model for both tests (coarse mesh, beam-theory lumped beam)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.reference.rig_check import rig_force_check
+    from twistbeam.reference.study import COARSE_MESH
+
+    kw = {"mesh": COARSE_MESH, "beam": "theory", "tests": ("braking", "lateral_centre")}
+    a = rig_force_check(DESIGN_SPACE.baseline(), **kw)
+    with open_executor("local:2", 1, fresh_process=True) as ex:
+        b = rig_force_check(DESIGN_SPACE.baseline(), executor=ex, **kw)
+    assert a.rows == b.rows and len(a.rows) >= 4
+    assert set(a.times) == set(b.times)
+
+
 def test_executor_map_is_ordered_on_every_backend(tmp_path):
     """Inline, local pool and a LocalCluster return the same ordered results."""
     items = list(range(7))
@@ -511,9 +528,10 @@ def test_cli_bad_cluster_is_one_line_exit_2(tmp_path):
                   str(tmp_path / "vs")],
                  ["validate", "density", "--campaign", str(tmp_path), "--out",
                   str(tmp_path / "vd")],
-                 ["validate", "suspension", "--coarse", "-o", str(tmp_path / "vsu")]):
+                 ["validate", "suspension", "--coarse", "-o", str(tmp_path / "vsu")],
+                 ["validate", "rig", "--coarse", "-o", str(tmp_path / "vr")]):
         r = CliRunner().invoke(app, [*args, "--cluster", "host:8786"])
         assert r.exit_code == 2, r.output
         assert "--cluster = 'host:8786': rule" in r.output and "Traceback" not in r.output
-    for d in ("c", "vs", "vd", "vsu"):  # refused before anything was written
+    for d in ("c", "vs", "vd", "vsu", "vr"):  # refused before anything was written
         assert not (tmp_path / d).exists(), d

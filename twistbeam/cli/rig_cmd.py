@@ -3,12 +3,14 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import typer
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, resolve_design, validate_app
+from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
 
 
 def _beam(path: Path | None):
@@ -101,9 +103,11 @@ def validate_rig(
                                         help="shear_centre | centroid (lumped beam's hinges)"),
     out: Path = typer.Option(Path("results/validate_rig"), "-o", "--out",
                              help="report folder"),
+    cluster: str | None = cluster_option(),
 ) -> None:
     """Braking, traction, lateral (wheel centre) and aligning-torque tests of the lumped model
-    (FE-identified beam) against the full-suspension shell FE; writes rig_check.md/.json."""
+    (FE-identified beam) against the full-suspension shell FE; writes rig_check.md/.json.
+    --cluster: the full-FE tests as independent tasks on Dask."""
     from twistbeam.io import atomic_write_json, atomic_write_text
     from twistbeam.lumped.identify import IdentifySettings
     from twistbeam.mesh import MeshSettings
@@ -121,9 +125,19 @@ def validate_rig(
 
         ids = IdentifySettings(n=mesh.n_links, hinge_placement=hinge_placement,
                                fe=FESettings(mesh=MeshSpec(**mesh.__dict__)).model_dump())
-    res = rig_force_check(d, mesh=mesh, identify_settings=ids,
-                          tests=("braking", "traction", "lateral_centre", "aligning"),
-                          progress=lambda m: console.print(f"[cyan]running[/] {m}"))
+    checked(cluster)
+    run = functools.partial(rig_force_check, d, mesh=mesh, identify_settings=ids,
+                            tests=("braking", "traction", "lateral_centre", "aligning"),
+                            progress=lambda m: console.print(f"[cyan]running[/] {m}"))
+    with cluster_errors():
+        if cluster is None:
+            res = run()
+        else:
+            from twistbeam.executor import open_executor
+
+            # a fresh interpreter per FE test: OpenSees keeps one model per process
+            with open_executor(cluster, 1, fresh_process=True) as ex:
+                res = run(executor=ex)
     text = "# Rig force tests: lumped model vs full FE\n\n" + res.markdown()
     atomic_write_text(out / "rig_check.md", text)
     atomic_write_json(out / "rig_check.json", {"rows": res.rows, "times": res.times,
