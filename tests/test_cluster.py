@@ -339,15 +339,16 @@ def test_lost_scheduler_stops_optimise_and_verify_then_rerun_resumes(procs, tmp_
         procs.wait_workers(1)
         return sched
 
-    # 1: killed during NSGA-II (after 6 evaluations of the beam model)
+    # 1: killed during NSGA-II, in its second generation (the baseline + 8 designs of the
+    # first are journaled when the second starts; 3 of the second computed)
     sched = cluster("cluster-1")
     p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
     threading.Thread(target=_kill_when, daemon=True, args=(
-        lambda: len(_calls_of(log, "cluster-1", "surrogate")) >= 6, lambda: procs.kill(sched),
+        lambda: len(_calls_of(log, "cluster-1", "surrogate")) >= 12, lambda: procs.kill(sched),
         90.0)).start()
     _stopped_by_lost_scheduler(p)
     first = _journal(journal)
-    assert 1 <= len(first) < 60  # the baseline and what arrived; far from the whole run
+    assert 9 <= len(first) < 60  # what arrived; far from the whole run (~110 evaluations)
     # 2: the same command on a restarted cluster, killed once one pick is verified
     sched = cluster("cluster-2")
     p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)

@@ -491,15 +491,20 @@ class DaskExecutor(Executor):
                     continue
                 self._lost()
             try:
-                yield Outcome(key, fut.result())
+                out = Outcome(key, fut.result())
             except KilledWorker:
-                yield Outcome(key, lost=True)
+                out = Outcome(key, lost=True)
             except VersionMismatchError:
                 raise
             except Exception as e:
-                if self.client.status not in ("running", "newly-created"):
+                # an exception the task raised (status 'error') is the task's outcome; any
+                # other (CommClosedError while fetching a finished result, ...) means the
+                # connection is gone, even if the client has not noticed yet
+                if fut.status != "error" or self.client.status not in ("running",
+                                                                       "newly-created"):
                     self._lost()
-                yield Outcome(key, error=e)
+                out = Outcome(key, error=e)
+            yield out
 
     def _lost(self) -> None:
         addr = self.address
