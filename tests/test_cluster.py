@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -27,7 +28,6 @@ import pytest
 
 from twistbeam.executor import (
     ClusterInputError,
-    ClusterLostError,
     DaskExecutor,
     VersionMismatchError,
     local_versions,
@@ -62,12 +62,13 @@ class Procs:
         self.procs: list[subprocess.Popen] = []
         self.port = _free_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
+        self.env: dict[str, str] = {}  # extra environment of the processes started next
 
     def _start(self, args: list[str], log: str, pythonpath: str) -> subprocess.Popen:
         env = {**os.environ, "PYTHONPATH": pythonpath, "OMP_NUM_THREADS": "1",
-               "TWISTBEAM_CACHE": str(self.tmp / "cache")}
+               "TWISTBEAM_CACHE": str(self.tmp / "cache"), **self.env}
         # cwd: `python -m` puts it first on sys.path; it must not shadow PYTHONPATH
-        with open(self.tmp / log, "w") as err:  # the child keeps its own copy of the fd
+        with open(self.tmp / log, "a") as err:  # the child keeps its own copy of the fd
             p = subprocess.Popen([PY, "-m", *args], env=env, cwd=self.tmp,
                                  stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
         self.procs.append(p)
@@ -224,33 +225,265 @@ def test_worker_with_other_version_is_refused(procs, tmp_path):
     assert "\n" not in msg
 
 
-def test_lost_scheduler_stops_with_one_line_and_rerun_resumes(procs, tmp_path):
+def _cli(args: list[str], cwd: Path, env: dict[str, str], timeout: float = 120.0,
+         popen: bool = False):
+    """`twistbeam ARGS` with stand-in models (tests/cluster_cli_driver.py) in its own process."""
+    cmd = [PY, str(TESTS / "cluster_cli_driver.py"), *args]
+    full = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{TESTS}", "OMP_NUM_THREADS": "1",
+            "COLUMNS": "200", **env}
+    if popen:
+        return subprocess.Popen(cmd, cwd=cwd, env=full, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+    return subprocess.run(cmd, cwd=cwd, env=full, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _stopped_by_lost_scheduler(p: subprocess.Popen, timeout: float = 60.0) -> str:
+    """Wait for a CLI process whose scheduler was killed; its stderr (checked: one line)."""
+    try:
+        _, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise
+    assert p.returncode == 1, err
+    # besides the progress lines of a piped run (`twistbeam.progress`), one line: no
+    # traceback, no log noise
+    lines = [ln for ln in err.splitlines()
+             if ln.strip() and not re.match(r"^[\w -]+: \d+/\d+ done", ln)]
+    assert len(lines) == 1, err
+    assert lines[0].startswith("error: lost the Dask scheduler tcp://127.0.0.1:"), err
+    assert "rerun the same command to resume" in lines[0]
+    return lines[0]
+
+
+def _calls_of(log: Path, run: str, kind: str | None = None) -> list[dict]:
+    """The stand-ins' calls computed by processes labelled `run` ($TWISTBEAM_STANDIN_RUN)."""
+    from test_surrogate import _calls
+
+    return [c for c in _calls(log) if c["run"] == run and (kind is None or c["kind"] == kind)]
+
+
+def test_lost_scheduler_stops_campaign_and_rerun_resumes(procs, tmp_path):
+    """`twistbeam campaign --cluster` (a real CLI process): the scheduler killed mid-run ->
+    one line, exit 1, finished samples on disk; the rerun computes exactly the missing
+    ones, and the campaign equals an uninterrupted run (every beam byte for byte)."""
+    log = tmp_path / "log"
+    env = {"TWISTBEAM_STANDIN_SLEEP": "0.5", "TWISTBEAM_STANDIN_LOG": str(log),
+           "TWISTBEAM_STANDIN_RUN": "cluster"}
+    procs.env = env
     sched = procs.scheduler()
     procs.worker("a")
     procs.wait_workers(1)
-    from test_surrogate import _calls, cheap_identify
-
-    samples = _designs(6)
-    out, log = tmp_path / "c", tmp_path / "log"
-    settings = {"sleep": 0.8, "log": str(log)}
-    _when_done(out, 2, lambda: procs.kill(sched))
-    t0 = time.monotonic()
-    with pytest.raises(ClusterLostError) as e:
-        run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
-                     progress=False, cluster=procs.address, fresh_process=False)
-    assert time.monotonic() - t0 < 30
-    assert "lost the Dask scheduler" in str(e.value) and "rerun" in str(e.value)
-    assert "\n" not in str(e.value)
-    saved = {n for n in _beams(out)}
+    out = tmp_path / "c"
+    args = ["campaign", "--out", str(out), "--identify", "standin", "--heldout", "1",
+            "--limit", "6"]
+    p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
+    _when_done(out, 2, lambda: procs.kill(sched), timeout=90)
+    _stopped_by_lost_scheduler(p)
+    saved = _beams(out)
     assert 2 <= len(saved) < 6
+    assert json.loads((out / "manifest.json").read_text())["counts"]["done"] == len(saved)
+    # rerun the same command (here on the local pool: the workers stop with their scheduler,
+    # after finishing the tasks they held: those are not the rerun's)
+    r = _cli([*args, "--processes", "2"], tmp_path, {**env, "TWISTBEAM_STANDIN_RUN": "rerun"})
+    assert r.returncode == 0, r.stderr
+    recomputed = _calls_of(log, "rerun")
+    assert len(recomputed) == 6 - len(saved)
+    assert not {json.dumps(c["design"], sort_keys=True) for c in recomputed} & {
+        json.dumps(json.loads((out / "samples" / n / "status.json").read_text())["design_key"],
+                   sort_keys=True) for n in saved}  # nothing saved was computed again
+    # an uninterrupted run of the same samples, in this process
+    from cluster_standins import slow_identify
+
+    from twistbeam.surrogate.campaign import standard_samples
+
+    ref = tmp_path / "ref"
+    run_campaign(standard_samples(1), ref, identify_fn=slow_identify, processes=1,
+                 fresh_process=False, progress=False, limit=6,
+                 settings=_standin_settings())
+    assert _beams(out) == _beams(ref) and len(_beams(ref)) == 6
     man = json.loads((out / "manifest.json").read_text())
-    assert man["counts"]["done"] == len(saved)
-    # rerun (here on the local pool): only the missing samples are computed
-    t_rerun = time.time()  # the orphaned worker may still finish the task it held: not counted
-    man = run_campaign(samples, out, identify_fn=cheap_identify, settings=settings,
-                       processes=2, fresh_process=False, progress=False)
-    assert man.counts.done == 6
-    assert len([c for c in _calls(log) if c["t0"] >= t_rerun]) == 6 - len(saved)
+    names = [s["name"] for s in man["samples"]]
+    assert len(names) == len(set(names)) == 26 and man["counts"]["done"] == 6
+
+
+def _standin_settings():
+    """The settings `twistbeam campaign --identify standin` records (IdentifySettings())."""
+    from twistbeam.lumped.identify import IdentifySettings
+
+    return IdentifySettings()
+
+
+def _journal(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
+
+
+def test_lost_scheduler_stops_optimise_and_verify_then_rerun_resumes(procs, tmp_path):
+    """`twistbeam optimise --verify --cluster` (a real CLI process, stand-in models): the
+    scheduler killed during NSGA-II, then (restarted) during the verification of the picks:
+    each time one line, exit 1, and every evaluation that arrived kept in evaluations.jsonl;
+    the rerun computes none of them again and gives the uninterrupted run's results."""
+    log = tmp_path / "log"
+    env = {"TWISTBEAM_STANDIN_SLEEP": "0.02", "TWISTBEAM_STANDIN_FE_SLEEP": "1.5",
+           "TWISTBEAM_STANDIN_LOG": str(log)}
+    procs.env = env
+    out = tmp_path / "o"
+    journal = out / "evaluations.jsonl"
+    args = ["optimise", "--case", "paper", "--beam-model", "surrogate", "--pop-size", "8",
+            "--generations", "3", "--seed", "3", "--verify", "-o", str(out)]
+
+    def cluster(run: str) -> subprocess.Popen:  # one worker: it stops with its scheduler
+        procs.env = {**env, "TWISTBEAM_STANDIN_RUN": run}
+        sched = procs.scheduler()
+        procs.worker("a")
+        procs.wait_workers(1)
+        return sched
+
+    # 1: killed during NSGA-II, in its second generation (the baseline + 8 designs of the
+    # first are journaled when the second starts; 3 of the second computed)
+    sched = cluster("cluster-1")
+    p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
+    threading.Thread(target=_kill_when, daemon=True, args=(
+        lambda: len(_calls_of(log, "cluster-1", "surrogate")) >= 12, lambda: procs.kill(sched),
+        90.0)).start()
+    _stopped_by_lost_scheduler(p)
+    first = _journal(journal)
+    assert 9 <= len(first) < 60  # what arrived; far from the whole run (~110 evaluations)
+    # 2: the same command on a restarted cluster, killed once one pick is verified
+    sched = cluster("cluster-2")
+    p = _cli([*args, "--cluster", procs.address], tmp_path, env, popen=True)
+    tags = {first[0]["tag"]}  # the optimisation's model; the verification's differs
+    threading.Thread(target=_kill_when, daemon=True, args=(
+        lambda: any(r["tag"] not in tags for r in _journal(journal)),
+        lambda: procs.kill(sched), 120.0)).start()
+    _stopped_by_lost_scheduler(p)
+    second = _journal(journal)
+    verified = [r for r in second if r["tag"] not in tags]
+    assert 1 <= len(verified) < 3
+    # nothing kept by run 1 was computed again by run 2 (the baseline is always recomputed)
+    kept1 = {_key_of(r["u"]) for r in first} - {_key_of([0.0] * 4)}
+    assert kept1 and not kept1 & _keys_called(_calls_of(log, "cluster-2", "surrogate"))
+    # 3: the same command again, here on local processes: completes
+    r = _cli([*args, "--processes", "2"], tmp_path, {**env, "TWISTBEAM_STANDIN_RUN": "local"})
+    assert r.returncode == 0, r.stderr
+    kept2 = {json.dumps(r["u"]) + r["tag"] for r in second}
+    again = _calls_of(log, "local")
+    assert len([c for c in again if c["kind"] == "fe"]) == 3 - len(verified)
+    assert not {_key_of(r["u"]) for r in verified} & _keys_called(
+        [c for c in again if c["kind"] == "fe"])
+    final = _journal(journal)
+    keys = [json.dumps(r["u"]) + r["tag"] for r in final]
+    assert len(keys) == len(set(keys)) and kept2 <= set(keys)  # each evaluation once
+    # 4: the uninterrupted run, in one process, without sleeps
+    ref = tmp_path / "ref"
+    r = _cli([*args[:-1], str(ref), "--processes", "1"], tmp_path,
+             {"TWISTBEAM_STANDIN_LOG": str(tmp_path / "log-ref")})
+    assert r.returncode == 0, r.stderr
+    for f in ("population.json", "verification.json"):
+        assert json.loads((out / f).read_text()) == json.loads((ref / f).read_text()), f
+    assert len(json.loads((out / "verification.json").read_text())) == 3
+
+
+def _key_of(u: list[float]) -> str:
+    """The design key of a journal record's normalised vector, as the stand-ins log it."""
+    from twistbeam.optimise.problem import design_of
+
+    return json.dumps(design_of(u).key(), sort_keys=True)
+
+
+def _keys_called(calls: list[dict]) -> set[str]:
+    return {json.dumps(c["design"], sort_keys=True) for c in calls}
+
+
+def _kill_when(cond, action, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            if cond():
+                action()
+                return
+        except (OSError, ValueError):  # a file being written
+            pass
+        time.sleep(0.02)
+
+
+def test_validation_studies_on_dask_equal_the_local_run(procs, tmp_path):
+    """`validate surrogate` (K&C of every case on the workers) and `validate density` (one
+    task per training-set size) on a scheduler and two workers: the same summary and rows as
+    in this process (closed-form campaign beams and a stand-in K&C backend)."""
+    import pickle
+
+    from cluster_standins import standin_kc
+    from test_surrogate import cheap_identify
+
+    from twistbeam.surrogate.campaign import standard_samples
+    from twistbeam.surrogate.density import density_study
+    from twistbeam.surrogate.validate import KCBackend, suspension_backend, validate_campaign
+
+    procs.scheduler()
+    procs.worker("a"), procs.worker("b")
+    camp = tmp_path / "camp"
+    run_campaign(standard_samples(1, samples=4), camp, identify_fn=cheap_identify,
+                 processes=1, fresh_process=False, progress=False)
+    kc = KCBackend(standin_kc, "stand-in K&C")
+    procs.wait_workers(2)
+    runs = {}
+    for where in (None, procs.address):
+        v = validate_campaign(camp, tmp_path / f"v-{bool(where)}", kc=kc, compare=False,
+                              cluster=where)
+        for st in v["studies"].values():
+            st.pop("wall_time_s")
+        d = density_study(camp, tmp_path / f"d-{bool(where)}", [0, 4], cluster=where)
+        runs[where] = (v, d["rows"])
+    (v0, d0), (v1, d1) = runs.values()
+    assert v0 == v1 and d0 == d1
+    assert len(v0["cases"]) == 30 and all(c["error"] is None and c["kc"] for c in v0["cases"])
+    assert [r["n_train"] for r in d0] == [25, 29]
+    # the real K&C backend can be sent to a worker (a partial of a module-level function)
+    pickle.loads(pickle.dumps(suspension_backend().evaluate))
+
+
+@pytest.mark.slow
+def test_suspension_study_on_dask_equals_the_local_run(tmp_path, monkeypatch):
+    """`validate suspension --cluster`: the models (lumped, flexible body, full shell FE) as
+    tasks of a LocalCluster, each in a fresh interpreter, give exactly the in-process
+    results (coarse mesh, 20 mm stroke grid, beam-theory lumped beam; ~1 min of FE)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.reference.study import COARSE_MESH, _jsonable, run_study
+    from twistbeam.suspension.kc import KCSettings
+
+    monkeypatch.setenv("TWISTBEAM_CACHE", str(tmp_path / "cache"))
+    kw = {"mesh": COARSE_MESH, "kc": KCSettings(stroke_step=0.02), "n_modes": 2,
+          "beam": "theory", "beam_fe": False}
+    d = DESIGN_SPACE.baseline()
+    a = run_study(d, **kw)
+    with open_executor("local:2", 1, fresh_process=True) as ex:
+        b = run_study(d, executor=ex, **kw)
+
+    def tables(r):
+        return {m: {t: _jsonable(x) for t, x in v.items()} for m, v in r.results.items()}
+
+    assert set(a.results) == {"lumped", "flexible", "full_fe"}
+    assert tables(a) == tables(b)
+    assert a.info["lumped_beam"] == b.info["lumped_beam"]
+    assert b.info["ran_on"].startswith("local Dask cluster of 2 workers")
+
+
+@pytest.mark.slow
+def test_rig_check_on_dask_equals_the_local_run():
+    """`validate rig --cluster`: the full-FE rig tests as tasks of a LocalCluster (a fresh
+    model and interpreter each) give exactly the rows of the in-process run, which reuses
+    one FE model for both tests (coarse mesh, beam-theory lumped beam)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.reference.rig_check import rig_force_check
+    from twistbeam.reference.study import COARSE_MESH
+
+    kw = {"mesh": COARSE_MESH, "beam": "theory", "tests": ("braking", "lateral_centre")}
+    a = rig_force_check(DESIGN_SPACE.baseline(), **kw)
+    with open_executor("local:2", 1, fresh_process=True) as ex:
+        b = rig_force_check(DESIGN_SPACE.baseline(), executor=ex, **kw)
+    assert a.rows == b.rows and len(a.rows) >= 4
+    assert set(a.times) == set(b.times)
 
 
 def test_executor_map_is_ordered_on_every_backend(tmp_path):
@@ -291,8 +524,15 @@ def test_cli_bad_cluster_is_one_line_exit_2(tmp_path):
     for name in cli.COMMAND_MODULES:
         __import__(name)
     for args in (["campaign", "--out", str(tmp_path / "c"), "--identify", "theory"],
-                 ["optimise", "--beam-model", "theory", "-o", str(tmp_path / "o")]):
+                 ["optimise", "--beam-model", "theory", "-o", str(tmp_path / "o")],
+                 ["validate", "surrogate", "--campaign", str(tmp_path), "--out",
+                  str(tmp_path / "vs")],
+                 ["validate", "density", "--campaign", str(tmp_path), "--out",
+                  str(tmp_path / "vd")],
+                 ["validate", "suspension", "--coarse", "-o", str(tmp_path / "vsu")],
+                 ["validate", "rig", "--coarse", "-o", str(tmp_path / "vr")]):
         r = CliRunner().invoke(app, [*args, "--cluster", "host:8786"])
         assert r.exit_code == 2, r.output
         assert "--cluster = 'host:8786': rule" in r.output and "Traceback" not in r.output
-    assert not (tmp_path / "c").exists()  # refused before anything was written
+    for d in ("c", "vs", "vd", "vsu", "vr"):  # refused before anything was written
+        assert not (tmp_path / d).exists(), d
