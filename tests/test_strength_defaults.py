@@ -238,3 +238,10 @@ def test_bad_case_file_load_cases_are_refused():
                     "kc": {"strength": {"lateral_force": -1.0}}}, "c.toml")
     assert "kc.strength.lateral_force = -1" in str(e.value)
     assert "greater than 0" in str(e.value)
+
+
+def test_stress_models_compare_by_their_fields():
+    m = _full_stress(1.0, np.random.default_rng(4))
+    back = BeamStress.model_validate_json(m.model_dump_json())
+    m.arrays()  # the cached numpy arrays must not enter the comparison
+    assert back == m and back != subset(m, [[0, 1]] * H)

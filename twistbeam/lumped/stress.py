@@ -82,6 +82,13 @@ class BeamStress(BaseModel):
                 raise ValueError(f"stress.{k}: shape {a[k].shape}: rule '{shape}'")
         return self
 
+    def __eq__(self, other: object) -> bool:
+        # the fields only: the cached arrays (`arrays`) are derived from them, and comparing
+        # numpy arrays inside pydantic's default __eq__ raises
+        if not isinstance(other, BeamStress):
+            return NotImplemented
+        return self.__dict__ == other.__dict__
+
     def arrays(self) -> dict[str, np.ndarray]:
         """The data as numpy arrays (built once)."""
         if self._arr is None:
