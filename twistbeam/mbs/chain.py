@@ -90,6 +90,9 @@ class ChainHandles:
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
     _table_vars: list = field(default_factory=list, repr=False)
+    # per table hinge: the named scalars flattened (xs, c0..c3 rows) and their current values
+    _table_flat: list = field(default_factory=list, repr=False)
+    _table_values: list = field(default_factory=list, repr=False)
     # the shared eq1 recordings: plain (diagonal) and with the centroid-line coupling
     _eq1: dict = field(default_factory=dict, repr=False)
 
@@ -138,23 +141,110 @@ class ChainHandles:
 
         Geometry and masses are not changed (a static K&C test does not use masses; hinge
         points must be those the chain was built with). Raises ValueError otherwise.
+        All hinges are computed at once (`_hinge_parameters`, the same arrays a fresh build
+        uses), and only the table scalars that changed are written.
         """
         if not self.compatible(beam):
             raise ValueError("LumpedBeam: rule 'update() needs the same n, twist-spring kind "
                              "and table sizes as the built chain' (rebuild the model)")
+        # the centroid line is the new beam's: its offset from the hinge point changes with
+        # the section, and the coupling term of the axial spring depends on it
+        par = _hinge_parameters(beam, self.joint_stiffness)
+        self.axial_offsets = par.axial_offsets
+        for i, spring in enumerate(self.springs):
+            mbs.SetObjectParameter(spring, "stiffness", par.stiffness[i])
+            mbs.SetObjectParameter(spring, "offset", par.offsets[i])
+        if self.twist_kind != "eq1":
+            for i, new in enumerate(par.tables):
+                old = self._table_values[i]
+                flat = new.ravel()
+                changed = np.flatnonzero(flat != old.ravel())
+                if len(changed):
+                    reals = self._table_flat[i]
+                    values = flat.tolist()
+                    for q in changed.tolist():
+                        reals[q].SetValue(values[q])
+                    self._table_values[i] = new
+
+    def place(self, mbs, beam: LumpedBeam, origin: Sequence[float] | np.ndarray,
+              rotation: np.ndarray) -> None:
+        """Put the links and hinge markers where `add_lumped_beam(mbs, beam, origin,
+        section_angle)` puts them (`rotation` = `section_rotation(section_angle)`): the link
+        nodes at origin + Q com, the hinge markers at Q (p - com) with their frames turned by
+        Q. Masses and inertias are kept (a static test without gravity does not use them).
+        The caller re-assembles the system."""
+        import exudyn as exu
+
+        self.origin = np.asarray(origin, dtype=float).reshape(3)
+        self.rotation = np.asarray(rotation, dtype=float)
+        for node, pos in zip(self.nodes, link_positions(beam, self.origin, self.rotation),
+                             strict=True):
+            ref = list(mbs.GetNodeParameter(node, "referenceCoordinates"))
+            mbs.SetNodeParameter(node, "referenceCoordinates", pos + ref[3:])
+        Q = self.rotation
+        rot = Q.tolist()
         for i, h in enumerate(beam.hinges):
-            # the centroid line is the new beam's: its offset from the hinge point changes with
-            # the section, and the coupling term of the axial spring depends on it
-            self.axial_offsets[i] = centroid_offset(beam, i)
-            mbs.SetObjectParameter(self.springs[i], "stiffness",
-                                   _stiffness(h.kx, h.twist, h.kz, self.joint_stiffness,
-                                              h.translational, self.axial_offsets[i]))
-            mbs.SetObjectParameter(self.springs[i], "offset", _offset(h))
-            if self.twist_kind != "eq1":
-                for reals, values in zip(self._table_vars[i], _table_coefficients(h.twist),
-                                         strict=True):
-                    for var, v in zip(reals, values, strict=True):
-                        var.SetValue(float(v))
+            p = np.asarray(h.point, dtype=float)
+            for m, link in zip(self.hinge_markers[i], (i, i + 1), strict=True):
+                # always the full frame: a marker keeps its frame's rotation when only its
+                # position is set, so a section turned back to 0 needs the identity written
+                local = Q @ (p - np.asarray(beam.links[link].com, dtype=float))
+                mbs.SetMarkerParameter(m, "localHT", exu.HT(rotation=rot,
+                                                            translation=local.tolist()))
+
+
+@dataclass
+class HingeParameters:
+    """Everything the connectors of a beam's hinges carry, for all hinges at once: per hinge
+    the 6x6 stiffness (nested lists) [N/m, N m/rad], the 'offset' vector (`_offset`), the
+    centroid-line offset (e_x, e_z) [m] and, for table springs, the (5, p) array of the PCHIP
+    breakpoints and cubic coefficients (`_table_coefficients`)."""
+
+    stiffness: list[list[list[float]]]
+    offsets: list[list[float]]
+    axial_offsets: list[tuple[float, float]]
+    tables: list[np.ndarray]
+
+
+def _hinge_parameters(beam: LumpedBeam, kt: float = 0.0) -> HingeParameters:
+    """The connector parameters of every hinge of `beam` (`HingeParameters`): numpy over the
+    hinges, element by element the same operations as `_stiffness`, `_offset` and
+    `_table_coefficients` per hinge (so a built and an updated chain hold equal numbers)."""
+    hinges = beam.hinges
+    m = len(hinges)
+    tables: list[np.ndarray] = []
+    if m and hinges[0].twist.kind == "table":
+        tables = _table_coefficient_rows([h.twist for h in hinges])
+        k0 = [float(t[2, 0]) for t in tables]  # the PCHIP slope at 0 (the c1 row)
+    else:
+        k0 = [float(h.twist.eq1_parameters[0]) for h in hinges]
+    offsets = [_offset(h) for h in hinges]
+    coms = np.array([lk.com for lk in beam.links], dtype=float)
+    points = np.array([h.point for h in hinges], dtype=float).reshape(m, 3)
+    c = 0.5 * (coms[:-1] + coms[1:])
+    e = c - points
+    axial = [(float(ex), float(ez)) for ex, ez in zip(e[:, 0], e[:, 2], strict=True)]
+    K = np.zeros((m, 6, 6))
+    elastic = np.array([h.translational is not None for h in hinges], dtype=bool)
+    tr = np.array([[kt, kt, kt] if h.translational is None else h.translational
+                   for h in hinges], dtype=float).reshape(m, 3)
+    for j in range(3):
+        K[:, j, j] = tr[:, j]
+    K[:, 3, 3] = [h.kx for h in hinges]
+    K[:, 4, 4] = k0
+    K[:, 5, 5] = [h.kz for h in hinges]
+    if elastic.any():
+        # the axial spring on the centroid line (`_stiffness`): K += ka (a a^T - e_y e_y^T)
+        ex, ez = e[:, 0], e[:, 2]
+        a = np.zeros((m, 6))
+        a[:, 1] = 1.0
+        a[:, 3] = -ez
+        a[:, 5] = ex
+        sub = np.einsum("hi,hj->hij", a, a)
+        sub[:, 1, 1] -= 1.0
+        K[elastic] += tr[elastic, 1, None, None] * sub[elastic]
+    return HingeParameters(stiffness=K.tolist(), offsets=offsets, axial_offsets=axial,
+                           tables=tables)
 
 
 def residual_tolerance(beam: LumpedBeam, floor: float = 1e-6) -> float:
@@ -238,29 +328,32 @@ def _hinge_forces(stiffness, displacement, rotation, offset, twist_moment, coupl
 def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Node slopes of the monotone PCHIP interpolant (Fritsch-Butland weighted harmonic mean
     inside, the shape-preserving three-point formula at the ends), as scipy's
-    PchipInterpolator computes them; numpy only, so that updating 23 hinges costs ~0.1 ms."""
-    h = np.diff(x)
-    m = np.diff(y) / h
+    PchipInterpolator computes them; numpy only, so that updating 23 hinges costs ~0.1 ms.
+    x, y: (p,) or (m, p) -- then every row is one curve (all rows at once)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.ndim == 1:
+        return pchip_slopes(x[None, :], y[None, :])[0]
+    h = np.diff(x, axis=-1)
+    m = np.diff(y, axis=-1) / h
+    if x.shape[-1] == 2:
+        return np.repeat(m, 2, axis=-1)
     d = np.zeros_like(y)
-    if len(x) == 2:
-        return np.full_like(y, m[0])
-    w1 = 2 * h[1:] + h[:-1]
-    w2 = h[1:] + 2 * h[:-1]
-    same = (np.sign(m[1:]) * np.sign(m[:-1]) > 0)
+    w1 = 2 * h[:, 1:] + h[:, :-1]
+    w2 = h[:, 1:] + 2 * h[:, :-1]
+    same = (np.sign(m[:, 1:]) * np.sign(m[:, :-1]) > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        hm = (w1 + w2) / (w1 / m[:-1] + w2 / m[1:])
-    d[1:-1] = np.where(same, hm, 0.0)
+        hm = (w1 + w2) / (w1 / m[:, :-1] + w2 / m[:, 1:])
+    d[:, 1:-1] = np.where(same, hm, 0.0)
 
     def edge(h0, h1, m0, m1):
         e = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
-        if np.sign(e) != np.sign(m0):
-            return 0.0
-        if np.sign(m0) != np.sign(m1) and abs(e) > abs(3 * m0):
-            return 3 * m0
-        return e
+        flip = np.sign(e) != np.sign(m0)
+        clip = ~flip & (np.sign(m0) != np.sign(m1)) & (np.abs(e) > np.abs(3 * m0))
+        return np.where(flip, 0.0, np.where(clip, 3 * m0, e))
 
-    d[0] = edge(h[0], h[1], m[0], m[1])
-    d[-1] = edge(h[-1], h[-2], m[-1], m[-2])
+    d[:, 0] = edge(h[:, 0], h[:, 1], m[:, 0], m[:, 1])
+    d[:, -1] = edge(h[:, -1], h[:, -2], m[:, -1], m[:, -2])
     return d
 
 
@@ -324,15 +417,32 @@ def _table_function(xs, coef, n_pts: int, coupled: bool = False):
 def _table_coefficients(t: TwistSpring) -> tuple[np.ndarray, ...]:
     """(xs, c0, c1, c2, c3): the PCHIP curve as cubics in u = x - xs[j] on each segment; the
     last 'segment' is the linear extension with the end slope (as TwistSpring.moment)."""
-    x, y, d = _pchip_arrays(t)
-    h = np.diff(x)
-    m = np.diff(y) / h
-    c0, c1 = y.copy(), d.copy()
-    c2 = np.zeros_like(y)
-    c3 = np.zeros_like(y)
-    c2[:-1] = (3 * m - 2 * d[:-1] - d[1:]) / h
-    c3[:-1] = (d[:-1] + d[1:] - 2 * m) / h**2
-    return x, c0, c1, c2, c3
+    return tuple(_table_coefficient_rows([t])[0])
+
+
+def _table_coefficient_rows(twists: Sequence[TwistSpring]) -> list[np.ndarray]:
+    """`_table_coefficients` of many table springs, as one (5, p) array each (rows xs, c0,
+    c1, c2, c3); tables of equal size are computed together."""
+    out: list[np.ndarray] = [np.empty(0)] * len(twists)
+    by_size: dict[int, list[int]] = {}
+    for i, t in enumerate(twists):
+        if t.angles is None or t.moments is None:
+            raise ValueError(f"twist spring of kind {t.kind!r} has no table")
+        by_size.setdefault(len(t.angles), []).append(i)
+    for idx in by_size.values():
+        x = np.array([twists[i].angles for i in idx], dtype=float)
+        y = np.array([twists[i].moments for i in idx], dtype=float)
+        d = pchip_slopes(x, y)
+        h = np.diff(x, axis=-1)
+        m = np.diff(y, axis=-1) / h
+        c2 = np.zeros_like(y)
+        c3 = np.zeros_like(y)
+        c2[:, :-1] = (3 * m - 2 * d[:, :-1] - d[:, 1:]) / h
+        c3[:, :-1] = (d[:, :-1] + d[:, 1:] - 2 * m) / h**2
+        rows = np.stack([x, y, d, c2, c3], axis=1)
+        for r, i in enumerate(idx):
+            out[i] = rows[r]
+    return out
 
 
 def section_rotation(angle: float) -> np.ndarray:
@@ -367,10 +477,9 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
     kind = kinds.pop()
     Q = section_rotation(section_angle)
     nodes, bodies, com_markers = [], [], []
-    for link in beam.links:
-        com = np.asarray(link.com, dtype=float)
+    for link, position in zip(beam.links, link_positions(beam, origin_v, Q), strict=True):
         d = mbs.CreateRigidBody(
-            referencePosition=(origin_v + Q @ com).tolist(),
+            referencePosition=position,
             inertia=RigidBodyInertia(mass=link.mass,
                                      inertiaTensor=Q @ link.inertia_tensor() @ Q.T),
             nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
@@ -381,6 +490,7 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
     handles = ChainHandles(nodes=nodes, bodies=bodies, com_markers=com_markers, hinge_markers=[],
                            joints=[], springs=[], origin=origin_v, twist_kind=kind,
                            joint_stiffness=float(joint_stiffness), rotation=Q)
+    par = _hinge_parameters(beam, float(joint_stiffness))  # the numbers `update` sets too
     for i, h in enumerate(beam.hinges):
         p = np.asarray(h.point, dtype=float)
         m0 = mbs.AddMarker(MarkerBodyRigid(
@@ -388,8 +498,16 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
         m1 = mbs.AddMarker(MarkerBodyRigid(
             bodyNumber=bodies[i + 1],
             **handles.hinge_marker_placement(p - beam.links[i + 1].com)))
-        add_hinge(mbs, int(m0), int(m1), h, handles, centroid_offset(beam, i))
+        add_hinge(mbs, int(m0), int(m1), h, handles, par.axial_offsets[i],
+                  stiffness=par.stiffness[i], table=par.tables[i] if par.tables else None)
     return handles
+
+
+def link_positions(beam: LumpedBeam, origin: np.ndarray, rotation: np.ndarray
+                   ) -> list[list[float]]:
+    """Global positions [m] of the link mass centres: origin + Q com."""
+    return [(origin + rotation @ np.asarray(link.com, dtype=float)).tolist()
+            for link in beam.links]
 
 
 def centroid_offset(beam: LumpedBeam, i: int) -> tuple[float, float]:
@@ -401,13 +519,16 @@ def centroid_offset(beam: LumpedBeam, i: int) -> tuple[float, float]:
 
 
 def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
-              axial_offset: tuple[float, float] = (0.0, 0.0)) -> None:
+              axial_offset: tuple[float, float] = (0.0, 0.0), *,
+              stiffness: list | None = None, table: np.ndarray | None = None) -> None:
     """Join two rigid markers (hinge frames) by a ball joint with the hinge's springs.
 
     marker0 is on the lower-y side (link i), marker1 on the higher-y side (link i+1); the hinge
     angle is defined in the module docstring. axial_offset: (e_x, e_z) [m] of the centroid
-    line from the hinge point (used by hinges with translational springs). Appends to
-    `handles.hinge_markers/joints/springs`.
+    line from the hinge point (used by hinges with translational springs). stiffness, table:
+    the connector's 6x6 and the table's (5, p) coefficients when already computed
+    (`_hinge_parameters`); else computed here. Appends to `handles.hinge_markers/joints/
+    springs`.
     """
     import exudyn as exu
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
@@ -435,7 +556,8 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
         uf = handles._eq1[elastic]
     else:
         esym = exu.symbolic
-        arrays = _table_coefficients(hinge.twist)
+        arrays = (np.asarray(table) if table is not None
+                  else np.array(_table_coefficients(hinge.twist)))
         tag = f"{id(handles)}_{i}"
         # named scalars, not named symbolic Vectors: in Exudyn 1.13.6 a symbolic Vector of 8 or
         # more entries corrupts the heap ("free(): invalid pointer", measured)
@@ -446,10 +568,13 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
             "springForceTorqueUserFunction", itemTypeName="ObjectConnectorRigidBodySpringDamper")
         handles._keep.append(uf)
         handles._table_vars.append(vs)
+        handles._table_flat.append([v for row in vs for v in row])
+        handles._table_values.append(arrays.copy())
         handles.table_sizes.append(len(arrays[0]))
     offset = _offset(hinge)
+    if stiffness is None:
+        stiffness = _stiffness(hinge.kx, hinge.twist, hinge.kz, handles.joint_stiffness,
+                               hinge.translational, axial_offset)
     handles.springs.append(int(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-        markerNumbers=[marker0, marker1], stiffness=_stiffness(hinge.kx, hinge.twist, hinge.kz,
-                                                        handles.joint_stiffness,
-                                                        hinge.translational, axial_offset),
+        markerNumbers=[marker0, marker1], stiffness=stiffness,
         offset=offset, useIntrinsicFormulation=True, springForceTorqueUserFunction=uf))))

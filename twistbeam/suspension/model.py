@@ -18,9 +18,13 @@ No gravity. One SolveStatic per test: every grid point is a load step (optionall
 substeps), recorded by sensors. Fast settings (docs/conventions.md §7): Rxyz nodes, EigenSparse,
 modified Newton.
 
-Reuse: `update(beam)` sets new hinge springs and hinge points in the built model when n and
-the twist-spring kind (and table sizes) are unchanged; otherwise it rebuilds. Link masses are
-not updated (they do not enter a static test without gravity).
+Reuse: `update(beam, template)` sets the new hinge springs in the built model and moves the
+links, hinge markers and weld points to where a fresh build puts them, when n and the
+twist-spring kind (and table sizes) are unchanged and the template differs at most in its
+layout (`twistbeam.suspension.layout`: beam origin, section angle, bushing frames and rates,
+coil rate -- set in place too); otherwise it rebuilds. The reused model then equals a fresh
+build (tests/test_kc.py, tests/test_layout.py). Link masses are not updated (they do not
+enter a static test without gravity).
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ import numpy as np
 
 from twistbeam.errors import SolverError
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.mbs.chain import section_rotation
+from twistbeam.suspension.layout import layout_free_key
 from twistbeam.suspension.template import SuspensionTemplate
 
 SIDES = ("left", "right")
@@ -64,10 +70,11 @@ class WheelLoads:
 
 
 def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point: np.ndarray,
-                      body_origin: np.ndarray, stiffness: np.ndarray) -> None:
+                      body_origin: np.ndarray, stiffness: np.ndarray) -> tuple[int, int, int]:
     """A 6x6 spring between ground and a body, both markers at `point` [m] with the axes
     `frame` (columns = local axes in vehicle coordinates); `body_origin` is the body's
-    reference point [m]. Non-intrinsic (ADAMS-like bushing), stiffness in the local frame."""
+    reference point [m]. Non-intrinsic (ADAMS-like bushing), stiffness in the local frame.
+    Returns (ground marker, body marker, connector) (`_set_ground_connector` moves them)."""
     import exudyn as exu
     from exudyn.itemInterface import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper
 
@@ -75,9 +82,24 @@ def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point
         rotation=frame.tolist(), translation=point.tolist())))
     ma = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localHT=exu.HT(
         rotation=frame.tolist(), translation=(point - body_origin).tolist())))
-    mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+    obj = mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[mg, ma], stiffness=np.asarray(stiffness).tolist(),
         useIntrinsicFormulation=False))
+    return int(mg), int(ma), int(obj)
+
+
+def _set_ground_connector(mbs: Any, items: tuple[int, int, int], frame: np.ndarray,
+                          point: np.ndarray, body_origin: np.ndarray,
+                          stiffness: np.ndarray) -> None:
+    """Give a `_ground_connector`'s markers and spring these values (arguments as there)."""
+    import exudyn as exu
+
+    mg, ma, obj = items
+    mbs.SetMarkerParameter(mg, "localHT", exu.HT(rotation=frame.tolist(),
+                                                 translation=point.tolist()))
+    mbs.SetMarkerParameter(ma, "localHT", exu.HT(rotation=frame.tolist(),
+                                                 translation=(point - body_origin).tolist()))
+    mbs.SetObjectParameter(obj, "stiffness", np.asarray(stiffness).tolist())
 
 
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
@@ -147,6 +169,8 @@ class SuspensionModel:
         self.torque_loads: dict[str, int] = {}
         self.sensors: dict[str, dict[str, int]] = {}
         self._keep: list = []
+        # per side: the items a layout moves (`_place`): bushing and coil connectors, weld
+        self._layout_items: dict[str, dict[str, Any]] = {}
         for name in SIDES:
             side = t.sides[name]
             wc = np.asarray(side.wheel_centre)
@@ -160,14 +184,15 @@ class SuspensionModel:
             # pivot bushing: both markers in the bushing frame
             bush = side.pivot
             A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
-            _ground_connector(mbs, ground, body, A, np.asarray(bush.centre), wc,
-                              bush.stiffness_matrix())
+            items = {"bushing": _ground_connector(mbs, ground, body, A, np.asarray(bush.centre),
+                                                  wc, bush.stiffness_matrix())}
             # coil spring along its fixed direction
             spr = side.spring
             B = _frame_from_direction(np.asarray(spr.direction))
-            _ground_connector(mbs, ground, body, B, np.asarray(spr.seat), wc,
-                              np.diag([0, 0, spr.rate, 0, 0, 0]))
-            self._weld_beam(mbs, name, body, wc)
+            items["coil"] = _ground_connector(mbs, ground, body, B, np.asarray(spr.seat), wc,
+                                              np.diag([0, 0, spr.rate, 0, 0, 0]))
+            items["weld"] = self._weld_beam(mbs, name, body, wc)
+            self._layout_items[name] = items
             # wheel-centre stroke driver on the node's z coordinate
             v0 = esym.Real(f"v0_{name}", 0.0)
             dv = esym.Real(f"dv_{name}", 0.0)
@@ -204,6 +229,7 @@ class SuspensionModel:
                                                         outputVariableType=ovt.Force))),
             }
         mbs.Assemble()
+        self._layout_free = layout_free_key(t)
         self.build_count += 1
 
     # -- the beam (overridden by models with another beam, e.g. a flexible body) -------------
@@ -215,56 +241,87 @@ class SuspensionModel:
                                      joint_stiffness=self.joint_stiffness,
                                      section_angle=math.radians(self.template.section_angle_deg))
         self._built_links = list(beam.links)
-        self._hinge_points = [h.point for h in beam.hinges]
 
-    def _weld_beam(self, mbs, name: str, body: int, wc: np.ndarray) -> None:
-        """Weld the beam's end on side `name` to the arm `body` (node at the wheel centre wc):
-        the end link, at its mass centre, all six axes."""
-        from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
-
+    def _weld_point(self, name: str, wc: np.ndarray) -> list[float]:
+        """Position [m] of side `name`'s weld (the end link's mass centre) relative to the arm
+        node at the wheel centre wc."""
         beam = self.beam
         link = 0 if name == "right" else beam.n - 1
         p = np.asarray(self.template.beam_origin) + self.chain.rotation @ np.asarray(
             beam.links[link].com)
-        mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=(p - wc).tolist()))
+        return (p - wc).tolist()
+
+    def _weld_beam(self, mbs, name: str, body: int, wc: np.ndarray) -> int | None:
+        """Weld the beam's end on side `name` to the arm `body` (node at the wheel centre wc):
+        the end link, at its mass centre, all six axes. Returns the arm's weld marker."""
+        from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
+
+        link = 0 if name == "right" else self.beam.n - 1
+        mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body,
+                                           localPosition=self._weld_point(name, wc)))
         mbs.AddObject(ObjectJointGeneric(markerNumbers=[mw, self.chain.com_markers[link]],
                                          constrainedAxes=[1, 1, 1, 1, 1, 1]))
+        return int(mw)
 
     # -- reuse -------------------------------------------------------------------------------
     def update(self, beam: LumpedBeam, template: SuspensionTemplate | None = None) -> bool:
         """Use `beam` (and `template`, if given) in this model. Returns True if the built model
-        was reused (same template, same n and twist-spring kind / table sizes: springs and
-        hinge points set in place), False if it had to be rebuilt (another template, e.g. a
-        layout applied by `twistbeam.suspension.layout.apply_layout`, is always a rebuild)."""
-        if template is not None and template != self.template:
-            self.template = template
-            self._check_beam(beam)
-            self.beam = beam
-            self._build(beam)
-            return False
+        was reused: same n and twist-spring kind / table sizes, and a template that differs
+        at most in its layout (`twistbeam.suspension.layout.layout_free_key`). Then the hinge
+        springs, the layout's rates and frames and every beam position are set in place, as a
+        fresh build of (template, beam) would set them. Returns False if it had to be rebuilt
+        (another vehicle, another n or spring kind)."""
+        new = self.template if template is None else template
+        if new is not self.template and new != self.template:
+            if layout_free_key(new) != self._layout_free:
+                return self._rebuild(beam, new)
+            layout_changed = True
+        else:
+            layout_changed = False
+        if not self.chain.compatible(beam):
+            return self._rebuild(beam, new)
+        self.template = new
         self._check_beam(beam)
-        if self.chain.compatible(beam):
-            self.chain.update(self.mbs, beam)
-            self._move_hinges(beam)
-            self.beam = beam
-            return True
+        self.chain.update(self.mbs, beam)
+        moved = layout_changed or any(a.com != b.com for a, b in zip(
+            beam.links, self._built_links, strict=True)) or any(
+            h.point != g.point for h, g in zip(beam.hinges, self.beam.hinges, strict=True))
+        self.beam = beam
+        if moved:
+            self._place(beam, rates=layout_changed)
+        return True
+
+    def _rebuild(self, beam: LumpedBeam, template: SuspensionTemplate) -> bool:
+        self.template = template
+        self._check_beam(beam)
         self.beam = beam
         self._build(beam)
         return False
 
-    def _move_hinges(self, beam: LumpedBeam) -> None:
-        # hinge markers sit on the link nodes built from the first beam (`_built_links`); for a
-        # beam with other hinge points only the markers' local positions change
-        points = [h.point for h in beam.hinges]
-        if points == self._hinge_points:
-            return
-        place = self.chain.hinge_marker_placement  # turned with the section (chain.py)
-        for i, p in enumerate(np.asarray(points, dtype=float)):
-            m0, m1 = self.chain.hinge_markers[i]
-            for m, link in ((m0, i), (m1, i + 1)):
-                ((key, value),) = place(p - np.asarray(self._built_links[link].com)).items()
-                self.mbs.SetMarkerParameter(m, key, value)
-        self._hinge_points = points  # no re-Assemble needed (reuse test: equal to a fresh build)
+    def _place(self, beam: LumpedBeam, rates: bool) -> None:
+        """Move the beam's links, hinge markers and welds to where a fresh build of
+        (self.template, beam) puts them; with `rates` also the bushing frames and rates and the
+        coil rates (the layout's). No item is added, so the recorded symbolic functions stay."""
+        t = self.template
+        mbs = self.mbs
+        self.chain.place(mbs, beam, t.beam_origin,
+                         section_rotation(math.radians(t.section_angle_deg)))
+        self._built_links = list(beam.links)
+        for name in SIDES:
+            side = t.sides[name]
+            wc = np.asarray(side.wheel_centre)
+            items = self._layout_items[name]
+            mbs.SetMarkerParameter(items["weld"], "localPosition", self._weld_point(name, wc))
+            if rates:
+                bush = side.pivot
+                _set_ground_connector(mbs, items["bushing"], np.asarray(bush.frame).T,
+                                      np.asarray(bush.centre), wc, bush.stiffness_matrix())
+                spr = side.spring
+                _set_ground_connector(mbs, items["coil"],
+                                      _frame_from_direction(np.asarray(spr.direction)),
+                                      np.asarray(spr.seat), wc,
+                                      np.diag([0, 0, spr.rate, 0, 0, 0]))
+        mbs.Assemble()  # node reference positions changed (~0.1 ms)
 
     # -- solving -----------------------------------------------------------------------------
     def _settings(self, steps: int):
@@ -364,13 +421,13 @@ def _pick_rows(data: np.ndarray, wanted: np.ndarray, test: str) -> np.ndarray:
     if data.ndim != 2 or len(data) == 0:
         raise KCSolveError(f"{test}: no sensor data recorded")
     t = data[:, 0]
-    idx = []
-    for w in wanted:
-        hit = np.nonzero(np.abs(t - w) < 1e-9)[0]
-        if len(hit) == 0:
-            raise KCSolveError(f"{test}: load parameter t = {w:.6f} not reached")
-        idx.append(hit[-1])
-    return data[idx]
+    hit = np.abs(t[None, :] - np.asarray(wanted)[:, None]) < 1e-9  # (wanted, records)
+    found = hit.any(axis=1)
+    if not found.all():
+        w = float(np.asarray(wanted)[np.argmin(found)])
+        raise KCSolveError(f"{test}: load parameter t = {w:.6f} not reached")
+    last = len(t) - 1 - np.argmax(hit[:, ::-1], axis=1)  # the last record of each
+    return data[last]
 
 
 def _offset_function(path: dict, v0, dv):
