@@ -2,9 +2,10 @@
 optimisation (section + layout free) at population 100 x 60 generations on 2 processes.
 
 Goals: one evaluation with a changed layout <= 30 ms on one core (beam model + applying the
-layout + K&C; the multibody model is rebuilt for every new layout); `axle` 100 x 60 <= 120 s
-on 2 cores, with the hypervolume of each generation (convergence) in the figures.
-Beam model: the shipped surrogate. The K&C settings are the case's (4 mm stroke grid).
+layout + K&C; the layout is set in the process's multibody model in place, no rebuild);
+`axle` 100 x 60 <= 120 s on 2 cores, with the hypervolume of each generation (convergence)
+in the figures. Beam model: the shipped surrogate. The K&C settings are the case's (4 mm
+stroke grid).
 """
 
 from __future__ import annotations
@@ -33,11 +34,11 @@ def _one_eval_with_layout(case, n: int = 20) -> dict[str, float]:
         ev.beam_model(d)
         beam_t.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        raw = ev(u)  # every u has its own layout: applied and the model rebuilt
+        raw = ev(u)  # every u has its own layout: set in the built model in place
         total.append(time.perf_counter() - t0)
         assert raw.ok, raw.error
-    # the same section changes with the layout held (no rebuild: springs updated in place),
-    # in the same run, for the ratio
+    # the same section changes with the layout held (only the springs and beam positions
+    # change), in the same run, for the ratio
     same = []
     fixed = space.values(U[2])
     lay_idx = [i for i, v in enumerate(space.variables) if v.kind == "layout"]

@@ -104,6 +104,61 @@ def test_pchip_slopes_match_scipy():
                                    rtol=1e-12, atol=1e-12)
 
 
+def test_hinge_parameters_of_all_hinges_equal_the_per_hinge_values():
+    """The connector values computed for all hinges at once (`_hinge_parameters`, used by the
+    build and by `update`) are, bit for bit, the per-hinge functions' (`_stiffness`,
+    `_offset`, `centroid_offset`, `_table_coefficients`); PCHIP slopes by rows equal the
+    slopes of each row alone and scipy's."""
+    from scipy.interpolate import PchipInterpolator
+
+    from twistbeam.mbs.chain import (
+        _hinge_parameters,
+        _offset,
+        _stiffness,
+        _table_coefficient_rows,
+        _table_coefficients,
+        centroid_offset,
+        pchip_slopes,
+    )
+
+    rng = np.random.default_rng(5)
+    base = beam_theory_beam(kind="table")
+    hinges = []
+    for i, h in enumerate(base.hinges):
+        x = np.concatenate([[0.0], np.cumsum(rng.uniform(0.002, 0.01, 6))])
+        m = np.concatenate([[0.0], np.cumsum(rng.uniform(1.0, 50.0, 6))])
+        hinges.append(h.model_copy(update={
+            "twist": TwistSpring(kind="table", angles=x.tolist(), moments=m.tolist()),
+            "translational": [3e8, 7e9, 2e8 + i], "twist_bending": [1e3 * i, -2e5],
+            "point": [h.point[0] + 1e-3 * i, h.point[1], h.point[2] - 2e-3]}))
+    elastic = base.model_copy(update={"hinges": hinges})
+    for beam in (base, elastic, beam_theory_beam(kind="eq1")):
+        for kt in (0.0, 5e7):
+            par = _hinge_parameters(beam, kt)
+            for i, h in enumerate(beam.hinges):
+                e = centroid_offset(beam, i)
+                assert par.axial_offsets[i] == e
+                assert par.stiffness[i] == _stiffness(h.kx, h.twist, h.kz, kt, h.translational,
+                                                      e)
+                assert par.offsets[i] == _offset(h)
+                if h.twist.kind == "table":
+                    assert par.tables[i].tobytes() == np.array(
+                        _table_coefficients(h.twist)).tobytes()
+    # tables of different sizes together
+    twists = [TwistSpring(kind="table", angles=list(np.linspace(0, 0.03, p)),
+                          moments=list(1e4 * np.linspace(0, 0.03, p) ** 1.1))
+              for p in (3, 7, 7, 12)]
+    for t, rows in zip(twists, _table_coefficient_rows(twists), strict=True):
+        assert rows.tobytes() == np.array(_table_coefficients(t)).tobytes()
+    X = np.cumsum(rng.uniform(0.1, 1.0, (9, 8)), axis=1)
+    Y = np.cumsum(rng.uniform(-0.5, 1.0, (9, 8)), axis=1)
+    D = pchip_slopes(X, Y)
+    for x, y, d in zip(X, Y, D, strict=True):
+        assert d.tobytes() == pchip_slopes(x, y).tobytes()
+        np.testing.assert_allclose(d, PchipInterpolator(x, y).derivative()(x), rtol=1e-12,
+                                   atol=1e-12)
+
+
 def test_symbolic_table_curve_matches_twistspring():
     """The cubic-coefficient form used in the symbolic function reproduces TwistSpring.moment
     inside the table and on the linear extension."""

@@ -153,6 +153,43 @@ def test_model_reuse_equals_fresh_build_with_elastic_hinges(kc):
         assert reused[name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
 
 
+@mbs
+def test_model_reuse_equals_fresh_build_on_every_rig_metric(kc):
+    """`update` to another design (other springs, hinge points and link mass centres) and
+    back leaves the model equal to a fresh build of that design: the links, hinge markers and
+    welds are moved to where a fresh build puts them, so every rig metric agrees to 1e-12
+    (measured: bitwise; with the links left where the first beam put them it was ~1e-6)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.lumped.theory import theory_lumped_beam
+    from twistbeam.suspension.rig import run_suite
+
+    b1 = theory_lumped_beam(DESIGN_SPACE.baseline())
+    b2 = theory_lumped_beam(DESIGN_SPACE.from_normalised([0.8, -0.6, -0.9, 0.7]))
+    assert b2.links[0].com != b1.links[0].com and b2.hinges[0].point != b1.hinges[0].point
+    m = _model(b1)
+    run_suite(m)
+    for b in (b2, b1, b2):
+        assert m.update(b) is True
+        reused = run_suite(m).metrics.model_dump()
+        fresh = run_suite(_model(b)).metrics.model_dump()
+        for name, value in fresh.items():
+            assert reused[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    assert m.build_count == 1
+
+
+def test_sensor_rows_are_the_last_record_of_each_load_parameter():
+    """The sensor rows picked per grid point (vectorised) are the last record at that load
+    parameter (a step the solver repeated is recorded twice); a missing one is named."""
+    from twistbeam.suspension.model import KCSolveError, _pick_rows
+
+    t = np.array([0.0, 0.25, 0.5, 0.5, 0.75, 1.0, 1.0])
+    data = np.column_stack([t, np.arange(len(t), dtype=float)])
+    rows = _pick_rows(data, np.array([0.5, 0.75, 1.0]), "x")
+    assert rows[:, 1].tolist() == [3.0, 4.0, 6.0]
+    with pytest.raises(KCSolveError, match=r"t = 0\.600000 not reached"):
+        _pick_rows(data, np.array([0.5, 0.6]), "x")
+
+
 def test_bad_suspension_files(tmp_path):
     good = json.loads((Path(__file__).parent.parent / "twistbeam" / "data" /
                        "baseline_suspension.json").read_text())

@@ -358,3 +358,79 @@ def test_paper_case_with_layout_free_beats_section_only(surrogate_factory):
         best[name] = min(e.f2 for e in res.front_evaluations)
         assert res.hv_history is not None and len(res.hv_history) == 4
     assert best["paper-layout"] < best["paper"] - 0.3, best
+
+
+def _suite_metrics(model):
+    from twistbeam.suspension.rig import run_suite
+
+    r = run_suite(model)
+    return r.metrics.model_dump(), r.opposite.wheels["left"].toe
+
+
+@mbs
+@pytest.mark.parametrize("vehicle", ["baseline", "estate"])
+def test_layout_update_in_place_equals_a_fresh_build(vehicle):
+    """One multibody model reused across layouts and designs (`SuspensionModel.update` with a
+    template that differs only in layout: link nodes, hinge markers, welds, bushing frames and
+    rates and coil rates set in place, no rebuild) gives what a model built afresh for that
+    layout and beam gives, on every rig metric and on the opposite-stroke toe curve, to 1e-9
+    (measured: bitwise equal). Surrogate beams (translational hinge springs, bending-twist
+    coupling); the sequence turns the section away from 0 and back, and moves every
+    variable."""
+    from pathlib import Path
+
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.surrogate import Surrogate, load_shipped
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.vehicle import load_vehicle
+
+    if vehicle == "estate":
+        folder = Path(__file__).parent.parent / "twistbeam" / "data" / "vehicles"
+        t0 = load_vehicle(folder / "midsize_estate.json")
+        sur = Surrogate.load(folder / "midsize_estate.surrogate.json")
+    else:
+        t0, sur = baseline_template(), load_shipped()
+    beams = [sur.predict(DESIGN_SPACE.from_normalised(u))
+             for u in ([0, 0, 0, 0], [0.6, -0.5, -0.4, 0.8], [-0.7, 0.9, 0.5, -0.6])]
+    assert beams[0].hinges[0].translational is not None
+    layouts = [NEW, Layout(section_angle_deg=0.0, beam_x_mm=90.0),
+               Layout(beam_z_mm=50.0, section_angle_deg=180.0, bushing_axis_angle_deg=35.0,
+                      bushing_radial_N_per_mm=1800.0, coil_rate_N_per_mm=19.0)]
+    model = SuspensionModel(t0, beams[0])
+    for k, layout in enumerate(layouts):
+        t = apply_layout(t0, layout)
+        beam = beams[(k + 1) % len(beams)]
+        assert model.update(beam, t) is True
+        reused, toe = _suite_metrics(model)
+        fresh, toe_fresh = _suite_metrics(SuspensionModel(t, beam))
+        for name, value in fresh.items():
+            assert reused[name] == pytest.approx(value, rel=1e-9, abs=1e-12), (layout, name)
+        np.testing.assert_allclose(toe, toe_fresh, rtol=1e-9, atol=1e-15)
+    assert model.build_count == 1
+    # the vehicle's own layout again: back where it started, still no rebuild
+    assert model.update(beams[0], t0) is True
+    again, _ = _suite_metrics(model)
+    first, _ = _suite_metrics(SuspensionModel(t0, beams[0]))
+    assert again == pytest.approx(first, rel=1e-9, abs=1e-12)
+    assert model.build_count == 1
+
+
+@mbs
+def test_a_change_beyond_the_layout_rebuilds_the_model():
+    """A template that differs in more than its layout (here the wheel centres' track) is
+    another vehicle: `update` rebuilds (returns False) and the model is that vehicle's."""
+    from twistbeam.suspension.kc import lateral_force
+    from twistbeam.suspension.model import SuspensionModel
+
+    beam = beam_theory_beam()
+    t0 = baseline_template()
+    d = t0.model_dump()
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        d[side]["wheel_centre"][1] += sign * 0.02
+    wide = template_from_dict(d)
+    assert layout_free_key(wide) != layout_free_key(t0)
+    m = SuspensionModel(t0, beam)
+    assert m.update(beam, wide) is False and m.build_count == 2
+    reused = lateral_force(m).metrics()
+    fresh = lateral_force(SuspensionModel(wide, beam)).metrics()
+    assert reused == pytest.approx(fresh, rel=1e-9)

@@ -408,7 +408,7 @@ def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
     from twistbeam.io import content_hash
 
     # keyed by the template without its layout fields, so that a layout change
-    # (`twistbeam.suspension.layout`) reuses the slot instead of keeping one model per layout
+    # (`twistbeam.suspension.layout`) is set in the slot's model in place (`update`)
     key = content_hash({"t": layout_free_key(template), "drop": settings.contact_drop})
     model = _MODELS.get(key)
     if model is None:

@@ -189,6 +189,6 @@ class DesignEngine:
             link_rot = np.array([np.reshape(mbs.GetNodeOutput(n, ovt.RotationMatrix), (3, 3))
                                  for n in nodes])
             origin = np.asarray(self.template.beam_origin, float)
-            # the link nodes sit where the model was first built (`update` moves no node)
+            # the link nodes sit at the mass centres of the beam last placed (`_built_links`)
             link_ref = np.array([origin + np.asarray(lk.com) for lk in model._built_links])
         return PoseState(stroke, mode, arm_pos, arm_rot, arm_ref, link_pos, link_rot, link_ref)
