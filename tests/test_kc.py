@@ -177,6 +177,34 @@ def test_model_reuse_equals_fresh_build_on_every_rig_metric(kc):
     assert m.build_count == 1
 
 
+@mbs
+def test_connectors_without_bending_twist_terms_equal_those_with_zero_coupling(kc):
+    """A beam without bending-twist coupling gets hinge connectors recorded without its terms
+    (fewer symbolic operations). The same beam in a model recorded with them (built for a
+    coupled beam, then updated) gives the same results bit for bit (test bar 1e-12); a
+    coupled beam in a model recorded without them is a rebuild."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.lumped.theory import theory_lumped_beam
+
+    plain = theory_lumped_beam(DESIGN_SPACE.baseline())
+    assert all(c == 0.0 for h in plain.hinges for c in h.twist_bending)
+    coupled = plain.model_copy(update={"hinges": [
+        h.model_copy(update={"twist_bending": [2e3, -4e5]}) for h in plain.hinges]})
+    m = _model(coupled)
+    assert all(m.chain.bending_twist)
+    assert m.update(plain) is True
+    fresh = _model(plain)
+    assert not any(fresh.chain.bending_twist)
+    a, b = kc.lateral_force(m).metrics(), kc.lateral_force(fresh).metrics()
+    for name, value in b.items():
+        assert a[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    sa, sb = kc.opposite_stroke(m).wheels["left"], kc.opposite_stroke(fresh).wheels["left"]
+    np.testing.assert_allclose(sa.toe, sb.toe, rtol=1e-12, atol=1e-16)
+    assert fresh.update(coupled) is False and fresh.build_count == 2
+    toe = kc.opposite_stroke(fresh).wheels["left"].toe
+    assert abs(toe[-1] - sb.toe[-1]) > 1e-3 * abs(sb.toe[-1])  # the coupling acts
+
+
 def test_sensor_rows_are_the_last_record_of_each_load_parameter():
     """The sensor rows picked per grid point (vectorised) are the last record at that load
     parameter (a step the solver repeated is recorded twice); a missing one is named."""

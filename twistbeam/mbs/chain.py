@@ -87,13 +87,16 @@ class ChainHandles:
     elastic_joints: list[bool] = field(default_factory=list)
     # per hinge: centroid-line offset (e_x, e_z) [m] of the axial spring from the hinge point
     axial_offsets: list[tuple[float, float]] = field(default_factory=list)
+    # per hinge: True if its connector carries the bending-twist coupling terms (recorded
+    # without them when the built beam has none: fewer symbolic operations per evaluation)
+    bending_twist: list[bool] = field(default_factory=list)
     # symbolic user functions and their named variables must stay alive with the model
     _keep: list = field(default_factory=list, repr=False)
     _table_vars: list = field(default_factory=list, repr=False)
     # per table hinge: the named scalars flattened (xs, c0..c3 rows) and their current values
     _table_flat: list = field(default_factory=list, repr=False)
     _table_values: list = field(default_factory=list, repr=False)
-    # the shared eq1 recordings: plain (diagonal) and with the centroid-line coupling
+    # the shared eq1 recordings, keyed by (centroid-line coupling, bending-twist coupling)
     _eq1: dict = field(default_factory=dict, repr=False)
 
     def hinge_marker_placement(self, offset: Sequence[float] | np.ndarray) -> dict:
@@ -132,6 +135,9 @@ class ChainHandles:
             return False
         if [h.translational is not None for h in beam.hinges] != self.elastic_joints:
             return False
+        if any(not rec and any(c != 0.0 for c in h.twist_bending)
+               for rec, h in zip(self.bending_twist, beam.hinges, strict=True)):
+            return False  # coupling in a hinge whose connector was recorded without it
         if self.twist_kind == "table":
             return [len(h.twist.table[0]) for h in beam.hinges] == self.table_sizes
         return True
@@ -311,18 +317,21 @@ def _with_coupling(forces: list, rotation, offset) -> list:
             mz + cz * th * th]
 
 
-def _hinge_forces(stiffness, displacement, rotation, offset, twist_moment, coupled: bool
-                  ) -> list:
+def _hinge_forces(stiffness, displacement, rotation, offset, twist_moment, coupled: bool,
+                  bending_twist: bool = True) -> list:
     """[fx, fy, fz, mx, my, mz] of a hinge connector given its (nonlinear) twist moment:
     the linear springs (the full 6x6 with the centroid-line coupling if `coupled`, else the
-    diagonal) plus the bending-twist coupling."""
+    diagonal) plus, if `bending_twist`, the bending-twist coupling (left out for hinges
+    whose coupling is zero: adding its zero terms changes no bit of the result)."""
     if coupled:
         fx, fy, fz, mx, mz = _linear_part(stiffness, displacement, rotation)
-        return _with_coupling([fx, fy, fz, mx, twist_moment, mz], rotation, offset)
-    # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
-    return _with_coupling([stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
-                           stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
-                           twist_moment, stiffness[5, 5] * rotation[2]], rotation, offset)
+        forces = [fx, fy, fz, mx, twist_moment, mz]
+    else:
+        # diagonal springs only (ball-joint hinges): fewer symbolic operations per evaluation
+        forces = [stiffness[0, 0] * displacement[0], stiffness[1, 1] * displacement[1],
+                  stiffness[2, 2] * displacement[2], stiffness[3, 3] * rotation[0],
+                  twist_moment, stiffness[5, 5] * rotation[2]]
+    return _with_coupling(forces, rotation, offset) if bending_twist else forces
 
 
 def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -364,7 +373,7 @@ def _pchip_arrays(t: TwistSpring) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, y, pchip_slopes(x, y)
 
 
-def _eq1_function(coupled: bool = False):
+def _eq1_function(coupled: bool = False, bending_twist: bool = True):
     import exudyn as exu
 
     esym = exu.symbolic
@@ -380,12 +389,12 @@ def _eq1_function(coupled: bool = False):
         f = esym.IfThenElse(x < c1, k * x,
                             esym.IfThenElse(x < c2, (1.0 - w) * k * x + w * power, power))
         return _hinge_forces(stiffness, displacement, rotation, offset,
-                             esym.sign(th) * f, coupled)
+                             esym.sign(th) * f, coupled, bending_twist)
 
     return twist_eq1
 
 
-def _table_function(xs, coef, n_pts: int, coupled: bool = False):
+def _table_function(xs, coef, n_pts: int, coupled: bool = False, bending_twist: bool = True):
     """Symbolic PCHIP through named scalars: breakpoints xs and per-segment cubic coefficients
     coef = (c0, c1, c2, c3) (segment n_pts - 1 is the linear extension beyond the table);
     odd in the angle. Segments are picked by a balanced IfThenElse tree (evaluated lazily, so
@@ -409,7 +418,7 @@ def _table_function(xs, coef, n_pts: int, coupled: bool = False):
 
         f = node(0, n_pts - 1)
         return _hinge_forces(stiffness, displacement, rotation, offset,
-                             esym.sign(th) * f, coupled)
+                             esym.sign(th) * f, coupled, bending_twist)
 
     return twist_table
 
@@ -491,6 +500,9 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
                            joints=[], springs=[], origin=origin_v, twist_kind=kind,
                            joint_stiffness=float(joint_stiffness), rotation=Q)
     par = _hinge_parameters(beam, float(joint_stiffness))  # the numbers `update` sets too
+    # a beam without bending-twist coupling gets connectors without its terms; a later beam
+    # with coupling then needs a rebuild (`compatible`)
+    coupling = any(c != 0.0 for h in beam.hinges for c in h.twist_bending)
     for i, h in enumerate(beam.hinges):
         p = np.asarray(h.point, dtype=float)
         m0 = mbs.AddMarker(MarkerBodyRigid(
@@ -499,7 +511,8 @@ def add_lumped_beam(mbs, beam: LumpedBeam, origin: Sequence[float] = (0.0, 0.0, 
             bodyNumber=bodies[i + 1],
             **handles.hinge_marker_placement(p - beam.links[i + 1].com)))
         add_hinge(mbs, int(m0), int(m1), h, handles, par.axial_offsets[i],
-                  stiffness=par.stiffness[i], table=par.tables[i] if par.tables else None)
+                  stiffness=par.stiffness[i], table=par.tables[i] if par.tables else None,
+                  bending_twist=coupling)
     return handles
 
 
@@ -520,15 +533,17 @@ def centroid_offset(beam: LumpedBeam, i: int) -> tuple[float, float]:
 
 def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
               axial_offset: tuple[float, float] = (0.0, 0.0), *,
-              stiffness: list | None = None, table: np.ndarray | None = None) -> None:
+              stiffness: list | None = None, table: np.ndarray | None = None,
+              bending_twist: bool = True) -> None:
     """Join two rigid markers (hinge frames) by a ball joint with the hinge's springs.
 
     marker0 is on the lower-y side (link i), marker1 on the higher-y side (link i+1); the hinge
     angle is defined in the module docstring. axial_offset: (e_x, e_z) [m] of the centroid
     line from the hinge point (used by hinges with translational springs). stiffness, table:
     the connector's 6x6 and the table's (5, p) coefficients when already computed
-    (`_hinge_parameters`); else computed here. Appends to `handles.hinge_markers/joints/
-    springs`.
+    (`_hinge_parameters`); else computed here. bending_twist: False records the connector
+    without the bending-twist coupling terms (only if the hinge's coupling is zero; used for
+    beams without coupling). Appends to `handles.hinge_markers/joints/springs`.
     """
     import exudyn as exu
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
@@ -540,20 +555,24 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
     i = len(handles.springs)
     handles.hinge_markers.append((marker0, marker1))
     elastic = hinge.translational is not None
+    bending_twist = bending_twist or any(c != 0.0 for c in hinge.twist_bending)
     handles.elastic_joints.append(elastic)
+    handles.bending_twist.append(bending_twist)
     handles.axial_offsets.append((float(axial_offset[0]), float(axial_offset[1])))
     if handles.joint_stiffness <= 0 and not elastic:
         handles.joints.append(int(mbs.AddObject(ObjectJointSpherical(
             markerNumbers=[marker0, marker1]))))
     if hinge.twist.kind == "eq1":
-        if elastic not in handles._eq1:
+        key = (elastic, bending_twist)
+        if key not in handles._eq1:
             # one recording serves every eq1 hinge (of each kind): its parameters travel in
             # 'offset'
-            handles._eq1[elastic] = CreateSymbolicUserFunction(
-                mbs, _eq1_function(coupled=elastic), "springForceTorqueUserFunction",
+            handles._eq1[key] = CreateSymbolicUserFunction(
+                mbs, _eq1_function(coupled=elastic, bending_twist=bending_twist),
+                "springForceTorqueUserFunction",
                 itemTypeName="ObjectConnectorRigidBodySpringDamper")
-            handles._keep.append(handles._eq1[elastic])
-        uf = handles._eq1[elastic]
+            handles._keep.append(handles._eq1[key])
+        uf = handles._eq1[key]
     else:
         esym = exu.symbolic
         arrays = (np.asarray(table) if table is not None
@@ -564,7 +583,8 @@ def add_hinge(mbs, marker0: int, marker1: int, hinge, handles: ChainHandles,
         vs = tuple([esym.Real(f"t{k}_{j}_{tag}", float(v)) for j, v in enumerate(a)]
                    for k, a in enumerate(arrays))
         uf = CreateSymbolicUserFunction(
-            mbs, _table_function(vs[0], vs[1:], len(arrays[0]), coupled=elastic),
+            mbs, _table_function(vs[0], vs[1:], len(arrays[0]), coupled=elastic,
+                                 bending_twist=bending_twist),
             "springForceTorqueUserFunction", itemTypeName="ObjectConnectorRigidBodySpringDamper")
         handles._keep.append(uf)
         handles._table_vars.append(vs)

@@ -184,8 +184,8 @@ class SuspensionModel:
             # pivot bushing: both markers in the bushing frame
             bush = side.pivot
             A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
-            items = {"bushing": _ground_connector(mbs, ground, body, A, np.asarray(bush.centre),
-                                                  wc, bush.stiffness_matrix())}
+            items: dict[str, Any] = {"bushing": _ground_connector(
+                mbs, ground, body, A, np.asarray(bush.centre), wc, bush.stiffness_matrix())}
             # coil spring along its fixed direction
             spr = side.spring
             B = _frame_from_direction(np.asarray(spr.direction))
