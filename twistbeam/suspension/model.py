@@ -102,6 +102,19 @@ def _set_ground_connector(mbs: Any, items: tuple[int, int, int], frame: np.ndarr
     mbs.SetObjectParameter(obj, "stiffness", np.asarray(stiffness).tolist())
 
 
+def _ground_springs(side: Any) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The ground springs of one side as `_ground_connector` takes them, (frame, point,
+    stiffness): the pivot bushing (both markers in the bushing frame) and the coil spring
+    along its fixed direction; built and moved in place (`SuspensionModel._place`) alike."""
+    bush, spr = side.pivot, side.spring
+    return {
+        # frame columns: the bushing's local axes in vehicle coordinates
+        "bushing": (np.asarray(bush.frame).T, np.asarray(bush.centre), bush.stiffness_matrix()),
+        "coil": (_frame_from_direction(np.asarray(spr.direction)), np.asarray(spr.seat),
+                 np.diag([0, 0, spr.rate, 0, 0, 0])),
+    }
+
+
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
     """Rotation matrix whose third column is the unit vector d."""
     d = d / np.linalg.norm(d)
@@ -181,16 +194,10 @@ class SuspensionModel:
                 nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
             node, body = int(d["nodeNumber"]), int(d["bodyNumber"])
             self.arm_nodes[name], self.arm_bodies[name] = node, body
-            # pivot bushing: both markers in the bushing frame
-            bush = side.pivot
-            A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
-            items: dict[str, Any] = {"bushing": _ground_connector(
-                mbs, ground, body, A, np.asarray(bush.centre), wc, bush.stiffness_matrix())}
-            # coil spring along its fixed direction
-            spr = side.spring
-            B = _frame_from_direction(np.asarray(spr.direction))
-            items["coil"] = _ground_connector(mbs, ground, body, B, np.asarray(spr.seat), wc,
-                                              np.diag([0, 0, spr.rate, 0, 0, 0]))
+            # pivot bushing and coil spring (`_ground_springs`)
+            items: dict[str, Any] = {
+                key: _ground_connector(mbs, ground, body, frame, point, wc, stiffness)
+                for key, (frame, point, stiffness) in _ground_springs(side).items()}
             items["weld"] = self._weld_beam(mbs, name, body, wc)
             self._layout_items[name] = items
             # wheel-centre stroke driver on the node's z coordinate
@@ -313,14 +320,8 @@ class SuspensionModel:
             items = self._layout_items[name]
             mbs.SetMarkerParameter(items["weld"], "localPosition", self._weld_point(name, wc))
             if rates:
-                bush = side.pivot
-                _set_ground_connector(mbs, items["bushing"], np.asarray(bush.frame).T,
-                                      np.asarray(bush.centre), wc, bush.stiffness_matrix())
-                spr = side.spring
-                _set_ground_connector(mbs, items["coil"],
-                                      _frame_from_direction(np.asarray(spr.direction)),
-                                      np.asarray(spr.seat), wc,
-                                      np.diag([0, 0, spr.rate, 0, 0, 0]))
+                for key, (frame, point, stiffness) in _ground_springs(side).items():
+                    _set_ground_connector(mbs, items[key], frame, point, wc, stiffness)
         mbs.Assemble()  # node reference positions changed (~0.1 ms)
 
     # -- solving -----------------------------------------------------------------------------
