@@ -87,11 +87,13 @@ def same_layout_eval(i):
     r = ev(S[i]); assert r.ok, r.error
     return 1
 
-# two phases: the default evaluation and the layout evaluations share the per-process model
-# slot of `evaluate_responses` (same vehicle), and their beams differ in kind (a rebuild)
+# phases: the default evaluation and the layout evaluations share the per-process model slot
+# of `evaluate_responses` (same vehicle) and their beams differ in kind (a rebuild); the held
+# layout runs on its own, so that no layout change comes between two of its evaluations
 phases = [(lambda: kc.evaluate_responses(wb[0], tpl, st),
            [kc_table_reuse, default_evaluation, suite]),
-          (lambda: (ev(U[0]), ev(U[1])), [layout_eval, same_layout_eval])]
+          (lambda: (ev(U[0]), ev(U[1])), [layout_eval]),
+          (lambda: (ev(S[0]), ev(S[1])), [same_layout_eval])]
 times = {f.__name__: [] for _, p in phases for f in p}
 for warm_up, tasks in phases:
     warm_up()
