@@ -96,6 +96,7 @@ class ChainHandles:
     # per table hinge: the named scalars flattened (xs, c0..c3 rows) and their current values
     _table_flat: list = field(default_factory=list, repr=False)
     _table_values: list = field(default_factory=list, repr=False)
+    _node_rotations: list = field(default_factory=list, repr=False)
     # the shared eq1 recordings, keyed by (centroid-line coupling, bending-twist coupling)
     _eq1: dict = field(default_factory=dict, repr=False)
 
@@ -142,15 +143,16 @@ class ChainHandles:
             return [len(h.twist.table[0]) for h in beam.hinges] == self.table_sizes
         return True
 
-    def update(self, mbs, beam: LumpedBeam) -> None:
+    def update(self, mbs, beam: LumpedBeam, *, checked: bool = False) -> None:
         """Set new spring values (same n, twist-spring kind and table sizes) in place.
 
-        Geometry and masses are not changed (a static K&C test does not use masses; hinge
-        points must be those the chain was built with). Raises ValueError otherwise.
-        All hinges are computed at once (`_hinge_parameters`, the same arrays a fresh build
-        uses), and only the table scalars that changed are written.
+        Geometry and masses are not changed here: `place` moves the links and hinge markers
+        to a new beam's positions (a static K&C test does not use masses). Raises ValueError
+        if not `compatible(beam)` (checked=True: the caller has checked it). All hinges are
+        computed at once (`_hinge_parameters`, the same arrays a fresh build uses), and only
+        the table scalars that changed are written.
         """
-        if not self.compatible(beam):
+        if not checked and not self.compatible(beam):
             raise ValueError("LumpedBeam: rule 'update() needs the same n, twist-spring kind "
                              "and table sizes as the built chain' (rebuild the model)")
         # the centroid line is the new beam's: its offset from the hinge point changes with
@@ -183,18 +185,22 @@ class ChainHandles:
 
         self.origin = np.asarray(origin, dtype=float).reshape(3)
         self.rotation = np.asarray(rotation, dtype=float)
-        for node, pos in zip(self.nodes, link_positions(beam, self.origin, self.rotation),
-                             strict=True):
-            ref = list(mbs.GetNodeParameter(node, "referenceCoordinates"))
-            mbs.SetNodeParameter(node, "referenceCoordinates", pos + ref[3:])
+        if not self._node_rotations:  # the nodes' reference rotation parameters never change
+            self._node_rotations = [list(mbs.GetNodeParameter(n, "referenceCoordinates"))[3:]
+                                    for n in self.nodes]
+        for node, pos, rot_ref in zip(self.nodes, link_positions(beam, self.origin,
+                                                                 self.rotation),
+                                      self._node_rotations, strict=True):
+            mbs.SetNodeParameter(node, "referenceCoordinates", pos + rot_ref)
         Q = self.rotation
         rot = Q.tolist()
+        coms = [np.asarray(link.com, dtype=float) for link in beam.links]
         for i, h in enumerate(beam.hinges):
             p = np.asarray(h.point, dtype=float)
             for m, link in zip(self.hinge_markers[i], (i, i + 1), strict=True):
                 # always the full frame: a marker keeps its frame's rotation when only its
                 # position is set, so a section turned back to 0 needs the identity written
-                local = Q @ (p - np.asarray(beam.links[link].com, dtype=float))
+                local = Q @ (p - coms[link])
                 mbs.SetMarkerParameter(m, "localHT", exu.HT(rotation=rot,
                                                             translation=local.tolist()))
 

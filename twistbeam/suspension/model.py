@@ -289,7 +289,7 @@ class SuspensionModel:
             return self._rebuild(beam, new)
         self.template = new
         self._check_beam(beam)
-        self.chain.update(self.mbs, beam)
+        self.chain.update(self.mbs, beam, checked=True)
         moved = layout_changed or any(a.com != b.com for a, b in zip(
             beam.links, self._built_links, strict=True)) or any(
             h.point != g.point for h, g in zip(beam.hinges, self.beam.hinges, strict=True))
