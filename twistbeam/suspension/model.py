@@ -3,10 +3,17 @@
 Bodies: two rigid trailing arms, each with its spindle (one rigid body per side, Rxyz node at
 the wheel centre), and the n links of the LumpedBeam (`twistbeam.mbs.chain`), whose end links
 are welded to the arms (ObjectJointGeneric, all six axes). Elements:
-- pivot bushings: ObjectConnectorRigidBodySpringDamper between ground and arm, both markers
-  in the bushing frame, diagonal 6x6 stiffness, `useIntrinsicFormulation=False` (ADAMS-like);
-- coil springs: the same connector with only the stiffness along the spring direction, between
-  ground and the arm seat (a fixed-direction spring, no preload at design position);
+- pivot bushings (`pivot_bushing`): two ObjectConnectorRigidBodySpringDampers between ground
+  and arm, both markers in the bushing frame, the diagonal 6x6 stiffness split: translations
+  non-intrinsic (relative displacement in the ground marker's axes, as ADAMS' BUSHING and the
+  full-FE reference), rotations intrinsic (moment = K x the rotation vector, in the mid frame:
+  to second order the moment of the elastic energy 1/2 v'Kv, the energy of a rubber bush
+  symmetric about its axis and its mid-plane). docs/decisions.md, "Pivot bushing: rotation
+  measure": the non-intrinsic Tait-Bryan measure gives the second-order moment with the wrong
+  sign when the arm turns ~5 deg about an axis 20 deg off the bushing axis;
+- coil springs: the same connector, non-intrinsic, with only the stiffness along the spring
+  direction, between ground and the arm seat (a fixed-direction spring, no preload at design
+  position);
 - wheel-centre drivers: a coordinate constraint on each arm node's z coordinate (the wheel
   centre), offset by a symbolic user function of the load parameter t; the wheel centre stays
   free in x, y and all rotations (frictionless pads);
@@ -70,11 +77,14 @@ class WheelLoads:
 
 
 def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point: np.ndarray,
-                      body_origin: np.ndarray, stiffness: np.ndarray) -> tuple[int, int, int]:
+                      body_origin: np.ndarray, stiffness: np.ndarray, *,
+                      intrinsic: bool) -> tuple[int, int, int]:
     """A 6x6 spring between ground and a body, both markers at `point` [m] with the axes
     `frame` (columns = local axes in vehicle coordinates); `body_origin` is the body's
-    reference point [m]. Non-intrinsic (ADAMS-like bushing), stiffness in the local frame.
-    Returns (ground marker, body marker, connector) (`_set_ground_connector` moves them)."""
+    reference point [m]. Stiffness in the local frame; intrinsic: Exudyn's intrinsic
+    (mid-frame, SE(3) logarithm) formulation, else relative displacement and Tait-Bryan angles
+    in the ground marker's frame (see the module docstring). Returns (ground marker, body
+    marker, connector) (`_set_ground_connector` moves them)."""
     import exudyn as exu
     from exudyn.itemInterface import MarkerBodyRigid, ObjectConnectorRigidBodySpringDamper
 
@@ -84,14 +94,15 @@ def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point
         rotation=frame.tolist(), translation=(point - body_origin).tolist())))
     obj = mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[mg, ma], stiffness=np.asarray(stiffness).tolist(),
-        useIntrinsicFormulation=False))
+        useIntrinsicFormulation=intrinsic))
     return int(mg), int(ma), int(obj)
 
 
 def _set_ground_connector(mbs: Any, items: tuple[int, int, int], frame: np.ndarray,
                           point: np.ndarray, body_origin: np.ndarray,
                           stiffness: np.ndarray) -> None:
-    """Give a `_ground_connector`'s markers and spring these values (arguments as there)."""
+    """Give a `_ground_connector`'s markers and spring these values (arguments as there; the
+    formulation, intrinsic or not, stays)."""
     import exudyn as exu
 
     mg, ma, obj = items
@@ -102,17 +113,41 @@ def _set_ground_connector(mbs: Any, items: tuple[int, int, int], frame: np.ndarr
     mbs.SetObjectParameter(obj, "stiffness", np.asarray(stiffness).tolist())
 
 
-def _ground_springs(side: Any) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """The ground springs of one side as `_ground_connector` takes them, (frame, point,
-    stiffness): the pivot bushing (both markers in the bushing frame) and the coil spring
-    along its fixed direction; built and moved in place (`SuspensionModel._place`) alike."""
-    bush, spr = side.pivot, side.spring
-    return {
-        # frame columns: the bushing's local axes in vehicle coordinates
-        "bushing": (np.asarray(bush.frame).T, np.asarray(bush.centre), bush.stiffness_matrix()),
-        "coil": (_frame_from_direction(np.asarray(spr.direction)), np.asarray(spr.seat),
-                 np.diag([0, 0, spr.rate, 0, 0, 0])),
-    }
+GroundSpring = tuple[np.ndarray, np.ndarray, np.ndarray, bool]  # frame, point, 6x6, intrinsic
+
+
+def pivot_bushing_springs(bush: Any) -> dict[str, GroundSpring]:
+    """The pivot bushing `bush` (template Bushing) as two ground springs, both markers in the
+    bushing frame: the translational stiffness on the relative displacement in the ground (J)
+    marker's axes, as ADAMS' BUSHING and the full-FE reference measure it; the rotational
+    stiffness intrinsic (moment = K x the rotation vector in the mid frame: to second order the
+    energy 1/2 v'Kv of a bush symmetric about its axis and mid-plane). docs/decisions.md,
+    "Pivot bushing: rotation measure"."""
+    A = np.asarray(bush.frame).T  # columns: local axes in vehicle coordinates
+    K = bush.stiffness_matrix()
+    Kt, Kr = K.copy(), K.copy()
+    Kt[3:, 3:] = 0.0
+    Kr[:3, :3] = 0.0
+    c = np.asarray(bush.centre)
+    return {"bushing_translation": (A, c, Kt, False), "bushing_rotation": (A, c, Kr, True)}
+
+
+def pivot_bushing(mbs: Any, ground: int, body: int, bush: Any, body_origin: np.ndarray
+                  ) -> list[tuple[int, int, int]]:
+    """Add the pivot bushing `bush` between ground and the arm `body` (reference point
+    `body_origin` [m]): the two connectors of `pivot_bushing_springs`. Returns their items."""
+    return [_ground_connector(mbs, ground, body, frame, point, body_origin, K, intrinsic=intr)
+            for frame, point, K, intr in pivot_bushing_springs(bush).values()]
+
+
+def _ground_springs(side: Any) -> dict[str, GroundSpring]:
+    """The ground springs of one side: the pivot bushing (`pivot_bushing_springs`) and the
+    coil spring along its fixed direction (non-intrinsic); built and moved in place
+    (`SuspensionModel._place`) alike, in this order."""
+    spr = side.spring
+    return {**pivot_bushing_springs(side.pivot),
+            "coil": (_frame_from_direction(np.asarray(spr.direction)), np.asarray(spr.seat),
+                     np.diag([0, 0, spr.rate, 0, 0, 0]), False)}
 
 
 def _frame_from_direction(d: np.ndarray) -> np.ndarray:
@@ -194,10 +229,10 @@ class SuspensionModel:
                 nodeType=exu.NodeType.RotationRxyz, returnDict=True, show=False)
             node, body = int(d["nodeNumber"]), int(d["bodyNumber"])
             self.arm_nodes[name], self.arm_bodies[name] = node, body
-            # pivot bushing and coil spring (`_ground_springs`)
+            # pivot bushing (two connectors) and coil spring (`_ground_springs`)
             items: dict[str, Any] = {
-                key: _ground_connector(mbs, ground, body, frame, point, wc, stiffness)
-                for key, (frame, point, stiffness) in _ground_springs(side).items()}
+                key: _ground_connector(mbs, ground, body, frame, point, wc, K, intrinsic=intr)
+                for key, (frame, point, K, intr) in _ground_springs(side).items()}
             items["weld"] = self._weld_beam(mbs, name, body, wc)
             self._layout_items[name] = items
             # wheel-centre stroke driver on the node's z coordinate
@@ -320,8 +355,8 @@ class SuspensionModel:
             items = self._layout_items[name]
             mbs.SetMarkerParameter(items["weld"], "localPosition", self._weld_point(name, wc))
             if rates:
-                for key, (frame, point, stiffness) in _ground_springs(side).items():
-                    _set_ground_connector(mbs, items[key], frame, point, wc, stiffness)
+                for key, (frame, point, K, _) in _ground_springs(side).items():
+                    _set_ground_connector(mbs, items[key], frame, point, wc, K)
         mbs.Assemble()  # node reference positions changed (~0.1 ms)
 
     # -- solving -----------------------------------------------------------------------------
