@@ -3,8 +3,9 @@ formulation (docs/decisions.md, "Pivot bushing: rotation measure").
 
 Design case: the vehicle's left pivot bushing, the arm turned `theta` (5 deg) about the global
 y axis (the pivot line of the shipped cars; the bushing axis is 20 or 25 deg off it). Printed:
-the moment [N m] in the bushing frame (x = axis, z = vertical) that holds that rotation,
-translations held (Exudyn) or free (OpenSees double cantilever), for
+the moment [N m] that holds that rotation, in the components of the ground-fixed bushing frame
+(x = axis, z = vertical; the same moment in the arm's rotated axes has the opposite
+second-order part), translations held (Exudyn) or free (OpenSees double cantilever), for
   - the elastic energy W = 1/2 v'Kv of the rotation vector v (finite differences; the bush
     symmetric about its axis and mid-plane has no cubic term) and its series Kv + 1/2 v x Kv;
   - ADAMS BUSHING: K times the projected angles AX, AY, AZ of the I marker in the J frame;
@@ -25,23 +26,30 @@ depends on the load path (accumulated rotation DOFs), the corotational bushing d
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.spatial.transform import Rotation
+
+from twistbeam.errors import SolverError
+
+if TYPE_CHECKING:
+    from twistbeam.suspension.template import Bushing, SuspensionTemplate
 
 
-def _rotation(theta: float):
-    from scipy.spatial.transform import Rotation
-
+def _rotation(theta: float) -> Rotation:
+    """The design-case rotation: `theta` [rad] about the vehicle's y axis."""
     return Rotation.from_rotvec([0.0, theta, 0.0])
 
 
-def energy_moment(bush, theta: float) -> np.ndarray:
-    """dW along spatial virtual rotations, W = 1/2 v'Kv (bushing frame), vehicle axes [N m]."""
-    from scipy.spatial.transform import Rotation
-
+def energy_moment(bush: Bushing, theta: float) -> np.ndarray:
+    """dW along spatial virtual rotations (R -> exp(dphi) R, dphi in ground axes), W = 1/2 v'Kv
+    (v in the ground-fixed bushing frame): the moment that holds the rotation, vehicle axes
+    [N m]. To second order Kv + 1/2 v x Kv; in the arm's (rotated) axes the same moment reads
+    Kv - 1/2 v x Kv, so the sign of the second-order part depends on the frame it is read in."""
     A, K, rot = np.asarray(bush.frame), np.diag(bush.rotational), _rotation(theta)
 
-    def W(r) -> float:
+    def W(r: Rotation) -> float:
         v = A @ r.as_rotvec()
         return 0.5 * float(v @ K @ v)
 
@@ -50,7 +58,7 @@ def energy_moment(bush, theta: float) -> np.ndarray:
                      / (2 * h) for e in np.eye(3)])
 
 
-def adams_moment(bush, theta: float) -> np.ndarray:
+def adams_moment(bush: Bushing, theta: float) -> np.ndarray:
     """ADAMS BUSHING: KT times (AX, AY, AZ) of I (arm) relative to J (ground), J axes;
     returned in vehicle axes [N m]."""
     A, K = np.asarray(bush.frame), np.diag(bush.rotational)
@@ -61,7 +69,7 @@ def adams_moment(bush, theta: float) -> np.ndarray:
     return A.T @ (K @ abc)
 
 
-def exudyn_moment(bush, theta: float, intrinsic: bool) -> np.ndarray:
+def exudyn_moment(bush: Bushing, theta: float, intrinsic: bool) -> np.ndarray:
     """The suspension's pivot bushing (`model.pivot_bushing`; intrinsic=False: the former
     single non-intrinsic connector) between ground and a body held at the rotation by a very
     stiff intrinsic spring: the holder's moment, vehicle axes [N m]."""
@@ -107,10 +115,14 @@ def exudyn_moment(bush, theta: float, intrinsic: bool) -> np.ndarray:
     return -R @ np.asarray(mbs.GetObjectOutput(hold, exu.OutputVariableType.TorqueLocal))
 
 
-def opensees_moment(bush, theta: float, kind: str, steps: int = 10) -> np.ndarray:
+def opensees_reaction(bush: Bushing, kind: str, rotvec: np.ndarray | None = None,
+                      disp: np.ndarray | None = None, steps: int = 10
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """The full-FE reference's bushing (`FullSuspensionFE._bushing`, kind 'corotational' or
-    'zero_length') on a pivot node whose rotation is imposed (translations free): the support
-    moment, vehicle axes [N m]."""
+    'zero_length') between the ground and a free pivot node at its centre: impose the rotation
+    vector `rotvec` [rad] (translations free) or else the displacement `disp` [m] (rotations
+    free), vehicle axes; return the node's support reaction (force [N], moment [N m]) = what
+    holds it, vehicle axes."""
     import openseespy.opensees as ops
 
     from twistbeam.design import Design
@@ -125,8 +137,11 @@ def opensees_moment(bush, theta: float, kind: str, steps: int = 10) -> np.ndarra
     fe._bushing(bush, piv)
     ops.timeSeries("Linear", 1)
     ops.pattern("Plain", 1, 1)
-    for i, v in enumerate(_rotation(theta).as_rotvec()):
-        ops.sp(piv, 4 + i, float(v))
+    first, values = (4, rotvec) if rotvec is not None else (1, disp)
+    if values is None:
+        raise ValueError("opensees_reaction: give rotvec or disp")
+    for i, v in enumerate(np.asarray(values, dtype=float)):
+        ops.sp(piv, first + i, float(v))
     ops.constraints("Transformation")
     ops.numberer("RCM")
     ops.system("UmfPack")
@@ -135,17 +150,23 @@ def opensees_moment(bush, theta: float, kind: str, steps: int = 10) -> np.ndarra
     ops.integrator("LoadControl", 1.0 / steps)
     ops.analysis("Static")
     if ops.analyze(steps) != 0:
-        raise RuntimeError("bushing check: OpenSees did not converge")
+        raise SolverError(f"bushing check ({kind}): OpenSees did not converge")
     ops.reactions()
-    return np.asarray(ops.nodeReaction(piv))[3:]
+    r = np.asarray(ops.nodeReaction(piv))
+    return r[:3], r[3:]
 
 
-def suspension_moment(template, kind: str, substeps: int) -> tuple[float, float, float]:
+def opensees_moment(bush: Bushing, theta: float, kind: str, steps: int = 10) -> np.ndarray:
+    """`opensees_reaction` under the design-case rotation: the moment, vehicle axes [N m]."""
+    return opensees_reaction(bush, kind, rotvec=_rotation(theta).as_rotvec(), steps=steps)[1]
+
+
+def suspension_moment(template: SuspensionTemplate, kind: str, substeps: int
+                      ) -> tuple[float, float, float]:
     """Full-FE suspension (beam elements, baseline design) at +40 mm parallel stroke: (left
     bushing moment about its local z [N m], the series Kv + 1/2 v x Kv of that component at
     the reached rotation [N m], left toe [deg])."""
     import openseespy.opensees as ops
-    from scipy.spatial.transform import Rotation
 
     from twistbeam.design import Design
     from twistbeam.reference.fullfe import FullFESettings, FullSuspensionFE
@@ -171,7 +192,7 @@ def suspension_moment(template, kind: str, substeps: int) -> tuple[float, float,
     return float((A @ m)[2]), float(series[2]), toe
 
 
-def table(bush, theta: float) -> list[tuple[str, np.ndarray]]:
+def table(bush: Bushing, theta: float) -> list[tuple[str, np.ndarray]]:
     """(formulation, moment in the bushing frame [N m]) rows."""
     A, K = np.asarray(bush.frame), np.diag(bush.rotational)
     v = A @ _rotation(theta).as_rotvec()
