@@ -1,14 +1,13 @@
-"""The `--cluster` option shared by campaign, evaluate and optimise (docs/cluster.md)."""
+"""The `--cluster` option shared by the commands that run on Dask (docs/cluster.md). Cluster
+failures (`ClusterError`, a `TwistbeamError`) are caught once, by `TwistbeamGroup`: one line,
+exit 2 for a set-up the user fixes (a version mismatch), 1 for a lost scheduler."""
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
-
 import typer
 
-from twistbeam.cli.app import UserError, print_error
-from twistbeam.executor import CLUSTER_HELP, ClusterError, ClusterInputError, parse_cluster
+from twistbeam.cli.app import UserError
+from twistbeam.executor import CLUSTER_HELP, ClusterInputError, parse_cluster
 
 
 def cluster_option() -> str | None:
@@ -23,14 +22,3 @@ def checked(cluster: str | None) -> str | None:
     except ClusterInputError as e:
         raise UserError(str(e)) from None
     return cluster
-
-
-@contextlib.contextmanager
-def cluster_errors() -> Iterator[None]:
-    """A cluster problem (no scheduler, lost scheduler, version mismatch) as one line: exit 2
-    for what the user fixes in the set-up (a version mismatch), 1 for a lost scheduler."""
-    try:
-        yield
-    except ClusterError as e:
-        print_error(str(e))  # plain text: an address or message is never read as markup
-        raise typer.Exit(2 if isinstance(e, ValueError) else 1) from None

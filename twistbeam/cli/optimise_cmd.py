@@ -9,7 +9,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, err_console
-from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
+from twistbeam.cli.cluster_opt import checked, cluster_option
 from twistbeam.cli.vehicle_cmd import SURROGATE_HELP, SUSPENSION_HELP, vehicle_models
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
@@ -108,15 +108,14 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
                   markup=False)
     responses = responses_factory_for(study.kc, vm.kc_vehicle)
     try:
-        with cluster_errors():
-            res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
-                                   responses_model="kc (Exudyn K&C, evaluate_responses"
-                                   + (f", settings {study.kc_overrides})"
-                                      if study.kc_overrides else ")"),
-                                   cache_file=cache, progress=True, cluster=cluster,
-                                   sensitivity=True,
-                                   # free variables not listed keep this vehicle's layout
-                                   space=study.space(layout_of(vm.vehicle)))
+        res = run_optimisation(study, factory, responses, settings, beam_model=beam_model,
+                               responses_model="kc (Exudyn K&C, evaluate_responses"
+                               + (f", settings {study.kc_overrides})"
+                                  if study.kc_overrides else ")"),
+                               cache_file=cache, progress=True, cluster=cluster,
+                               sensitivity=True,
+                               # free variables not listed keep this vehicle's layout
+                               space=study.space(layout_of(vm.vehicle)))
     except KeyboardInterrupt:
         raise InterruptedRunError(
             f"the evaluations computed so far are kept in {cache}; rerun the same command "
@@ -126,10 +125,9 @@ def _optimise(case: str, beam_model: str, out: Path, pop_size: int, n_gen: int, 
         console.print("verifying A, B, C with the lumped model identified from their own "
                       "FE (minutes per design) ...")
         try:
-            with cluster_errors():
-                verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
-                                            responses_factory=responses, processes=processes,
-                                            cluster=cluster, cache_file=cache)
+            verification = verify_picks(res, fe_factory=vm.beam_factory("fe"),
+                                        responses_factory=responses, processes=processes,
+                                        cluster=cluster, cache_file=cache)
         except KeyboardInterrupt:
             raise InterruptedRunError(
                 f"the evaluations and verified picks so far are kept in {cache}; rerun the "
@@ -244,8 +242,8 @@ def evaluate(
             "beam": vm.beam.key(), "case": None, "n_designs": len(designs)}
     # the section, plus the layout variables the batch sets (others: the vehicle's)
     space = batch_space(designs, layout_of(vm.vehicle))
-    with cluster_errors(), EvaluationPool(factory, responses, processes, cache_file=journal,
-                                          cluster=cluster, space=space) as pool:
+    with EvaluationPool(factory, responses, processes, cache_file=journal,
+                        cluster=cluster, space=space) as pool:
         resolved = None
         if study is not None:
             base = pool.map([space.baseline_u()])[0] if study.needs_baseline else None

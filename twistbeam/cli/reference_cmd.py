@@ -10,7 +10,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, console, resolve_design, validate_app
-from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
+from twistbeam.cli.cluster_opt import checked, cluster_option
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_vehicle
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path
@@ -66,9 +66,8 @@ def suspension(
     d = resolve_design(design, normalised)
     vehicle = resolve_vehicle(suspension)
     try:
-        with cluster_errors():
-            _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out,
-                   cluster)
+        _study(d, vehicle, coarse, kc, n_modes, ids, beam, beam_fe, decisions, out,
+               cluster)
     except KeyboardInterrupt:
         raise InterruptedRunError("the FE tests and analyses that finished are in the FE "
                                   "cache; rerun the same command to reuse them") from None

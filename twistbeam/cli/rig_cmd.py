@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from twistbeam.cli.app import UserError, app, console, resolve_design, validate_app
-from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
+from twistbeam.cli.cluster_opt import checked, cluster_option
 
 
 def _beam(path: Path | None):
@@ -129,15 +129,14 @@ def validate_rig(
     run = functools.partial(rig_force_check, d, mesh=mesh, identify_settings=ids,
                             tests=("braking", "traction", "lateral_centre", "aligning"),
                             progress=lambda m: console.print(f"[cyan]running[/] {m}"))
-    with cluster_errors():
-        if cluster is None:
-            res = run()
-        else:
-            from twistbeam.executor import open_executor
+    if cluster is None:
+        res = run()
+    else:
+        from twistbeam.executor import open_executor
 
-            # a fresh interpreter per FE test: OpenSees keeps one model per process
-            with open_executor(cluster, 1, fresh_process=True) as ex:
-                res = run(executor=ex)
+        # a fresh interpreter per FE test: OpenSees keeps one model per process
+        with open_executor(cluster, 1, fresh_process=True) as ex:
+            res = run(executor=ex)
     text = "# Rig force tests: lumped model vs full FE\n\n" + res.markdown()
     atomic_write_text(out / "rig_check.md", text)
     atomic_write_json(out / "rig_check.json", {"rows": res.rows, "times": res.times,

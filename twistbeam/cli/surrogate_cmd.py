@@ -9,7 +9,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console, validate_app
-from twistbeam.cli.cluster_opt import checked, cluster_errors, cluster_option
+from twistbeam.cli.cluster_opt import checked, cluster_option
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP, resolve_beam, resolve_vehicle
 from twistbeam.interrupt import InterruptedRunError
 from twistbeam.io import check_output_path, format_validation_error, load_structured
@@ -102,12 +102,11 @@ def campaign(
     console.print(f"vehicle {vehicle.name!r}: beam length {beam.length * 1e3:g} mm",
                   markup=False)
     try:
-        with cluster_errors():
-            man = run_campaign(designs, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
-                               processes=processes, settings=settings, cache_dir=cache_dir,
-                               fe_processes=fe_processes, retry_failed=retry_failed,
-                               limit=limit, template=beam, vehicle=vehicle.name,
-                               cluster=cluster)
+        man = run_campaign(designs, out, identify_fn=IDENTIFY_FUNCTIONS[identify],
+                           processes=processes, settings=settings, cache_dir=cache_dir,
+                           fe_processes=fe_processes, retry_failed=retry_failed,
+                           limit=limit, template=beam, vehicle=vehicle.name,
+                           cluster=cluster)
     except KeyboardInterrupt:
         done = _count_done(out)
         raise InterruptedRunError(
@@ -225,9 +224,8 @@ def validate_surrogate(
     check_output_path(out, option="--out", kind="dir")
     checked(cluster)
     vehicle = resolve_vehicle(suspension) if suspension is not None else None
-    with cluster_errors():
-        r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
-                              kc_table_points, vehicle=vehicle, cluster=cluster)
+    r = validate_campaign(campaign_dir, out, settings, "auto" if kc else None, compare,
+                          kc_table_points, vehicle=vehicle, cluster=cluster)
     s = r["studies"]["default"]["summary"]
     console.print(f"max twist-moment error {s.get('max_twist_rel', float('nan')):.2e}, "
                   f"max kx {s.get('max_kx_rel', float('nan')):.2e}, "
@@ -261,8 +259,7 @@ def validate_density(
         raise UserError(f"--sizes = {sizes!r}: rule 'comma-separated integers'") from None
     check_output_path(out, option="--out", kind="dir")
     checked(cluster)
-    with cluster_errors():
-        r = density_study(campaign_dir, out, ns, cluster=cluster)
+    r = density_study(campaign_dir, out, ns, cluster=cluster)
     for row in r["rows"]:
         he, lo = row["heldout"], row["loo"]
         console.print(f"{row['n_train']:4d} samples: held-out twist M max "
