@@ -238,8 +238,10 @@ def _cli(args: list[str], cwd: Path, env: dict[str, str], timeout: float = 120.0
                           timeout=timeout)
 
 
-def _stopped_by_lost_scheduler(p: subprocess.Popen, timeout: float = 60.0) -> str:
-    """Wait for a CLI process whose scheduler was killed; its stderr (checked: one line)."""
+def _stopped_by_lost_scheduler(p: subprocess.Popen, timeout: float = 180.0) -> str:
+    """Wait for a CLI process whose scheduler was killed; its stderr (checked: one line).
+    `timeout` [s] outlasts the watchers' (90, 120 s) that kill the scheduler: a slow machine
+    fails the kill condition's assertion, not this wait."""
     try:
         _, err = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
