@@ -58,7 +58,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from twistbeam.errors import InputError, TwistbeamError
+from twistbeam.errors import InputError, SolverError, TwistbeamError
 from twistbeam.interrupt import worker_init
 
 #: packages whose versions must agree between this process and every worker
@@ -256,20 +256,27 @@ class Executor:
     def close(self) -> None:
         """Release the workers this executor started."""
 
-    def map(self, fn: Callable[..., Any], items: Sequence[Any]) -> list[Any]:
-        """fn(item) for every item, in order; the first failed task raises."""
-        for i, it in enumerate(items):
-            self.submit(str(i), fn, it)
-        out: dict[int, Any] = {}
+    def results(self, describe: Callable[[str], str],
+                lost_error: type[TwistbeamError] = SolverError) -> Iterator[tuple[str, Any]]:
+        """(key, value) of each submitted task as it finishes. The first task that raised
+        re-raises its exception, a task whose process died raises `lost_error` with
+        `describe(key)`; either way the tasks not yet started are cancelled."""
         for o in self.as_completed():
             if o.error is not None:
                 self.cancel()
                 raise o.error
             if o.lost:
                 self.cancel()
-                raise ClusterError(f"task {o.key} of {fn.__qualname__}: the process running "
-                                   "it died (a crash in native code or out of memory)")
-            out[int(o.key)] = o.value
+                raise lost_error(f"{describe(o.key)}: the process running it died (a crash "
+                                 "in native code or out of memory)")
+            yield o.key, o.value
+
+    def map(self, fn: Callable[..., Any], items: Sequence[Any]) -> list[Any]:
+        """fn(item) for every item, in order; the first failed task raises."""
+        for i, it in enumerate(items):
+            self.submit(str(i), fn, it)
+        out = {int(k): v for k, v in self.results(lambda k: f"task {k} of {fn.__qualname__}",
+                                                  ClusterError)}
         return [out[i] for i in range(len(items))]
 
     def __enter__(self) -> Executor:

@@ -9,7 +9,6 @@ import time
 from dataclasses import dataclass, field
 
 from twistbeam.design import Design
-from twistbeam.errors import SolverError
 from twistbeam.executor import Executor
 from twistbeam.mesh import MeshSettings
 from twistbeam.suspension.kc import KCSettings
@@ -90,16 +89,9 @@ def rig_force_check(design: Design, template: SuspensionTemplate | None = None, 
             full[t] = rig.force_metrics(fe.force_test(t, kc))
             out.times[f"full_fe_{t}"] = time.perf_counter() - t0
     if executor is not None:
-        for o in executor.as_completed():
-            if o.error is not None:
-                executor.cancel()
-                raise o.error
-            if o.lost:
-                executor.cancel()
-                raise SolverError(f"rig test {o.key} (full FE): the process running it died "
-                                  "(a crash in native code or out of memory)")
-            full[o.key], out.times[f"full_fe_{o.key}"] = o.value
-            say(f"full FE, {o.key}: finished ({o.value[1]:.3g} s)")
+        for key, value in executor.results(lambda k: f"rig test {k} (full FE)"):
+            full[key], out.times[f"full_fe_{key}"] = value
+            say(f"full FE, {key}: finished ({value[1]:.3g} s)")
     for t in tests:
         a, b = lumped[t], full[t]
         for k in a:

@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 
 from twistbeam.design import Design, Template
-from twistbeam.errors import SolverError
 from twistbeam.executor import Executor
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
@@ -241,16 +240,9 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
         for name, (_, fn, args) in tasks.items():
             executor.submit(name, fn, *args)
         say(f"{', '.join(tasks)}: {len(tasks)} tasks on {executor.description}")
-        for o in executor.as_completed():
-            if o.error is not None:
-                executor.cancel()
-                raise o.error
-            if o.lost:
-                executor.cancel()
-                raise SolverError(f"validation model {o.key}: the process running it died "
-                                  "(a crash in native code or out of memory)")
-            out[o.key] = o.value
-            say(f"{o.key}: finished ({o.value['time']:.3g} s)")
+        for key, value in executor.results(lambda k: f"validation model {k}"):
+            out[key] = value
+            say(f"{key}: finished ({value['time']:.3g} s)")
     lump, flex = out["lumped"], out["flexible"]
     results = {name: out[name]["results"] for name in tasks}
     times = {name: out[name]["time"] for name in tasks}
