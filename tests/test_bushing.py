@@ -7,9 +7,10 @@ the elastic energy W = 1/2 v'Kv + O(|v|^4) (no cubic invariant exists), so the m
 a rotation is dW along a spatial virtual rotation -- to second order Kv + 1/2 v x Kv in the
 components of the ground-fixed bushing frame (in the arm's rotated axes the same moment reads
 Kv - 1/2 v x Kv; every moment below is read in ground axes). The design case: the arm turns
-5 deg about the pivot line, 20 deg off the bushing axis. The closed form is computed here, not
-taken from `twistbeam.reference.bushing_check`; the codes' moments are measured with its
-holders (`exudyn_moment`, `opensees_reaction`).
+5 deg about the pivot line, 20 deg off the bushing axis. The energy's moment
+(`twistbeam.reference.bushing_check.energy_moment`, finite differences) is checked here against
+the analytic series and closed-form vertical component; the codes' moments are measured with
+its holders (`exudyn_moment`, `opensees_reaction`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from twistbeam.reference.bushing_check import exudyn_moment, opensees_reaction
+from twistbeam.reference.bushing_check import energy_moment, exudyn_moment, opensees_reaction
 from twistbeam.suspension.template import baseline_template
 
 THETA = math.radians(5.0)
@@ -33,21 +34,6 @@ def _bushing():
 def _held_rotation():
     """A 5 deg turn about the global y axis (the baseline car's pivot line)."""
     return Rotation.from_rotvec([0.0, THETA, 0.0])
-
-
-def _closed_form_moment(bush, rot: Rotation) -> np.ndarray:
-    """Spatial moment [N m] (vehicle axes) that holds `rot`: central differences of
-    W = 1/2 v'Kv, v = the rotation vector in the bushing frame."""
-    A = np.asarray(bush.frame)          # rows: bushing axes
-    K = np.diag(bush.rotational)
-
-    def W(r: Rotation) -> float:
-        v = A @ r.as_rotvec()
-        return 0.5 * float(v @ K @ v)
-
-    h = 1e-6
-    return np.array([(W(Rotation.from_rotvec(h * e) * rot) - W(Rotation.from_rotvec(-h * e) * rot))
-                     / (2 * h) for e in np.eye(3)])
 
 
 def _assert_moment(m: np.ndarray, ref: np.ndarray) -> None:
@@ -65,7 +51,7 @@ def test_closed_form_second_order_moment():
     A = np.asarray(bush.frame)
     K = np.diag(bush.rotational)
     v = A @ _held_rotation().as_rotvec()
-    m = A @ _closed_form_moment(bush, _held_rotation())
+    m = A @ energy_moment(bush, THETA)
     series = K @ v + 0.5 * np.cross(v, K @ v)
     assert m == pytest.approx(series, abs=2e-3 * np.linalg.norm(K @ v))
     c, s = v[0] / THETA, v[1] / THETA
@@ -81,7 +67,7 @@ def test_suspension_bushing_matches_closed_form():
     second-order moment about the bushing's vertical axis with the wrong sign."""
     bush = _bushing()
     A = np.asarray(bush.frame)
-    ref = A @ _closed_form_moment(bush, _held_rotation())
+    ref = A @ energy_moment(bush, THETA)
     m = A @ exudyn_moment(bush, THETA, intrinsic=True)
     _assert_moment(m, ref)
     tb = A @ exudyn_moment(bush, THETA, intrinsic=False)
@@ -110,7 +96,7 @@ def test_reference_bushing_large_rotation_matches_closed_form():
     bush = _bushing()
     A = np.asarray(bush.frame)
     v = _held_rotation().as_rotvec()
-    ref = A @ _closed_form_moment(bush, _held_rotation())
+    ref = A @ energy_moment(bush, THETA)
     _, m = opensees_reaction(bush, "corotational", rotvec=v)
     _assert_moment(A @ m, ref)
     _, mz = opensees_reaction(bush, "zero_length", rotvec=v)
