@@ -150,8 +150,26 @@ class StudyResult:
         return [m for m in MODELS if m in self.results]
 
 
+@dataclass
+class ModelRun:
+    """One model's part of the study, as its task returns it: the K&C `results` (test name ->
+    curves), the sweep's wall `time` [s] and what the report adds per model: `offline` [s]
+    (identification or Craig-Bampton reduction), `time_reused` [s] (lumped only: built model
+    reused), the lumped beam's `source` and JSON `beam`, the multibody `retries`, the
+    Craig-Bampton `cb_frequencies_Hz`."""
+
+    results: dict[str, Any]
+    time: float
+    offline: float = 0.0
+    time_reused: float = 0.0
+    source: str | None = None
+    retries: int | None = None
+    beam: dict[str, Any] | None = None
+    cb_frequencies_Hz: list[float] | None = None
+
+
 def _lumped_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
-                  identify_settings, beam: str, cache_dir) -> dict[str, Any]:
+                  identify_settings, beam: str, cache_dir) -> ModelRun:
     """The lumped model's part of the study (one task): identification, then the sweep."""
     t0 = time.perf_counter()
     lb, source = lumped_beam_for(design, identify_settings, beam, cache_dir,
@@ -164,12 +182,12 @@ def _lumped_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
     res, t, lm = lumped_sweep(lb, template, kc)
     # the production path reuses the built model for the next design (update())
     _, t_reused, _ = lumped_sweep(lb, template, kc, model=lm)
-    return {"results": res, "time": t, "time_reused": t_reused, "offline": offline,
-            "source": source, "retries": lm.retries, "beam": lb.model_dump(mode="json")}
+    return ModelRun(results=res, time=t, time_reused=t_reused, offline=offline, source=source,
+                    retries=lm.retries, beam=lb.model_dump(mode="json"))
 
 
 def _flexible_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
-                    mesh: MeshSettings, n_modes: int) -> dict[str, Any]:
+                    mesh: MeshSettings, n_modes: int) -> ModelRun:
     """The flexible body's part of the study (one task): Craig-Bampton reduction, sweep."""
     import exudyn.FEM  # noqa: F401  (imported outside the model's time, as in _lumped_model)
 
@@ -183,19 +201,19 @@ def _flexible_model(design: Design, template: SuspensionTemplate, kc: KCSettings
     t0 = time.perf_counter()
     fm = FlexibleSuspensionModel(template, cb, contact_drop=kc.contact_drop)
     res = run_kc_sweep(fm, kc)
-    return {"results": res, "time": time.perf_counter() - t0, "offline": offline,
-            "retries": fm.retries, "cb_frequencies_Hz": cb.frequencies.tolist()}
+    return ModelRun(results=res, time=time.perf_counter() - t0, offline=offline,
+                    retries=fm.retries, cb_frequencies_Hz=cb.frequencies.tolist())
 
 
 def _fe_model(design: Design, template: SuspensionTemplate, kc: KCSettings,
-              fe_settings) -> dict[str, Any]:
+              fe_settings) -> ModelRun:
     """A full-suspension FE's part of the study (one task): build and sweep."""
     from twistbeam.reference.fullfe import FullSuspensionFE
 
     t0 = time.perf_counter()
     fe = FullSuspensionFE(design, template, fe_settings, contact_drop=kc.contact_drop)
     res = run_fe_sweep(fe, kc)
-    return {"results": res, "time": time.perf_counter() - t0}
+    return ModelRun(results=res, time=time.perf_counter() - t0)
 
 
 def run_study(design: Design, template: SuspensionTemplate | None = None, *,
@@ -219,7 +237,7 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
     mesh = mesh or MeshSettings()
     kc = kc or KCSettings()
     say = progress or (lambda msg: None)
-    tasks: dict[str, tuple[str, Callable[..., dict[str, Any]], tuple[Any, ...]]] = {
+    tasks: dict[str, tuple[str, Callable[..., ModelRun], tuple[Any, ...]]] = {
         "lumped": ("lumped beam (identification; FE virtual tests from the cache or run now) "
                    "and lumped model (kc SuspensionModel)", _lumped_model,
                    (design, template, kc, identify_settings, beam, cache_dir)),
@@ -231,7 +249,7 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
         tasks["beam_fe"] = ("beam-element FE", _fe_model,
                             (design, template, kc,
                              FullFESettings(beam="beam_elements", n_elements=48)))
-    out: dict[str, dict[str, Any]] = {}
+    out: dict[str, ModelRun] = {}
     if executor is None:
         for name, (msg, fn, args) in tasks.items():
             say(msg)
@@ -242,19 +260,19 @@ def run_study(design: Design, template: SuspensionTemplate | None = None, *,
         say(f"{', '.join(tasks)}: {len(tasks)} tasks on {executor.description}")
         for key, value in executor.results(lambda k: f"validation model {k}"):
             out[key] = value
-            say(f"{key}: finished ({value['time']:.3g} s)")
+            say(f"{key}: finished ({value.time:.3g} s)")
     lump, flex = out["lumped"], out["flexible"]
-    results = {name: out[name]["results"] for name in tasks}
-    times = {name: out[name]["time"] for name in tasks}
-    times["lumped_reused"] = lump["time_reused"]
-    offline = {"lumped_identification": lump["offline"], "craig_bampton": flex["offline"]}
+    results = {name: out[name].results for name in tasks}
+    times = {name: out[name].time for name in tasks}
+    times["lumped_reused"] = lump.time_reused
+    offline = {"lumped_identification": lump.offline, "craig_bampton": flex.offline}
     return StudyResult(design_mm=design.as_mm(), results=results, times=times, offline=offline,
-                       info={"lumped_source": lump["source"], "mesh": mesh.__dict__,
+                       info={"lumped_source": lump.source, "mesh": mesh.__dict__,
                              "n_modes": n_modes, "kc": kc.model_dump(),
-                             "flexible_retries": flex["retries"],
-                             "lumped_retries": lump["retries"],
-                             "cb_frequencies_Hz": flex["cb_frequencies_Hz"],
-                             "lumped_beam": lump["beam"],
+                             "flexible_retries": flex.retries,
+                             "lumped_retries": lump.retries,
+                             "cb_frequencies_Hz": flex.cb_frequencies_Hz,
+                             "lumped_beam": lump.beam,
                              "ran_on": executor.description if executor else "this process"})
 
 
