@@ -74,10 +74,15 @@ def test_suspension_bushing_matches_closed_form():
     assert tb[2] == pytest.approx(-ref[2], rel=0.1)  # the former measure: -14.0 vs +13.5 N m
 
 
-def test_reference_bushing_small_motion_is_the_template_stiffness():
+@pytest.mark.parametrize("planes", ["equal", "unequal"])
+def test_reference_bushing_small_motion_is_the_template_stiffness(planes):
     """Linear limit: the corotational double cantilever is the diagonal 6x6 stiffness of the
-    template in the bushing frame (each axis alone, no coupling)."""
+    template in the bushing frame (each axis alone, no coupling); 'unequal': radial and conical
+    rates that differ between the two bending planes (one beam pair per plane)."""
     bush = _bushing()
+    if planes == "unequal":
+        bush = bush.model_copy(update={"translational": [4e5, 2.5e6, 1.2e6],
+                                       "rotational": [458.0, 11459.0, 6000.0]})
     A = np.asarray(bush.frame)
     for i in range(3):
         f, _ = opensees_reaction(bush, "corotational", disp=1e-7 * A[i], steps=1)
