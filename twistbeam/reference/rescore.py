@@ -178,23 +178,28 @@ def main(dirs: list[str], suspension: str | None = None) -> None:
                   f"{on['now'][t][q][k]:+.2f} | {flex[t][q][k]:+.2f} |")
 
 
+def cli(argv: list[str] | None = None) -> None:
+    """`python -m twistbeam.reference.rescore` (module docstring)."""
+    import argparse
+
+    from twistbeam.suspension.template import load_template
+
+    p = argparse.ArgumentParser(prog="python -m twistbeam.reference.rescore",
+                                description=(__doc__ or "").splitlines()[0])
+    p.add_argument("dirs", nargs="+", metavar="DIR", help="validate suspension report folder")
+    p.add_argument("--suspension", default=None, metavar="FILE",
+                   help="vehicle file the reports were run on (default: the baseline car)")
+    p.add_argument("--refresh", default=None, metavar="OUT_DIR",
+                   help="write each report again into OUT_DIR (current lumped model and "
+                   "flexible body against its stored full FE) instead of the tables")
+    a = p.parse_args(argv)
+    if a.refresh is None:
+        main(a.dirs, a.suspension)
+        return
+    template = load_template(a.suspension) if a.suspension else None
+    for d in a.dirs:
+        print(refresh(Path(d), Path(a.refresh), template))
+
+
 if __name__ == "__main__":
-    import sys
-
-    args = sys.argv[1:]
-    veh = out = None
-    for flag in ("--suspension", "--refresh"):
-        if flag in args:
-            i = args.index(flag)
-            if flag == "--suspension":
-                veh = args[i + 1]
-            else:
-                out = args[i + 1]
-            del args[i:i + 2]
-    if out is not None:
-        from twistbeam.suspension.template import load_template
-
-        for p in args:
-            print(refresh(Path(p), Path(out), load_template(veh) if veh else None))
-    else:
-        main(args, veh)
+    cli()
