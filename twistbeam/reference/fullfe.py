@@ -61,7 +61,7 @@ from twistbeam.suspension.kc import (
     wheel_angles,
 )
 from twistbeam.suspension.model import SIDES
-from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+from twistbeam.suspension.template import Bushing, SuspensionTemplate, baseline_template
 
 STAR_POINTS = ("spindle_mount", "pivot", "wheel_centre", "seat", "beam_end", "contact")
 
@@ -136,13 +136,14 @@ class BushingBeams:
     Iz: float
 
 
-def bushing_beams(b, E: float = 2.1e11) -> list[BushingBeams]:
+def bushing_beams(b: Bushing, E: float = 2.1e11) -> list[BushingBeams]:
     """The corotational beam pairs that give bushing `b` (template Bushing) its diagonal
     stiffness at the centre: a pair of beams of length l clamped at +-l on the axis has, at the
     joint, axial 2 EA/l, torsion 2 GJ/l, radial 24 EI/l^3 and conical 8 EI/l per bending plane
     and no translation-rotation coupling. Local y radial + conical about z use Iz; local z
     radial + conical about y use Iy. One pair when both planes give the same l, else one pair
-    per plane (the other plane's bending 1e-9 of its own)."""
+    per plane (the other plane's bending 1e-9 of its own). E [Pa]: the beams' modulus (G = E /
+    2.6); any value gives the same rates, the sections follow from it."""
     ka, kry, krz = map(float, b.translational)
     kt, kcy, kcz = map(float, b.rotational)
     G = E / 2.6
@@ -258,7 +259,7 @@ class FullSuspensionFE:
                        for name, n in nodes.items()}
         return nodes
 
-    def _bushing(self, b, pivot: int) -> None:
+    def _bushing(self, b: Bushing, pivot: int) -> None:
         """The pivot bushing `b` (template Bushing) between the ground and the node `pivot`."""
         import openseespy.opensees as ops
 

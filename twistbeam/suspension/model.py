@@ -40,7 +40,7 @@ import numpy as np
 
 from twistbeam.errors import SolverError
 from twistbeam.lumped.beam import LumpedBeam
-from twistbeam.suspension.template import SuspensionTemplate
+from twistbeam.suspension.template import Bushing, SuspensionTemplate
 
 SIDES = ("left", "right")
 
@@ -90,7 +90,8 @@ def _ground_connector(mbs: Any, ground: int, body: int, frame: np.ndarray, point
         useIntrinsicFormulation=intrinsic))
 
 
-def pivot_bushing(mbs: Any, ground: int, body: int, bush: Any, body_origin: np.ndarray) -> None:
+def pivot_bushing(mbs: Any, ground: int, body: int, bush: Bushing,
+                  body_origin: np.ndarray) -> None:
     """The pivot bushing `bush` (template Bushing) between ground and the arm `body` (reference
     point `body_origin` [m]), both markers in the bushing frame: the translational stiffness on
     the relative displacement in the ground (J) marker's axes, as ADAMS' BUSHING and the
