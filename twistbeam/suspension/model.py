@@ -46,7 +46,7 @@ from twistbeam.errors import SolverError
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mbs.chain import section_rotation
 from twistbeam.suspension.layout import layout_free_key
-from twistbeam.suspension.template import SuspensionTemplate
+from twistbeam.suspension.template import Bushing, SuspensionTemplate
 
 SIDES = ("left", "right")
 
@@ -116,7 +116,7 @@ def _set_ground_connector(mbs: Any, items: tuple[int, int, int], frame: np.ndarr
 GroundSpring = tuple[np.ndarray, np.ndarray, np.ndarray, bool]  # frame, point, 6x6, intrinsic
 
 
-def pivot_bushing_springs(bush: Any) -> dict[str, GroundSpring]:
+def pivot_bushing_springs(bush: Bushing) -> dict[str, GroundSpring]:
     """The pivot bushing `bush` (template Bushing) as two ground springs, both markers in the
     bushing frame: the translational stiffness on the relative displacement in the ground (J)
     marker's axes, as ADAMS' BUSHING and the full-FE reference measure it; the rotational
@@ -132,7 +132,7 @@ def pivot_bushing_springs(bush: Any) -> dict[str, GroundSpring]:
     return {"bushing_translation": (A, c, Kt, False), "bushing_rotation": (A, c, Kr, True)}
 
 
-def pivot_bushing(mbs: Any, ground: int, body: int, bush: Any, body_origin: np.ndarray
+def pivot_bushing(mbs: Any, ground: int, body: int, bush: Bushing, body_origin: np.ndarray
                   ) -> list[tuple[int, int, int]]:
     """Add the pivot bushing `bush` between ground and the arm `body` (reference point
     `body_origin` [m]): the two connectors of `pivot_bushing_springs`. Returns their items."""
