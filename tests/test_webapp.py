@@ -32,7 +32,9 @@ def served(tmp_path_factory):
     if why:
         pytest.skip(why)
     out = tmp_path_factory.mktemp("app")
-    with app_server(out) as (url, proc), chromium_page() as page:
+    # its own FE cache: the Verify job's FE runs every time (no result from earlier runs)
+    with app_server(out, env={"TWISTBEAM_CACHE": str(out / "fe-cache")}) as (url, proc), \
+            chromium_page() as page:
         page.goto(url)
         page.wait_for_selector("#resp-beam_mass_kg", timeout=60_000)
         yield page, url, out, proc
@@ -106,10 +108,58 @@ def test_bad_value_shows_rule(served, shots) -> None:
     assert "T 6.50" in _text(page, "#design-message")
 
 
+def _ov(kind: str, name: str) -> str:
+    return f'[id=\'{{"name":"{name}","type":"ov-{kind}"}}\']'
+
+
+def _oc(kind: str, i: int) -> str:
+    return f'[id=\'{{"index":{i},"type":"oc-{kind}"}}\']'
+
+
+def _wait_text(page, sel: str, *words: str, timeout: float = 10_000) -> str:
+    page.wait_for_function("([s, w]) => w.every(x => document.querySelector(s).innerText"
+                           ".includes(x))", arg=[sel, list(words)], timeout=timeout)
+    return _text(page, sel)
+
+
+def _choose(page, dropdown: str, option: str) -> None:
+    page.click(dropdown)
+    page.get_by_role("option", name=option, exact=True).click()
+
+
 def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
+    """Two variables free (T and R, T's bounds narrowed), a constraint 'roll stiffness >=
+    baseline'; bad choices refused inline first. The run's designs keep the legs at the
+    baseline, the picks table shows the margin (response - bound, checked against the
+    responses of each pick) and only the free variables; a click loads a design."""
     page, _url, out, _ = served
     message_before = _text(page, "#design-message")
     page.click("#tabs >> text=Optimise")
+    _wait_text(page, "#opt-choice-message", "4 free")
+    for n in ("L_upper", "L_lower", "T", "R"):  # no free variable
+        page.click(_ov("free", n) + " input")
+    msg = _wait_text(page, "#opt-choice-message", "at least one free variable")
+    assert "variables = (none free): rule" in msg
+    for n in ("T", "R"):
+        page.click(_ov("free", n) + " input")
+    page.fill(_ov("lower", "T"), "3")  # outside the surrogate's box
+    page.press(_ov("lower", "T"), "Enter")
+    msg = _wait_text(page, "#opt-choice-message", "variables.T")
+    assert "[3, 7] mm" in msg and "rule 'inside the surrogate's box [4, 7] mm'" in msg, msg
+    page.fill(_ov("lower", "T"), "4.5")
+    page.press(_ov("lower", "T"), "Enter")
+    page.click("#oc-add")
+    page.wait_for_selector(_oc("response", 0))
+    _choose(page, _oc("response", 0), "roll_stiffness_Nm_per_deg")
+    _choose(page, _oc("kind", 0), "lower")
+    page.fill(_oc("lower", 0), "basline")  # a typo: named with the rule
+    page.press(_oc("lower", 0), "Enter")
+    msg = _wait_text(page, "#opt-choice-message", "basline")
+    assert "constraints.roll_stiffness_Nm_per_deg.lower = 'basline': rule" in msg, msg
+    page.fill(_oc("lower", 0), "baseline")
+    page.press(_oc("lower", 0), "Enter")
+    msg = _wait_text(page, "#opt-choice-message", "2 free: T, R", "roll_stiffness_Nm_per_deg >=")
+    assert "message ok" in page.locator("#opt-choice-message").get_attribute("class")
     page.fill("#opt-pop", "2")  # below NSGA-II's minimum: refused before any job starts
     page.click("#opt-run")
     page.wait_for_function("document.querySelector('#opt-message').innerText.length > 0",
@@ -124,11 +174,42 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     page.wait_for_function("document.querySelector('#opt-status').innerText"
                            ".startsWith('done')", timeout=90_000)
     page.wait_for_selector("#picks-table", timeout=10_000)
-    assert re.search(r"\bA\b", _text(page, "#picks-table"))
+    table = _text(page, "#picks-table")
+    assert re.search(r"\bA\b", table)
+    head = page.locator("#picks-table th").all_inner_texts()
+    assert "T [mm]" in head and "R [mm]" in head and "L_upper [mm]" not in head, head
+    margin_col = next(i for i, h in enumerate(head) if h.startswith("margin roll_stiffness"))
+    page.mouse.move(5, 5)
     page.screenshot(path=str(shots / "webapp_optimise.png"), full_page=True)
     (job,) = [p for p in (out / "jobs").iterdir() if "optimise" in p.name]
     result = json.loads((job / "result.json").read_text())
     assert len(result["population"]) == 8 and result["front"]
+    assert [v["name"] for v in result["variables"]] == ["T", "R"]
+    assert result["variables"][0]["lower"] == 4.5
+    for e in result["population"]:  # the legs are not free: the baseline's 85 mm
+        assert e["design_mm"]["L_upper"] == pytest.approx(85.0)
+        assert e["design_mm"]["L_lower"] == pytest.approx(85.0)
+        assert 4.5 - 1e-9 <= e["design_mm"]["T"] <= 7.0 + 1e-9
+    bound = result["baseline"]["responses"]["roll_stiffness_Nm_per_deg"]
+    (con,) = result["constraints"]
+    assert con["lower"] == pytest.approx(bound) and con["upper"] is None
+    rows = page.locator("#picks-table tbody tr")
+    for k, r in enumerate(result["pick_table"]):
+        margin = r["responses"]["roll_stiffness_Nm_per_deg"] - bound
+        assert r["constraint_margins"][con["label"]] == pytest.approx(margin, abs=1e-9)
+        shown = float(rows.nth(k).locator("td").nth(margin_col).inner_text())
+        assert shown == pytest.approx(margin, rel=1e-3, abs=1e-3)
+        assert ("violated" in rows.nth(k).inner_text()) == (margin < 0)
+    for i in result["front"]:  # NSGA-II's constrained domination: the front meets it
+        assert result["population"][i]["satisfied"]
+    # the design view's table shows the constraint and its margin (0 at the baseline)
+    page.click("#tabs >> text=Design")
+    page.click("#baseline-button")
+    page.wait_for_function("document.querySelector('#resp-beam_mass_kg').innerText === '8.363'",
+                           timeout=10_000)
+    page.wait_for_selector("#margin-roll_stiffness_Nm_per_deg", timeout=10_000)
+    assert abs(float(_text(page, "#margin-roll_stiffness_Nm_per_deg"))) < 0.5
+    page.click("#tabs >> text=Optimise")
     # click the first non-dominated point: plotly picks the point under the mouse
     pt = page.locator("#pareto-graph .scatterlayer .trace .point").first
     box = pt.bounding_box()
@@ -239,6 +320,152 @@ def test_bad_requests_do_not_stop_the_server(served) -> None:
                            ".includes('arc tangent length')", timeout=10_000)
     assert "rule" in _text(page, "#design-message")
     assert "Traceback" not in page.content()
+
+
+@pytest.fixture(scope="module")
+def stress_surrogate(tmp_path_factory) -> Path:
+    from tests.webapp_standins import stress_standin_surrogate
+
+    d = tmp_path_factory.mktemp("standin")
+    return stress_standin_surrogate(d, d / "fe-cache")
+
+
+def test_vehicle_with_its_own_surrogate_and_stress(served, stress_surrogate, tmp_path,
+                                                   shots) -> None:
+    """A shipped vehicle with its own surrogate is used (the estate's 1350 mm beam: the beam
+    mass scales with the length); a surrogate uploaded with a vehicle it does not fit is
+    refused with the library's message; a surrogate with a stress model brings the stress
+    rows, their change from the baseline and the margin of a stress constraint."""
+    import shutil
+    from importlib import resources
+
+    page, *_ = served
+    page.click("#tabs >> text=Design")
+    data = Path(str(resources.files("twistbeam") / "data"))
+    page.click("#baseline-button")
+    page.wait_for_function("document.querySelector('#resp-beam_mass_kg').innerText === "
+                           "'8.363'", timeout=20_000)
+    _choose(page, "#vehicle-pick", "midsize_estate (its own surrogate)")
+    _wait_text(page, "#vehicle-message", "loaded midsize_estate.json",
+               "surrogate midsize_estate.surrogate.json", timeout=30_000)
+    assert "beam 1350 mm" in _text(page, "#vehicle-info")
+    page.wait_for_function("document.querySelector('#resp-beam_mass_kg').innerText !== "
+                           "'8.363'", timeout=20_000)
+    # same section, 1350 instead of 1200 mm: the mass of a prismatic beam scales with length
+    assert float(_text(page, "#resp-beam_mass_kg")) == pytest.approx(8.363 * 1350 / 1200,
+                                                                     rel=2e-3)
+    wrong = tmp_path / "wrong.surrogate.json"
+    shutil.copy(data / "surrogate.json", wrong)  # trained for the 1200 mm beam
+    upload = "#vehicle-upload input[type=file]"
+    page.set_input_files(upload, [str(data / "vehicles" / "midsize_estate.json"), str(wrong)])
+    msg = _wait_text(page, "#vehicle-message", "not loaded", timeout=30_000)
+    assert "1200 (surrogate) vs 1350" in msg and "wrong.surrogate.json" in msg, msg
+    assert "Traceback" not in page.content()
+    assert "beam 1350 mm" in _text(page, "#vehicle-info")  # the estate stays in use
+    # the baseline car with a surrogate that has a stress model (stand-in)
+    page.set_input_files(upload, [str(data / "baseline_suspension.json"),
+                                  str(stress_surrogate)])
+    _wait_text(page, "#vehicle-message", "loaded", "standin.surrogate.json", timeout=30_000)
+    page.wait_for_selector("#resp-stress_peak_MPa", timeout=20_000)
+    base_peak = float(_text(page, "#resp-stress_peak_MPa"))
+    assert base_peak > 0
+    # a stress constraint in the Optimise tab: 'stress_peak_MPa <= baseline'
+    page.click("#tabs >> text=Optimise")
+    k = page.locator("[id*='oc-response']").count()  # the rows already there
+    page.click("#oc-add")
+    page.wait_for_selector(_oc("response", k))
+    _choose(page, _oc("response", k), "stress_peak_MPa")
+    page.fill(_oc("upper", k), "baseline")
+    page.press(_oc("upper", k), "Enter")
+    _wait_text(page, "#opt-choice-message", "stress_peak_MPa <=")
+    page.click("#tabs >> text=Design")
+    page.wait_for_selector("#margin-stress_peak_MPa", timeout=10_000)
+    assert float(_text(page, "#margin-stress_peak_MPa")) == pytest.approx(0.0, abs=0.05)
+    sel = '[id=\'{"name":"T","type":"var-input"}\']'
+    page.fill(sel, "4.2")
+    page.press(sel, "Enter")
+    peak = float(_wait_change(page, "#resp-stress_peak_MPa", _text(page,
+                                                                    "#resp-stress_peak_MPa")))
+    row = page.locator("#responses-table tr", has=page.locator("#resp-stress_peak_MPa"))
+    cells = row.locator("td").all_inner_texts()
+    # design, baseline, change, change %, constraint, margin
+    assert float(cells[3]) == pytest.approx(base_peak, rel=1e-3)
+    # the cells show 4 significant digits (0.05 MPa at 100-999 MPa)
+    assert float(cells[4]) == pytest.approx(peak - base_peak, abs=0.1)
+    assert "<= " in cells[6] and "(baseline)" in cells[6]
+    assert float(cells[7]) == pytest.approx(base_peak - peak, abs=0.1)
+    # the stress of the design shown is the library's for that beam in that suspension
+    from twistbeam.design import Design
+    from twistbeam.surrogate.model import Surrogate
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.stress import stress_responses
+    from twistbeam.suspension.template import baseline_template
+
+    beam = Surrogate.load(stress_surrogate).predict(Design.from_mm(*_inputs(page).values()))
+    want = stress_responses(SuspensionModel(baseline_template(), beam),
+                            KCSettings().strength)["stress_peak_MPa"]
+    assert peak == pytest.approx(want, rel=1e-3)
+    page.mouse.move(5, 5)
+    page.screenshot(path=str(shots / "webapp_stress.png"), full_page=True)
+
+
+@pytest.mark.fe
+def test_verify_job_overlays_fe_and_model_curves_and_stress(served, stress_surrogate,
+                                                            shots) -> None:
+    """The Verify tab's job on an asymmetric design, coarse FE (about 20-50 s), on the
+    vehicle with the stand-in stress surrogate: progress reaches the end, the FE-identified
+    beam has the exact section mass, its roll stiffness agrees with the shipped surrogate's
+    (trained on the finer FE) within 3 %, and the stress overlay shows both beams' stresses
+    of the strength load cases."""
+    from twistbeam.design import Design
+    from twistbeam.lumped.beam import LumpedBeam
+    from twistbeam.section import STEEL, Section
+    from twistbeam.surrogate.reference import polygon_geometry
+    from twistbeam.webapp.engine import DesignEngine
+
+    page, _url, out, _ = served
+    page.click("#tabs >> text=Design")
+    assert "standin.surrogate.json" in _text(page, "#model-name")
+    for name, v in (("L_upper", "70"), ("L_lower", "90"), ("T", "5"), ("R", "15")):
+        sel = f'[id=\'{{"name":"{name}","type":"var-input"}}\']'
+        page.fill(sel, v)
+        page.press(sel, "Enter")
+        _wait_text(page, "#design-message", f"{name} {float(v):.2f}")
+    page.click("#tabs >> text=Verify")
+    _wait_text(page, "#verify-design", "L_upper 70.00", "R 15.00")
+    page.click("#verify-run")
+    page.wait_for_function("document.querySelector('#verify-status').innerText"
+                           ".startsWith('done')", timeout=400_000)
+    page.wait_for_function("() => document.querySelector('#verify-stress-graph "
+                           ".js-plotly-plot').data.length === 2", timeout=20_000)
+    names = page.evaluate("() => document.querySelector('#verify-stress-graph .js-plotly-plot')"
+                          ".data.map(t => t.name)")
+    assert names == ["FE-identified", "surrogate standin.surrogate.json"], names
+    page.mouse.move(5, 5)
+    page.screenshot(path=str(shots / "webapp_verify.png"), full_page=True)
+    (job,) = [p for p in (out / "jobs").iterdir() if "verify" in p.name]
+    r = json.loads((job / "result.json").read_text())
+    d = Design(0.07, 0.09, 0.005, 0.015)
+    beam = LumpedBeam.load(job / r["fe"]["beam_file"])
+    g = polygon_geometry(Section(d))
+    assert beam.mass == pytest.approx(g.area * STEEL.rho * 1.2, rel=1e-4)
+    shipped = DesignEngine().evaluate(d).responses
+    fe = r["fe"]["responses"]
+    assert fe["roll_stiffness_Nm_per_deg"] == pytest.approx(
+        shipped["roll_stiffness_Nm_per_deg"], rel=0.03)
+    assert len(r["fe"]["curves"]["toe_deg"]) == 41
+    # the stress bars are the job's numbers for both beams (FE-identified, stand-in model)
+    bars = page.evaluate("() => document.querySelector('#verify-stress-graph .js-plotly-plot')"
+                         ".data.map(t => t.y)")
+    for ys, src in zip(bars, (fe, r["model"]["responses"]), strict=True):
+        assert ys[0] == pytest.approx(src["stress_roll_peak_MPa"], abs=1e-3)
+        assert ys[-1] == pytest.approx(src["stress_cornering_amplitude_MPa"], abs=1e-3)
+    assert "roll case: peak stress" in _text(page, "#verify-table")
+    # back to the shipped baseline car for whatever runs next
+    page.click("#tabs >> text=Design")
+    _choose(page, "#vehicle-pick", "baseline car (shipped surrogate)")
+    _wait_text(page, "#vehicle-message", "loaded baseline", timeout=30_000)
 
 
 # -- the job store without a browser ---------------------------------------------------------
@@ -393,34 +620,3 @@ def test_exports_read_back(engine, tmp_path) -> None:
     assert f"{res.beam.mass:.3f} kg" in z.read("design_rig/rig_report.md").decode()
     parts = [ln for ln in adm.splitlines() if ln.startswith("PART/")]
     assert adm.rstrip().endswith("END") and len(parts) == res.beam.n + 1  # links + ground
-
-
-@pytest.mark.fe
-def test_verify_job_identifies_the_design_from_coarse_fe(tmp_path, monkeypatch) -> None:
-    """The Verify tab's job on an asymmetric design, coarse FE (about 20-50 s): progress
-    reaches the end, the FE-identified beam has the exact section mass, and its K&C agree with
-    the surrogate's (trained on the finer FE) within a few per cent."""
-    from twistbeam.design import Design
-    from twistbeam.lumped.beam import LumpedBeam
-    from twistbeam.section import STEEL, Section
-    from twistbeam.surrogate.reference import polygon_geometry
-    from twistbeam.webapp.jobs import JobStore, VerifyParams
-
-    monkeypatch.setenv("TWISTBEAM_CACHE", str(tmp_path / "fe-cache"))
-    store = JobStore(tmp_path / "jobs")
-    d = Design(0.07, 0.09, 0.005, 0.015)
-    job = store.submit("verify", VerifyParams(design_m=d.as_array().tolist(), fe_level="coarse"))
-    t0 = time.monotonic()
-    while store.status(job).state not in ("done", "failed", "interrupted"):
-        assert time.monotonic() - t0 < 400, store.progress(job).text
-        time.sleep(0.5)
-    assert store.status(job).state == "done", store.status(job).message
-    assert store.progress(job).fraction == 1.0
-    r = store.result(job)
-    beam = LumpedBeam.load(store.dir(job) / r["fe"]["beam_file"])
-    g = polygon_geometry(Section(d))
-    assert beam.mass == pytest.approx(g.area * STEEL.rho * 1.2, rel=1e-4)
-    fe, model = r["fe"]["responses"], r["model"]["responses"]
-    assert fe["roll_stiffness_Nm_per_deg"] == pytest.approx(
-        model["roll_stiffness_Nm_per_deg"], rel=0.03)
-    assert len(r["fe"]["curves"]["toe_deg"]) == 41

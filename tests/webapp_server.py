@@ -37,11 +37,13 @@ def free_port() -> int:
 
 
 @contextmanager
-def app_server(out_dir: Path, timeout: float = 90.0):
-    """Yield (url, process) of a running `twistbeam app`; stops it afterwards."""
+def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None = None):
+    """Yield (url, process) of a running `twistbeam app` (extra environment `env`, e.g. its
+    own FE cache); stops it afterwards."""
     port = free_port()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p), OMP_NUM_THREADS="1")
+        p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p), OMP_NUM_THREADS="1",
+        **(env or {}))
     log = (Path(out_dir) / "server.log").open("w")
     proc = subprocess.Popen([sys.executable, "-m", "twistbeam.cli", "app", "--port", str(port),
                              "-o", str(out_dir)], stdout=log, stderr=subprocess.STDOUT,

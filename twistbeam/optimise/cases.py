@@ -25,7 +25,7 @@ free). A case lists its free variables and their bounds in ``[[variables]]``
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -310,6 +310,40 @@ def parse_case(raw: object, source: str = "case") -> CaseStudy:
         return CaseStudy.model_validate(raw)
     except ValidationError as e:
         raise CaseError(_format_errors(source, e)) from None
+
+
+def derive_case(case: CaseStudy, *, variables: Sequence[VariableBounds | Mapping] | None = None,
+                constraints: Sequence[Constraint | Mapping] | None = None) -> CaseStudy:
+    """`case` with other free variables and/or constraints (None keeps the case's own),
+    validated by the same rules as a case file: at least one free variable, each once,
+    bounds inside the design space (section variables: the surrogate's box; layout variables:
+    their hard limits), known responses, lower < upper. Raises `CaseError` in one line naming
+    the field, the value and the rule (several problems joined by '; ')."""
+    if variables is not None and len(variables) == 0:
+        raise CaseError(f"case '{case.name}': variables = (none free): rule 'at least one "
+                        "free variable'")
+    raw = case.model_dump(mode="json", exclude_unset=True)
+    if variables is not None:
+        raw["variables"] = [v.model_dump() if isinstance(v, BaseModel) else dict(v)
+                            for v in variables]
+    if constraints is not None:
+        raw["constraints"] = [c.model_dump(exclude_unset=True) if isinstance(c, BaseModel)
+                              else dict(c) for c in constraints]
+    try:
+        return CaseStudy.model_validate(raw)
+    except ValidationError as e:
+        from twistbeam.io import error_rule
+
+        lines = []
+        for err in e.errors(include_url=False):
+            loc = ".".join(str(p) for p in err["loc"])
+            rule = error_rule(err)
+            inp = err.get("input")
+            shown = "" if isinstance(inp, dict | list) else f" = {inp!r}"
+            # the variable and constraint rules name their field themselves
+            lines.append(rule if rule.startswith(("variables", "constraint")) or not loc
+                         else f"{loc}{shown}: {rule}")
+        raise CaseError(f"case '{case.name}': " + "; ".join(lines)) from None
 
 
 def load_case_file(path: str | Path) -> CaseStudy:

@@ -42,7 +42,8 @@ from twistbeam.optimise.variables import DesignVectorSpace
 BASELINE_U = [0.0, 0.0, 0.0, 0.0]  # the baseline of the default (section-only) space
 
 #: called after every generation with (generation 1.., X (P, 4) normalised designs,
-#: F (P, 2) objectives f1 [kg], f2 [-], feasible (P,) bool) of the current population
+#: F (P, 2) objectives f1 [kg], f2 [-], feasible (P,) bool: valid and meeting every
+#: constraint of the case) of the current population
 GenerationHook = Callable[[int, np.ndarray, np.ndarray, np.ndarray], None]
 
 
@@ -132,7 +133,8 @@ class _Progress:
     def step(self, algorithm) -> None:
         F = algorithm.pop.get("F")
         G = algorithm.pop.get("G")
-        ok = (G[:, 0] <= 0) if G is not None else np.ones(len(F), bool)
+        # a valid evaluation (column 0) that meets every constraint of the case
+        ok = np.all(G <= 0, axis=1) if G is not None else np.ones(len(F), bool)
         self.history.append(np.array(F[ok], dtype=float))
         self._gen += 1
         if self.hook is not None:

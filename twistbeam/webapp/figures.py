@@ -189,42 +189,80 @@ def kc_figure(curves: Sequence[tuple[str, StrokeResult, str, str]],
     return {"data": data, "layout": layout}
 
 
+def _custom(e: dict, index: int) -> list[float] | None:
+    """customdata of a point: the four section variables [mm] and its population index
+    (-1: not in the final population), or None when its section is unknown."""
+    from twistbeam.design import VARIABLES
+
+    mm = e.get("design_mm")
+    return [*(float(mm[n]) for n in VARIABLES), float(index)] if mm else None
+
+
 def pareto_figure(population: Sequence[dict], front: Sequence[int], picks: dict[str, int],
-                  baseline: dict | None, title: str) -> Figure:
+                  baseline: dict | None, title: str,
+                  constraint_labels: Sequence[str] = (), final: bool = True) -> Figure:
     """f1 (mass) vs f2 (deviation) of the population; the non-dominated set joined; A/B/C
-    and the baseline labelled. Every point carries its normalised design in customdata."""
+    and the baseline labelled; designs that violate a constraint drawn apart (grey x), each
+    point's hover with its constraint margins. customdata: `_custom` (the click loads it);
+    `final`: the points are the job's final population (their index is kept)."""
     data = []
-    feas = [i for i, e in enumerate(population) if e.get("feasible", True)]
+    valid = [i for i, e in enumerate(population) if e.get("feasible", True)
+             and e.get("f1") is not None and e.get("f2") is not None]
+    ok = [i for i in valid if population[i].get("satisfied", True)]
+    bad = [i for i in valid if not population[i].get("satisfied", True)]
     fr = set(front)
-    hover = "mass %{x:.3f} kg, f2 %{y:.4f}<extra>click to load</extra>"
+    hover = "mass %{x:.3f} kg, f2 %{y:.4f}%{text}<extra>click to load</extra>"
+
+    def margins(e: dict) -> str:
+        m = e.get("margins") or []
+        return "".join(f"<br>margin {lab}: {v:+.4g}" for lab, v in
+                       zip(constraint_labels, m, strict=False) if v is not None)
 
     def pts(idx: Sequence[int]) -> dict[str, Any]:
         return {"x": [population[i]["f1"] for i in idx], "y": [population[i]["f2"] for i in idx],
-                "customdata": [population[i]["u"] for i in idx]}
+                "text": [margins(population[i]) for i in idx],
+                "customdata": [_custom(population[i], i if final else -1) for i in idx]}
 
-    other = [i for i in feas if i not in fr]
+    other = [i for i in ok if i not in fr]
     if other:
         data.append({"type": "scatter", "mode": "markers", "name": "population",
                      "marker": {"color": "#aec7e8", "size": 8}, "hovertemplate": hover,
                      **pts(other)})
+    if bad:
+        data.append({"type": "scatter", "mode": "markers", "name": "violates a constraint",
+                     "marker": {"color": "#b0b0b0", "size": 8, "symbol": "x-thin-open",
+                                "line": {"width": 2, "color": "#8a8a8a"}},
+                     "hovertemplate": "violates a constraint: " + hover, **pts(bad)})
     if front:
-        data.append({"type": "scatter", "mode": "lines+markers", "name": "non-dominated",
+        data.append({"type": "scatter", "mode": "lines+markers",
+                     "name": "non-dominated" + (" (constraints met)" if constraint_labels
+                                                else ""),
                      "marker": {"color": DESIGN_COLOUR, "size": 10}, "line": {"width": 1},
                      "hovertemplate": hover, **pts(front)})
     if picks:
-        labels = list(picks)
-        data.append({"type": "scatter", "mode": "markers+text", "text": labels,
-                     "textposition": "top right", "name": "picks A/B/C",
+        # picks that are the same design share one star and one label ('A = B')
+        by_index: dict[int, list[str]] = {}
+        for k, i in picks.items():
+            by_index.setdefault(i, []).append(k)
+        labels = [" = ".join(v) for v in by_index.values()]
+        p = pts(list(by_index))
+        data.append({"type": "scatter", "mode": "markers+text", "textposition": "top right",
+                     "name": "picks A/B/C",
                      "marker": {"color": FE_COLOUR, "size": 13, "symbol": "star"},
-                     "hovertemplate": "%{text}: " + hover,
-                     **pts([picks[k] for k in labels])})
+                     **p, "text": labels, "hovertext": p["text"],
+                     "hovertemplate": "mass %{x:.3f} kg, f2 %{y:.4f}%{hovertext}"
+                     "<extra>%{text}: click to load</extra>"})
     if baseline is not None:
         data.append({"type": "scatter", "x": [baseline["f1"]], "y": [baseline["f2"]],
                      "mode": "markers+text", "text": ["baseline"],
                      "textposition": "bottom right", "name": "baseline",
-                     "customdata": [baseline["u"]],
+                     "customdata": [_custom(baseline, -1)],
+                     "hovertext": [margins(baseline)],
+                     "hovertemplate": "baseline: mass %{x:.3f} kg, f2 %{y:.4f}%{hovertext}"
+                     "<extra></extra>",
                      "marker": {"color": "black", "size": 11, "symbol": "x"}})
-    layout = {**BASE_LAYOUT, "title": {"text": title, "x": 0.02}, "margin": MARGIN,
+    layout = {**BASE_LAYOUT, "title": {"text": title, "x": 0.02, "font": {"size": 12}},
+              "margin": {**MARGIN, "t": 60 if "<br>" in title else 40},
               "xaxis": _axis("f1 = beam mass [kg]"),
               "yaxis": _axis("f2 = weighted K&C deviation [-]"),
               "clickmode": "event", "uirevision": "pareto",
@@ -257,4 +295,34 @@ def verify_figure(fe: dict, model: dict, model_name: str) -> Figure:
                                key == "toe_deg", f"{name}: %{{y:.4g}} at %{{x:.0f}} mm"))
         data.append(_curve(cur["roll_angle_deg"], cur["roll_moment_Nm"], name, "4", colour,
                            dash, False, f"{name}: %{{y:.0f}} N m at %{{x:.2f}} deg"))
+    return {"data": data, "layout": layout}
+
+
+STRESS_CASES = ("roll", "lateral", "cornering")
+
+
+def verify_stress_figure(fe: dict, model: dict, model_name: str) -> Figure | None:
+    """Beam stress of the strength load cases (`twistbeam.suspension.stress`): peak surface
+    von Mises and amplitude [MPa] per case, FE-identified stress model vs the beam model's
+    (bars side by side); None when the FE-identified beam has no stress."""
+    cases = [c for c in STRESS_CASES if f"stress_{c}_peak_MPa" in fe]
+    if not cases:
+        return None
+    cats = [f"{c} {what}" for c in cases for what in ("peak", "amplitude")]
+    keys = [f"stress_{c}_{what}_MPa" for c in cases for what in ("peak", "amplitude")]
+    data = []
+    for name, src, colour in (("FE-identified", fe, FE_COLOUR),
+                              (model_name, model, DESIGN_COLOUR)):
+        ys = [src.get(k) for k in keys]
+        if all(y is None for y in ys):
+            name += " (no stress model)"
+        data.append({"type": "bar", "name": name, "x": cats,
+                     "y": [None if y is None else round(float(y), 3) for y in ys],
+                     "marker": {"color": colour},
+                     "hovertemplate": name + ": %{y:.1f} MPa<extra>%{x}</extra>"})
+    layout = {**BASE_LAYOUT, "barmode": "group", "margin": MARGIN,
+              "title": {"text": "beam stress of the strength load cases: peak surface von "
+                        "Mises and amplitude (reversed load)", "x": 0.02},
+              "xaxis": _axis(""), "yaxis": _axis("stress [MPa]", rangemode="tozero"),
+              "legend": {"orientation": "h", "y": -0.15}, "uirevision": "verify-stress"}
     return {"data": data, "layout": layout}

@@ -30,6 +30,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json
+from twistbeam.optimise.constraints import Constraint
+from twistbeam.optimise.variables import VariableBounds
 from twistbeam.webapp.vehicle import VehicleChoice
 
 JobKind = Literal["optimise", "verify"]
@@ -38,10 +40,15 @@ FINAL_STATES = ("done", "failed", "cancelled", "interrupted")
 
 
 class OptimiseParams(BaseModel):
-    """An NSGA-II run of a shipped case on the app's beam model."""
+    """An NSGA-II run of a shipped case on the app's beam model, with the free variables and
+    constraints chosen in the app (None: the case's own; `derive_case` applies them)."""
 
     model_config = ConfigDict(extra="forbid")
     case: str = Field("lightweight", description="shipped case name or a case file path")
+    variables: list[VariableBounds] | None = Field(
+        None, description="free variables with bounds (None: the case's)")
+    constraints: list[Constraint] | None = Field(
+        None, description="constraints on responses (None: the case's)")
     pop_size: int = Field(16, ge=4, le=400, description="NSGA-II population")
     n_gen: int = Field(10, ge=1, le=400, description="NSGA-II generations")
     seed: int = Field(1, ge=0)

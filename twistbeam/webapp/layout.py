@@ -8,7 +8,9 @@ from collections.abc import Sequence
 from dash import dcc, html
 
 from twistbeam.optimise.cases import SHIPPED_CASES
+from twistbeam.webapp.choices import KINDS, VariableRange, variable_ranges
 from twistbeam.webapp.variables import VariableSpec
+from twistbeam.webapp.vehicle import shipped_vehicle_options
 
 STROKE_MAX_MM = 40.0
 TABS = (("design", "Design"), ("optimise", "Optimise"), ("verify", "Verify"))
@@ -65,9 +67,15 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> 
         dcc.Download(id="download"),
         html.H3("vehicle"),
         html.Div(vehicle, id="vehicle-info", className="small-label"),
+        dcc.Dropdown(id="vehicle-pick", clearable=False, searchable=False,
+                     placeholder="a shipped vehicle (with its own surrogate)",
+                     options=[{"label": lab, "value": val}
+                              for lab, val in shipped_vehicle_options()]),
         dcc.Upload(id="vehicle-upload", className="upload", multiple=True,
-                   children=html.Div(["load a vehicle file (.json / .toml), or a hardpoint "
-                                      "table (.csv) with its properties (.toml)"])),
+                   children=html.Div(["or load a vehicle file (.json / .toml), or a "
+                                      "hardpoint table (.csv) with its properties (.toml); "
+                                      "add its surrogate (<name>.surrogate.json) to use it "
+                                      "instead of the shipped one"])),
         html.Div(id="vehicle-message", className="message", role="alert"),
         html.Div(f"beam model: {model_name}", className="model-name", id="model-name"),
     ])
@@ -100,22 +108,78 @@ def _job_controls(prefix: str, run_label: str) -> list:
     ]
 
 
+def variable_row(r: VariableRange, free: bool, lower: float, upper: float) -> html.Tr:
+    """One variable of the Optimise tab: free or not, bounds in its unit, its design space."""
+    return html.Tr(className="ov-row", children=[
+        html.Td(dcc.Checklist(id={"type": "ov-free", "name": r.name},
+                              options=[{"label": f" {r.name}", "value": "free"}],
+                              value=["free"] if free else [], className="ov-check")),
+        html.Td(dcc.Input(id={"type": "ov-lower", "name": r.name}, type="text",
+                          value=f"{lower:g}", debounce=True, className="ov-input")),
+        html.Td(dcc.Input(id={"type": "ov-upper", "name": r.name}, type="text",
+                          value=f"{upper:g}", debounce=True, className="ov-input")),
+        html.Td(r.unit, className="ov-unit"),
+        html.Td(r.text, className="ov-range", title="design space: bounds must stay inside"),
+    ])
+
+
+def constraint_row(i: int, options: Sequence[str], response: str | None, kind: str,
+                   lower: str, upper: str) -> html.Div:
+    """One constraint: response, kind (upper, lower, window) and the bound(s): a number in
+    the response's unit, "baseline" or "0.9 x baseline"."""
+    return html.Div(className="oc-row", children=[
+        dcc.Dropdown(id={"type": "oc-response", "index": i}, value=response, clearable=False,
+                     options=[{"label": o, "value": o} for o in options],
+                     placeholder="response", className="oc-response"),
+        html.Div(className="oc-line", children=[
+            dcc.Dropdown(id={"type": "oc-kind", "index": i}, value=kind, clearable=False,
+                         searchable=False, className="oc-kind",
+                         options=[{"label": lab, "value": v} for v, lab in KINDS]),
+            dcc.Input(id={"type": "oc-lower", "index": i}, type="text", value=lower,
+                      placeholder="lower", debounce=True, className="oc-input",
+                      disabled=kind == "upper"),
+            dcc.Input(id={"type": "oc-upper", "index": i}, type="text", value=upper,
+                      placeholder="upper", debounce=True, className="oc-input",
+                      disabled=kind == "lower"),
+            html.Button("remove", id={"type": "oc-remove", "index": i}, className="button small"),
+        ]),
+    ])
+
+
 def optimise_tab() -> html.Div:
     controls = html.Div(className="controls", children=[
-        html.H3("NSGA-II on the shipped surrogate"),
-        html.Label("case study", className="small-label"),
+        html.H3("NSGA-II on the app's beam model"),
+        html.Label("case study (targets; its variables and constraints fill the fields)",
+                   className="small-label"),
         dcc.Dropdown(id="opt-case", value="lightweight", clearable=False,
                      options=[{"label": c, "value": c} for c in SHIPPED_CASES]),
+        html.H3("free variables and bounds"),
+        html.Table(className="ov-table", children=[
+            html.Thead(html.Tr([html.Th("free"), html.Th("lower"), html.Th("upper"),
+                                html.Th("unit"), html.Th("design space")])),
+            html.Tbody(id="ov-rows", children=[variable_row(r, r.kind == "section", r.lower,
+                                                            r.upper)
+                                               for r in variable_ranges()])]),
+        html.H3("constraints"),
+        html.Div("kind: upper (response <= bound), lower (response >= bound) or window "
+                 "(both); a bound is a number in the response's unit, baseline, or "
+                 "0.9 x baseline", className="var-bounds"),
+        html.Div(id="oc-rows"),
+        html.Button("add constraint", id="oc-add", className="button"),
+        html.Div(id="opt-choice-message", className="message", role="alert"),
         # no min/max on the inputs: the browser would send an out-of-range value as empty;
         # the job parameters' own rules name the field and the bound instead
-        html.Label("population", className="small-label"),
-        dcc.Input(id="opt-pop", type="number", value=24, step=1,
-                  className="num-input"),
-        html.Label("generations", className="small-label"),
-        dcc.Input(id="opt-gen", type="number", value=10, step=1,
-                  className="num-input"),
-        html.Label("seed", className="small-label"),
-        dcc.Input(id="opt-seed", type="number", value=1, step=1, className="num-input"),
+        html.Div(className="opt-numbers", children=[
+            html.Div([html.Label("population", className="small-label"),
+                      dcc.Input(id="opt-pop", type="number", value=24, step=1,
+                                className="num-input")]),
+            html.Div([html.Label("generations", className="small-label"),
+                      dcc.Input(id="opt-gen", type="number", value=10, step=1,
+                                className="num-input")]),
+            html.Div([html.Label("seed", className="small-label"),
+                      dcc.Input(id="opt-seed", type="number", value=1, step=1,
+                                className="num-input")]),
+        ]),
         *_job_controls("opt", "run optimisation"),
         html.Div(id="opt-message", className="message", role="alert"),
     ])
@@ -123,7 +187,9 @@ def optimise_tab() -> html.Div:
         dcc.Graph(id="pareto-graph", className="panel wide tall",
                   config={"displaylogo": False}),
         html.Div(className="panel wide", children=[
-            html.H3("picks (click any point of the plot to load it in the Design tab)"),
+            html.H3("baseline and picks A/B/C, with the constraint margins (bound minus "
+                    "response, >= 0 met); click any point of the plot to load it in the "
+                    "Design tab"),
             html.Div(id="picks"),
         ]),
     ])
@@ -148,6 +214,8 @@ def verify_tab() -> html.Div:
     ])
     views = html.Div(className="views", children=[
         dcc.Graph(id="verify-graph", className="panel wide", config={"displaylogo": False}),
+        dcc.Graph(id="verify-stress-graph", className="panel wide stress",
+                  config={"displaylogo": False}),
         html.Div(className="panel wide", children=[html.H3("FE-identified vs beam model"),
                                                    html.Div(id="verify-compare")]),
     ])
@@ -161,7 +229,10 @@ def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> html.D
             html.Span(" torsion-beam rear suspension design", className="subtitle"),
         ]),
         dcc.Store(id="current-design"),  # {"design_m": [...], "name": str}
-        dcc.Store(id="load-design"),  # {"u": [...]} set by a click on the Pareto plot
+        dcc.Store(id="load-design"),  # {"design_mm": [...], "layout": {...}}: a Pareto click
+        # the Optimise tab's constraints resolved on the design view's baseline
+        # (ResolvedConstraint dumps): their margins are shown in the responses table
+        dcc.Store(id="opt-constraints", data=[]),
         # the tabs only switch which page is shown: every page stays mounted, so callbacks
         # reach its components and plots keep their state while hidden
         dcc.Tabs(id="tabs", value="design", children=[

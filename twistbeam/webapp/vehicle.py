@@ -63,3 +63,37 @@ class VehicleChoice(BaseModel):
             surrogate_file = p if p.exists() else None
         return cls(vehicle_file=str(vehicle_file) if vehicle_file else None,
                    surrogate_file=str(surrogate_file) if surrogate_file else None)
+
+
+BASELINE_CHOICE = "baseline"
+
+
+def shipped_vehicle_options() -> list[tuple[str, str]]:
+    """(label, value) of the shipped vehicles: the baseline car, then every vehicle file in
+    twistbeam/data/vehicles with its own surrogate (value: the file name)."""
+    from importlib import resources
+
+    folder = Path(str(resources.files("twistbeam") / "data" / "vehicles"))
+    out = [("baseline car (shipped surrogate)", BASELINE_CHOICE)]
+    for p in sorted(folder.glob("*.json")):
+        if p.name.endswith(".surrogate.json"):
+            continue
+        sur = p.with_name(p.stem + ".surrogate.json")
+        out.append((f"{p.stem} ({'its own surrogate' if sur.exists() else 'shipped surrogate'})",
+                    p.name))
+    return out
+
+
+def shipped_vehicle(value: str) -> VehicleChoice:
+    """The choice of a `shipped_vehicle_options` value (its sibling surrogate if present)."""
+    from importlib import resources
+
+    from twistbeam.errors import InputError
+
+    if value == BASELINE_CHOICE:
+        return VehicleChoice()
+    names = [v for _, v in shipped_vehicle_options()]
+    if value not in names:
+        raise InputError(f"vehicle = {value!r}: rule 'one of {', '.join(names)}'")
+    path = Path(str(resources.files("twistbeam") / "data" / "vehicles" / value))
+    return VehicleChoice.of(path, None)

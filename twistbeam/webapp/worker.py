@@ -37,26 +37,47 @@ def _finite(x: float) -> float | None:
 
 
 def _eval_row(e) -> dict:
-    return {"u": [float(v) for v in e.u], "design_mm": e.design_mm, "f1": _finite(e.f1),
-            "f2": _finite(e.f2), "feasible": bool(e.feasible),
+    return {"u": [float(v) for v in e.u], "design_mm": e.design_mm, "layout": e.layout,
+            "f1": _finite(e.f1), "f2": _finite(e.f2), "feasible": bool(e.feasible),
+            "satisfied": bool(e.satisfied), "margins": [_finite(m) for m in e.margins],
             "responses": e.responses, "error": e.error}
 
 
+def study_of(p: OptimiseParams):
+    """The case of a job: the named case with the app's free variables and constraints
+    (`twistbeam.optimise.cases.derive_case`; raises `CaseError` naming field, value, rule)."""
+    from twistbeam.optimise.cases import derive_case, load_case
+
+    study = load_case(p.case)
+    if p.variables is None and p.constraints is None:
+        return study
+    return derive_case(study, variables=p.variables, constraints=p.constraints)
+
+
 def run_optimise(d: Path, p: OptimiseParams) -> dict:
-    from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.models import responses_factory_for
     from twistbeam.optimise.pareto import non_dominated
     from twistbeam.optimise.report import pick_table
     from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+    from twistbeam.suspension.layout import layout_of
 
-    study = load_case(p.case)
+    study = study_of(p)
+    space = study.space(layout_of(p.vehicle.template()))
     settings = OptimiseSettings(pop_size=p.pop_size, n_gen=p.n_gen, seed=p.seed, processes=1)
     _progress(d, JobProgress(fraction=0.0, text=f"case '{study.name}': evaluating the baseline"))
 
+    def design_mm(u: np.ndarray) -> dict[str, float] | None:
+        try:
+            return space.split(u)[0].as_mm()
+        except TwistbeamError:
+            return None
+
     def hook(gen: int, X: np.ndarray, F: np.ndarray, ok: np.ndarray) -> None:
         front = non_dominated(F, ok).tolist()
-        pop = [{"u": X[i].tolist(), "f1": _finite(F[i, 0]), "f2": _finite(F[i, 1]),
-                "feasible": bool(ok[i])} for i in range(len(F))]
+        # ok: valid and meeting every constraint; the others are drawn as violating
+        pop = [{"u": X[i].tolist(), "design_mm": design_mm(X[i]), "f1": _finite(F[i, 0]),
+                "f2": _finite(F[i, 1]), "feasible": bool(np.isfinite(F[i]).all()),
+                "satisfied": bool(ok[i])} for i in range(len(F))]
         best = f"min mass {F[ok, 0].min():.3f} kg" if ok.any() else "no feasible design yet"
         _progress(d, JobProgress(fraction=gen / p.n_gen, population=pop, front=front,
                                  text=f"generation {gen} / {p.n_gen}: {best}"))
@@ -65,12 +86,16 @@ def run_optimise(d: Path, p: OptimiseParams) -> dict:
                            responses_factory_for(study.kc, p.vehicle.kc_vehicle()), settings,
                            beam_model=p.beam_model,
                            responses_model="kc", cache_file=d / "evaluations.jsonl",
-                           progress=False, ranges=False, on_generation=hook)
+                           progress=False, ranges=False, on_generation=hook, space=space)
     rows = pick_table(res)
     for r in rows:
         r["f1_mass_kg"], r["f2_deviation"] = _finite(r["f1_mass_kg"]), _finite(r["f2_deviation"])
     return {
         "case": res.case.name, "responses": list(res.case.names),
+        "variables": space.describe(),
+        "constraints": [{"label": c.label, "response": c.response, "unit": c.unit,
+                         "lower": c.lower, "upper": c.upper, "source": c.source}
+                        for c in res.case.constraints],
         "settings": res.settings.model_dump(), "beam_model": res.beam_model,
         "population": [_eval_row(e) for e in res.population],
         "front": [int(i) for i in res.front], "picks": res.picks.as_dict(),
@@ -132,6 +157,10 @@ def run_verify(d: Path, p: VerifyParams) -> dict:
     return {"design_mm": design.as_mm(), "fe_level": p.fe_level,
             "identify_settings": ident.model_dump(mode="json"),
             "beam_model": p.beam_model,
+            "model_label": (f"surrogate {Path(p.vehicle.surrogate_file).name}"
+                            if p.beam_model == "surrogate" and p.vehicle.surrogate_file
+                            else "shipped surrogate" if p.beam_model == "surrogate"
+                            else p.beam_model),
             "model": {"curves": _curves(model_res.stroke), "responses": model_res.responses},
             "fe": {"curves": _curves(fe_stroke), "responses": fe_resp,
                    "beam_file": "beam_fe.json"}}
