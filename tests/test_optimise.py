@@ -308,3 +308,41 @@ def test_model_tag_has_no_process_address() -> None:
 
     assert " at 0x" not in tag(0.004)
     assert tag(0.004) == tag(0.004) != tag(0.002)  # stable, and it still tells settings apart
+
+
+def test_derive_case_swaps_variables_and_constraints_by_the_case_file_rules():
+    """A case with other free variables / constraints keeps its targets and K&C settings;
+    bad choices are refused in one line naming the field, the value and the rule."""
+    from twistbeam.optimise.cases import CaseError, derive_case, load_case
+
+    base = load_case("lightweight")
+    d = derive_case(base, variables=[{"name": "T", "lower": 4.5, "upper": 6.0},
+                                     {"name": "coil_rate_N_per_mm", "lower": 18.0,
+                                      "upper": 30.0}],
+                    constraints=[{"response": "roll_stiffness_Nm_per_deg",
+                                  "lower": "baseline", "baseline_factor": 0.95}])
+    assert d.response_names == base.response_names and d.kc_overrides == base.kc_overrides
+    space = d.space()
+    assert space.names == ["T", "coil_rate_N_per_mm"] and space.has_layout
+    # the legs and R are not free: every design of the space has the baseline's
+    design, _ = space.split([1.0, 0.0])
+    assert design.as_mm()["T"] == pytest.approx(6.0)
+    assert design.as_mm()["L_upper"] == pytest.approx(85.0)
+    (c,) = d.resolve({n: 1.0 for n in base.response_names}).constraints
+    assert c.lower == pytest.approx(0.95) and c.upper is None
+    assert derive_case(base).variables is None  # nothing asked, nothing changed
+    for kw, words in (
+            ({"variables": []}, ["variables = (none free)", "at least one free variable"]),
+            ({"variables": [{"name": "T", "lower": 3.0, "upper": 7.0}]},
+             ["variables.T: [3, 7] mm", "inside the surrogate's box [4, 7] mm"]),
+            ({"variables": [{"name": "beam_z_mm", "lower": -2000.0, "upper": 0.0}]},
+             ["beam_z_mm.lower = -2000 mm", "rule '-1000 <= beam_z_mm <= 1000 mm'"]),
+            ({"constraints": [{"response": "stress_max", "upper": 1.0}]},
+             ["constraints.0.response = 'stress_max'", "unknown response", "rule"]),
+            ({"constraints": [{"response": "bump_toe_deg", "lower": 1.0, "upper": 0.5}]},
+             ["lower = 1", "upper = 0.5", "rule 'lower < upper'"])):
+        with pytest.raises(CaseError) as e:
+            derive_case(base, **kw)
+        msg = str(e.value)
+        assert "\n" not in msg and msg.startswith("case 'lightweight': ")
+        assert all(w in msg for w in words), msg

@@ -620,3 +620,40 @@ def test_exports_read_back(engine, tmp_path) -> None:
     assert f"{res.beam.mass:.3f} kg" in z.read("design_rig/rig_report.md").decode()
     parts = [ln for ln in adm.splitlines() if ln.startswith("PART/")]
     assert adm.rstrip().endswith("END") and len(parts) == res.beam.n + 1  # links + ground
+
+
+def test_optimise_choices_read_the_fields_and_refuse_what_the_model_cannot_compute() -> None:
+    """The Optimise tab's fields -> the run's case: bounds typed as text, 'baseline' and
+    '0.9 x baseline'; a constraint on a response the beam model does not compute (stress
+    without a stress model) is refused before any job."""
+    from twistbeam.optimise.cases import CaseError, load_case
+    from twistbeam.webapp.choices import check_choices, read_constraints, read_variables
+
+    names = ["L_upper", "T", "beam_x_mm"]
+    v = read_variables(names, [[], ["free"], ["free"]], ["60", "4,5", "100"],
+                       ["110", "6", "200"])
+    assert v == [{"name": "T", "lower": 4.5, "upper": 6.0},
+                 {"name": "beam_x_mm", "lower": 100.0, "upper": 200.0}]
+    c = read_constraints(["roll_stiffness_Nm_per_deg", "bump_toe_deg"], ["lower", "window"],
+                         ["0.9 x baseline", "-0.2"], ["", "0.1"])
+    assert c == [{"response": "roll_stiffness_Nm_per_deg", "lower": "baseline",
+                  "baseline_factor": 0.9},
+                 {"response": "bump_toe_deg", "lower": -0.2, "upper": 0.1}]
+    base = {"roll_stiffness_Nm_per_deg": 400.0, "bump_toe_deg": -0.1, "bump_camber_deg": -1.6,
+            "rebound_toe_deg": 0.05, "rebound_camber_deg": 1.6,
+            "lateral_steer_deg_per_kN": 0.2, "lateral_camber_deg_per_kN": 0.1}
+    case, resolved = check_choices(load_case("lightweight"), v, c, base)
+    assert case.space().names == ["T", "beam_x_mm"]
+    assert resolved[0].lower == pytest.approx(360.0) and resolved[1].upper == 0.1
+    for args, words in (
+            ((["stress_peak_MPa"], ["upper"], [""], ["baseline"]),
+             ["constraints.stress_peak_MPa", "computes no 'stress_peak_MPa'", "rule"]),
+            ((["bump_toe_deg"], ["upper"], [""], ["abc"]),
+             ["constraints.bump_toe_deg.upper = 'abc'", "rule"]),
+            ((["bump_toe_deg"], ["lower"], [""], ["1"]),
+             ["constraints.bump_toe_deg.lower = (empty)", "rule"])):
+        with pytest.raises(CaseError) as e:
+            check_choices(load_case("lightweight"), v, read_constraints(*args), base)
+        assert all(w in str(e.value) for w in words), str(e.value)
+    with pytest.raises(CaseError, match=r"variables.T.lower = 'x': rule 'a number in mm'"):
+        read_variables(["T"], [["free"]], ["x"], ["6"])
