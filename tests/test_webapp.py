@@ -325,9 +325,10 @@ def test_bad_requests_do_not_stop_the_server(served) -> None:
 @pytest.fixture(scope="module")
 def stress_surrogate(tmp_path_factory) -> Path:
     from tests.webapp_standins import stress_standin_surrogate
+    from twistbeam.fe.cache import default_cache_dir
 
-    d = tmp_path_factory.mktemp("standin")
-    return stress_standin_surrogate(d, d / "fe-cache")
+    # the FE of the baseline (about 7 s) is cached like any FE result, keyed by its content
+    return stress_standin_surrogate(tmp_path_factory.mktemp("standin"), default_cache_dir())
 
 
 def test_vehicle_with_its_own_surrogate_and_stress(served, stress_surrogate, tmp_path,
@@ -371,7 +372,7 @@ def test_vehicle_with_its_own_surrogate_and_stress(served, stress_surrogate, tmp
     assert base_peak > 0
     # a stress constraint in the Optimise tab: 'stress_peak_MPa <= baseline'
     page.click("#tabs >> text=Optimise")
-    k = page.locator("[id*='oc-response']").count()  # the rows already there
+    k = page.locator("#oc-rows .oc-row").count()  # the rows already there
     page.click("#oc-add")
     page.wait_for_selector(_oc("response", k))
     _choose(page, _oc("response", k), "stress_peak_MPa")

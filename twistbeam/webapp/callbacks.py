@@ -381,11 +381,18 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                                r, k or "upper", lo or "", hi or "")
                 for i, (r, k, lo, hi) in enumerate(rows)]
 
+    # a bound the kind does not use is greyed out and emptied (it would not be read)
     app.clientside_callback(
-        "function(k) { return [k === 'upper', k === 'lower']; }",
+        "function(k, lo, hi) { const nu = window.dash_clientside.no_update;"
+        " return [k === 'upper', k === 'lower', k === 'upper' ? '' : nu,"
+        " k === 'lower' ? '' : nu]; }",
         Output({"type": "oc-lower", "index": MATCH}, "disabled"),
         Output({"type": "oc-upper", "index": MATCH}, "disabled"),
-        Input({"type": "oc-kind", "index": MATCH}, "value"))
+        Output({"type": "oc-lower", "index": MATCH}, "value"),
+        Output({"type": "oc-upper", "index": MATCH}, "value"),
+        Input({"type": "oc-kind", "index": MATCH}, "value"),
+        State({"type": "oc-lower", "index": MATCH}, "value"),
+        State({"type": "oc-upper", "index": MATCH}, "value"))
 
     @app.callback(Output("opt-choice-message", "children"),
                   Output("opt-choice-message", "className"), Output("opt-constraints", "data"),

@@ -119,9 +119,10 @@ def suspension_figure(deformed: SuspensionShape, reference: SuspensionShape | No
                      "hovertemplate": name + " (%{x:.0f}, %{y:.0f}, %{z:.0f}) mm<extra></extra>"})
     layout = {**BASE_LAYOUT, "title": {"text": title, "x": 0.02},
               "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
-              "scene": {"aspectmode": "data", "xaxis": {"title": {"text": "x [mm]"}},
-                        "yaxis": {"title": {"text": "y [mm]"}},
-                        "zaxis": {"title": {"text": "z [mm]"}},
+              # few, small ticks: at this camera the y and z tick labels share a corner
+              "scene": {"aspectmode": "data",
+                        **{f"{a}axis": {"title": {"text": f"{a} [mm]"}, "nticks": 4,
+                                        "tickfont": {"size": 9}} for a in "xyz"},
                         "camera": {"eye": {"x": -1.25, "y": 1.05, "z": 0.75}}},
               "legend": {"font": {"size": 10}, "orientation": "h", "y": 0.0, "x": 0.0},
               "uirevision": "suspension"}

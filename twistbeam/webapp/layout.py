@@ -85,7 +85,8 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> 
                   config={"displaylogo": False}),
         dcc.Graph(id="kc-graph", className="panel wide", config={"displaylogo": False}),
         html.Div(className="panel wide", children=[
-            html.H3("responses (opposite stroke +-40 mm, lateral 1 kN)"),
+            html.H3("responses (K&C: opposite stroke +-40 mm, lateral 1 kN; stresses, when "
+                    "the beam model has a stress model: the strength load cases)"),
             html.Div(id="responses"),
         ]),
     ])

@@ -36,6 +36,8 @@ RESPONSE_ROWS: tuple[tuple[str, str, str], ...] = (
                                 ("amplitude_MPa", "stress amplitude", "MPa"),
                                 ("peak_y_m", "where (y from mid-beam)", "m"))),
 )
+#: positions, not magnitudes: no relative change
+POSITIONS = {f"stress_{case}_peak_y_m" for case in ("roll", "lateral", "cornering")}
 #: fields not shown (duplicates of the rows above)
 HIDDEN = {"bump_toe_mean_deg", "bump_camber_mean_deg", "rebound_toe_mean_deg",
           "rebound_camber_mean_deg"}
@@ -84,6 +86,8 @@ def responses_table(resp: Mapping[str, float], base: Mapping[str, float],
     for key, label, unit in response_rows(resp):
         v, vb = resp[key], base.get(key, math.nan)
         d, rel = change(v, vb) if math.isfinite(vb) else ("-", "-")
+        if key in POSITIONS:
+            rel = "-"  # a relative change of a position means nothing
         cells = [html.Td(label), html.Td(unit),
                  html.Td(fmt(v), id=f"resp-{key}", className="num"),
                  html.Td(fmt(vb), className="num"), html.Td(d, className="num"),
@@ -150,6 +154,8 @@ def compare_table(fe: Mapping[str, float], model: Mapping[str, float],
     for key, label, unit in response_rows(fe):
         a, b = fe[key], model.get(key, math.nan)
         d, rel = change(b, a) if math.isfinite(b) else ("-", "-")
+        if key in POSITIONS:
+            rel = "-"
         body.append(html.Tr([html.Td(label), html.Td(unit), html.Td(fmt(a), className="num"),
                              html.Td(fmt(b), className="num"), html.Td(d, className="num"),
                              html.Td(rel, className="num")]))
