@@ -303,6 +303,11 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             if spec.optimise is not None:
                 o = spec.optimise
                 what = f"{o.case}, {o.pop_size} x {o.n_gen}"
+                if o.variables is not None:
+                    what += f", free {'/'.join(v.name for v in o.variables)}"
+                if o.constraints:
+                    what += f", {len(o.constraints)} constraint" + (
+                        "s" if len(o.constraints) > 1 else "")
             else:
                 v = spec.verify
                 what = ("design " + ", ".join(f"{x * 1e3:.1f}" for x in v.design_m) + " mm, "
