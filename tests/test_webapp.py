@@ -128,10 +128,11 @@ def _choose(page, dropdown: str, option: str) -> None:
 
 
 def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
-    """Two variables free (T and R, T's bounds narrowed), a constraint 'roll stiffness >=
-    baseline'; bad choices refused inline first. The run's designs keep the legs at the
-    baseline, the picks table shows the margin (response - bound, checked against the
-    responses of each pick) and only the free variables; a click loads a design."""
+    """Three variables free (T, R and the coil rate, T's bounds narrowed), a constraint
+    'roll stiffness >= baseline'; bad choices refused inline first. The run's designs keep
+    the legs at the baseline, the picks table shows the margin (response - bound, checked
+    against the responses of each pick) and only the free variables; a click loads a design
+    with its layout, and the Design tab then shows the optimiser's responses of that point."""
     page, _url, out, _ = served
     message_before = _text(page, "#design-message")
     page.click("#tabs >> text=Optimise")
@@ -140,7 +141,7 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
         page.click(_ov("free", n) + " input")
     msg = _wait_text(page, "#opt-choice-message", "at least one free variable")
     assert "variables = (none free): rule" in msg
-    for n in ("T", "R"):
+    for n in ("T", "R", "coil_rate_N_per_mm"):
         page.click(_ov("free", n) + " input")
     page.fill(_ov("lower", "T"), "3")  # outside the surrogate's box
     page.press(_ov("lower", "T"), "Enter")
@@ -158,7 +159,8 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     assert "constraints.roll_stiffness_Nm_per_deg.lower = 'basline': rule" in msg, msg
     page.fill(_oc("lower", 0), "baseline")
     page.press(_oc("lower", 0), "Enter")
-    msg = _wait_text(page, "#opt-choice-message", "2 free: T, R", "roll_stiffness_Nm_per_deg >=")
+    msg = _wait_text(page, "#opt-choice-message", "3 free: T, R, coil_rate_N_per_mm",
+                     "roll_stiffness_Nm_per_deg >=")
     assert "message ok" in page.locator("#opt-choice-message").get_attribute("class")
     page.fill("#opt-pop", "2")  # below NSGA-II's minimum: refused before any job starts
     page.click("#opt-run")
@@ -178,13 +180,14 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     assert re.search(r"\bA\b", table)
     head = page.locator("#picks-table th").all_inner_texts()
     assert "T [mm]" in head and "R [mm]" in head and "L_upper [mm]" not in head, head
+    assert "coil_rate_N_per_mm [N/mm]" in head, head
     margin_col = next(i for i, h in enumerate(head) if h.startswith("margin roll_stiffness"))
     page.mouse.move(5, 5)
     page.screenshot(path=str(shots / "webapp_optimise.png"), full_page=True)
     (job,) = [p for p in (out / "jobs").iterdir() if "optimise" in p.name]
     result = json.loads((job / "result.json").read_text())
     assert len(result["population"]) == 8 and result["front"]
-    assert [v["name"] for v in result["variables"]] == ["T", "R"]
+    assert [v["name"] for v in result["variables"]] == ["T", "R", "coil_rate_N_per_mm"]
     assert result["variables"][0]["lower"] == 4.5
     for e in result["population"]:  # the legs are not free: the baseline's 85 mm
         assert e["design_mm"]["L_upper"] == pytest.approx(85.0)
@@ -223,8 +226,18 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     shown = _inputs(page)
     designs = [e["design_mm"] for e in result["population"]]
     # the inputs show the clicked design itself (2 decimals of mm), not a slider-snapped one
-    assert any(all(math.isclose(shown[k], d[k], abs_tol=0.0051) for k in shown)
-               for d in designs), (shown, designs)
+    match = [e for e in result["population"] if all(
+        math.isclose(shown[k], e["design_mm"][k], abs_tol=0.0051) for k in shown)]
+    assert match, (shown, designs)
+    # with its coil rate: the Design tab's roll stiffness is the optimiser's for that point
+    # (the run's 4 mm stroke grid vs the design view's 0.5 mm: roll stiffness is the slope
+    # of the roll moment, not an integral over the stroke)
+    msg = _text(page, "#design-message")
+    assert "layout coil_rate_N_per_mm" in msg and "(vehicle 25)" in msg, msg
+    roll = float(_text(page, "#resp-roll_stiffness_Nm_per_deg"))
+    assert any(roll == pytest.approx(e["responses"]["roll_stiffness_Nm_per_deg"], rel=2e-3)
+               for e in match), (roll, [e["responses"]["roll_stiffness_Nm_per_deg"]
+                                        for e in match])
 
 
 def test_download_adm(served, tmp_path) -> None:

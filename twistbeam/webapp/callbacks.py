@@ -18,7 +18,7 @@ from twistbeam.design import VARIABLES, Design, DesignError
 from twistbeam.errors import TwistbeamError
 from twistbeam.optimise.cases import load_case
 from twistbeam.optimise.constraints import ResolvedConstraint
-from twistbeam.suspension.layout import layout_of
+from twistbeam.suspension.layout import Layout, layout_of
 from twistbeam.suspension.template import SuspensionTemplate
 from twistbeam.webapp import figures, tables
 from twistbeam.webapp.choices import (
@@ -171,7 +171,6 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                                                constraints=cons), no_update)
             except Exception as e:
                 return (keep, keep, keep, _internal(e), "message error", *[no_update] * 5)
-        note = ""
         sliders_out, inputs_out = keep, keep
         try:
             if isinstance(trig, dict) and trig.get("type") == "var-input":
@@ -181,13 +180,12 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             elif trig == "load-design" and loaded:
                 d = Design.from_mm(*loaded["design_mm"])
                 engine.space.check_bounds(d)
-                if loaded.get("layout"):
-                    note = ("; its layout (" + ", ".join(f"{k} {v:.4g}" for k, v in
-                                                         loaded["layout"].items())
-                            + ") is not applied here: the Design tab uses the vehicle's layout")
+                # the point's layout (free layout variables of its run) on the vehicle
+                engine.set_layout(Layout(**loaded["layout"]) if loaded.get("layout") else None)
                 vals = display_values(d, specs)
                 sliders_out, inputs_out = vals, fmt_inputs(vals)
             elif trig == "baseline-button":
+                engine.set_layout(None)
                 d = engine.space.baseline()
                 vals = display_values(d, specs)
                 sliders_out, inputs_out = vals, fmt_inputs(vals)
@@ -216,7 +214,11 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                                    stroke_mark=stroke)
             table = tables.responses_table(res.responses, base.responses, constraints=cons)
             mm = d.as_mm()
-            msg = "design " + ", ".join(f"{n} {mm[n]:.2f}" for n in names) + " mm" + note
+            msg = "design " + ", ".join(f"{n} {mm[n]:.2f}" for n in names) + " mm"
+            if engine.layout is not None:
+                own = layout_of(engine.vehicle).given()
+                msg += "; layout " + ", ".join(f"{k} {v:.4g} (vehicle {own[k]:.4g})" for k, v
+                                               in engine.layout.given().items())
             return (sliders_out, inputs_out, ok_class, msg, "message ok", sec, sus, kc, table,
                     {"design_m": d.as_array().tolist()})
         except TwistbeamError as e:
@@ -466,7 +468,8 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                 raise DesignError("design: rule 'a feasible design in the Design tab'")
             job = store.submit("verify", VerifyParams(design_m=current["design_m"],
                                                       fe_level=level,
-                                                      vehicle=state["vehicle"]))
+                                                      vehicle=state["vehicle"],
+                                                      layout=engine.layout))
             return job_options("verify"), job, ""
         except TwistbeamError as e:
             return no_update, no_update, str(e)
@@ -581,8 +584,12 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
     def show_verify_design(current):
         if not current:
             return "no feasible design in the Design tab"
-        return "design: " + ", ".join(f"{n} {x * 1e3:.2f}" for n, x in
+        text = "design: " + ", ".join(f"{n} {x * 1e3:.2f}" for n, x in
                                       zip(VARIABLES, current["design_m"], strict=True)) + " mm"
+        if engine.layout is not None:
+            text += "; layout " + ", ".join(f"{k} {v:.4g}" for k, v in
+                                            engine.layout.given().items())
+        return text
 
     @app.callback(Output("verify-bar", "style"), Output("verify-status", "children"),
                   Output("verify-graph", "figure"), Output("verify-compare", "children"),

@@ -28,6 +28,7 @@ from twistbeam.suspension.kc import (
     opposite_stroke,
     responses_from,
 )
+from twistbeam.suspension.layout import Layout, apply_layout
 from twistbeam.suspension.model import SIDES, SuspensionModel
 from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
@@ -82,6 +83,8 @@ class DesignEngine:
         self.model_name: str = model_name or str(getattr(beam_model, "__name__",
                                                          "custom beam model"))
         self.template = template or baseline_template()
+        self.vehicle = self.template  # the vehicle's own layout (`set_layout` None)
+        self.layout: Layout | None = None
         self.settings = settings or KCSettings()
         self.space = space
         self._lock = threading.Lock()
@@ -95,12 +98,26 @@ class DesignEngine:
         """Use another vehicle and beam model from now on (a new multibody model and
         baseline; nothing cached from the old vehicle survives)."""
         with self._lock:
-            self.template = template
+            self.template = self.vehicle = template
+            self.layout = None
             self.beam_model = beam_model
             self.model_name = model_name
             self._model = None
             self._cache.clear()
         self.baseline = self.evaluate(self.space.baseline())
+
+    def set_layout(self, layout: Layout | None) -> None:
+        """Evaluate the designs from now on with `layout` applied to the vehicle
+        (`twistbeam.suspension.layout.apply_layout`; None: the vehicle's own layout). The
+        baseline stays the vehicle's own design; cached results of another layout go."""
+        given = layout.given() if layout is not None else {}
+        with self._lock:
+            if given == (self.layout.given() if self.layout is not None else {}):
+                return
+            self.template = apply_layout(self.vehicle, layout) if given else self.vehicle
+            self.layout = layout if given else None
+            self._model = None
+            self._cache.clear()
 
     # -- evaluation --------------------------------------------------------------------------
     def _use(self, beam: LumpedBeam) -> SuspensionModel:

@@ -32,6 +32,7 @@ from twistbeam.errors import InputError
 from twistbeam.io import atomic_write_json
 from twistbeam.optimise.constraints import Constraint
 from twistbeam.optimise.variables import VariableBounds
+from twistbeam.suspension.layout import Layout
 from twistbeam.webapp.vehicle import VehicleChoice
 
 JobKind = Literal["optimise", "verify"]
@@ -66,6 +67,8 @@ class VerifyParams(BaseModel):
         "standard: the identification settings of the shipped surrogate (minutes)")
     beam_model: str = Field("surrogate", description="twistbeam.optimise.models name")
     vehicle: VehicleChoice = Field(default_factory=VehicleChoice)
+    layout: Layout | None = Field(None, description="layout applied to the vehicle (the "
+                                  "design view's, e.g. of a Pareto point); None: its own")
 
 
 class JobSpec(BaseModel):

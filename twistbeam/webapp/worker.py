@@ -131,9 +131,10 @@ def _curves(stroke) -> dict:
 def run_verify(d: Path, p: VerifyParams) -> dict:
     from twistbeam.fe import run_virtual_tests
     from twistbeam.lumped.identify import REQUIRED_TESTS, build_lumped_beam, fe_settings_for
+    from twistbeam.suspension.layout import apply_layout
     from twistbeam.webapp.engine import DesignEngine
 
-    vehicle = p.vehicle.template()
+    vehicle = apply_layout(p.vehicle.template(), p.layout)
     beam_template = vehicle.beam_template()
     design = Design(*p.design_m)
     ident = _identify_settings(p.fe_level)
