@@ -183,6 +183,7 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     assert "coil_rate_N_per_mm [N/mm]" in head, head
     margin_col = next(i for i, h in enumerate(head) if h.startswith("margin roll_stiffness"))
     page.mouse.move(5, 5)
+    page.wait_for_timeout(500)  # the progress bar's width transition
     page.screenshot(path=str(shots / "webapp_optimise.png"), full_page=True)
     (job,) = [p for p in (out / "jobs").iterdir() if "optimise" in p.name]
     result = json.loads((job / "result.json").read_text())

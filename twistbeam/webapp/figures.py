@@ -247,7 +247,10 @@ def pareto_figure(population: Sequence[dict], front: Sequence[int], picks: dict[
             by_index.setdefault(i, []).append(k)
         labels = [" = ".join(v) for v in by_index.values()]
         p = pts(list(by_index))
-        data.append({"type": "scatter", "mode": "markers+text", "textposition": "top right",
+        # neighbouring picks' labels on different sides, so that they do not overprint
+        sides = ("top left", "top right", "bottom right")
+        data.append({"type": "scatter", "mode": "markers+text",
+                     "textposition": [sides[k % 3] for k in range(len(labels))],
                      "name": "picks A/B/C",
                      "marker": {"color": FE_COLOUR, "size": 13, "symbol": "star"},
                      **p, "text": labels, "hovertext": p["text"],
