@@ -149,6 +149,10 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     assert "[3, 7] mm" in msg and "rule 'inside the surrogate's box [4, 7] mm'" in msg, msg
     page.fill(_ov("lower", "T"), "4.5")
     page.press(_ov("lower", "T"), "Enter")
+    while page.locator("#oc-rows .oc-row").count():  # the case's own constraints
+        n = page.locator("#oc-rows .oc-row").count()
+        page.locator("#oc-rows .oc-row button").first.click()
+        page.wait_for_function(f"document.querySelectorAll('#oc-rows .oc-row').length < {n}")
     page.click("#oc-add")
     page.wait_for_selector(_oc("response", 0))
     _choose(page, _oc("response", 0), "roll_stiffness_Nm_per_deg")
@@ -657,7 +661,7 @@ def test_optimise_choices_read_the_fields_and_refuse_what_the_model_cannot_compu
     base = {"roll_stiffness_Nm_per_deg": 400.0, "bump_toe_deg": -0.1, "bump_camber_deg": -1.6,
             "rebound_toe_deg": 0.05, "rebound_camber_deg": 1.6,
             "lateral_steer_deg_per_kN": 0.2, "lateral_camber_deg_per_kN": 0.1}
-    case, resolved = check_choices(load_case("lightweight"), v, c, base)
+    case, resolved, _dropped = check_choices(load_case("lightweight"), v, c, base)
     assert case.space().names == ["T", "beam_x_mm"]
     assert resolved[0].lower == pytest.approx(360.0) and resolved[1].upper == 0.1
     for args, words in (

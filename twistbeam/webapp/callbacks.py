@@ -330,18 +330,21 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
     ranges = variable_ranges()
     var_names = [r.name for r in ranges]
     OV = {k: {"type": f"ov-{k}", "name": ALL} for k in ("free", "lower", "upper")}
-    OC = {k: {"type": f"oc-{k}", "index": ALL} for k in ("response", "kind", "lower", "upper")}
+    OC = {k: {"type": f"oc-{k}", "index": ALL}
+          for k in ("response", "kind", "lower", "upper", "optional")}
+    OC_KEYS = ("response", "kind", "lower", "upper", "optional")
 
     def response_options() -> list[str]:
         return [k for k, _label, _unit in tables.response_rows(engine.baseline.responses)]
 
-    def read_choices(case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi):
-        """(derived case, variables, constraints, resolved constraints) of the fields."""
+    def read_choices(case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi, c_opt):
+        """(variables, constraints, resolved constraints, dropped optional ones) of the
+        fields; `CaseError` naming field, value and rule."""
         variables = read_variables(var_names, free, lowers, uppers)
-        constraints = read_constraints(c_resp, c_kind, c_lo, c_hi)
-        derived, resolved = check_choices(load_case(case), variables, constraints,
-                                          engine.baseline.responses)
-        return derived, variables, constraints, resolved
+        constraints = read_constraints(c_resp, c_kind, c_lo, c_hi, c_opt)
+        _case, resolved, dropped = check_choices(load_case(case), variables, constraints,
+                                                 engine.baseline.responses)
+        return variables, constraints, resolved, dropped
 
     @app.callback(Output(OV["free"], "value"), Output(OV["lower"], "value"),
                   Output(OV["upper"], "value"),
@@ -360,13 +363,12 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                   Input("opt-case", "value"), Input("oc-add", "n_clicks"),
                   Input({"type": "oc-remove", "index": ALL}, "n_clicks"),
                   Input("vehicle-info", "children"),
-                  State(OC["response"], "value"), State(OC["kind"], "value"),
-                  State(OC["lower"], "value"), State(OC["upper"], "value"))
-    def edit_constraints(case, _add, _remove, _vehicle, c_resp, c_kind, c_lo, c_hi):
+                  *(State(OC[k], "value") for k in OC_KEYS))
+    def edit_constraints(case, _add, _remove, _vehicle, c_resp, c_kind, c_lo, c_hi, c_opt):
         """Constraint rows: the case's own when the case changes; add or remove one."""
         trig = ctx.triggered_id
         options = response_options()
-        rows = list(zip(c_resp, c_kind, c_lo, c_hi, strict=True))
+        rows = list(zip(c_resp, c_kind, c_lo, c_hi, [bool(o) for o in c_opt], strict=True))
         if trig is None or trig == "opt-case":
             rows = []
             try:
@@ -375,18 +377,19 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                             else "upper" if c.upper is not None else "lower")
 
                     rows.append((c.response, kind, _bound_text(c.lower, c.baseline_factor),
-                                 _bound_text(c.upper, c.baseline_factor)))
+                                 _bound_text(c.upper, c.baseline_factor),
+                                 not getattr(c, "required", True)))
             except TwistbeamError:
                 pass
         elif trig == "oc-add":
-            rows.append((None, "upper", "", "baseline"))
+            rows.append((None, "upper", "", "baseline", False))
         elif isinstance(trig, dict) and trig.get("type") == "oc-remove":
             if not any(_remove):
                 raise PreventUpdate  # the rows were just drawn, no button pressed
             rows.pop(int(trig["index"]))
         return [constraint_row(i, options if r is None or r in options else [*options, r],
-                               r, k or "upper", lo or "", hi or "")
-                for i, (r, k, lo, hi) in enumerate(rows)]
+                               r, k or "upper", lo or "", hi or "", opt)
+                for i, (r, k, lo, hi, opt) in enumerate(rows)]
 
     # a bound the kind does not use is greyed out and emptied (it would not be read)
     app.clientside_callback(
@@ -405,17 +408,19 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                   Output("opt-choice-message", "className"), Output("opt-constraints", "data"),
                   Input("opt-case", "value"), Input(OV["free"], "value"),
                   Input(OV["lower"], "value"), Input(OV["upper"], "value"),
-                  Input(OC["response"], "value"), Input(OC["kind"], "value"),
-                  Input(OC["lower"], "value"), Input(OC["upper"], "value"))
-    def check_optimise_choices(case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi):
+                  *(Input(OC[k], "value") for k in OC_KEYS))
+    def check_optimise_choices(case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi, c_opt):
         """Every change is checked at once: the rule broken, or what the run will free and
         constrain. The resolved constraints go to the design view's responses table."""
         try:
-            _case, variables, _cons, resolved = read_choices(case, free, lowers, uppers,
-                                                               c_resp, c_kind, c_lo, c_hi)
+            variables, _cons, resolved, dropped = read_choices(
+                case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi, c_opt)
             text = (f"{len(variables)} free: " + ", ".join(v["name"] for v in variables)
                     + ("; constraints: " + "; ".join(c.label for c in resolved)
                        if resolved else "; no constraint"))
+            if dropped:
+                text += ("; not applied (the beam model does not compute them): "
+                         + ", ".join(dropped))
             return text, "message ok", [c.model_dump(mode="json") for c in resolved]
         except TwistbeamError as e:
             return f"not valid: {e}", "message error", []
@@ -430,11 +435,10 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
                   State("opt-seed", "value"),
                   State(OV["free"], "value"), State(OV["lower"], "value"),
                   State(OV["upper"], "value"),
-                  State(OC["response"], "value"), State(OC["kind"], "value"),
-                  State(OC["lower"], "value"), State(OC["upper"], "value"),
+                  *(State(OC[k], "value") for k in OC_KEYS),
                   prevent_initial_call=True)
     def run_optimisation(_n, case, pop, gen, seed, free, lowers, uppers, c_resp, c_kind,
-                         c_lo, c_hi):
+                         c_lo, c_hi, c_opt):
         from pydantic import ValidationError
 
         from twistbeam.io import format_validation_error
@@ -443,8 +447,8 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             for field, v in (("population", pop), ("generations", gen), ("seed", seed)):
                 if v is None:
                     raise DesignError(f"{field} = (empty): rule 'a whole number'")
-            _derived, variables, constraints, _res = read_choices(
-                case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi)
+            variables, constraints, _res, _dropped = read_choices(
+                case, free, lowers, uppers, c_resp, c_kind, c_lo, c_hi, c_opt)
             params = OptimiseParams(case=case, pop_size=pop, n_gen=gen, seed=seed,
                                     variables=variables, constraints=constraints,
                                     vehicle=state["vehicle"])

@@ -16,12 +16,15 @@ from dataclasses import dataclass
 
 from twistbeam.design import DESIGN_SPACE, MM, VARIABLES
 from twistbeam.optimise.cases import CaseError, CaseStudy, derive_case, known_responses
-from twistbeam.optimise.constraints import ResolvedConstraint
+from twistbeam.optimise.constraints import Constraint, ResolvedConstraint
 from twistbeam.optimise.variables import ALL_VARIABLES, variable_unit
 from twistbeam.suspension.layout import LAYOUT_VARIABLES, Layout
 
 #: (value, label): response <= upper, response >= lower, lower <= response <= upper
 KINDS = (("upper", "upper"), ("lower", "lower"), ("window", "window"))
+#: the library's constraints may be optional (dropped when the models do not compute the
+#: response); the tab offers the choice only when they can be
+OPTIONAL_SUPPORTED = "required" in Constraint.model_fields
 _FACTOR = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:e[-+]?[0-9]+)?)\s*[x*]?\s*baseline\s*$", re.I)
 
 
@@ -127,13 +130,16 @@ def parse_bound(raw: object, field: str, unit: str) -> tuple[float | str | None,
 
 
 def read_constraints(responses: Sequence[object], kinds: Sequence[object],
-                     lowers: Sequence[object], uppers: Sequence[object]
-                     ) -> list[dict[str, object]]:
+                     lowers: Sequence[object], uppers: Sequence[object],
+                     optional: Sequence[object] | None = None) -> list[dict[str, object]]:
     """The constraint rows on screen as ``[[constraints]]`` entries. The kind picks which
-    bound is read: upper (response <= bound), lower (>=) or window (both)."""
+    bound is read: upper (response <= bound), lower (>=) or window (both); `optional`: per
+    row, ticked -> ``required = false`` (where the library has optional constraints)."""
     units = known_responses()
     out: list[dict[str, object]] = []
-    for i, (r, k, lo, hi) in enumerate(zip(responses, kinds, lowers, uppers, strict=True)):
+    opt = list(optional) if optional is not None else [None] * len(responses)
+    for i, (r, k, lo, hi, o) in enumerate(zip(responses, kinds, lowers, uppers, opt,
+                                              strict=True)):
         if not r:
             raise CaseError(f"constraints.{i + 1}.response = (empty): rule 'choose a "
                             "response'")
@@ -158,25 +164,31 @@ def read_constraints(responses: Sequence[object], kinds: Sequence[object],
                             "factor for both bounds of a window'")
         if factors:
             entry["baseline_factor"] = factors[0]
+        if o and OPTIONAL_SUPPORTED:
+            entry["required"] = False
         out.append(entry)
     return out
 
 
 def check_choices(case: CaseStudy, variables: list[dict[str, object]],
-                  constraints: list[dict[str, object]],
-                  baseline: Mapping[str, float]) -> tuple[CaseStudy, list[ResolvedConstraint]]:
-    """The run's case (`derive_case`: the library's rules) and its constraints resolved on
-    the baseline responses of the beam model in use, refused (`CaseError`) when a
-    constrained response is not one that model computes."""
+                  constraints: list[dict[str, object]], baseline: Mapping[str, float]
+                  ) -> tuple[CaseStudy, list[ResolvedConstraint], list[str]]:
+    """The run's case (`derive_case`: the library's rules), its constraints resolved on the
+    baseline responses of the beam model in use, and the responses of the optional
+    constraints that model does not compute (the run drops them). A required constraint on
+    a response the model does not compute is refused (`CaseError`)."""
     derived = derive_case(case, variables=variables, constraints=constraints)
+    resolved, dropped = [], []
     for c in derived.constraints:
         if c.response not in baseline:
+            if not getattr(c, "required", True):
+                dropped.append(c.response)
+                continue
             raise CaseError(f"constraints.{c.response}: the beam model in use computes no "
                             f"{c.response!r}: rule 'a response of the current beam model "
                             "(stress responses need a beam model with a stress model)'")
-    try:
-        resolved = [c.resolve(baseline, known_responses()[c.response])
-                    for c in derived.constraints]
-    except ValueError as e:
-        raise CaseError(str(e)) from None
-    return derived, resolved
+        try:
+            resolved.append(c.resolve(baseline, known_responses()[c.response]))
+        except ValueError as e:
+            raise CaseError(str(e)) from None
+    return derived, resolved, dropped

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from dash import dcc, html
 
 from twistbeam.optimise.cases import SHIPPED_CASES
-from twistbeam.webapp.choices import KINDS, VariableRange, variable_ranges
+from twistbeam.webapp.choices import KINDS, OPTIONAL_SUPPORTED, VariableRange, variable_ranges
 from twistbeam.webapp.variables import VariableSpec
 from twistbeam.webapp.vehicle import shipped_vehicle_options
 
@@ -125,9 +125,10 @@ def variable_row(r: VariableRange, free: bool, lower: float, upper: float) -> ht
 
 
 def constraint_row(i: int, options: Sequence[str], response: str | None, kind: str,
-                   lower: str, upper: str) -> html.Div:
+                   lower: str, upper: str, optional: bool = False) -> html.Div:
     """One constraint: response, kind (upper, lower, window) and the bound(s): a number in
-    the response's unit, "baseline" or "0.9 x baseline"."""
+    the response's unit, "baseline" or "0.9 x baseline"; optional: dropped when the beam
+    model does not compute the response (where the library has optional constraints)."""
     return html.Div(className="oc-row", children=[
         dcc.Dropdown(id={"type": "oc-response", "index": i}, value=response, clearable=False,
                      options=[{"label": o, "value": o} for o in options],
@@ -144,6 +145,11 @@ def constraint_row(i: int, options: Sequence[str], response: str | None, kind: s
                       disabled=kind == "lower"),
             html.Button("remove", id={"type": "oc-remove", "index": i}, className="button small"),
         ]),
+        dcc.Checklist(id={"type": "oc-optional", "index": i}, value=["optional"] if optional
+                      else [], className="oc-optional" + ("" if OPTIONAL_SUPPORTED
+                                                          else " hidden"),
+                      options=[{"label": " optional: dropped when the beam model does not "
+                                "compute it", "value": "optional"}]),
     ])
 
 

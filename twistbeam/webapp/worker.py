@@ -96,6 +96,7 @@ def run_optimise(d: Path, p: OptimiseParams) -> dict:
         "constraints": [{"label": c.label, "response": c.response, "unit": c.unit,
                          "lower": c.lower, "upper": c.upper, "source": c.source}
                         for c in res.case.constraints],
+        "dropped": list(getattr(res.case, "dropped", [])),
         "settings": res.settings.model_dump(), "beam_model": res.beam_model,
         "population": [_eval_row(e) for e in res.population],
         "front": [int(i) for i in res.front], "picks": res.picks.as_dict(),
