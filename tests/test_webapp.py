@@ -151,7 +151,7 @@ def test_tiny_optimisation_and_pareto_click(served, shots) -> None:
     page.press(_ov("lower", "T"), "Enter")
     while page.locator("#oc-rows .oc-row").count():  # the case's own constraints
         n = page.locator("#oc-rows .oc-row").count()
-        page.locator("#oc-rows .oc-row button").first.click()
+        page.locator("#oc-rows .oc-row button.small").first.click()  # remove
         page.wait_for_function(f"document.querySelectorAll('#oc-rows .oc-row').length < {n}")
     page.click("#oc-add")
     page.wait_for_selector(_oc("response", 0))
