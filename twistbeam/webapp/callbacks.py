@@ -217,8 +217,11 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
             msg = "design " + ", ".join(f"{n} {mm[n]:.2f}" for n in names) + " mm"
             if engine.layout is not None:
                 own = layout_of(engine.vehicle).given()
-                msg += "; layout " + ", ".join(f"{k} {v:.4g} (vehicle {own[k]:.4g})" for k, v
+                msg += "; layout " + ", ".join(f"{n} {v:.4g} (vehicle {own[n]:.4g})" for n, v
                                                in engine.layout.given().items())
+            if trig in ("stroke-slider", "stroke-mode", "stroke-scale") and current:
+                # the same design: its section and responses are on screen already
+                sec, table = no_update, no_update
             return (sliders_out, inputs_out, ok_class, msg, "message ok", sec, sus, kc, table,
                     {"design_m": d.as_array().tolist()})
         except TwistbeamError as e:
