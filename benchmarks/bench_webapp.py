@@ -5,7 +5,10 @@ A real `twistbeam app` server (subprocess, shipped surrogate) and the system Chr
 sliders, every release at a new position so no result comes from the engine's cache) is timed
 in the page: from the `pointerup` that commits the slider to the last `plotly_afterplot` of
 the section, 3-D suspension and K&C graphs. Also the server round trip of each update
-(Resource Timing of `_dash-update-component`) and the time spent inside Plotly's redraws.
+(Resource Timing of the first `_dash-update-component` request after the release: the design
+update itself; earlier versions took the median over every request, which mixed in the small
+follow-up requests and gave about half the figure) and the time spent inside Plotly's
+redraws.
 Goal (docs/webapp.md): median <= 300 ms.
 """
 
@@ -91,11 +94,14 @@ def run(changes: int = 20) -> dict:
             if i > 0:
                 lat.append(float(t))
                 plotly.append(float(page.evaluate("() => window.__tb.plotly")))
+                # the design update is the first request after the release (the others,
+                # e.g. the Verify tab's design line, follow once it has answered)
+                rtt.append(float(page.evaluate(
+                    "() => performance.getEntriesByType('resource')"
+                    ".filter(e => e.name.includes('_dash-update-component')"
+                    " && e.startTime >= window.__tb.t0)"
+                    ".sort((a, b) => a.startTime - b.startTime)[0].duration")))
             page.wait_for_timeout(150)
-        for e in page.evaluate("() => performance.getEntriesByType('resource')"
-                               ".filter(e => e.name.includes('_dash-update-component'))"
-                               ".map(e => e.duration)"):
-            rtt.append(float(e))
     lat.sort()
     return {
         "changes": changes,
