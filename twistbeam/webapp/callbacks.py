@@ -355,7 +355,7 @@ def register(app: Dash, engine: DesignEngine, specs: Sequence[VariableSpec],
     def variables_of_case(case, _vehicle):
         """The case's free variables and bounds (the others unticked, with bounds to edit)."""
         try:
-            chosen = case_variables(load_case(case), layout_of(engine.template))
+            chosen = case_variables(load_case(case), layout_of(engine.vehicle))
         except TwistbeamError:
             raise PreventUpdate from None
         return ([["free"] if chosen[n][0] else [] for n in var_names],
