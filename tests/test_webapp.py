@@ -608,6 +608,31 @@ def test_pose_follows_the_imposed_stroke_and_arms_stay_rigid(engine) -> None:
                                    5.0 * (shape.lines[k].points - ref.lines[k].points))
 
 
+def test_engine_layout_gives_the_library_responses_of_that_layout(engine) -> None:
+    """A layout applied in the design view (a Pareto point's): the responses are the K&C
+    library's for the vehicle with that layout; the baseline stays the vehicle's own; None
+    returns to the vehicle's layout."""
+    from twistbeam.optimise.models import responses_as_dict
+    from twistbeam.suspension.kc import evaluate_responses
+    from twistbeam.suspension.layout import Layout, apply_layout
+
+    d = engine.baseline.design
+    own = engine.evaluate(d).responses["roll_stiffness_Nm_per_deg"]
+    stiff = Layout(coil_rate_N_per_mm=40.0)
+    try:
+        engine.set_layout(stiff)
+        got = engine.evaluate(d)
+        want = responses_as_dict(evaluate_responses(got.beam, apply_layout(engine.vehicle,
+                                                                           stiff)))
+        for k in ("roll_stiffness_Nm_per_deg", "bump_toe_deg", "lateral_steer_deg_per_kN"):
+            assert got.responses[k] == pytest.approx(want[k], rel=1e-9, abs=1e-12), k
+        assert got.responses["roll_stiffness_Nm_per_deg"] > own  # stiffer coils
+        assert engine.baseline.responses["roll_stiffness_Nm_per_deg"] == pytest.approx(own)
+    finally:
+        engine.set_layout(None)
+    assert engine.evaluate(d).responses["roll_stiffness_Nm_per_deg"] == pytest.approx(own)
+
+
 def test_exports_read_back(engine, tmp_path) -> None:
     import csv
     import io
