@@ -153,6 +153,71 @@ def test_model_reuse_equals_fresh_build_with_elastic_hinges(kc):
         assert reused[name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
 
 
+@mbs
+def test_model_reuse_equals_fresh_build_on_every_rig_metric(kc):
+    """`update` to another design (other springs, hinge points and link mass centres) and
+    back leaves the model equal to a fresh build of that design: the links, hinge markers and
+    welds are moved to where a fresh build puts them, so every rig metric agrees to 1e-12
+    (measured: bitwise; with the links left where the first beam put them it was ~1e-6)."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.lumped.theory import theory_lumped_beam
+    from twistbeam.suspension.rig import run_suite
+
+    b1 = theory_lumped_beam(DESIGN_SPACE.baseline())
+    b2 = theory_lumped_beam(DESIGN_SPACE.from_normalised([0.8, -0.6, -0.9, 0.7]))
+    assert b2.links[0].com != b1.links[0].com and b2.hinges[0].point != b1.hinges[0].point
+    m = _model(b1)
+    run_suite(m)
+    for b in (b2, b1, b2):
+        assert m.update(b) is True
+        reused = run_suite(m).metrics.model_dump()
+        fresh = run_suite(_model(b)).metrics.model_dump()
+        for name, value in fresh.items():
+            assert reused[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    assert m.build_count == 1
+
+
+@mbs
+def test_connectors_without_bending_twist_terms_equal_those_with_zero_coupling(kc):
+    """A beam without bending-twist coupling gets hinge connectors recorded without its terms
+    (fewer symbolic operations). The same beam in a model recorded with them (built for a
+    coupled beam, then updated) gives the same results bit for bit (test bar 1e-12); a
+    coupled beam in a model recorded without them is a rebuild."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.lumped.theory import theory_lumped_beam
+
+    plain = theory_lumped_beam(DESIGN_SPACE.baseline())
+    assert all(c == 0.0 for h in plain.hinges for c in h.twist_bending)
+    coupled = plain.model_copy(update={"hinges": [
+        h.model_copy(update={"twist_bending": [2e3, -4e5]}) for h in plain.hinges]})
+    m = _model(coupled)
+    assert all(m.chain.bending_twist)
+    assert m.update(plain) is True
+    fresh = _model(plain)
+    assert not any(fresh.chain.bending_twist)
+    a, b = kc.lateral_force(m).metrics(), kc.lateral_force(fresh).metrics()
+    for name, value in b.items():
+        assert a[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    sa, sb = kc.opposite_stroke(m).wheels["left"], kc.opposite_stroke(fresh).wheels["left"]
+    np.testing.assert_allclose(sa.toe, sb.toe, rtol=1e-12, atol=1e-16)
+    assert fresh.update(coupled) is False and fresh.build_count == 2
+    toe = kc.opposite_stroke(fresh).wheels["left"].toe
+    assert abs(toe[-1] - sb.toe[-1]) > 1e-3 * abs(sb.toe[-1])  # the coupling acts
+
+
+def test_sensor_rows_are_the_last_record_of_each_load_parameter():
+    """The sensor rows picked per grid point (vectorised) are the last record at that load
+    parameter (a step the solver repeated is recorded twice); a missing one is named."""
+    from twistbeam.suspension.model import KCSolveError, _pick_rows
+
+    t = np.array([0.0, 0.25, 0.5, 0.5, 0.75, 1.0, 1.0])
+    data = np.column_stack([t, np.arange(len(t), dtype=float)])
+    rows = _pick_rows(data, np.array([0.5, 0.75, 1.0]), "x")
+    assert rows[:, 1].tolist() == [3.0, 4.0, 6.0]
+    with pytest.raises(KCSolveError, match=r"t = 0\.600000 not reached"):
+        _pick_rows(data, np.array([0.5, 0.6]), "x")
+
+
 def test_bad_suspension_files(tmp_path):
     good = json.loads((Path(__file__).parent.parent / "twistbeam" / "data" /
                        "baseline_suspension.json").read_text())
