@@ -132,9 +132,12 @@ class DesignEngine:
         """The responses as a dict, with the beam stresses of the strength load cases when the
         beam has a stress model (as `evaluate_responses` does)."""
         if self.settings.strength is not None and model.beam.stress is not None:
+            from twistbeam.suspension.load_cases import resolve_load_cases
             from twistbeam.suspension.stress import stress_responses
 
-            r = r.model_copy(update=stress_responses(model, self.settings.strength))
+            # the vehicle file's amplitudes count, as in `evaluate_responses` (docs/stress.md)
+            cases = resolve_load_cases(self.settings.strength, model.template.strength)
+            r = r.model_copy(update=stress_responses(model, cases))
         return r.model_dump()
 
     def evaluate(self, design: Design) -> DesignResult:
