@@ -382,11 +382,18 @@ def test_vehicle_with_its_own_surrogate_and_stress(served, stress_surrogate, tmp
     assert "Traceback" not in page.content()
     assert "beam 1350 mm" in _text(page, "#vehicle-info")  # the estate stays in use
     # the baseline car with a surrogate that has a stress model (stand-in)
+    estate_mass = _text(page, "#resp-beam_mass_kg")
     page.set_input_files(upload, [str(data / "baseline_suspension.json"),
                                   str(stress_surrogate)])
     _wait_text(page, "#vehicle-message", "loaded", "standin.surrogate.json", timeout=30_000)
+    # the estate's own surrogate has stress rows too: read them only once the table is redrawn
+    # for the 1200 mm beam (its mass changes with the beam length)
+    _wait_change(page, "#resp-beam_mass_kg", estate_mass, timeout=30.0)
     page.wait_for_selector("#resp-stress_peak_MPa", timeout=20_000)
     base_peak = float(_text(page, "#resp-stress_peak_MPa"))
+    assert base_peak == pytest.approx(float(page.locator(
+        "#responses-table tr", has=page.locator("#resp-stress_peak_MPa")
+    ).locator("td").all_inner_texts()[3]), rel=1e-3)  # design = baseline after the switch
     assert base_peak > 0
     # a stress constraint in the Optimise tab: 'stress_peak_MPa <= baseline'
     page.click("#tabs >> text=Optimise")
