@@ -43,6 +43,22 @@ PY = sys.executable
 START_TIMEOUT = 60.0  # s, for a scheduler or worker to come up on a loaded 2-core machine
 
 
+def _assert_close(a, b, path: str = "", rel: float = 1e-9, abs_: float = 1e-12) -> None:
+    """a == b for nested dicts/lists, floats within rel (or abs_ near zero); names the path."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        assert a.keys() == b.keys(), f"{path}: keys {sorted(a)} vs {sorted(b)}"
+        for k in a:
+            _assert_close(a[k], b[k], f"{path}.{k}", rel, abs_)
+    elif isinstance(a, list | tuple) and isinstance(b, list | tuple):
+        assert len(a) == len(b), f"{path}: length {len(a)} vs {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _assert_close(x, y, f"{path}[{i}]", rel, abs_)
+    elif isinstance(a, float) and isinstance(b, float):
+        assert a == pytest.approx(b, rel=rel, abs=abs_), f"{path}: {a!r} vs {b!r}"
+    else:
+        assert a == b, f"{path}: {a!r} vs {b!r}"
+
+
 def _designs(k: int) -> list[CampaignSample]:
     return [CampaignSample(f"c{i}", "train", d) for i, d in
             enumerate(designs_from_normalised(latin_hypercube(k, seed=5)))]
@@ -438,7 +454,10 @@ def test_validation_studies_on_dask_equal_the_local_run(procs, tmp_path):
         d = density_study(camp, tmp_path / f"d-{bool(where)}", [0, 4], cluster=where)
         runs[where] = (v, d["rows"])
     (v0, d0), (v1, d1) = runs.values()
-    assert v0 == v1 and d0 == d1
+    # equal up to rounding: the RBF refits run in other processes, whose BLAS may split the
+    # linear solves over another number of threads (last-bit differences, ~1e-16 relative)
+    _assert_close(v0, v1)
+    _assert_close(d0, d1)
     assert len(v0["cases"]) == 30 and all(c["error"] is None and c["kc"] for c in v0["cases"])
     assert [r["n_train"] for r in d0] == [25, 29]
     # the real K&C backend can be sent to a worker (a partial of a module-level function)
