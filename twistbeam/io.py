@@ -20,7 +20,7 @@ import os
 import stat
 import tempfile
 import tomllib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -86,6 +86,18 @@ def _umask() -> int:
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Write text (UTF-8) to `path` atomically."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def csv_text(cols: Mapping[str, Sequence[Any] | np.ndarray]) -> str:
+    """Columns (name -> equal-length values) as CSV text: a header row, then one row per index;
+    strings as they are, numbers with 10 significant digits (units belong in the names)."""
+    keys = list(cols)
+    n = len(cols[keys[0]]) if keys else 0
+    lines = [",".join(keys)]
+    for i in range(n):
+        lines.append(",".join(v if isinstance(v := cols[c][i], str) else f"{float(v):.10g}"
+                              for c in keys))
+    return "\n".join(lines) + "\n"
 
 
 def atomic_write_json(path: str | Path, obj: Any) -> None:

@@ -452,7 +452,7 @@ def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
                   metrics_name: str = "metrics.json") -> list[Path]:
     """CSV of the curves + JSON of curves and metrics (atomic), the metrics also alone in
     `metrics_name`. Returns the written paths."""
-    from twistbeam.io import atomic_write_json, atomic_write_text
+    from twistbeam.io import atomic_write_json, atomic_write_text, csv_text
 
     out = Path(out_dir)
     paths = []
@@ -462,16 +462,10 @@ def write_results(out_dir: str | Path, stroke: StrokeResult | None = None,
                        lateral.table() if lateral else None)):
         if name is None or tab is None:
             continue
-        cols = list(tab)
-        n = len(tab[cols[0]])
-        lines = [",".join(cols)]
-        for i in range(n):
-            lines.append(",".join(str(tab[c][i]) if isinstance(tab[c][i], str)
-                                  else f"{float(tab[c][i]):.10g}" for c in cols))
-        atomic_write_text(out / f"{name}.csv", "\n".join(lines) + "\n")
+        atomic_write_text(out / f"{name}.csv", csv_text(tab))
         paths.append(out / f"{name}.csv")
         atomic_write_json(out / f"{name}.json",
-                          {"curves": {c: list(tab[c]) for c in cols}, "metrics": metrics or {}})
+                          {"curves": {c: list(tab[c]) for c in tab}, "metrics": metrics or {}})
         paths.append(out / f"{name}.json")
     if metrics is not None:
         atomic_write_json(out / metrics_name, metrics)

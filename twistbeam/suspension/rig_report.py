@@ -196,20 +196,10 @@ def metric_rows(results: list[tuple[RigResult, str]]) -> list[list[str]]:
     return rows
 
 
-def _csv(cols: dict[str, list]) -> str:
-    keys = list(cols)
-    n = len(cols[keys[0]])
-    lines = [",".join(keys)]
-    for i in range(n):
-        lines.append(",".join(str(cols[c][i]) if isinstance(cols[c][i], str)
-                              else f"{float(cols[c][i]):.10g}" for c in keys))
-    return "\n".join(lines) + "\n"
-
-
 def write_rig_report(result: RigResult, out_dir: str | Path, compare: RigResult | None = None,
                      labels: tuple[str, str] = ("design", "compare")) -> list[Path]:
     """Write the report into `out_dir`; returns the written paths (rig_report.md first)."""
-    from twistbeam.io import atomic_write_json, atomic_write_text
+    from twistbeam.io import atomic_write_json, atomic_write_text, csv_text
 
     out = Path(out_dir)
     results = [(result, labels[0])] + ([(compare, labels[1])] if compare is not None else [])
@@ -222,13 +212,13 @@ def write_rig_report(result: RigResult, out_dir: str | Path, compare: RigResult 
     if compare is not None:
         head.append(f"{labels[1]} - {labels[0]}")
     csv_cols: dict[str, list] = {h: [r[i] for r in rows] for i, h in enumerate(head)}
-    atomic_write_text(out / "rig_metrics.csv", _csv(csv_cols))
+    atomic_write_text(out / "rig_metrics.csv", csv_text(csv_cols))
     paths += [out / "rig_metrics.csv"]
     for k, (r, _lab) in enumerate(results):
         d = r.to_dict()
         for test, cols in d["curves"].items():
             p = out / f"curves_{'compare' if k else 'design'}_{test}.csv"
-            atomic_write_text(p, _csv(cols))
+            atomic_write_text(p, csv_text(cols))
             paths.append(p)
     atomic_write_json(out / "rig.json", {lab: r.to_dict() for r, lab in results})
     paths.append(out / "rig.json")
