@@ -123,6 +123,57 @@ def _transform(e: np.ndarray) -> np.ndarray:
     return T
 
 
+def strip_system(nodes: np.ndarray, t: float, E: float, nu: float,
+                 half_wavelengths: np.ndarray, fixed: tuple[int, ...] = ()) -> np.ndarray:
+    """The section's eigenproblem K d = lambda G(sigma) d per half-wavelength, reduced to the
+    standard form by K = L L^T and split by the nodes' compressions: C (nA, P, n, n) with
+    L^-1 G(sigma) L^-T = sum_p sigma_p C[:, p] (G is linear in the nodal compressions, which
+    are linear across each strip), n the free DOFs. Nodes (P, 2) [m], wall t [m], E [Pa];
+    `fixed` as in `strip_factors`. Each C[:, p] is positive semi-definite (the energy loss of
+    a compression >= 0)."""
+    nodes = np.asarray(nodes, float)
+    d = np.diff(nodes, axis=0)
+    b = np.linalg.norm(d, axis=1)
+    e = d / b[:, None]
+    S, P = len(b), len(nodes)
+    k = math.pi / np.asarray(half_wavelengths, float)
+    # two unit states: compression 1 at every strip's first node, then at its second
+    one, zero = np.ones((1, S)), np.zeros((1, S))
+    K, G = _strip_local(b, t, E, nu, k, np.vstack([one, zero]), np.vstack([zero, one]))
+    T = _transform(e)
+    K = np.einsum("sai,nsab,sbj->nsij", T, K, T, optimize=True)
+    G = np.einsum("sai,nmsab,sbj->nmsij", T, G, T, optimize=True)
+    ndof = 4 * P
+    idx = (4 * np.arange(S)[:, None] + np.arange(8)[None]).astype(int)
+    Kg = np.zeros((len(k), ndof, ndof))
+    Gp = np.zeros((len(k), P, ndof, ndof))
+    for s in range(S):
+        ix = np.ix_(idx[s], idx[s])
+        Kg[(slice(None), *ix)] += K[:, s]
+        Gp[(slice(None), s, *ix)] += G[:, 0, s]  # node s is strip s's first node
+        Gp[(slice(None), s + 1, *ix)] += G[:, 1, s]  # and strip s's second node is s + 1
+    free = np.setdiff1d(np.arange(ndof), np.asarray(fixed, int))
+    Kg = Kg[:, free][:, :, free]
+    Gp = Gp[:, :, free][:, :, :, free]
+    Li = np.linalg.inv(np.linalg.cholesky(Kg))
+    C = Li[:, None] @ Gp @ np.swapaxes(Li, -1, -2)[:, None]
+    return 0.5 * (C + np.swapaxes(C, -1, -2))
+
+
+def system_factors(C: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Smallest positive factor (..., nA) of the compressions sigma (..., P) [Pa] on a
+    `strip_system` C (nA, P, n, n): 1 / the largest eigenvalue of sum_p sigma_p C_p (inf
+    where it is <= 0: nothing compressed can buckle)."""
+    sigma = np.asarray(sigma, float)
+    lead = sigma.shape[:-1]
+    sig = sigma.reshape(-1, sigma.shape[-1])
+    nA, P, n, _ = C.shape
+    A = (sig @ np.moveaxis(C, 1, 0).reshape(P, -1)).reshape(len(sig), nA, n, n)
+    mu = np.linalg.eigvalsh(A)[..., -1]
+    lam = np.where(mu > 0.0, 1.0 / np.where(mu > 0.0, mu, 1.0), np.inf)
+    return lam.reshape(*lead, nA)
+
+
 def strip_factors(nodes: np.ndarray, t: float, E: float, nu: float, sigma: np.ndarray,
                   half_wavelengths: np.ndarray, fixed: tuple[int, ...] = ()) -> np.ndarray:
     """Smallest positive buckling factor per half-wavelength of a section of straight strips
@@ -131,35 +182,7 @@ def strip_factors(nodes: np.ndarray, t: float, E: float, nu: float, sigma: np.nd
     several stress states at once); returns (..., nA) factors (inf where no compression
     can buckle it). `fixed`: global DOF indices held (4 per node: U_x, U_z, V, Theta), for
     supported plates."""
-    nodes = np.asarray(nodes, float)
-    sigma = np.asarray(sigma, float)
-    lead = sigma.shape[:-1]
-    sig = sigma.reshape(-1, sigma.shape[-1])
-    d = np.diff(nodes, axis=0)
-    b = np.linalg.norm(d, axis=1)
-    e = d / b[:, None]
-    k = math.pi / np.asarray(half_wavelengths, float)
-    K, G = _strip_local(b, t, E, nu, k, sig[:, :-1], sig[:, 1:])
-    T = _transform(e)
-    K = np.einsum("sai,nsab,sbj->nsij", T, K, T)
-    G = np.einsum("sai,nmsab,sbj->nmsij", T, G, T)
-    ndof = 4 * len(nodes)
-    idx = (4 * np.arange(len(b))[:, None] + np.arange(8)[None]).astype(int)
-    Kg = np.zeros((len(k), ndof, ndof))
-    Gg = np.zeros((len(k), len(sig), ndof, ndof))
-    for s in range(len(b)):
-        ix = np.ix_(idx[s], idx[s])
-        Kg[(slice(None), *ix)] += K[:, s]
-        Gg[(slice(None), slice(None), *ix)] += G[:, :, s]
-    free = np.setdiff1d(np.arange(ndof), np.asarray(fixed, int))
-    Kg = Kg[:, free][:, :, free]
-    Gg = Gg[:, :, free][:, :, :, free]
-    L = np.linalg.cholesky(Kg)
-    Li = np.linalg.inv(L)
-    C = np.einsum("nij,nmjk,nlk->nmil", Li, Gg, Li)
-    mu = np.linalg.eigvalsh(0.5 * (C + np.swapaxes(C, -1, -2)))[..., -1]
-    lam = np.where(mu > 0.0, 1.0 / np.where(mu > 0.0, mu, 1.0), np.inf)
-    return lam.T.reshape(*lead, len(k))
+    return system_factors(strip_system(nodes, t, E, nu, half_wavelengths, fixed), sigma)
 
 
 def signature_fit(half_wavelengths: np.ndarray, lam: np.ndarray) -> np.ndarray:
