@@ -47,7 +47,8 @@ def lumped(sec, beam) -> tuple[dict, dict, np.ndarray]:
     return r, states, np.array([h.point[1] for h in beam.hinges])
 
 
-def prestress_check(res, ws: bf.WallStrips, state, y: np.ndarray, hinge: int) -> dict:
+def prestress_check(res, ws: bf.WallStrips, state, y: np.ndarray, y_end: float, hinge: int
+                    ) -> dict:
     """CalculiX's membrane axial stress on the ring at the hinge's y against the lumped
     compression there (bending + warping), both at the strip nodes (nearest FE node)."""
     g = res.grid
@@ -55,7 +56,7 @@ def prestress_check(res, ws: bf.WallStrips, state, y: np.ndarray, hinge: int) ->
     fe_xz = g.nodes[on][:, [0, 2]]
     near = on[np.argmin(np.linalg.norm(fe_xz[None] - ws.nodes[:, None], axis=-1), axis=1)]
     fe = -res.membrane_stress[near, 1]  # compression positive
-    phi2 = bf.twist_curvature(state.twist, y)
+    phi2 = bf.twist_curvature(state.twist, y, ws.decay, y_end)
     lum = bf.compression(ws, state.Mx, state.Mz, phi2)[hinge]
     bend = bf.compression(ws, state.Mx, state.Mz, 0.0 * phi2)[hinge]
     scale = float(np.abs(fe).max())
@@ -108,7 +109,7 @@ def main() -> None:
             row[f"fe_{'plus' if sgn > 0 else 'minus'}"] = f
             row[f"mode_{'plus' if sgn > 0 else 'minus'}"] = where
             if sgn > 0:
-                row["prestress"] = [prestress_check(res, ws, states[c][0], y, h)
+                row["prestress"] = [prestress_check(res, ws, states[c][0], y, loads[c].y_end, h)
                                     for h in (0, 1, len(y) - 1)]
             print(c, sgn, f, where, flush=True)
         row["fe"] = min(row["fe_plus"], row["fe_minus"])

@@ -68,6 +68,8 @@ HEAVY_TESTS = (
     "test_stress.py::test_surrogate_interpolates_a_stress_model_and_skips_per_design_points",
     "test_families_batch.py::test_cli_evaluates_the_v_and_the_u_and_refuses_the_others_with_their_mass",
     "test_families.py::test_any_parameters_give_a_section_or_one_family_error",
+    # the shipped U surrogate's load and a suspension solve
+    "test_buckling_family.py::test_a_u_beam_gets_its_buckling_factor_in_the_evaluation",
     # a small optimisation run (fixture stress_run), the shipped surrogate's load
     "test_margins.py::test_a_pick_failing_by_its_own_fe_is_flagged_never_shown_ok",
     "test_margins.py::test_repair_replaces_a_failed_pick_by_a_candidate_that_passes",

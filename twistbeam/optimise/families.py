@@ -19,8 +19,9 @@ Every family is evaluated with the same models and the same constraints:
   every family (so that no family gains from a check it skips): today the weld hot-spot
   fatigue constraint (the IIW weld-toe surrogate and the junction FE are the V's; another
   family would be scored with the interim stress measure, which is not comparable with the
-  V baseline's IIW damage) and the leg buckling constraint (the plate-buckling model of the
-  V's legs).
+  V baseline's IIW damage). The buckling constraint applies to the U too: the V's factor is
+  its legs' plate formula (`twistbeam.suspension.buckling`), the U's the finite strips of
+  its own wall (`twistbeam.suspension.buckling_family`), each checked on CalculiX.
 
 Material: the family surrogates are trained on S355; every steel of the library has the same
 E, nu and density, so the same beam and mass; a grade's yield enters only the abuse bound,
@@ -54,9 +55,7 @@ PENALTY = 1.0e6
 BASELINE_MM = {"L_upper": 85.0, "L_lower": 85.0, "T": 5.5, "R": 20.0}
 V_ONLY = {"fatigue_damage": "the IIW weld-toe hot-spot model (weld-toe surrogate, junction FE)"
                             " is the open V's; another family gets the interim stress measure, "
-                            "not comparable with the V baseline's IIW damage",
-          "buckling_factor": "the leg plate-buckling model (EN 1993-1-5 per leg) is the "
-                             "open V's"}
+                            "not comparable with the V baseline's IIW damage"}
 
 
 class FamilyOptimiseError(InputError):

@@ -12,8 +12,9 @@ Per strength case, per hinge and for the load and its reverse:
      (`buckling_strip.bending_compression`, as the V's legs);
    - warping: sigma_w = E omega_n phi'' (Vlasov), omega_n the sectorial coordinate
      normalised about the shear centre (the linear part in 1, x, z removed: `sectorial`),
-     phi'' [rad/m^2] the change of the twist rate along the beam at the hinge, from the
-     chain's own twist angles (phi' = theta_i / hinge spacing; second-order differences).
+     phi'' [rad/m^2] the change of the twist rate along the beam at the hinge: Vlasov's
+     warping-restrained twist of the section fitted to the chain's own twist angles
+     (`twist_curvature`).
      The U's ends restrain its warping strongly (K = 4.2 G J / L for the example U), so its
      roll and cornering cases carry large warping stresses at the leg tips near the ends:
      CalculiX's first mode of the roll case is there (docs/families.md). The V's plate
@@ -39,11 +40,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from twistbeam.errors import InputError
 from twistbeam.lumped.stress import HingeState
+from twistbeam.sections import make_section
 from twistbeam.sections.base import FamilySection
 from twistbeam.suspension.buckling import case_states
 from twistbeam.suspension.buckling_strip import (
@@ -84,6 +87,7 @@ class WallStrips:
     nu: float
     omega: np.ndarray
     half_waves: np.ndarray
+    decay: float
 
 
 def strip_counts(section: FamilySection) -> list[int]:
@@ -123,18 +127,35 @@ def wall_strips(section: FamilySection) -> WallStrips:
     nodes = section.path.sample(strip_counts(section)).points
     flats = [p.size for p in section.path.pieces if p.kind == "line"]
     a = np.geomspace(0.5 * min(flats), MAX_HALF_WAVE_PER_WIDTH * max(flats), N_HALF_WAVES)
-    mat = section.material
-    return WallStrips(nodes=nodes, t=section.thickness, E=mat.E, nu=mat.nu,
-                      omega=sectorial(nodes, section.thickness), half_waves=a)
+    mat, t = section.material, section.thickness
+    omega = sectorial(nodes, t)
+    L = np.linalg.norm(np.diff(nodes, axis=0), axis=1)
+    Iw = float((t * L * (omega[:-1] ** 2 + omega[1:] ** 2 + omega[:-1] * omega[1:])
+                / 3.0).sum())  # exact for omega linear on each strip
+    J = L.sum() * t**3 / 3.0 - 0.21 * t**4
+    G = mat.E / (2.0 * (1.0 + mat.nu))
+    return WallStrips(nodes=nodes, t=t, E=mat.E, nu=mat.nu, omega=omega, half_waves=a,
+                      decay=math.sqrt(mat.E * Iw / (G * J)))
 
 
-def twist_curvature(twist: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """phi'' [rad/m^2] at the hinges from their twist angles theta (..., H) [rad] at y (H,)
-    [m]: phi' = theta / spacing (each hinge's angle is its links' relative rotation over one
-    hinge spacing), differentiated along y to second order (one-sided at the end hinges)."""
+def twist_curvature(twist: np.ndarray, y: np.ndarray, decay: float, y_end: float
+                    ) -> np.ndarray:
+    """phi'' [rad/m^2] at the hinges: Vlasov's twist rate of a beam under a constant torque
+    with its warping held at both ends (y = +-y_end [m]), phi'(y) = A (1 - cosh(y/c) /
+    cosh(y_end/c)), c = `decay` [m] the section's sqrt(E Iw / (G J)), its amplitude A fitted
+    by least squares to the chain's own rates theta_i / spacing (theta (..., H) [rad] at y
+    (H,) [m]); phi''(y) = -A sinh(y/c) / (c cosh(y_end/c)).
+
+    Why a fit and not differences of the chain's rates: the chain's angles carry the twist
+    (their rates follow Vlasov's shape within 5 % of the largest), but not its second
+    derivative near the ends, where the warping stress peaks: at the example U's end hinge
+    the differences give 31 % less warping stress than CalculiX's prestress, the fit 4 %
+    more (docs/families.md)."""
     y = np.asarray(y, float)
     rate = np.asarray(twist, float) / np.gradient(y)
-    return np.gradient(rate, y, axis=-1, edge_order=2)
+    shape = 1.0 - np.cosh(y / decay) / math.cosh(y_end / decay)
+    A = rate @ shape / float(shape @ shape)
+    return -np.asarray(A)[..., None] * np.sinh(y / decay) / (decay * math.cosh(y_end / decay))
 
 
 def compression(ws: WallStrips, Mx: np.ndarray, Mz: np.ndarray, phi2: np.ndarray
@@ -165,14 +186,15 @@ def refined_minimum(a: np.ndarray, lam: np.ndarray) -> np.ndarray:
     return np.where(ok, yv, best)
 
 
-def state_factors(ws: WallStrips, states: list[HingeState], y: np.ndarray,
+def state_factors(ws: WallStrips, states: list[HingeState], y: np.ndarray, y_end: float,
                   prune: bool = True) -> np.ndarray:
     """(len(states),) the smallest factor over the hinges of each solved state; y (H,) the
-    hinges' positions along the beam [m]. prune: skip the hinges that cannot govern (below:
+    hinges' positions along the beam [m], y_end [m] its tied ends' distance from mid-span
+    (`twist_curvature`). prune: skip the hinges that cannot govern (below:
     the same result as prune=False, in a fraction of the eigen-solves)."""
     Mx = np.stack([st.Mx for st in states])
     Mz = np.stack([st.Mz for st in states])
-    phi2 = twist_curvature(np.stack([st.twist for st in states]), y)
+    phi2 = twist_curvature(np.stack([st.twist for st in states]), y, ws.decay, y_end)
     n, H = Mx.shape
     sig = compression(ws, Mx.ravel(), Mz.ravel(), phi2.ravel()).reshape(n, H, -1)
     C = strip_system(ws.nodes, ws.t, ws.E, ws.nu, ws.half_waves)
@@ -203,6 +225,13 @@ def state_factors(ws: WallStrips, states: list[HingeState], y: np.ndarray,
         done |= pick
 
 
+def family_section(key: dict[str, Any]) -> FamilySection:
+    """The section of a family beam's provenance key (`FamilySection.key()`: family,
+    material, parameters); the cross-section only (the strips do not use the beam length)."""
+    params = {k: v for k, v in key.items() if k not in ("family", "material")}
+    return make_section(str(key["family"]), params, str(key.get("material", "S355")))
+
+
 def family_buckling_responses(model: SuspensionModel, section: FamilySection,
                               cases: StressLoadCases | None = None,
                               states: dict[str, tuple[HingeState, HingeState]] | None = None
@@ -216,11 +245,13 @@ def family_buckling_responses(model: SuspensionModel, section: FamilySection,
     states = states or {}
     ws = wall_strips(section)
     y = np.array([h.point[1] for h in model.beam.hinges])
+    y_end = 0.5 * max(lk.y_end for lk in model.beam.links) - 0.5 * min(
+        lk.y_start for lk in model.beam.links)
     solved = [st for c in CASE_NAMES for st in case_states(model, cases, c, states.get(c))]
-    lam = state_factors(ws, solved, y).reshape(len(CASE_NAMES), 2)
+    lam = state_factors(ws, solved, y, y_end).reshape(len(CASE_NAMES), 2)
     out = {f"buckling_{c}_factor": float(lam[i].min()) for i, c in enumerate(CASE_NAMES)}
     out["buckling_factor"] = min(out.values())
-    if not all(math.isfinite(v) or v == math.inf for v in out.values()):
+    if any(math.isnan(v) for v in out.values()):  # a broken state, never a silent NaN
         raise FamilyBucklingError(field="buckling_factor", value=out["buckling_factor"],
-                                  rule="a finite positive factor or inf")
+                                  rule="a positive factor or inf")
     return out

@@ -16,6 +16,7 @@ from twistbeam.metrics import checked
 from twistbeam.suspension.abuse import abuse_paths, abuse_responses
 from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
 from twistbeam.suspension.buckling import buckling_responses
+from twistbeam.suspension.buckling_family import family_buckling_responses, family_section
 from twistbeam.suspension.fatigue import braking_force, braking_path, fatigue_result
 from twistbeam.suspension.kc import (
     KCSettings,
@@ -133,6 +134,12 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         hinges = {k: cs.hinges for k, cs in solved.items() if cs.hinges is not None}
         r = r.model_copy(update=checked(buckling_responses(
             model, design, cases or StressLoadCases(), states=hinges)))
+    elif beam.stress is not None and settings.buckling and beam.provenance.family is not None:
+        # a family's beam (the U): finite strips of its own wall (`buckling_family`)
+        hinges = {k: cs.hinges for k, cs in solved.items() if cs.hinges is not None}
+        r = r.model_copy(update=checked(family_buckling_responses(
+            model, family_section(beam.provenance.family), cases or StressLoadCases(),
+            states=hinges)))
     if beam.stress is not None and settings.abuse is not None:
         r = r.model_copy(update=checked(abuse_responses(model, settings.abuse)))
     return r

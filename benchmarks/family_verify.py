@@ -1,0 +1,95 @@
+"""FE-verify the best U of a `twistbeam family optimise` run by the U's own shell FE: the
+family campaign's five nonlinear virtual tests and lumped identification on that one design
+(`twistbeam.surrogate.family_campaign.run_sample`, the campaign's mesh and settings), then
+the case's responses of the FE-identified beam against the surrogate's beam. Writes
+<run>/verify_u.json and <run>/verify_u.md.
+
+    PYTHONPATH=. python benchmarks/family_verify.py docs/results/families/lightweight_front
+
+"Best U": the feasible U of the run with the smallest f2 (the closest to the case's K&C
+targets; the merged front may hold no U). About 45 s of FE on a quiet core, several times
+that on a loaded machine; the FE results are kept in <run>/verify_u/ (resumable).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from twistbeam.io import atomic_write_json, atomic_write_text
+from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.optimise.cases import ResolvedCase, load_case
+from twistbeam.optimise.models import responses_factory_for
+from twistbeam.surrogate.family_campaign import default_settings, run_sample
+from twistbeam.surrogate.family_model import load_shipped_family
+
+KEYS = ("mass_kg", "f2", "roll_stiffness_Nm_per_deg", "bump_toe_deg", "rebound_toe_deg",
+        "lateral_steer_deg_per_kN", "lateral_camber_deg_per_kN", "stress_peak_MPa",
+        "abuse_stress_peak_MPa", "buckling_factor", "buckling_roll_factor",
+        "buckling_lateral_factor", "buckling_cornering_factor")
+
+
+def best_u(run: Path) -> dict:
+    pts = json.loads((run / "evaluations.json").read_text())
+    ok = [p for p in pts if p["family"] == "u_hat" and p["error"] is None
+          and all(g <= 0 for g in p["g"])]
+    if not ok:
+        raise SystemExit(f"{run}: no feasible U")
+    return min(ok, key=lambda p: p["f2"])
+
+
+def main() -> None:
+    run = Path(sys.argv[1])
+    front = json.loads((run / "front.json").read_text())
+    case = ResolvedCase.model_validate(front["case"])
+    kc = load_case(case.name).kc  # the run's case is a shipped one (its name)
+    p = best_u(run)
+    params = p["params"]
+    d = run / "verify_u"
+    (d / "fe").mkdir(parents=True, exist_ok=True)
+    st = run_sample("u_hat", "verify_u", params, str(d), default_settings().model_dump(
+        mode="json"))
+    if st["status"] != "done":
+        raise SystemExit(f"FE of {params} failed: {st['error']}")
+    fe_beam = LumpedBeam.load(d / "beam.json")
+    sur = load_shipped_family("u_hat")
+    assert sur is not None
+    sur_beam = sur.predict(sur.section(params))
+    responses = responses_factory_for(kc, None)()
+    rows = []
+    vals = {}
+    for tag, beam in (("surrogate", sur_beam), ("fe", fe_beam)):
+        r = dict(responses(beam))
+        r["mass_kg"] = beam.mass
+        r["f2"] = case.f2(r)
+        vals[tag] = r
+        vals[tag + "_g"] = case.constraint_g(r)
+    for k in KEYS:
+        s, f = vals["surrogate"].get(k), vals["fe"].get(k)
+        if s is None or f is None:
+            continue
+        rows.append({"quantity": k, "surrogate": float(s), "fe": float(f),
+                     "error": float(s - f), "relative": float((s - f) / f) if f else None})
+    out = {"params": params, "run": str(run), "case": case.name, "fe_status": st,
+           "rows": rows, "g_surrogate": vals["surrogate_g"], "g_fe": vals["fe_g"],
+           "constraints": [c.label for c in case.constraints],
+           "feasible_by_fe": all(g <= 0 for g in vals["fe_g"])}
+    atomic_write_json(run / "verify_u.json", out)
+    md = [f"# FE verification of the best U of `{run}`", "",
+          f"Design {params}; surrogate (the optimiser's beam) against the beam identified from "
+          "the design's own shell FE (the family campaign's virtual tests).", "",
+          "| quantity | surrogate | own FE | surrogate - FE | relative |", "|---|---|---|---|---|"]
+    md += [f"| {r['quantity']} | {r['surrogate']:.4g} | {r['fe']:.4g} | {r['error']:+.3g} | "
+           + (f"{100 * r['relative']:+.2f} %" if r["relative"] is not None else "") + " |"
+           for r in rows]
+    md += ["", f"Constraints {out['constraints']}: g by the surrogate "
+           f"{[round(g, 4) for g in out['g_surrogate']]}, by the FE "
+           f"{[round(g, 4) for g in out['g_fe']]} (<= 0 feasible): feasible by its own FE: "
+           f"{out['feasible_by_fe']}.", ""]
+    atomic_write_text(run / "verify_u.md", "\n".join(md))
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()

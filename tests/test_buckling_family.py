@@ -1,0 +1,164 @@
+"""The U's lumped buckling factor (`twistbeam.suspension.buckling_family`): its sectorial
+coordinate against the channel's closed forms, its twist curvature against an exact profile,
+its web and leg against the plate closed forms with hinged and clamped edges, its pruning
+against the full evaluation, and the refusal of a closed section. The CalculiX check of one
+U design is `benchmarks/family_buckling.py` (docs/families.md) and the `ccx` test below."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.tolerances import ROUNDOFF, ROUNDOFF_LONG
+from twistbeam.lumped.stress import HingeState
+from twistbeam.sections import make_section
+from twistbeam.suspension import buckling_family as bf
+from twistbeam.suspension.buckling_strip import strip_system, system_factors
+
+EXAMPLE_U = {"web_mm": 100.0, "height_mm": 70.0, "flange_mm": 0.0, "T_mm": 4.0, "R_mm": 10.0}
+
+
+def _channel(b: float, h: float, n: int = 5) -> np.ndarray:
+    """Sharp-cornered channel: flanges of width b at z = +-h/2 from a web at x = 0."""
+    pts = [np.linspace([b, -h / 2], [0.0, -h / 2], n + 1),
+           np.linspace([0.0, -h / 2], [0.0, h / 2], 2 * n + 1)[1:],
+           np.linspace([0.0, h / 2], [b, h / 2], n + 1)[1:]]
+    return np.vstack(pts)
+
+
+def test_sectorial_coordinate_is_the_channels_closed_form() -> None:
+    # thin-walled channel, equal walls (Young & Budynas, Roark's 8th ed., Table 10.3):
+    # shear centre e = 3 b^2 / (6 b + h) behind the web, Iw = t b^3 h^2 (3 b + 2 h) /
+    # (12 (6 b + h)); omega_n = e h / 2 at a corner and (b - e) h / 2 at a tip. The strips
+    # are straight, omega is linear on each: exact up to round-off
+    b, h, t = 0.04, 0.1, 0.003
+    nodes = _channel(b, h)
+    w = bf.sectorial(nodes, t)
+    e = 3 * b**2 / (6 * b + h)
+    L = np.linalg.norm(np.diff(nodes, axis=0), axis=1)
+    Iw = float((t * L * (w[:-1] ** 2 + w[1:] ** 2 + w[:-1] * w[1:]) / 3.0).sum())
+    assert Iw == pytest.approx(t * b**3 * h**2 * (3 * b + 2 * h) / (12 * (6 * b + h)),
+                               rel=ROUNDOFF_LONG)
+    assert abs(w[0]) == pytest.approx((b - e) * h / 2, rel=ROUNDOFF_LONG)
+    assert abs(w[5]) == pytest.approx(e * h / 2, rel=ROUNDOFF_LONG)
+    # antisymmetric about the channel's axis of symmetry, zero at the web's middle
+    np.testing.assert_allclose(w, -w[::-1], atol=ROUNDOFF * abs(w).max())
+
+
+def test_twist_curvature_recovers_vlasovs_restrained_twist() -> None:
+    # hinge angles of Vlasov's warping-restrained twist rate phi'(y) = A (1 - cosh(y/c) /
+    # cosh(y_e/c)), each the rate integrated exactly over its span: the fit returns phi'' =
+    # -A sinh(y/c) / (c cosh(y_e/c)) up to the midpoint rule's theta ~ phi' spacing, a
+    # relative (spacing / c)^2 / 24 = 2.5e-4 at 50 mm and c = 0.645 m (the example U); 1e-3
+    c, ye, amp = 0.645, 0.6, 0.1
+    y = np.linspace(-0.55, 0.55, 23)
+    lo, hi = y - 0.025, y + 0.025
+    theta = amp * ((hi - lo) - c * (np.sinh(hi / c) - np.sinh(lo / c)) / math.cosh(ye / c))
+    exact = -amp * np.sinh(y / c) / (c * math.cosh(ye / c))
+    got = bf.twist_curvature(np.stack([theta, -2 * theta]), y, c, ye)
+    np.testing.assert_allclose(got[0], exact, rtol=1e-3)
+    np.testing.assert_allclose(got[1], -2 * exact, rtol=1e-3)  # linear in the angles
+    ws = bf.wall_strips(make_section("u_hat", EXAMPLE_U))
+    assert 0.3 < ws.decay < 1.5  # sqrt(E Iw / G J) of a 100 x 70 x 4 U: 0.645 m
+
+
+def _signature_k(ws: bf.WallStrips, sig: np.ndarray, b: float) -> float:
+    """k = lambda sigma_max / sigma_E(b) at the signature curve's minimum (dense samples)."""
+    a = np.geomspace(0.02, 0.4, 30)
+    lam = system_factors(strip_system(ws.nodes, ws.t, ws.E, ws.nu, a), sig[None])
+    lam_min = float(bf.refined_minimum(a, lam)[0])
+    sigma_e = math.pi**2 * ws.E / (12 * (1 - ws.nu**2)) * (ws.t / b) ** 2
+    return lam_min * float(sig.max()) / sigma_e
+
+
+def test_web_and_leg_lie_between_their_hinged_and_clamped_plates() -> None:
+    # The U's web under uniform compression (Mx, web compressed) is an internal plate whose
+    # edges the legs restrain: k between 4.0 (both edges hinged, EN 1993-1-5 Table 4.1,
+    # psi = 1) and 6.97 (both clamped, Timoshenko & Gere 9.2). The compressed leg under Mz
+    # (uniform on the leg) is an outstand restrained by the web: k between 0.425 (hinged,
+    # Table 4.2) and 1.247 (clamped, Timoshenko & Gere 9.4). Widths: EN 1993-1-3 5.1 (3)
+    # notional widths between the corners' points P (g_r = R (tan 45 - sin 45)).
+    sec = make_section("u_hat", EXAMPLE_U)
+    ws = bf.wall_strips(sec)
+    W, H, R = 0.1, 0.07, 0.01
+    g_r = R * (1.0 - math.sin(math.pi / 4))
+    web = bf.compression(ws, np.array([-1000.0]), np.array([0.0]), np.zeros(1))[0]
+    if web[len(web) // 2] < 0.0:  # the sign that compresses the web
+        web = -web
+    assert web[len(web) // 2] == pytest.approx(web.max(), rel=ROUNDOFF_LONG)  # web compressed
+    assert 4.0 < _signature_k(ws, web, W - 2 * g_r) < 6.97
+    leg = bf.compression(ws, np.array([0.0]), np.array([1000.0]), np.zeros(1))[0]
+    assert 0.425 < _signature_k(ws, leg, H - g_r) < 1.247
+
+
+def _states(H: int = 23, n: int = 4, seed: int = 3) -> tuple[list[HingeState], np.ndarray]:
+    """Synthetic hinge states of a beam loaded at its ends: moments linear along y, a
+    warping-restrained twist (the shapes of the strength cases)."""
+    rng = np.random.default_rng(seed)
+    y = np.linspace(-0.55, 0.55, H)
+    out = []
+    for _ in range(n):
+        a, b, c, d = rng.normal(0.0, 600.0, 4)
+        tw = rng.normal(0.0, 0.01) * (1.0 - np.cosh(y / 0.12) / math.cosh(0.6 / 0.12))
+        z = np.zeros(H)
+        out.append(HingeState(twist=tw, Mx=a + b * y, Mz=c + d * y, Vx=z, Vz=z))
+    return out, y
+
+
+def test_pruned_hinges_give_the_full_evaluations_factor() -> None:
+    # the pruning skips only hinges whose lower bound exceeds 1.1 x the best factor: the
+    # same minimum as solving every hinge (the same eigen-solves, batched differently)
+    ws = bf.wall_strips(make_section("u_hat", EXAMPLE_U))
+    states, y = _states()
+    full = bf.state_factors(ws, states, y, 0.6, prune=False)
+    np.testing.assert_allclose(bf.state_factors(ws, states, y, 0.6), full, rtol=ROUNDOFF_LONG)
+    assert np.all(np.isfinite(full)) and np.all(full > 0)
+
+
+def test_factor_scales_inversely_with_the_load_and_warping_counts() -> None:
+    # a linear eigenproblem: twice the loads, half the factor (round-off of the eigen-solve);
+    # the warping stress of a twisting U lowers the factor of the same bending
+    ws = bf.wall_strips(make_section("u_hat", EXAMPLE_U))
+    states, y = _states(n=1)
+    st = states[0]
+    twice = HingeState(twist=2 * st.twist, Mx=2 * st.Mx, Mz=2 * st.Mz, Vx=st.Vx, Vz=st.Vz)
+    one, two = bf.state_factors(ws, [st, twice], y, 0.6, prune=False)
+    assert two == pytest.approx(one / 2, rel=ROUNDOFF_LONG)
+    flat = HingeState(twist=0 * st.twist, Mx=st.Mx, Mz=st.Mz, Vx=st.Vx, Vz=st.Vz)
+    assert bf.state_factors(ws, [flat], y, 0.6, prune=False)[0] > one
+
+
+def test_closed_section_is_refused_in_one_line() -> None:
+    tube = make_section("tube", {"D_mm": 90, "T_mm": 3, "gap_mm": 15, "apex_radius_mm": 25,
+                                 "mid_length_mm": 600, "transition_mm": 150})
+    with pytest.raises(bf.FamilyBucklingError) as e:
+        bf.wall_strips(tube)
+    assert "family" in str(e.value) and "open" in str(e.value)
+
+
+def test_a_u_beam_gets_its_buckling_factor_in_the_evaluation() -> None:
+    # the evaluation of a U beam with buckling asked for gives the family model's factors on
+    # the strength cases' own states (the same numbers as calling it on those states); the
+    # factor is positive and the smallest of the cases
+    from twistbeam.surrogate.family_model import load_shipped_family
+    from twistbeam.suspension.evaluation import _baseline, _cached_model, evaluate_responses
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.load_cases import StressLoadCases
+    from twistbeam.suspension.stress import stress_responses
+
+    sur = load_shipped_family("u_hat")
+    assert sur is not None
+    sec = sur.section(EXAMPLE_U)
+    beam = sur.predict(sec)
+    r = evaluate_responses(beam, settings=KCSettings(buckling=True))
+    model = _cached_model(beam, _baseline(), KCSettings(buckling=True))
+    solved: dict = {}
+    stress_responses(model, StressLoadCases(), solved)
+    direct = bf.family_buckling_responses(model, sec, StressLoadCases(),
+                                          {k: cs.hinges for k, cs in solved.items()})
+    for k, v in direct.items():
+        assert getattr(r, k) == pytest.approx(v, rel=ROUNDOFF_LONG)
+    assert 0 < r.buckling_factor == min(direct[f"buckling_{c}_factor"]
+                                        for c in ("roll", "lateral", "cornering"))
