@@ -40,6 +40,7 @@ ROWS: tuple[tuple[str, str], ...] = (
     ("peak stress, roll", "resp_stress_roll_peak_MPa"),
     ("peak stress, lateral", "resp_stress_lateral_peak_MPa"),
     ("peak stress, cornering", "resp_stress_cornering_peak_MPa"),
+    ("buckling factor (relative)", "buckling_rel"),
 )
 PERCENT = {k for _, k in ROWS if k != "hinge_point_mm"}
 
@@ -81,6 +82,9 @@ def validate_family(campaign_dir: str | Path, out_dir: str | Path,
             continue
         k.pop("curves")
         err.update(k)
+        b = _buckling_error(pred, truth)
+        if b is not None:
+            err["buckling_rel"] = b
         cases.append(err)
     summary: dict[str, float | None] = {}
     for _, key in ROWS:
@@ -98,6 +102,23 @@ def validate_family(campaign_dir: str | Path, out_dir: str | Path,
     atomic_write_json(out / "errors.json", res)
     atomic_write_text(out / "report.md", _markdown(res))
     return res
+
+
+def _buckling_error(pred: Any, truth: Any) -> float | None:
+    """|predicted / identified - 1| of the beam's buckling factor on the baseline car
+    (`twistbeam.suspension.buckling_family`; the strength cases' states of each beam); None
+    if either evaluation fails or a beam has no stress model."""
+    from twistbeam.suspension.evaluation import evaluate_responses  # lazy: the suspension
+    from twistbeam.suspension.kc import KCSettings
+
+    try:
+        f = [evaluate_responses(b, settings=KCSettings(buckling=True)).buckling_factor
+             for b in (pred, truth)]
+    except TwistbeamError:
+        return None
+    if f[0] is None or f[1] is None or not f[1]:
+        return None
+    return abs(f[0] / f[1] - 1.0)
 
 
 def _fmt(key: str, v: float | None) -> str:
