@@ -162,3 +162,44 @@ def test_a_u_beam_gets_its_buckling_factor_in_the_evaluation() -> None:
         assert getattr(r, k) == pytest.approx(v, rel=ROUNDOFF_LONG)
     assert 0 < r.buckling_factor == min(direct[f"buckling_{c}_factor"]
                                         for c in ("roll", "lateral", "cornering"))
+
+
+# the lumped factor against the FE it stands in for: the V's goal (docs/stability.md)
+LUMPED_VS_FE = 0.10
+# CalculiX on the coarse mesh used here (12 links, 12 across) against the 24 x 24 mesh of
+# docs/families.md: the example U's cornering factor is 2.1 % above it
+# (docs/results/families/u_buckling_example*.json); 3 % for the mesh
+MESH_GAP = 0.03
+
+
+@pytest.mark.ccx
+@pytest.mark.mbs
+def test_u_cornering_factor_against_calculix() -> None:
+    # the example U's governing case (cornering: warping and bending together), the load and
+    # its reverse, each a CalculiX eigen-buckling run of the shell beam under the lumped
+    # model's end loads (the V's reference, `reference.buckling_check`); no fitted constant
+    from twistbeam.mesh import BeamMesh, MeshSettings
+    from twistbeam.reference.buckling_check import EndLoads, beam_buckle, case_end_loads
+    from twistbeam.surrogate.family_model import load_shipped_family
+    from twistbeam.suspension.load_cases import StressLoadCases
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.template import baseline_template
+
+    sur = load_shipped_family("u_hat")
+    assert sur is not None
+    sec = sur.section(EXAMPLE_U)
+    beam = sur.predict(sec)
+    cases = StressLoadCases()
+    lumped = bf.family_buckling_responses(SuspensionModel(baseline_template(), beam), sec,
+                                          cases)["buckling_cornering_factor"]
+    loads = case_end_loads(None, beam, cases)["cornering"]  # type: ignore[arg-type]
+    mesh = BeamMesh(sec, MeshSettings(n_links=12, across_lower=4, across_arc=4,
+                                      across_upper=4))
+    fe = []
+    for sgn in (1, -1):
+        el = EndLoads(force=[sgn * v for v in loads.force],
+                      moment=[sgn * v for v in loads.moment], point=loads.point,
+                      y_end=loads.y_end, fit_residual=loads.fit_residual)
+        f = beam_buckle(mesh, el).factors
+        fe.append(float(f[f > 0].min()))
+    assert lumped == pytest.approx(min(fe), rel=LUMPED_VS_FE + MESH_GAP)
