@@ -7,7 +7,7 @@ lumped stress across the wall against CalculiX's own static prestress at the hin
 the ends. Writes docs/results/families/u_buckling_<tag>.json.
 
     PYTHONPATH=. python benchmarks/family_buckling.py [--params '{"web_mm": 100, ...}']
-        [--tag example] [--across 24] [--links 24]
+        [--tag example] [--across 24] [--links 24] [--cases roll,lateral,cornering]
 
 Beam: the shipped U surrogate's prediction of the design. About 30 s of CalculiX per case
 and sign on a quiet core (24 links, 24 elements across).
@@ -87,6 +87,7 @@ def main() -> None:
     ap.add_argument("--tag", default="example")
     ap.add_argument("--across", type=int, default=24)
     ap.add_argument("--links", type=int, default=24)
+    ap.add_argument("--cases", default=",".join(CASE_NAMES))
     a = ap.parse_args()
     sur = load_shipped_family("u_hat")
     assert sur is not None
@@ -102,7 +103,7 @@ def main() -> None:
     out: dict = {"params": sec.params.model_dump(), "mesh": {"n_links": a.links,
                                                              "across": a.across},
                  "lumped": lum, "cases": {}, "surrogate": sur.id}
-    for c in CASE_NAMES:
+    for c in a.cases.split(","):
         row: dict = {"fit_residual": loads[c].fit_residual}
         for sgn in (1, -1):
             f, where, res = fe_case(mesh, loads[c], sgn)
