@@ -167,15 +167,20 @@ def test_a_u_beam_gets_its_buckling_factor_in_the_evaluation() -> None:
 # the lumped factor against the FE it stands in for: the V's goal (docs/stability.md)
 LUMPED_VS_FE = 0.10
 # CalculiX on the coarse mesh used here (12 links, 12 across) against the 24 x 24 mesh of
-# docs/families.md: the example U's cornering factor is 2.1 % above it
-# (docs/results/families/u_buckling_example*.json); 3 % for the mesh
-MESH_GAP = 0.03
+# docs/families.md: bb04's cornering factor is 4.9 % above it
+# (docs/results/families/u_buckling_bb04*.json); 5 % for the mesh
+MESH_GAP = 0.05
+# a training design of the shipped surrogate: its prediction there is the design's own
+# FE-identified beam (the same buckling factor to 4 digits, measured), so the CalculiX
+# reference, loaded by that beam's hinge moments and twist torque, carries no surrogate error
+BB04 = {"web_mm": 60.0, "height_mm": 70.0, "flange_mm": 0.0, "T_mm": 3.0, "R_mm": 14.5}
 
 
 @pytest.mark.ccx
 @pytest.mark.mbs
 def test_u_cornering_factor_against_calculix() -> None:
-    # the example U's governing case (cornering: warping and bending together), the load and
+    # the narrow thin U bb04 (factor 2.1, the nearest the 1.79 bound of the finished
+    # designs), its governing case (cornering: warping and bending together), the load and
     # its reverse, each a CalculiX eigen-buckling run of the shell beam under the lumped
     # model's end loads (the V's reference, `reference.buckling_check`); no fitted constant
     from twistbeam.mesh import BeamMesh, MeshSettings
@@ -187,7 +192,7 @@ def test_u_cornering_factor_against_calculix() -> None:
 
     sur = load_shipped_family("u_hat")
     assert sur is not None
-    sec = sur.section(EXAMPLE_U)
+    sec = sur.section(BB04)
     beam = sur.predict(sec)
     cases = StressLoadCases()
     lumped = bf.family_buckling_responses(SuspensionModel(baseline_template(), beam), sec,
