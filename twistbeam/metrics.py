@@ -167,8 +167,10 @@ def _stability() -> list[Metric]:
     (KCSettings.buckling, KCSettings.abuse), computed when the beam has a stress model."""
     out = [Metric(f"buckling_{case}_factor", "-", f"{case} case: buckling factor",
                   f"elastic buckling load factor of the beam's compressed leg in the '{case}' "
-                  "case (lumped: EN 1993-1-5 plate buckling of each leg, one constant "
-                  "fitted on CalculiX eigen-buckling; < 1 buckles)", "",
+                  "case (lumped: the open V by EN 1993-1-5 plate buckling of each leg, one "
+                  "constant fitted on CalculiX eigen-buckling; the U by finite strips of its "
+                  "wall under its bending and warping stress, no fitted constant; < 1 "
+                  "buckles)", "",
                   f"buckling: {case}", _BUCKLING, "strength") for case in STRESS_CASES]
     out.append(Metric("buckling_factor", "-", "buckling factor, smallest of the cases",
                       "smallest buckling load factor of the strength cases", "", "buckling: all",
