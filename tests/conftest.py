@@ -70,6 +70,7 @@ HEAVY_TESTS = (
     "test_families.py::test_any_parameters_give_a_section_or_one_family_error",
     # the shipped U surrogate's load and a suspension solve
     "test_buckling_family.py::test_a_u_beam_gets_its_buckling_factor_in_the_evaluation",
+    "test_buckling_family.py::test_optimisation_over_families_keeps_the_buckling_constraint",
     # a small optimisation run (fixture stress_run), the shipped surrogate's load
     "test_margins.py::test_a_pick_failing_by_its_own_fe_is_flagged_never_shown_ok",
     "test_margins.py::test_repair_replaces_a_failed_pick_by_a_candidate_that_passes",

@@ -208,3 +208,22 @@ def test_u_cornering_factor_against_calculix() -> None:
         f = beam_buckle(mesh, el).factors
         fe.append(float(f[f > 0].min()))
     assert lumped == pytest.approx(min(fe), rel=LUMPED_VS_FE + MESH_GAP)
+
+
+def test_optimisation_over_families_keeps_the_buckling_constraint_for_the_u() -> None:
+    # the lightweight case over the V and the U: the buckling constraint applies to both
+    # (each family its own model); the weld fatigue constraint, the V's model only, is left
+    # out for both and named
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.families import FamilyBeam, resolve_common
+    from twistbeam.optimise.models import responses_factory_for
+
+    case = load_case("lightweight")
+    responses = responses_factory_for(case.kc, None)()
+    probe = {f: dict(responses(FamilyBeam(f)(np.zeros(4))[1])) for f in ("open_v", "u_hat")}
+    assert probe["u_hat"]["buckling_factor"] > 0
+    resolved, dropped = resolve_common(case, ["open_v", "u_hat"], responses, probe)
+    kept = {c.response for c in resolved.constraints}
+    assert "buckling_factor" in kept
+    assert "fatigue_damage" not in kept
+    assert any("fatigue_damage" in d and "u_hat" in d for d in dropped)
