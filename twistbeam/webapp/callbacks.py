@@ -20,6 +20,7 @@ from twistbeam.errors import TwistbeamError
 from twistbeam.io import format_validation_error
 from twistbeam.optimise.constraints import ResolvedConstraint
 from twistbeam.webapp.components import constraint_row
+from twistbeam.webapp.family_callbacks import register_families
 from twistbeam.webapp.pages import design as design_page
 from twistbeam.webapp.pages import jobs as jobs_page
 from twistbeam.webapp.pages import optimise as optimise_page
@@ -457,3 +458,4 @@ def register(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None:
     register_optimise_run(app, ws)
     register_verify(app, ws)
     register_jobs(app, ws)
+    register_families(app, ws)

@@ -1,5 +1,6 @@
-"""The Dash page: Design, Rig, Optimise and Verify tabs. Component ids are the contract with
-`callbacks` and the browser tests (tests/test_webapp.py)."""
+"""The Dash page: Design, Rig, Optimise, Verify and Families tabs. Component ids are the
+contract with `callbacks` and the browser tests (tests/test_webapp.py; the Families tab's:
+`family_components`)."""
 
 from __future__ import annotations
 
@@ -9,11 +10,13 @@ from dash import dcc, html
 
 from twistbeam.optimise.cases import SHIPPED_CASES
 from twistbeam.webapp.choices import KINDS, OPTIONAL_SUPPORTED, VariableRange, variable_ranges
+from twistbeam.webapp.family_components import families_tab
 from twistbeam.webapp.variables import VariableSpec
 from twistbeam.webapp.vehicle import shipped_vehicle_options
 
 STROKE_MAX_MM = 40.0
-TABS = (("design", "Design"), ("rig", "Rig"), ("optimise", "Optimise"), ("verify", "Verify"))
+TABS = (("design", "Design"), ("rig", "Rig"), ("optimise", "Optimise"), ("verify", "Verify"),
+        ("families", "Families"))
 
 
 def _variable_card(s: VariableSpec) -> html.Div:
@@ -281,5 +284,5 @@ def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
             dcc.Tab(label=label, value=value, id=f"tab-{value}")
             for value, label in TABS]),
         design_tab(specs, model_name, vehicle), rig_tab(), optimise_tab(jobs_dir),
-        verify_tab(jobs_dir),
+        verify_tab(jobs_dir), families_tab(),
     ])

@@ -1,0 +1,88 @@
+"""The Families tab's callbacks: thin wrappers around `twistbeam.webapp.pages.families`.
+
+The family picker redraws the parameter fields (the family's own); any field, the material,
+the session's vehicle or opening the tab redraws the view. The view is computed only while
+the tab is shown (it runs sectionproperties: the other tabs' first load does not wait for
+it). A broken rule is its one line (field, value, rule), the field marked; the last good view
+stays shown."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from dash import ALL, Dash, Input, Output, State, ctx, no_update
+from dash.exceptions import PreventUpdate
+
+from twistbeam.errors import TwistbeamError
+from twistbeam.webapp.family_components import parameter_cards
+from twistbeam.webapp.pages import families as families_page
+from twistbeam.webapp.session import Workspace, session_of
+
+SLIDER = {"type": "fam-slider", "name": ALL}
+INPUT = {"type": "fam-input", "name": ALL}
+TAB = "families"
+
+
+def _names() -> list[str]:
+    """The parameter names of the fields on the page (the pattern-matching inputs' ids)."""
+    return [str(i["id"]["name"]) for i in ctx.inputs_list[0]]
+
+
+def _values(trig: object, sliders: list[Any], inputs: list[Any]) -> tuple[list[Any], str]:
+    """The values the trigger asks for, and which fields they came from."""
+    if isinstance(trig, dict) and trig.get("type") == "fam-slider":
+        return sliders, "slider"
+    return inputs, "input"
+
+
+def register_families(app: Dash, ws: Workspace) -> None:
+    """The tab's callbacks (its page is `family_components.families_tab`)."""
+    app.clientside_callback(
+        f"function(tab) {{ return tab === '{TAB}' ? 'design' : 'design hidden'; }}",
+        Output("page-families", "className"), Input("tabs", "value"))
+
+    @app.callback(Output("fam-params", "children"), Input("fam-family", "value"),
+                  prevent_initial_call=True)
+    def show_parameters(family: str | None) -> list[Any]:
+        try:
+            return parameter_cards(str(family))
+        except TwistbeamError:
+            raise PreventUpdate from None  # not a family of the picker: keep the fields
+
+    @app.callback(
+        Output(SLIDER, "value"), Output(INPUT, "value"), Output(INPUT, "className"),
+        Output("fam-message", "children"), Output("fam-message", "className"),
+        Output("fam-section-graph", "figure"), Output("fam-beam-graph", "figure"),
+        Output("fam-properties", "children"), Output("fam-metrics", "children"),
+        Input(SLIDER, "value"), Input(INPUT, "value"), Input("fam-material", "value"),
+        Input("tabs", "value"), Input("session", "data"), State("fam-family", "value"))
+    def update_family(sliders: list[Any], inputs: list[Any], mat: str | None,
+                      tab: str | None, session: dict | None, family: str | None
+                      ) -> tuple[Any, ...]:
+        if tab != TAB:
+            raise PreventUpdate  # computed when the tab is shown
+        family = str(family)
+        names = _names()
+        try:
+            specs = families_page.field_specs(family)
+        except TwistbeamError:
+            raise PreventUpdate from None
+        if [s.name for s in specs] != names:
+            raise PreventUpdate  # the fields of the family just picked are not drawn yet
+        values, source = _values(ctx.triggered_id, sliders, inputs)
+        keep = [no_update] * len(names)
+        try:
+            v = families_page.family_view(ws, session_of(session), family, names, values,
+                                          str(mat))
+        except TwistbeamError as e:
+            bad = getattr(e, "field", None)
+            classes = ["var-input invalid" if bad == f"{family}.{n}" else "var-input"
+                       for n in names]
+            return (keep, keep, classes, f"refused: {e}", "message error",
+                    *[no_update] * 4)
+        nums = [float(x) for x in values]
+        new_sliders = ([min(max(x, s.lower), s.upper) for x, s in zip(nums, specs, strict=True)]
+                       if source == "input" else keep)
+        new_inputs = [f"{x:g}" for x in nums] if source == "slider" else keep
+        return (new_sliders, new_inputs, ["var-input"] * len(names), v.message, "message ok",
+                v.section, v.beam, v.properties, v.metrics)
