@@ -67,10 +67,12 @@ def families_tab() -> html.Div:
                className="small-label"),
     ])
     views = html.Div(className="views", children=[
-        dcc.Loading(type="circle", parent_className="panel small", children=dcc.Graph(
-            id="fam-section-graph", className="fam-graph", config={"displaylogo": False})),
-        dcc.Loading(type="circle", parent_className="panel small", children=dcc.Graph(
-            id="fam-beam-graph", className="fam-graph", config={"displaylogo": False})),
+        html.Div(className="panel fam-panel", children=dcc.Loading(type="circle", children=(
+            dcc.Graph(id="fam-section-graph", className="fam-graph",
+                      config={"displaylogo": False})))),
+        html.Div(className="panel fam-panel", children=dcc.Loading(type="circle", children=(
+            dcc.Graph(id="fam-beam-graph", className="fam-graph",
+                      config={"displaylogo": False})))),
         html.Div(className="panel half", children=[
             html.H3("section properties (sectionproperties, the mid-section)"),
             html.Div(id="fam-properties")]),

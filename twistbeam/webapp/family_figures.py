@@ -4,9 +4,9 @@ the centroid, the shear centre, the overall dimensions) and a 3-D view of the wh
 midline surface along y, the wall outline at the ends and, for the tube, in the middle).
 
 Everything drawn comes from the family's own definition (`twistbeam.sections`): the wall is
-`MidPath.wall_outlines`, the outline sectionproperties analyses; the beam's rows are
-`FamilySection.mesh_rows`, the shell mesh's rows (the tube's flattened middle, transitions
-and round ends). Lengths on screen in mm: x forward, y along the beam (left +), z up
+`MidPath.wall_outlines`, the outline sectionproperties analyses (the open V: its `Section`'s
+own); the beam's rows are `FamilySection.mesh_rows`, the shell mesh's rows (the tube's
+flattened middle, transitions and round ends). Lengths on screen in mm: x forward, y along the beam (left +), z up
 (docs/conventions.md section 3)."""
 
 from __future__ import annotations
@@ -17,15 +17,16 @@ import numpy as np
 
 from twistbeam.sections import FamilySection
 from twistbeam.sections.geometry import MidPath, dedupe
+from twistbeam.sections.open_v import OpenV
 from twistbeam.sections.tube import Tube, TubeParams
 from twistbeam.webapp.figures import BASE_LAYOUT, DESIGN_COLOUR, FE_COLOUR, MARGIN, Figure, _axis
 
 ROUND_COLOUR = "#ff7f0e"
 #: segments round the section in the 3-D view (the shell mesh's count is coarser)
-N_ACROSS_3D = 96
+N_ACROSS_3D = 72
 #: the 3-D view draws the beam axis at this fraction of its length (a 1.2 m beam of a
 #: 100 mm section drawn at true scale is a thin stick); said in the figure's title
-Y_SCALE = 1.0 / 3.0
+Y_SCALE = 1.0 / 4.0
 
 
 def wall_polygon(path: MidPath, T: float) -> np.ndarray:
@@ -41,6 +42,16 @@ def wall_polygon(path: MidPath, T: float) -> np.ndarray:
     k = int(np.argmin(np.linalg.norm(h - s[0], axis=1)))  # the cut: shortest way across
     h = np.roll(h, -k, axis=0)
     return np.vstack([s, s[:1], h, h[:1], s[:1]])
+
+
+def section_outline(section: FamilySection) -> np.ndarray:
+    """The mid-section's wall outline [mm] that its properties were computed on: the open
+    V's own (`Section.wall_polygon`, whose properties every V result uses), every other
+    family's `wall_polygon` of its path."""
+    if isinstance(section, OpenV):
+        p = section.v_section.wall_polygon() * 1e3
+        return np.vstack([p, p[:1]])
+    return wall_polygon(section.path, section.thickness)
 
 
 def _xy(poly: np.ndarray) -> tuple[list[float], list[float]]:
@@ -104,16 +115,18 @@ def family_section_figure(section: FamilySection) -> Figure:
     its midline dashed, the centroid and shear centre of sectionproperties, the overall
     dimensions; the tube also with its round end and a transition's midline."""
     p = section.properties
-    T = section.thickness
     data: list[dict[str, Any]] = []
     if isinstance(section, Tube):
         data += _tube_extra(section)
-    data.append(_wall_trace(section.path, T, "wall (mid-section)", DESIGN_COLOUR,
-                            "rgba(31,119,180,0.45)"))
+    x, y = _xy(section_outline(section))
+    data.append({"type": "scatter", "x": x, "y": y, "fill": "toself", "mode": "lines",
+                 "name": "wall (mid-section)", "hoverinfo": "skip",
+                 "line": {"color": DESIGN_COLOUR, "width": 1.2},
+                 "fillcolor": "rgba(31,119,180,0.45)"})
     x, y = _xy(_midline(section.path))
     data.append({"type": "scatter", "x": x, "y": y, "mode": "lines", "name": "midline",
                  "hoverinfo": "skip", "line": {"color": "black", "dash": "dash", "width": 0.8}})
-    dims, ann = _dimensions(wall_polygon(section.path, T))
+    dims, ann = _dimensions(section_outline(section))
     data += dims
     data.append({"type": "scatter", "x": [p.centroid[0] * 1e3], "y": [p.centroid[1] * 1e3],
                  "mode": "markers", "name": "centroid",
@@ -123,11 +136,10 @@ def family_section_figure(section: FamilySection) -> Figure:
                  "y": [p.shear_centre[1] * 1e3], "mode": "markers", "name": "shear centre",
                  "marker": {"symbol": "x", "size": 11, "color": FE_COLOUR},
                  "hovertemplate": "shear centre x %{x:.2f} mm, z %{y:.2f} mm<extra></extra>"})
-    title = (f"{section.family} section, true scale: wall T = {section.params.T_mm:g} mm "
-             "(x forward, z up)")
+    title = f"{section.family} section, true scale, T = {section.params.T_mm:g} mm"
     layout = {**BASE_LAYOUT, "title": {"text": title, "x": 0.02, "y": 0.98, "yanchor": "top"},
-              "margin": {**MARGIN, "t": 80}, "xaxis": _axis("x [mm]"),
-              "yaxis": _axis("z [mm]", scaleanchor="x", scaleratio=1), "annotations": ann,
+              "margin": {**MARGIN, "t": 95}, "xaxis": _axis("x forward [mm]"),
+              "yaxis": _axis("z up [mm]", scaleanchor="x", scaleratio=1), "annotations": ann,
               "legend": {"orientation": "h", "x": 0.0, "xanchor": "left", "y": 1.02,
                          "yanchor": "bottom", "font": {"size": 10}},
               "uirevision": section.family}
@@ -197,10 +209,10 @@ def family_beam_figure(section: FamilySection) -> Figure:
     if tube:
         data.append(_outline_3d(section.path, T, 0.0, "flattened wall (mid-beam)",
                                 FE_COLOUR, True))
-    note = "; blue flattened, orange round" if tube else ""
+    note = "; blue flat, orange round" if tube else ""
     layout = {**BASE_LAYOUT,
-              "title": {"text": f"{section.family} beam, {L_mm:.0f} mm (beam axis y drawn at "
-                                f"1/{1 / Y_SCALE:.0f} scale{note})", "x": 0.02, "y": 0.98,
+              "title": {"text": f"{section.family} beam, {L_mm:.0f} mm (y at 1/"
+                                f"{1 / Y_SCALE:.0f} scale{note})", "x": 0.02, "y": 0.98,
                         "yanchor": "top"},
               "margin": {"l": 0, "r": 0, "t": 60, "b": 0},
               "legend": {"orientation": "h", "x": 0.0, "y": 1.0, "yanchor": "bottom",
@@ -209,6 +221,6 @@ def family_beam_figure(section: FamilySection) -> Figure:
                         "xaxis": {"title": {"text": "x [mm]"}},
                         "yaxis": {"title": {"text": "y [mm]"}},
                         "zaxis": {"title": {"text": "z [mm]"}},
-                        "camera": {"eye": {"x": 1.6, "y": -1.3, "z": 0.9}}},
+                        "camera": {"eye": {"x": 1.05, "y": -1.0, "z": 0.55}}},
               "uirevision": section.family}
     return {"data": data, "layout": layout}

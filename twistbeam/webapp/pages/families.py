@@ -85,12 +85,15 @@ def field_specs(family: str) -> list[FieldSpec]:
     (FamilyError for an unknown family)."""
     if family not in FAMILIES:
         raise FamilyError(field="family", value=family, rule=f"one of {', '.join(FAMILIES)}")
-    cls = FAMILIES[family]
+    fields = FAMILIES[family].Params.model_fields
+    bounds = FAMILIES[family].Params.BOUNDS
+    own = [n for n in FAMILIES[family].Params.__annotations__ if n in fields]
     out = []
-    for name in cls.Params.model_fields:
-        lo, hi = cls.Params.BOUNDS[name]
+    for name in [*own, *(n for n in fields if n not in own)]:  # as the family declares them
+        lo, hi = bounds[name]
         step = 10.0 ** math.floor(math.log10((hi - lo) / 20.0))
-        out.append(FieldSpec(name, units(name), lo, hi, step, START[family][name]))
+        start = START[family].get(name, fields[name].default)  # else the model's default
+        out.append(FieldSpec(name, units(name), lo, hi, step, float(start)))
     return out
 
 
@@ -171,9 +174,19 @@ def properties_rows(section: FamilySection) -> list[tuple[str, str, str, float]]
     return rows
 
 
+def _shown(key: str, v: float, section: FamilySection) -> str:
+    """A property as printed: a coordinate within 1e-6 of the section's size (the square
+    root of its area) from 0 as 0; sectionproperties' mesh puts a symmetric section's
+    centroid and shear centre 1e-15 to 1e-7 of its size off the symmetry plane."""
+    size_mm = math.sqrt(section.properties.area) * 1e3
+    if key.startswith(("centroid", "sc_")) and abs(v) < 1e-6 * size_mm:
+        v = 0.0
+    return fmt(v, 5)
+
+
 def properties_table(section: FamilySection) -> html.Table:
     body = [html.Tr([html.Td(label), html.Td(unit),
-                     html.Td(fmt(v, 5), id=f"fam-prop-{key}", className="num")])
+                     html.Td(_shown(key, v, section), id=f"fam-prop-{key}", className="num")])
             for key, label, unit, v in properties_rows(section)]
     return html.Table([html.Thead(html.Tr([html.Th(h) for h in ("property", "unit",
                                                                  "value")])),
@@ -220,7 +233,7 @@ def metrics_of(ws: Workspace, session: SessionState, section: FamilySection,
 
 def metrics_table(m: Metrics) -> html.Div:
     if m.responses is None:
-        return html.Div(m.note, id="fam-metrics-note", className="message error")
+        return html.Div(m.note, id="fam-metrics-note", className="message note")
     body = [html.Tr([html.Td(label), html.Td(unit),
                      html.Td(fmt(m.responses[key]), id=f"fam-resp-{key}", className="num")])
             for key, label, unit in response_rows(m.responses)]
