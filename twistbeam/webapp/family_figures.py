@@ -6,8 +6,8 @@ midline surface along y, the wall outline at the ends and, for the tube, in the 
 Everything drawn comes from the family's own definition (`twistbeam.sections`): the wall is
 `MidPath.wall_outlines`, the outline sectionproperties analyses (the open V: its `Section`'s
 own); the beam's rows are `FamilySection.mesh_rows`, the shell mesh's rows (the tube's
-flattened middle, transitions and round ends). Lengths on screen in mm: x forward, y along the beam (left +), z up
-(docs/conventions.md section 3)."""
+flattened middle, transitions and round ends). Lengths on screen in mm: x forward, y along
+the beam (left +), z up (docs/conventions.md section 3)."""
 
 from __future__ import annotations
 
