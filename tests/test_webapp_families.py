@@ -50,14 +50,14 @@ def server(tmp_path_factory):
 
 
 def _open(server):
-    """A new browser context (its own session) on the Families tab."""
+    """A new browser context (its own session) on the Families tab (opened at once: the
+    Design tab's first view is computed meanwhile)."""
     page0, url = server
     ctx = page0.context.browser.new_context(viewport={"width": 1500, "height": 1250})
     page = ctx.new_page()
     page.goto(url)
-    page.wait_for_selector("#resp-beam_mass_kg", timeout=90_000)  # the Design tab's first view
-    page.click("#tab-families")
-    page.wait_for_selector("#fam-message.ok", timeout=60_000)
+    page.click("#tab-families", timeout=60_000)
+    page.wait_for_selector("#fam-message.ok", timeout=90_000)
     return ctx, page
 
 
@@ -166,7 +166,8 @@ def _check_beam(page, sec) -> None:
 def test_each_family_and_material_draws_and_gives_the_library_numbers(server, shots) -> None:
     ctx, page = _open(server)
     try:
-        design_mass = page.locator("#resp-beam_mass_kg").inner_text()
+        page.wait_for_selector("#resp-beam_mass_kg", timeout=90_000)  # the Design tab's
+        design_mass = page.locator("#resp-beam_mass_kg").text_content()  # hidden tab
         for family, mat in PICKS:
             _choose(page, "#fam-family", f"{family}:")
             _choose(page, "#fam-material", f"{mat} (")
@@ -214,14 +215,16 @@ def test_a_broken_rule_is_its_line_and_sessions_keep_their_own_family(server, sh
         assert "Traceback" not in a.content()
         assert a.locator("#fam-prop-area").inner_text() == area  # the last good view stays
         a.screenshot(path=str(shots / "webapp_family_refused.png"))
-        # the other session still shows its own family (the default V), untouched
-        b.reload()
-        b.wait_for_selector("#resp-beam_mass_kg", timeout=90_000)
-        b.click("#tab-families")
-        _wait_for(b, "open_v", "S355")
-        sec = _library_section(b, "open_v", "S355")
+        # the other session, redrawn after that: still its own family (the default V) in the
+        # material it picks now, computed from its own fields (no "current family" on the
+        # server)
+        _choose(b, "#fam-material", "S420MC (")
+        _wait_for(b, "open_v", "S420MC")
+        sec = _library_section(b, "open_v", "S420MC")
         assert _num(b, "#fam-prop-area") == pytest.approx(sec.properties.area * 1e6,
                                                           rel=TABLE_5)
+        # the V in another material: not evaluated, as `twistbeam evaluate` says
+        assert "not evaluated" in b.locator("#fam-metrics-note").inner_text()
     finally:
         ctx_a.close()
         ctx_b.close()

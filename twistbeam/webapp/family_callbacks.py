@@ -78,7 +78,8 @@ def register_families(app: Dash, ws: Workspace) -> None:
             bad = getattr(e, "field", None)
             classes = ["var-input invalid" if bad == f"{family}.{n}" else "var-input"
                        for n in names]
-            return (keep, keep, classes, f"refused: {e}", "message error",
+            return (keep, keep, classes, f"refused: {e} (the view shows the last section "
+                    "that met the rules)", "message error",
                     *[no_update] * 4)
         nums = [float(x) for x in values]
         new_sliders = ([min(max(x, s.lower), s.upper) for x, s in zip(nums, specs, strict=True)]
