@@ -67,7 +67,7 @@ def register_families(app: Dash, ws: Workspace) -> None:
             specs = families_page.field_specs(family)
         except TwistbeamError:
             raise PreventUpdate from None
-        if [s.name for s in specs] != names:
+        if [s.name for s in specs] != names or not len(sliders) == len(inputs) == len(names):
             raise PreventUpdate  # the fields of the family just picked are not drawn yet
         values, source = _values(ctx.triggered_id, sliders, inputs)
         keep = [no_update] * len(names)

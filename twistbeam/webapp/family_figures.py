@@ -192,8 +192,8 @@ def family_beam_figure(section: FamilySection) -> Figure:
     X, Z = rows[..., 0] * 1e3, rows[..., 1] * 1e3
     Y = np.repeat((y * 1e3)[:, None], rows.shape[1], axis=1)
     tube = isinstance(section, Tube)
-    colour = (np.repeat(section.blend(y)[:, None], rows.shape[1], axis=1) if tube
-              else np.zeros_like(X))
+    f = section.blend(y) if isinstance(section, Tube) else np.zeros_like(y)
+    colour = np.repeat(f[:, None], rows.shape[1], axis=1)
     data: list[dict[str, Any]] = [{
         "type": "surface", "name": "midline surface", "showlegend": True,
         "x": np.round(X, 3).tolist(), "y": np.round(Y, 3).tolist(),
