@@ -56,7 +56,12 @@ def _open(server):
     ctx = page0.context.browser.new_context(viewport={"width": 1500, "height": 1250})
     page = ctx.new_page()
     page.goto(url)
-    page.click("#tab-families", timeout=60_000)
+    page.wait_for_selector("#tab-families", timeout=60_000)
+    for _ in range(60):  # a click before the page's callbacks are wired is lost: again
+        page.click("#tab-families")
+        if page.locator("#page-families").is_visible():
+            break
+        page.wait_for_timeout(1000)
     page.wait_for_selector("#fam-message.ok", timeout=90_000)
     return ctx, page
 
@@ -166,7 +171,7 @@ def _check_beam(page, sec) -> None:
 def test_each_family_and_material_draws_and_gives_the_library_numbers(server, shots) -> None:
     ctx, page = _open(server)
     try:
-        page.wait_for_selector("#resp-beam_mass_kg", timeout=90_000)  # the Design tab's
+        page.wait_for_selector("#resp-beam_mass_kg", state="attached", timeout=90_000)  # Design
         design_mass = page.locator("#resp-beam_mass_kg").text_content()  # hidden tab
         for family, mat in PICKS:
             _choose(page, "#fam-family", f"{family}:")
