@@ -49,13 +49,17 @@ def server(tmp_path_factory):
         yield page, url
 
 
-def _open(server):
-    """A new browser context (its own session) on the Families tab (opened at once: the
-    Design tab's first view is computed meanwhile)."""
+def _new_page(server):
+    """A page in a new browser context (its own session), loading the app."""
     page0, url = server
     ctx = page0.context.browser.new_context(viewport={"width": 1500, "height": 1250})
     page = ctx.new_page()
     page.goto(url)
+    return ctx, page
+
+
+def _to_families(page) -> None:
+    """Open the Families tab and wait for its first view."""
     page.wait_for_selector("#tab-families", timeout=60_000)
     for _ in range(60):  # a click before the page's callbacks are wired is lost: again
         page.click("#tab-families")
@@ -63,7 +67,6 @@ def _open(server):
             break
         page.wait_for_timeout(1000)
     page.wait_for_selector("#fam-message.ok", timeout=90_000)
-    return ctx, page
 
 
 def _choose(page, dropdown: str, label_start: str) -> None:
@@ -166,63 +169,64 @@ def _check_beam(page, sec) -> None:
     assert np.ptp(r[mid]) > tp.gap_mm
 
 
+def _check_family(page, family: str, mat: str, design_mass: str | None) -> None:
+    """The view of one family and material against the library."""
+    sec = _library_section(page, family, mat)
+    _check_numbers(page, sec)
+    _check_drawing(page, sec)
+    _check_beam(page, sec)
+    if family == "open_v":  # the V in S355: the Design tab's own surrogate numbers
+        assert page.locator("#fam-resp-beam_mass_kg").inner_text() == design_mass
+    elif family == "u_hat":
+        # the U's surrogate beam: its links' mass from the wall quadrature (exact on arcs)
+        # against the drawn outline's area (chords: up to 7e-4 short on arcs)
+        m = _num(page, "#fam-resp-beam_mass_kg")
+        assert m == pytest.approx(sec.mass(), rel=1e-3 + TABLE_4)
+        assert "u_hat family surrogate" in page.locator("#fam-metrics-model").inner_text()
+    else:
+        note = page.locator("#fam-metrics-note").inner_text()
+        assert note.startswith("no surrogate for this family yet"), note
+
+
+def _check_refusal(page, shots: Path) -> None:
+    """A broken rule (the tube's tip fold: gap >= 3 T) is its one line, the field marked,
+    the last good view kept."""
+    area = page.locator("#fam-prop-area").inner_text()
+    sel = '[id=\'{"name":"gap_mm","type":"fam-input"}\']'
+    page.fill(sel, "6")
+    page.press(sel, "Enter")
+    page.wait_for_selector("#fam-message.error", timeout=30_000)
+    msg = page.locator("#fam-message").inner_text()
+    assert "tube.gap_mm = 6" in msg and "rule 'gap_mm >= 3 T_mm" in msg, msg
+    assert page.locator(sel).evaluate("e => e.closest('.invalid') !== null")
+    assert "Traceback" not in page.content()
+    assert page.locator("#fam-prop-area").inner_text() == area
+    page.screenshot(path=str(shots / "webapp_family_refused.png"))
+
+
 @pytest.mark.browser
 @pytest.mark.mbs
-def test_each_family_and_material_draws_and_gives_the_library_numbers(server, shots) -> None:
-    ctx, page = _open(server)
+def test_each_family_and_material_against_the_library_in_two_sessions(server, shots) -> None:
+    ctx, page = _new_page(server)
+    ctx_b, b = _new_page(server)  # another user, loading meanwhile
     try:
+        _to_families(page)
         page.wait_for_selector("#resp-beam_mass_kg", state="attached", timeout=90_000)  # Design
         design_mass = page.locator("#resp-beam_mass_kg").text_content()  # hidden tab
         for family, mat in PICKS:
             _choose(page, "#fam-family", f"{family}:")
             _choose(page, "#fam-material", f"{mat} (")
             _wait_for(page, family, mat)
-            sec = _library_section(page, family, mat)
-            _check_numbers(page, sec)
-            _check_drawing(page, sec)
-            _check_beam(page, sec)
-            if family == "open_v":  # the V in S355: the Design tab's own surrogate numbers
-                assert page.locator("#fam-resp-beam_mass_kg").inner_text() == design_mass
-            elif family == "u_hat":
-                # the U's surrogate beam: its links' mass from the wall quadrature (exact on
-                # arcs) against the drawn outline's area (chords: up to 7e-4 short on arcs)
-                m = _num(page, "#fam-resp-beam_mass_kg")
-                assert m == pytest.approx(sec.mass(), rel=1e-3 + TABLE_4)
-                assert "u_hat family surrogate" in page.locator("#fam-metrics-model").inner_text()
-            else:
-                note = page.locator("#fam-metrics-note").inner_text()
-                assert note.startswith("no surrogate for this family yet"), note
+            _check_family(page, family, mat, design_mass)
             page.mouse.move(5, 5)
-            page.wait_for_timeout(500)  # the 3-D scene's drawing
+            page.wait_for_timeout(800)  # the 3-D scene's drawing
+            _wait_for(page, family, mat)  # and no older view came back over it
             page.screenshot(path=str(shots / f"webapp_family_{family}.png"), full_page=True)
-        assert "Traceback" not in page.content()
         assert "leave out" in page.locator("#page-families").inner_text()
-    finally:
-        ctx.close()
-
-
-@pytest.mark.browser
-@pytest.mark.mbs
-def test_a_broken_rule_is_its_line_and_sessions_keep_their_own_family(server, shots) -> None:
-    ctx_a, a = _open(server)
-    ctx_b, b = _open(server)
-    try:
-        _choose(a, "#fam-family", "u_hat:")
-        _wait_for(a, "u_hat", "S355")
-        area = a.locator("#fam-prop-area").inner_text()
-        sel = '[id=\'{"name":"R_mm","type":"fam-input"}\']'
-        a.fill(sel, "5")
-        a.press(sel, "Enter")
-        a.wait_for_selector("#fam-message.error", timeout=20_000)
-        msg = a.locator("#fam-message").inner_text()
-        assert "u_hat.R_mm = 5" in msg and "rule 'R_mm - T_mm/2 >= 1 T_mm" in msg, msg
-        assert a.locator(sel).evaluate("e => e.closest('.invalid') !== null")
-        assert "Traceback" not in a.content()
-        assert a.locator("#fam-prop-area").inner_text() == area  # the last good view stays
-        a.screenshot(path=str(shots / "webapp_family_refused.png"))
-        # the other session, redrawn after that: still its own family (the default V) in the
-        # material it picks now, computed from its own fields (no "current family" on the
-        # server)
+        _check_refusal(page, shots)
+        # the other session, drawn after all that: its own family (the default V) in the
+        # material it picks, from its own fields (no "current family" in the server)
+        _to_families(b)
         _choose(b, "#fam-material", "S420MC (")
         _wait_for(b, "open_v", "S420MC")
         sec = _library_section(b, "open_v", "S420MC")
@@ -231,7 +235,7 @@ def test_a_broken_rule_is_its_line_and_sessions_keep_their_own_family(server, sh
         # the V in another material: not evaluated, as `twistbeam evaluate` says
         assert "not evaluated" in b.locator("#fam-metrics-note").inner_text()
     finally:
-        ctx_a.close()
+        ctx.close()
         ctx_b.close()
 
 

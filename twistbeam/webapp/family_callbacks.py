@@ -49,16 +49,34 @@ def register_families(app: Dash, ws: Workspace) -> None:
         except TwistbeamError:
             raise PreventUpdate from None  # not a family of the picker: keep the fields
 
+    # a view that arrives after a newer request's (two requests in flight: a family picked,
+    # then a material before its view came back) does not stay: if what it was drawn for is
+    # not what the pickers and fields say now, the view is asked for again
+    app.clientside_callback(
+        "function(shown, family, mat, values, last) {"
+        " const nu = window.dash_clientside.no_update;"
+        " if (!shown) { return nu; }"
+        " const now = JSON.stringify([family, mat, values]);"
+        " const drawn = JSON.stringify([shown.family, shown.material, shown.values]);"
+        # at most one refresh a second: a mismatch that could not clear never spins
+        " if (now === drawn || Date.now() - (last || 0) < 1000) { return nu; }"
+        " return Date.now(); }",
+        Output("fam-refresh", "data"), Input("fam-shown", "data"),
+        State("fam-family", "value"), State("fam-material", "value"), State(INPUT, "value"),
+        State("fam-refresh", "data"))
+
     @app.callback(
         Output(SLIDER, "value"), Output(INPUT, "value"), Output(INPUT, "className"),
         Output("fam-message", "children"), Output("fam-message", "className"),
         Output("fam-section-graph", "figure"), Output("fam-beam-graph", "figure"),
         Output("fam-properties", "children"), Output("fam-metrics", "children"),
+        Output("fam-shown", "data"),
         Input(SLIDER, "value"), Input(INPUT, "value"), Input("fam-material", "value"),
-        Input("tabs", "value"), Input("session", "data"), State("fam-family", "value"))
+        Input("tabs", "value"), Input("session", "data"), Input("fam-refresh", "data"),
+        State("fam-family", "value"))
     def update_family(sliders: list[Any], inputs: list[Any], mat: str | None,
-                      tab: str | None, session: dict | None, family: str | None
-                      ) -> tuple[Any, ...]:
+                      tab: str | None, session: dict | None, _refresh: Any,
+                      family: str | None) -> tuple[Any, ...]:
         if tab != TAB:
             raise PreventUpdate  # computed when the tab is shown
         family = str(family)
@@ -80,10 +98,12 @@ def register_families(app: Dash, ws: Workspace) -> None:
                        for n in names]
             return (keep, keep, classes, f"refused: {e} (the view shows the last section "
                     "that met the rules)", "message error",
-                    *[no_update] * 4)
+                    *[no_update] * 5)
         nums = [float(x) for x in values]
         new_sliders = ([min(max(x, s.lower), s.upper) for x, s in zip(nums, specs, strict=True)]
                        if source == "input" else keep)
         new_inputs = [f"{x:g}" for x in nums] if source == "slider" else keep
+        shown_inputs = [f"{x:g}" for x in nums] if source == "slider" else list(inputs)
         return (new_sliders, new_inputs, ["var-input"] * len(names), v.message, "message ok",
-                v.section, v.beam, v.properties, v.metrics)
+                v.section, v.beam, v.properties, v.metrics,
+                {"family": family, "material": mat, "values": shown_inputs})

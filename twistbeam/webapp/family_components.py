@@ -83,5 +83,7 @@ def families_tab() -> html.Div:
             html.H3("what these numbers leave out"),
             html.P(LEAVES_OUT, id="fam-leaves-out", className="small-label fam-note")]),
     ])
+    stores = [dcc.Store(id="fam-shown"),  # {"family", "material", "values"} of the view
+              dcc.Store(id="fam-refresh")]  # set when the view is not the fields' (callbacks)
     return html.Div(id="page-families", className="design hidden",
-                    children=[controls, views])
+                    children=[controls, views, *stores])

@@ -218,9 +218,9 @@ def family_beam_figure(section: FamilySection) -> Figure:
               "legend": {"orientation": "h", "x": 0.0, "y": 1.0, "yanchor": "bottom",
                          "font": {"size": 10}},
               "scene": {"aspectmode": "manual", "aspectratio": _aspect(X, Y, Z),
-                        "xaxis": {"title": {"text": "x [mm]"}},
+                        "xaxis": {"title": {"text": "x [mm]"}, "nticks": 4},
                         "yaxis": {"title": {"text": "y [mm]"}},
-                        "zaxis": {"title": {"text": "z [mm]"}},
+                        "zaxis": {"title": {"text": "z [mm]"}, "nticks": 4},
                         "camera": {"eye": {"x": 1.05, "y": -1.0, "z": 0.55}}},
               "uirevision": section.family}
     return {"data": data, "layout": layout}
