@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from twistbeam.design import Design
 from twistbeam.fatigue.stress_measure import HotSpotProvider
-from twistbeam.io import content_hash
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.metrics import checked
 from twistbeam.suspension.abuse import abuse_paths, abuse_responses
@@ -26,10 +25,9 @@ from twistbeam.suspension.kc import (
     responses_from,
     roll_stiffness_free_twist,
     stroke_path,
-    suspension_model,
 )
-from twistbeam.suspension.layout import layout_free_key
-from twistbeam.suspension.model import SuspensionModel
+from twistbeam.suspension.model_cache import baseline_vehicle
+from twistbeam.suspension.model_cache import cached_model as _cached_model
 from twistbeam.suspension.rig import rig_responses
 from twistbeam.suspension.stress import (
     CASE_NAMES,
@@ -38,36 +36,10 @@ from twistbeam.suspension.stress import (
     resolve_load_cases,
     stress_responses,
 )
-from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+from twistbeam.suspension.template import SuspensionTemplate
 
-_BASELINE: list[SuspensionTemplate] = []
-
-
-def _baseline() -> SuspensionTemplate:
-    """The shipped baseline vehicle, read once per process (`evaluate_responses` does not
-    change its template; reading and validating the file per design cost ~1 ms)."""
-    if not _BASELINE:
-        _BASELINE.append(baseline_template())
-    return _BASELINE[0]
-
-
-# One model per process and template (built on first use, then reused via update()).
-_MODELS: dict[str, SuspensionModel] = {}
-
-
-def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
-                  settings: KCSettings) -> SuspensionModel:
-    # keyed by the template without its layout fields, so that a layout change
-    # (`twistbeam.suspension.layout`) is set in the slot's model in place (`update`)
-    key = content_hash({"t": layout_free_key(template), "drop": settings.contact_drop,
-                        "solver": settings.solver})
-    model = _MODELS.get(key)
-    if model is None:
-        model = _MODELS[key] = suspension_model(template, beam, settings)
-    else:
-        model.update(beam, template)
-    return model
-
+# the shipped baseline vehicle, read once per process (tests call it by this name)
+_baseline = baseline_vehicle
 
 
 def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
@@ -100,7 +72,7 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
     None: the interim stress measure, `twistbeam.fatigue.stress_measure`)."""
     template = template or _baseline()
     settings = settings or KCSettings()
-    model = _cached_model(beam, template, settings)
+    model = _cached_model(beam, template, settings)  # one per process and vehicle
     cases = resolve_load_cases(settings.strength, template.strength)
     if cases is not None and beam.stress is None:
         cases = None

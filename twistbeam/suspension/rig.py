@@ -43,11 +43,11 @@ from twistbeam.suspension.kc import (
     parallel_stroke,
     roll_stiffness_free_twist,
     stroke_path,
-    suspension_model,
 )
 from twistbeam.suspension.model import SIDES, SuspensionModel, WheelLoads
+from twistbeam.suspension.model_cache import baseline_vehicle, cached_model
 from twistbeam.suspension.rig_metrics import RIG_METRICS, RigMetrics
-from twistbeam.suspension.template import SuspensionTemplate, baseline_template
+from twistbeam.suspension.template import SuspensionTemplate
 
 ForceTest = Literal["lateral_centre", "braking", "traction", "aligning"]
 FORCE_TESTS: tuple[ForceTest, ...] = ("lateral_centre", "braking", "traction", "aligning")
@@ -133,13 +133,22 @@ def single_wheel_travel(model: SuspensionModel, settings: KCSettings | None = No
 
 
 # -- metrics ------------------------------------------------------------------------------
-def slope(x: np.ndarray, y: np.ndarray, half_range: float) -> float:
-    """Least-squares slope of y(x) over the points with |x| <= half_range (>= 3 points)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
+def slopes(x: np.ndarray, ys: np.ndarray, half_range: float) -> np.ndarray:
+    """Least-squares slopes of each row of ys (..., P) against x (P,) over the points with
+    |x| <= half_range (>= 3 points): the straight-line fit's closed form, sum(dx dy) / sum(dx^2)
+    about the means, every row at once (a fit per row costs ~0.1 ms in `np.polyfit`)."""
+    x = np.asarray(x, float)
     m = np.abs(x) <= half_range * (1 + 1e-9)
     if m.sum() < 3:
         m = np.argsort(np.abs(x))[:3]
-    return float(np.polyfit(x[m], y[m], 1)[0])
+    d = x[m] - x[m].mean()
+    y = np.asarray(ys, float)[..., m]
+    return (y - y.mean(axis=-1, keepdims=True)) @ d / (d @ d)
+
+
+def slope(x: np.ndarray, y: np.ndarray, half_range: float) -> float:
+    """Least-squares slope of y(x) over the points with |x| <= half_range (>= 3 points)."""
+    return float(slopes(x, y, half_range))
 
 
 def wheel_pitch(R: np.ndarray) -> np.ndarray:
@@ -162,15 +171,13 @@ def vehicle_lh(template: SuspensionTemplate) -> float:
 
 def parallel_metrics(res: StrokeResult, R: dict[str, np.ndarray], template: SuspensionTemplate,
                      contact_drop: float, half: float) -> dict[str, float]:
-    s = res.stroke
     w = res.wheels
-    def mean(q: str) -> float:
-        return 0.5 * (slope(s, getattr(w["left"], q), half)
-                      + slope(s, getattr(w["right"], q), half))
-
-    dxds = mean("spindle_x")
-    dbds = 0.5 * (slope(s, wheel_pitch(R["left"]), half)
-                  + slope(s, wheel_pitch(R["right"]), half))
+    # every fit over the same stroke points at once: (left, right) of each quantity
+    rows = [getattr(w[side], q) for q in ("spindle_x", "toe", "camber", "force_z")
+            for side in ("left", "right")]
+    rows += [wheel_pitch(R["left"]), wheel_pitch(R["right"])]
+    dxds, dtoe, dcam, dfz, dbds = (float(v) for v in slopes(res.stroke, np.array(rows), half)
+                                   .reshape(5, 2).mean(axis=1))
     # side-view instant centre relative to the wheel centre: v = omega y x r  => (see docs)
     rx, rz = 1.0 / dbds, -dxds / dbds
     wc = np.asarray(template.left.wheel_centre)
@@ -178,9 +185,9 @@ def parallel_metrics(res: StrokeResult, R: dict[str, np.ndarray], template: Susp
     tan_wc = rz / rx
     LH = vehicle_lh(template)
     return {
-        "wheel_rate_N_per_mm": mean("force_z") * 1e-3,
-        "bump_steer_deg_per_mm": math.degrees(mean("toe")) * 1e-3,
-        "bump_camber_deg_per_mm": math.degrees(mean("camber")) * 1e-3,
+        "wheel_rate_N_per_mm": dfz * 1e-3,
+        "bump_steer_deg_per_mm": math.degrees(dtoe) * 1e-3,
+        "bump_camber_deg_per_mm": math.degrees(dcam) * 1e-3,
         "recession_mm_per_mm": -dxds,
         "anti_lift_pct": 100.0 * template.rear_brake_share * tan_cp * LH,
         "anti_squat_pct": 100.0 * tan_wc * LH,
@@ -204,11 +211,12 @@ def opposite_metrics(res: StrokeResult, R: dict[str, np.ndarray], contact_drop: 
     # phi > 0: the right wheel is the outer one; mirror: outer camber = (c_R(phi) - c_L(phi))/2
     outer = 0.5 * (w["right"].camber - w["left"].camber)
     cy = contact_patch_y_from(R, w, contact_drop)
-    dyds = 0.5 * (slope(res.stroke, cy["left"], half) + slope(res.stroke, cy["right"], half))
+    dyds = float(slopes(res.stroke, np.array([cy["left"], cy["right"]]), half).mean())
+    k_steer, k_camber = slopes(phi, np.array([steer, outer]), hphi)
     return {
         "roll_stiffness_Nm_per_deg": res.roll_stiffness() * math.pi / 180.0,
-        "roll_steer_deg_per_deg": slope(phi, steer, hphi),
-        "roll_camber_deg_per_deg": slope(phi, outer, hphi),
+        "roll_steer_deg_per_deg": float(k_steer),
+        "roll_camber_deg_per_deg": float(k_camber),
         "roll_centre_height_mm": res.track / 2 * dyds * 1e3,
     }
 
@@ -233,15 +241,16 @@ def lateral_rig_metrics(lat: LateralResult, track: float) -> dict[str, float]:
 
 
 def single_metrics(res: StrokeResult, half: float) -> dict[str, float]:
-    s, w = res.stroke, res.wheels
-    L, Rw = w["left"], w["right"]
+    L, Rw = res.wheels["left"], res.wheels["right"]
+    k = slopes(res.stroke, np.array([L.force_z, L.toe, L.camber, Rw.toe, Rw.camber,
+                                     Rw.force_z]), half)
     return {
-        "single_wheel_rate_N_per_mm": slope(s, L.force_z, half) * 1e-3,
-        "single_toe_deg_per_mm": math.degrees(slope(s, L.toe, half)) * 1e-3,
-        "single_camber_deg_per_mm": math.degrees(slope(s, L.camber, half)) * 1e-3,
-        "single_other_toe_deg_per_mm": math.degrees(slope(s, Rw.toe, half)) * 1e-3,
-        "single_other_camber_deg_per_mm": math.degrees(slope(s, Rw.camber, half)) * 1e-3,
-        "single_other_force_N_per_mm": slope(s, Rw.force_z, half) * 1e-3,
+        "single_wheel_rate_N_per_mm": float(k[0]) * 1e-3,
+        "single_toe_deg_per_mm": math.degrees(k[1]) * 1e-3,
+        "single_camber_deg_per_mm": math.degrees(k[2]) * 1e-3,
+        "single_other_toe_deg_per_mm": math.degrees(k[3]) * 1e-3,
+        "single_other_camber_deg_per_mm": math.degrees(k[4]) * 1e-3,
+        "single_other_force_N_per_mm": float(k[5]) * 1e-3,
     }
 
 
@@ -307,7 +316,9 @@ def _model_for(model_or_beam: SuspensionModel | LumpedBeam,
                template: SuspensionTemplate | None, settings: KCSettings) -> SuspensionModel:
     if not isinstance(model_or_beam, LumpedBeam):
         return model_or_beam
-    return suspension_model(template or baseline_template(), model_or_beam, settings)
+    # the process's model of this vehicle, moved to the beam (`model_cache`): a new model per
+    # call repeated the vehicle's own set-up for every design
+    return cached_model(model_or_beam, template or baseline_vehicle(), settings)
 
 
 def run_suite(model_or_beam: SuspensionModel | LumpedBeam,
