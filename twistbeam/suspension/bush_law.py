@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -41,9 +41,11 @@ from scipy.spatial.transform import Rotation
 from twistbeam.schema import Real
 from twistbeam.suspension.rig_elements import (
     FORCE_MAX,
-    TABLE_MAX_POINTS,
     Curve,
+    CurveTable,
     RigElementError,
+    check_increasing,
+    column,
 )
 
 DEFLECTION_MAX_MM = 100.0   # beyond any rubber bush's travel
@@ -57,8 +59,9 @@ class BushTableError(RigElementError):
     """A progressive bushing table that breaks a rule (field, value, rule)."""
 
 
-def _check_table(name: str, xname: str, x: list[float], yname: str, y: list[float],
-                 xmax: float, ymax: float) -> None:
+def _check_table(name: str, c: ForceCurve | MomentCurve) -> None:
+    xname, yname = c.X, c.Y
+    x, y = getattr(c, xname), getattr(c, yname)
     if len(x) != len(y):
         raise BushTableError(f"{name}.{yname}: {len(y)} values for {len(x)} "
                              f"{xname} values: rule 'one per {xname}'")
@@ -67,45 +70,51 @@ def _check_table(name: str, xname: str, x: list[float], yname: str, y: list[floa
                              "'the table starts at zero: 0, 0 (a symmetric bush: "
                              "f(-x) = -f(x))'")
     for field, v in ((xname, x), (yname, y)):
-        d = np.diff(np.asarray(v, float))
-        if np.any(d <= 0):
-            k = int(np.argmax(d <= 0)) + 1
-            raise BushTableError(f"{name}.{field}[{k}] = {v[k]:g} after {v[k - 1]:g}: rule "
-                                 "'strictly increasing'")
-    if x[-1] > xmax:
-        raise BushTableError(f"{name}.{xname}[{len(x) - 1}] = {x[-1]:g}: rule "
-                             f"'<= {xmax:g}'")
-    if y[-1] > ymax:
-        raise BushTableError(f"{name}.{yname}[{len(y) - 1}] = {y[-1]:g}: rule "
-                             f"'<= {ymax:g}'")
-    c = odd_curve(np.asarray(x, float), np.asarray(y, float))
-    end = float(c(np.array([c.x[-1]]))[1][0])
+        check_increasing(f"{name}.{field}", v, BushTableError)
+    for field, v, vmax in ((xname, x, c.X_MAX), (yname, y, c.Y_MAX)):
+        if v[-1] > vmax:
+            raise BushTableError(f"{name}.{field}[{len(v) - 1}] = {v[-1]:g}: rule "
+                                 f"'<= {vmax:g}'")
+    curve = odd_curve(*c.columns())
+    end = float(curve(np.array([curve.x[-1]]))[1][0])
     if not end > 0.0:
         raise BushTableError(f"{name}: slope {end:g} at {xname} = {x[-1]:g}: rule 'the "
                              "monotone cubic's end slope > 0 (it continues the curve beyond "
                              "the table; end the table where the bush still rises)'")
 
 
-class ForceCurve(BaseModel):
+class ForceCurve(CurveTable):
     """A translational axis's force [N] against deflection [mm], from 0 (module docstring)."""
 
-    model_config = ConfigDict(extra="forbid")
+    X: ClassVar[str] = "deflection_mm"
+    Y: ClassVar[str] = "force_N"
+    X_MAX: ClassVar[float] = DEFLECTION_MAX_MM
+    Y_MAX: ClassVar[float] = FORCE_MAX
 
-    deflection_mm: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                       description="deflection [mm], from 0, increasing")
-    force_N: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                 description="force [N] at each deflection, from 0")
+    deflection_mm: list[Real] = column("deflection [mm], from 0, increasing")
+    force_N: list[Real] = column("force [N] at each deflection, from 0")
+
+    def si(self) -> tuple[np.ndarray, np.ndarray]:
+        """(deflection [m], force [N])."""
+        x, f = self.columns()
+        return x * 1e-3, f
 
 
-class MomentCurve(BaseModel):
+class MomentCurve(CurveTable):
     """A rotational axis's moment [N m] against rotation [deg], from 0 (module docstring)."""
 
-    model_config = ConfigDict(extra="forbid")
+    X: ClassVar[str] = "rotation_deg"
+    Y: ClassVar[str] = "moment_Nm"
+    X_MAX: ClassVar[float] = ROTATION_MAX_DEG
+    Y_MAX: ClassVar[float] = MOMENT_MAX_NM
 
-    rotation_deg: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                      description="rotation [deg], from 0, increasing")
-    moment_Nm: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                   description="moment [N m] at each rotation, from 0")
+    rotation_deg: list[Real] = column("rotation [deg], from 0, increasing")
+    moment_Nm: list[Real] = column("moment [N m] at each rotation, from 0")
+
+    def si(self) -> tuple[np.ndarray, np.ndarray]:
+        """(rotation [rad], moment [N m])."""
+        x, m = self.columns()
+        return np.radians(x), m
 
 
 AXIS_FIELDS = {"axial": (0,), "radial": (1, 2), "torsion": (0,), "conical": (1, 2)}
@@ -128,16 +137,10 @@ class ProgressiveBush(BaseModel):
         if all(getattr(self, k) is None for k in AXIS_FIELDS):
             raise BushTableError("progressive = {}: rule 'at least one of axial, radial, "
                                  "torsion, conical'")
-        for k in ("axial", "radial"):
+        for k in AXIS_FIELDS:
             c = getattr(self, k)
             if c is not None:
-                _check_table(f"progressive.{k}", "deflection_mm", c.deflection_mm, "force_N",
-                             c.force_N, DEFLECTION_MAX_MM, FORCE_MAX)
-        for k in ("torsion", "conical"):
-            c = getattr(self, k)
-            if c is not None:
-                _check_table(f"progressive.{k}", "rotation_deg", c.rotation_deg, "moment_Nm",
-                             c.moment_Nm, ROTATION_MAX_DEG, MOMENT_MAX_NM)
+                _check_table(f"progressive.{k}", c)
         return self
 
 
@@ -149,10 +152,7 @@ def odd_curve(x: np.ndarray, y: np.ndarray) -> Curve:
 
 def table_curve(c: ForceCurve | MomentCurve) -> Curve:
     """The mirrored curve of a table in SI: N against m, or N m against rad."""
-    if isinstance(c, ForceCurve):
-        return odd_curve(np.asarray(c.deflection_mm, float) * 1e-3, np.asarray(c.force_N, float))
-    return odd_curve(np.radians(np.asarray(c.rotation_deg, float)),
-                     np.asarray(c.moment_Nm, float))
+    return odd_curve(*c.si())
 
 
 def first_slope(c: Curve) -> float:

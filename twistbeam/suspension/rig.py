@@ -115,11 +115,18 @@ def single_path(k: KCSettings) -> dict:
             "ramp": k.ramp_steps, "substeps": k.substeps, "test": "single"}
 
 
+def test_paths(k: KCSettings) -> dict[str, list[dict]]:
+    """The `solve` arguments of each rig test, by the test names of `RIG_METRICS`."""
+    return {"parallel": [stroke_path(k, 1.0, "parallel")],
+            "opposite": [stroke_path(k, -1.0, "opposite")], "single": [single_path(k)],
+            "lateral": list(lateral_paths(k).values()),
+            **{t: [force_path(t, k)] for t in FORCE_TESTS}}
+
+
 def suite_paths(k: KCSettings) -> list[dict]:
     """The `solve` arguments of every test of `run_suite` (for a solver that solves them
     in one batch, `ChainSuspension.prefetch`)."""
-    return [stroke_path(k, 1.0, "parallel"), stroke_path(k, -1.0, "opposite"), single_path(k),
-            *lateral_paths(k).values(), *(force_path(t, k) for t in FORCE_TESTS)]
+    return [p for paths in test_paths(k).values() for p in paths]
 
 
 def single_wheel_travel(model: SuspensionModel, settings: KCSettings | None = None
@@ -365,6 +372,12 @@ def rig_responses(model: SuspensionModel, names: list[str], settings: KCSettings
     """Only the rig metrics in `names`, running only the tests they need (the opposite stroke
     may be passed in when already solved)."""
     tests = {RIG_METRICS[n].test for n in names}
+    have = opposite is not None and opposite_rotation is not None
+    todo = [p for t, paths in test_paths(settings).items()
+            if t in tests and not (t == "opposite" and have) for p in paths]
+    prefetch = getattr(model, "prefetch", None)
+    if prefetch is not None and todo:  # the tests' states in one Newton batch, not one each
+        prefetch(todo)
     half = settings.gradient_range
     m: dict[str, float] = {}
     if "parallel" in tests:

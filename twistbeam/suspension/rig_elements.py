@@ -25,6 +25,7 @@ continuous for Newton, and linear with the end slope beyond it."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -41,24 +42,46 @@ class RigElementError(InputError):
     """A stop, spring table or bushing range that breaks a rule (field, value, rule)."""
 
 
-def _increasing(name: str, v: list[float]) -> None:
+def check_increasing(name: str, v: list[float], error: type[RigElementError] = RigElementError
+                ) -> None:
     d = np.diff(np.asarray(v, float))
     if np.any(d <= 0):
         k = int(np.argmax(d <= 0)) + 1
-        raise RigElementError(f"{name}[{k}] = {v[k]:g} after {v[k - 1]:g}: rule 'strictly "
-                              "increasing'")
+        raise error(f"{name}[{k}] = {v[k]:g} after {v[k - 1]:g}: rule 'strictly increasing'")
 
 
-class StopCurve(BaseModel):
-    """A bump or rebound stop (module docstring): free gap, then force vs compression."""
+def column(description: str) -> Any:
+    """The Field of a table's column: 2 .. TABLE_MAX_POINTS numbers."""
+    return Field(min_length=2, max_length=TABLE_MAX_POINTS, description=description)
+
+
+class CurveTable(BaseModel):
+    """The shape every tabulated curve of the vehicle file shares -- the stops', the spring's
+    and the progressive bushing's (`twistbeam.suspension.bush_law`): a column `X` against a
+    column `Y`, each declared with `column` (2 .. TABLE_MAX_POINTS numbers), units in their
+    names, no other keys than the subclass's. Each subclass states its own rules (their
+    messages name its fields)."""
 
     model_config = ConfigDict(extra="forbid")
 
+    X: ClassVar[str]
+    Y: ClassVar[str]
+
+    def columns(self) -> tuple[np.ndarray, np.ndarray]:
+        """(X, Y) as float arrays, in the table's own units."""
+        return (np.asarray(getattr(self, self.X), float),
+                np.asarray(getattr(self, self.Y), float))
+
+
+class StopCurve(CurveTable):
+    """A bump or rebound stop (module docstring): free gap, then force vs compression."""
+
+    X: ClassVar[str] = "compression_mm"
+    Y: ClassVar[str] = "force_N"
+
     gap_mm: Real = Field(ge=0.0, le=300.0, description="free travel before contact [mm]")
-    compression_mm: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                       description="compression beyond contact [mm], from 0")
-    force_N: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                description="stop force [N] at each compression, from 0")
+    compression_mm: list[Real] = column("compression beyond contact [mm], from 0")
+    force_N: list[Real] = column("stop force [N] at each compression, from 0")
 
     @model_validator(mode="after")
     def _table(self) -> StopCurve:
@@ -70,22 +93,21 @@ class StopCurve(BaseModel):
             raise RigElementError(f"compression_mm[0], force_N[0] = {self.compression_mm[0]:g}"
                                   f", {self.force_N[0]:g}: rule 'the table starts at contact: "
                                   "0 mm, 0 N'")
-        _increasing("compression_mm", self.compression_mm)
-        _increasing("force_N", self.force_N)  # a stop only stiffens: monotone force
+        check_increasing("compression_mm", self.compression_mm)
+        check_increasing("force_N", self.force_N)  # a stop only stiffens: monotone force
         if self.force_N[-1] > FORCE_MAX:
             raise RigElementError(f"force_N = {self.force_N[-1]:g}: rule '<= {FORCE_MAX:g} N'")
         return self
 
 
-class SpringTable(BaseModel):
+class SpringTable(CurveTable):
     """A coil spring's force against its length (module docstring)."""
 
-    model_config = ConfigDict(extra="forbid")
+    X: ClassVar[str] = "length_mm"
+    Y: ClassVar[str] = "force_N"
 
-    length_mm: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                  description="spring length [mm], increasing")
-    force_N: list[Real] = Field(min_length=2, max_length=TABLE_MAX_POINTS,
-                                description="spring force [N] (compression +) at each length")
+    length_mm: list[Real] = column("spring length [mm], increasing")
+    force_N: list[Real] = column("spring force [N] (compression +) at each length")
     design_length_mm: Real = Field(gt=0.0, le=2000.0,
                                    description="its length at the design position [mm]")
 
@@ -95,9 +117,9 @@ class SpringTable(BaseModel):
             raise RigElementError(f"force_N: {len(self.force_N)} values for "
                                   f"{len(self.length_mm)} lengths: rule 'one force per "
                                   "length'")
-        _increasing("length_mm", self.length_mm)
+        check_increasing("length_mm", self.length_mm)
         # a longer spring pushes less: force strictly decreasing with length
-        _increasing("force_N (from the longest length)", self.force_N[::-1])
+        check_increasing("force_N (from the longest length)", self.force_N[::-1])
         if not self.length_mm[0] <= self.design_length_mm <= self.length_mm[-1]:
             raise RigElementError(f"design_length_mm = {self.design_length_mm:g}: rule "
                                   f"'inside the table, {self.length_mm[0]:g} .. "
@@ -199,13 +221,14 @@ class AxialLaw:
 
 
 def stop_curve(s: StopCurve) -> tuple[float, Curve]:
-    return s.gap_mm * 1e-3, Curve(np.asarray(s.compression_mm) * 1e-3, np.asarray(s.force_N))
+    x, f = s.columns()
+    return s.gap_mm * 1e-3, Curve(x * 1e-3, f)
 
 
 def spring_curve(t: SpringTable) -> Curve:
     """Force [N] against compression [m] from the design length (compression = L_d - L)."""
-    c = (t.design_length_mm - np.asarray(t.length_mm, float))[::-1] * 1e-3
-    return Curve(c, np.asarray(t.force_N, float)[::-1])
+    length, f = t.columns()
+    return Curve((t.design_length_mm - length)[::-1] * 1e-3, f[::-1])
 
 
 def axial_law(side, curb: CurbLoad | None = None) -> AxialLaw | None:
