@@ -10,7 +10,7 @@ import pytest
 from beam_theory import beam_theory_beam
 from rig_closed_form import closed_form_metrics
 from rig_linear import LinearAxle
-from tolerances import NEWTON_MBS
+from tolerances import NEWTON_MBS, ROUNDOFF, SAME_SOLVE
 
 from twistbeam.suspension.template import baseline_template, template_from_dict
 
@@ -361,3 +361,53 @@ def test_rig_takes_the_vehicles_own_beam(tmp_path) -> None:
     r = CliRunner().invoke(app, ["rig", "--beam-model", "nonsense", *fast,
                                  "-o", str(tmp_path / "c")])
     assert r.exit_code == 2 and "--beam-model" in r.output
+
+
+def test_gradient_fit_is_numpys_least_squares() -> None:
+    """`slopes` (the closed-form straight-line fit, all rows at once) against numpy's
+    least-squares polynomial fit of the same points, row by row, including the fallback to
+    the three points nearest zero."""
+    from twistbeam.suspension.rig import slope, slopes
+
+    rng = np.random.default_rng(3)
+    s = np.linspace(-0.04, 0.04, 21)
+    Y = rng.normal(size=(5, 21)) + rng.normal(size=(5, 1)) * s * 1e3
+    for half, pick in ((0.01, np.abs(s) <= 0.01 + 1e-12), (1e-4, np.argsort(np.abs(s))[:3])):
+        ref = [np.polyfit(s[pick], y[pick], 1)[0] for y in Y]
+        # two float paths of a 3..21-point least-squares fit of O(1e3) slopes: round-off
+        assert np.allclose(slopes(s, Y, half), ref, rtol=ROUNDOFF, atol=0.0)
+        assert slope(s, Y[0], half) == pytest.approx(ref[0], rel=ROUNDOFF)
+
+
+def test_the_process_model_gives_a_fresh_models_suite() -> None:
+    """`run_suite` on a beam uses the process's model of the vehicle (`model_cache`), moved
+    from design to design by `update`; the suite equals a fresh chain model's, curves and
+    metrics (every state is solved from the design position, so the iterations are the
+    same: round-off at most), also after another design and another vehicle used the cache."""
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.suspension.chain_solver import ChainSuspension
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.rig import run_suite
+
+    k = KCSettings(stroke_max=0.02, stroke_step=0.005)
+    tpl = baseline_template()
+    stiff = _scaled_bushings(2.0)
+    beams = [beam_theory_beam(DESIGN_SPACE.from_normalised(u))
+             for u in ([0.5, -0.5, 0.3, -0.2], [-0.6, 0.4, -0.3, 0.7])]
+    cached = [run_suite(b, t, k).to_dict() for b, t in
+              ((beams[0], tpl), (beams[1], tpl), (beams[1], stiff), (beams[0], tpl))]
+    fresh = [run_suite(ChainSuspension(t, b, contact_drop=k.contact_drop), settings=k).to_dict()
+             for b, t in ((beams[0], tpl), (beams[1], tpl), (beams[1], stiff))]
+    # abs: metrics and curve points that are zero by the mirror symmetry come out as
+    # round-off (~1e-16 of the O(1e-3 .. 1e3) quantities they are computed from) in both
+    for got, ref in zip(cached, [*fresh, fresh[0]], strict=True):
+        for name, v in ref["metrics"].items():
+            assert got["metrics"][name] == pytest.approx(v, rel=SAME_SOLVE, abs=1e-12), name
+        for test, cols in ref["curves"].items():
+            for col, vals in cols.items():
+                if isinstance(vals[0], str):
+                    assert got["curves"][test][col] == vals
+                else:
+                    assert np.allclose(got["curves"][test][col], vals, rtol=SAME_SOLVE,
+                                       atol=1e-12), (test, col)
+    assert cached[2]["metrics"] != cached[1]["metrics"]  # the stiffer vehicle's own model
