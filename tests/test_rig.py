@@ -380,7 +380,7 @@ def test_gradient_fit_is_numpys_least_squares() -> None:
 
 
 def test_the_process_model_gives_a_fresh_models_suite() -> None:
-    """`run_suite` on a beam uses the process's model of the vehicle (`model_cache`), moved
+    """`run_suite` on a beam uses the thread's model of the vehicle (`model_cache`), moved
     from design to design by `update`; the suite equals a fresh chain model's, curves and
     metrics (every state is solved from the design position, so the iterations are the
     same: round-off at most), also after another design and another vehicle used the cache."""
@@ -411,3 +411,21 @@ def test_the_process_model_gives_a_fresh_models_suite() -> None:
                     assert np.allclose(got["curves"][test][col], vals, rtol=SAME_SOLVE,
                                        atol=1e-12), (test, col)
     assert cached[2]["metrics"] != cached[1]["metrics"]  # the stiffer vehicle's own model
+
+
+def test_each_thread_has_its_own_model() -> None:
+    """The model cache is per thread (the web app's request threads each get their own
+    model: one model is never solved by two threads at once), and reused within one."""
+    import threading
+
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.model_cache import cached_model
+
+    tpl, k, beam = baseline_template(), KCSettings(), beam_theory_beam()
+    here = cached_model(beam, tpl, k)
+    assert cached_model(beam, tpl, k) is here
+    other: list[object] = []
+    t = threading.Thread(target=lambda: other.append(cached_model(beam, tpl, k)))
+    t.start()
+    t.join()
+    assert other and other[0] is not here

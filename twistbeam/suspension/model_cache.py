@@ -11,10 +11,14 @@ gives the same equilibria as a new model (every state is solved from the design 
 Slots are keyed by the template without its layout fields (`layout_free_key`: a layout change
 is set in the slot's model in place), the contact drop and the solver; the same template
 object as the slot's last skips the key's hash (~0.2 ms). At most `MAX_SLOTS` slots are kept
-(the tolerance study runs the rig on many sampled vehicles): the oldest is dropped.
+(the tolerance study runs the rig on many sampled vehicles): the oldest is dropped. The
+slots are per thread: a model is used by one caller at a time (the web app serves requests
+from several threads, each engine under its own lock).
 """
 
 from __future__ import annotations
+
+import threading
 
 from twistbeam.io import content_hash
 from twistbeam.lumped.beam import LumpedBeam
@@ -25,30 +29,39 @@ from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 MAX_SLOTS = 8
 
-_MODELS: dict[str, SuspensionModel] = {}
-# the last (template object, contact drop, solver) asked for and its slot's key
-_LAST: list[tuple[SuspensionTemplate, float, str, str]] = []
+class _Slots(threading.local):
+    """This thread's models by key, and the last (template object, contact drop, solver)
+    asked for with its key."""
+
+    def __init__(self) -> None:
+        self.models: dict[str, SuspensionModel] = {}
+        self.last: tuple[SuspensionTemplate, float, str, str] | None = None
+
+
+_SLOTS = _Slots()
 
 
 def _key(template: SuspensionTemplate, settings: KCSettings) -> str:
     drop, solver = float(settings.contact_drop), str(settings.solver)
-    if _LAST and _LAST[0][0] is template and _LAST[0][1:3] == (drop, solver):
-        return _LAST[0][3]
+    last = _SLOTS.last
+    if last is not None and last[0] is template and last[1:3] == (drop, solver):
+        return last[3]
     key = content_hash({"t": layout_free_key(template), "drop": drop, "solver": solver})
-    _LAST[:] = [(template, drop, solver, key)]
+    _SLOTS.last = (template, drop, solver, key)
     return key
 
 
 def cached_model(beam: LumpedBeam, template: SuspensionTemplate,
                  settings: KCSettings) -> SuspensionModel:
-    """The process's model of `template` with `settings`' solver and contact drop, set to
+    """This thread's model of `template` with `settings`' solver and contact drop, set to
     `beam` (built on first use, then moved by `update`)."""
     key = _key(template, settings)
-    model = _MODELS.get(key)
+    models = _SLOTS.models
+    model = models.get(key)
     if model is None:
-        while len(_MODELS) >= MAX_SLOTS:
-            _MODELS.pop(next(iter(_MODELS)))
-        model = _MODELS[key] = suspension_model(template, beam, settings)
+        while len(models) >= MAX_SLOTS:
+            models.pop(next(iter(models)))
+        model = models[key] = suspension_model(template, beam, settings)
     else:
         model.update(beam, template)
     return model

@@ -323,7 +323,7 @@ def _model_for(model_or_beam: SuspensionModel | LumpedBeam,
                template: SuspensionTemplate | None, settings: KCSettings) -> SuspensionModel:
     if not isinstance(model_or_beam, LumpedBeam):
         return model_or_beam
-    # the process's model of this vehicle, moved to the beam (`model_cache`): a new model per
+    # this thread's model of the vehicle, moved to the beam (`model_cache`): a new model per
     # call repeated the vehicle's own set-up for every design
     return cached_model(model_or_beam, template or baseline_vehicle(), settings)
 
