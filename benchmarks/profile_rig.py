@@ -14,9 +14,11 @@ time per design by stage, the rig suite test by test, and the Newton work.
 CPU time of this process, so the figures stretch less with the shared machine's load than wall
 times, but they still do (caches, a second thread on the core): ratios between stages of one
 run are the firm figures. `--cprofile` adds the 25 largest cumulative entries of cProfile
-(which inflates every Python call alike).
+(which inflates every Python call alike). `--nsga` adds a short NSGA-II of the `axle` case
+(100 x 6, 2 processes) with the workers' chunks timed: how busy the workers are between the
+generations' barriers (~1 min on a quiet machine).
 
-    python benchmarks/profile_rig.py [n_designs] [--cprofile]
+    python benchmarks/profile_rig.py [n_designs] [--cprofile] [--nsga]
 """
 
 from __future__ import annotations
@@ -216,10 +218,70 @@ def profile_axle(n: int) -> dict[str, object]:
     return out
 
 
+_CHUNKS: list = []  # (the original chunk function, the log path) while `nsga_occupancy` runs
+
+
+def _timed_chunk(task):
+    orig, log = _CHUNKS
+    c0, w0 = time.process_time(), time.time()
+    out = orig(task)
+    with open(log, "a") as f:  # one line per chunk, appended by whichever worker
+        f.write(json.dumps({"cpu": time.process_time() - c0, "t0": w0, "t1": time.time(),
+                            "n": len(task[3])}) + "\n")
+    return out
+
+
+def nsga_occupancy(pop: int = 100, gens: int = 6) -> dict[str, object]:
+    """A short NSGA-II of the `axle` case on 2 processes with every chunk's CPU and wall
+    span logged by the (forked) workers: how busy the workers were per generation."""
+    import tempfile
+
+    from twistbeam.optimise import problem
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.models import responses_factory_for, surrogate_beam_model
+    from twistbeam.optimise.run import OptimiseSettings, run_optimisation
+
+    log = Path(tempfile.mkdtemp()) / "chunks.jsonl"
+    _CHUNKS[:] = [orig := problem._eval_chunk, log]
+    # module-level (the pool pickles it by name), set before the pool forks: the workers
+    # inherit the log's path
+    problem._eval_chunk = _timed_chunk
+    try:
+        case = load_case("axle")
+        c0 = time.process_time()
+        res = run_optimisation(case, surrogate_beam_model, responses_factory_for(case.kc),
+                               OptimiseSettings(pop_size=pop, n_gen=gens, seed=1, processes=2),
+                               beam_model="surrogate", progress=False, ranges=False,
+                               sensitivity=False)
+        main_cpu = time.process_time() - c0
+    finally:
+        problem._eval_chunk = orig
+    rows = sorted((json.loads(line) for line in log.read_text().splitlines()),
+                  key=lambda r: r["t0"])
+    gen_rows: list[list[dict]] = [[rows[0]]]
+    for r in rows[1:]:  # a chunk starting after every chunk so far ended: a new generation
+        cur = gen_rows[-1]
+        if r["t0"] > max(c["t1"] for c in cur) - 1e-3 and sum(c["n"] for c in cur) >= pop // 2:
+            gen_rows.append([r])
+        else:
+            cur.append(r)
+    occ = [sum(c["t1"] - c["t0"] for c in g)
+           / (2 * (max(c["t1"] for c in g) - min(c["t0"] for c in g))) for g in gen_rows]
+    span = sum(max(c["t1"] for c in g) - min(c["t0"] for c in g) for g in gen_rows)
+    return {"population_x_generations": f"{pop} x {gens}", "evaluations": res.n_evaluations,
+            "ga_wall_s": round(res.ga_time_s, 2), "main_process_cpu_s": round(main_cpu, 2),
+            "worker_cpu_ms_per_evaluation": round(
+                sum(r["cpu"] for r in rows) / sum(r["n"] for r in rows) * 1e3, 2),
+            "worker_occupancy_per_batch": [round(o, 3) for o in occ],
+            "worker_occupancy": round(sum(c["t1"] - c["t0"] for c in rows) / (2 * span), 3)}
+
+
 def main(argv: list[str]) -> int:
     n = int(next((a for a in argv if a.isdigit()), "12"))
     figures = {"load_average_1min_before": round(os.getloadavg()[0], 2),
                "rig": profile_rig(n), "axle": profile_axle(max(n, 20))}
+    if "--nsga" in argv:
+        figures["axle_nsga_occupancy"] = nsga_occupancy()
     figures["load_average_1min_after"] = round(os.getloadavg()[0], 2)
     print(json.dumps(figures, indent=2))
     if "--cprofile" in argv:
