@@ -11,6 +11,7 @@ import pytest
 #: whole modules: Dask clusters and multi-process campaigns in every test; sectionproperties
 #: runs of every family (1-2.5 s each)
 HEAVY_MODULES = {"test_cluster.py", "test_adams_syntax.py", "test_families_properties.py",
+                 "test_material_scale.py",
                  "test_family_surrogate.py"}
 
 #: fixtures that build a campaign or a synthetic identification data set (tens of seconds)

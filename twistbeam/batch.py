@@ -15,8 +15,9 @@ units in the names): JSON as fields of the design object, CSV as columns (an emp
 the vehicle's value). They are applied to the vehicle in the multibody model.
 Either format may also give a ``family`` and a ``material`` (`twistbeam.batch_families`): a
 row of another section family gives that family's parameters as its columns (units in their
-names); such a row, or a V of a material other than S355, is checked like any other but not
-evaluated by today's beam models (its record has its mass and says why).
+names); such a row, or a V of a material other than S355, is checked like any other and
+evaluated through its family's beam model scaled to its material where there is one (the
+CLI's `evaluate`; otherwise its record has its mass and says why).
 Every design is validated before any computation; all problems are reported together, each
 naming the row (or list index), the field, the value and the rule.
 
@@ -109,7 +110,7 @@ def _validate(where: str, raw: object, default_name: str
     family, mat, raw = split_family(raw)
     if family != V_FAMILY:
         return validate_family_row(where, family, mat, raw, default_name)
-    if mat != "S355":  # a V of another material: checked as a family row, not evaluated
+    if mat != "S355":  # a V of another material: a family row (its beam model scaled)
         problem = check_material(mat)
         if problem:
             return None, [f"{where}: {problem}"]

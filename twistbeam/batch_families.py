@@ -8,15 +8,18 @@ family's parameters, its manufacturing rules and the material, each problem nami
 the field, the value and the rule.
 
 What can be evaluated: the V's beam models (the shipped surrogate, beam theory, the FE
-identification) are built for the open V in S355 only. A row of another family is evaluated
-through that family's own surrogate (`twistbeam.surrogate.family_model`, shipped for the plain
-U) when one exists and covers the row (its box, its fixed parameters, a material of the
-training material's E, nu and density, the vehicle's beam); its record then has the mass of
-the predicted beam and the K&C and stress responses, like a V row. Any other row (a family
-without a surrogate, a hat, aluminium, a V of another material) is not evaluated: its record
-carries its mass (the family's section area x the material's density x the vehicle's beam
-length), its section's area and J, and an error saying why. No surrogate of the V is ever
-used for another family.
+identification) are built for the open V in S355; a V of another library material goes
+through the same beam model, scaled to its material (`twistbeam.surrogate.material_scale`:
+stiffness with E and G, mass with the density; its weld FAT class, buckling and, in an
+optimisation, its yield enter the responses and bounds). A row of another family is
+evaluated through that family's own surrogate (`twistbeam.surrogate.family_model`, shipped
+for the plain U) when one exists and covers the row (its box, its fixed parameters, the
+vehicle's beam), in any library material by the same scaling; its record then has the mass
+of the predicted beam and the K&C and stress responses, like a V row. Any other row (a
+family without a surrogate, a hat) is not evaluated: its record carries its mass (the
+family's section area x the material's density x the vehicle's beam length), its section's
+area and J, and an error saying why. No surrogate of the V is ever used for another
+family.
 """
 
 from __future__ import annotations
@@ -26,12 +29,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from twistbeam.design import BeamTemplate
+from twistbeam.design import BeamTemplate, Design
 from twistbeam.errors import InputError
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.materials import DEFAULT_MATERIAL, material
 from twistbeam.sections import FAMILIES, FamilySection, make_section
+from twistbeam.sections.open_v import OpenV
 from twistbeam.surrogate.family_model import FamilySurrogate, FamilySurrogateError
+from twistbeam.surrogate.material_scale import family_prediction, v_prediction
 
 V_FAMILY = "open_v"
 FAMILY_COLUMNS: tuple[str, ...] = ("family", "material")
@@ -40,9 +45,9 @@ PARAMETER_COLUMNS: tuple[str, ...] = tuple(dict.fromkeys(
     n for name, cls in FAMILIES.items() if name != V_FAMILY for n in cls.Params.model_fields))
 _ROW_META = ("units", "name", "enforce_bounds")
 
-REFUSED_RULE = ("the V's beam models (surrogate, theory, fe) are built for the open V in S355 "
-                "only; another family goes through its own surrogate where one is shipped "
-                "(the plain U in S355; docs/families.md)")
+REFUSED_RULE = ("a family with a beam model: the V's (surrogate, theory, fe) or the family's "
+                "own shipped surrogate (the plain U), in any library material by the material "
+                "scaling (docs/families.md, docs/materials.md)")
 
 
 @dataclass(frozen=True)
@@ -77,26 +82,47 @@ class FamilyDesign:
 def evaluate_family_design(d: FamilyDesign, template: BeamTemplate,
                            responses: Callable[[LumpedBeam], Mapping[str, float]],
                            surrogates: dict[str, FamilySurrogate | None],
-                           case: Any = None) -> dict[str, Any]:
+                           case: Any = None,
+                           v_model: Callable[[Design], LumpedBeam] | None = None
+                           ) -> dict[str, Any]:
     """The record of a family row: through its family's surrogate and `responses` (the K&C
     responses model) when the surrogate covers it, else `FamilyDesign.record` (mass and
-    section only) with the reason. case: a `ResolvedCase` (f1, f2 and its terms added)."""
-    sur = surrogates.get(d.family)
+    section only) with the reason. A row in a material other than the beam model's is
+    predicted in that model's material and scaled (`twistbeam.surrogate.material_scale`).
+    A V row (a V of another material than S355) goes through `v_model`, the V's beam model
+    (None: not evaluated). case: a `ResolvedCase` (f1, f2 and its terms added)."""
     rec = d.record(template)
-    if sur is None:
+    sur = surrogates.get(d.family)
+    if (d.family == V_FAMILY and v_model is None) or (d.family != V_FAMILY and sur is None):
         return rec
     try:
-        if abs(template.length - sur.length) > 1e-9:
-            raise FamilySurrogateError(f"beam length {template.length * 1e3:g} mm: rule 'the "
-                                       f"family surrogate's {sur.length * 1e3:g} mm'")
-        beam = sur.predict(d.on(template))
+        if d.family == V_FAMILY:
+            assert v_model is not None
+            section = d.on(template)
+            assert isinstance(section, OpenV)
+            beam, model_name = v_prediction(v_model, section), "the V's beam model"
+        else:
+            assert sur is not None
+            if abs(template.length - sur.length) > 1e-9:
+                raise FamilySurrogateError(f"beam length {template.length * 1e3:g} mm: rule "
+                                           f"'the family surrogate's {sur.length * 1e3:g} mm'")
+            beam = family_prediction(sur, d.on(template))
+            model_name = f"family surrogate {sur.id}"
         resp = dict(responses(beam))
     except InputError as e:
         rec["error"] = (f"family = {d.family!r}, material = {d.material!r}: not evaluated: "
-                        f"its family surrogate refuses it: {e}")
+                        f"its beam model refuses it: {e}")
         return rec
+    return _evaluated(rec, beam, model_name, resp, case)
+
+
+def _evaluated(rec: dict[str, Any], beam: LumpedBeam, model_name: str,
+               resp: dict[str, float], case: Any) -> dict[str, Any]:
+    """A family row's record with its predicted beam's mass and responses."""
     rec = {k: v for k, v in rec.items() if k != "error"}
-    rec.update(mass_kg=beam.mass, beam_model=f"family surrogate {sur.id}", **resp)
+    scaled = beam.provenance.material is not None
+    rec.update(mass_kg=beam.mass, beam_model=model_name + (
+        f", scaled to {rec['material']} (material_scale)" if scaled else ""), **resp)
     if case is not None:
         terms = case.terms(resp)
         rec["f1_mass_kg"] = beam.mass

@@ -144,3 +144,47 @@ def material(name: str = DEFAULT_MATERIAL) -> MaterialData:
         raise MaterialError(f"material = {name!r}: rule 'one of {', '.join(lib)}' "
                             f"({LIBRARY.name})")
     return lib[name]
+
+
+class ElasticRatios(BaseModel):
+    """What a linear-elastic shell's responses are multiplied by, at fixed geometry, from the
+    material a model was built with (E0, nu0, rho0) to another (E, nu, rho)
+    (docs/materials.md "Scaling"):
+
+    - E: E / E0 -- bending springs, axial springs, the Wagner bending-twist coupling, the
+      twist springs' large-twist stiffening (Wagner's E In theta'^3 / 2), the ends' warping
+      restraint, and every normal stress at a given deformation;
+    - G: G / G0 = E (1 + nu0) / (1 + nu) -- the St Venant twist stiffness G J, the shear
+      springs, and the shear stress at a given deformation;
+    - rho: rho / rho0 -- mass and inertia;
+    - plate: D / D0 = E (1 - nu0^2) / (1 - nu^2) -- the plate bending stiffness, so the
+      elastic plate-buckling stress k pi^2 D / (b^2 t).
+
+    Stresses at a given load do not change. With nu = nu0 the four are one number and the
+    scaling of a geometrically nonlinear elastic FE is exact (the equilibrium equations are
+    homogeneous in the stress); `poisson_mismatch` = E / G - 1 measures how far from that
+    it is (every material of the shipped library has nu = 0.3: 0)."""
+
+    model_config = ConfigDict(frozen=True)
+
+    E: float
+    G: float
+    rho: float
+    plate: float
+
+    @property
+    def poisson_mismatch(self) -> float:
+        """E / G - 1 = (1 + nu) / (1 + nu0) - 1 [-]."""
+        return self.E / self.G - 1.0
+
+    @property
+    def identity(self) -> bool:
+        """True when nothing changes (the training material itself)."""
+        return self.E == self.G == self.rho == self.plate == 1.0
+
+
+def elastic_ratios(E0: float, nu0: float, rho0: float, m: MaterialData) -> ElasticRatios:
+    """The factors from a model's material (E0 [Pa], nu0, rho0 [kg/m^3]) to `m`."""
+    e = m.E / E0
+    return ElasticRatios(E=e, G=e * (1.0 + nu0) / (1.0 + m.nu), rho=m.density / rho0,
+                         plate=e * (1.0 - nu0**2) / (1.0 - m.nu**2))

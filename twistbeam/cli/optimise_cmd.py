@@ -343,9 +343,10 @@ def evaluate(
     if others:  # said before any work: these rows get their mass, not the V's beam model
         err_console.print(f"note: {len(others)} design(s) of another family or material "
                           f"(e.g. {others[0].name}: {others[0].family}, {others[0].material}) "
-                          "go through their family's own surrogate where one covers them "
-                          "(the plain U in steel); the others are not evaluated and their "
-                          "records give mass and section only (docs/families.md)", markup=False)
+                          "go through their family's beam model (the V's, the plain U's "
+                          "surrogate) scaled to their material; the others are not evaluated "
+                          "and their records give mass and section only (docs/families.md, "
+                          "docs/materials.md)", markup=False)
     factory = vm.beam_factory(beam_model)
     if beam_model == "surrogate":
         factory()  # a surrogate that does not fit the vehicle is refused here, before work
@@ -390,8 +391,9 @@ def evaluate(
         by_name = {d.name: d for d in others}
         surs = {f: load_shipped_family(f) for f in {d.family for d in others}}
         resp_model = responses()
+        v_model = factory() if any(d.family == "open_v" for d in others) else None
         records = [evaluate_family_design(by_name[r["name"]], vm.beam, resp_model, surs,
-                                          resolved) if r["name"] in by_name else r
+                                          resolved, v_model) if r["name"] in by_name else r
                    for r in records]
     write_batch(output, records, {**meta, "partial": False})
     journal.unlink(missing_ok=True)

@@ -35,7 +35,7 @@ from twistbeam.fe.results import TEST_NAMES, TestName, VirtualTestResult, design
 from twistbeam.fe.settings import FESettings
 from twistbeam.fe.stress import section_forces
 from twistbeam.mesh import BeamMesh
-from twistbeam.section import Section
+from twistbeam.section import STEEL, Material, Section
 from twistbeam.sections.base import FamilySection
 from twistbeam.sections.open_v import OpenV
 
@@ -197,6 +197,9 @@ def _result(test: TestName, design: Design | None, settings: FESettings, linear:
     info = {**info, "beam": mesh.section.template.key()}
     if isinstance(mesh.section, FamilySection):  # a non-V family: the result has no Design
         info["family"] = mesh.section.key()
+    mat = mesh.section.material
+    if mat != STEEL:  # a V of another material: said in the result (the design does not)
+        info["material"] = {"E": mat.E, "nu": mat.nu, "rho": mat.rho}
     return VirtualTestResult(
         test=test, design=design, settings=settings, code_version=code_version(),
         linear=linear, stations=mesh.stations.copy(), station_y=mesh.station_y(mesh.stations),
@@ -205,17 +208,21 @@ def _result(test: TestName, design: Design | None, settings: FESettings, linear:
 
 def run_test(design: Design, test: TestName, settings: FESettings, linear: bool = False,
              *, template: BeamTemplate | None = None,
-             first_step_factor: float = 1.0) -> VirtualTestResult:
+             first_step_factor: float = 1.0,
+             material: Material | None = None) -> VirtualTestResult:
     """Solve one virtual test in this process (wipes OpenSees' global model).
 
     template: the beam geometry (length, included angle; default `BeamTemplate()`, the baseline
     car's 1.2 m beam); the mesh spans that length. first_step_factor multiplies the first step
     (> 1 forces a too-large first step; used to exercise step cutting in the tests).
+    material: the shell's E, nu and density (default `twistbeam.section.STEEL`). The result
+    does not record it: results of another material are not for the FE cache, whose key
+    has no material (`run_section_test` of an `OpenV` of another material comes here).
     """
     if test not in TEST_NAMES:
         raise InputError(f"test = {test!r}: rule 'one of {', '.join(TEST_NAMES)}'")
     t0 = time.perf_counter()
-    section = Section(design, template or BeamTemplate())
+    section = Section(design, template or BeamTemplate(), material or STEEL)
     ms = settings.mesh.to_mesh_settings()
     if test == "twist":
         return _run_twist(design, section, ms, settings, linear, t0, first_step_factor)
@@ -230,7 +237,8 @@ def run_section_test(section: FamilySection, test: TestName, settings: FESetting
     mesh's `across` elements are shared among the family's pieces; a closed section's ring
     wraps round; the tests' supports and loads are the V's (module docstring)."""
     if isinstance(section, OpenV):
-        return run_test(section.design, test, settings, linear, template=section.template)
+        return run_test(section.design, test, settings, linear, template=section.template,
+                        material=section.material)
     if test not in TEST_NAMES:
         raise InputError(f"test = {test!r}: rule 'one of {', '.join(TEST_NAMES)}'")
     t0 = time.perf_counter()

@@ -44,7 +44,8 @@ from twistbeam.lumped.synthetic import SYNTHETIC_CODE_VERSION
 from twistbeam.lumped.theory import links_from_geometry
 from twistbeam.lumped.twist_fit import FoldedPoints, fit_eq1, fold_branches, table_spring
 from twistbeam.lumped.wagner import coefficients, curvatures_from, rest_curvatures
-from twistbeam.section import Section, SectionProperties
+from twistbeam.materials import DEFAULT_MATERIAL
+from twistbeam.section import STEEL, Material, Section, SectionProperties
 from twistbeam.sections.base import FamilySection
 from twistbeam.sections.open_v import OpenV
 
@@ -119,16 +120,19 @@ def bending_stiffness(results: dict[str, VirtualTestResult], n: int,
 
 def build_lumped_beam(design: Design, results: dict[str, VirtualTestResult],
                       settings: IdentifySettings | None = None,
-                      template: BeamTemplate | None = None) -> LumpedBeam:
+                      template: BeamTemplate | None = None,
+                      material: Material | None = None) -> LumpedBeam:
     """The LumpedBeam of `design` from its nonlinear virtual-test results (no FE is run).
 
     template: the beam geometry the results were computed on (default `BeamTemplate()`); the
-    results' station positions must span its length."""
+    results' station positions must span its length. material: the one the FE ran with
+    (default `twistbeam.section.STEEL`): the links' density, the axial and shear springs'
+    E and G."""
     s = settings or IdentifySettings()
     template = template or BeamTemplate()
     _check_results(results, s.n)
     _check_length(results, template)
-    section = Section(design, template)
+    section = Section(design, template, material or STEEL)
     return _assemble(results, s, template, section, section.properties,
                      lambda: link_mass_properties(section, s.n),
                      lambda: rest_curvatures(section), design.T, design.as_mm(), None)
@@ -145,7 +149,8 @@ def build_family_lumped_beam(section: FamilySection, results: dict[str, VirtualT
     prismatic section; a section varying along the beam is refused). The open V goes through
     `build_lumped_beam` (the same numbers as before)."""
     if isinstance(section, OpenV):
-        return build_lumped_beam(section.design, results, settings, section.template)
+        return _named_material(section, build_lumped_beam(
+            section.design, results, settings, section.template, section.material))
     s = settings or IdentifySettings()
     template = section.template
     _check_results(results, s.n)
@@ -164,8 +169,21 @@ def build_family_lumped_beam(section: FamilySection, results: dict[str, VirtualT
         return curvatures_from(g.Ix, g.Iz, g.Ixz,
                                *section.monosymmetry_integrals(props.shear_centre))
 
-    return _assemble(results, s, template, section, props, links, chi, section.thickness,
-                     None, section.key())
+    return _named_material(section, _assemble(results, s, template, section, props, links,
+                                              chi, section.thickness, None, section.key()))
+
+
+def _named_material(section: FamilySection, beam: LumpedBeam) -> LumpedBeam:
+    """The beam with its material named in its provenance when it is not the project's
+    steel (S355), so that the evaluation takes that material's weld data and buckling
+    stiffness (`Provenance.material`)."""
+    if section.material_name == DEFAULT_MATERIAL:
+        return beam
+    m = section.material_data
+    beam.provenance = beam.provenance.model_copy(update={"material": {
+        "name": m.name, "E": m.E, "nu": m.nu, "density": m.density,
+        "from": "identified from the FE in this material"}})
+    return beam
 
 
 def _assemble(results: dict[str, VirtualTestResult], s: IdentifySettings,

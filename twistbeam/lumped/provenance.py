@@ -123,6 +123,10 @@ class Provenance(_Record):
     family: dict[str, object] | None = Field(
         None, description="a non-V section family's key (`FamilySection.key()`: family, "
         "material, parameters in the units of their names); None for the open V")
+    material: dict[str, object] | None = Field(
+        None, description="the library material of the beam when it is not the project's "
+        "steel S355 (scaled to it by `twistbeam.surrogate.material_scale`, or identified from "
+        "the FE in it): name, E [Pa], nu [-], density [kg/m^3], where from; None: S355")
     code_version: str | None = None
     identify_settings: IdentifySettings | None = None
     fe_settings: FESettings | None = None

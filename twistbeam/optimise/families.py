@@ -22,9 +22,22 @@ Every family is evaluated with the same models and the same constraints:
   V baseline's IIW damage) and the leg buckling constraint (the plate-buckling model of the
   V's legs).
 
-Material: the family surrogates are trained on S355; every steel of the library has the same
-E, nu and density, so the same beam and mass; a grade's yield enters only the abuse bound,
-which the case states for S355. The picks are named with S355.
+Material (`materials`, default S355 alone): the material is a categorical choice, searched as
+one NSGA-II run per family and material group, all runs merged as the families are. Each
+design's beam is its family's surrogate prediction in the training material (S355) scaled to
+its material (`twistbeam.surrogate.material_scale`); its bounds are the case's read for its
+material (`twistbeam.optimise.materials.case_for`: stresses by the yield ratio, the weld
+hot-spot stress by the FAT ratio). The materials of one group (equal E, nu, density and weld
+data: the 210 GPa steels) give the same beam and responses and differ only in bounds that
+grow with the yield, so one run with the group's strongest member finds the group's front
+exactly, and each front design is named with the group's weakest grade that meets its
+bounds. Why not pymoo's mixed variables with a material gene: the material changes the beam
+by constant factors, not the geometry's meaning, so crossover between materials would be
+meaningful; but a mixed-variable GA lets selection drop a material early, before its own
+front is found, and the question asked is "which material wins where on the front", which
+needs each material's front searched as well as a one-material run searches it. The cost:
+one run per family and group (3 groups for the whole library), each the cost of a
+one-material run.
 """
 
 from __future__ import annotations
@@ -42,11 +55,15 @@ from twistbeam.design import DESIGN_SPACE, Design, DesignError
 from twistbeam.errors import InputError, TwistbeamError
 from twistbeam.io import atomic_write_json, atomic_write_text, save_figure
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.materials import DEFAULT_MATERIAL, material
 from twistbeam.optimise.cases import CaseStudy, ResolvedCase
+from twistbeam.optimise.materials import case_for, material_groups, weakest_sufficient
 from twistbeam.optimise.models import responses_factory_for
 from twistbeam.optimise.pareto import non_dominated, pick
+from twistbeam.section import STEEL
 from twistbeam.surrogate.family_campaign import params_of, surrogate_variables
 from twistbeam.surrogate.family_model import FamilySurrogate, load_shipped_family
+from twistbeam.surrogate.material_scale import family_prediction, scale_beam
 from twistbeam.surrogate.model import load_shipped
 
 V = "open_v"
@@ -75,6 +92,7 @@ class FamilyPoint:
     responses: dict[str, float] = field(default_factory=dict)
     g: list[float] = field(default_factory=list)
     error: str | None = None
+    material: str = DEFAULT_MATERIAL
 
     @property
     def satisfied(self) -> bool:
@@ -82,10 +100,13 @@ class FamilyPoint:
 
 
 class FamilyBeam:
-    """u in [-1, 1]^4 -> (parameters, LumpedBeam) of one family through its surrogate."""
+    """u in [-1, 1]^4 -> (parameters, LumpedBeam) of one family through its surrogate, in
+    `material` (the training material's prediction scaled, `material_scale`)."""
 
-    def __init__(self, family: str) -> None:
+    def __init__(self, family: str, material_name: str = DEFAULT_MATERIAL) -> None:
         self.family = family
+        self.material = material_name
+        self._mat = material(material_name)
         if family == V:
             self._v = load_shipped()
             self.variables = ["L_upper", "L_lower", "T", "R"]
@@ -101,9 +122,9 @@ class FamilyBeam:
     def __call__(self, u: np.ndarray) -> tuple[dict[str, float], LumpedBeam]:
         if self.family == V:
             d = DESIGN_SPACE.from_normalised(np.asarray(u, float))
-            return d.as_mm(), self._v.predict(d)
+            return d.as_mm(), scale_beam(self._v.predict(d), STEEL, self._mat)
         p = params_of(self.family, u)
-        return p, self._sur.predict(self._sur.section(p))
+        return p, family_prediction(self._sur, self._sur.section(p, self.material))
 
 
 def baseline_design() -> Design:
@@ -139,23 +160,27 @@ def evaluate_point(family: str, fb: FamilyBeam, responses: Callable, case: Resol
         return FamilyPoint(family, [float(x) for x in u], params, beam.mass, case.f2(r),
                            {k: float(v) for k, v in r.items()
                             if isinstance(v, int | float) and not isinstance(v, bool)},
-                           case.constraint_g(r))
+                           case.constraint_g(r), material=fb.material)
     except (TwistbeamError, DesignError) as e:  # one design failed (outside the surrogate's
         # training box, a solver that did not converge): penalised and counted, never fatal
         return FamilyPoint(family, [float(x) for x in u], {}, PENALTY, PENALTY, {},
-                           [1.0] * len(case.constraints), f"{type(e).__name__}: {e}")
+                           [1.0] * len(case.constraints), f"{type(e).__name__}: {e}",
+                           material=fb.material)
 
 
 def run_family(family: str, case: ResolvedCase, responses: Callable, pop: int, gen: int,
-               seed: int, progress: Callable[[str], None] | None = None
-               ) -> list[FamilyPoint]:
+               seed: int, progress: Callable[[str], None] | None = None,
+               material_name: str = DEFAULT_MATERIAL) -> list[FamilyPoint]:
     """NSGA-II (pymoo, the project's settings: SBX, polynomial mutation, duplicates
-    eliminated) over one family's normalised box; every evaluated design returned."""
+    eliminated) over one family's normalised box in one material (the case's bounds read
+    for it, `twistbeam.optimise.materials.case_for`); every evaluated design returned."""
     from pymoo.algorithms.moo.nsga2 import NSGA2  # lazy: pymoo at import is slow
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
 
-    fb = FamilyBeam(family)
+    fb = FamilyBeam(family, material_name)
+    case = case_for(case, material_name)
+    label = family if material_name == DEFAULT_MATERIAL else f"{family}/{material_name}"
     seen: list[FamilyPoint] = []
     n_g = max(1, len(case.constraints))
 
@@ -170,7 +195,7 @@ def run_family(family: str, case: ResolvedCase, responses: Callable, pop: int, g
             out["G"] = np.array([p.g if p.g else [-1.0] for p in pts])
             if progress:
                 ok = sum(p.satisfied for p in pts)
-                progress(f"{family}: {len(seen)} evaluations ({ok} of the last {len(pts)} "
+                progress(f"{label}: {len(seen)} evaluations ({ok} of the last {len(pts)} "
                          "feasible)")
 
     minimize(_P(), NSGA2(pop_size=pop, eliminate_duplicates=True), ("n_gen", gen),
@@ -188,11 +213,14 @@ def merged_front(points: list[FamilyPoint]) -> tuple[np.ndarray, Any]:
 
 def optimise_families(case: CaseStudy, families: list[str], out_dir: str | Path, *,
                       pop: int = 50, gen: int = 50, seed: int = 1,
-                      progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """One NSGA-II run per family, fronts merged; writes report.md, front.json, front.png."""
+                      progress: Callable[[str], None] | None = None,
+                      materials: list[str] | None = None) -> dict[str, Any]:
+    """One NSGA-II run per family and material group (module docstring), fronts merged;
+    writes report.md, front.json, evaluations.json, front.png."""
     if not families or len(set(families)) != len(families):
         raise FamilyOptimiseError(field="--families", value=",".join(families),
                                   rule="distinct family names")
+    groups = material_groups(materials or [DEFAULT_MATERIAL])
     fbs = {f: FamilyBeam(f) for f in families}
     responses = responses_factory_for(case.kc, None)()
     probe = {f: dict(responses(fbs[f](np.zeros(4))[1])) for f in families}
@@ -201,32 +229,23 @@ def optimise_families(case: CaseStudy, families: list[str], out_dir: str | Path,
     pts: list[FamilyPoint] = []
     times = {}
     for f in families:
-        t = time.perf_counter()
-        pts += run_family(f, resolved, responses, pop, gen, seed, progress)
-        times[f] = round(time.perf_counter() - t, 1)
+        for g in groups:  # the group's strongest member (module docstring)
+            t = time.perf_counter()
+            pts += run_family(f, resolved, responses, pop, gen, seed, progress, g[-1])
+            times[f"{f}/{g[-1]}"] = round(time.perf_counter() - t, 1)
     front, picks = merged_front(pts)
-    base_r = responses(load_shipped().predict(baseline_design()))
-    base = {"family": V, "material": "S355", "params": BASELINE_MM,
-            "mass_kg": load_shipped().predict(baseline_design()).mass,
-            "f2": resolved.f2(base_r)}
-    fams = {f: non_dominated(np.array([[p.mass_kg, p.f2] for p in pts if p.family == f]),
-                             np.array([p.satisfied for p in pts if p.family == f]))
-            for f in families}
+    beam = load_shipped().predict(baseline_design())
+    base = {"family": V, "material": DEFAULT_MATERIAL, "params": BASELINE_MM,
+            "mass_kg": beam.mass, "f2": resolved.f2(responses(beam))}
+    named = {i: _named(pts[i], groups, resolved) for i in
+             {*front.tolist(), *(getattr(picks, k) for k in ("A", "B", "C"))}}
     res: dict[str, Any] = {
-        "case": resolved.model_dump(mode="json"), "families": families, "pop": pop,
-        "gen": gen, "seed": seed, "wall_time_s": round(time.perf_counter() - t0, 1),
-        "wall_time_per_family_s": times, "dropped": dropped, "baseline": base,
-        "n_evaluations": {f: sum(p.family == f for p in pts) for f in families},
-        "n_feasible": {f: sum(p.satisfied and p.family == f for p in pts) for f in families},
-        "n_failed": {f: sum(p.error is not None and p.family == f for p in pts)
-                     for f in families},
-        "failure_examples": {f: sorted({(p.error or "")[:160] for p in pts
-                                        if p.family == f and p.error})[:3] for f in families},
-        "front": [_row(pts[i]) for i in front],
-        "picks": {k: _row(pts[getattr(picks, k)]) for k in ("A", "B", "C")},
-        "front_size_per_family": {f: len(v) for f, v in fams.items()},
-        "merged_front_members": {f: int(sum(pts[i].family == f for i in front))
-                                 for f in families}}
+        "case": resolved.model_dump(mode="json"), "families": families,
+        "material_groups": groups, "pop": pop, "gen": gen, "seed": seed,
+        "wall_time_s": round(time.perf_counter() - t0, 1), "wall_time_per_run_s": times,
+        "dropped": dropped, "baseline": base, **_run_counts(pts, list(times)),
+        "front": [named[i] for i in front],
+        "picks": {k: named[getattr(picks, k)] for k in ("A", "B", "C")}}
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(out / "front.json", res)
@@ -236,11 +255,41 @@ def optimise_families(case: CaseStudy, families: list[str], out_dir: str | Path,
     return res
 
 
-def _row(p: FamilyPoint) -> dict[str, Any]:
+def _run_of(p: FamilyPoint) -> str:
+    return f"{p.family}/{p.material}"
+
+
+def _run_counts(pts: list[FamilyPoint], runs: list[str]) -> dict[str, Any]:
+    """Evaluations, feasible, failed and own-front sizes per run (family/material)."""
+    own = {r: non_dominated(np.array([[p.mass_kg, p.f2] for p in pts if _run_of(p) == r]),
+                            np.array([p.satisfied for p in pts if _run_of(p) == r]))
+           for r in runs}
+    front = non_dominated(np.array([[p.mass_kg, p.f2] for p in pts]),
+                          np.array([p.satisfied for p in pts]))
+    return {"n_evaluations": {r: sum(_run_of(p) == r for p in pts) for r in runs},
+            "n_feasible": {r: sum(p.satisfied and _run_of(p) == r for p in pts) for r in runs},
+            "n_failed": {r: sum(p.error is not None and _run_of(p) == r for p in pts)
+                         for r in runs},
+            "failure_examples": {r: sorted({(p.error or "")[:160] for p in pts
+                                            if _run_of(p) == r and p.error})[:3] for r in runs},
+            "front_size_per_run": {r: len(v) for r, v in own.items()},
+            "merged_front_members": {r: int(sum(_run_of(pts[i]) == r for i in front))
+                                     for r in runs}}
+
+
+def _named(p: FamilyPoint, groups: list[list[str]], case: ResolvedCase) -> dict[str, Any]:
+    """A front design's row, named with its group's weakest sufficient grade."""
+    group = next(g for g in groups if p.material in g)
+    return _row(p, weakest_sufficient(group, case, p.responses) if p.satisfied
+                else p.material)
+
+
+def _row(p: FamilyPoint, material_name: str | None = None) -> dict[str, Any]:
     keys = ("roll_stiffness_Nm_per_deg", "stress_peak_MPa", "abuse_stress_peak_MPa",
             "fatigue_damage", "fatigue_iiw_hotspot", "buckling_factor", "bump_toe_deg",
             "lateral_steer_deg_per_kN")
-    return {"family": p.family, "material": "S355", "params": p.params, "mass_kg": p.mass_kg,
+    return {"family": p.family, "material": material_name or p.material,
+            "run_material": p.material, "params": p.params, "mass_kg": p.mass_kg,
             "f2": p.f2, "g": p.g,
             **{k: p.responses.get(k) for k in keys}}
 
@@ -253,25 +302,29 @@ def _plot(pts: list[FamilyPoint], front: np.ndarray, picks: Any, base: dict, pat
     import matplotlib.pyplot as plt  # lazy: after the Agg backend is chosen
 
     colours = {"open_v": "tab:blue", "u_hat": "tab:orange", "down_v": "tab:green"}
+    markers = "os^Dv<>"
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
-    for f in dict.fromkeys(p.family for p in pts):
-        ok = [p for p in pts if p.family == f and p.satisfied]
-        ax.scatter([p.mass_kg for p in ok], [p.f2 for p in ok], s=6, alpha=0.25,
-                   color=colours.get(f, "grey"), label=f"{f}: feasible evaluations")
-        fr = sorted((p for i, p in enumerate(pts) if i in set(front.tolist()) and p.family == f),
+    on = set(front.tolist())
+    for j, run in enumerate(dict.fromkeys(_run_of(p) for p in pts)):
+        f = run.split("/")[0]
+        ok = [p for p in pts if _run_of(p) == run and p.satisfied]
+        mk = markers[j % len(markers)]
+        ax.scatter([p.mass_kg for p in ok], [p.f2 for p in ok], s=6, alpha=0.25, marker=mk,
+                   color=colours.get(f, "grey"), label=f"{run}: feasible evaluations")
+        fr = sorted((p for i, p in enumerate(pts) if i in on and _run_of(p) == run),
                     key=lambda p: p.mass_kg)
         if fr:
-            ax.plot([p.mass_kg for p in fr], [p.f2 for p in fr], "o", ms=5,
-                    color=colours.get(f, "grey"), mec="k", label=f"{f}: on the merged front")
+            ax.plot([p.mass_kg for p in fr], [p.f2 for p in fr], mk, ms=5,
+                    color=colours.get(f, "grey"), mec="k", label=f"{run}: on the merged front")
     ax.plot([base["mass_kg"]], [base["f2"]], "k*", ms=12, label="baseline V (85/85/5.5/20)")
     for k in ("A", "B", "C"):
         p = pts[getattr(picks, k)]
-        ax.annotate(f"{k} ({p.family})", (p.mass_kg, p.f2), textcoords="offset points",
+        ax.annotate(f"{k} ({_run_of(p)})", (p.mass_kg, p.f2), textcoords="offset points",
                     xytext=(6, 6), fontsize=9)
     ax.set_xlabel("f1: beam mass [kg]")
     ax.set_ylabel("f2: weighted deviation from the baseline's K&C [-]")
     ax.set_yscale("symlog", linthresh=1e-2)
-    ax.set_title("lightweight case over families: merged Pareto front")
+    ax.set_title("lightweight case over families and materials: merged Pareto front")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -285,12 +338,15 @@ def _fmt_params(p: Mapping[str, float]) -> str:
 
 
 def _markdown(r: dict[str, Any]) -> str:
-    lines = [f"# Optimisation over families: case {r['case']['name']}", "",
-             f"One NSGA-II run per family ({', '.join(r['families'])}; population "
-             f"{r['pop']}, {r['gen']} generations, seed {r['seed']}), final populations "
-             "merged by constrained non-dominated sorting. Wall time "
-             f"{r['wall_time_s']} s ({r['wall_time_per_family_s']}).", "",
-             "Constraints applied to every family: "
+    groups = "; ".join(", ".join(g) for g in r["material_groups"])
+    lines = [f"# Optimisation over families and materials: case {r['case']['name']}", "",
+             f"One NSGA-II run per family ({', '.join(r['families'])}) and material group "
+             f"({groups}: each run with its group's strongest member; population {r['pop']}, "
+             f"{r['gen']} generations, seed {r['seed']}), final populations merged by "
+             f"constrained non-dominated sorting. Wall time {r['wall_time_s']} s "
+             f"({r['wall_time_per_run_s']}).", "",
+             "Constraints (bounds as stated for S355; for another material the stress and "
+             "abuse bounds x its yield / 355 MPa, docs/materials.md): "
              + ("; ".join(c["response"] + (f" <= {c['upper']:.6g}" if c["upper"] is not None
                                            else "") + (f" >= {c['lower']:.6g}"
                                                        if c["lower"] is not None else "")
@@ -299,19 +355,24 @@ def _markdown(r: dict[str, Any]) -> str:
         lines += ["Left out (for every family, so that none gains from a skipped check):", ""]
         lines += [f"- {d}" for d in r["dropped"]] + [""]
     lines += ["| pick | family | material | parameters [mm] | mass [kg] | f2 | roll stiffness "
-              "[N m/deg] | peak stress [MPa] | abuse peak [MPa] |", "|---|---|---|---|---|---|"
-              "---|---|---|"]
+              "[N m/deg] | peak stress [MPa] | abuse peak [MPa] | fatigue damage | buckling "
+              "factor |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     b = r["baseline"]
     lines.append(f"| baseline | {b['family']} | {b['material']} | {_fmt_params(b['params'])} "
-                 f"| {b['mass_kg']:.3f} | {b['f2']:.3g} | | | |")
+                 f"| {b['mass_kg']:.3f} | {b['f2']:.3g} | | | | | |")
     for k, p in r["picks"].items():
         lines.append(f"| {k} | {p['family']} | {p['material']} | {_fmt_params(p['params'])} | "
                      f"{p['mass_kg']:.3f} | {p['f2']:.3g} | "
                      f"{p['roll_stiffness_Nm_per_deg']:.1f} | {p['stress_peak_MPa']:.1f} | "
-                     f"{p['abuse_stress_peak_MPa']:.1f} |")
-    lines += ["", f"Merged front: {len(r['front'])} designs, per family "
-              f"{r['merged_front_members']} (each family's own front: "
-              f"{r['front_size_per_family']}); feasible evaluations {r['n_feasible']} of "
+                     f"{p['abuse_stress_peak_MPa']:.1f} | {_num(p.get('fatigue_damage'))} | "
+                     f"{_num(p.get('buckling_factor'))} |")
+    lines += ["", f"Merged front: {len(r['front'])} designs, per run "
+              f"{r['merged_front_members']} (each run's own front: "
+              f"{r['front_size_per_run']}); feasible evaluations {r['n_feasible']} of "
               f"{r['n_evaluations']}; failed evaluations (penalised) {r['n_failed']}, e.g. "
               f"{r['failure_examples']}.", "", "![merged front](front.png)", ""]
     return "\n".join(lines)
+
+
+def _num(v: float | None) -> str:
+    return "-" if v is None else f"{v:.3g}"

@@ -12,7 +12,9 @@ from twistbeam.design import Design
 from twistbeam.fatigue.stress_measure import HotSpotProvider
 from twistbeam.io import content_hash
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.materials import elastic_ratios, material
 from twistbeam.metrics import checked
+from twistbeam.section import STEEL
 from twistbeam.suspension.abuse import abuse_paths, abuse_responses
 from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
 from twistbeam.suspension.buckling import buckling_responses
@@ -41,6 +43,22 @@ from twistbeam.suspension.stress import (
 from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 
 _BASELINE: list[SuspensionTemplate] = []
+
+
+def beam_material(beam: LumpedBeam) -> str | None:
+    """The library material a beam was scaled to (`Provenance.material`), None if unscaled."""
+    m = beam.provenance.material
+    return None if m is None else str(m["name"])
+
+
+def plate_ratio(beam: LumpedBeam) -> float:
+    """The elastic plate-buckling stress of the beam's material over that of the section's
+    steel (`twistbeam.section.STEEL`, what `buckling_responses` computes with); 1 for a beam
+    of the steel."""
+    name = beam_material(beam)
+    if name is None:
+        return 1.0
+    return elastic_ratios(STEEL.E, STEEL.nu, STEEL.rho, material(name)).plate
 
 
 def _baseline() -> SuspensionTemplate:
@@ -97,7 +115,14 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
     """Opposite stroke + lateral force (and optionally the free-twist roll run) of `beam` in
     the suspension `template` (baseline if None). Reuses a per-process model. hot_spot: the
     beam's weld-toe hot-spot model for the fatigue responses (None, or the provider returns
-    None: the interim stress measure, `twistbeam.fatigue.stress_measure`)."""
+    None: the interim stress measure, `twistbeam.fatigue.stress_measure`).
+
+    A beam scaled to another material (`twistbeam.surrogate.material_scale`: its provenance
+    names the material) carries that material's stiffness, mass and stress model already;
+    here its weld FAT class and thickness exponent set the fatigue S-N curve (instead of the
+    vehicle's material), and the buckling factors, computed with the section's steel, are
+    multiplied by the plate-stiffness ratio E (1 - nu0^2) / (E0 (1 - nu^2)) (the critical
+    stress scales with it, the stress at the load does not)."""
     template = template or _baseline()
     settings = settings or KCSettings()
     model = _cached_model(beam, template, settings)
@@ -125,14 +150,16 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         r = r.model_copy(update=checked(stress_responses(model, cases, solved)))
         if settings.fatigue is not None:
             hs = hot_spot(beam) if hot_spot is not None else None
-            fr = fatigue_result(model, solved, cases, settings.fatigue, hot_spot=hs)
+            fr = fatigue_result(model, solved, cases, settings.fatigue, hot_spot=hs,
+                                material_name=beam_material(beam))
             r = r.model_copy(update=checked(fr.responses()))
     dmm = beam.provenance.design_mm
     if beam.stress is not None and settings.buckling and dmm is not None:
         design = Design.from_mm(dmm["L_upper"], dmm["L_lower"], dmm["T"], dmm["R"])
         hinges = {k: cs.hinges for k, cs in solved.items() if cs.hinges is not None}
-        r = r.model_copy(update=checked(buckling_responses(
-            model, design, cases or StressLoadCases(), states=hinges)))
+        plate = plate_ratio(beam)
+        r = r.model_copy(update=checked({k: plate * v for k, v in buckling_responses(
+            model, design, cases or StressLoadCases(), states=hinges).items()}))
     if beam.stress is not None and settings.abuse is not None:
         r = r.model_copy(update=checked(abuse_responses(model, settings.abuse)))
     return r

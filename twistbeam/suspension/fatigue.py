@@ -98,9 +98,12 @@ def sn_curve(settings: FatigueSettings, material_name: str, thickness: float) ->
 
 def fatigue_result(model: SuspensionModel, solved: dict[str, CaseStress],
                    cases: StressLoadCases, settings: FatigueSettings,
-                   hot_spot: HotSpotModel | None = None) -> FatigueResult:
+                   hot_spot: HotSpotModel | None = None,
+                   material_name: str | None = None) -> FatigueResult:
     """Damage of the spectrum at the hot spot: `hot_spot` (the design's IIW weld-toe model),
-    or, if None, the interim stress measure `FirstStationStress` (labelled as such)."""
+    or, if None, the interim stress measure `FirstStationStress` (labelled as such).
+    material_name: the beam's material, whose weld FAT class and thickness exponent set the
+    S-N curve (None: the vehicle's `material`)."""
     beam = model.beam
     if beam.stress is None:
         raise InputError("LumpedBeam.stress is None: rule 'a beam with a stress model'")
@@ -109,5 +112,5 @@ def fatigue_result(model: SuspensionModel, solved: dict[str, CaseStress],
     basis = load_basis(model, solved, cases, braking_force(settings, template.fatigue_spectrum))
     hs = hot_spot or FirstStationStress(beam.stress)
     t = float(beam.stress.provenance.get("thickness_m", 0.0055))
-    return evaluate(hs, basis, spec, hist, sn_curve(settings, template.material, t),
-                    refine=settings.refine)
+    sn = sn_curve(settings, material_name or template.material, t)
+    return evaluate(hs, basis, spec, hist, sn, refine=settings.refine)

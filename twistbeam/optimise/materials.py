@@ -1,0 +1,99 @@
+"""The material as a design choice in an optimisation: bounds per material, material groups.
+
+A case states its bounds for the baseline's material, S355 (docs/materials.md "Bounds per
+material"). For a design of another material (`twistbeam.materials`) the constraint bounds
+read:
+
+- beam stress bounds (`stress_*_MPa`: the strength cases' peak "no more stressed than the
+  baseline", their amplitudes; `abuse_*_MPa`: the abuse bound "no permanent set", yield /
+  1.1 or whatever margin the case states for S355) x yield / yield(S355): the same
+  utilisation of the material's yield as the baseline's, so a stronger grade may carry more
+  stress and a weaker one less;
+- the weld hot-spot stress bound (`weld_hotspot_MPa`) x FAT / FAT(S355) of the case's weld
+  detail (IIW hot-spot FAT: 90 steel, 36 aluminium, load-carrying);
+- unchanged: the fatigue damage (the damage already counts the material's S-N curve), the
+  buckling factor (already computed with the material's E), every kinematic bound.
+
+Material groups (`material_groups`): materials with the same E, nu, density and weld data
+give the same beam, the same responses and the same objectives for every geometry; only their
+yield differs, and every bound above grows with the yield. So the strongest of a group has a
+feasible set containing every other member's: one run with it finds the group's front
+exactly, and each front design is then named with the group's weakest grade that still meets
+the bounds (`weakest_sufficient`; a cheaper, easier-to-form grade for the same design). The
+shipped library has three groups: S355 (206 GPa), the 210 GPa steels (S420MC, DP600, DP800,
+22MnB5), 6082-T6.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+
+from twistbeam.materials import DEFAULT_MATERIAL, MaterialData, material, material_names
+from twistbeam.optimise.cases import ResolvedCase
+from twistbeam.optimise.constraints import ResolvedConstraint
+
+_YIELD = re.compile(r"^(stress_.*_MPa|abuse_.*_MPa)$")
+_FAT = {"weld_hotspot_MPa"}
+WELD_DETAIL = "load_carrying"  # the beam-end weld's (`twistbeam.suspension.fatigue`)
+
+
+def bound_factor(response: str, m: MaterialData, ref: MaterialData) -> float:
+    """What a bound on `response` stated for `ref` is multiplied by for `m` (module doc)."""
+    if _YIELD.match(response):
+        return m.yield_strength / ref.yield_strength
+    if response in _FAT:
+        return m.fat(WELD_DETAIL) / ref.fat(WELD_DETAIL)
+    return 1.0
+
+
+def _scaled(c: ResolvedConstraint, f: float) -> ResolvedConstraint:
+    def mul(v: float | None) -> float | None:
+        return None if v is None else v * f
+
+    return c.model_copy(update={"lower": mul(c.lower), "upper": mul(c.upper),
+                                "nominal_lower": mul(c.nominal_lower),
+                                "nominal_upper": mul(c.nominal_upper)})
+
+
+def case_for(case: ResolvedCase, name: str, ref: str = DEFAULT_MATERIAL) -> ResolvedCase:
+    """The resolved case with its bounds read for material `name` (stated for `ref`)."""
+    m, r = material(name), material(ref)
+    if name == ref:
+        return case
+    cons = [_scaled(c, bound_factor(c.response, m, r)) for c in case.constraints]
+    return case.model_copy(update={"constraints": cons})
+
+
+def _key(m: MaterialData) -> tuple:
+    return (m.E, m.nu, m.density, m.weld_family, m.fat_load_carrying,
+            m.fat_non_load_carrying, m.thickness_exponent)
+
+
+def material_groups(names: list[str]) -> list[list[str]]:
+    """The materials grouped by equal E, nu, density and weld data, each group weakest
+    (lowest yield) first, groups in the order of their first member in `names`."""
+    groups: dict[tuple, list[str]] = {}
+    for n in names:
+        groups.setdefault(_key(material(n)), []).append(n)
+    return [sorted(g, key=lambda n: material(n).yield_strength) for g in groups.values()]
+
+
+def parse_materials(text: str) -> list[str]:
+    """'all' or comma-separated library names (MaterialError naming an unknown one)."""
+    if text.strip() == "all":
+        return material_names()
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    for n in names:
+        material(n)
+    return list(dict.fromkeys(names))
+
+
+def weakest_sufficient(group: list[str], case: ResolvedCase,
+                       responses: Mapping[str, float]) -> str:
+    """The group's weakest material whose bounds the responses meet (its strongest when
+    none does: the run's own material)."""
+    for n in group:
+        if all(g <= 0 for g in case_for(case, n).constraint_g(responses)):
+            return n
+    return group[-1]
