@@ -67,7 +67,7 @@ HEAVY_TESTS = (
     "test_fatigue.py::test_block_damage_scales_with_the_sn_slope_for_any_block",
     "test_metrics.py::test_no_metric_shaped_name_in_the_package_is_undeclared",
     "test_stress.py::test_surrogate_interpolates_a_stress_model_and_skips_per_design_points",
-    "test_families_batch.py::test_cli_evaluates_the_v_and_the_u_and_refuses_the_others_with_their_mass",
+    "test_families_batch.py::test_cli_evaluates_the_v_and_the_u_in_any_material_and_refuses_the_others",
     "test_families.py::test_any_parameters_give_a_section_or_one_family_error",
     # a small optimisation run (fixture stress_run), the shipped surrogate's load
     "test_margins.py::test_a_pick_failing_by_its_own_fe_is_flagged_never_shown_ok",

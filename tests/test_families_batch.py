@@ -1,7 +1,8 @@
 """Batch input with `family` and `material` columns (examples/families.csv): every row is
 checked up front; the open V in S355 goes through the V's beam models, the plain U in S355
-through its own shipped surrogate; the others get their mass and a refusal, never the V's
-surrogate."""
+through its own shipped surrogate, a V or a plain U of another library material through the
+same models scaled to it (`twistbeam.surrogate.material_scale`); the others get their mass
+and a refusal, never the V's surrogate."""
 
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ def test_bad_family_rows_name_row_field_value_rule(tmp_path, row, where):
     assert "row 1 (line 2)" in msg and where in msg, msg
 
 
-def test_cli_evaluates_the_v_and_the_u_and_refuses_the_others_with_their_mass(tmp_path):
+def test_cli_evaluates_the_v_and_the_u_in_any_material_and_refuses_the_others(tmp_path):
     from typer.testing import CliRunner
 
     from twistbeam.cli import COMMAND_MODULES
@@ -74,11 +75,13 @@ def test_cli_evaluates_the_v_and_the_u_and_refuses_the_others_with_their_mass(tm
     for m in COMMAND_MODULES:
         __import__(m)
     src = _write(tmp_path, HEADER + "v,open_v,S355,85,85,5.5,20,,,,,,\n"
+                 "v_al,open_v,6082-T6,85,85,5.5,20,,,,,,\n"
                  "u,u_hat,6082-T6,,,,,100,70,0,4,10,\n"
-                 "u_steel,u_hat,S355,,,,,100,70,0,4,10,\n")
+                 "u_steel,u_hat,S355,,,,,100,70,0,4,10,\n"
+                 "hat,u_hat,6082-T6,,,,,100,70,25,4,10,\n")
     out = tmp_path / "o.csv"
     r = CliRunner().invoke(app, ["evaluate", str(src), "-o", str(out)])
-    assert r.exit_code == 1, r.output  # a row not evaluated is a failed row
+    assert r.exit_code == 1, r.output  # a row not evaluated (the hat) is a failed row
     assert "not evaluated" in r.output and "Traceback" not in r.output
     got = {row["name"]: row for row in csv.DictReader(out.open())}
     # the same V without family columns: the same numbers (the V's path is untouched)
@@ -88,21 +91,27 @@ def test_cli_evaluates_the_v_and_the_u_and_refuses_the_others_with_their_mass(tm
     (ref,) = list(csv.DictReader(ref_out.open()))
     assert {k: v for k, v in got["v"].items() if k in ref} == ref
     assert got["v"]["family"] == "open_v" and got["v"]["error"] == ""
-    # the aluminium U: its surrogate (trained on S355) refuses it, with its mass from area x
-    # density x beam length, no response
-    u = got["u"]
-    assert u["family"] == "u_hat" and u["material"] == "6082-T6"
-    assert "not evaluated" in u["error"] and "material = '6082-T6'" in u["error"]
-    assert u["roll_stiffness_Nm_per_deg"] == ""
-    mass = float(u["area_mm2"]) * 1e-6 * 2700.0 * 1.2
-    assert float(u["mass_kg"]) == pytest.approx(mass, rel=TEXT)
-
-    # the steel U: through the U's own surrogate, responses and the predicted beam's mass
-    # (a constant wall on lines and arcs: T x midline length x density x L exactly)
-    us = got["u_steel"]
-    assert us["error"] == "" and us["beam_model"].startswith("family surrogate")
+    # the aluminium V: the V's surrogate scaled to 6082-T6; its mass the steel V's x 2700 /
+    # 7850 (the links' mass is density x the same geometry), weld fatigue on FAT 36
+    va = got["v_al"]
+    assert va["error"] == "" and "scaled to 6082-T6" in va["beam_model"]
+    assert float(va["mass_kg"]) == pytest.approx(float(ref["mass_kg"]) * 2700 / 7850, rel=TEXT)
+    assert float(va["roll_stiffness_Nm_per_deg"]) < float(ref["roll_stiffness_Nm_per_deg"])
+    # the aluminium U: the U's surrogate (trained on S355) scaled; the steel U unscaled. A
+    # constant wall on lines and arcs: mass T x midline length x density x L exactly
     sec = FAMILIES["u_hat"](FAMILIES["u_hat"].Params(web_mm=100.0, height_mm=70.0,
                                                      flange_mm=0.0, T_mm=4.0, R_mm=10.0))
-    assert float(us["mass_kg"]) == pytest.approx(
-        sec.thickness * sec.path.length * 7850.0 * 1.2, rel=TEXT)
-    assert float(us["roll_stiffness_Nm_per_deg"]) > 0 and float(us["stress_peak_MPa"]) > 0
+    for name, rho in (("u", 2700.0), ("u_steel", 7850.0)):
+        u = got[name]
+        assert u["family"] == "u_hat" and u["error"] == ""
+        assert u["beam_model"].startswith("family surrogate")
+        assert ("scaled to 6082-T6" in u["beam_model"]) == (name == "u")
+        assert float(u["mass_kg"]) == pytest.approx(
+            sec.thickness * sec.path.length * rho * 1.2, rel=TEXT)
+        assert float(u["roll_stiffness_Nm_per_deg"]) > 0 and float(u["stress_peak_MPa"]) > 0
+    # the hat: no surrogate covers it; its mass from area x density x beam length
+    h = got["hat"]
+    assert "not evaluated" in h["error"] and "flange_mm" in h["error"]
+    assert h["roll_stiffness_Nm_per_deg"] == ""
+    assert float(h["mass_kg"]) == pytest.approx(float(h["area_mm2"]) * 1e-6 * 2700 * 1.2,
+                                                rel=TEXT)

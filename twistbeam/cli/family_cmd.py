@@ -8,6 +8,7 @@ from pathlib import Path
 import typer
 
 from twistbeam.cli.app import UserError, app, console
+from twistbeam.errors import InputError
 from twistbeam.io import check_output_path
 
 family_app = typer.Typer(help="Surrogates per section family and the optimisation over "
@@ -91,12 +92,16 @@ def optimise(
     pop: int = typer.Option(50, "--pop", min=4, help="population per family"),
     gen: int = typer.Option(50, "--gen", min=1, help="generations per family"),
     seed: int = typer.Option(1, "--seed", min=0),
+    materials: str = typer.Option("S355", "--materials", help="'all' or comma-separated "
+                                  "library materials: one run per family and material group "
+                                  "(docs/materials.md)"),
 ) -> None:
-    """One NSGA-II run per family, fronts merged by non-dominated sorting; picks A/B/C name
-    their family and material (report.md, front.json, front.png)."""
+    """One NSGA-II run per family and material group, fronts merged by non-dominated
+    sorting; picks A/B/C name their family and material (report.md, front.json, front.png)."""
     # lazy: CLI start-up (`twistbeam --help` loads no pipeline module)
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.families import optimise_families
+    from twistbeam.optimise.materials import parse_materials
     from twistbeam.sections import FAMILIES
 
     names = [f.strip() for f in families.split(",") if f.strip()]
@@ -104,10 +109,15 @@ def optimise(
     if bad or not names:
         raise UserError(field="--families", value=families,
                         rule=f"comma-separated names among {', '.join(FAMILIES)}")
+    try:
+        mats = parse_materials(materials)
+    except InputError as e:
+        raise UserError(field="--materials", value=materials,
+                        rule=f"'all' or names of the library ({e})") from None
     check_output_path(out, option="--out", kind="dir")
     study = load_case(case)
     r = optimise_families(study, names, out, pop=pop, gen=gen, seed=seed,
-                          progress=lambda m: console.print(m, markup=False))
+                          progress=lambda m: console.print(m, markup=False), materials=mats)
     for k, p in r["picks"].items():
         console.print(f"{k}: {p['family']} {p['material']} mass {p['mass_kg']:.3f} kg, "
                       f"f2 {p['f2']:.3g}", markup=False)

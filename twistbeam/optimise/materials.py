@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
+from typing import Literal
 
 from twistbeam.materials import DEFAULT_MATERIAL, MaterialData, material, material_names
 from twistbeam.optimise.cases import ResolvedCase
@@ -35,7 +36,8 @@ from twistbeam.optimise.constraints import ResolvedConstraint
 
 _YIELD = re.compile(r"^(stress_.*_MPa|abuse_.*_MPa)$")
 _FAT = {"weld_hotspot_MPa"}
-WELD_DETAIL = "load_carrying"  # the beam-end weld's (`twistbeam.suspension.fatigue`)
+#: the beam-end weld's detail (`twistbeam.suspension.fatigue.FatigueSettings.detail`)
+WELD_DETAIL: Literal["load_carrying"] = "load_carrying"
 
 
 def bound_factor(response: str, m: MaterialData, ref: MaterialData) -> float:
