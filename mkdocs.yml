@@ -65,6 +65,7 @@ nav:
   - Theory as implemented:
       - Cross-section: section.md
       - Section families: families.md
+      - Materials: materials.md
       - Shell FE virtual tests: fe.md
       - Lumped-compliance model: lumped.md
       - Beam stress: stress.md
