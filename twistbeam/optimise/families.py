@@ -250,7 +250,7 @@ def optimise_families(case: CaseStudy, families: list[str], out_dir: str | Path,
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(out / "front.json", res)
     atomic_write_json(out / "evaluations.json", [asdict(p) for p in pts])
-    _plot(pts, front, picks, base, out / "front.png")
+    _plot(pts, front, picks, base, out / "front.png", res["picks"])
     atomic_write_text(out / "report.md", _markdown(res))
     return res
 
@@ -294,32 +294,31 @@ def _row(p: FamilyPoint, material_name: str | None = None) -> dict[str, Any]:
             **{k: p.responses.get(k) for k in keys}}
 
 
-def _plot(pts: list[FamilyPoint], front: np.ndarray, picks: Any, base: dict, path: Path
-          ) -> None:
+def _plot(pts: list[FamilyPoint], front: np.ndarray, picks: Any, base: dict, path: Path,
+          names: Mapping[str, Mapping[str, Any]] | None = None) -> None:
     import matplotlib  # lazy: plotting only when a report is written
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # lazy: after the Agg backend is chosen
 
-    colours = {"open_v": "tab:blue", "u_hat": "tab:orange", "down_v": "tab:green"}
-    markers = "os^Dv<>"
+    markers = {"open_v": "o", "u_hat": "s", "down_v": "^"}  # family: marker, run: colour
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     on = set(front.tolist())
     for j, run in enumerate(dict.fromkeys(_run_of(p) for p in pts)):
-        f = run.split("/")[0]
+        mk, colour = markers.get(run.split("/")[0], "D"), f"C{j % 10}"
         ok = [p for p in pts if _run_of(p) == run and p.satisfied]
-        mk = markers[j % len(markers)]
         ax.scatter([p.mass_kg for p in ok], [p.f2 for p in ok], s=6, alpha=0.25, marker=mk,
-                   color=colours.get(f, "grey"), label=f"{run}: feasible evaluations")
+                   color=colour, label=f"{run}: feasible evaluations")
         fr = sorted((p for i, p in enumerate(pts) if i in on and _run_of(p) == run),
                     key=lambda p: p.mass_kg)
         if fr:
-            ax.plot([p.mass_kg for p in fr], [p.f2 for p in fr], mk, ms=5,
-                    color=colours.get(f, "grey"), mec="k", label=f"{run}: on the merged front")
+            ax.plot([p.mass_kg for p in fr], [p.f2 for p in fr], mk, ms=5, color=colour,
+                    mec="k", label=f"{run}: on the merged front")
     ax.plot([base["mass_kg"]], [base["f2"]], "k*", ms=12, label="baseline V (85/85/5.5/20)")
     for k in ("A", "B", "C"):
         p = pts[getattr(picks, k)]
-        ax.annotate(f"{k} ({_run_of(p)})", (p.mass_kg, p.f2), textcoords="offset points",
+        mat = (names or {}).get(k, {}).get("material", p.material)
+        ax.annotate(f"{k} ({p.family}, {mat})", (p.mass_kg, p.f2), textcoords="offset points",
                     xytext=(6, 6), fontsize=9)
     ax.set_xlabel("f1: beam mass [kg]")
     ax.set_ylabel("f2: weighted deviation from the baseline's K&C [-]")
