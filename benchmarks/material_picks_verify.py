@@ -27,6 +27,7 @@ from twistbeam.optimise.cases import load_case
 from twistbeam.optimise.families import baseline_design
 from twistbeam.optimise.materials import case_for
 from twistbeam.section import STEEL
+from twistbeam.surrogate.hot_spot import WeldToeHotSpots
 from twistbeam.surrogate.material_scale import scale_beam
 from twistbeam.surrogate.model import load_shipped
 from twistbeam.suspension.evaluation import evaluate_responses
@@ -40,7 +41,7 @@ def verify(pick: dict, fe_dir: Path) -> dict:
     study = load_case("lightweight")
     sur = load_shipped()
     resolved = study.resolve(evaluate_responses(sur.predict(baseline_design()), None,
-                                                study.kc).model_dump())
+                                                study.kc, WeldToeHotSpots()).model_dump())
     name = pick["material"]
     case = case_for(resolved, name)
     own = LumpedBeam.load(next(fe_dir.glob("*/beam.json")))
@@ -48,7 +49,7 @@ def verify(pick: dict, fe_dir: Path) -> dict:
     pred = scale_beam(sur.predict(d), STEEL, material(pick["run_material"]))
     out: dict = {"material": name, "params": pick["params"], "mass_kg": own.mass}
     for tag, beam in (("surrogate", pred), ("own_fe", own)):
-        r = evaluate_responses(beam, None, study.kc).model_dump()
+        r = evaluate_responses(beam, None, study.kc, WeldToeHotSpots()).model_dump()
         out[tag] = {k: r[k] for k in SHOWN} | {"f2": case.f2(r)}
         out[tag + "_nominal_margins"] = {
             c.response: (c.nominal_upper - r[c.response]) if c.nominal_upper is not None

@@ -26,6 +26,7 @@ from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.materials import material
 from twistbeam.optimise.cases import load_case
 from twistbeam.section import STEEL
+from twistbeam.surrogate.hot_spot import WeldToeHotSpots
 from twistbeam.surrogate.material_scale import scale_beam
 from twistbeam.suspension.evaluation import evaluate_responses
 
@@ -67,8 +68,8 @@ def spring_errors(scaled: LumpedBeam, fe: LumpedBeam) -> dict[str, float]:
 def response_errors(scaled: LumpedBeam, fe: LumpedBeam) -> dict[str, dict[str, float]]:
     """The lightweight case's responses of both beams on the baseline car."""
     kc = load_case("lightweight").kc
-    a = evaluate_responses(scaled, None, kc).model_dump()
-    b = evaluate_responses(fe, None, kc).model_dump()
+    a = evaluate_responses(scaled, None, kc, WeldToeHotSpots()).model_dump()
+    b = evaluate_responses(fe, None, kc, WeldToeHotSpots()).model_dump()
     return {k: {"scaled_S355": float(a[k]), "own_fe": float(b[k]),
                 "rel": abs(float(a[k]) / float(b[k]) - 1.0)}
             for k in RESPONSES if a.get(k) is not None and b.get(k) is not None}
