@@ -159,3 +159,21 @@ def test_shell_fe_in_aluminium_is_the_steel_fe_scaled():
     al = run_section_test(make_section("open_v", mm, "6082-T6"), "twist", s)
     assert al.info["material"]["E"] == 70e9 and "material" not in st.info
     assert np.asarray(al.load) == pytest.approx(np.asarray(st.load) * 70.0 / 206.0, rel=1e-4)
+
+
+def test_the_optimisation_beams_are_the_surrogates_scaled():
+    # the family optimisation's beam of a design in 6082-T6: the S355 surrogate's beam with
+    # its springs x 70/206 (same nu: E and G alike) and its mass x 2700/7850
+    from twistbeam.optimise.families import FamilyBeam
+
+    u = np.zeros(4)
+    for family in ("open_v", "u_hat"):
+        (p, st), (q, al) = FamilyBeam(family)(u), FamilyBeam(family, "6082-T6")(u)
+        assert p == q and beam_material(al) == "6082-T6" and beam_material(st) is None
+        assert al.mass == pytest.approx(st.mass * 2700 / 7850, rel=ROUNDOFF)
+        assert [h.kx for h in al.hinges] == pytest.approx(
+            [h.kx * 70 / 206 for h in st.hinges], rel=ROUNDOFF)
+        assert _moments(al) == pytest.approx(_moments(st) * 70 / 206, rel=ROUNDOFF)
+        a, b = al.stress.arrays(), st.stress.arrays()
+        assert a["twist"] == pytest.approx(b["twist"] * 70 / 206, rel=ROUNDOFF, abs=1e-9)
+        assert np.array_equal(a["unit"], b["unit"])  # stress at a given load: unchanged
