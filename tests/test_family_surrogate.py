@@ -153,7 +153,7 @@ def test_family_commands_refuse_bad_input_in_one_line(tmp_path):
     r = CliRunner().invoke(app, ["family", "optimise", "--materials", "S355,S235",
                                  "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and "--materials" in r.output and "S235" in r.output, r.output
-    assert "one of S355" in r.output and "Traceback" not in r.output
+    assert "names among S355" in r.output and "Traceback" not in r.output
     r = CliRunner().invoke(app, ["family", "campaign", "--family", "spoon",
                                  "--out", str(tmp_path / "c")])
     assert r.exit_code == 2 and "family = 'spoon'" in r.output, r.output

@@ -99,6 +99,7 @@ def optimise(
     """One NSGA-II run per family and material group, fronts merged by non-dominated
     sorting; picks A/B/C name their family and material (report.md, front.json, front.png)."""
     # lazy: CLI start-up (`twistbeam --help` loads no pipeline module)
+    from twistbeam.materials import material_names
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.families import optimise_families
     from twistbeam.optimise.materials import parse_materials
@@ -111,9 +112,10 @@ def optimise(
                         rule=f"comma-separated names among {', '.join(FAMILIES)}")
     try:
         mats = parse_materials(materials)
-    except InputError as e:
+    except InputError:
         raise UserError(field="--materials", value=materials,
-                        rule=f"'all' or names of the library ({e})") from None
+                        rule="'all' or comma-separated names among "
+                        f"{', '.join(material_names())} (materials.toml)") from None
     check_output_path(out, option="--out", kind="dir")
     study = load_case(case)
     r = optimise_families(study, names, out, pop=pop, gen=gen, seed=seed,
