@@ -114,7 +114,7 @@ def optimise(
         mats = parse_materials(materials)
     except InputError:
         raise UserError(field="--materials", value=materials,
-                        rule="'all' or comma-separated names among "
+                        rule="all, or comma-separated names among "
                         f"{', '.join(material_names())} (materials.toml)") from None
     check_output_path(out, option="--out", kind="dir")
     study = load_case(case)
