@@ -13,6 +13,7 @@ All values SI: m, m^2, m^4, m^6, kg/m.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from typing import Literal
@@ -88,6 +89,44 @@ class SectionProperties:
 
     def as_dict(self) -> dict[str, object]:
         return asdict(self)
+
+
+def outline_properties(shell: np.ndarray, holes: list[np.ndarray], T: float, density: float,
+                       mesh_size: float,
+                       polar_moments: Callable[[tuple[float, float]], tuple[float, float]]
+                       ) -> SectionProperties:
+    """Section properties of a wall outline from sectionproperties' geometric and warping
+    analysis, for the open V and every family (`sections.properties.path_properties`).
+
+    shell: counter-clockwise outline (K, 2) [m] (x, z); holes: inner outlines [m] (a closed
+    wall); T: wall thickness [m] (the mesh's largest triangle is mesh_size T^2); density
+    [kg/m^3] gives the mass per length; polar_moments(about) -> (int r^2 dA [m^4],
+    int r^4 dA [m^6]) about the shear centre, from the caller's wall quadrature (the Wagner
+    terms). Units of the result SI (m, m^2, m^4, m^6).
+    """
+    import shapely  # lazy: shapely (sectionproperties' geometry), for a section solve only
+
+    # lazy: sectionproperties, for a section solve only
+    from sectionproperties.analysis.section import Section as SpSection
+    from sectionproperties.pre.geometry import Geometry
+
+    # Work in millimetres: sectionproperties' mesher is better conditioned at O(1) sizes.
+    poly = shapely.Polygon(shell * 1e3, [h * 1e3 for h in holes])
+    T_mm = T * 1e3
+    geom = Geometry(poly).create_mesh(mesh_sizes=[mesh_size * T_mm**2])
+    sp = SpSection(geom)
+    sp.calculate_geometric_properties()
+    sp.calculate_warping_properties()
+    area = sp.get_area() * 1e-6
+    cx, cz = sp.get_c()
+    ixx, iyy, ixy = sp.get_ic()
+    scx, scz = sp.get_sc()
+    ip, i4 = polar_moments((scx * 1e-3, scz * 1e-3))
+    return SectionProperties(
+        area=area, mass_per_length=area * density, centroid=(cx * 1e-3, cz * 1e-3),
+        shear_centre=(scx * 1e-3, scz * 1e-3), J=sp.get_j() * 1e-12,
+        Iw=sp.get_gamma() * 1e-18, Ix=ixx * 1e-12, Iz=iyy * 1e-12, Ixz=ixy * 1e-12,
+        Ip_sc=ip, I4_sc=i4)
 
 
 @dataclass(frozen=True)
@@ -192,38 +231,8 @@ class Section:
     @cached_property
     def properties(self) -> SectionProperties:
         """Section properties from sectionproperties (geometric + warping analysis)."""
-        import shapely  # lazy: shapely (sectionproperties' geometry), for a section solve only
-
-        # lazy: sectionproperties, for a section solve only
-        from sectionproperties.analysis.section import Section as SpSection
-        from sectionproperties.pre.geometry import Geometry
-
-        # Work in millimetres: sectionproperties' mesher is better conditioned at O(1) sizes.
-        poly_mm = self.wall_polygon() * 1e3
-        geom = Geometry(shapely.Polygon(poly_mm))
-        T_mm = self.design.T * 1e3
-        geom = geom.create_mesh(mesh_sizes=[self.mesh_size * T_mm**2])
-        sp = SpSection(geom)
-        sp.calculate_geometric_properties()
-        sp.calculate_warping_properties()
-        area = sp.get_area() * 1e-6
-        cx, cz = sp.get_c()
-        ixx, iyy, ixy = sp.get_ic()
-        scx, scz = sp.get_sc()
-        ip, i4 = self._polar_moments((scx * 1e-3, scz * 1e-3))
-        return SectionProperties(
-            area=area,
-            mass_per_length=area * self.material.rho,
-            centroid=(cx * 1e-3, cz * 1e-3),
-            shear_centre=(scx * 1e-3, scz * 1e-3),
-            J=sp.get_j() * 1e-12,
-            Iw=sp.get_gamma() * 1e-18,
-            Ix=ixx * 1e-12,
-            Iz=iyy * 1e-12,
-            Ixz=ixy * 1e-12,
-            Ip_sc=ip,
-            I4_sc=i4,
-        )
+        return outline_properties(self.wall_polygon(), [], self.design.T, self.material.rho,
+                                  self.mesh_size, self._polar_moments)
 
     def wall_quadrature(self, n_lower: int = 16, n_arc: int = 64, n_upper: int = 16,
                         order: int = 3, arc: Literal["chord", "angle"] = "chord"

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from twistbeam.errors import SolverError
+from twistbeam.fe.c3d20 import c3d20_connectivity
 from twistbeam.fe.calculix_family import family_brick_mesh
 from twistbeam.mesh import BeamMesh
 from twistbeam.sections.base import FamilySection
@@ -95,27 +96,7 @@ def brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray, dict[tuple, int]
                 index[(r, j, lay)] = len(coords_l)
                 coords_l.append((p[0], y, p[1]))
     coords = np.array(coords_l)
-    elems_l: list[list[int]] = []
-    nrow = len(ys) - 1
-    for er in range(nrow):
-        for ej in range(na - 1):
-            r0, r1, rm = 2 * er, 2 * er + 2, 2 * er + 1
-            j0, j1, jm = 2 * ej, 2 * ej + 2, 2 * ej + 1
-            # local xi = across, eta = along, zeta = thickness
-            c = [(r0, j0), (r0, j1), (r1, j1), (r1, j0)]
-            e = [index[(r, j, 0)] for r, j in c] + [index[(r, j, 2)] for r, j in c]
-            mid_rj = [(r0, jm), (rm, j1), (r1, jm), (rm, j0)]
-            e += [index[(r, j, 0)] for r, j in mid_rj] + [index[(r, j, 2)] for r, j in mid_rj]
-            e += [index[(r, j, 1)] for r, j in c]
-            elems_l.append(e)
-    elems = np.array(elems_l)
-    # orientation: the corner frame (1-2) x (1-4) . (1-5) must be positive
-    a = coords[elems[0, 1]] - coords[elems[0, 0]]
-    b = coords[elems[0, 3]] - coords[elems[0, 0]]
-    cvec = coords[elems[0, 4]] - coords[elems[0, 0]]
-    if np.dot(np.cross(a, b), cvec) < 0:  # flip bottom/top faces
-        elems = elems[:, [4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11,
-                          16, 17, 18, 19]]
+    elems = c3d20_connectivity(index, coords, len(ys) - 1, na - 1)
     return coords, elems, index
 
 

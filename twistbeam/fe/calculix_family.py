@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from twistbeam.fe.c3d20 import c3d20_connectivity
 from twistbeam.mesh import BeamMesh
 from twistbeam.sections.base import FamilySection
 
@@ -61,20 +62,5 @@ def family_brick_mesh(mesh: BeamMesh) -> tuple[np.ndarray, np.ndarray]:
                 index[(r, j, lay)] = len(coords)
                 coords.append((float(q[0]), float(y), float(q[1])))
     xyz = np.array(coords)
-    elems: list[list[int]] = []
-    for er in range(len(ys) - 1):
-        r0, r1, rm = 2 * er, 2 * er + 2, 2 * er + 1
-        for ej in range(mesh.per_row):
-            j0, jm, j1 = 2 * ej, 2 * ej + 1, (2 * ej + 2) % nj if closed else 2 * ej + 2
-            c = [(r0, j0), (r0, j1), (r1, j1), (r1, j0)]
-            e = [index[(r, j, 0)] for r, j in c] + [index[(r, j, 2)] for r, j in c]
-            mid = [(r0, jm), (rm, j1), (r1, jm), (rm, j0)]
-            e += [index[(r, j, 0)] for r, j in mid] + [index[(r, j, 2)] for r, j in mid]
-            e += [index[(r, j, 1)] for r, j in c]
-            elems.append(e)
-    el = np.array(elems)
-    a = xyz[el[0, 1]] - xyz[el[0, 0]]
-    b = xyz[el[0, 3]] - xyz[el[0, 0]]
-    if np.dot(np.cross(a, b), xyz[el[0, 4]] - xyz[el[0, 0]]) < 0:  # bottom/top faces swapped
-        el = el[:, [4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11, 16, 17, 18, 19]]
+    el = c3d20_connectivity(index, xyz, len(ys) - 1, mesh.per_row, nj if closed else None)
     return xyz, el

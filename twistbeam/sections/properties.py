@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from twistbeam.section import SectionProperties
+from twistbeam.section import SectionProperties, outline_properties
 from twistbeam.sections.geometry import MidPath, dedupe
 
 
@@ -20,32 +20,15 @@ def path_properties(path: MidPath, T: float, density: float,
     """Properties of the wall of thickness T [m] about `path`; density [kg/m^3] gives the
     mass per length. mesh_size: largest triangle area of the sectionproperties mesh as a
     fraction of T^2 (the open V's value)."""
-    import shapely  # lazy: shapely (sectionproperties' geometry), for a section solve only
-
-    # lazy: sectionproperties, for a section solve only
-    from sectionproperties.analysis.section import Section as SpSection
-    from sectionproperties.pre.geometry import Geometry
-
     shell, holes = path.wall_outlines(T)
-    # millimetres: sectionproperties' mesher is better conditioned at O(1) sizes
-    poly = shapely.Polygon(dedupe(shell) * 1e3, [dedupe(h) * 1e3 for h in holes])
-    T_mm = T * 1e3
-    geom = Geometry(poly).create_mesh(mesh_sizes=[mesh_size * T_mm**2])
-    sp = SpSection(geom)
-    sp.calculate_geometric_properties()
-    sp.calculate_warping_properties()
-    area = sp.get_area() * 1e-6
-    cx, cz = sp.get_c()
-    ixx, iyy, ixy = sp.get_ic()
-    scx, scz = sp.get_sc()
-    sc = np.array([scx, scz]) * 1e-3
     pts, wts = path.wall_quadrature(T)
-    r2 = np.sum((pts - sc) ** 2, axis=1)
-    return SectionProperties(
-        area=area, mass_per_length=area * density, centroid=(cx * 1e-3, cz * 1e-3),
-        shear_centre=(float(sc[0]), float(sc[1])), J=sp.get_j() * 1e-12,
-        Iw=sp.get_gamma() * 1e-18, Ix=ixx * 1e-12, Iz=iyy * 1e-12, Ixz=ixy * 1e-12,
-        Ip_sc=float(np.sum(wts * r2)), I4_sc=float(np.sum(wts * r2 * r2)))
+
+    def polar(about: tuple[float, float]) -> tuple[float, float]:
+        r2 = np.sum((pts - np.asarray(about)) ** 2, axis=1)
+        return float(np.sum(wts * r2)), float(np.sum(wts * r2 * r2))
+
+    return outline_properties(dedupe(shell), [dedupe(h) for h in holes], T, density,
+                              mesh_size, polar)
 
 
 def bredt_batho_J(path: MidPath, T: float) -> float:
