@@ -232,8 +232,8 @@ def test_each_family_and_material_against_the_library_in_two_sessions(server, sh
         sec = _library_section(b, "open_v", "S420MC")
         assert _num(b, "#fam-prop-area") == pytest.approx(sec.properties.area * 1e6,
                                                           rel=TABLE_5)
-        # the V in another material: not evaluated, as `twistbeam evaluate` says
-        assert "not evaluated" in b.locator("#fam-metrics-note").inner_text()
+        # the V in another material: the V's beam scaled to it, as `twistbeam evaluate` does
+        assert "scaled to S420MC" in b.locator("#fam-metrics-model").inner_text()
     finally:
         ctx.close()
         ctx_b.close()

@@ -8,8 +8,9 @@ Nothing here defines a family, a rule or a property: the section is
 sectionproperties' (`FamilySection.properties`); the mass per metre is the area times the
 library material's density (`twistbeam.materials`); the metrics are the V's shipped surrogate
 (the open V in S355, as the Design tab) or, for any other row, `twistbeam.batch_families.
-evaluate_family_design`, the `twistbeam evaluate` path: the family's own shipped surrogate where
-one covers the section, else the reason it is not evaluated. A broken rule is the library's
+evaluate_family_design`, the `twistbeam evaluate` path: the V's or the family's own shipped
+surrogate where one covers the section (another material by the material scaling), else the
+reason it is not evaluated. A broken rule is the library's
 one line (field, value, rule). The tab keeps no state in the server: every view is computed
 from the fields of the browser tab and its session's vehicle; the caches below are keyed by
 content (family, parameters, material, beam) and shared read-only."""
@@ -54,10 +55,11 @@ LEAVES_OUT = (
     "beam mass is that times the vehicle's beam length (the tube's uses the mid-section's "
     "area all along: its round end's differs by about 0.1 %). The tube's transition is a "
     "geometric blend, not a forming simulation. K&C and stresses come from a surrogate of "
-    "FE-identified lumped beams: the open V's (S355) or a family's own where one is shipped "
-    "(today the plain U in S355-like steel, trained on a partial campaign whose errors are "
-    "not within the V's: docs/families.md); linear-elastic, quasi-static; fatigue and "
-    "buckling are V-only models and are not shown here.")
+    "FE-identified lumped beams: the open V's or a family's own where one is shipped (today "
+    "the plain U, trained on a partial campaign whose errors are not within the V's: "
+    "docs/families.md), trained in S355; another material's beam is that beam scaled (its "
+    "stiffness with E and G, its mass with the density: docs/materials.md), not a campaign "
+    "of its own. Linear-elastic, quasi-static; fatigue and buckling are not shown here.")
 
 
 def units(name: str) -> str:
@@ -220,15 +222,15 @@ def metrics_of(ws: Workspace, session: SessionState, section: FamilySection,
     sur = shipped_surrogate(fam) if fam != "open_v" else None
     row = FamilyDesign("design", fam, mat, dict(params), "families tab", section)
     rec = evaluate_family_design(row, section.template,
-                                 lambda beam: engine.evaluate_beam(beam)[1], {fam: sur})
+                                 lambda beam: engine.evaluate_beam(beam)[1], {fam: sur},
+                                 v_model=engine.beam_model)
     if rec["error"]:
         lead = f"{NO_SURROGATE} ({fam}): " if sur is None and fam != "open_v" else ""
         return Metrics(None, "", f"{lead}{rec['error']}")
-    n = sur.meta.get("samples", len(sur.samples)) if sur is not None else "?"
     resp = {k: float(v) for k, v in rec.items() if k in METRICS}
-    sid = sur.id[:12] if sur is not None else "?"
-    return Metrics(resp, f"{fam} family surrogate {sid} ({n} FE designs), vehicle "
-                   f"'{engine.template.name}'", "")
+    of = (f"{fam} {rec.get('beam_model', '')} ({sur.meta.get('samples', len(sur.samples))} "
+          "FE designs)" if sur is not None else f"{engine.model_name}: {rec.get('beam_model')}")
+    return Metrics(resp, f"{of}, vehicle '{engine.template.name}'", "")
 
 
 def metrics_table(m: Metrics) -> html.Div:
