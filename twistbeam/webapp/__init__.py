@@ -13,6 +13,9 @@ it (only the CLI, `twistbeam app`). Modules, one job each:
 - `exports`: the downloadable files of the current design;
 - `jobs`: background jobs (optimisation, FE verification) in their own processes, persisted
   under ``results/app/jobs``; `worker` is the process that runs one;
+- `family_components`, `family_callbacks`, `family_figures`, `pages.families`: the Families
+  tab (a section family and material picked, the family's own fields, its drawing, 3-D beam,
+  properties and metrics);
 - `layout`, `callbacks`: the Dash page and its callbacks; `server`: `create_app`, `serve`,
   `snapshot`.
 """
