@@ -180,6 +180,12 @@ def _stability() -> list[Metric]:
     out.append(Metric("abuse_stress_peak_MPa", "MPa", "abuse stress, peak of the cases",
                       "largest peak stress of the abuse cases", "", "abuse: all", _ABUSE,
                       "strength"))
+    out.append(Metric("abuse_load_factor", "-", "abuse load carried",
+                      "largest fraction of the abuse cases' loads the lumped model has an "
+                      "equilibrium for, smallest over the cases: 1 = every case carried; < 1 "
+                      "= a limit point, the beam collapses before the full abuse load (its "
+                      "stresses are then those at that fraction)", "", "abuse: all", _ABUSE,
+                      "strength"))
     return out
 
 

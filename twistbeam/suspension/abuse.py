@@ -1,19 +1,30 @@
 """Beam stress in the abuse load cases (`twistbeam.suspension.abuse_cases`): the lumped
-model's peak surface von Mises stress per case and `abuse_stress_peak_MPa`, the largest.
+model's peak surface von Mises stress per case, `abuse_stress_peak_MPa` (the largest) and
+`abuse_load_factor` (the largest fraction of the cases' loads the model has an equilibrium
+for: 1 unless the beam collapses first).
 
-Each case is solved in the Exudyn suspension model for its load and its mirror image (the
-other wheel struck; the braking case is its own mirror), from the
-design position in `ramp_steps` load steps; the hinge states give the stress by the lumped
-stress model's superposition (`twistbeam.lumped.stress.evaluate`), as for the strength cases
-(`twistbeam.suspension.stress`). Units: MPa in the responses.
+Each case is solved in the suspension model for its load and its mirror image (the other
+wheel struck; the braking case is its own mirror); the hinge states give the stress by the
+lumped stress model's superposition (`twistbeam.lumped.stress`), as for the strength cases
+(`twistbeam.suspension.stress`). With the chain solver (the default) the states are
+solved in the evaluation's batch (`evaluation.evaluation_paths`) and read back here; a state
+Newton does not reach from the design is reached by load continuation, and a case whose load
+the model cannot carry (a limit point at lambda* < 1 of the load) reports lambda* in
+`abuse_load_factor` and its stresses at lambda* of the load
+(`twistbeam.suspension.abuse_solve`). The Exudyn model solves each path from the design
+position in `ramp_steps` load steps (the chain solver solves each state directly: its
+ramp does not change a state). Each distinct state's point stresses are computed once, all
+states in one pass. Units: MPa in the responses.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from twistbeam.errors import InputError
-from twistbeam.lumped.stress import evaluate
+from twistbeam.lumped.stress import BeamStress, HingeState, evaluate
 from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES, AbuseLoadCases
-from twistbeam.suspension.model import SuspensionModel, WheelLoads
+from twistbeam.suspension.model import KCSolveError, SuspensionModel, WheelLoads
 from twistbeam.suspension.stress import hinge_state
 
 
@@ -37,7 +48,8 @@ def abuse_paths(cases: AbuseLoadCases, case: str) -> list[dict]:
 
 
 def abuse_case_peak(model: SuspensionModel, cases: AbuseLoadCases, case: str) -> float:
-    """Peak von Mises stress [Pa] of one abuse case over its load and its mirror image."""
+    """Peak von Mises stress [Pa] of one abuse case over its load and its mirror image,
+    each solved on its own (`solve` from the design position; the reference path)."""
     if model.beam.stress is None:
         raise InputError("LumpedBeam.stress is None: rule 'a beam identified with stresses'")
     peaks = []
@@ -47,14 +59,75 @@ def abuse_case_peak(model: SuspensionModel, cases: AbuseLoadCases, case: str) ->
     return max(peaks)
 
 
+def peak_stresses(stress: BeamStress, states: list[HingeState]) -> np.ndarray:
+    """Peak surface von Mises stress [Pa] of each hinge state, all states in one pass (the
+    same formulas as `twistbeam.lumped.stress.point_stress` and `evaluate`, batched over the
+    states). Returns (len(states),)."""
+    a = stress.arrays()
+    ang, tw, unit = a["angles"], a["twist"], a["unit"]
+    H, L = ang.shape
+    th = np.stack([np.asarray(s.twist, float) for s in states])            # (S, H)
+    idx = np.clip(np.sum(ang[None] <= th[..., None], axis=2) - 1, 0, L - 2)
+    rows = np.arange(H)[None, :]
+    a0, a1 = ang[rows, idx], ang[rows, idx + 1]
+    w = ((th - a0) / (a1 - a0))[..., None, None]
+    s = (1.0 - w) * tw[rows, idx] + w * tw[rows, idx + 1]                    # (S, H, K, 3)
+    loads = np.stack([st.loads() for st in states])                          # (S, H, 4)
+    K = unit.shape[2]
+    s = s + (loads[:, :, None, :] @ unit.reshape(H, 4, K * 3)[None]).reshape(-1, H, K, 3)
+    x, y, z = s[..., 0], s[..., 1], s[..., 2]
+    vm = np.sqrt(np.maximum(x * x - x * y + y * y + 3.0 * z * z, 0.0))
+    return vm.reshape(len(states), -1).max(axis=1)
+
+
+def _case_states(model: SuspensionModel, cases: AbuseLoadCases
+                 ) -> tuple[dict[str, list[HingeState]], dict[str, float]]:
+    """Per case the hinge states of its load and mirror (each distinct state once: the
+    braking case is its own mirror), and its load factor lambda* (1: the full load)."""
+    out: dict[str, list[HingeState]] = {}
+    factor: dict[str, float] = {}
+    seen: dict[tuple, tuple[HingeState, float]] = {}
+    for name in ABUSE_CASE_NAMES:
+        out[name], factor[name] = [], 1.0
+        for p in abuse_paths(cases, name):
+            key = (p["left"], p["right"], tuple(sorted((s, w.contact) for s, w in
+                                                       p["loads"].items())))
+            if key not in seen:
+                f = 1.0
+                try:
+                    model.solve(**p)  # prefetched in the evaluation's batch: read back
+                except KCSolveError:
+                    if getattr(model, "solver", None) != "chain":
+                        raise
+                    # lazy: the chain solver's continuation, for the few states that need it
+                    from twistbeam.suspension.abuse_solve import reach
+
+                    f, scaled = reach(model, p)  # type: ignore[arg-type]
+                    model.solve(**scaled)
+                seen[key] = (hinge_state(model), f)
+            st, f = seen[key]
+            out[name].append(st)
+            factor[name] = min(factor[name], f)
+    return out, factor
+
+
 def abuse_responses(model: SuspensionModel, cases: AbuseLoadCases | None = None
                     ) -> dict[str, float]:
-    """`abuse_<case>_peak_MPa` per case and `abuse_stress_peak_MPa` (the largest); empty if
-    the beam has no stress model."""
+    """`abuse_<case>_peak_MPa` per case, `abuse_stress_peak_MPa` (the largest) and
+    `abuse_load_factor` (the smallest lambda* of the cases, module docstring); empty if the
+    beam has no stress model."""
     if model.beam.stress is None:
         return {}
     cases = cases or AbuseLoadCases()
-    out = {f"abuse_{name}_peak_MPa": abuse_case_peak(model, cases, name) * 1e-6
-           for name in ABUSE_CASE_NAMES}
+    states, factor = _case_states(model, cases)
+    flat = [s for name in ABUSE_CASE_NAMES for s in states[name]]
+    peaks = peak_stresses(model.beam.stress, flat)
+    out: dict[str, float] = {}
+    i = 0
+    for name in ABUSE_CASE_NAMES:
+        n = len(states[name])
+        out[f"abuse_{name}_peak_MPa"] = float(peaks[i:i + n].max()) * 1e-6
+        i += n
     out["abuse_stress_peak_MPa"] = max(out.values())
+    out["abuse_load_factor"] = min(factor.values())
     return out

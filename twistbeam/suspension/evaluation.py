@@ -29,7 +29,7 @@ from twistbeam.suspension.kc import (
     suspension_model,
 )
 from twistbeam.suspension.layout import layout_free_key
-from twistbeam.suspension.model import SuspensionModel
+from twistbeam.suspension.model import KCSolveError, SuspensionModel
 from twistbeam.suspension.rig import rig_responses
 from twistbeam.suspension.stress import (
     CASE_NAMES,
@@ -91,6 +91,25 @@ def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
     return paths
 
 
+def _prefetch(model: SuspensionModel, settings: KCSettings, cases: StressLoadCases | None,
+              template: SuspensionTemplate) -> None:
+    """The evaluation's batched solve; if it does not converge with the abuse states in it,
+    once more without them (the abuse evaluation then solves those on their own, by load
+    continuation where needed, or finds the beam's limit load,
+    `twistbeam.suspension.abuse_solve`), so that an abuse load the beam cannot carry is a
+    result, not a failed evaluation."""
+    prefetch = getattr(model, "prefetch", None)
+    if prefetch is None:
+        return
+    try:
+        prefetch(evaluation_paths(settings, cases, template))
+    except KCSolveError:
+        if settings.abuse is None or cases is None:
+            raise
+        prefetch(evaluation_paths(settings.model_copy(update={"abuse": None}), cases,
+                                  template))
+
+
 def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = None,
                        settings: KCSettings | None = None,
                        hot_spot: HotSpotProvider | None = None) -> Responses:
@@ -104,11 +123,9 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
     cases = resolve_load_cases(settings.strength, template.strength)
     if cases is not None and beam.stress is None:
         cases = None
-    prefetch = getattr(model, "prefetch", None)
-    if prefetch is not None:
-        # the chain solver solves every state of the evaluation in one batch (states the
-        # tests share, e.g. the roll case's and the opposite stroke's end, once)
-        prefetch(evaluation_paths(settings, cases, template))
+    # the chain solver solves every state of the evaluation in one batch (states the
+    # tests share, e.g. the roll case's and the opposite stroke's end, once)
+    _prefetch(model, settings, cases, template)
     stroke = opposite_stroke(model, settings)
     opp_rotation = dict(model.last_rotation)
     lateral = lateral_force(model, settings)

@@ -1,0 +1,99 @@
+"""A/B CPU cost of the buckling and abuse evaluation in two checkouts of twistbeam, on a shared
+machine: bench_stability's four settings (strength only, + buckling, + abuse, + both) per
+design in CPU time of the process (`time.process_time`, so other jobs on the machine bias
+neither side), each checkout in its own process, the checkouts alternating `rounds` times;
+medians over designs and rounds, and the ratios B / A. Not part of `make bench` (no bench_
+prefix): bench_stability gives the idle machine's wall-time figures.
+
+    python benchmarks/ab_stability.py A_ROOT B_ROOT [--rounds 3] [--designs 8] [--out FILE]
+
+A_ROOT, B_ROOT: checkouts (e.g. `git archive c50e558 | tar -x -C /tmp/ref` and this one).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+WORKER = r"""
+import json, sys, time
+import numpy as np
+from twistbeam.design import DESIGN_SPACE
+from twistbeam.surrogate.model import load_shipped
+from twistbeam.suspension import evaluation, kc
+from twistbeam.suspension.abuse_cases import AbuseLoadCases
+n, repeat = int(sys.argv[1]), int(sys.argv[2])
+sur = load_shipped()
+rng = np.random.default_rng(0)
+beams = []
+for _ in range(4 * n):
+    try:
+        beams.append(sur.predict(DESIGN_SPACE.from_normalised(rng.random(4), enforce=False)))
+    except Exception:
+        continue
+    if len(beams) == n:
+        break
+S = {"strength": kc.KCSettings(stroke_step=0.004),
+     "buckling": kc.KCSettings(stroke_step=0.004, buckling=True),
+     "abuse": kc.KCSettings(stroke_step=0.004, abuse=AbuseLoadCases()),
+     "both": kc.KCSettings(stroke_step=0.004, buckling=True, abuse=AbuseLoadCases())}
+evaluation.evaluate_responses(beams[0], settings=S["both"])
+out = {k: [] for k in S}
+for b in beams:
+    for k, s in S.items():
+        best = []
+        for _ in range(repeat):
+            t = time.process_time()
+            evaluation.evaluate_responses(b, settings=s)
+            best.append(time.process_time() - t)
+        out[k].append(min(best))
+print(json.dumps(out))
+"""
+
+
+def _run(root: Path, designs: int, repeat: int) -> dict[str, list[float]]:
+    env = dict(os.environ, PYTHONPATH=str(root), OMP_NUM_THREADS="1",
+               OPENBLAS_NUM_THREADS="1")
+    r = subprocess.run([sys.executable, "-c", WORKER, str(designs), str(repeat)], cwd=root,
+                       env=env, capture_output=True, text=True, check=True)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("a", type=Path)
+    ap.add_argument("b", type=Path)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--designs", type=int, default=8)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=None)
+    a = ap.parse_args()
+    runs: dict[str, dict[str, list[float]]] = {"A": {}, "B": {}}
+    loads = []
+    for _ in range(a.rounds):
+        for side, root in (("A", a.a), ("B", a.b)):
+            loads.append(os.getloadavg()[0])
+            for k, v in _run(root.resolve(), a.designs, a.repeat).items():
+                runs[side].setdefault(k, []).extend(v)
+    res: dict[str, object] = {"A": str(a.a), "B": str(a.b), "rounds": a.rounds,
+                              "designs": a.designs, "load_average_1min": loads}
+    for side in ("A", "B"):
+        t = runs[side]
+        added = {k: statistics.median(x - s for x, s in zip(t[k], t["strength"], strict=True))
+                 for k in ("buckling", "abuse", "both")}
+        res[side] = {"strength_ms": 1e3 * statistics.median(t["strength"]),
+                     **{f"{k}_added_ms": 1e3 * v for k, v in added.items()}}
+    for k in ("strength_ms", "buckling_added_ms", "abuse_added_ms", "both_added_ms"):
+        res[f"ratio B/A {k}"] = res["B"][k] / res["A"][k]  # type: ignore[index]
+    print(json.dumps(res, indent=2))
+    if a.out is not None:
+        a.out.write_text(json.dumps(res, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
