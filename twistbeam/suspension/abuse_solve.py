@@ -43,6 +43,7 @@ from twistbeam.suspension.chain_solver import (
     REFRESH_RATIO,
     STEP_TOLERANCE,
     ChainSuspension,
+    log_so3,
 )
 from twistbeam.suspension.model import KCSolveError
 
@@ -52,6 +53,11 @@ QUADRATIC_ACCEPT = 1e-5
 FIRST_STEP, GROWTH, MAX_STEP = 0.25, 1.5, 0.5
 #: continuation: a load step below this fraction of the load ends it at a limit point
 MIN_STEP = 1e-3
+#: continuation: a step that turns a link by more than this [rad] from the previous
+#: equilibrium is refused (halved), so that the path is followed continuously: near a limit
+#: point Newton can otherwise jump to a far equilibrium (measured: one with 10 deg link
+#: rotations beyond the kerb strike's fold), which is not the state the loads ramp through
+MAX_TURN = 0.02
 
 State = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # X, R, lam, mu of one state
 
@@ -137,21 +143,31 @@ def newton_from(model: ChainSuspension, starts: list[State], targets: np.ndarray
     return [(X[i], R[i], lam[i], mu[i]) if done[i] else None for i in range(S)]
 
 
-def continuation(model: ChainSuspension, targets: np.ndarray, loads: np.ndarray
-                 ) -> tuple[float, State]:
+def continuation(model: ChainSuspension, targets: np.ndarray, loads: np.ndarray,
+                 history: list[tuple[float, State]] | None = None) -> tuple[float, State]:
     """(lambda*, the state at lambda*) of one state by load continuation from the design
-    (module docstring): lambda* = 1 when the full load is reached, < 1 at a limit point."""
+    (module docstring): lambda* = 1 when the full load is reached, < 1 at a limit point.
+    history: if given, every equilibrium of the path (lambda, state) is appended to it."""
     lam, st, dl = 0.0, design_state(model), FIRST_STEP
     while lam < 1.0:
         nxt = min(1.0, lam + dl)
         out = newton_from(model, [st], nxt * targets[None], nxt * loads[None])[0]
+        if out is not None and _turn(st[1], out[1]) > MAX_TURN:
+            out = None
         if out is None:
             dl *= 0.5
             if dl < MIN_STEP:
                 break
             continue
         lam, st, dl = nxt, out, min(MAX_STEP, dl * GROWTH)
+        if history is not None:
+            history.append((lam, st))
     return lam, st
+
+
+def _turn(R0: np.ndarray, R1: np.ndarray) -> float:
+    """Largest rotation [rad] of a link from rotations R0 to R1 (n, 3, 3)."""
+    return float(np.linalg.norm(log_so3(R1 @ np.swapaxes(R0, -1, -2)), axis=-1).max())
 
 
 def reach(model: ChainSuspension, path: dict) -> tuple[float, dict]:

@@ -1,0 +1,156 @@
+"""Abuse states beyond the chain solver's direct Newton run (`twistbeam.suspension.abuse_solve`):
+load continuation, the limit point of a collapsing beam, and the batched abuse stresses
+(`twistbeam.suspension.abuse`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from tolerances import ROUNDOFF
+
+from twistbeam.suspension.abuse_cases import AbuseLoadCases
+
+# Two random layouts inside the `axle` case's bounds (bench_layout's seed-0 draws 0 and 18,
+# where the chain solver's Newton run from the design does not converge): section variables
+# [mm] and layout variables (units in the names).
+COLLAPSE = {"L_upper": 91.84808436607271, "L_lower": 73.48933568819352,
+            "T": 4.122920571808584, "R": 10.330552710570583,
+            "beam_x_mm": 347.17539328810625, "beam_z_mm": 49.53066927332661,
+            "section_angle_deg": 109.19443963809238, "bushing_axis_angle_deg": 29.179862439359937,
+            "bushing_radial_N_per_mm": 3402.68747012898,
+            "bushing_axial_N_per_mm": 948.0579390302146,
+            "coil_rate_N_per_mm": 31.869510420066046}
+OVERSHOOT = {"L_upper": 108.91328569200729, "L_lower": 89.49350141604752,
+             "T": 4.959044908847995, "R": 13.750154314555697, "beam_x_mm": 292.285387227579,
+             "beam_z_mm": -36.5871121851834, "section_angle_deg": 103.98382065321466,
+             "bushing_axis_angle_deg": 24.08956705518503,
+             "bushing_radial_N_per_mm": 4868.480825935334,
+             "bushing_axial_N_per_mm": 257.8122124239014,
+             "coil_rate_N_per_mm": 26.499538002196516}
+
+
+def _model(values: dict[str, float]):  # type: ignore[no-untyped-def]
+    from twistbeam.design import Design
+    from twistbeam.surrogate.model import load_shipped
+    from twistbeam.suspension.chain_solver import ChainSuspension
+    from twistbeam.suspension.layout import Layout, apply_layout
+    from twistbeam.suspension.template import baseline_template
+
+    d = Design.from_mm(values["L_upper"], values["L_lower"], values["T"], values["R"])
+    lay = Layout(**{k: v for k, v in values.items() if k.endswith(("_mm", "_deg"))
+                    or k.endswith("_per_mm")})
+    return ChainSuspension(apply_layout(baseline_template(), lay), load_shipped().predict(d))
+
+
+def _path(case: str, mirrored: bool) -> dict:
+    from twistbeam.suspension.abuse import abuse_paths
+
+    return abuse_paths(AbuseLoadCases(), case)[int(mirrored)]
+
+
+def test_continuation_reaches_what_direct_newton_reaches_to_its_tolerance() -> None:
+    # where both converge (the baseline's kerb strike), the continuation's state is the
+    # chain solver's own: two Newton runs to STEP_TOLERANCE (1e-9 m) from other starts
+    # differ by about that, so positions agree to 1e-8 m (SAME_SOLVE covers only the same
+    # iterations; this is 10 x the step tolerance)
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.surrogate.model import load_shipped
+    from twistbeam.suspension.abuse_solve import continuation, point_of
+    from twistbeam.suspension.chain_solver import ChainSuspension
+    from twistbeam.suspension.template import baseline_template
+
+    m = ChainSuspension(baseline_template(), load_shipped().predict(DESIGN_SPACE.baseline()))
+    p = point_of(m, _path("kerb", False))
+    X, *_ = m._newton(p.targets[None], p.loads[None], "direct")
+    lam, st = continuation(m, p.targets, p.loads)
+    assert lam == 1.0
+    assert np.abs(st[0] - X[0]).max() <= 1e-8
+
+
+def test_a_state_newton_overshoots_is_reached_by_continuation() -> None:
+    # the mirrored 80 mm articulation at an extreme layout: Newton from the design diverges,
+    # continuation reaches the full load; the state found is an equilibrium of the model's
+    # own residual (forces below the chain solver's residual tolerance x 1e3: the residual
+    # of a converged state is ~1e-6 N on kN loads) and the stroke is the one asked for
+    from twistbeam.suspension.abuse_solve import reach
+    from twistbeam.suspension.model import KCSolveError
+
+    m = _model(OVERSHOOT)
+    path = _path("articulation", True)
+    with pytest.raises(KCSolveError):
+        m.solve(**path)
+    lam, scaled = reach(m, path)
+    assert lam == 1.0 and scaled is path
+    raw = m.solve(**path)  # read from the cache: no second Newton run
+    z = {s: raw.position[s][0, 2] - m.g.wc[s][2] for s in ("left", "right")}
+    assert z["left"] == pytest.approx(-0.08, abs=1e-9) and z["right"] == pytest.approx(0.08,
+                                                                                       abs=1e-9)
+
+
+def test_a_collapsing_beam_fails_the_abuse_constraint_not_the_evaluation() -> None:
+    # the kerb strike at an axle layout with the V opening downward: the lumped model has no
+    # equilibrium beyond ~0.8 of the 9.4 kN (a limit point). The evaluation succeeds, reports
+    # the load factor reached and fails the `axle` case's `abuse_load_factor >= 1`.
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.optimise.models import responses_factory_for, surrogate_beam_model
+    from twistbeam.optimise.problem import Evaluator
+
+    case = load_case("axle")
+    space = case.space()
+    ev = Evaluator(surrogate_beam_model(), responses_factory_for(case.kc)(), space)
+    raw = ev(space.normalise({n: COLLAPSE[n] for n in space.names}))
+    assert raw.ok, raw.error
+    lam = raw.responses["abuse_load_factor"]
+    assert 0.5 < lam < 1.0
+    con = next(c for c in case.constraints if c.response == "abuse_load_factor")
+    assert con.lower == 1.0
+    assert all(math.isfinite(v) for v in raw.responses.values())
+
+
+def test_the_path_softens_towards_the_limit() -> None:
+    # a limit point, not a solver failure: along the kerb strike's equilibrium path the
+    # compliance (largest link rotation per unit load factor) grows towards lambda*: measured
+    # 2.4 deg per unit lambda at small loads and ~27 near lambda* (x 11); x 3 is the bar
+    from twistbeam.suspension.abuse_solve import continuation, point_of
+    from twistbeam.suspension.chain_solver import log_so3
+
+    m = _model(COLLAPSE)
+    p = point_of(m, _path("kerb", False))
+    path: list = []
+    lam, _ = continuation(m, p.targets, p.loads, history=path)
+    assert lam < 1.0 and path[-1][0] == lam
+
+    def rot(st) -> float:  # type: ignore[no-untyped-def]
+        return float(np.linalg.norm(log_so3(st[1]), axis=-1).max())
+
+    (l0, s0), (l1, s1) = path[0], path[1]
+    (la, sa), (lb, sb) = path[-2], path[-1]
+    first = rot(s0) / l0  # from the design (rotation 0)
+    assert (rot(s1) - rot(s0)) / (l1 - l0) == pytest.approx(first, rel=0.5)  # ~linear start
+    assert (rot(sb) - rot(sa)) / (lb - la) > 3.0 * first
+
+
+def test_batched_peak_stresses_equal_the_stress_model_state_by_state() -> None:
+    # the same formulas (twist table interpolation + load bases, von Mises) batched over the
+    # states: a matrix product for an einsum, round-off apart
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.lumped.stress import evaluate
+    from twistbeam.surrogate.model import load_shipped
+    from twistbeam.suspension.abuse import abuse_paths, peak_stresses
+    from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
+    from twistbeam.suspension.chain_solver import ChainSuspension
+    from twistbeam.suspension.stress import hinge_state
+    from twistbeam.suspension.template import baseline_template
+
+    beam = load_shipped().predict(DESIGN_SPACE.from_normalised([0.3, -0.5, -0.2, 0.6]))
+    m = ChainSuspension(baseline_template(), beam)
+    states = []
+    for name in ABUSE_CASE_NAMES:
+        for p in abuse_paths(AbuseLoadCases(), name):
+            m.solve(**p)
+            states.append(hinge_state(m))
+    got = peak_stresses(beam.stress, states)
+    want = [evaluate(beam.stress, s).peak for s in states]
+    assert got == pytest.approx(want, rel=ROUNDOFF)
