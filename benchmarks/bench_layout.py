@@ -36,9 +36,10 @@ def _one_eval_with_layout(case, n: int = 20) -> dict[str, float]:
         t0 = time.perf_counter()
         raw = ev(u)  # every u has its own layout: set in the built model in place
         dt = time.perf_counter() - t0
-        # a layout where a state does not converge (the kerb strike at extreme layouts) is
-        # an infeasible design in the optimiser: counted here, not timed (it runs 40
-        # iterations, not the ~5 of a converged state)
+        # a layout where a state does not converge is an infeasible design in the
+        # optimiser: counted here, not timed. (The abuse states that Newton from the design
+        # misses at extreme layouts -- 2 of these 20 -- are now reached by load continuation
+        # or reported as a limit point, `abuse_load_factor` < 1: 0 of 20 fail.)
         (total if raw.ok else failed).append(dt)
     # the same section changes with the layout held (only the springs and beam positions
     # change), in the same run, for the ratio

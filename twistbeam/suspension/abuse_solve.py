@@ -45,7 +45,6 @@ from twistbeam.suspension.chain_solver import (
     ChainSuspension,
     log_so3,
 )
-from twistbeam.suspension.model import KCSolveError
 
 #: a fresh-tangent Newton step below this [m, rad] ends a warm-started iteration (docstring)
 QUADRATIC_ACCEPT = 1e-5
@@ -129,8 +128,9 @@ def newton_from(model: ChainSuspension, starts: list[State], targets: np.ndarray
         F = (np.ascontiguousarray(np.swapaxes(AB, 1, 2)) if AB is not None
              else np.empty((0, model.N, model._ab_rows)))
         bad = kernels.newton_linear_step(F, fresh, A, lu, piv, model.kl, model.ku, r, dq)
-        if bad >= 0:  # a singular tangent: that state fails here, the others go on
-            A, fresh, dq = np.delete(A, bad), np.delete(fresh, bad), np.delete(dq, bad, 0)
+        if bad >= 0:  # a singular tangent: the kernel stops there; the run fails for the
+            # states from that one on (the continuation calls with one state at a time)
+            A, fresh, dq = A[:bad], fresh[:bad], dq[:bad]
         has[A] = True
         model.factorizations += int(fresh.sum())
         last[A] = step[A]
