@@ -9,9 +9,11 @@ from __future__ import annotations
 import pytest
 
 #: whole modules: Dask clusters and multi-process campaigns in every test; sectionproperties
-#: runs of every family (1-2.5 s each)
+#: runs of every family (1-2.5 s each); the abuse continuations
 HEAVY_MODULES = {"test_cluster.py", "test_adams_syntax.py", "test_families_properties.py",
-                 "test_family_surrogate.py"}
+                 "test_family_surrogate.py",
+                 # load continuations at two axle layouts, 3-6 s each
+                 "test_abuse_solve.py"}
 
 #: fixtures that build a campaign or a synthetic identification data set (tens of seconds)
 HEAVY_FIXTURES = {"theory_campaign", "train", "synth24"}
