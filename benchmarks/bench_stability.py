@@ -3,8 +3,8 @@ solver), per design:
 - the K&C evaluation with the strength cases (the `lightweight` case's evaluation, 4 mm
   stroke grid), then the same with `KCSettings.buckling` (`buckling_factor`: the leg
   compressions of the six states the strength cases solved, no extra solve), with
-  `KCSettings.abuse` (`abuse_stress_peak_MPa`: four cases and their mirror images, eight more
-  states, solved in the same batch) and with both (`stability_added_ms`, the figure of
+  `KCSettings.abuse` (`abuse_stress_peak_MPa`: four cases and their mirror images, seven
+  distinct states (braking is its own mirror), solved in the same batch) and with both (`stability_added_ms`, the figure of
   benchmarks/budgets.py); the added costs and their ratios are measured in the same run, on
   the same random designs inside the bounds (seed 0), best of the repeats per design;
 - the FE check of one design (CalculiX *BUCKLE of the three cases, 24 links) is not re-run
