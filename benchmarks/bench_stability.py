@@ -6,7 +6,8 @@ solver), per design:
   `KCSettings.abuse` (`abuse_stress_peak_MPa`: four cases and their mirror images, seven
   distinct states (braking is its own mirror), solved in the same batch) and with both
   (`stability_added_ms`, the figure of benchmarks/budgets.py); the added costs and their
-  ratios are measured in the same run, on the same random designs inside the bounds (seed 0), best of the repeats per design;
+  ratios are measured in the same run, on the same random designs inside the bounds
+  (seed 0), best of the repeats per design;
 - the FE check of one design (CalculiX *BUCKLE of the three cases, 24 links) is not re-run
   here (a minute per design): its cost per design is read from
   docs/results/stability/buckling_study.json (`wall_time_s`, machine named there).
