@@ -71,9 +71,7 @@ def test_continuation_reaches_what_direct_newton_reaches_to_its_tolerance() -> N
 
 def test_a_state_newton_overshoots_is_reached_by_continuation() -> None:
     # the mirrored 80 mm articulation at an extreme layout: Newton from the design diverges,
-    # continuation reaches the full load; the state found is an equilibrium of the model's
-    # own residual (forces below the chain solver's residual tolerance x 1e3: the residual
-    # of a converged state is ~1e-6 N on kN loads) and the stroke is the one asked for
+    # continuation reaches the full load, at the stroke asked for
     from twistbeam.suspension.abuse_solve import reach
     from twistbeam.suspension.model import KCSolveError
 
@@ -85,8 +83,34 @@ def test_a_state_newton_overshoots_is_reached_by_continuation() -> None:
     assert lam == 1.0 and scaled is path
     raw = m.solve(**path)  # read from the cache: no second Newton run
     z = {s: raw.position[s][0, 2] - m.g.wc[s][2] for s in ("left", "right")}
-    assert z["left"] == pytest.approx(-0.08, abs=1e-9) and z["right"] == pytest.approx(0.08,
-                                                                                       abs=1e-9)
+    # the driver holds the wheel centre's z to the chain solver's step tolerance (1e-9 m)
+    assert z["left"] == pytest.approx(-0.08, abs=1e-9)
+    assert z["right"] == pytest.approx(0.08, abs=1e-9)
+
+
+@pytest.mark.mbs
+def test_the_articulation_follows_the_load_stepped_exudyn_model() -> None:
+    # at that layout Newton from the design *converges* for the articulation's own side, on
+    # a far equilibrium (781 MPa); its mirror image peaks at 240 MPa. The evaluation sees the
+    # two sides disagree and solves both along the loading path: both then equal the Exudyn
+    # model's, which ramps the load in 8 steps (an independent solver of the same model, at
+    # its default Newton tolerance: stresses within 7.4e-6 relative of the chain solver's on
+    # 40 designs, docs/performance.md; 5e-5 as tests/test_chain_solver.py)
+    from twistbeam.lumped.stress import evaluate
+    from twistbeam.suspension.abuse import abuse_responses
+    from twistbeam.suspension.model import SuspensionModel
+    from twistbeam.suspension.stress import hinge_state
+
+    m = _model(OVERSHOOT)
+    got = abuse_responses(m, AbuseLoadCases())["abuse_articulation_peak_MPa"] * 1e6
+    ref = SuspensionModel(m.template, m.beam)
+    want = []
+    for mirrored in (False, True):
+        p = dict(_path("articulation", mirrored), ramp=8)
+        ref.solve(**p)
+        want.append(evaluate(m.beam.stress, hinge_state(ref)).peak)
+    assert got == pytest.approx(max(want), rel=5e-5)
+    assert want[0] == pytest.approx(want[1], rel=1e-2)  # the mirror images agree (MIRROR_REL)
 
 
 def test_a_collapsing_beam_fails_the_abuse_constraint_not_the_evaluation() -> None:

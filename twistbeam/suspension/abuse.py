@@ -80,54 +80,84 @@ def peak_stresses(stress: BeamStress, states: list[HingeState]) -> np.ndarray:
     return vm.reshape(len(states), -1).max(axis=1)
 
 
-def _case_states(model: SuspensionModel, cases: AbuseLoadCases
-                 ) -> tuple[dict[str, list[HingeState]], dict[str, float]]:
+#: a case's load and its mirror image on the mirror-symmetric axle give the same peak, up to
+#: the identified beam's own asymmetry (3.5e-5 relative, `stress.PEAK_TIE_REL`); peaks 1 %
+#: apart mean one of the two states is not on the loading path: at an extreme `axle`
+#: layout Newton from the design converged on a far equilibrium of the 80 mm articulation
+#: (781 MPa, where the load-stepped Exudyn model and the continuation give 240 MPa)
+MIRROR_REL = 1e-2
+
+
+def _solve_state(model: SuspensionModel, p: dict, follow: bool) -> tuple[HingeState, float]:
+    """The hinge state of one path and its load factor: read back from the evaluation's
+    batch (the chain solver) or solved; by load continuation (`abuse_solve.reach`) where the
+    direct solve fails or `follow` asks for the loading path."""
+    if not follow:
+        try:
+            model.solve(**p)  # prefetched in the evaluation's batch: read back
+            return hinge_state(model), 1.0
+        except KCSolveError:
+            if getattr(model, "solver", None) != "chain":
+                raise
+    # lazy: the chain solver's continuation, for the few states that need it
+    from twistbeam.suspension.abuse_solve import reach
+
+    f, scaled = reach(model, p)  # type: ignore[arg-type]
+    model.solve(**scaled)
+    return hinge_state(model), f
+
+
+def _case_states(model: SuspensionModel, cases: AbuseLoadCases, follow: frozenset[str]
+                 = frozenset()) -> tuple[dict[str, list[HingeState]], dict[str, float]]:
     """Per case the hinge states of its load and mirror (each distinct state once: the
-    braking case is its own mirror), and its load factor lambda* (1: the full load)."""
+    braking case is its own mirror), and its load factor lambda* (1: the full load); the
+    cases in `follow` along their loading path (continuation)."""
     out: dict[str, list[HingeState]] = {}
     factor: dict[str, float] = {}
     seen: dict[tuple, tuple[HingeState, float]] = {}
     for name in ABUSE_CASE_NAMES:
-        out[name], factor[name] = [], 1.0
-        for p in abuse_paths(cases, name):
-            key = (p["left"], p["right"], tuple(sorted((s, w.contact) for s, w in
-                                                       p["loads"].items())))
+        paths = abuse_paths(cases, name)
+        keys = [(p["left"], p["right"], tuple(sorted((s, w.contact) for s, w in
+                                                     p["loads"].items()))) for p in paths]
+        for p, key in zip(paths, keys, strict=True):
             if key not in seen:
-                f = 1.0
-                try:
-                    model.solve(**p)  # prefetched in the evaluation's batch: read back
-                except KCSolveError:
-                    if getattr(model, "solver", None) != "chain":
-                        raise
-                    # lazy: the chain solver's continuation, for the few states that need it
-                    from twistbeam.suspension.abuse_solve import reach
-
-                    f, scaled = reach(model, p)  # type: ignore[arg-type]
-                    model.solve(**scaled)
-                seen[key] = (hinge_state(model), f)
-            st, f = seen[key]
-            out[name].append(st)
-            factor[name] = min(factor[name], f)
+                seen[key] = _solve_state(model, p, follow=name in follow)
+        out[name] = [seen[k][0] for k in keys]
+        factor[name] = min(seen[k][1] for k in keys)
     return out, factor
+
+
+def _peaks(stress: BeamStress, states: dict[str, list[HingeState]]) -> dict[str, np.ndarray]:
+    """Per case the peaks [Pa] of its states, all states in one pass."""
+    flat = [s for name in ABUSE_CASE_NAMES for s in states[name]]
+    peaks = peak_stresses(stress, flat)
+    out, i = {}, 0
+    for name in ABUSE_CASE_NAMES:
+        out[name] = peaks[i:i + len(states[name])]
+        i += len(states[name])
+    return out
 
 
 def abuse_responses(model: SuspensionModel, cases: AbuseLoadCases | None = None
                     ) -> dict[str, float]:
     """`abuse_<case>_peak_MPa` per case, `abuse_stress_peak_MPa` (the largest) and
     `abuse_load_factor` (the smallest lambda* of the cases, module docstring); empty if the
-    beam has no stress model."""
-    if model.beam.stress is None:
+    beam has no stress model. With the chain solver, a case whose load and mirror image
+    peak more than `MIRROR_REL` apart is solved again along its loading path on both sides."""
+    stress = model.beam.stress
+    if stress is None:
         return {}
     cases = cases or AbuseLoadCases()
     states, factor = _case_states(model, cases)
-    flat = [s for name in ABUSE_CASE_NAMES for s in states[name]]
-    peaks = peak_stresses(model.beam.stress, flat)
-    out: dict[str, float] = {}
-    i = 0
-    for name in ABUSE_CASE_NAMES:
-        n = len(states[name])
-        out[f"abuse_{name}_peak_MPa"] = float(peaks[i:i + n].max()) * 1e-6
-        i += n
+    peaks = _peaks(stress, states)
+    if getattr(model, "solver", None) == "chain":
+        off = frozenset(n for n, pk in peaks.items()
+                        if abs(pk[0] - pk[-1]) > MIRROR_REL * pk.max())
+        if off:
+            states, factor = _case_states(model, cases, off)
+            peaks = _peaks(stress, states)
+    out = {f"abuse_{name}_peak_MPa": float(peaks[name].max()) * 1e-6
+           for name in ABUSE_CASE_NAMES}
     out["abuse_stress_peak_MPa"] = max(out.values())
     out["abuse_load_factor"] = min(factor.values())
     return out
