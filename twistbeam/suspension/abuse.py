@@ -11,7 +11,9 @@ solved in the evaluation's batch (`evaluation.evaluation_paths`) and read back h
 Newton does not reach from the design is reached by load continuation, and a case whose load
 the model cannot carry (a limit point at lambda* < 1 of the load) reports lambda* in
 `abuse_load_factor` and its stresses at lambda* of the load
-(`twistbeam.suspension.abuse_solve`). The Exudyn model solves each path from the design
+(`twistbeam.suspension.abuse_solve`); a case whose load and mirror image peak more than
+`MIRROR_REL` apart (one of them solved onto a far equilibrium) is solved again along its
+loading path on both sides. The Exudyn model solves each path from the design
 position in `ramp_steps` load steps (the chain solver solves each state directly: its
 ramp does not change a state). Each distinct state's point stresses are computed once, all
 states in one pass. Units: MPa in the responses.

@@ -6,7 +6,8 @@ which reaches the abuse states of nearly every design in 4-7 iterations. At extr
 layouts it does not (2 of 20 random layouts inside the case's bounds, `bench_layout`):
 
 - **a too large step**: the full 80 mm articulation from the design overshoots and Newton
-  diverges; load continuation reaches it: the case's strokes and loads scaled by a load
+  diverges (or, on the other side, converges on a far equilibrium: 781 MPa against the
+  loading path's 240 MPa; `abuse.MIRROR_REL` catches it); load continuation reaches it: the case's strokes and loads scaled by a load
   parameter 0 < lambda <= 1, each step started from the previous equilibrium, the step
   halved when Newton fails and grown by `GROWTH` when it succeeds (the layout measured
   reaches lambda = 1 in 5-6 iterations per step of 0.05);
