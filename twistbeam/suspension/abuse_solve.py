@@ -7,10 +7,11 @@ layouts it does not (2 of 20 random layouts inside the case's bounds, `bench_lay
 
 - **a too large step**: the full 80 mm articulation from the design overshoots and Newton
   diverges (or, on the other side, converges on a far equilibrium: 781 MPa against the
-  loading path's 240 MPa; `abuse.MIRROR_REL` catches it); load continuation reaches it: the case's strokes and loads scaled by a load
-  parameter 0 < lambda <= 1, each step started from the previous equilibrium, the step
-  halved when Newton fails and grown by `GROWTH` when it succeeds (the layout measured
-  reaches lambda = 1 in 5-6 iterations per step of 0.05);
+  loading path's 240 MPa; `abuse.MIRROR_REL` catches it); load continuation reaches it:
+  the case's strokes and loads scaled by a load parameter 0 < lambda <= 1, each step
+  started from the previous equilibrium, the step halved when Newton fails and grown by
+  `GROWTH` when it succeeds (the layout measured reaches lambda = 1 in 12 steps of 5-6
+  iterations);
 - **a limit point**: the continuation cannot pass a lambda* < 1 with steps down to
   `MIN_STEP` of the load: the lumped model has no equilibrium beyond lambda* of the case,
   the beam collapses (measured: the 9.4 kN kerb strike on a layout with the V opening
