@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from twistbeam.design import Design
 from twistbeam.fatigue.stress_measure import HotSpotProvider
-from twistbeam.io import content_hash
 from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.materials import elastic_ratios, material
 from twistbeam.metrics import checked
@@ -28,10 +27,10 @@ from twistbeam.suspension.kc import (
     responses_from,
     roll_stiffness_free_twist,
     stroke_path,
-    suspension_model,
 )
-from twistbeam.suspension.layout import layout_free_key
 from twistbeam.suspension.model import KCSolveError, SuspensionModel
+from twistbeam.suspension.model_cache import baseline_vehicle
+from twistbeam.suspension.model_cache import cached_model as _cached_model
 from twistbeam.suspension.rig import rig_responses
 from twistbeam.suspension.stress import (
     CASE_NAMES,
@@ -40,9 +39,7 @@ from twistbeam.suspension.stress import (
     resolve_load_cases,
     stress_responses,
 )
-from twistbeam.suspension.template import SuspensionTemplate, baseline_template
-
-_BASELINE: list[SuspensionTemplate] = []
+from twistbeam.suspension.template import SuspensionTemplate
 
 
 def beam_material(beam: LumpedBeam) -> str | None:
@@ -61,31 +58,8 @@ def plate_ratio(beam: LumpedBeam) -> float:
     return elastic_ratios(STEEL.E, STEEL.nu, STEEL.rho, material(name)).plate
 
 
-def _baseline() -> SuspensionTemplate:
-    """The shipped baseline vehicle, read once per process (`evaluate_responses` does not
-    change its template; reading and validating the file per design cost ~1 ms)."""
-    if not _BASELINE:
-        _BASELINE.append(baseline_template())
-    return _BASELINE[0]
-
-
-# One model per process and template (built on first use, then reused via update()).
-_MODELS: dict[str, SuspensionModel] = {}
-
-
-def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
-                  settings: KCSettings) -> SuspensionModel:
-    # keyed by the template without its layout fields, so that a layout change
-    # (`twistbeam.suspension.layout`) is set in the slot's model in place (`update`)
-    key = content_hash({"t": layout_free_key(template), "drop": settings.contact_drop,
-                        "solver": settings.solver})
-    model = _MODELS.get(key)
-    if model is None:
-        model = _MODELS[key] = suspension_model(template, beam, settings)
-    else:
-        model.update(beam, template)
-    return model
-
+# the shipped baseline vehicle, read once per process (tests call it by this name)
+_baseline = baseline_vehicle
 
 
 def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
@@ -132,7 +106,7 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
                        settings: KCSettings | None = None,
                        hot_spot: HotSpotProvider | None = None) -> Responses:
     """Opposite stroke + lateral force (and optionally the free-twist roll run) of `beam` in
-    the suspension `template` (baseline if None). Reuses a per-process model. hot_spot: the
+    the suspension `template` (baseline if None). Reuses a per-thread model. hot_spot: the
     beam's weld-toe hot-spot model for the fatigue responses (None, or the provider returns
     None: the interim stress measure, `twistbeam.fatigue.stress_measure`).
 
@@ -144,7 +118,7 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
     stress scales with it, the stress at the load does not)."""
     template = template or _baseline()
     settings = settings or KCSettings()
-    model = _cached_model(beam, template, settings)
+    model = _cached_model(beam, template, settings)  # one per process and vehicle
     cases = resolve_load_cases(settings.strength, template.strength)
     if cases is not None and beam.stress is None:
         cases = None
