@@ -47,6 +47,7 @@ from twistbeam.suspension.chain_solver import (
     ChainSuspension,
     log_so3,
 )
+from twistbeam.suspension.model import WheelLoads
 
 #: a fresh-tangent Newton step below this [m, rad] ends a warm-started iteration (docstring)
 QUADRATIC_ACCEPT = 1e-5
@@ -187,7 +188,6 @@ def scaled_path(path: dict, factor: float) -> dict:
     point, lambda* of the case's load)."""
     if factor == 1.0:
         return path
-    from twistbeam.suspension.model import WheelLoads
 
     out = dict(path)
     out["left"] = (factor * path["left"][0], factor * path["left"][1], path["left"][2])
