@@ -77,8 +77,13 @@ from twistbeam.suspension.template import SuspensionTemplate, baseline_template
 _TINV_SERIES = 0.02
 _X_MIN = 1e-12  # as twistbeam.mbs.chain: smallest angle fed to the power law
 MAX_ITERATIONS = 40
-# a state's tangent is refreshed while its increments shrink by less than this per step
-REFRESH_RATIO = 0.05
+# a state's tangent is refreshed while its increments shrink by less than this per step, and
+# kept (modified Newton) once they shrink faster. At 0.4 the error left when an increment falls
+# below STEP_TOLERANCE is below 0.4 / 0.6 of it, inside the tolerance; measured on the
+# `lightweight` evaluation: 0.05 -> 0.4 cuts the tangents 86 -> 48 per design for 199 -> 273
+# state-iterations (a kept step costs ~1/4 of a fresh one), 11 % less Newton time, states
+# within 1.3e-10 m of 0.05's (docs/performance.md section 11)
+REFRESH_RATIO = 0.4
 STEP_TOLERANCE = 1e-9  # [m, rad] (`ChainSuspension._newton`)
 
 
@@ -456,7 +461,9 @@ class ChainSuspension:
         # the body and constraint unknowns' positions in a state's vector
         self._bidx = (self.body_off[:, None] + np.arange(6)).reshape(-1)
         self._lidx = (lam[np.flatnonzero(rigid_hinges)][:, None] + np.arange(3)).reshape(-1)
-        self._mu_lr = np.array([mu["left"], mu["right"]])
+        self._mu_lr = np.array([mu["left"], mu["right"]], dtype=np.int64)
+        # the ball joints' multiplier offsets, in the order of `_rig` (the compiled Newton run)
+        self._lam_rig = np.ascontiguousarray(lam[np.flatnonzero(rigid_hinges)], dtype=np.int64)
         bw = max(self.body_off[k + 1] + 5 - self.body_off[k] for k in range(m))
         self.kl = self.ku = int(bw)
         rows = 2 * self.kl + self.ku + 1
@@ -828,10 +835,51 @@ class ChainSuspension:
         loads (S, 2, 3, 3) per side (contact force, centre force, torque). Returns
         (X, R, lam, mu).
 
-        Every decision (fresh tangent or kept, converged or not) is taken per state, and a
-        converged state leaves the batch: a state's iterates, to the last bit, do not depend
-        on which other states share its batch (the K&C tests alone, a whole evaluation, the
-        web app's single test: the same numbers)."""
+        Every decision (fresh tangent or kept, converged or not) is taken per state: a
+        state's iterates, to the last bit, do not depend on which other states share its
+        batch (the K&C tests alone, a whole evaluation, the web app's single test: the same
+        numbers). The whole run is one compiled call (`chain_kernels.newton_states`) unless
+        the template has the optional nonlinear elements (spring table, stops, progressive
+        bush, in numpy): then `_newton_batched`, the same algorithm batched over the states
+        in numpy around the compiled hinge kernels (and the compiled run's test reference)."""
+        if any(e is not None for e in (*self._axial.values(), *self._bush.values())):
+            return self._newton_batched(targets, loads, test)
+        return self._newton_compiled(targets, loads, test)
+
+    def _newton_compiled(self, targets: np.ndarray, loads: np.ndarray, test: str):
+        """`_newton` by `chain_kernels.newton_states` (no optional nonlinear elements)."""
+        g = self.g
+        S = targets.shape[0]
+        X = np.broadcast_to(g.X0, (S, g.n, 3)).copy()
+        R = np.broadcast_to(np.eye(3), (S, g.n, 3, 3)).copy()
+        lam = np.zeros((S, len(self._rig), 3))
+        mu = np.zeros((S, 2))
+        lu0, piv0 = self._design_factor()
+        iters = np.zeros(S, dtype=np.int64)
+        lus = np.zeros(S, dtype=np.int64)
+        status = np.zeros(S, dtype=np.int64)
+        c = np.ascontiguousarray
+        Ft, _, kt, pt, G = self._gt
+        Fr, _, kr, Gr = self._gr
+        kernels.newton_states(
+            X, R, lam, mu, c(targets, dtype=float), c(loads, dtype=float), g.r0, g.r1, g.Q,
+            g.K, g.coupling, g.twist.code, g.twist.par3, self._rig, self._lam_rig,
+            self.body_off, self._mu_lr, self._ends, Ft, kt, pt, self._off_t, Fr, kr, G, Gr,
+            self._arm, self._arm_c, self._wc_z, lu0[0], piv0[0], self.kl, self.ku,
+            MAX_ITERATIONS, REFRESH_RATIO, STEP_TOLERANCE, iters, lus, status)
+        self.newton_iterations += int(iters.sum())
+        self.factorizations += int(lus.sum())
+        bad = np.flatnonzero(status == kernels.NEWTON_SINGULAR)
+        if len(bad):
+            raise KCSolveError(f"{test}: singular tangent (point {bad[0]})")
+        if (status != kernels.NEWTON_CONVERGED).any():
+            raise KCSolveError(f"{test}: chain solver did not converge in {MAX_ITERATIONS} "
+                               "Newton iterations")
+        return X, R, lam, mu
+
+    def _newton_batched(self, targets: np.ndarray, loads: np.ndarray, test: str):
+        """`_newton` batched over the states in numpy around the compiled hinge, ground and
+        LU kernels (a converged state leaves the batch)."""
         g = self.g
         S = targets.shape[0]
         X = np.broadcast_to(g.X0, (S, g.n, 3)).copy()
