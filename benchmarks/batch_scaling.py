@@ -35,8 +35,8 @@ def main() -> None:
     keys = list(m._cache)
     states = [m._cache[k] for k in keys]
     base = [np.array([s[i] for s in states]) for i in range(4)]
-    base += [np.array([k[0] for k in keys]),
-             np.array([k[1] for k in keys]).reshape(len(keys), 2, 3, 3)]
+    base += [np.array([k[:2] for k in keys]),
+             np.array([k[2:] for k in keys]).reshape(len(keys), 2, 3, 3)]
     print(f"{len(keys)} states per evaluation; CPU time per state [us]")
     print(f"{'batch':>6s} {'residual':>10s} {'+ tangent':>10s}")
     for rep in (1, 4, 16):

@@ -179,8 +179,20 @@ def run(n_designs: int = 12, repeat: int = 2, n_rig: int = 4, n_cli: int = 201
     lam = np.array([s[2] for s in states])
     mu = np.array([s[3] for s in states])
     keys = list(m._cache)
-    tg = np.array([k[0] for k in keys])
-    ld = np.array([k[1] for k in keys]).reshape(len(keys), 2, 3, 3)
+    tg = np.array([k[:2] for k in keys])
+    ld = np.array([k[2:] for k in keys]).reshape(len(keys), 2, 3, 3)
+    # the whole Newton run of the evaluation's states: compiled (`newton_states`, what the
+    # solver runs) against the same algorithm batched in numpy (`_newton_batched`), CPU time
+    for name, run in (("compiled", m._newton_compiled), ("batched", m._newton_batched)):
+        reps = []
+        for _ in range(5):
+            t0 = time.process_time()
+            run(tg, ld, "bench")
+            reps.append(time.process_time() - t0)
+        fig[f"newton_{name}_run_ms_per_evaluation"] = round(statistics.median(reps) * 1e3, 2)
+    fig["newton_ratio_batched_over_compiled"] = round(
+        fig["newton_batched_run_ms_per_evaluation"]  # type: ignore[operator]
+        / fig["newton_compiled_run_ms_per_evaluation"], 2)
     reps = []
     for _ in range(10):
         t0 = time.perf_counter()

@@ -368,3 +368,44 @@ def test_compiled_band_lu_equals_lapack():
         for sol in (x, x_ref):
             bound = 64 * m.N * eps * (np.abs(A) @ np.abs(sol)).max()
             assert np.abs(A @ sol - b[k]).max() <= bound
+
+
+@pytest.mark.parametrize("beam_kind", ["surrogate", "ball_joints"])
+def test_compiled_newton_equals_the_batched_reference(beam_kind):
+    """The compiled Newton run (`chain_kernels.newton_states`, `_newton_compiled`) against
+    its reference, the same algorithm batched in numpy around the hinge kernels
+    (`_newton_batched`), on every state of a `lightweight` evaluation: the surrogate's beam
+    (elastic hinges) and a beam-theory beam (ball joints: the multipliers lam and their
+    constraint rows). Both stop at an increment below STEP_TOLERANCE, so their states agree
+    within the Newton tolerance E = 4 STEP_TOLERANCE [m, rad] (module docstring; they differ
+    by round-off when both take the same steps), the driver forces within E x the stiffest
+    ground rate (_FORCE)."""
+    from beam_theory import beam_theory_beam
+
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.optimise.cases import load_case
+    from twistbeam.suspension.chain_solver import ChainSuspension
+    from twistbeam.suspension.evaluation import evaluation_paths
+    from twistbeam.suspension.stress import resolve_load_cases
+
+    template, beam_fn = _vehicle("baseline")
+    design = DESIGN_SPACE.from_normalised([0.6, -0.4, -0.3, 0.7])
+    beam = (beam_fn(design) if beam_kind == "surrogate"
+            else beam_theory_beam(design, length=template.beam_length))
+    m = ChainSuspension(template, beam)
+    assert (len(m._rig) > 0) == (beam_kind == "ball_joints")
+    st = load_case("lightweight").kc
+    tg, ld = [], []
+    for p in evaluation_paths(st, resolve_load_cases(st.strength, template.strength), template):
+        t, f = m._states(p["left"], p["right"], p.get("lateral", (0.0, 0.0)),
+                         p.get("ramp", 1), p.get("loads"))
+        tg.append(t)
+        ld.append(f)
+    targets, loads = np.concatenate(tg), np.concatenate(ld)
+    X, R, lam, mu = m._newton_compiled(targets, loads, "compiled")
+    Xr, Rr, lamr, mur = m._newton_batched(targets, loads, "batched")
+    assert np.abs(X - Xr).max() <= E
+    assert np.abs(R - Rr).max() <= E  # rotation matrix entries: the angle error, E rad
+    assert np.abs(mu - mur).max() <= _FORCE
+    if beam_kind == "ball_joints":  # joint reactions: the stiffest connector rate x E
+        assert np.abs(lam - lamr).max() <= E * np.abs(m.g.K).max()

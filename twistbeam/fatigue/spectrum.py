@@ -31,6 +31,7 @@ Units: SI inside (`Event.state`: m, N).
 from __future__ import annotations
 
 import csv
+import os
 from functools import lru_cache
 from pathlib import Path
 from typing import Annotated
@@ -184,7 +185,21 @@ def _cached(path: str, mtime: float) -> tuple[Spectrum, tuple[np.ndarray, ...]]:
     return spec, hist
 
 
+@lru_cache(maxsize=64)
+def _resolved(name_or_path: str, cwd: str) -> str:
+    # (cwd: a relative path resolves against it)
+    return str(spectrum_path(name_or_path).resolve())
+
+
 def get_spectrum(name_or_path: str = DEFAULT_SPECTRUM) -> tuple[Spectrum, tuple[np.ndarray, ...]]:
-    """The spectrum and its histories' states (cached per file and modification time)."""
-    p = spectrum_path(name_or_path)
-    return _cached(str(p.resolve()), p.stat().st_mtime)
+    """The spectrum and its histories' states (cached per file and modification time; the
+    name's resolution to a file is cached per working directory: resolving it took ~0.2 ms,
+    twice per design evaluation)."""
+    p = _resolved(name_or_path, os.getcwd())
+    try:
+        mtime = os.stat(p).st_mtime
+    except OSError:  # gone since: resolve again (`spectrum_path` says what is wrong)
+        _resolved.cache_clear()
+        q = spectrum_path(name_or_path)
+        return _cached(str(q.resolve()), q.stat().st_mtime)
+    return _cached(p, mtime)

@@ -270,7 +270,9 @@ def append_journal(path: Path, tag: str, evs: Sequence[RawEvaluation]) -> None:
     if not evs:
         return
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = "".join(json.dumps({"tag": tag, **asdict(ev)}) + "\n" for ev in evs)
+    # vars(): the fields in order, the same JSON as `asdict` without its deep copy of every
+    # response (~1 ms per design in `twistbeam evaluate`)
+    text = "".join(json.dumps({"tag": tag, **vars(ev)}) + "\n" for ev in evs)
     with path.open("a") as f:
         f.write(text)
         f.flush()

@@ -42,6 +42,13 @@ def _surrogate(path: str) -> WeldToeSurrogate:
     return WeldToeSurrogate.load(path)
 
 
+@lru_cache(maxsize=4)
+def _shipped_files(folder: str, stamp: int) -> tuple[Path, ...]:
+    # the shipped weld-toe surrogates, listed once per state of their folder (stamp: its
+    # modification time; listing it per design cost ~0.3 ms, twice per evaluation)
+    return tuple(sorted(Path(folder).glob("weld_toe_surrogate*.json")))
+
+
 @lru_cache(maxsize=64)
 def _fe_toe(key: tuple[float, float, float, float], length: float) -> WeldToe:
     design = Design(*key)
@@ -77,7 +84,12 @@ class WeldToeHotSpots:
         length is the beam's (one per shipped vehicle); None if none is."""
         if self.surrogate_file:
             return Path(self.surrogate_file)
-        for f in sorted(shipped_path().parent.glob("weld_toe_surrogate*.json")):
+        folder = shipped_path().parent
+        try:
+            stamp = folder.stat().st_mtime_ns
+        except OSError:
+            return None
+        for f in _shipped_files(str(folder), stamp):
             if abs(_surrogate(str(f)).length - beam.length) <= _LENGTH_TOL:
                 return f
         return None

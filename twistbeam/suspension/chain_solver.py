@@ -942,14 +942,15 @@ class ChainSuspension:
         if right[2] != P or P < 1:
             raise InputError("solve: rule 'left and right grids have the same P >= 1 points'")
         k = np.arange(P)
-        targets = np.stack([left[0] + k * left[1], right[0] + k * right[1]], axis=1)
-        if loads is None:
-            loads = {name: WheelLoads(contact=(0.0, float(F), 0.0))
-                     for name, F in zip(SIDES, lateral, strict=True)}
+        targets = np.empty((P, 2))
+        targets[:, 0] = left[0] + k * left[1]
+        targets[:, 1] = right[0] + k * right[1]
         base = np.zeros((2, 3, 3))
         for si, s in enumerate(SIDES):
-            w = loads.get(s, WheelLoads())
-            base[si] = [w.contact, w.centre, w.torque]
+            if loads is None:  # the lateral force at the contact patch (no WheelLoads built)
+                base[si, 0, 1] = float(lateral[si])
+            elif (w := loads.get(s)) is not None:
+                base[si] = [w.contact, w.centre, w.torque]
         tk = (ramp + k) / (ramp + P - 1)
         return targets, tk[:, None, None, None] * base
 
@@ -963,8 +964,9 @@ class ChainSuspension:
         order, is the same bits."""
         targets = np.round(targets, 12)
         loads = np.round(loads, 9)
-        keys = [(tuple(t.tolist()), tuple(f.ravel().tolist()))
-                for t, f in zip(targets, loads, strict=True)]
+        # a state's key: its 2 offsets and 18 load components (one tolist for all states)
+        keys = list(map(tuple, np.concatenate(
+            [targets, loads.reshape(len(loads), -1)], axis=1).tolist()))
         todo: dict[tuple, int] = {}
         for i, k in enumerate(keys):
             if k not in self._cache:
