@@ -179,8 +179,8 @@ def run(n_designs: int = 12, repeat: int = 2, n_rig: int = 4, n_cli: int = 201
     lam = np.array([s[2] for s in states])
     mu = np.array([s[3] for s in states])
     keys = list(m._cache)
-    tg = np.array([k[:2] for k in keys])
-    ld = np.array([k[2:] for k in keys]).reshape(len(keys), 2, 3, 3)
+    tg = np.array([k[0] for k in keys])
+    ld = np.array([k[1] for k in keys]).reshape(len(keys), 2, 3, 3)
     # the whole Newton run of the evaluation's states: compiled (`newton_states`, what the
     # solver runs) against the same algorithm batched in numpy (`_newton_batched`), CPU time
     for name, run in (("compiled", m._newton_compiled), ("batched", m._newton_batched)):

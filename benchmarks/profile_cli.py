@@ -1,5 +1,5 @@
 """Where `twistbeam evaluate designs.csv -o out.json --case lightweight --processes 1` spends
-its time per design (docs/performance.md section 11): the command run in this process under
+its time per design (docs/performance.md section 12): the command run in this process under
 cProfile with a CPU-time clock, once with 1 random design and once with N, and each stage's
 cumulative CPU time (N minus 1) / (N - 1). cProfile inflates Python-heavy code (~2x): read
 the shares, and take absolute figures from `benchmarks/ab_cli.py`. Not part of `make bench`.

@@ -82,7 +82,7 @@ MAX_ITERATIONS = 40
 # below STEP_TOLERANCE is below 0.4 / 0.6 of it, inside the tolerance; measured on the
 # `lightweight` evaluation: 0.05 -> 0.4 cuts the tangents 86 -> 48 per design for 199 -> 273
 # state-iterations (a kept step costs ~1/4 of a fresh one), 11 % less Newton time, states
-# within 1.3e-10 m of 0.05's (docs/performance.md section 11)
+# within 1.3e-10 m of 0.05's (docs/performance.md section 12)
 REFRESH_RATIO = 0.4
 STEP_TOLERANCE = 1e-9  # [m, rad] (`ChainSuspension._newton`)
 
@@ -964,9 +964,10 @@ class ChainSuspension:
         order, is the same bits."""
         targets = np.round(targets, 12)
         loads = np.round(loads, 9)
-        # a state's key: its 2 offsets and 18 load components (one tolist for all states)
-        keys = list(map(tuple, np.concatenate(
-            [targets, loads.reshape(len(loads), -1)], axis=1).tolist()))
+        # a state's key: (its 2 offsets, its 18 load components), from one tolist per array
+        # (`abuse_solve.state_key` builds the same)
+        keys = [(tuple(t), tuple(f)) for t, f in zip(
+            targets.tolist(), loads.reshape(len(loads), -1).tolist(), strict=True)]
         todo: dict[tuple, int] = {}
         for i, k in enumerate(keys):
             if k not in self._cache:

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from twistbeam.design import Design
 from twistbeam.fatigue.stress_measure import HotSpotProvider
-from twistbeam.io import content_hash
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.materials import elastic_ratios, material
 from twistbeam.metrics import checked
+from twistbeam.section import STEEL
 from twistbeam.suspension.abuse import abuse_paths, abuse_responses
 from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
 from twistbeam.suspension.buckling import buckling_responses
@@ -26,10 +27,10 @@ from twistbeam.suspension.kc import (
     responses_from,
     roll_stiffness_free_twist,
     stroke_path,
-    suspension_model,
 )
-from twistbeam.suspension.layout import layout_free_key
-from twistbeam.suspension.model import SuspensionModel
+from twistbeam.suspension.model import KCSolveError, SuspensionModel
+from twistbeam.suspension.model_cache import baseline_vehicle
+from twistbeam.suspension.model_cache import cached_model as _cached_model
 from twistbeam.suspension.rig import rig_responses
 from twistbeam.suspension.stress import (
     CASE_NAMES,
@@ -38,36 +39,27 @@ from twistbeam.suspension.stress import (
     resolve_load_cases,
     stress_responses,
 )
-from twistbeam.suspension.template import SuspensionTemplate, baseline_template
-
-_BASELINE: list[SuspensionTemplate] = []
+from twistbeam.suspension.template import SuspensionTemplate
 
 
-def _baseline() -> SuspensionTemplate:
-    """The shipped baseline vehicle, read once per process (`evaluate_responses` does not
-    change its template; reading and validating the file per design cost ~1 ms)."""
-    if not _BASELINE:
-        _BASELINE.append(baseline_template())
-    return _BASELINE[0]
+def beam_material(beam: LumpedBeam) -> str | None:
+    """The library material a beam was scaled to (`Provenance.material`), None if unscaled."""
+    m = beam.provenance.material
+    return None if m is None else str(m["name"])
 
 
-# One model per process and template (built on first use, then reused via update()).
-_MODELS: dict[str, SuspensionModel] = {}
+def plate_ratio(beam: LumpedBeam) -> float:
+    """The elastic plate-buckling stress of the beam's material over that of the section's
+    steel (`twistbeam.section.STEEL`, what `buckling_responses` computes with); 1 for a beam
+    of the steel."""
+    name = beam_material(beam)
+    if name is None:
+        return 1.0
+    return elastic_ratios(STEEL.E, STEEL.nu, STEEL.rho, material(name)).plate
 
 
-def _cached_model(beam: LumpedBeam, template: SuspensionTemplate,
-                  settings: KCSettings) -> SuspensionModel:
-    # keyed by the template without its layout fields, so that a layout change
-    # (`twistbeam.suspension.layout`) is set in the slot's model in place (`update`)
-    key = content_hash({"t": layout_free_key(template), "drop": settings.contact_drop,
-                        "solver": settings.solver})
-    model = _MODELS.get(key)
-    if model is None:
-        model = _MODELS[key] = suspension_model(template, beam, settings)
-    else:
-        model.update(beam, template)
-    return model
-
+# the shipped baseline vehicle, read once per process (tests call it by this name)
+_baseline = baseline_vehicle
 
 
 def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
@@ -91,24 +83,48 @@ def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
     return paths
 
 
+def _prefetch(model: SuspensionModel, settings: KCSettings, cases: StressLoadCases | None,
+              template: SuspensionTemplate) -> None:
+    """The evaluation's batched solve; if it does not converge with the abuse states in it,
+    once more without them (the abuse evaluation then solves those on their own, by load
+    continuation where needed, or finds the beam's limit load,
+    `twistbeam.suspension.abuse_solve`), so that an abuse load the beam cannot carry is a
+    result, not a failed evaluation."""
+    prefetch = getattr(model, "prefetch", None)
+    if prefetch is None:
+        return
+    try:
+        prefetch(evaluation_paths(settings, cases, template))
+    except KCSolveError:
+        if settings.abuse is None or cases is None:
+            raise
+        prefetch(evaluation_paths(settings.model_copy(update={"abuse": None}), cases,
+                                  template))
+
+
 def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = None,
                        settings: KCSettings | None = None,
                        hot_spot: HotSpotProvider | None = None) -> Responses:
     """Opposite stroke + lateral force (and optionally the free-twist roll run) of `beam` in
-    the suspension `template` (baseline if None). Reuses a per-process model. hot_spot: the
+    the suspension `template` (baseline if None). Reuses a per-thread model. hot_spot: the
     beam's weld-toe hot-spot model for the fatigue responses (None, or the provider returns
-    None: the interim stress measure, `twistbeam.fatigue.stress_measure`)."""
+    None: the interim stress measure, `twistbeam.fatigue.stress_measure`).
+
+    A beam scaled to another material (`twistbeam.surrogate.material_scale`: its provenance
+    names the material) carries that material's stiffness, mass and stress model already;
+    here its weld FAT class and thickness exponent set the fatigue S-N curve (instead of the
+    vehicle's material), and the buckling factors, computed with the section's steel, are
+    multiplied by the plate-stiffness ratio E (1 - nu0^2) / (E0 (1 - nu^2)) (the critical
+    stress scales with it, the stress at the load does not)."""
     template = template or _baseline()
     settings = settings or KCSettings()
-    model = _cached_model(beam, template, settings)
+    model = _cached_model(beam, template, settings)  # one per process and vehicle
     cases = resolve_load_cases(settings.strength, template.strength)
     if cases is not None and beam.stress is None:
         cases = None
-    prefetch = getattr(model, "prefetch", None)
-    if prefetch is not None:
-        # the chain solver solves every state of the evaluation in one batch (states the
-        # tests share, e.g. the roll case's and the opposite stroke's end, once)
-        prefetch(evaluation_paths(settings, cases, template))
+    # the chain solver solves every state of the evaluation in one batch (states the
+    # tests share, e.g. the roll case's and the opposite stroke's end, once)
+    _prefetch(model, settings, cases, template)
     stroke = opposite_stroke(model, settings)
     opp_rotation = dict(model.last_rotation)
     lateral = lateral_force(model, settings)
@@ -125,14 +141,16 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         r = r.model_copy(update=checked(stress_responses(model, cases, solved)))
         if settings.fatigue is not None:
             hs = hot_spot(beam) if hot_spot is not None else None
-            fr = fatigue_result(model, solved, cases, settings.fatigue, hot_spot=hs)
+            fr = fatigue_result(model, solved, cases, settings.fatigue, hot_spot=hs,
+                                material_name=beam_material(beam))
             r = r.model_copy(update=checked(fr.responses()))
     dmm = beam.provenance.design_mm
     if beam.stress is not None and settings.buckling and dmm is not None:
         design = Design.from_mm(dmm["L_upper"], dmm["L_lower"], dmm["T"], dmm["R"])
         hinges = {k: cs.hinges for k, cs in solved.items() if cs.hinges is not None}
-        r = r.model_copy(update=checked(buckling_responses(
-            model, design, cases or StressLoadCases(), states=hinges)))
+        plate = plate_ratio(beam)
+        r = r.model_copy(update=checked({k: plate * v for k, v in buckling_responses(
+            model, design, cases or StressLoadCases(), states=hinges).items()}))
     if beam.stress is not None and settings.abuse is not None:
         r = r.model_copy(update=checked(abuse_responses(model, settings.abuse)))
     return r
