@@ -56,10 +56,14 @@ def _arrays(res) -> np.ndarray:
                      for q in ("toe", "camber", "spindle_x", "wc_y", "force_z")])
 
 
-def test_a_stop_never_reached_changes_nothing(beam) -> None:
+def test_a_stop_never_reached_changes_nothing(beam, monkeypatch) -> None:
+    from twistbeam.suspension.chain_solver import ChainSuspension
     from twistbeam.suspension.rig import run_suite
 
     far = {"gap_mm": 150.0, **_linear(500.0)}  # beyond the +-40 mm stroke at any ratio
+    # both runs by the same Newton code (with the elements the solver runs its numpy-batched
+    # form; without, by default, the compiled one, equal to round-off only)
+    monkeypatch.setattr(ChainSuspension, "compiled_newton", False)
     base = run_suite(beam, baseline_template(), SETTINGS)
     stops = run_suite(beam, _with(bump_stop=far, rebound_stop=far), SETTINGS)
     # the element adds exact zeros to the wrench and the tangent: the same bytes

@@ -353,6 +353,9 @@ class ChainSuspension:
     accepted for the interface (this solver converges to round-off, see `solve`)."""
 
     solver = "chain"
+    #: False: every Newton run by `_newton_batched` (tests comparing a template without the
+    #: optional nonlinear elements with one whose elements add exact zeros: the same path)
+    compiled_newton = True
 
     def __init__(self, template: SuspensionTemplate, beam: LumpedBeam, *,
                  contact_drop: float = 0.3, tolerance: float = 1e-6,
@@ -842,7 +845,8 @@ class ChainSuspension:
         the template has the optional nonlinear elements (spring table, stops, progressive
         bush, in numpy): then `_newton_batched`, the same algorithm batched over the states
         in numpy around the compiled hinge kernels (and the compiled run's test reference)."""
-        if any(e is not None for e in (*self._axial.values(), *self._bush.values())):
+        if not self.compiled_newton or any(
+                e is not None for e in (*self._axial.values(), *self._bush.values())):
             return self._newton_batched(targets, loads, test)
         return self._newton_compiled(targets, loads, test)
 
