@@ -288,25 +288,11 @@ def pinned_blas() -> Iterator[None]:
     """Run the block with every loaded BLAS / OpenMP pool limited to `BLAS_THREADS`
     (threadpoolctl), restored afterwards. Entered around every evaluation task, so a library
     loaded since the last task is pinned too."""
-    with _blas_controller().limit(limits=BLAS_THREADS):
-        yield
-
-
-_CONTROLLER: list = []  # [(number of modules loaded, ThreadpoolController)]
-
-
-def _blas_controller():
-    """threadpoolctl's controller of the loaded BLAS / OpenMP pools, found again only when a
-    module was imported since (finding them scans the process's shared objects: ~2 ms, which
-    per evaluation task was ~10 % of a `lightweight` evaluation; a native library arrives
-    with an import)."""
     # lazy: CLI start-up (`twistbeam --help` loads no pipeline module)
-    from threadpoolctl import ThreadpoolController
+    from threadpoolctl import threadpool_limits
 
-    n = len(sys.modules)
-    if not _CONTROLLER or _CONTROLLER[0][0] != n:
-        _CONTROLLER[:] = [(n, ThreadpoolController())]
-    return _CONTROLLER[0][1]
+    with threadpool_limits(limits=BLAS_THREADS):
+        yield
 
 
 def pin_blas_for_good() -> None:
