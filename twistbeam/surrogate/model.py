@@ -604,40 +604,8 @@ class Surrogate:
     def load(cls, path: str | Path, *, expect_settings: SurrogateSettings | None = None,
              expect_meta: dict[str, Any] | None = None) -> Surrogate:
         """Read a surrogate file. A newer/older schema, a different design space or material,
-        or settings / meta entries that differ from `expect_*` raise `SurrogateError`.
-
-        A file is read once per process (~1-2 s: validation of 25 training beams and the RBF
-        fit): later loads of the same file (same resolved path, size and modification time)
-        return the same object (`twistbeam evaluate` asked for it three times). A loaded
-        surrogate is not modified by its users."""
+        or settings / meta entries that differ from `expect_*` raise `SurrogateError`."""
         path = Path(path)
-        try:
-            st = path.stat()
-            key: tuple | None = (str(path.resolve()), st.st_mtime_ns, st.st_size)
-        except OSError:  # missing: `_read` says so
-            key = None
-        sur = _LOADED.get(key) if key is not None else None
-        if sur is None:
-            sur = cls._read(path)
-            if key is not None:
-                if len(_LOADED) >= 4:  # a few files per process at most (vehicles)
-                    _LOADED.pop(next(iter(_LOADED)))
-                _LOADED[key] = sur
-        settings = sur.settings
-        if expect_settings is not None and settings != expect_settings:
-            a, b = settings.model_dump(), expect_settings.model_dump()
-            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
-            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
-                                 "`twistbeam train` or use matching settings")
-        for k, v in (expect_meta or {}).items():
-            if sur.meta.get(k) != v:
-                raise SurrogateError(f"{path}: meta {k} = {sur.meta.get(k)!r}: rule "
-                                     f"'{k} == {v!r}' (surrogate built for other settings)")
-        return sur
-
-    @classmethod
-    def _read(cls, path: Path) -> Surrogate:
-        """`load` without the cache and the `expect_*` checks."""
         try:  # the one reader: bounded size and depth, a directory or non-UTF-8 named
             raw = load_structured(path, "surrogate file", suffixes=(".json",))
         except SurrogateError:
@@ -660,6 +628,15 @@ class Surrogate:
         except ValidationError as e:
             raise SurrogateError(f"{path}: settings: {e.errors()[0]['loc']}: "
                                  f"{e.errors()[0]['msg']}") from None
+        if expect_settings is not None and settings != expect_settings:
+            a, b = settings.model_dump(), expect_settings.model_dump()
+            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
+            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
+                                 "`twistbeam train` or use matching settings")
+        for k, v in (expect_meta or {}).items():
+            if raw.get("meta", {}).get(k) != v:
+                raise SurrogateError(f"{path}: meta {k} = {raw.get('meta', {}).get(k)!r}: rule "
+                                     f"'{k} == {v!r}' (surrogate built for other settings)")
         space = DESIGN_SPACE
         want = {"lower": (space.lower * 1e3).tolist(), "upper": (space.upper * 1e3).tolist()}
         if not np.allclose(raw["design_space_mm"]["lower"], want["lower"]) or not np.allclose(
@@ -701,10 +678,6 @@ class Surrogate:
                 f"beam geometry equals the vehicle's'; train a matching one with `twistbeam "
                 f"campaign --suspension {vf} --out DIR` then `twistbeam train --campaign DIR "
                 f"--out SURROGATE.json`")
-
-
-#: surrogates read in this process, by (resolved path, mtime_ns, size) (`Surrogate.load`)
-_LOADED: dict[tuple, Surrogate] = {}
 
 
 def shipped_path() -> Path:
