@@ -29,6 +29,7 @@ INSTALL = """(ids) => {
   window.__tb = {t0: null, done: {}};
   document.addEventListener('pointerup', () => {
     window.__tb.t0 = performance.now(); window.__tb.done = {}; window.__tb.plotly = 0;
+    window.__tb.requests = []; window.__tb.plotlyBy = {};
   }, true);
   for (const id of ids) {
     const gd = document.querySelector('#' + id + ' .js-plotly-plot');
@@ -38,16 +39,35 @@ INSTALL = """(ids) => {
   }
   // time spent inside Plotly's redraw calls (synchronous part; the rest is Dash's renderer,
   // the network and the browser's paint)
-  window.__tb.plotly = 0;
+  window.__tb.plotly = 0; window.__tb.plotlyBy = {};
   for (const fn of ['react', 'newPlot']) {
     const orig = window.Plotly[fn];
     window.Plotly[fn] = function(...args) {
       const t = performance.now();
       const out = orig.apply(this, args);  // the drawing runs synchronously inside
-      window.__tb.plotly += performance.now() - t;
+      const dt = performance.now() - t;
+      window.__tb.plotly += dt;
+      const gd = typeof args[0] === 'string' ? document.getElementById(args[0]) : args[0];
+      let el = gd;  // the dcc.Graph: the first element up from Plotly's div with an id
+      while (el && !el.id) el = el.parentElement;
+      const id = el ? el.id : '?';
+      window.__tb.plotlyBy[id] = (window.__tb.plotlyBy[id] || 0) + dt;
       return out;
     };
   }
+  // every callback request: the callback it serves, when it was sent and answered, bytes
+  window.__tb.requests = [];
+  const fetch0 = window.fetch;
+  window.fetch = function(url, init) {
+    const t = performance.now();
+    let output = '';
+    try { output = JSON.parse(init.body).output; } catch (e) { output = String(url); }
+    return fetch0.apply(this, arguments).then(r => {
+      window.__tb.requests.push({output: output, t0: t, t1: performance.now(),
+                                 bytes: Number(r.headers.get('content-length') || 0)});
+      return r;
+    });
+  };
   performance.clearResourceTimings();
   performance.setResourceTimingBufferSize(10000);
 }"""
@@ -76,13 +96,40 @@ def first_load(page, url: str) -> tuple[float, float]:
     return t_resp, time.perf_counter() - t0
 
 
+NAMES = ("T", "L_upper", "R", "L_lower")
+
+
+def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]]:
+    """Release the `i`-th section slider of the cycle at a new position (every release
+    somewhere else, so no result comes from a cache); wait for every plot redrawn and
+    `settle_ms` more. Returns the latency [ms] (pointerup to the last `plotly_afterplot`) and
+    the callback requests the release made (output, sent / answered [ms], bytes)."""
+    name = NAMES[i % len(NAMES)]
+    track = page.locator(f'[id=\'{{"name":"{name}","type":"var-slider"}}\'] '
+                         ".dash-slider-track")
+    box = track.bounding_box()
+    frac = 0.08 + 0.84 * ((i * 0.37) % 1.0)
+    before = page.locator("#responses-table").inner_text()
+    page.mouse.click(box["x"] + frac * box["width"], box["y"] + box["height"] / 2)
+    page.wait_for_function("ids => ids.every(id => window.__tb.done[id] !== undefined)",
+                           arg=list(GRAPHS), timeout=20_000)
+    t = float(page.evaluate("() => Math.max(...Object.values(window.__tb.done))"
+                            " - window.__tb.t0"))
+    if page.locator("#responses-table").inner_text() == before:
+        raise RuntimeError(f"change {i}: the responses did not change")
+    page.wait_for_timeout(settle_ms)
+    reqs = page.evaluate("() => window.__tb.requests.map(r => ({output: r.output,"
+                         " duration: r.t1 - r.t0, sent: r.t0 - window.__tb.t0,"
+                         " bytes: r.bytes}))")
+    return t, reqs
+
+
 def run(changes: int = 20) -> dict:
     from tests.webapp_server import app_server, browser_missing, chromium_page
 
     why = browser_missing()
     if why:
         return {"skipped": why}
-    names = ("T", "L_upper", "R", "L_lower")
     load0 = _load()
     lat, rtt = [], []
     plotly: list[float] = []
@@ -100,22 +147,9 @@ def run(changes: int = 20) -> dict:
         page.wait_for_timeout(1000)
         page.evaluate(INSTALL, list(GRAPHS))
         for i in range(changes + 1):  # the first change warms up the browser and server
-            name = names[i % len(names)]
-            track = page.locator(f'[id=\'{{"name":"{name}","type":"var-slider"}}\'] '
-                                 ".dash-slider-track")
-            box = track.bounding_box()
-            frac = 0.08 + 0.84 * ((i * 0.37) % 1.0)
-            before = page.locator("#responses-table").inner_text()
-            page.mouse.click(box["x"] + frac * box["width"], box["y"] + box["height"] / 2)
-            page.wait_for_function(
-                "ids => ids.every(id => window.__tb.done[id] !== undefined)",
-                arg=list(GRAPHS), timeout=20_000)
-            t = page.evaluate("() => Math.max(...Object.values(window.__tb.done)) "
-                              "- window.__tb.t0")
-            if page.locator("#responses-table").inner_text() == before:
-                raise RuntimeError(f"change {i}: the responses did not change")
+            t, _ = slider_change(page, i)
             if i > 0:
-                lat.append(float(t))
+                lat.append(t)
                 plotly.append(float(page.evaluate("() => window.__tb.plotly")))
                 # the design update is the first request after the release (the others,
                 # e.g. the Verify tab's design line, follow once it has answered)

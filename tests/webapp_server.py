@@ -37,12 +37,15 @@ def free_port() -> int:
 
 
 @contextmanager
-def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None = None):
+def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None = None,
+               root: Path = ROOT):
     """Yield (url, process) of a running `twistbeam app` (extra environment `env`, e.g. its
-    own FE cache); stops it afterwards."""
+    own FE cache) of the source tree `root` (default: this one; a benchmark may start an
+    older tree's to compare); stops it afterwards."""
     port = free_port()
+    # the tree's own package first: PYTHONPATH may name another checkout (this one's)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p), OMP_NUM_THREADS="1",
+        p for p in (str(root), os.environ.get("PYTHONPATH")) if p), OMP_NUM_THREADS="1",
         **(env or {}))
     log = (Path(out_dir) / "server.log").open("w")
     proc = subprocess.Popen([sys.executable, "-m", "twistbeam.cli", "app", "--port", str(port),
