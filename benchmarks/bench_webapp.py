@@ -62,9 +62,11 @@ INSTALL = """(ids) => {
     const t = performance.now();
     let output = '';
     try { output = JSON.parse(init.body).output; } catch (e) { output = String(url); }
+    const rec = {output: output, t0: t, t1: null, bytes: null};  // counted when sent
+    window.__tb.requests.push(rec);
     return fetch0.apply(this, arguments).then(r => {
-      window.__tb.requests.push({output: output, t0: t, t1: performance.now(),
-                                 bytes: Number(r.headers.get('content-length') || 0)});
+      rec.t1 = performance.now();
+      rec.bytes = Number(r.headers.get('content-length') || 0);
       return r;
     });
   };
@@ -103,7 +105,8 @@ def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]
     """Release the `i`-th section slider of the cycle at a new position (every release
     somewhere else, so no result comes from a cache); wait for every plot redrawn and
     `settle_ms` more. Returns the latency [ms] (pointerup to the last `plotly_afterplot`) and
-    the callback requests the release made (output, sent / answered [ms], bytes)."""
+    the callback requests the release made by then (output, sent [ms from the release],
+    duration [ms, None if not answered yet], bytes)."""
     name = NAMES[i % len(NAMES)]
     track = page.locator(f'[id=\'{{"name":"{name}","type":"var-slider"}}\'] '
                          ".dash-slider-track")
@@ -119,8 +122,8 @@ def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]
         raise RuntimeError(f"change {i}: the responses did not change")
     page.wait_for_timeout(settle_ms)
     reqs = page.evaluate("() => window.__tb.requests.map(r => ({output: r.output,"
-                         " duration: r.t1 - r.t0, sent: r.t0 - window.__tb.t0,"
-                         " bytes: r.bytes}))")
+                         " duration: r.t1 === null ? null : r.t1 - r.t0,"
+                         " sent: r.t0 - window.__tb.t0, bytes: r.bytes}))")
     return t, reqs
 
 

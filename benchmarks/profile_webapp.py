@@ -97,8 +97,9 @@ def profile(changes: int = 10, root: Path = ROOT, dev_bundles: bool = False) -> 
     sizes: dict[str, list[float]] = defaultdict(list)
     for reqs in requests:
         for r in reqs:
-            paths[r["output"]].append(r["duration"])
-            sizes[r["output"]].append(r["bytes"])
+            if r["duration"] is not None:
+                paths[r["output"]].append(r["duration"])
+                sizes[r["output"]].append(r["bytes"])
     return {
         "root": str(root), "changes": changes,
         "latency_median_ms": round(statistics.median(lat), 1),
@@ -112,7 +113,7 @@ def profile(changes: int = 10, root: Path = ROOT, dev_bundles: bool = False) -> 
                                        for m in METRICS},
         "requests_per_change": round(sum(len(r) for r in requests) * per, 2),
         "request_median_ms": {k: round(statistics.median(v), 1) for k, v in paths.items()},
-        "request_count": {k: len(v) for k, v in paths.items()},
+        "request_count": {k: len(v) for k, v in paths.items()},  # answered ones
         "response_kB_median": {k: round(statistics.median(v) / 1e3, 1)
                                for k, v in sizes.items()},
         "load_average_1min": [round(load0, 2), round(os.getloadavg()[0], 2)],

@@ -68,6 +68,8 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         Output("section-graph", "figure"), Output("suspension-graph", "figure"),
         Output("kc-graph", "figure"), Output("responses", "children"),
         Output("current-design", "data"),
+        # the Verify tab's design line: in this answer, not in a request of its own
+        Output("verify-design", "children"),
         Input(SLIDER, "value"), Input(INPUT, "value"), Input("stroke-slider", "value"),
         Input("stroke-mode", "value"), Input("stroke-scale", "value"),
         Input("load-design", "data"), Input("baseline-button", "n_clicks"),
@@ -101,20 +103,45 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
             bad = _field_of(e, names)
             classes = ["var-input invalid" if n == bad else "var-input" for n in names]
             return (keep, keep, classes, f"not evaluated: {e}", "message error",
-                    *[no_update] * 5)
+                    *[no_update] * 6)
         nu = no_update
+        # each figure as a patch of its coordinates when the one on screen has the same
+        # baseline and traces (what was drawn is in the store this callback writes)
+        drawn = (current_data or {}).get("drawn") or {}
+        figs: dict[str, Any] = {}
+        keys: dict[str, Any] = {}
+        for name, fig in (("section", v.section), ("suspension", v.suspension), ("kc", v.kc)):
+            if fig is None:
+                figs[name] = nu
+                keys[name] = drawn.get(name)  # not redrawn: the one on screen stays
+                continue
+            keys[name] = design_page.drawn_key(fig, sess, v.current)
+            figs[name] = design_page.figure_update(fig, keys[name], drawn.get(name))
         return (choice.sliders if choice.sliders is not None else keep,
                 choice.inputs if choice.inputs is not None else keep, ok, v.message,
-                "message ok", v.section if v.section is not None else nu, v.suspension, v.kc,
+                "message ok", figs["section"], figs["suspension"], figs["kc"],
                 v.table if v.table is not None else nu,
                 # the constraints its table's margins were computed with (`update_margins`)
-                {**v.current.store(), "constraints": constraints or []})
+                {**v.current.store(), "constraints": constraints or [], "drawn": keys},
+                verify_page.design_text(v.current))
+
+    # whether the table's margins are out of date, decided in the browser: the server is
+    # asked (`update_margins`) only when the constraints differ from the ones the table on
+    # screen was drawn with, not after every design change
+    app.clientside_callback(
+        "function(cons, cur) { if (!cur || !cur.design_m) {"
+        " return window.dash_clientside.no_update; }"
+        " const a = JSON.stringify(cons || []), b = JSON.stringify(cur.constraints || []);"
+        # a new value each time (the same value set twice might not count as a change)
+        " return a === b ? window.dash_clientside.no_update : a + '@' + performance.now(); }",
+        Output("margins-due", "data"),
+        Input("opt-constraints", "data"), Input("current-design", "data"))
 
     @app.callback(Output("responses", "children", allow_duplicate=True),
-                  Input("opt-constraints", "data"), Input("current-design", "data"),
-                  SESSION, prevent_initial_call=True)
-    def update_margins(constraints: list | None, current_data: dict | None,
-                       session: dict | None) -> Any:
+                  Input("margins-due", "data"), State("opt-constraints", "data"),
+                  State("current-design", "data"), SESSION, prevent_initial_call=True)
+    def update_margins(_due: str | None, constraints: list | None,
+                       current_data: dict | None, session: dict | None) -> Any:
         """The responses table with the margins of constraints that changed after the
         design view was drawn (they arrive from the Optimise tab in any order with it)."""
         current = design_page.CurrentDesign.of(current_data)
@@ -375,10 +402,6 @@ def register_verify(app: Dash, ws: Workspace) -> None:
         except TwistbeamError as e:
             return no_update, no_update, str(e)
         return jobs_page.job_options(store, "verify", sess), job, ""
-
-    @app.callback(Output("verify-design", "children"), Input("current-design", "data"))
-    def show_verify_design(current: dict | None) -> str:
-        return verify_page.design_text(design_page.CurrentDesign.of(current))
 
     @app.callback(Output("verify-bar", "style"), Output("verify-status", "children"),
                   Output("verify-graph", "figure"), Output("verify-compare", "children"),

@@ -275,6 +275,9 @@ def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
         # the Optimise tab's constraints resolved on the design view's baseline
         # (ResolvedConstraint dumps): their margins are shown in the responses table
         dcc.Store(id="opt-constraints", data=[]),
+        # set in the browser when those constraints differ from the ones the table on
+        # screen was drawn with: only then does `update_margins` ask the server
+        dcc.Store(id="margins-due"),
         # the tabs only switch which page is shown: every page stays mounted, so callbacks
         # reach its components and plots keep their state while hidden
         dcc.Tabs(id="tabs", value="design", children=[

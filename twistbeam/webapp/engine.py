@@ -31,7 +31,6 @@ from twistbeam.suspension.kc import (
     LateralResult,
     StrokeResult,
     lateral_force,
-    needs_chain_solver,
     opposite_stroke,
     responses_from,
     suspension_model,
@@ -212,9 +211,22 @@ class DesignEngine:
     def _chain_pose(self, beam: LumpedBeam, stroke: float, mode: str) -> PoseState:
         """The pose by the chain solver, for a vehicle the Exudyn reference does not model
         (`needs_chain_solver`: a junction, stops, a spring table, a curb, a progressive
-        bush); from the design position, as the Exudyn pose."""
-        m = ChainSuspension(self.template, beam, contact_drop=self.settings.contact_drop)
+        bush) and for the K&C's own chain model; from the design position, as the Exudyn
+        pose."""
+        own: object = self._model
+        if type(own) is ChainSuspension and own.template is self.template:
+            m = own
+            if m.beam is not beam:
+                m.update(beam)
+        else:
+            # a curb trim's model (`TrimmedSuspension`) strokes from the trim, not from the
+            # design position: a model of its own
+            m = ChainSuspension(self.template, beam, contact_drop=self.settings.contact_drop)
         sign = -1.0 if mode == "opposite" else 1.0
+        # each state's Newton run starts at the design position and does not depend on the
+        # states solved with it (`ChainSuspension._newton`): the K&C model's own (a stroke on
+        # the opposite-stroke grid is already solved) is the same equilibrium, to the bit,
+        # as a fresh model's
         raw = m.solve((stroke, 0.0, 1), (sign * stroke, 0.0, 1),
                       test=f"{mode} stroke {stroke * 1e3:.0f} mm")
         X, R, X0 = m.link_poses()
@@ -224,35 +236,49 @@ class DesignEngine:
 
     def pose(self, result: DesignResult, stroke: float, mode: str = "opposite") -> PoseState:
         """Solve the suspension with the design's beam at a wheel stroke [m] ('opposite':
-        left +s, right -s, i.e. roll; 'parallel': both +s) and read every body's pose."""
-        import exudyn as exu  # lazy: Exudyn, for the multibody reference only
-
+        left +s, right -s, i.e. roll; 'parallel': both +s) and read every body's pose: by
+        the K&C's solver (the chain solver by default: its model of the design has the
+        equilibria of the K&C tests already; Exudyn with `KCSettings.solver` 'exudyn')."""
         if mode not in ("opposite", "parallel"):
             raise InputError(f"mode = {mode!r}: rule 'opposite or parallel'")
-        ovt = exu.OutputVariableType
         with self._lock:
-            if self.settings.solver != "exudyn" and needs_chain_solver(self.template):
+            if self.settings.solver != "exudyn":
                 return self._chain_pose(result.beam, stroke, mode)
-            model = self._use_for_pose(result.beam)
-            # elastic and quasi-static: the pose does not depend on the load path, so 10 mm
-            # load steps are enough (the solver retries with a gentler ramp if needed)
-            ramp = max(1, math.ceil(abs(stroke) / 0.01))
-            sign = -1.0 if mode == "opposite" else 1.0
-            model.solve((stroke, 0.0, 1), (sign * stroke, 0.0, 1), ramp=ramp,
-                        test=f"{mode} stroke {stroke * 1e3:.0f} mm")
-            mbs = model.mbs
-            arm_pos, arm_rot, arm_ref = {}, {}, {}
-            for name in SIDES:
-                node = model.arm_nodes[name]
-                arm_pos[name] = np.asarray(mbs.GetNodeOutput(node, ovt.Position))
-                arm_rot[name] = np.asarray(mbs.GetNodeOutput(node, ovt.RotationMatrix)
-                                           ).reshape(3, 3)
-                arm_ref[name] = np.asarray(self.template.sides[name].wheel_centre, float)
-            nodes = model.chain.nodes
-            link_pos = np.array([mbs.GetNodeOutput(n, ovt.Position) for n in nodes])
-            link_rot = np.array([np.reshape(mbs.GetNodeOutput(n, ovt.RotationMatrix), (3, 3))
-                                 for n in nodes])
-            origin = np.asarray(self.template.beam_origin, float)
-            # the link nodes sit at the mass centres of the beam last placed (`_built_links`)
-            link_ref = np.array([origin + np.asarray(lk.com) for lk in model._built_links])
+            return self._exudyn_pose(result.beam, stroke, mode)
+
+    def exudyn_pose(self, result: DesignResult, stroke: float,
+                    mode: str = "opposite") -> PoseState:
+        """The pose by the Exudyn reference (the multibody model's bodies), whatever the
+        K&C's solver (a check of `pose`)."""
+        if mode not in ("opposite", "parallel"):
+            raise InputError(f"mode = {mode!r}: rule 'opposite or parallel'")
+        with self._lock:
+            return self._exudyn_pose(result.beam, stroke, mode)
+
+    def _exudyn_pose(self, beam: LumpedBeam, stroke: float, mode: str) -> PoseState:
+        import exudyn as exu  # lazy: Exudyn, for the multibody reference only
+
+        ovt = exu.OutputVariableType
+        model = self._use_for_pose(beam)
+        # elastic and quasi-static: the pose does not depend on the load path, so 10 mm
+        # load steps are enough (the solver retries with a gentler ramp if needed)
+        ramp = max(1, math.ceil(abs(stroke) / 0.01))
+        sign = -1.0 if mode == "opposite" else 1.0
+        model.solve((stroke, 0.0, 1), (sign * stroke, 0.0, 1), ramp=ramp,
+                    test=f"{mode} stroke {stroke * 1e3:.0f} mm")
+        mbs = model.mbs
+        arm_pos, arm_rot, arm_ref = {}, {}, {}
+        for name in SIDES:
+            node = model.arm_nodes[name]
+            arm_pos[name] = np.asarray(mbs.GetNodeOutput(node, ovt.Position))
+            arm_rot[name] = np.asarray(mbs.GetNodeOutput(node, ovt.RotationMatrix)
+                                       ).reshape(3, 3)
+            arm_ref[name] = np.asarray(self.template.sides[name].wheel_centre, float)
+        nodes = model.chain.nodes
+        link_pos = np.array([mbs.GetNodeOutput(n, ovt.Position) for n in nodes])
+        link_rot = np.array([np.reshape(mbs.GetNodeOutput(n, ovt.RotationMatrix), (3, 3))
+                             for n in nodes])
+        origin = np.asarray(self.template.beam_origin, float)
+        # the link nodes sit at the mass centres of the beam last placed (`_built_links`)
+        link_ref = np.array([origin + np.asarray(lk.com) for lk in model._built_links])
         return PoseState(stroke, mode, arm_pos, arm_rot, arm_ref, link_pos, link_rot, link_ref)

@@ -36,8 +36,8 @@ def create_app(out_dir: Path = Path("results/app"), vehicle: VehicleChoice | Non
     engine = ws.engine(DEFAULT_VEHICLE)  # checked (and a mismatch refused) before serving
     specs = variable_specs(engine.space)
     # the first page's design view (the baseline at the stroke slider's initial stroke),
-    # drawn once now: the 3-D pose's multibody model is built and the figure code warmed
-    # before the first browser asks, not inside its first callback (issue 26)
+    # drawn once now: the figure code is warmed (and with the Exudyn K&C its multibody
+    # model built) before the first browser asks, not inside its first callback (issue 26)
     design_page.design_view(ws, SessionState(id="warm-up"),
                             design_page.Choice(engine.space.baseline(), None),
                             [s.name for s in specs], float(STROKE_MAX_MM), "opposite", 1.0,

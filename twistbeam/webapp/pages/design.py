@@ -7,6 +7,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from dash import Patch
+
 from twistbeam.design import Design
 from twistbeam.optimise.constraints import ResolvedConstraint
 from twistbeam.suspension.layout import Layout, layout_of
@@ -174,3 +176,36 @@ def field_of(message: str, names: Sequence[str]) -> str | None:
     """The variable a DesignError message starts with ('T = 9 mm: rule ...')."""
     head = message.split("=", 1)[0].strip()
     return head if head in names else None
+
+
+#: the traces that depend on the baseline only (`figures`: the dashed baseline outline and
+#: curves): kept as drawn when only the design changed
+BASELINE_TRACES = frozenset({"baseline"})
+#: the layout parts that follow the stroke view (the 3-D view's title, the K&C's stroke mark)
+VIEW_LAYOUT = ("title", "shapes")
+
+
+def drawn_key(fig: Figure, session: SessionState, current: CurrentDesign) -> list[Any]:
+    """What a figure's baseline traces and trace order depend on: the session's vehicle,
+    the layout applied, the trace names (kept in the ``current-design`` store)."""
+    return [session.vehicle, current.store()["layout"], [t.get("name") for t in fig["data"]]]
+
+
+def figure_update(fig: Figure, key: list[Any], drawn: object) -> Figure | Patch:
+    """`fig` as a Dash `Patch` of what a design change changes (the coordinates of every
+    trace but the baseline's, the stroke view's layout parts) when the figure on screen was
+    drawn with the same `key` (`drawn_key`); else the whole figure. Less to encode, send and
+    merge: Plotly redraws the merged figure as it would the whole one."""
+    if drawn != key:
+        return fig
+    p = Patch()
+    for i, tr in enumerate(fig["data"]):
+        if tr.get("name") in BASELINE_TRACES:
+            continue
+        for k in ("x", "y", "z"):
+            if k in tr:
+                p["data"][i][k] = tr[k]
+    for k in VIEW_LAYOUT:
+        if k in fig["layout"]:
+            p["layout"][k] = fig["layout"][k]
+    return p
