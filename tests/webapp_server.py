@@ -50,7 +50,7 @@ def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None 
     log = (Path(out_dir) / "server.log").open("w")
     proc = subprocess.Popen([sys.executable, "-m", "twistbeam.cli", "app", "--port", str(port),
                              "-o", str(out_dir)], stdout=log, stderr=subprocess.STDOUT,
-                            env=env, cwd=ROOT)
+                            env=env, cwd=root)
     url = f"http://127.0.0.1:{port}/"
     try:
         t0 = time.monotonic()
