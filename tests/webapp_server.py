@@ -38,10 +38,11 @@ def free_port() -> int:
 
 @contextmanager
 def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None = None,
-               root: Path = ROOT):
+               root: Path | None = None):
     """Yield (url, process) of a running `twistbeam app` (extra environment `env`, e.g. its
     own FE cache) of the source tree `root` (default: this one; a benchmark may start an
     older tree's to compare); stops it afterwards."""
+    root = ROOT if root is None else root  # read here: a caller may set the module's ROOT
     port = free_port()
     # the tree's own package first: PYTHONPATH may name another checkout (this one's)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
