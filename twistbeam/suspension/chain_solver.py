@@ -82,7 +82,7 @@ MAX_ITERATIONS = 40
 # below STEP_TOLERANCE is below 0.4 / 0.6 of it, inside the tolerance; measured on the
 # `lightweight` evaluation: 0.05 -> 0.4 cuts the tangents 86 -> 48 per design for 199 -> 273
 # state-iterations (a kept step costs ~1/4 of a fresh one), 11 % less Newton time, states
-# within 1.3e-10 m of 0.05's (docs/performance.md section 12)
+# within 1.3e-10 m of 0.05's (docs/performance.md section 13)
 REFRESH_RATIO = 0.4
 STEP_TOLERANCE = 1e-9  # [m, rad] (`ChainSuspension._newton`)
 
