@@ -6,6 +6,9 @@ campaign or an FE-like data set, is heavy."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import pytest
 
 #: whole modules: Dask clusters and multi-process campaigns in every test; sectionproperties
@@ -93,3 +96,11 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if _heavy(item):
             item.add_marker(pytest.mark.heavy)
+
+
+@pytest.fixture(scope="module")
+def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Where the web-app browser tests save their screenshots: $TWISTBEAM_SCREENSHOTS, or a
+    temporary folder per module."""
+    d = os.environ.get("TWISTBEAM_SCREENSHOTS")
+    return Path(d) if d else tmp_path_factory.mktemp("shots")

@@ -25,12 +25,6 @@ pytestmark = pytest.mark.mbs
 
 
 @pytest.fixture(scope="module")
-def shots(tmp_path_factory) -> Path:
-    d = os.environ.get("TWISTBEAM_SCREENSHOTS")
-    return Path(d) if d else tmp_path_factory.mktemp("shots")
-
-
-@pytest.fixture(scope="module")
 def server(tmp_path_factory):
     """One app server and browser per module (starting them takes seconds)."""
     why = browser_missing()

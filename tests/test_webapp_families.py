@@ -10,7 +10,6 @@ Plus the refusal message without a browser."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -31,12 +30,6 @@ FIG_2D_MM = 1e-4
 FIG_3D_MM = 1e-3
 
 PICKS = (("open_v", "S355"), ("u_hat", "S355"), ("down_v", "S420MC"), ("tube", "22MnB5"))
-
-
-@pytest.fixture(scope="module")
-def shots(tmp_path_factory) -> Path:
-    d = os.environ.get("TWISTBEAM_SCREENSHOTS")
-    return Path(d) if d else tmp_path_factory.mktemp("shots")
 
 
 @pytest.fixture(scope="module")

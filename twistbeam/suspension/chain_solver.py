@@ -850,14 +850,20 @@ class ChainSuspension:
             return self._newton_batched(targets, loads, test)
         return self._newton_compiled(targets, loads, test)
 
+    def _design_states(self, S: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """S copies of the design position, the Newton runs' start: body positions X
+        (S, n, 3) [m], rotations R (S, n, 3, 3), rig multipliers lam (S, rigs, 3) [N] and
+        the twin drivers' mu (S, 2)."""
+        g = self.g
+        X = np.broadcast_to(g.X0, (S, g.n, 3)).copy()
+        R = np.broadcast_to(np.eye(3), (S, g.n, 3, 3)).copy()
+        return X, R, np.zeros((S, len(self._rig), 3)), np.zeros((S, 2))
+
     def _newton_compiled(self, targets: np.ndarray, loads: np.ndarray, test: str):
         """`_newton` by `chain_kernels.newton_states` (no optional nonlinear elements)."""
         g = self.g
         S = targets.shape[0]
-        X = np.broadcast_to(g.X0, (S, g.n, 3)).copy()
-        R = np.broadcast_to(np.eye(3), (S, g.n, 3, 3)).copy()
-        lam = np.zeros((S, len(self._rig), 3))
-        mu = np.zeros((S, 2))
+        X, R, lam, mu = self._design_states(S)
         lu0, piv0 = self._design_factor()
         iters = np.zeros(S, dtype=np.int64)
         lus = np.zeros(S, dtype=np.int64)
@@ -884,12 +890,8 @@ class ChainSuspension:
     def _newton_batched(self, targets: np.ndarray, loads: np.ndarray, test: str):
         """`_newton` batched over the states in numpy around the compiled hinge, ground and
         LU kernels (a converged state leaves the batch)."""
-        g = self.g
         S = targets.shape[0]
-        X = np.broadcast_to(g.X0, (S, g.n, 3)).copy()
-        R = np.broadcast_to(np.eye(3), (S, g.n, 3, 3)).copy()
-        lam = np.zeros((S, len(self._rig), 3))
-        mu = np.zeros((S, 2))
+        X, R, lam, mu = self._design_states(S)
         # the first step from the design position: its tangent is the same for every state,
         # one banded LU per design and one back-substitution with S right-hand sides
         lu0, piv0 = self._design_factor()
