@@ -18,7 +18,7 @@ app.add_typer(family_app, name="family")
 
 @family_app.command("campaign")
 def campaign(
-    family: str = typer.Option(..., "--family", help="section family (u_hat)"),
+    family: str = typer.Option(..., "--family", help="surrogate: a section family (u_hat: the plain U) or a variant (hat)"),
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
     processes: int = typer.Option(1, "--processes", "-j", min=1, help="worker processes"),
@@ -57,7 +57,7 @@ def train(
 
     check_output_path(out, option="--out", suffixes=(".json",))
     samples = load_family_campaign(campaign_dir, "train", allow_missing=allow_missing)
-    family = samples[0][1].family
+    family = samples[0][1].surrogate_name()  # the hat: its own surrogate
     sur = FamilySurrogate.fit(family, samples, meta={
         "training_source": "twistbeam.surrogate.family_campaign (FE virtual tests + "
         "build_family_lumped_beam)", "campaign": str(campaign_dir), "samples": len(samples),

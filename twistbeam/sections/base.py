@@ -44,6 +44,15 @@ class FamilyParams(BaseModel):
     BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {}
     # parameters a family's surrogate holds fixed (the others span BOUNDS)
     SURROGATE_FIXED: ClassVar[dict[str, float]] = {}
+    # the family's further surrogates, by name: (box of the variables each spans, the values
+    # it holds fixed); the family's own surrogate (its name) spans BOUNDS less SURROGATE_FIXED
+    SURROGATE_VARIANTS: ClassVar[dict[str, tuple[dict[str, tuple[float, float]],
+                                                 dict[str, float]]]] = {}
+
+    def surrogate_name(self, family: str) -> str:
+        """The name of the surrogate that covers these parameters (the family's own unless a
+        family says otherwise, e.g. the U's hat)."""
+        return family
 
 
 @dataclass(frozen=True)
@@ -170,6 +179,11 @@ class FamilySection(ABC):
     def thin_walled_J(self) -> float:
         """Open thin-walled torsion constant sum(b t^3) / 3 of the midline [m^4]."""
         return open_wall_J(self.path, self.thickness)
+
+    def surrogate_name(self) -> str:
+        """The surrogate that covers this section: its family's own, or a variant of it
+        (`FamilyParams.SURROGATE_VARIANTS`; the U family's hat: 'hat')."""
+        return self.params.surrogate_name(self.family)
 
     def key(self) -> dict[str, Any]:
         """Family, material and parameters (for files, reports, cache keys)."""

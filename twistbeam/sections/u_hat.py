@@ -38,6 +38,21 @@ class UHatParams(FamilyParams):
     # the surrogate and the campaign cover the plain U: a flange is 0 or >= R + 12 mm, a
     # jump no smooth interpolant spans (the hat needs its own campaign)
     SURROGATE_FIXED: ClassVar[dict[str, float]] = {"flange_mm": 0.0}
+    # the hat's own surrogate ('hat', docs/families.md): flange_mm spans the flanges the rules
+    # allow at the hat's fixed bend radius, flange - R >= 12 mm (the flat) up to the box's
+    # 35 mm; R_mm is held at 10 mm (>= 9 mm, the 6 mm wall's bend rule, so every wall of the box
+    # is feasible) to keep the V's 4-variable plan (31 FE designs; a 5-variable Box-Behnken
+    # is 41 + held-out, past the shared machine's session). Its 20 deg twist-test buckling
+    # factor (benchmarks/family_twist_buckling.py) is >= 2.9 over the whole plan: the
+    # flanges stiffen the legs' free edges, whose buckling stopped five plain-U designs
+    SURROGATE_VARIANTS: ClassVar[dict[str, tuple[dict[str, tuple[float, float]],
+                                                 dict[str, float]]]] = {
+        "hat": ({"web_mm": (60.0, 140.0), "height_mm": (40.0, 100.0),
+                 "flange_mm": (22.0, 35.0), "T_mm": (3.0, 6.0)}, {"R_mm": 10.0})}
+
+    def surrogate_name(self, family: str) -> str:
+        """'hat' for a hat (flange_mm > 0), the family's own ('u_hat') for a plain U."""
+        return "hat" if self.flange_mm > 0 else family
 
 
 class UHat(FamilySection):

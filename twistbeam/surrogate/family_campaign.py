@@ -70,24 +70,40 @@ def default_settings() -> IdentifySettings:
                             fe=FESettings(mesh=CAMPAIGN_MESH))
 
 
+def surrogate_spec(name: str) -> tuple[str, dict[str, tuple[float, float]], dict[str, float]]:
+    """(section family, box of the surrogate's variables, fixed values) of a surrogate name:
+    a family's own (its name: `Params.BOUNDS` less `Params.SURROGATE_FIXED`) or one of its
+    `Params.SURROGATE_VARIANTS` (e.g. 'hat', the U family's hat)."""
+    if name in FAMILIES:
+        p = FAMILIES[name].Params
+        return name, {k: v for k, v in p.BOUNDS.items() if k not in p.SURROGATE_FIXED}, \
+            dict(p.SURROGATE_FIXED)
+    for fam, cls in FAMILIES.items():
+        if name in cls.Params.SURROGATE_VARIANTS:
+            b, fixed = cls.Params.SURROGATE_VARIANTS[name]
+            return fam, dict(b), dict(fixed)
+    raise FamilyCampaignError(f"family = {name!r}: rule 'one of {', '.join(surrogate_names())}'")
+
+
+def surrogate_names() -> list[str]:
+    """Every surrogate name: the families' own and their variants."""
+    return [*FAMILIES, *(v for c in FAMILIES.values() for v in c.Params.SURROGATE_VARIANTS)]
+
+
+def section_family(name: str) -> str:
+    """The section family a surrogate name belongs to ('hat' -> 'u_hat')."""
+    return surrogate_spec(name)[0]
+
+
 def surrogate_variables(family: str) -> list[str]:
-    """The parameters a family's surrogate spans (its box less its fixed parameters)."""
-    p = _params_cls(family)
-    return [k for k in p.BOUNDS if k not in p.SURROGATE_FIXED]
-
-
-def _params_cls(family: str):
-    if family not in FAMILIES:
-        raise FamilyCampaignError(f"family = {family!r}: rule 'one of {', '.join(FAMILIES)}'")
-    return FAMILIES[family].Params
+    """The parameters a family's (or a variant's) surrogate spans."""
+    return list(surrogate_spec(family)[1])
 
 
 def box(family: str) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) of the surrogate variables, in the units of their names."""
-    p = _params_cls(family)
-    names = surrogate_variables(family)
-    return (np.array([p.BOUNDS[k][0] for k in names]),
-            np.array([p.BOUNDS[k][1] for k in names]))
+    b = surrogate_spec(family)[1]
+    return np.array([v[0] for v in b.values()]), np.array([v[1] for v in b.values()])
 
 
 def params_of(family: str, u: np.ndarray) -> dict[str, float]:
@@ -95,7 +111,7 @@ def params_of(family: str, u: np.ndarray) -> dict[str, float]:
     lo, hi = box(family)
     x = lo + 0.5 * (np.asarray(u, float) + 1.0) * (hi - lo)
     out = {k: float(round(v, 9)) for k, v in zip(surrogate_variables(family), x, strict=True)}
-    return {**out, **_params_cls(family).SURROGATE_FIXED}
+    return {**out, **surrogate_spec(family)[2]}
 
 
 def normalised(family: str, params: dict[str, Any]) -> np.ndarray:
@@ -127,7 +143,7 @@ def family_samples(family: str, heldout: int = 6, seed: int = 2006) -> list[Fami
         out += [FamilySample(f"lhs{i:02d}", "heldout", params_of(family, u))
                 for i, u in enumerate(latin_hypercube(heldout, seed))]
     for s in out:
-        make_section(family, s.params)  # a design the rules refuse stops the campaign here
+        make_section(section_family(family), s.params)  # a design the rules refuse stops the campaign here
     return out
 
 
@@ -160,7 +176,7 @@ def run_sample(family: str, name: str, params: dict[str, float], sample_dir: str
     try:
         s = IdentifySettings.model_validate(settings_json)
         assert s.fe is not None
-        section = make_section(family, params)
+        section = make_section(section_family(family), params)
         results: dict[str, VirtualTestResult] = {}
         for test in TEST_NAMES:
             r = _stored(d / "fe", test)
@@ -229,7 +245,7 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
     sjson = s.model_dump(mode="json")
     head = {"schema_version": FAMILY_CAMPAIGN_SCHEMA, "family": family,
             "variables": surrogate_variables(family), "lower": lo.tolist(),
-            "upper": hi.tolist(), "fixed": _params_cls(family).SURROGATE_FIXED,
+            "upper": hi.tolist(), "fixed": surrogate_spec(family)[2],
             "settings": sjson, "settings_hash": content_hash(sjson)}
     cpath = out / "campaign.json"
     if cpath.exists():
@@ -344,7 +360,7 @@ def load_family_campaign(out_dir: str | Path, role: str | None = "train", *,
         if r["status"] != "done":
             missing.append(f"{r['name']} ({r['status']}: {r['error']})")
             continue
-        res.append((r["name"], make_section(head["family"], r["params"]),
+        res.append((r["name"], make_section(section_family(head["family"]), r["params"]),
                     LumpedBeam.load(out / "samples" / r["name"] / "beam.json")))
     if missing and not allow_missing:
         raise FamilyCampaignError(f"{out}: {len(missing)} {role or ''} samples not done: "

@@ -41,7 +41,13 @@ from twistbeam.lumped.provenance import SURROGATE, Provenance, SurrogatePredicti
 from twistbeam.lumped.stress import BeamStress, common_points, subset
 from twistbeam.lumped.theory import links_from_geometry
 from twistbeam.sections import FamilySection, make_section
-from twistbeam.surrogate.family_campaign import box, normalised, surrogate_variables
+from twistbeam.surrogate.family_campaign import (
+    box,
+    normalised,
+    section_family,
+    surrogate_spec,
+    surrogate_variables,
+)
 from twistbeam.surrogate.model import (
     SurrogateError,
     SurrogateSettings,
@@ -128,7 +134,10 @@ class FamilySurrogate:
     def __init__(self, family: str, samples: list[tuple[str, FamilySection, LumpedBeam]],
                  settings: SurrogateSettings | None = None,
                  meta: dict[str, Any] | None = None) -> None:
-        self.family = family
+        # `family` is the surrogate's name: a section family's own ('u_hat', the plain U) or
+        # a variant of one ('hat', the U family's hat); self.family is the section family
+        self.name = family
+        self.family = section_family(family)
         self.settings = s = settings or FAMILY_SETTINGS
         self.meta = dict(meta or {})
         if len(samples) < 6:
@@ -138,7 +147,7 @@ class FamilySurrogate:
         self.translational = b0.hinges[0].translational is not None
         self.material = samples[0][1].material
         for name, sec, b in samples:
-            if sec.family != family or (b.n, b.length) != (self.n, self.length):
+            if sec.family != self.family or (b.n, b.length) != (self.n, self.length):
                 raise FamilySurrogateError(f"sample {name!r}: rule 'one family, n, length'")
             if sec.material != self.material:
                 raise FamilySurrogateError(f"sample {name!r}: rule 'one material'")
@@ -151,7 +160,8 @@ class FamilySurrogate:
             samples = [(nm, sec, b.model_copy(update={"stress": subset(x, self.stress_index)}))
                        for (nm, sec, b), x in zip(samples, sts, strict=True)]
         self.samples = samples
-        self.u = np.array([normalised(family, sec.params.model_dump()) for _, sec, _ in samples])
+        self.u = np.array([normalised(self.name, sec.params.model_dump())
+                           for _, sec, _ in samples])
         Y = np.array([features(sec, b, s) for _, sec, b in samples])
         kw = dict(kernel=s.kernel, degree=s.degree, smoothing=s.smoothing, epsilon=s.epsilon)
         self._rbf = RBFInterpolator(self.u, Y, **kw)
@@ -186,18 +196,19 @@ class FamilySurrogate:
                 f"{m.rho:g}): rule 'E, nu and density of the training material' (the FE was "
                 "run for it; another material needs its own campaign)")
         p = section.params.model_dump()
-        for k, v in type(section.params).SURROGATE_FIXED.items():
+        for k, v in surrogate_spec(self.name)[2].items():
             if p[k] != v:
-                raise FamilySurrogateError(f"{self.family}.{k} = {p[k]}: rule '== {v:g} "
-                                           "(the surrogate covers the plain section only)'")
-        u = normalised(self.family, p)
+                raise FamilySurrogateError(
+                    f"{self.family}.{k} = {p[k]}: rule '== {v:g} (the {self.name!r} surrogate "
+                    f"holds it fixed; this section's surrogate is {section.surrogate_name()!r})'")
+        u = normalised(self.name, p)
         lo, hi = self.u.min(axis=0), self.u.max(axis=0)
-        out = [(k, ui) for k, ui, a, b in zip(surrogate_variables(self.family), u, lo, hi,
+        out = [(k, ui) for k, ui, a, b in zip(surrogate_variables(self.name), u, lo, hi,
                                               strict=True) if ui < a - 1e-9 or ui > b + 1e-9]
         if out and not extrapolate:
             k, _ = out[0]
-            blo, bhi = box(self.family)
-            i = surrogate_variables(self.family).index(k)
+            blo, bhi = box(self.name)
+            i = surrogate_variables(self.name).index(k)
             a = blo[i] + 0.5 * (lo[i] + 1.0) * (bhi[i] - blo[i])
             b = blo[i] + 0.5 * (hi[i] + 1.0) * (bhi[i] - blo[i])
             raise FamilySurrogateError(f"{self.family}.{k} = {p[k]:g}: rule '{a:g} <= {k} <= "
@@ -281,7 +292,7 @@ class FamilySurrogate:
         """The surrogate (its training beams, settings, family) as one JSON file, atomic."""
         path = Path(path)
         d = {"kind": FILE_KIND, "schema_version": SCHEMA, "code_version": __version__,
-             "surrogate_id": self.id, "family": self.family,
+             "surrogate_id": self.id, "family": self.family, "surrogate": self.name,
              "settings": self.settings.model_dump(), "meta": self.meta,
              "samples": [{"name": nm, "material": sec.material_name,
                           "params": sec.params.model_dump(),
@@ -314,7 +325,7 @@ class FamilySurrogate:
         fam = raw["family"]
         samples = [(s["name"], make_section(fam, s["params"], s["material"]),
                     LumpedBeam.model_validate(s["beam"])) for s in raw["samples"]]
-        return cls.fit(fam, samples, SurrogateSettings.model_validate(raw["settings"]),
+        return cls.fit(raw.get("surrogate", fam), samples, SurrogateSettings.model_validate(raw["settings"]),
                        raw.get("meta"))
 
 

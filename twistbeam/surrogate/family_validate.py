@@ -52,7 +52,7 @@ def validate_family(campaign_dir: str | Path, out_dir: str | Path,
     allow_missing: of its finished samples only (a partial campaign, said in the report)."""
     train = load_family_campaign(campaign_dir, "train", allow_missing=allow_missing)
     held = load_family_campaign(campaign_dir, "heldout", allow_missing=allow_missing)
-    family = train[0][1].family
+    family = train[0][1].surrogate_name()  # a family or its variant (the hat)
     s = settings or FAMILY_SETTINGS
     full = FamilySurrogate.fit(family, train, s)
     kc = suspension_backend()
