@@ -8,8 +8,11 @@ the ends. Writes docs/results/families/u_buckling_<tag>.json.
 
     PYTHONPATH=. python benchmarks/family_buckling.py [--params '{"web_mm": 100, ...}']
         [--tag example] [--across 24] [--links 24] [--cases roll,lateral,cornering]
+        [--beam <campaign>/samples/<name>/beam.json]
 
-Beam: the shipped U surrogate's prediction of the design. About 30 s of CalculiX per case
+Beam: the shipped surrogate's prediction of the design (the section's own: the plain U's, or
+the hat's for a hat), or with --beam a campaign's FE-identified beam of that design (at a
+training design the surrogate's prediction is that beam). About 30 s of CalculiX per case
 and sign on a quiet core (24 links, 24 elements across).
 """
 
@@ -23,8 +26,10 @@ from pathlib import Path
 import numpy as np
 
 from twistbeam.io import atomic_write_json
+from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.reference.buckling_check import EndLoads, beam_buckle, case_end_loads
+from twistbeam.sections import make_section
 from twistbeam.surrogate.family_model import load_shipped_family
 from twistbeam.suspension import buckling_family as bf
 from twistbeam.suspension.evaluation import _baseline, _cached_model
@@ -88,11 +93,16 @@ def main() -> None:
     ap.add_argument("--across", type=int, default=24)
     ap.add_argument("--links", type=int, default=24)
     ap.add_argument("--cases", default=",".join(CASE_NAMES))
+    ap.add_argument("--beam", default=None, help="an identified beam.json instead of the "
+                    "surrogate's prediction")
     a = ap.parse_args()
-    sur = load_shipped_family("u_hat")
-    assert sur is not None
-    sec = sur.section(json.loads(a.params))
-    beam = sur.predict(sec)
+    sec = make_section("u_hat", json.loads(a.params))
+    if a.beam:
+        beam, source = LumpedBeam.load(a.beam), a.beam
+    else:
+        sur = load_shipped_family(sec.surrogate_name())  # the hat: its own surrogate
+        assert sur is not None
+        beam, source = sur.predict(sec), sur.id
     lum, states, y = lumped(sec, beam)
     print("lumped", lum, flush=True)
     ws = bf.wall_strips(sec)
@@ -102,7 +112,7 @@ def main() -> None:
     loads = case_end_loads(None, beam, StressLoadCases())  # type: ignore[arg-type]
     out: dict = {"params": sec.params.model_dump(), "mesh": {"n_links": a.links,
                                                              "across": a.across},
-                 "lumped": lum, "cases": {}, "surrogate": sur.id}
+                 "lumped": lum, "cases": {}, "surrogate": source}
     for c in a.cases.split(","):
         row: dict = {"fit_residual": loads[c].fit_residual}
         for sgn in (1, -1):

@@ -12,11 +12,11 @@ identification) are built for the open V in S355; a V of another library materia
 through the same beam model, scaled to its material (`twistbeam.surrogate.material_scale`:
 stiffness with E and G, mass with the density; its weld FAT class, buckling and, in an
 optimisation, its yield enter the responses and bounds). A row of another family is
-evaluated through that family's own surrogate (`twistbeam.surrogate.family_model`, shipped
-for the plain U) when one exists and covers the row (its box, its fixed parameters, the
+evaluated through its own surrogate (`twistbeam.surrogate.family_model`, shipped for the
+plain U and, as the surrogate 'hat', for the U family's hat at its 10 mm bends) when one exists and covers the row (its box, its fixed parameters, the
 vehicle's beam), in any library material by the same scaling; its record then has the mass
 of the predicted beam and the K&C and stress responses, like a V row. Any other row (a
-family without a surrogate, a hat) is not evaluated: its record carries its mass (the
+family without a surrogate, a hat outside the hat surrogate's box) is not evaluated: its record carries its mass (the
 family's section area x the material's density x the vehicle's beam length), its section's
 area and J, and an error saying why. No surrogate of the V is ever used for another
 family.
@@ -46,7 +46,7 @@ PARAMETER_COLUMNS: tuple[str, ...] = tuple(dict.fromkeys(
 _ROW_META = ("units", "name", "enforce_bounds")
 
 REFUSED_RULE = ("a family with a beam model: the V's (surrogate, theory, fe) or the family's "
-                "own shipped surrogate (the plain U), in any library material by the material "
+                "own shipped surrogate (the plain U; the hat at R_mm = 10), in any library material by the material "
                 "scaling (docs/families.md, docs/materials.md)")
 
 
@@ -92,7 +92,7 @@ def evaluate_family_design(d: FamilyDesign, template: BeamTemplate,
     A V row (a V of another material than S355) goes through `v_model`, the V's beam model
     (None: not evaluated). case: a `ResolvedCase` (f1, f2 and its terms added)."""
     rec = d.record(template)
-    sur = surrogates.get(d.family)
+    sur = surrogates.get(d.section.surrogate_name())  # a hat: the 'hat' surrogate
     if (d.family == V_FAMILY and v_model is None) or (d.family != V_FAMILY and sur is None):
         return rec
     try:

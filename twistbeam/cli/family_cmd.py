@@ -26,6 +26,8 @@ def campaign(
                                      help="run only this many unfinished samples now"),
     reidentify: bool = typer.Option(False, "--reidentify",
                                     help="rebuild every beam from the stored FE results"),
+    heldout_first: bool = typer.Option(False, "--heldout-first",
+                                       help="solve the held-out designs first"),
 ) -> None:
     """Run (or resume) a family's campaign: 25 Box-Behnken + held-out designs over its
     surrogate box, the five FE virtual tests and the lumped identification of each."""
@@ -33,7 +35,7 @@ def campaign(
 
     check_output_path(out, option="--out", kind="dir")
     man = run_family_campaign(family, out, heldout=heldout, processes=processes, limit=limit,
-                              reidentify=reidentify)
+                              reidentify=reidentify, heldout_first=heldout_first)
     c = man["counts"]
     console.print(f"{family} campaign {out}: {c['done']} done, {c['failed']} failed, "
                   f"{c['pending']} pending", markup=False)
@@ -86,7 +88,8 @@ def validate(
 @family_app.command("optimise")
 def optimise(
     families: str = typer.Option("open_v,u_hat", "--families",
-                                 help="comma-separated families, one NSGA-II run each"),
+                                 help="comma-separated families, one NSGA-II run each (hat: "
+                                 "the U family's hat, its own surrogate)"),
     case: str = typer.Option("lightweight", "--case", help="shipped case name or case file"),
     out: Path = typer.Option(..., "--out", help="report directory"),
     pop: int = typer.Option(50, "--pop", min=4, help="population per family"),
@@ -103,13 +106,14 @@ def optimise(
     from twistbeam.optimise.cases import load_case
     from twistbeam.optimise.families import optimise_families
     from twistbeam.optimise.materials import parse_materials
-    from twistbeam.sections import FAMILIES
+    from twistbeam.surrogate.family_campaign import surrogate_names
 
     names = [f.strip() for f in families.split(",") if f.strip()]
-    bad = [f for f in names if f not in FAMILIES]
+    known = surrogate_names()  # the families and their variants (hat: the U family's hat)
+    bad = [f for f in names if f not in known]
     if bad or not names:
         raise UserError(field="--families", value=families,
-                        rule=f"comma-separated names among {', '.join(FAMILIES)}")
+                        rule=f"comma-separated names among {', '.join(known)}")
     try:
         mats = parse_materials(materials)
     except InputError:

@@ -389,7 +389,7 @@ def evaluate(
     records = merge_records(rows, records, vm.beam)
     if others:  # the family rows through their own surrogates (the V rows are unchanged)
         by_name = {d.name: d for d in others}
-        surs = {f: load_shipped_family(f) for f in {d.family for d in others}}
+        surs = {f: load_shipped_family(f) for f in {d.section.surrogate_name() for d in others}}
         resp_model = responses()
         v_model = factory() if any(d.family == "open_v" for d in others) else None
         records = [evaluate_family_design(by_name[r["name"]], vm.beam, resp_model, surs,

@@ -114,7 +114,8 @@ class FamilyBeam:
             if sur is None:
                 raise FamilyOptimiseError(field="--families", value=family,
                                           rule="a family with a shipped surrogate (open_v, "
-                                          "u_hat); train one with `twistbeam family train`")
+                                          "u_hat, hat); train one with `twistbeam family "
+                                          "train`")
             self._sur: FamilySurrogate = sur
             self.variables = surrogate_variables(family)
 
@@ -300,7 +301,7 @@ def _plot(pts: list[FamilyPoint], front: np.ndarray, picks: Any, base: dict, pat
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # lazy: after the Agg backend is chosen
 
-    markers = {"open_v": "o", "u_hat": "s", "down_v": "^"}  # family: marker, run: colour
+    markers = {"open_v": "o", "u_hat": "s", "down_v": "^", "hat": "D"}  # family: marker, run: colour
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     on = set(front.tolist())
     for j, run in enumerate(dict.fromkeys(_run_of(p) for p in pts)):

@@ -231,10 +231,11 @@ def _done(d: Path, params: dict[str, float]) -> dict[str, Any] | None:
 def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
                         settings: IdentifySettings | None = None, processes: int = 1,
                         limit: int | None = None, reidentify: bool = False,
-                        progress: bool = True) -> dict[str, Any]:
+                        progress: bool = True, heldout_first: bool = False) -> dict[str, Any]:
     """Run (or resume) a family's campaign; returns the manifest (also out_dir/manifest.json).
     limit: run only the first `limit` unfinished samples now; reidentify: rebuild every
-    beam from the stored FE results (no FE)."""
+    beam from the stored FE results (no FE); heldout_first: solve the held-out designs
+    before the training ones (a run that may be cut short still has its held-out errors)."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise FamilyCampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     s = settings or default_settings()
@@ -270,6 +271,8 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
         else:
             records[smp.name] = {"status": "pending"}
             todo.append(smp)
+    if heldout_first:
+        todo.sort(key=lambda smp: smp.role != "heldout")  # stable: plan order otherwise
     if limit is not None:
         todo = todo[:limit]
     t_start = time.perf_counter()
