@@ -13,11 +13,12 @@ through the same beam model, scaled to its material (`twistbeam.surrogate.materi
 stiffness with E and G, mass with the density; its weld FAT class, buckling and, in an
 optimisation, its yield enter the responses and bounds). A row of another family is
 evaluated through its own surrogate (`twistbeam.surrogate.family_model`, shipped for the
-plain U and, as the surrogate 'hat', for the U family's hat at its 10 mm bends) when one exists and covers the row (its box, its fixed parameters, the
-vehicle's beam), in any library material by the same scaling; its record then has the mass
-of the predicted beam and the K&C and stress responses, like a V row. Any other row (a
-family without a surrogate, a hat outside the hat surrogate's box) is not evaluated: its record carries its mass (the
-family's section area x the material's density x the vehicle's beam length), its section's
+plain U and, as the surrogate 'hat', for the U family's hat at its 10 mm bends) when one
+exists and covers the row (its box, its fixed parameters, the vehicle's beam), in any
+library material by the same scaling; its record then has the mass of the predicted beam
+and the K&C and stress responses, like a V row. Any other row (a family without a
+surrogate, a hat outside the hat surrogate's box) is not evaluated: its record carries its
+mass (the family's section area x the material's density x the vehicle's beam length), its section's
 area and J, and an error saying why. No surrogate of the V is ever used for another
 family.
 """
@@ -46,8 +47,8 @@ PARAMETER_COLUMNS: tuple[str, ...] = tuple(dict.fromkeys(
 _ROW_META = ("units", "name", "enforce_bounds")
 
 REFUSED_RULE = ("a family with a beam model: the V's (surrogate, theory, fe) or the family's "
-                "own shipped surrogate (the plain U; the hat at R_mm = 10), in any library material by the material "
-                "scaling (docs/families.md, docs/materials.md)")
+                "own shipped surrogate (the plain U; the hat at R_mm = 10), in any library "
+                "material by the material scaling (docs/families.md, docs/materials.md)")
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,9 @@ app.add_typer(family_app, name="family")
 
 @family_app.command("campaign")
 def campaign(
-    family: str = typer.Option(..., "--family", help="surrogate: a section family (u_hat: the plain U) or a variant (hat)"),
+    family: str = typer.Option(..., "--family",
+                                help="a section family's surrogate (u_hat: the plain U) or a "
+                                "variant's (hat)"),
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
     processes: int = typer.Option(1, "--processes", "-j", min=1, help="worker processes"),

@@ -301,7 +301,8 @@ def _plot(pts: list[FamilyPoint], front: np.ndarray, picks: Any, base: dict, pat
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # lazy: after the Agg backend is chosen
 
-    markers = {"open_v": "o", "u_hat": "s", "down_v": "^", "hat": "D"}  # family: marker, run: colour
+    # family: marker, run: colour
+    markers = {"open_v": "o", "u_hat": "s", "down_v": "^", "hat": "D"}
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     on = set(front.tolist())
     for j, run in enumerate(dict.fromkeys(_run_of(p) for p in pts)):

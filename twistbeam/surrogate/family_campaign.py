@@ -143,8 +143,27 @@ def family_samples(family: str, heldout: int = 6, seed: int = 2006) -> list[Fami
         out += [FamilySample(f"lhs{i:02d}", "heldout", params_of(family, u))
                 for i, u in enumerate(latin_hypercube(heldout, seed))]
     for s in out:
-        make_section(section_family(family), s.params)  # a design the rules refuse stops the campaign here
+        # a design the rules refuse stops the campaign here
+        make_section(section_family(family), s.params)
     return out
+
+
+def space_filling_order(family: str, samples: list[FamilySample]) -> list[str]:
+    """The training samples' names, the one nearest the box's centre first, then the others
+    each the farthest (in normalised variables) from the others before it (greedy maximin,
+    the centre left out of the distances: every Box-Behnken edge point is equally far from
+    it; ties in plan order): any prefix of it is spread over the box."""
+    train = [s for s in samples if s.role == "train"]
+    if not train:
+        return []
+    u = np.array([normalised(family, s.params) for s in train])
+    order = [int(np.argmin(np.linalg.norm(u, axis=1)))]
+    d = np.full(len(train), np.inf)
+    while len(order) < len(train):
+        i = int(np.argmax(np.where(np.isin(np.arange(len(train)), order), -1.0, d)))
+        order.append(i)
+        d = np.minimum(d, np.linalg.norm(u - u[i], axis=1))
+    return [train[i].name for i in order]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -235,7 +254,8 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
     """Run (or resume) a family's campaign; returns the manifest (also out_dir/manifest.json).
     limit: run only the first `limit` unfinished samples now; reidentify: rebuild every
     beam from the stored FE results (no FE); heldout_first: solve the held-out designs
-    before the training ones (a run that may be cut short still has its held-out errors)."""
+    first, then the training ones in `space_filling_order` (a run that may be cut short
+    still has its held-out errors and a training subset spread over the box)."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise FamilyCampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     s = settings or default_settings()
@@ -272,7 +292,8 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
             records[smp.name] = {"status": "pending"}
             todo.append(smp)
     if heldout_first:
-        todo.sort(key=lambda smp: smp.role != "heldout")  # stable: plan order otherwise
+        rank = {n: i for i, n in enumerate(space_filling_order(family, samples))}
+        todo.sort(key=lambda smp: (smp.role != "heldout", rank.get(smp.name, -1)))
     if limit is not None:
         todo = todo[:limit]
     t_start = time.perf_counter()

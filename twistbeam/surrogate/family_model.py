@@ -325,8 +325,8 @@ class FamilySurrogate:
         fam = raw["family"]
         samples = [(s["name"], make_section(fam, s["params"], s["material"]),
                     LumpedBeam.model_validate(s["beam"])) for s in raw["samples"]]
-        return cls.fit(raw.get("surrogate", fam), samples, SurrogateSettings.model_validate(raw["settings"]),
-                       raw.get("meta"))
+        return cls.fit(str(raw.get("surrogate", fam)), samples,
+                       SurrogateSettings.model_validate(raw["settings"]), raw.get("meta"))
 
 
 def family_leave_one_out(family: str, samples: list[tuple[str, FamilySection, LumpedBeam]],
