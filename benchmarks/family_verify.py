@@ -5,6 +5,7 @@ the case's responses of the FE-identified beam against the surrogate's beam. Wri
 <run>/verify_u.json and <run>/verify_u.md.
 
     PYTHONPATH=. python benchmarks/family_verify.py docs/results/families/lightweight_front
+    PYTHONPATH=. python benchmarks/family_verify.py <run> hat    # the best hat: verify_hat.*
 
 "Best U": the feasible U of the run with the smallest f2 (the closest to the case's K&C
 targets; the merged front may hold no U). About 45 s of FE on a quiet core, several times
@@ -30,12 +31,12 @@ KEYS = ("mass_kg", "f2", "roll_stiffness_Nm_per_deg", "bump_toe_deg", "rebound_t
         "buckling_lateral_factor", "buckling_cornering_factor")
 
 
-def best_u(run: Path) -> dict:
+def best_u(run: Path, family: str = "u_hat") -> dict:
     pts = json.loads((run / "evaluations.json").read_text())
-    ok = [p for p in pts if p["family"] == "u_hat" and p["error"] is None
+    ok = [p for p in pts if p["family"] == family and p["error"] is None
           and all(g <= 0 for g in p["g"])]
     if not ok:
-        raise SystemExit(f"{run}: no feasible U")
+        raise SystemExit(f"{run}: no feasible {family}")
     return min(ok, key=lambda p: p["f2"])
 
 
@@ -44,16 +45,18 @@ def main() -> None:
     front = json.loads((run / "front.json").read_text())
     case = ResolvedCase.model_validate(front["case"])
     kc = load_case(case.name).kc  # the run's case is a shipped one (its name)
-    p = best_u(run)
+    fam = sys.argv[2] if len(sys.argv) > 2 else "u_hat"
+    tag = "u" if fam == "u_hat" else fam
+    p = best_u(run, fam)
     params = p["params"]
-    d = run / "verify_u"
+    d = run / f"verify_{tag}"
     (d / "fe").mkdir(parents=True, exist_ok=True)
-    st = run_sample("u_hat", "verify_u", params, str(d), default_settings().model_dump(
+    st = run_sample(fam, f"verify_{tag}", params, str(d), default_settings().model_dump(
         mode="json"))
     if st["status"] != "done":
         raise SystemExit(f"FE of {params} failed: {st['error']}")
     fe_beam = LumpedBeam.load(d / "beam.json")
-    sur = load_shipped_family("u_hat")
+    sur = load_shipped_family(fam)
     assert sur is not None
     sur_beam = sur.predict(sur.section(params))
     responses = responses_factory_for(kc, None)()
@@ -75,8 +78,8 @@ def main() -> None:
            "rows": rows, "g_surrogate": vals["surrogate_g"], "g_fe": vals["fe_g"],
            "constraints": [c.label for c in case.constraints],
            "feasible_by_fe": all(g <= 0 for g in vals["fe_g"])}
-    atomic_write_json(run / "verify_u.json", out)
-    md = [f"# FE verification of the best U of `{run}`", "",
+    atomic_write_json(run / f"verify_{tag}.json", out)
+    md = [f"# FE verification of the best {fam} of `{run}`", "",
           f"Design {params}; surrogate (the optimiser's beam) against the beam identified from "
           "the design's own shell FE (the family campaign's virtual tests).", "",
           "| quantity | surrogate | own FE | surrogate - FE | relative |", "|---|---|---|---|---|"]
@@ -87,7 +90,7 @@ def main() -> None:
            f"{[round(g, 4) for g in out['g_surrogate']]}, by the FE "
            f"{[round(g, 4) for g in out['g_fe']]} (<= 0 feasible): feasible by its own FE: "
            f"{out['feasible_by_fe']}.", ""]
-    atomic_write_text(run / "verify_u.md", "\n".join(md))
+    atomic_write_text(run / f"verify_{tag}.md", "\n".join(md))
     print("\n".join(md))
 
 
