@@ -8,12 +8,15 @@ Wagner stresses and the stiffening are left out. Writes
 docs/results/families/u_twist_test_buckling.json; seconds, no FE.
 
     PYTHONPATH=. python benchmarks/family_twist_buckling.py
+    PYTHONPATH=. python benchmarks/family_twist_buckling.py hat /work/campaigns/hat_campaign
+        (the hat's plan: docs/results/families/hat_twist_test_buckling.json)
 """
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -42,22 +45,25 @@ def factor(params: dict[str, float]) -> tuple[float, float, float]:
 
 
 def main() -> None:
-    man = json.loads((CAMPAIGN / "manifest.json").read_text())
+    fam = sys.argv[1] if len(sys.argv) > 1 else "u_hat"
+    campaign = Path(sys.argv[2]) if len(sys.argv) > 2 else CAMPAIGN
+    man = json.loads((campaign / "manifest.json").read_text())
     status = {r["name"]: (r["status"], r["error"]) for r in man["samples"]}
     rows = []
-    for s in family_samples("u_hat"):
+    for s in family_samples(fam):
         lam, peak, c = factor(s.params)
         st, err = status.get(s.name, ("?", None))
         rows.append({"name": s.name, "params": s.params, "factor_at_20deg": lam,
                      "peak_warping_MPa": peak, "decay_m": c, "campaign_status": st,
                      "campaign_error": (err or "")[:160]})
     rows.sort(key=lambda r: r["factor_at_20deg"])
-    atomic_write_json(Path("docs/results/families/u_twist_test_buckling.json"), rows)
+    out = "u" if fam == "u_hat" else fam
+    atomic_write_json(Path(f"docs/results/families/{out}_twist_test_buckling.json"), rows)
     for r in rows:
         p = r["params"]
-        print(f"{r['name']:6s} {p['web_mm']:6.1f} {p['height_mm']:6.1f} {p['T_mm']:5.2f} "
-              f"{p['R_mm']:5.1f}  factor {r['factor_at_20deg']:6.2f}  "
-              f"{r['campaign_status']}")
+        print(f"{r['name']:6s} {p['web_mm']:6.1f} {p['height_mm']:6.1f} "
+              f"{p['flange_mm']:5.1f} {p['T_mm']:5.2f} {p['R_mm']:5.1f}  factor "
+              f"{r['factor_at_20deg']:6.2f}  {r['campaign_status']}")
 
 
 if __name__ == "__main__":

@@ -78,10 +78,12 @@ def test_cli_evaluates_the_v_and_the_u_in_any_material_and_refuses_the_others(tm
                  "v_al,open_v,6082-T6,85,85,5.5,20,,,,,,\n"
                  "u,u_hat,6082-T6,,,,,100,70,0,4,10,\n"
                  "u_steel,u_hat,S355,,,,,100,70,0,4,10,\n"
-                 "hat,u_hat,6082-T6,,,,,100,70,25,4,10,\n")
+                 "hat,u_hat,6082-T6,,,,,100,70,25,4,12,\n"
+                 "hat_ok,u_hat,S355,,,,,100,70,25,4,10,\n")
     out = tmp_path / "o.csv"
     r = CliRunner().invoke(app, ["evaluate", str(src), "-o", str(out)])
-    assert r.exit_code == 1, r.output  # a row not evaluated (the hat) is a failed row
+    # a row not evaluated (the hat off its surrogate's bend radius) is a failed row
+    assert r.exit_code == 1, r.output
     assert "not evaluated" in r.output and "Traceback" not in r.output
     got = {row["name"]: row for row in csv.DictReader(out.open())}
     # the same V without family columns: the same numbers (the V's path is untouched)
@@ -109,9 +111,13 @@ def test_cli_evaluates_the_v_and_the_u_in_any_material_and_refuses_the_others(tm
         assert float(u["mass_kg"]) == pytest.approx(
             sec.thickness * sec.path.length * rho * 1.2, rel=TEXT)
         assert float(u["roll_stiffness_Nm_per_deg"]) > 0 and float(u["stress_peak_MPa"]) > 0
-    # the hat: no surrogate covers it; its mass from area x density x beam length
+    # a hat at R 10 mm: the hat's own surrogate; at R 12 mm none covers it (the hat's holds
+    # R at 10 mm): not evaluated, its mass from area x density x beam length
+    ok = got["hat_ok"]
+    assert ok["error"] == "" and ok["beam_model"].startswith("family surrogate")
+    assert float(ok["roll_stiffness_Nm_per_deg"]) > 0
     h = got["hat"]
-    assert "not evaluated" in h["error"] and "flange_mm" in h["error"]
+    assert "not evaluated" in h["error"] and "R_mm" in h["error"] and "'hat'" in h["error"]
     assert h["roll_stiffness_Nm_per_deg"] == ""
     assert float(h["mass_kg"]) == pytest.approx(float(h["area_mm2"]) * 1e-6 * 2700 * 1.2,
                                                 rel=TEXT)
