@@ -28,8 +28,8 @@ def campaign(
                                      help="run only this many unfinished samples now"),
     reidentify: bool = typer.Option(False, "--reidentify",
                                     help="rebuild every beam from the stored FE results"),
-    heldout_first: bool = typer.Option(False, "--heldout-first",
-                                       help="solve the held-out designs first"),
+    order: str = typer.Option("plan", "--order", help="plan, spread (training designs "
+                              "spread over the box first) or heldout-first"),
 ) -> None:
     """Run (or resume) a family's campaign: 25 Box-Behnken + held-out designs over its
     surrogate box, the five FE virtual tests and the lumped identification of each."""
@@ -37,7 +37,7 @@ def campaign(
 
     check_output_path(out, option="--out", kind="dir")
     man = run_family_campaign(family, out, heldout=heldout, processes=processes, limit=limit,
-                              reidentify=reidentify, heldout_first=heldout_first)
+                              reidentify=reidentify, order=order)
     c = man["counts"]
     console.print(f"{family} campaign {out}: {c['done']} done, {c['failed']} failed, "
                   f"{c['pending']} pending", markup=False)

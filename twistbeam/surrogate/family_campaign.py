@@ -50,6 +50,8 @@ from twistbeam.sections import FAMILIES, FamilySection, make_section
 from twistbeam.surrogate.doe import box_behnken, latin_hypercube
 
 FAMILY_CAMPAIGN_SCHEMA = 1
+#: the orders a campaign can solve its designs in (`run_family_campaign`)
+ORDERS = ("plan", "spread", "heldout-first")
 
 #: the campaign mesh: 24 links, 48 element rows along 1.2 m, 16 elements across (the V's
 #: 6-4-6 count; docs/fe.md: against 96 x 24 elements the V's 20 deg twist moment is
@@ -250,12 +252,15 @@ def _done(d: Path, params: dict[str, float]) -> dict[str, Any] | None:
 def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
                         settings: IdentifySettings | None = None, processes: int = 1,
                         limit: int | None = None, reidentify: bool = False,
-                        progress: bool = True, heldout_first: bool = False) -> dict[str, Any]:
+                        progress: bool = True, order: str = "plan") -> dict[str, Any]:
     """Run (or resume) a family's campaign; returns the manifest (also out_dir/manifest.json).
     limit: run only the first `limit` unfinished samples now; reidentify: rebuild every
-    beam from the stored FE results (no FE); heldout_first: solve the held-out designs
-    first, then the training ones in `space_filling_order` (a run that may be cut short
-    still has its held-out errors and a training subset spread over the box)."""
+    beam from the stored FE results (no FE); order: 'plan' (the plan's), 'spread' (the
+    training designs in `space_filling_order`, then the held-out ones) or 'heldout-first'
+    (the held-out designs, then the training ones spread): a run that may be cut short
+    keeps a training subset spread over the box (and, heldout-first, its held-out errors)."""
+    if order not in ORDERS:
+        raise FamilyCampaignError(f"order = {order!r}: rule 'one of {', '.join(ORDERS)}'")
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise FamilyCampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
     s = settings or default_settings()
@@ -291,9 +296,10 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
         else:
             records[smp.name] = {"status": "pending"}
             todo.append(smp)
-    if heldout_first:
+    if order != "plan":
         rank = {n: i for i, n in enumerate(space_filling_order(family, samples))}
-        todo.sort(key=lambda smp: (smp.role != "heldout", rank.get(smp.name, -1)))
+        first = "heldout" if order == "heldout-first" else "train"
+        todo.sort(key=lambda smp: (smp.role != first, rank.get(smp.name, -1)))
     if limit is not None:
         todo = todo[:limit]
     t_start = time.perf_counter()
