@@ -6,6 +6,7 @@ the case's responses of the FE-identified beam against the surrogate's beam. Wri
 
     PYTHONPATH=. python benchmarks/family_verify.py docs/results/families/lightweight_front
     PYTHONPATH=. python benchmarks/family_verify.py <run> hat    # the best hat: verify_hat.*
+    PYTHONPATH=. python benchmarks/family_verify.py <run> hat A  # pick A: verify_hat_A.*
 
 "Best U": the feasible U of the run with the smallest f2 (the closest to the case's K&C
 targets; the merged front may hold no U). About 45 s of FE on a quiet core, several times
@@ -46,12 +47,13 @@ def main() -> None:
     case = ResolvedCase.model_validate(front["case"])
     kc = load_case(case.name).kc  # the run's case is a shipped one (its name)
     fam = sys.argv[2] if len(sys.argv) > 2 else "u_hat"
-    tag = "u" if fam == "u_hat" else fam
-    p = best_u(run, fam)
+    pick = sys.argv[3] if len(sys.argv) > 3 else None
+    stem = ("u" if fam == "u_hat" else fam) + (f"_{pick}" if pick else "")
+    p = front["picks"][pick] if pick else best_u(run, fam)
     params = p["params"]
-    d = run / f"verify_{tag}"
+    d = run / f"verify_{stem}"
     (d / "fe").mkdir(parents=True, exist_ok=True)
-    st = run_sample(fam, f"verify_{tag}", params, str(d), default_settings().model_dump(
+    st = run_sample(fam, f"verify_{stem}", params, str(d), default_settings().model_dump(
         mode="json"))
     if st["status"] != "done":
         raise SystemExit(f"FE of {params} failed: {st['error']}")
@@ -78,7 +80,7 @@ def main() -> None:
            "rows": rows, "g_surrogate": vals["surrogate_g"], "g_fe": vals["fe_g"],
            "constraints": [c.label for c in case.constraints],
            "feasible_by_fe": all(g <= 0 for g in vals["fe_g"])}
-    atomic_write_json(run / f"verify_{tag}.json", out)
+    atomic_write_json(run / f"verify_{stem}.json", out)
     md = [f"# FE verification of the best {fam} of `{run}`", "",
           f"Design {params}; surrogate (the optimiser's beam) against the beam identified from "
           "the design's own shell FE (the family campaign's virtual tests).", "",
@@ -90,7 +92,7 @@ def main() -> None:
            f"{[round(g, 4) for g in out['g_surrogate']]}, by the FE "
            f"{[round(g, 4) for g in out['g_fe']]} (<= 0 feasible): feasible by its own FE: "
            f"{out['feasible_by_fe']}.", ""]
-    atomic_write_text(run / f"verify_{tag}.md", "\n".join(md))
+    atomic_write_text(run / f"verify_{stem}.md", "\n".join(md))
     print("\n".join(md))
 
 

@@ -15,7 +15,7 @@ import pytest
 #: runs of every family (1-2.5 s each); the abuse continuations
 HEAVY_MODULES = {"test_cluster.py", "test_adams_syntax.py", "test_families_properties.py",
                  "test_material_scale.py",
-                 "test_family_surrogate.py",
+                 "test_family_surrogate.py", "test_family_hat.py",
                  # load continuations at two axle layouts, 3-6 s each
                  "test_abuse_solve.py"}
 
