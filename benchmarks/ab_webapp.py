@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.bench_webapp import GRAPHS, INSTALL, slider_change  # noqa: E402
+from benchmarks.bench_webapp import GRAPHS, INSTALL, PLOTS_DRAWN, slider_change  # noqa: E402
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -109,6 +109,7 @@ def run(reference: Path, rounds: int = 6, block: int = 4) -> dict:
                                                   ).new_page()
             p.goto(url)
             p.wait_for_selector("#resp-beam_mass_kg", timeout=120_000)
+            p.wait_for_function(PLOTS_DRAWN, arg=list(GRAPHS), timeout=120_000)
             p.wait_for_timeout(1500)
             p.evaluate(INSTALL, list(GRAPHS))
             slider_change(p, 0)  # warm-up: browser and server

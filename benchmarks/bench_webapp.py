@@ -26,21 +26,31 @@ sys.path.insert(0, str(ROOT))
 GRAPHS = ("section-graph", "suspension-graph", "kc-graph")
 
 INSTALL = """(ids) => {
-  window.__tb = {t0: null, done: {}};
+  window.__tb = {t0: null, done: {}, reacted: {}, table: null, last: 0};
   document.addEventListener('pointerup', () => {
     window.__tb.t0 = performance.now(); window.__tb.done = {}; window.__tb.plotly = 0;
-    window.__tb.requests = []; window.__tb.plotlyBy = {};
+    window.__tb.requests = []; window.__tb.plotlyBy = {}; window.__tb.reacted = {};
+    window.__tb.table = null; window.__tb.last = window.__tb.t0;
   }, true);
+  // the responses table's last change (its cells' text) after the release
+  new MutationObserver(() => {
+    if (window.__tb.t0 !== null) {
+      window.__tb.table = performance.now(); window.__tb.last = window.__tb.table;
+    }
+  }).observe(document.getElementById('responses'),
+             {subtree: true, childList: true, characterData: true});
   for (const id of ids) {
     const gd = document.querySelector('#' + id + ' .js-plotly-plot');
     gd.on('plotly_afterplot', () => {
-      if (window.__tb.t0 !== null) window.__tb.done[id] = performance.now();
+      if (window.__tb.t0 !== null) {
+        window.__tb.done[id] = performance.now(); window.__tb.last = window.__tb.done[id];
+      }
     });
   }
   // time spent inside Plotly's redraw calls (synchronous part; the rest is Dash's renderer,
   // the network and the browser's paint)
   window.__tb.plotly = 0; window.__tb.plotlyBy = {};
-  for (const fn of ['react', 'newPlot']) {
+  for (const fn of ['react', 'newPlot', 'animate']) {
     const orig = window.Plotly[fn];
     window.Plotly[fn] = function(...args) {
       const t = performance.now();
@@ -51,6 +61,16 @@ INSTALL = """(ids) => {
       let el = gd;  // the dcc.Graph: the first element up from Plotly's div with an id
       while (el && !el.id) el = el.parentElement;
       const id = el ? el.id : '?';
+      window.__tb.reacted[id] = true;
+      if (fn === 'animate') {
+        // an in-place update (the app's live 2-D plots) fires no plotly_afterplot: done
+        // when its promise has resolved and the next frame is painted
+        Promise.resolve(out).then(() => requestAnimationFrame(() => {
+          if (window.__tb.t0 !== null) {
+            window.__tb.done[id] = performance.now(); window.__tb.last = window.__tb.done[id];
+          }
+        }));
+      }
       window.__tb.plotlyBy[id] = (window.__tb.plotlyBy[id] || 0) + dt;
       return out;
     };
@@ -101,12 +121,25 @@ def first_load(page, url: str) -> tuple[float, float]:
 NAMES = ("T", "L_upper", "R", "L_lower")
 
 
+#: the page is done with a change when, for this long, nothing more happened after the
+#: request was answered (no plot redrawn, no cell of the table changed) [ms]
+QUIET_MS = 120
+DONE = """ids => { const tb = window.__tb;
+  if (tb.requests.length === 0 || tb.requests.some(r => r.t1 === null)) return false;
+  if (tb.table === null) return false;
+  for (const id of Object.keys(tb.reacted)) if (tb.done[id] === undefined) return false;
+  return performance.now() - tb.last > QUIET; }""".replace("QUIET", str(QUIET_MS))
+
+
 def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]]:
     """Release the `i`-th section slider of the cycle at a new position (every release
-    somewhere else, so no result comes from a cache); wait for every plot redrawn and
-    `settle_ms` more. Returns the latency [ms] (pointerup to the last `plotly_afterplot`) and
-    the callback requests the release made by then (output, sent [ms from the release],
-    duration [ms, None if not answered yet], bytes)."""
+    somewhere else, so no result comes from a cache); wait until the page is done with it
+    (`DONE`: every request answered, the responses table changed, every plot the answer
+    redraws redrawn, then `QUIET_MS` without anything more) and `settle_ms` more. Returns the
+    latency [ms] (pointerup to the last plot redrawn or table cell changed, whichever is
+    later) and the callback requests the release made by then (output, sent [ms from the
+    release], duration [ms, None if not answered yet], bytes). Which plots were redrawn:
+    ``window.__tb.reacted``."""
     name = NAMES[i % len(NAMES)]
     track = page.locator(f'[id=\'{{"name":"{name}","type":"var-slider"}}\'] '
                          ".dash-slider-track")
@@ -114,10 +147,9 @@ def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]
     frac = 0.08 + 0.84 * ((i * 0.37) % 1.0)
     before = page.locator("#responses-table").inner_text()
     page.mouse.click(box["x"] + frac * box["width"], box["y"] + box["height"] / 2)
-    page.wait_for_function("ids => ids.every(id => window.__tb.done[id] !== undefined)",
-                           arg=list(GRAPHS), timeout=20_000)
-    t = float(page.evaluate("() => Math.max(...Object.values(window.__tb.done))"
-                            " - window.__tb.t0"))
+    page.wait_for_function(DONE, arg=list(GRAPHS), timeout=20_000, polling=20)
+    t = float(page.evaluate("() => Math.max(window.__tb.table,"
+                            " ...Object.values(window.__tb.done)) - window.__tb.t0"))
     if page.locator("#responses-table").inner_text() == before:
         raise RuntimeError(f"change {i}: the responses did not change")
     page.wait_for_timeout(settle_ms)

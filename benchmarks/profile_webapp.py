@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.bench_webapp import GRAPHS, INSTALL, slider_change  # noqa: E402
+from benchmarks.bench_webapp import GRAPHS, INSTALL, PLOTS_DRAWN, slider_change  # noqa: E402
 
 METRICS = ("ScriptDuration", "LayoutDuration", "RecalcStyleDuration", "TaskDuration")
 
@@ -55,6 +55,7 @@ def profile(changes: int = 10, root: Path = ROOT, dev_bundles: bool = False) -> 
             chromium_page() as page:
         page.goto(url)
         page.wait_for_selector("#resp-beam_mass_kg", timeout=60_000)
+        page.wait_for_function(PLOTS_DRAWN, arg=list(GRAPHS), timeout=120_000)
         page.wait_for_timeout(1500)
         page.evaluate(INSTALL, list(GRAPHS))
         cdp = page.context.new_cdp_session(page)

@@ -71,6 +71,9 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         Output("current-design", "data"),
         # the Verify tab's design line: in this answer, not in a request of its own
         Output("verify-design", "children"),
+        # the K&C plot takes a design change in place (`figures.LIVE_ANIMATION`); a stroke
+        # change moves its stroke mark, a layout shape that only a redraw draws
+        Output("kc-graph", "animate"),
         Input(SLIDER, "value"), Input(INPUT, "value"), Input("stroke-slider", "value"),
         Input("stroke-mode", "value"), Input("stroke-scale", "value"),
         Input("load-design", "data"), Input("baseline-button", "n_clicks"),
@@ -89,6 +92,10 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         trig = _trigger(ctx.triggered_id)
         current = design_page.CurrentDesign.of(current_data)
         cons = [ResolvedConstraint.model_validate(c) for c in (constraints or [])]
+        if trig == "" and design_page.shows_first_view(current_data, sess, slider_vals,
+                                                       specs):
+            # a new page: its layout carries this design's view (`pages.first_view`)
+            raise PreventUpdate
         keep = [no_update] * len(specs)  # a wildcard output needs one entry per component
         ok = ["var-input"] * len(specs)
         try:
@@ -104,7 +111,7 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
             bad = _field_of(e, names)
             classes = ["var-input invalid" if n == bad else "var-input" for n in names]
             return (keep, keep, classes, f"not evaluated: {e}", "message error",
-                    *[no_update] * 6)
+                    *[no_update] * 7)
         nu = no_update
         # each figure as a patch of its coordinates when the one on screen has the same
         # baseline and traces (what was drawn is in the store this callback writes)
@@ -124,7 +131,7 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
                 v.table if v.table is not None else nu,
                 # the constraints its table's margins were computed with (`update_margins`)
                 {**v.current.store(), "constraints": constraints or [], "drawn": keys},
-                verify_page.design_text(v.current))
+                verify_page.design_text(v.current), trig != "stroke")
 
     # whether the table's margins are out of date, decided in the browser: the server is
     # asked (`update_margins`) only when the constraints differ from the ones the table on

@@ -5,14 +5,19 @@ contract with `callbacks` and the browser tests (tests/test_webapp.py; the Famil
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 from dash import dcc, html
 
 from twistbeam.optimise.cases import SHIPPED_CASES
 from twistbeam.webapp.choices import KINDS, OPTIONAL_SUPPORTED, VariableRange, variable_ranges
 from twistbeam.webapp.family_components import families_tab
+from twistbeam.webapp.figures import LIVE_ANIMATION
 from twistbeam.webapp.variables import VariableSpec
 from twistbeam.webapp.vehicle import shipped_vehicle_options
+
+if TYPE_CHECKING:
+    from twistbeam.webapp.pages.first_view import FirstView
 
 STROKE_MAX_MM = 40.0
 TABS = (("design", "Design"), ("rig", "Rig"), ("optimise", "Optimise"), ("verify", "Verify"),
@@ -41,11 +46,27 @@ def _variable_card(s: VariableSpec) -> html.Div:
     ])
 
 
-def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> html.Div:
+def _graph(graph_id: str, class_name: str, figure: dict[str, Any] | None,
+           live: bool = False) -> dcc.Graph:
+    """A plot of the Design tab, with its first figure when there is one; `live`: a design
+    change moves its traces in place (`figures.LIVE_ANIMATION`) instead of redrawing it."""
+    kw: dict[str, Any] = {} if figure is None else {"figure": figure}
+    if live:
+        kw.update(animate=True, animation_options=LIVE_ANIMATION)
+    return dcc.Graph(id=graph_id, className=class_name, config={"displaylogo": False}, **kw)
+
+
+def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
+               first: FirstView | None = None) -> html.Div:
+    """The Design tab; `first`: what it shows before any callback (a new page's view, sent
+    in the layout: `pages.first_view`), else empty until the design callback draws it."""
+    figs: dict[str, Any] = {} if first is None else {
+        "section": first.section, "suspension": first.suspension, "kc": first.kc}
     controls = html.Div(className="controls", children=[
         html.H3("section variables"),
         *[_variable_card(s) for s in specs],
-        html.Div(id="design-message", className="message", role="alert"),
+        html.Div(first.message if first else None, id="design-message",
+                 className="message ok" if first else "message", role="alert"),
         html.Button("back to baseline", id="baseline-button", className="button"),
         html.H3("stroke of the 3-D view"),
         dcc.RadioItems(id="stroke-mode", value="opposite", inline=True,
@@ -83,14 +104,13 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str) -> 
         html.Div(f"beam model: {model_name}", className="model-name", id="model-name"),
     ])
     views = html.Div(className="views", children=[
-        dcc.Graph(id="section-graph", className="panel small", config={"displaylogo": False}),
-        dcc.Graph(id="suspension-graph", className="panel small",
-                  config={"displaylogo": False}),
-        dcc.Graph(id="kc-graph", className="panel wide", config={"displaylogo": False}),
+        _graph("section-graph", "panel small", figs.get("section"), live=True),
+        _graph("suspension-graph", "panel small", figs.get("suspension")),
+        _graph("kc-graph", "panel wide", figs.get("kc"), live=True),
         html.Div(className="panel wide", children=[
             html.H3("responses (K&C: opposite stroke +-40 mm, lateral 1 kN; stresses, when "
                     "the beam model has a stress model: the strength load cases)"),
-            html.Div(id="responses"),
+            html.Div(first.table if first else None, id="responses"),
         ]),
     ])
     return html.Div(id="page-design", className="design", children=[controls, views])
@@ -208,7 +228,7 @@ def optimise_tab(jobs_dir: str) -> html.Div:
                     children=[controls, views])
 
 
-def verify_tab(jobs_dir: str) -> html.Div:
+def verify_tab(jobs_dir: str, design_text: str | None = None) -> html.Div:
     controls = html.Div(className="controls", children=[
         html.H3("FE check of the current design"),
         html.P("Runs the five nonlinear shell FE virtual tests of the design in the Design "
@@ -219,7 +239,7 @@ def verify_tab(jobs_dir: str) -> html.Div:
                                  "value": "coarse"},
                                 {"label": " the surrogate's own FE settings (minutes)",
                                  "value": "standard"}]),
-        html.Div(id="verify-design", className="small-label"),
+        html.Div(design_text, id="verify-design", className="small-label"),
         *_job_controls("verify", "run FE verification", jobs_dir),
         html.Div(id="verify-message", className="message", role="alert"),
     ])
@@ -261,9 +281,10 @@ def rig_tab() -> html.Div:
 
 
 def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
-         session: dict[str, str], jobs_dir: str) -> html.Div:
+         session: dict[str, str], jobs_dir: str, first: FirstView | None = None) -> html.Div:
     """The page; `session`: the initial value of the tab's session store (a new session;
-    a reload keeps the stored one), `jobs_dir`: where the jobs are kept (shown)."""
+    a reload keeps the stored one), `jobs_dir`: where the jobs are kept (shown), `first`:
+    the Design tab's first view (in the layout, drawn before any callback)."""
     return html.Div(className="page", children=[
         html.Div(className="header", children=[
             html.Span("twistbeam", className="brand"),
@@ -271,7 +292,7 @@ def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
         ]),
         # the browser session (tab): its id and vehicle (`twistbeam.webapp.session`)
         dcc.Store(id="session", storage_type="session", data=session),
-        dcc.Store(id="current-design"),
+        dcc.Store(id="current-design", data=first.store if first else None),
         # the Rig tab's measurement of this tab ("measured:<folder>", `session.Workspace`)
         dcc.Store(id="rig-measured", storage_type="session"),  # {"design_m": [...], "name": str}
         dcc.Store(id="load-design"),  # {"design_mm": [...], "layout": {...}}: a Pareto click
@@ -286,6 +307,6 @@ def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
         dcc.Tabs(id="tabs", value="design", children=[
             dcc.Tab(label=label, value=value, id=f"tab-{value}")
             for value, label in TABS]),
-        design_tab(specs, model_name, vehicle), rig_tab(), optimise_tab(jobs_dir),
-        verify_tab(jobs_dir), families_tab(),
+        design_tab(specs, model_name, vehicle, first), rig_tab(), optimise_tab(jobs_dir),
+        verify_tab(jobs_dir, first.verify_text if first else None), families_tab(),
     ])

@@ -38,10 +38,50 @@ def _closed(p: np.ndarray) -> tuple[list[float], list[float]]:
     return np.append(p[:, 0], p[0, 0]).tolist(), np.append(p[:, 1], p[0, 1]).tolist()
 
 
+#: padding of an axis range fitted to the data: a fraction of the data's span on each side
+#: (Plotly's own autorange pads lines by about as much)
+RANGE_PAD = 0.06
+
+
+def data_range(*arrays: Any, pad: float = RANGE_PAD) -> list[float]:
+    """[lo, hi] of the finite values of `arrays`, padded by `pad` of the span each side (a
+    flat curve: by `pad` of its magnitude, at least 1e-3): the axis range the live plots are
+    drawn with, explicit because an animated update (`LIVE_ANIMATION`) does not autorange."""
+    v = np.concatenate([np.asarray(a, float).ravel() for a in arrays])
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return [-1.0, 1.0]
+    lo, hi = float(v.min()), float(v.max())
+    span = hi - lo if hi > lo else max(abs(hi), 1e-3 / pad)
+    return [round(lo - pad * span, 9), round(hi + pad * span, 9)]
+
+
+#: how the Design tab's 2-D plots take a design change: Plotly's `animate` with no redraw
+#: and no transition moves the traces' coordinates and the axis ranges in place, where
+#: `Plotly.react` with any new data array redraws the whole figure (axes, legend, titles):
+#: docs/webapp.md, "What a change redraws". Layout changes other than axis ranges (the K&C
+#: stroke mark) are not drawn this way: those changes go through `Plotly.react`.
+LIVE_ANIMATION: dict[str, Any] = {"frame": {"duration": 0, "redraw": False},
+                                  "transition": {"duration": 0}, "mode": "immediate"}
+
+
+def section_frame(designs: Sequence[Design]) -> tuple[list[float], list[float]]:
+    """Axis ranges [mm] (x, z) that hold the wall outline of every one of `designs` (the
+    design space's corners and the baseline: the section plot keeps one frame, so a change
+    of size shows as a change against a fixed grid), padded."""
+    pts = np.vstack([Section(d).wall_polygon() * 1e3 for d in designs])
+    return data_range(pts[:, 0]), data_range(pts[:, 1])
+
+
 def section_figure(design: Design, baseline: Design | None = None,
-                   hinge_xz: tuple[float, float] | None = None) -> Figure:
+                   hinge_xz: tuple[float, float] | None = None,
+                   frame: tuple[list[float], list[float]] | None = None) -> Figure:
     """The wall outline [mm] with centroid (exact polygon integrals) and shear centre (thin-
-    walled theory), the baseline outline dashed, and the beam model's hinge axis."""
+    walled theory), the baseline outline dashed, and the beam model's hinge axis; `frame`:
+    `frame`: x and z ranges [mm] the first draw's autorange must hold (`section_frame`: an
+    invisible trace at its corners). Not as explicit axis ranges: Plotly widens one range of
+    the equal-aspect plot to the plot's shape only when it autoranges or redraws, and a live
+    update (`LIVE_ANIMATION`) would set the ranges as given, out of aspect."""
     data: list[dict[str, Any]] = []
     if baseline is not None:
         x, y = _closed(Section(baseline).wall_polygon() * 1e3)
@@ -78,6 +118,10 @@ def section_figure(design: Design, baseline: Design | None = None,
               "legend": {"orientation": "h", "x": 0.0, "xanchor": "left", "y": 1.02,
                          "yanchor": "bottom", "font": {"size": 10}},
               "uirevision": "section"}
+    if frame is not None:
+        data.append({"type": "scatter", "x": frame[0], "y": frame[1], "mode": "markers",
+                     "name": "frame", "marker": {"opacity": 0}, "hoverinfo": "skip",
+                     "showlegend": False})
     return {"data": data, "layout": layout}
 
 
@@ -198,6 +242,13 @@ def kc_figure(curves: Sequence[tuple[str, StrokeResult, str, str]],
                                attr == "toe", f"{name}: %{{y:.4g}} at %{{x:.0f}} mm"))
         data.append(_curve(np.degrees(res.roll_angle()), res.roll_moment(), name, "4", colour,
                            dash, False, f"{name}: %{{y:.0f}} N m at %{{x:.2f}} deg"))
+    # explicit ranges (an animated update does not autorange, `LIVE_ANIMATION`)
+    for axis in ("", "2", "3", "4"):
+        mine = [t for t in data if t["xaxis"] == f"x{axis}"]
+        layout[f"xaxis{axis}"].update(range=data_range(*(t["x"] for t in mine), pad=0.02),
+                                      autorange=False)
+        layout[f"yaxis{axis}"].update(range=data_range(*(t["y"] for t in mine)),
+                                      autorange=False)
     if stroke_mark is not None:
         for axis in ("", "2", "3"):
             layout["shapes"].append({"type": "line", "xref": f"x{axis}",

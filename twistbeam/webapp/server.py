@@ -15,9 +15,9 @@ from dash import Dash
 from twistbeam.webapp import request_guard
 from twistbeam.webapp.callbacks import register
 from twistbeam.webapp.components import STROKE_MAX_MM, page
-from twistbeam.webapp.pages import design as design_page
+from twistbeam.webapp.pages.first_view import first_view
 from twistbeam.webapp.pages.vehicle import vehicle_text
-from twistbeam.webapp.session import DEFAULT_VEHICLE, SessionState, Workspace, new_session
+from twistbeam.webapp.session import DEFAULT_VEHICLE, Workspace, new_session
 from twistbeam.webapp.variables import variable_specs
 from twistbeam.webapp.vehicle import VehicleChoice
 
@@ -37,11 +37,9 @@ def create_app(out_dir: Path = Path("results/app"), vehicle: VehicleChoice | Non
     specs = variable_specs(engine.space)
     # the first page's design view (the baseline at the stroke slider's initial stroke),
     # drawn once now: the figure code is warmed (and with the Exudyn K&C its multibody
-    # model built) before the first browser asks, not inside its first callback (issue 26)
-    design_page.design_view(ws, SessionState(id="warm-up"),
-                            design_page.Choice(engine.space.baseline(), None),
-                            [s.name for s in specs], float(STROKE_MAX_MM), "opposite", 1.0,
-                            [], same_design=False)
+    # model built) before the first browser asks (issue 26), and every new page's layout
+    # carries it, so its responses table and plots come with the page (issue 27)
+    first = first_view(ws, [s.name for s in specs], float(STROKE_MAX_MM))
     app = Dash(__name__, title="twistbeam", update_title=None,
                suppress_callback_exceptions=False,
                assets_folder=str(Path(__file__).with_name("assets")))
@@ -50,7 +48,7 @@ def create_app(out_dir: Path = Path("results/app"), vehicle: VehicleChoice | Non
         # called per page load: a new tab gets a new session id (a reload keeps the one in
         # the tab's sessionStorage, which the store prefers over this initial value)
         return page(specs, engine.model_name, vehicle_text(engine.vehicle), new_session(),
-                    str(ws.store.root))
+                    str(ws.store.root), first)
 
     app.layout = layout
     register(app, ws, specs)

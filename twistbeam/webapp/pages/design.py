@@ -3,6 +3,7 @@ session's engine and the figures, tables and message shown for it, and the expor
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -10,6 +11,7 @@ from typing import Any
 from dash import Patch
 
 from twistbeam.design import Design
+from twistbeam.errors import TwistbeamError
 from twistbeam.optimise.constraints import ResolvedConstraint
 from twistbeam.suspension.layout import Layout, layout_of
 from twistbeam.webapp import figures, tables
@@ -126,6 +128,26 @@ def design_message(d: Design, names: Sequence[str], engine: DesignEngine) -> str
     return msg
 
 
+def section_frame(engine: DesignEngine) -> tuple[list[float], list[float]]:
+    """The section plot's fixed frame for the engine's design space (`figures.section_frame`
+    of its corners and baseline), computed once per design space."""
+    sp = engine.space
+    return _frame(tuple(sp.lower.tolist()), tuple(sp.upper.tolist()), sp.baseline())
+
+
+@functools.lru_cache(maxsize=16)
+def _frame(lo: tuple[float, ...], hi: tuple[float, ...], baseline: Design
+           ) -> tuple[list[float], list[float]]:
+    designs = [baseline]
+    for k in range(2 ** len(lo)):
+        try:  # a corner of the box may break a rule of the section (then it is not drawn)
+            designs.append(Design(*(b if (k >> i) & 1 else a
+                                    for i, (a, b) in enumerate(zip(lo, hi, strict=True)))))
+        except TwistbeamError:
+            continue
+    return figures.section_frame(designs)
+
+
 def design_view(ws: Workspace, session: SessionState, choice: Choice,
                 names: Sequence[str], stroke_mm: float, mode: str, scale: float,
                 constraints: Sequence[ResolvedConstraint], same_design: bool) -> DesignView:
@@ -146,7 +168,8 @@ def design_view(ws: Workspace, session: SessionState, choice: Choice,
     kc = figures.kc_figure([("baseline", base.stroke, figures.BASE_COLOUR, "dash"),
                             ("design", res.stroke, figures.DESIGN_COLOUR, "solid")],
                            stroke_mark=stroke)
-    sec = None if same_design else figures.section_figure(d, base.design, (h[0], h[2]))
+    sec = None if same_design else figures.section_figure(d, base.design, (h[0], h[2]),
+                                                          section_frame(engine))
     table = None if same_design else tables.responses_table(res.responses, base.responses,
                                                             constraints=list(constraints))
     return DesignView(design_message(d, names, engine), sec, sus, kc, table,
@@ -179,8 +202,9 @@ def field_of(message: str, names: Sequence[str]) -> str | None:
 
 
 #: the traces that depend on the baseline only (`figures`: the dashed baseline outline and
-#: curves): kept as drawn when only the design changed
-BASELINE_TRACES = frozenset({"baseline"})
+#: curves; the section's frame, the design space's): kept as drawn when only the design
+#: changed
+BASELINE_TRACES = frozenset({"baseline", "frame"})
 #: the layout parts that follow the stroke view (the 3-D view's title, the K&C's stroke mark)
 VIEW_LAYOUT = ("title", "shapes")
 
@@ -189,6 +213,22 @@ def drawn_key(fig: Figure, session: SessionState, current: CurrentDesign) -> lis
     """What a figure's baseline traces and trace order depend on: the session's vehicle,
     the layout applied, the trace names (kept in the ``current-design`` store)."""
     return [session.vehicle, current.store()["layout"], [t.get("name") for t in fig["data"]]]
+
+
+def shows_first_view(current_data: object, session: SessionState,
+                     slider_vals: Sequence[object], specs: Sequence[VariableSpec]) -> bool:
+    """The page shows the view its layout was sent with (`pages.first_view`) and it is the
+    one this session and these sliders ask for: the session's vehicle and no layout are the
+    ones it was drawn with, the sliders at its design (else, e.g. a reloaded tab whose
+    session holds another vehicle, the callback draws the session's own)."""
+    if not isinstance(current_data, dict):
+        return False
+    current = CurrentDesign.of(current_data)
+    drawn = current_data.get("drawn") or {}
+    key = drawn.get("section")
+    return (current is not None and current.layout is None and isinstance(key, list)
+            and bool(key) and key[0] == session.vehicle
+            and same_as_current(slider_vals, current, specs))
 
 
 def figure_update(fig: Figure, key: list[Any], drawn: object) -> Figure | Patch:
