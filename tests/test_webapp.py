@@ -874,6 +874,43 @@ def test_figures_name_each_trace_once_and_keep_legends_off_the_axes(engine) -> N
     assert list(line["x"]) == sorted(line["x"])
 
 
+def test_live_plots_hold_every_design_inside_their_axis_ranges(engine) -> None:
+    """The section and K&C plots take a design change without autorange (`figures.
+    LIVE_ANIMATION`): the section's frame must hold the outline of any design inside the
+    bounds (random ones and the corners, against its own polygon), and each K&C axis range
+    every point of its traces."""
+    import numpy as np
+
+    from twistbeam.design import Design
+    from twistbeam.errors import TwistbeamError
+    from twistbeam.section import Section
+    from twistbeam.webapp import figures
+    from twistbeam.webapp.pages import design as design_page
+
+    (x0, x1), (z0, z1) = design_page.section_frame(engine)
+    rng = np.random.default_rng(27)
+    designs: list[Design] = []
+    for u in [*rng.uniform(-1, 1, (40, 4)), *(np.array([(k >> i) & 1 for i in range(4)]) * 2 - 1
+                                            for k in range(16))]:
+        try:
+            designs.append(engine.space.from_normalised(u))
+        except TwistbeamError:
+            continue  # a point of the box that breaks a section rule is never drawn
+    assert len(designs) > 30
+    for d in designs:
+        p = Section(d).wall_polygon() * 1e3
+        assert x0 < p[:, 0].min() and p[:, 0].max() < x1, d
+        assert z0 < p[:, 1].min() and p[:, 1].max() < z1, d
+    res = engine.evaluate(designs[0])
+    fig = figures.kc_figure([("baseline", engine.baseline.stroke, "k", "dash"),
+                             ("design", res.stroke, "b", "solid")], stroke_mark=0.04)
+    for t in fig["data"]:
+        ax, ay = fig["layout"]["xaxis" + t["xaxis"][1:]], fig["layout"]["yaxis" + t["yaxis"][1:]]
+        assert ax["autorange"] is False and ay["autorange"] is False
+        assert ax["range"][0] < min(t["x"]) and max(t["x"]) < ax["range"][1], t["name"]
+        assert ay["range"][0] < min(t["y"]) and max(t["y"]) < ay["range"][1], t["name"]
+
+
 def test_engine_layout_gives_the_library_responses_of_that_layout(engine) -> None:
     """A layout applied in the design view (a Pareto point's): the responses are the K&C
     library's for the vehicle with that layout; the baseline stays the vehicle's own; None
