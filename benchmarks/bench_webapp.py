@@ -1,15 +1,16 @@
-"""Web app latency in the browser: a slider released -> every plot of the design view redrawn.
+"""Web app latency in the browser: a slider released -> the design view updated.
 
 A real `twistbeam app` server (subprocess, shipped surrogate) and the system Chromium
 (Playwright, headless). Each of `changes` slider releases (cycling over the four section
 sliders, every release at a new position so no result comes from the engine's cache) is timed
-in the page: from the `pointerup` that commits the slider to the last `plotly_afterplot` of
-the section, 3-D suspension and K&C graphs. Also the server round trip of each update
-(Resource Timing of the first `_dash-update-component` request after the release: the design
-update itself; earlier versions took the median over every request, which mixed in the small
-follow-up requests and gave about half the figure) and the time spent inside Plotly's
-redraws.
-Goal (docs/webapp.md): median <= 300 ms.
+in the page: from the `pointerup` that commits the slider until the page is done with it
+(`slider_change`: every request answered, the responses table changed, every plot the answer
+updates drawn - `plotly_afterplot` of a redraw, or the next frame after an in-place
+`Plotly.animate` - whichever is last). Also the server round trip of each update (Resource
+Timing of the first `_dash-update-component` request after the release) and the time spent
+inside Plotly's calls.
+Goals (issue 27, docs/webapp.md): median <= 100 ms; first page load to the responses table
+<= 1.5 s.
 """
 
 from __future__ import annotations
@@ -203,8 +204,8 @@ def run(changes: int = 20) -> dict:
         "latency_min_ms": round(min(lat), 1),
         "update_request_median_ms": round(statistics.median(rtt), 1) if rtt else None,
         "plotly_redraw_median_ms": round(statistics.median(plotly), 1),
-        "goal_median_ms": 300.0,
-        "goal_met": statistics.median(lat) <= 300.0,
+        "goal_median_ms": 100.0,
+        "goal_met": statistics.median(lat) <= 100.0,
         # the page's first load in a new tab of a started server, to the responses table
         # (goal <= 1.5 s, issue 27) and to every plot drawn; then a second tab
         "first_load_s": round(first[0], 2), "first_load_plots_s": round(first[1], 2),

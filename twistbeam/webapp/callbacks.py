@@ -52,6 +52,12 @@ def _trigger(trig: object) -> str:
             }.get(str(trig), "")
 
 
+#: the 3-D figure from its store to its graph after the next frame is painted (a Promise:
+#: Dash waits for it without holding the page)
+DEFER_3D = ("async function(fig) { await new Promise(r => requestAnimationFrame("
+            "() => setTimeout(r, 0))); return fig; }")
+
+
 def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None:
     names = [s.name for s in specs]
 
@@ -66,7 +72,9 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
     @app.callback(
         Output(SLIDER, "value"), Output(INPUT, "value"), Output(INPUT, "className"),
         Output("design-message", "children"), Output("design-message", "className"),
-        Output("section-graph", "figure"), Output("suspension-graph", "figure"),
+        # the 3-D view through its store: drawn after the numbers and the 2-D plots
+        # (`DEFER_3D`)
+        Output("section-graph", "figure"), Output("suspension-figure", "data"),
         Output("kc-graph", "figure"), Output("responses", "children"),
         Output("current-design", "data"),
         # the Verify tab's design line: in this answer, not in a request of its own
@@ -83,11 +91,12 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         # design evaluation wait for that chain of round trips (issue 26: first page load);
         # `update_margins` redraws the table when they change
         State("opt-constraints", "data"),
-        State("current-design", "data"))
+        State("current-design", "data"), State("design-message", "className"))
     def update_design(slider_vals: list[Any], input_vals: list[Any], stroke_mm: float | None,
                       mode: str | None, scale: float | None, loaded: dict | None,
                       _reset: int | None, session: dict | None, constraints: list | None,
-                      current_data: dict | None) -> tuple[Any, ...]:
+                      current_data: dict | None, message_class: str | None
+                      ) -> tuple[Any, ...]:
         sess = session_of(session)
         trig = _trigger(ctx.triggered_id)
         current = design_page.CurrentDesign.of(current_data)
@@ -125,13 +134,26 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
                 continue
             keys[name] = design_page.drawn_key(fig, sess, v.current)
             figs[name] = design_page.figure_update(fig, keys[name], drawn.get(name))
+        # only what changed: each component updated costs the browser a pass of Dash's
+        # renderer over the page (docs/webapp.md, "What a change redraws")
+        shown_ok = message_class == "message ok"  # no field marked, the message not an error
+        inputs = keep if choice.inputs is None else [
+            nu if new == old else new for new, old in zip(choice.inputs, input_vals,
+                                                           strict=True)]
         return (choice.sliders if choice.sliders is not None else keep,
-                choice.inputs if choice.inputs is not None else keep, ok, v.message,
-                "message ok", figs["section"], figs["suspension"], figs["kc"],
+                inputs, keep if shown_ok else ok, v.message,
+                nu if shown_ok else "message ok", figs["section"], figs["suspension"],
+                figs["kc"],
                 v.table if v.table is not None else nu,
                 # the constraints its table's margins were computed with (`update_margins`)
                 {**v.current.store(), "constraints": constraints or [], "drawn": keys},
                 verify_page.design_text(v.current), trig != "stroke")
+
+    # the 3-D view, software-rendered WebGL in a browser without a GPU and the dearest of the
+    # three plots to redraw, is drawn once the answer's numbers and 2-D plots are on screen
+    # (after the next frame), not in the same task: docs/webapp.md, "What a change redraws"
+    app.clientside_callback(DEFER_3D, Output("suspension-graph", "figure"),
+                            Input("suspension-figure", "data"), prevent_initial_call=True)
 
     # whether the table's margins are out of date, decided in the browser: the server is
     # asked (`update_margins`) only when the constraints differ from the ones the table on

@@ -293,6 +293,9 @@ def page(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
         # the browser session (tab): its id and vehicle (`twistbeam.webapp.session`)
         dcc.Store(id="session", storage_type="session", data=session),
         dcc.Store(id="current-design", data=first.store if first else None),
+        # the 3-D view's figure as the design callback answers it (whole or a patch): its
+        # graph takes it after the rest of the answer is drawn (`callbacks.DEFER_3D`)
+        dcc.Store(id="suspension-figure", data=first.suspension if first else None),
         # the Rig tab's measurement of this tab ("measured:<folder>", `session.Workspace`)
         dcc.Store(id="rig-measured", storage_type="session"),  # {"design_m": [...], "name": str}
         dcc.Store(id="load-design"),  # {"design_mm": [...], "layout": {...}}: a Pareto click

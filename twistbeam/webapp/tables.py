@@ -5,10 +5,12 @@ appears with its own label; `FIRST` only orders the rows."""
 
 from __future__ import annotations
 
+import html as html_text
 import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 
-from dash import html
+from dash import dcc, html
 
 from twistbeam.metrics import METRICS, STRESS_CASES
 from twistbeam.optimise.constraints import ResolvedConstraint
@@ -93,6 +95,33 @@ def responses_table(resp: Mapping[str, float], base: Mapping[str, float],
                       else html.Td("", className="num")]
         body.append(html.Tr(cells))
     return html.Table([html.Thead(head), html.Tbody(body)], id=table_id, className="grid")
+
+
+#: Dash property -> HTML attribute of the elements `as_html` writes
+_ATTRS = {"id": "id", "className": "class", "colSpan": "colspan", "title": "title"}
+
+
+def as_html(c: Any) -> str:
+    """The HTML of a tree of Dash `html` components (their tag, id, class and text only)."""
+    if c is None:
+        return ""
+    if isinstance(c, str | int | float):
+        return html_text.escape(str(c))
+    if isinstance(c, list | tuple):
+        return "".join(as_html(x) for x in c)
+    tag = type(c).__name__.lower()
+    attrs = "".join(f' {a}="{html_text.escape(str(getattr(c, k)))}"'
+                    for k, a in _ATTRS.items() if getattr(c, k, None) is not None)
+    return f"<{tag}{attrs}>{as_html(getattr(c, 'children', None))}</{tag}>"
+
+
+def responses_view(resp: Mapping[str, float], base: Mapping[str, float],
+                   constraints: Sequence[ResolvedConstraint] = ()) -> dcc.Markdown:
+    """`responses_table` as one component (its HTML in a `dcc.Markdown`): the page holds one
+    component where the table's cells were ~250, and Dash's renderer checks every component
+    of the page on each update it applies (docs/webapp.md, "What a change redraws")."""
+    return dcc.Markdown(as_html(responses_table(resp, base, constraints=constraints)),
+                        dangerously_allow_html=True, className="responses-md")
 
 
 def _bound_text(c: ResolvedConstraint) -> str:

@@ -4,7 +4,7 @@ session's engine and the figures, tables and message shown for it, and the expor
 from __future__ import annotations
 
 import functools
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -150,9 +150,11 @@ def _frame(lo: tuple[float, ...], hi: tuple[float, ...], baseline: Design
 
 def design_view(ws: Workspace, session: SessionState, choice: Choice,
                 names: Sequence[str], stroke_mm: float, mode: str, scale: float,
-                constraints: Sequence[ResolvedConstraint], same_design: bool) -> DesignView:
+                constraints: Sequence[ResolvedConstraint], same_design: bool,
+                table_as: Callable[..., Any] = tables.responses_view) -> DesignView:
     """Evaluate the chosen design on the session's vehicle (with its layout) and draw it;
-    `same_design`: only the stroke view changed (section and table stay as shown)."""
+    `same_design`: only the stroke view changed (section and table stay as shown);
+    `table_as`: the responses table's form (`tables.responses_view` or `responses_table`)."""
     engine = ws.engine(session.vehicle, choice.layout)
     base = engine.baseline
     d = choice.design
@@ -170,8 +172,8 @@ def design_view(ws: Workspace, session: SessionState, choice: Choice,
                            stroke_mark=stroke)
     sec = None if same_design else figures.section_figure(d, base.design, (h[0], h[2]),
                                                           section_frame(engine))
-    table = None if same_design else tables.responses_table(res.responses, base.responses,
-                                                            constraints=list(constraints))
+    table = None if same_design else table_as(res.responses, base.responses,
+                                              constraints=list(constraints))
     return DesignView(design_message(d, names, engine), sec, sus, kc, table,
                       CurrentDesign(tuple(d.as_array().tolist()), engine.layout))
 
@@ -181,8 +183,8 @@ def margins_table(ws: Workspace, session: SessionState, current: CurrentDesign,
     """The responses table of the design on screen with new constraint margins."""
     engine = ws.engine(session.vehicle, current.layout)
     res = engine.evaluate(current.design)
-    return tables.responses_table(res.responses, engine.baseline.responses,
-                                  constraints=list(constraints))
+    return tables.responses_view(res.responses, engine.baseline.responses,
+                                 constraints=list(constraints))
 
 
 def export_file(ws: Workspace, session: SessionState, current: CurrentDesign,

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from twistbeam.webapp import tables
 from twistbeam.webapp.figures import Figure
 from twistbeam.webapp.pages import design as design_page
 from twistbeam.webapp.pages import verify as verify_page
@@ -41,7 +42,10 @@ def first_view(ws: Workspace, names: Sequence[str], stroke_mm: float) -> FirstVi
     engine = ws.engine(DEFAULT_VEHICLE)
     sess = SessionState(id="first-view")  # the default vehicle: what a new session has
     v = design_page.design_view(ws, sess, design_page.Choice(engine.space.baseline(), None),
-                                names, stroke_mm, "opposite", 1.0, [], same_design=False)
+                                names, stroke_mm, "opposite", 1.0, [], same_design=False,
+                                # cells, not `responses_view`'s one Markdown: that one waits
+                                # for its script chunk, which loads after the page's
+                                table_as=tables.responses_table)
     assert v.section is not None  # drawn: not a stroke-only change
     keys = {name: design_page.drawn_key(fig, sess, v.current)
             for name, fig in (("section", v.section), ("suspension", v.suspension),
