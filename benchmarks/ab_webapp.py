@@ -26,7 +26,14 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.bench_webapp import GRAPHS, INSTALL, PLOTS_DRAWN, slider_change  # noqa: E402
+from benchmarks.bench_webapp import (  # noqa: E402
+    GRAPHS,
+    INSTALL,
+    PLOTS_DRAWN,
+    numbers_and_2d,
+    parts,
+    slider_change,
+)
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -96,7 +103,7 @@ def run(reference: Path, rounds: int = 6, block: int = 4) -> dict:
     load0 = os.getloadavg()[0]
     trees = {"reference": reference.resolve(), "this": ROOT}
     res: dict[str, dict[str, list]] = {k: {"lat": [], "plotly": [], "nreq": [], "first": [],
-                                           "cpu_server": [], "cpu_browser": []}
+                                           "cpu_server": [], "cpu_browser": [], "lat2d": []}
                                        for k in trees}
     servers: dict[str, int] = {}
     with ExitStack() as stack, chromium_page() as page0:
@@ -123,6 +130,7 @@ def run(reference: Path, rounds: int = 6, block: int = 4) -> dict:
                     t, reqs = slider_change(p, i + j)
                     r = res[k]
                     r["lat"].append(t)
+                    r["lat2d"].append(numbers_and_2d(parts(p)))
                     r["plotly"].append(float(p.evaluate("() => window.__tb.plotly")))
                     r["nreq"].append(len(reqs))
                     r["first"].append(min(reqs, key=lambda q: q["sent"])["duration"])
@@ -133,12 +141,15 @@ def run(reference: Path, rounds: int = 6, block: int = 4) -> dict:
                 res[k]["cpu_browser"].append((c1["browser"] - c0["browser"]) / block)
             i += block  # both trees see the same slider positions
     out = {k: {"tree": str(trees[k]), **_summary(
-        v["lat"], v["plotly"], v["nreq"], v["first"], v["cpu_server"], v["cpu_browser"])}
+        v["lat"], v["plotly"], v["nreq"], v["first"], v["cpu_server"], v["cpu_browser"]),
+        # to the numbers and the 2-D plots (the table, section, K&C) only
+        "latency_table_2d_median_ms": round(statistics.median(v["lat2d"]), 1)}
         for k, v in res.items()}
     ref, new = out["reference"], out["this"]
     out["ratio_reference_over_this"] = {
         m: round(ref[m] / new[m], 2) for m in
-        ("latency_median_ms", "plotly_redraw_median_ms", "design_request_median_ms",
+        ("latency_median_ms", "latency_table_2d_median_ms", "plotly_redraw_median_ms",
+         "design_request_median_ms",
          "cpu_server_ms_per_change", "cpu_browser_ms_per_change")}
     out["load_average_1min"] = [round(load0, 2), round(os.getloadavg()[0], 2)]
     out["cores"] = os.cpu_count()

@@ -160,6 +160,19 @@ def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]
     return t, reqs
 
 
+def parts(page) -> dict[str, float]:
+    """Of the last change: ms from the release to the table's last change and to each plot
+    drawn (`slider_change`)."""
+    return page.evaluate("() => { const tb = window.__tb, out = {table: tb.table - tb.t0};"
+                         " for (const [k, v] of Object.entries(tb.done)) out[k] = v - tb.t0;"
+                         " return out; }")
+
+
+def numbers_and_2d(p: dict[str, float]) -> float:
+    """ms to the numbers and 2-D plots of a change (`parts`): the table, section, K&C."""
+    return max(v for k, v in p.items() if k != "suspension-graph")
+
+
 def run(changes: int = 20) -> dict:
     from tests.webapp_server import app_server, browser_missing, chromium_page
 
@@ -167,7 +180,7 @@ def run(changes: int = 20) -> dict:
     if why:
         return {"skipped": why}
     load0 = _load()
-    lat, rtt = [], []
+    lat, rtt, lat2d = [], [], []
     plotly: list[float] = []
     with tempfile.TemporaryDirectory() as tmp, app_server(Path(tmp)) as (url, _), \
             chromium_page() as page:
@@ -186,6 +199,7 @@ def run(changes: int = 20) -> dict:
             t, _ = slider_change(page, i)
             if i > 0:
                 lat.append(t)
+                lat2d.append(numbers_and_2d(parts(page)))
                 plotly.append(float(page.evaluate("() => window.__tb.plotly")))
                 # the design update is the first request after the release (the others,
                 # e.g. the Verify tab's design line, follow once it has answered)
@@ -200,6 +214,8 @@ def run(changes: int = 20) -> dict:
         "changes": changes,
         "latency_median_ms": round(statistics.median(lat), 1),
         "latency_p90_ms": round(lat[int(0.9 * (len(lat) - 1))], 1),
+        # the numbers (table) and 2-D plots only: the 3-D view is drawn after them
+        "latency_table_2d_median_ms": round(statistics.median(lat2d), 1),
         "latency_max_ms": round(max(lat), 1),
         "latency_min_ms": round(min(lat), 1),
         "update_request_median_ms": round(statistics.median(rtt), 1) if rtt else None,

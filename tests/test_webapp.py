@@ -133,8 +133,10 @@ def _oc(kind: str, i: int) -> str:
 
 
 def _wait_text(page, sel: str, *words: str, timeout: float = 10_000) -> str:
-    page.wait_for_function("([s, w]) => w.every(x => document.querySelector(s).innerText"
-                           ".includes(x))", arg=[sel, list(words)], timeout=timeout)
+    # the element may be missing for a moment (the responses table while it is redrawn)
+    page.wait_for_function("([s, w]) => { const e = document.querySelector(s);"
+                           " return e !== null && w.every(x => e.innerText.includes(x)); }",
+                           arg=[sel, list(words)], timeout=timeout)
     return _text(page, sel)
 
 

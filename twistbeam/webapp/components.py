@@ -111,6 +111,10 @@ def design_tab(specs: Sequence[VariableSpec], model_name: str, vehicle: str,
             html.H3("responses (K&C: opposite stroke +-40 mm, lateral 1 kN; stresses, when "
                     "the beam model has a stress model: the strength load cases)"),
             html.Div(first.table if first else None, id="responses"),
+            # the responses table after the first view is one Markdown (`tables.
+            # responses_view`), whose script loads when the first one is drawn: this empty
+            # one has it loaded with the page, so the table is not blank while it loads
+            dcc.Markdown("", className="hidden"),
         ]),
     ])
     return html.Div(id="page-design", className="design", children=[controls, views])
