@@ -58,9 +58,8 @@ DEFER_3D = ("async function(fig) { await new Promise(r => requestAnimationFrame(
             "() => setTimeout(r, 0))); return fig; }")
 
 
-def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None:
-    names = [s.name for s in specs]
-
+def register_design_clientside(app: Dash) -> None:
+    """The Design tab's callbacks that run in the browser: the tabs, the deferred 3-D view."""
     # -- tabs: show one page, keep all mounted (in the browser, no server round trip) -------
     app.clientside_callback(
         "function(tab) { return ['design', 'rig', 'optimise', 'verify'].map("
@@ -68,6 +67,18 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         Output("page-design", "className"), Output("page-rig", "className"),
         Output("page-optimise", "className"),
         Output("page-verify", "className"), Input("tabs", "value"))
+
+    # the 3-D view, software-rendered WebGL in a browser without a GPU and the dearest of the
+    # three plots to redraw, is drawn once the answer's numbers and 2-D plots are on screen
+    # (after the next frame), not in the same task: docs/webapp.md, "What a change redraws"
+    app.clientside_callback(DEFER_3D, Output("suspension-graph", "figure"),
+                            Input("suspension-figure", "data"), prevent_initial_call=True)
+
+
+def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None:
+    names = [s.name for s in specs]
+
+    register_design_clientside(app)
 
     @app.callback(
         Output(SLIDER, "value"), Output(INPUT, "value"), Output(INPUT, "className"),
@@ -148,12 +159,6 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
                 # the constraints its table's margins were computed with (`update_margins`)
                 {**v.current.store(), "constraints": constraints or [], "drawn": keys},
                 verify_page.design_text(v.current), trig != "stroke")
-
-    # the 3-D view, software-rendered WebGL in a browser without a GPU and the dearest of the
-    # three plots to redraw, is drawn once the answer's numbers and 2-D plots are on screen
-    # (after the next frame), not in the same task: docs/webapp.md, "What a change redraws"
-    app.clientside_callback(DEFER_3D, Output("suspension-graph", "figure"),
-                            Input("suspension-figure", "data"), prevent_initial_call=True)
 
     # whether the table's margins are out of date, decided in the browser: the server is
     # asked (`update_margins`) only when the constraints differ from the ones the table on
