@@ -28,6 +28,7 @@ version and the code version are stored in one JSON file; loading refits the int
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -42,6 +43,7 @@ from scipy.interpolate import RBFInterpolator
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, BeamTemplate, Design, DesignError, DesignSpace
 from twistbeam.errors import InputError
+from twistbeam.executor import pinned_blas
 from twistbeam.io import atomic_write_text, content_hash, load_structured
 from twistbeam.lumped.beam import Hinge, Link, LumpedBeam, TwistSpring
 from twistbeam.lumped.provenance import SURROGATE, Provenance, SurrogatePrediction
@@ -462,16 +464,22 @@ class Surrogate:
         Y = (feature_matrix(self.samples, settings, self.template) if features is None
              else features)
 
-        try:
-            self._rbf = RBFInterpolator(self.u_train, Y, kernel=settings.kernel,
-                                        degree=settings.degree, smoothing=settings.smoothing,
-                                        epsilon=settings.epsilon)
-        except (ValueError, np.linalg.LinAlgError) as e:
-            raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
-                                 f"samples with {settings.kernel}/degree {settings.degree}: {e}"
-                                 ) from None
-        self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings,
-                                              self.template)
+        # the fits solve with LAPACK: pinned, so that their weights are the same bits
+        # whatever BLAS threads the caller runs with (a surrogate fitted at 2 threads differs
+        # from one fitted at 1 in the last bits of its predictions, and a surrogate read
+        # once per process (`load`) must not depend on which caller read it first)
+        with pinned_blas():
+            try:
+                self._rbf = RBFInterpolator(self.u_train, Y, kernel=settings.kernel,
+                                            degree=settings.degree,
+                                            smoothing=settings.smoothing,
+                                            epsilon=settings.epsilon)
+            except (ValueError, np.linalg.LinAlgError) as e:
+                raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
+                                     f"samples with {settings.kernel}/degree "
+                                     f"{settings.degree}: {e}") from None
+            self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings,
+                                                  self.template)
         # ids of surrogates without stress stay as they were: the stress settings do not enter
         key: dict[str, Any] = {"settings": settings.model_dump(
             exclude=None if self._stress is not None else {"stress_points",
@@ -604,8 +612,53 @@ class Surrogate:
     def load(cls, path: str | Path, *, expect_settings: SurrogateSettings | None = None,
              expect_meta: dict[str, Any] | None = None) -> Surrogate:
         """Read a surrogate file. A newer/older schema, a different design space or material,
-        or settings / meta entries that differ from `expect_*` raise `SurrogateError`."""
+        or settings / meta entries that differ from `expect_*` raise `SurrogateError`.
+
+        A file is read once per process (~2 s: validation of the training beams and the RBF
+        fits): a later load of the same file (same resolved path and content hash) returns
+        the same object, whose arrays are read-only (`_freeze`), so that no user can change
+        what the next one is given."""
         path = Path(path)
+        key = _load_key(path)
+        sur = _LOADED.get(key) if key is not None else None
+        if sur is None:
+            sur = cls._read(path)
+            if key is not None:
+                sur._freeze()
+                if len(_LOADED) >= 4:  # a few files per process at most (vehicles)
+                    _LOADED.pop(next(iter(_LOADED)))
+                _LOADED[key] = sur
+        settings = sur.settings
+        if expect_settings is not None and settings != expect_settings:
+            a, b = settings.model_dump(), expect_settings.model_dump()
+            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
+            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
+                                 "`twistbeam train` or use matching settings")
+        for k, v in (expect_meta or {}).items():
+            if sur.meta.get(k) != v:
+                raise SurrogateError(f"{path}: meta {k} = {sur.meta.get(k)!r}: rule "
+                                     f"'{k} == {v!r}' (surrogate built for other settings)")
+        return sur
+
+    def _freeze(self) -> None:
+        """Make the arrays of this surrogate read-only (its interpolants' and the training
+        samples' stress arrays): a shared, loaded surrogate raises on a write instead of
+        handing a changed model to its next user."""
+        objs: list[Any] = [self, self._rbf]
+        if self._stress is not None:
+            objs += [self._stress, self._stress.rbf]
+        objs += [smp.beam.stress for smp in self.samples if smp.beam.stress is not None]
+        for o in objs:
+            arrays = list(vars(o).values())
+            if isinstance(o, BeamStress):
+                arrays = list(o.arrays().values())
+            for a in arrays:
+                if isinstance(a, np.ndarray):
+                    a.flags.writeable = False
+
+    @classmethod
+    def _read(cls, path: Path) -> Surrogate:
+        """`load` without the cache and the `expect_*` checks."""
         try:  # the one reader: bounded size and depth, a directory or non-UTF-8 named
             raw = load_structured(path, "surrogate file", suffixes=(".json",))
         except SurrogateError:
@@ -628,15 +681,6 @@ class Surrogate:
         except ValidationError as e:
             raise SurrogateError(f"{path}: settings: {e.errors()[0]['loc']}: "
                                  f"{e.errors()[0]['msg']}") from None
-        if expect_settings is not None and settings != expect_settings:
-            a, b = settings.model_dump(), expect_settings.model_dump()
-            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
-            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
-                                 "`twistbeam train` or use matching settings")
-        for k, v in (expect_meta or {}).items():
-            if raw.get("meta", {}).get(k) != v:
-                raise SurrogateError(f"{path}: meta {k} = {raw.get('meta', {}).get(k)!r}: rule "
-                                     f"'{k} == {v!r}' (surrogate built for other settings)")
         space = DESIGN_SPACE
         want = {"lower": (space.lower * 1e3).tolist(), "upper": (space.upper * 1e3).tolist()}
         if not np.allclose(raw["design_space_mm"]["lower"], want["lower"]) or not np.allclose(
@@ -678,6 +722,20 @@ class Surrogate:
                 f"beam geometry equals the vehicle's'; train a matching one with `twistbeam "
                 f"campaign --suspension {vf} --out DIR` then `twistbeam train --campaign DIR "
                 f"--out SURROGATE.json`")
+
+
+#: surrogates read in this process, by (resolved path, content hash) (`Surrogate.load`)
+_LOADED: dict[tuple[str, str], Surrogate] = {}
+
+
+def _load_key(path: Path) -> tuple[str, str] | None:
+    """(resolved path, SHA-256 of the bytes) of a surrogate file; None if it cannot be read
+    (`Surrogate._read` then says why). Hashing the 4 MB shipped file costs ~10 ms, a read
+    ~2 s: a file rewritten in place (a retrain) is read again."""
+    try:
+        return str(path.resolve()), hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def shipped_path() -> Path:
