@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Literal
 
 import numpy as np
@@ -89,6 +89,15 @@ class SectionProperties:
 
     def as_dict(self) -> dict[str, object]:
         return asdict(self)
+
+
+@lru_cache(maxsize=8)
+def _gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """`order`-point Gauss-Legendre points and weights on [-1, 1], read-only (computed once:
+    numpy's leggauss solves an eigenproblem, ~0.5 ms, per surrogate prediction otherwise)."""
+    g, w = np.polynomial.legendre.leggauss(order)
+    g.flags.writeable = w.flags.writeable = False
+    return g, w
 
 
 def outline_properties(shell: np.ndarray, holes: list[np.ndarray], T: float, density: float,
@@ -252,7 +261,7 @@ class Section:
         """
         ml = self.midline(n_lower, n_arc, n_upper)
         T, R = self.design.T, self.design.R
-        g, w = np.polynomial.legendre.leggauss(order)
+        g, w = _gauss_legendre(order)
         p0, p1 = ml.points[:-1], ml.points[1:]
         L = np.linalg.norm(p1 - p0, axis=1)
         on_arc = np.array([part == "arc" for part in ml.part], dtype=bool)

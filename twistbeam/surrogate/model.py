@@ -45,7 +45,14 @@ from twistbeam.design import DESIGN_SPACE, BeamTemplate, Design, DesignError, De
 from twistbeam.errors import InputError
 from twistbeam.executor import pinned_blas
 from twistbeam.io import atomic_write_text, content_hash, load_structured
-from twistbeam.lumped.beam import Hinge, Link, LumpedBeam, TwistSpring
+from twistbeam.lumped.beam import (
+    SCHEMA_VERSION,
+    SI_UNITS,
+    Hinge,
+    Link,
+    LumpedBeam,
+    TwistSpring,
+)
 from twistbeam.lumped.provenance import SURROGATE, Provenance, SurrogatePrediction
 from twistbeam.lumped.stress import BeamStress, common_points, subset
 from twistbeam.section import STEEL
@@ -241,7 +248,16 @@ def _eq1_spring(hg: Hinge) -> TwistSpring | None:
 
 def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: SurrogateSettings,
                         provenance: Provenance) -> LumpedBeam:
+    """The LumpedBeam of a predicted feature vector `v`. The predicted values are checked
+    here, once over the arrays, against the rules the models' validators enforce (finite,
+    stiffness > 0, twist moment increasing, translational springs > 0); the ~70 objects of
+    the beam are then built without pydantic's per-object validation (`model_construct`:
+    the same fields and values, ~3 ms per design less)."""
     h, n = lay.h, lay.n
+    if not np.all(np.isfinite(v)):
+        bad = int(np.flatnonzero(~np.isfinite(v))[0])
+        raise SurrogateError(f"predicted feature {bad} = {v[bad]}: rule 'finite' (too far "
+                             "from the training samples)")
     ref = reference_stiffness(design, n, lay.template)
     o = 0
     kx = _inv(v[o:o + h], ref.kx, s.normalise)
@@ -263,15 +279,21 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
         g = th.shape[1]
         sec = _inv(v[o:o + h * g].reshape(h, g), ref.twist_secant(th), s.normalise)
         o += h * g
-        for i in range(h):
-            grid = grids[i]
-            m = np.concatenate([[0.0], sec[i] * th[i]])
-            if np.any(np.diff(m) <= 0):
-                raise SurrogateError(
-                    f"hinge {i}: the predicted twist moment curve is not increasing "
-                    f"({np.round(m, 3).tolist()} N m on {np.round(np.degrees(grid), 3).tolist()} "
-                    "deg) -- the design is too far from the training samples")
-            springs.append(TwistSpring(kind="table", angles=grid.tolist(), moments=m.tolist()))
+        moments = np.concatenate([np.zeros((h, 1)), sec * th], axis=1)
+        # TwistSpring's rules: angles increase from 0 (top > 0, increasing fractions), the
+        # moment increases from 0 (and is finite: the sum of finite features, checked here)
+        falling = np.any(np.diff(moments, axis=1) <= 0, axis=1) | ~np.all(
+            np.isfinite(moments), axis=1)
+        if np.any(falling):
+            i = int(np.flatnonzero(falling)[0])
+            raise SurrogateError(
+                f"hinge {i}: the predicted twist moment curve is not increasing "
+                f"({np.round(moments[i], 3).tolist()} N m on "
+                f"{np.round(np.degrees(grids[i]), 3).tolist()} deg) -- the design is too far "
+                "from the training samples")
+        springs = [TwistSpring.model_construct(kind="table", k=None, a=None, b=None, c1=None,
+                                               c2=None, angles=a, moments=m)
+                   for a, m in zip(grids.tolist(), moments.tolist(), strict=True)]
     else:
         p = v[o:o + 5 * h].reshape(h, 5)
         o += 5 * h
@@ -305,17 +327,33 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
         links = exact_links(design, n, lay.template)
     if o != len(v):
         raise SurrogateError(f"internal: feature vector length {len(v)} != layout {o}")
-    for i in range(h):
-        if not (kx[i] > 0 and kz[i] > 0):
-            raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
-                                 "N m/rad: rule 'bending stiffness > 0' (too far from the "
-                                 "training samples)")
-    hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i],
-                    translational=None if trans is None else trans[i].tolist(),
-                    twist_bending=[float(v) for v in tb[i]])
-              for i in range(h)]
-    return LumpedBeam(n=n, length=lay.length, hinge_placement=lay.hinge_placement, links=links,
-                      hinges=hinges, provenance=provenance)
+    # Hinge's rules: 0 < kx, kz <= 1e12 N m/rad, finite values, translational springs > 0
+    soft = ~((kx > 0) & (kz > 0) & (kx <= 1e12) & (kz <= 1e12)
+             & np.isfinite(kx) & np.isfinite(kz))
+    if np.any(soft):
+        i = int(np.flatnonzero(soft)[0])
+        raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
+                             "N m/rad: rule '0 < bending stiffness <= 1e12' (too far from the "
+                             "training samples)")
+    if not np.all(np.isfinite(pts)):
+        raise SurrogateError("predicted hinge points: rule 'finite' (too far from the "
+                             "training samples)")
+    if trans is not None and not np.all((trans > 0) & np.isfinite(trans)):
+        i = int(np.flatnonzero(~np.all((trans > 0) & np.isfinite(trans), axis=1))[0])
+        raise SurrogateError(f"hinge {i}: predicted translational springs "
+                             f"{trans[i].tolist()} N/m: rule 'all > 0 and finite' (too far "
+                             "from the training samples)")
+    trans_rows: list = [None] * h if trans is None else trans.tolist()
+    hinges = [Hinge.model_construct(point=p, kx=a, kz=b, twist=t, twist_alternative=None,
+                                    translational=tr, twist_bending=c)
+              for p, a, b, t, tr, c in zip(pts.tolist(), kx.tolist(), kz.tolist(), springs,
+                                           trans_rows, tb.tolist(), strict=True)]
+    # LumpedBeam's rules hold by construction: n links and n - 1 hinges of the training
+    # layout (n and length validated with the training beams), no stress model yet
+    return LumpedBeam.model_construct(schema_version=SCHEMA_VERSION, units=SI_UNITS, n=n,
+                                      length=lay.length, hinge_placement=lay.hinge_placement,
+                                      links=links, hinges=hinges, provenance=provenance,
+                                      stress=None)
 
 
 def _common_stress_points(samples: list[TrainingSample], n_points: int
