@@ -288,11 +288,27 @@ def pinned_blas() -> Iterator[None]:
     """Run the block with every loaded BLAS / OpenMP pool limited to `BLAS_THREADS`
     (threadpoolctl), restored afterwards. Entered around every evaluation task, so a library
     loaded since the last task is pinned too."""
-    # lazy: CLI start-up (`twistbeam --help` loads no pipeline module)
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=BLAS_THREADS):
+    with _blas_controller().limit(limits=BLAS_THREADS):
         yield
+
+
+#: [(number of imported modules, threadpoolctl's controller of the pools loaded then)]
+_CONTROLLER: list[tuple[int, Any]] = []
+
+
+def _blas_controller() -> Any:
+    """threadpoolctl's controller of this process's BLAS / OpenMP pools, found afresh only
+    after a module was imported (finding them walks every loaded shared object, ~2.5 ms, per
+    evaluation task ~10 % of a `lightweight` evaluation; a native library arrives with the
+    import of the extension module that links it). Its `limit` sets and restores the
+    pools' thread counts, as `threadpool_limits` does."""
+    # lazy: CLI start-up (`twistbeam --help` loads no pipeline module)
+    from threadpoolctl import ThreadpoolController
+
+    n = len(sys.modules)
+    if not _CONTROLLER or _CONTROLLER[0][0] != n:
+        _CONTROLLER[:] = [(n, ThreadpoolController())]
+    return _CONTROLLER[0][1]
 
 
 def pin_blas_for_good() -> None:

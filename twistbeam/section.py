@@ -195,9 +195,11 @@ class Section:
         d_low = np.array([math.cos(a), -math.sin(a)])
         d_up = np.array([math.cos(a), math.sin(a)])
         t = self.tangent_length
-        lower = [d_low * (self.design.L_lower - (self.design.L_lower - t) * i / n_lower)
-                 for i in range(n_lower + 1)]
-        pts: list[np.ndarray] = list(lower)
+        # the legs' points as arrays (one product per leg, not per point: a surrogate
+        # prediction builds ~6 midlines); the same operations in the same order per point
+        i_low = np.arange(n_lower + 1, dtype=float)[:, None]
+        L_lo = self.design.L_lower
+        pts: list[np.ndarray] = [d_low * (L_lo - (L_lo - t) * i_low / n_lower)]
         parts = ["lower"] * n_lower
         if self.apex == "arc":
             R = self.design.R
@@ -205,13 +207,12 @@ class Section:
             half_sweep = 0.5 * self.arc_angle
             phi = np.linspace(math.pi + half_sweep, math.pi - half_sweep, n_arc + 1)
             arc = centre + R * np.column_stack([np.cos(phi), np.sin(phi)])
-            pts.extend(arc[1:])
+            pts.append(arc[1:])
             parts += ["arc"] * n_arc
-        upper = [d_up * (t + (self.design.L_upper - t) * i / n_upper)
-                 for i in range(1, n_upper + 1)]
-        pts.extend(upper)
+        i_up = np.arange(1, n_upper + 1, dtype=float)[:, None]
+        pts.append(d_up * (t + (self.design.L_upper - t) * i_up / n_upper))
         parts += ["upper"] * n_upper
-        return Midline(np.array(pts), tuple(parts))
+        return Midline(np.concatenate(pts), tuple(parts))
 
     def wall_polygon(self, n_arc: int = 48) -> np.ndarray:
         """Closed outline of the wall (midline offset by +-T/2), (N, 2) [m], counter-clockwise."""
