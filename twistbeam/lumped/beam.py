@@ -121,11 +121,9 @@ class TwistSpring(BaseModel):
 
     def _f(self, x: np.ndarray) -> np.ndarray:
         if self.kind == "table":
-            xa, ma = self.table
-            p = self._pchip()
-            slope_end = float(p.derivative()(xa[-1]))
-            inside = p(np.minimum(x, xa[-1]))
-            return np.where(x <= xa[-1], inside, ma[-1] + slope_end * (x - xa[-1]))
+            x_end, m_end, slope_end = self._table_end
+            inside = self._pchip()(np.minimum(x, x_end))
+            return np.where(x <= x_end, inside, m_end + slope_end * (x - x_end))
         k, a, b, c1, c2 = self.eq1_parameters
         w = (x - c1) / (c2 - c1)
         power = a * np.power(x, b)
@@ -133,6 +131,13 @@ class TwistSpring(BaseModel):
 
     def _pchip(self) -> PchipInterpolator:
         return self._interp
+
+    @cached_property
+    def _table_end(self) -> tuple[float, float, float]:
+        # the table's last angle [rad], moment [N m] and end slope [N m/rad], once (the
+        # slope differentiates the interpolant: a new spline per call otherwise)
+        xa, ma = self.table
+        return float(xa[-1]), float(ma[-1]), float(self._pchip().derivative()(xa[-1]))
 
     @cached_property
     def _interp(self) -> PchipInterpolator:
