@@ -432,6 +432,38 @@ def test_save_load_roundtrip_and_bad_files(train, tmp_path):
         Surrogate.load(tmp_path / "missing.json")
 
 
+def test_load_reads_a_file_once_read_only_and_refits_on_a_change(train, tmp_path):
+    path = Surrogate.fit(train).save(tmp_path / "s.json")
+    a = Surrogate.load(path)
+    assert Surrogate.load(path) is a  # read once per process (same path, same bytes)
+    # shared between its users: a write into its arrays raises instead of reaching the next
+    with pytest.raises(ValueError, match="read-only"):
+        a.u_train[0, 0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        a._rbf._coeffs[0, 0] = 0.0
+    # a file rewritten in place (a retrain) is read again
+    Surrogate.fit(train, SurrogateSettings(kernel="thin_plate_spline")).save(path)
+    b = Surrogate.load(path)
+    assert b is not a and b.settings.kernel == "thin_plate_spline"
+
+
+def test_fit_is_bitwise_independent_of_the_callers_blas_threads(train):
+    """The RBF weights solve a linear system with LAPACK, whose sums a second thread orders
+    differently (the shipped surrogate's weights differ in the last bits between 1 and 2
+    threads unpinned): the fit pins BLAS, so that a surrogate read once per process does not
+    depend on which caller read it first (the serial/Dask byte-identity test)."""
+    from threadpoolctl import threadpool_limits
+
+    fits = []
+    for n in (2, 1):
+        with threadpool_limits(limits=n):
+            fits.append(Surrogate.fit(train))
+    a, b = fits
+    assert np.array_equal(a._rbf._coeffs, b._rbf._coeffs)  # bitwise: no tolerance
+    d = Design.from_mm(70, 100, 6.2, 25)
+    assert a.predict(d).model_dump_json() == b.predict(d).model_dump_json()
+
+
 def test_bounds_and_bad_inputs(train):
     sur = Surrogate.fit(train)
     outside = Design.from_mm(115, 85, 5.5, 20)  # feasible, but L_upper above 110 mm

@@ -22,7 +22,7 @@ it.
 
 from __future__ import annotations
 
-from functools import cached_property, lru_cache
+from functools import cache, cached_property, lru_cache
 from pathlib import Path
 from typing import Any, Literal
 
@@ -101,7 +101,13 @@ def shipped_path(vehicle: str = "baseline") -> Path:
     for another shipped vehicle V."""
     tail = "" if vehicle == "baseline" else f".{vehicle}"
     name = f"weld_toe_surrogate{tail}.json"
-    return Path(__file__).resolve().parents[1] / "data" / name
+    return _data_folder() / name
+
+
+@cache
+def _data_folder() -> Path:
+    # resolved once (a resolve walks the path's components: ~0.1 ms, per design twice)
+    return Path(__file__).resolve().parents[1] / "data"
 
 
 @lru_cache(maxsize=4)

@@ -96,33 +96,38 @@ class WeldToeHotSpots:
 
     def reason(self, beam: LumpedBeam) -> str | None:
         """Why there is no hot-spot model for `beam` (None: there is one)."""
-        if design_of(beam) is None:
-            return "the beam's provenance names no design"
+        return self._resolve(beam)[0]
+
+    def _resolve(self, beam: LumpedBeam) -> tuple[str | None, Design | None, Path | None]:
+        """(`reason`, the beam's design, the surrogate file) in one pass (an evaluation asks
+        for both the reason and the toe: the file was looked up twice per design)."""
+        d = design_of(beam)
+        if d is None:
+            return "the beam's provenance names no design", None, None
         if self.source == "fe":
-            return None
+            return None, d, None
         path = self._path(beam)
         if path is None:
             return (f"beam length {beam.length * 1e3:g} mm: no shipped weld-toe surrogate for "
-                    "it (benchmarks/weld_toe_campaign.py --vehicle V --ship)")
+                    "it (benchmarks/weld_toe_campaign.py --vehicle V --ship)"), d, None
         if not path.exists():
-            return f"no weld-toe surrogate at {path} (benchmarks/weld_toe_campaign.py --ship)"
+            return (f"no weld-toe surrogate at {path} (benchmarks/weld_toe_campaign.py "
+                    "--ship)"), d, path
         sur = _surrogate(str(path))
         if abs(beam.length - sur.length) > _LENGTH_TOL:
             return (f"beam length {beam.length * 1e3:g} mm: the weld-toe surrogate is for "
-                    f"{sur.length * 1e3:g} mm")
-        return None
+                    f"{sur.length * 1e3:g} mm"), d, path
+        return None, d, path
 
     def toe(self, beam: LumpedBeam) -> WeldToe | None:
         """The design's weld-toe unit fields, None where `reason` names one."""
-        if self.reason(beam) is not None:
+        why, d, path = self._resolve(beam)
+        if why is not None or d is None:
             return None
-        d = design_of(beam)
-        assert d is not None  # reason() checked it
         key = (d.L_upper, d.L_lower, d.T, d.R)
         if self.source == "fe":
             return _fe_toe(key, float(beam.length))
-        path = self._path(beam)
-        assert path is not None  # reason() checked it
+        assert path is not None  # _resolve found it
         return _surrogate_toe(str(path), key)
 
     def __call__(self, beam: LumpedBeam) -> HotSpotModel | None:
