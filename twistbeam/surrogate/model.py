@@ -175,7 +175,7 @@ def _ref_point(ref, placement: str, s: SurrogateSettings) -> np.ndarray:
 class _Layout:
     n: int
     length: float
-    hinge_placement: str
+    hinge_placement: Literal["centroid", "shear_centre"]
     translational: bool = False  # hinges carry shear/axial springs (interpolated as logs)
     # beam geometry (length == `length`)
     template: BeamTemplate = field(default_factory=BeamTemplate)
