@@ -28,7 +28,7 @@ STAGES = {
     "evaluate_responses": ("evaluation.py", "evaluate_responses"),
     "  Newton run (prefetch)": ("chain_solver.py", "prefetch"),
     "    compiled kernel": ("chain_kernels.py", "newton_states"),
-    "  set-up per design (update)": ("evaluation.py", "_cached_model"),
+    "  set-up per design (update)": ("model_cache.py", "cached_model"),
     "  strength cases (stress recovery)": ("suspension/stress.py", "stress_responses"),
     "  fatigue": ("suspension/fatigue.py", "fatigue_result"),
     "    weld end loads (end springs' PCHIP)": ("weld_hotspot.py", "end_loads"),
