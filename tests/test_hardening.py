@@ -379,10 +379,14 @@ def test_sigkill_during_evaluate_keeps_the_journalled_designs(tmp_path):
 
     from twistbeam.optimise.problem import JOURNAL_BATCH
 
-    rng = random.Random(2)  # 400 distinct designs (a repeated one is not computed twice)
+    # distinct designs (a repeated one is not computed twice): two journal batches and the
+    # two designs the kill waits for, then as many again, so that the kill lands mid-run
+    # (the reader kills within one progress line; a design takes ~20 ms)
+    n = 4 * JOURNAL_BATCH + 4
+    rng = random.Random(2)
     rows = ["name,L_upper,L_lower,T,R"] + [
         f"d{i},{rng.uniform(60, 110):.3f},{rng.uniform(60, 110):.3f},{rng.uniform(4, 7):.3f},"
-        f"{rng.uniform(10, 30):.3f}" for i in range(400)]
+        f"{rng.uniform(10, 30):.3f}" for i in range(n)]
     src = tmp_path / "b.csv"
     src.write_text("\n".join(rows) + "\n")
     out = tmp_path / "out.json"
@@ -393,7 +397,7 @@ def test_sigkill_during_evaluate_keeps_the_journalled_designs(tmp_path):
                          stdout=subprocess.DEVNULL)
     done = 0
     assert p.stderr is not None
-    # "evaluating designs: k/400 ..." per design: wait until two journal batches are finished
+    # "evaluating designs: k/n ..." per design: wait until two journal batches are finished
     for line in p.stderr:
         if "evaluating designs:" in line:
             done = int(line.split("evaluating designs:")[1].split("/")[0])
@@ -412,7 +416,7 @@ def test_sigkill_during_evaluate_keeps_the_journalled_designs(tmp_path):
                         str(out)], cwd=tmp_path, env=env, capture_output=True, text=True,
                        timeout=600)
     assert r.returncode == 0, r.stderr
-    assert len(json.loads(out.read_text())["results"]) == 400
+    assert len(json.loads(out.read_text())["results"]) == n
 
 
 def test_one_error_base_caught_at_the_boundary():
