@@ -49,6 +49,31 @@ def abuse_paths(cases: AbuseLoadCases, case: str) -> list[dict]:
     return out
 
 
+#: `abuse_states` per amplitude set (their field values): the arrays depend on the cases only
+_STATES: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def abuse_states(cases: AbuseLoadCases) -> tuple[np.ndarray, np.ndarray]:
+    """targets (P, 2) [m] and loads (P, 2, 3, 3) [N] of every abuse path's point
+    (`abuse_paths` of each case in `ABUSE_CASE_NAMES` order, load then mirror image: P = 2
+    per case), as the chain solver's `path_states` gives them; kept per amplitude set, so
+    that an evaluation neither builds the paths nor their arrays again (read-only arrays)."""
+    key = tuple(getattr(cases, f) for f in type(cases).model_fields)
+    got = _STATES.get(key)
+    if got is None:
+        # lazy: the chain solver's own conversion (the same numbers as its `prefetch`)
+        from twistbeam.suspension.chain_solver import ChainSuspension
+
+        tg, ld = ChainSuspension.path_states([p for name in ABUSE_CASE_NAMES
+                                              for p in abuse_paths(cases, name)])
+        tg.setflags(write=False)
+        ld.setflags(write=False)
+        if len(_STATES) >= 16:  # a study of many amplitude sets: keep the latest few
+            _STATES.clear()
+        got = _STATES[key] = (tg, ld)
+    return got
+
+
 def abuse_case_peak(model: SuspensionModel, cases: AbuseLoadCases, case: str) -> float:
     """Peak von Mises stress [Pa] of one abuse case over its load and its mirror image,
     each solved on its own (`solve` from the design position; the reference path)."""
@@ -129,6 +154,22 @@ def _case_states(model: SuspensionModel, cases: AbuseLoadCases, follow: frozense
     return out, factor
 
 
+def _solved_case_states(model: SuspensionModel, cases: AbuseLoadCases
+                        ) -> dict[str, list[HingeState]] | None:
+    """Per case the hinge states of its load and mirror image read back from the chain
+    solver's state cache in one pass (`ChainSuspension.solved_hinge_states`: the same
+    numbers as `_case_states`' reads), None if the model has no such reader or a state is
+    not solved (the evaluation's batch did not converge with the abuse states in it:
+    `_case_states` solves them, by continuation where needed)."""
+    reader = getattr(model, "solved_hinge_states", None)
+    if reader is None:
+        return None
+    hs = reader(*abuse_states(cases))
+    if hs is None:
+        return None
+    return {name: hs[2 * i:2 * i + 2] for i, name in enumerate(ABUSE_CASE_NAMES)}
+
+
 def _peaks(stress: BeamStress, states: dict[str, list[HingeState]]) -> dict[str, np.ndarray]:
     """Per case the peaks [Pa] of its states, all states in one pass."""
     flat = [s for name in ABUSE_CASE_NAMES for s in states[name]]
@@ -150,7 +191,11 @@ def abuse_responses(model: SuspensionModel, cases: AbuseLoadCases | None = None
     if stress is None:
         return {}
     cases = cases or AbuseLoadCases()
-    states, factor = _case_states(model, cases)
+    read = _solved_case_states(model, cases)
+    if read is not None:  # every state solved at the full load: lambda* = 1
+        states, factor = read, dict.fromkeys(ABUSE_CASE_NAMES, 1.0)
+    else:
+        states, factor = _case_states(model, cases)
     peaks = _peaks(stress, states)
     if getattr(model, "solver", None) == "chain":
         off = frozenset(n for n, pk in peaks.items()

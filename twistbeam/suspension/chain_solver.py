@@ -988,18 +988,62 @@ class ChainSuspension:
                 self._cache[key] = (X[j], R[j], lam[j], mu[j], h["om"][j], h["f"][j])
         return [self._cache[k] for k in keys]
 
-    def prefetch(self, paths: list[dict]) -> None:
+    @classmethod
+    def path_states(cls, paths: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+        """targets (P, 2) [m] and loads (P, 2, 3, 3) [N, N m] of the points of several
+        `solve` paths, concatenated in order (what `prefetch` solves for them)."""
+        tg, ld = [], []
+        for p in paths:
+            t, f = cls._states(p["left"], p["right"], p.get("lateral", (0.0, 0.0)),
+                               p.get("ramp", 1), p.get("loads"))
+            tg.append(t)
+            ld.append(f)
+        return np.concatenate(tg), np.concatenate(ld)
+
+    def prefetch(self, paths: list[dict],
+                 states: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Solve the points of several `solve` calls (their keyword arguments: left, right,
         and optionally lateral, ramp, loads) in one batch; the later `solve` calls then read
         them (the K&C tests, the strength cases and the rig tests of one design share one
-        Newton run, and states they have in common are solved once)."""
-        tg, ld = [], []
-        for p in paths:
-            t, f = self._states(p["left"], p["right"], p.get("lateral", (0.0, 0.0)),
-                                p.get("ramp", 1), p.get("loads"))
-            tg.append(t)
-            ld.append(f)
-        self._solve_states(np.concatenate(tg), np.concatenate(ld), "prefetch")
+        Newton run, and states they have in common are solved once). `states`: more points
+        in the same batch, as (targets, loads) arrays (`path_states` of paths a caller keeps,
+        e.g. the abuse cases', `twistbeam.suspension.abuse.abuse_states`)."""
+        tg, ld = self.path_states(paths) if paths else (np.empty((0, 2)),
+                                                         np.empty((0, 2, 3, 3)))
+        if states is not None:
+            tg, ld = np.concatenate([tg, states[0]]), np.concatenate([ld, states[1]])
+        if len(tg):
+            self._solve_states(tg, ld, "prefetch")
+
+    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray
+                            ) -> list[HingeState] | None:
+        """`hinge_state()` of S states already solved (in this design's state cache, keyed
+        as `_solve_states` keys them), all in one pass: the same numbers as solving each
+        and reading `hinge_state()` (`tests/test_abuse.py`); None if any state is not in
+        the cache (nothing is solved here). targets (S, 2) [m], loads (S, 2, 3, 3)."""
+        t = np.round(targets, 12)
+        f = np.round(loads, 9)
+        cache = self._cache
+        got = [cache.get((tuple(a), tuple(b))) for a, b in zip(
+            t.tolist(), f.reshape(len(f), -1).tolist(), strict=True)]
+        if any(g is None for g in got):
+            return None
+        rows = self._hinge_rows  # the design beam's hinges (not the junction springs)
+        rot = np.stack([g[4] for g in got])[:, rows]  # type: ignore[index]
+        fl = np.stack([g[5] for g in got])[:, rows]   # type: ignore[index]
+        torque = fl[..., 3:]
+        force = np.zeros((len(got), self.beam.n - 1, 3))
+        elastic, y = self._elastic, self._hinge_y
+        force[:, elastic] = fl[:, elastic, :3]
+        Mx, Mz = torque[..., 0], torque[..., 2]
+        if (~elastic).any():
+            # np.gradient along the hinges of every state: per state the same arithmetic
+            # as `hinge_state`'s one-dimensional call
+            rigid = ~elastic
+            force[:, rigid, 2] = -np.gradient(Mx, y, axis=1)[:, rigid]
+            force[:, rigid, 0] = np.gradient(Mz, y, axis=1)[:, rigid]
+        return [HingeState(twist=rot[i, :, 1], Mx=Mx[i], Mz=Mz[i], Vx=force[i, :, 0],
+                           Vz=force[i, :, 2]) for i in range(len(got))]
 
     # -- the interface of SuspensionModel ---------------------------------------------------
     def solve(self, left: tuple[float, float, int], right: tuple[float, float, int], *,

@@ -124,11 +124,22 @@ class TrimmedSuspension:
         self.last_rotation = rot
         return RawSweep(raw.position, rot, raw.force)
 
-    def prefetch(self, paths: list[dict]) -> None:
+    def prefetch(self, paths: list[dict],
+                 states: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         pf = getattr(self._inner, "prefetch", None)
         if pf is not None:
-            pf([{**p, "left": self._path(0, p["left"]), "right": self._path(1, p["right"])}
-                for p in paths])
+            moved = [{**p, "left": self._path(0, p["left"]), "right": self._path(1, p["right"])}
+                     for p in paths]
+            if states is None:
+                pf(moved)
+            else:  # the targets from the trim, as `_path` moves a path's start
+                pf(moved, (states[0] + self.trim, states[1]))
+
+    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray):
+        """The inner chain solver's `solved_hinge_states` of states given from the trim
+        (None if the inner model has no such reader, or a state is not solved)."""
+        read = getattr(self._inner, "solved_hinge_states", None)
+        return None if read is None else read(targets + self.trim, loads)
 
     def update(self, beam, template: SuspensionTemplate | None = None) -> bool:
         r = self._inner.update(beam, template if template is not None

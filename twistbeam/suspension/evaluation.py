@@ -14,7 +14,7 @@ from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.materials import elastic_ratios, material
 from twistbeam.metrics import checked
 from twistbeam.section import STEEL
-from twistbeam.suspension.abuse import abuse_paths, abuse_responses
+from twistbeam.suspension.abuse import abuse_paths, abuse_responses, abuse_states
 from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
 from twistbeam.suspension.buckling import buckling_responses
 from twistbeam.suspension.buckling_family import family_buckling_responses, family_section
@@ -64,11 +64,12 @@ _baseline = baseline_vehicle
 
 
 def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
-                     template: SuspensionTemplate | None = None) -> list[dict]:
+                     template: SuspensionTemplate | None = None,
+                     abuse: bool = True) -> list[dict]:
     """The `solve` arguments of every test `evaluate_responses` runs (without the opt-in rig
     metrics, the free-twist run and buckling's own states): opposite stroke, lateral force,
     the strength cases, with `template` given the fatigue evaluation's braking state, and, if
-    asked for, the abuse cases."""
+    asked for (settings.abuse, and `abuse`), the abuse cases."""
     paths = [stroke_path(settings, -1.0, "opposite"), *lateral_paths(settings).values()]
     if cases is not None:
         for name in CASE_NAMES:
@@ -78,29 +79,31 @@ def evaluation_paths(settings: KCSettings, cases: StressLoadCases | None,
             brake = braking_path(braking_force(settings.fatigue, template.fatigue_spectrum))
             if brake is not None:
                 paths.append(brake)
-        if settings.abuse is not None:  # (cases None: no stress model, no abuse stress)
+        if abuse and settings.abuse is not None:  # (cases None: no stress, no abuse stress)
             for name in ABUSE_CASE_NAMES:
                 paths += abuse_paths(settings.abuse, name)
     return paths
 
 
-def _prefetch(model: SuspensionModel, settings: KCSettings, cases: StressLoadCases | None,
-              template: SuspensionTemplate) -> None:
-    """The evaluation's batched solve; if it does not converge with the abuse states in it,
-    once more without them (the abuse evaluation then solves those on their own, by load
-    continuation where needed, or finds the beam's limit load,
-    `twistbeam.suspension.abuse_solve`), so that an abuse load the beam cannot carry is a
-    result, not a failed evaluation."""
+def prefetch_evaluation(model: SuspensionModel, settings: KCSettings,
+                        cases: StressLoadCases | None, template: SuspensionTemplate) -> None:
+    """The evaluation's batched solve (a model without `prefetch`, Exudyn's: nothing); the
+    abuse states join the batch as the arrays `abuse.abuse_states` keeps. If the batch does
+    not converge with the abuse states in it, once more without them (`abuse_responses`
+    then solves those on their own, by load continuation where needed, or finds the beam's
+    limit load, `twistbeam.suspension.abuse_solve`), so that an abuse load the beam cannot
+    carry is a result, not a failed evaluation. The web app's engine calls this too."""
     prefetch = getattr(model, "prefetch", None)
     if prefetch is None:
         return
+    paths = evaluation_paths(settings, cases, template, abuse=False)
+    if settings.abuse is None or cases is None:
+        prefetch(paths)
+        return
     try:
-        prefetch(evaluation_paths(settings, cases, template))
+        prefetch(paths, abuse_states(settings.abuse))
     except KCSolveError:
-        if settings.abuse is None or cases is None:
-            raise
-        prefetch(evaluation_paths(settings.model_copy(update={"abuse": None}), cases,
-                                  template))
+        prefetch(paths)
 
 
 def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = None,
@@ -125,7 +128,7 @@ def evaluate_responses(beam: LumpedBeam, template: SuspensionTemplate | None = N
         cases = None
     # the chain solver solves every state of the evaluation in one batch (states the
     # tests share, e.g. the roll case's and the opposite stroke's end, once)
-    _prefetch(model, settings, cases, template)
+    prefetch_evaluation(model, settings, cases, template)
     stroke = opposite_stroke(model, settings)
     opp_rotation = dict(model.last_rotation)
     lateral = lateral_force(model, settings)
