@@ -178,3 +178,52 @@ def test_batched_peak_stresses_equal_the_stress_model_state_by_state() -> None:
     got = peak_stresses(beam.stress, states)
     want = [evaluate(beam.stress, s).peak for s in states]
     assert got == pytest.approx(want, rel=ROUNDOFF)
+
+
+@pytest.mark.parametrize("variant", ["ball_joints", "junction"])
+def test_the_one_pass_read_back_equals_solving_each_state(variant: str,
+                                                         monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    # `abuse_responses` reads the seven abuse states of the evaluation's batch in one pass
+    # (`ChainSuspension.solved_hinge_states`) instead of a `solve` + `hinge_state` per
+    # state: the same cached states and the same arithmetic (np.gradient along the hinges of
+    # every state at once is per state the one-dimensional call's), so equal to the bit;
+    # with ball-joint hinges (their shear from that gradient) and with a junction (the
+    # design beam's hinges only). Responses equal to the bit with the reader switched off.
+    from twistbeam.design import DESIGN_SPACE
+    from twistbeam.suspension import abuse
+    from twistbeam.suspension.abuse import abuse_paths, abuse_responses, abuse_states
+    from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
+    from twistbeam.suspension.chain_solver import ChainSuspension
+    from twistbeam.suspension.junction import Junction
+    from twistbeam.suspension.stress import hinge_state
+    from twistbeam.suspension.template import baseline_template
+    from twistbeam.surrogate.model import load_shipped
+
+    beam = load_shipped().predict(DESIGN_SPACE.from_normalised([0.3, -0.5, -0.2, 0.6]))
+    t = baseline_template()
+    if variant == "ball_joints":  # every other hinge a ball joint
+        beam = beam.model_copy(update={"hinges": [
+            h.model_copy(update={"translational": None}) if i % 2 else h
+            for i, h in enumerate(beam.hinges)]})
+    else:
+        t = t.model_copy(update={"junction": Junction.model_construct(
+            rotational=[1e8] * 3, equivalent_length=None, translational=None)})
+    m = ChainSuspension(t, beam)
+    cases = AbuseLoadCases()
+    assert m.solved_hinge_states(*abuse_states(cases)) is None  # nothing solved yet
+    m.prefetch([], abuse_states(cases))
+    got = m.solved_hinge_states(*abuse_states(cases))
+    assert got is not None
+    paths = [p for name in ABUSE_CASE_NAMES for p in abuse_paths(cases, name)]
+    assert len(got) == len(paths)
+    for p, g in zip(paths, got, strict=True):
+        m.solve(**p)
+        w = hinge_state(m)
+        for f in ("twist", "Mx", "Mz", "Vx", "Vz"):
+            assert np.array_equal(getattr(g, f), getattr(w, f)), (p["test"], f)
+    fast = abuse_responses(m, cases)
+    # the state-by-state read (`abuse._case_states`)
+    monkeypatch.setattr(ChainSuspension, "solved_hinge_states", None)
+    assert abuse._solved_case_states(m, cases) is None
+    assert abuse_responses(m, cases) == fast

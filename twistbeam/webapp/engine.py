@@ -23,9 +23,11 @@ from twistbeam.design import DESIGN_SPACE, Design, DesignSpace
 from twistbeam.errors import InputError
 from twistbeam.executor import pinned_blas
 from twistbeam.lumped.beam import LumpedBeam
+from twistbeam.metrics import checked
 from twistbeam.surrogate import load_shipped
+from twistbeam.suspension.abuse import abuse_responses
 from twistbeam.suspension.chain_solver import ChainSuspension
-from twistbeam.suspension.evaluation import evaluation_paths
+from twistbeam.suspension.evaluation import prefetch_evaluation
 from twistbeam.suspension.kc import (
     KCSettings,
     LateralResult,
@@ -140,12 +142,13 @@ class DesignEngine:
             self._model = suspension_model(self.template, beam, self.settings)
         else:
             self._model.update(beam)
-        prefetch = getattr(self._model, "prefetch", None)
-        if prefetch is not None:  # all states of the evaluation in one batched solve
-            cases = None
-            if self.settings.strength is not None and beam.stress is not None:
-                cases = resolve_load_cases(self.settings.strength, self.template.strength)
-            prefetch(evaluation_paths(self.settings, cases, self.template))
+        cases = None
+        if self.settings.strength is not None and beam.stress is not None:
+            cases = resolve_load_cases(self.settings.strength, self.template.strength)
+        # all states of the evaluation in one batched solve, by the library's own path: if
+        # the abuse states do not converge in it, the batch runs without them and
+        # `abuse_responses` reaches them by continuation (or finds the limit load)
+        prefetch_evaluation(self._model, self.settings, cases, self.template)
         return self._model
 
     def _use_for_pose(self, beam: LumpedBeam) -> SuspensionModel:
@@ -166,6 +169,10 @@ class DesignEngine:
             # the vehicle file's amplitudes count, as in `evaluate_responses` (docs/stress.md)
             cases = resolve_load_cases(self.settings.strength, model.template.strength)
             r = r.model_copy(update=stress_responses(model, cases))
+        if self.settings.abuse is not None and model.beam.stress is not None:
+            # the library's abuse evaluation: the states read back from the batch, the
+            # mirror check and the load continuation (`twistbeam.suspension.abuse`)
+            r = r.model_copy(update=checked(abuse_responses(model, self.settings.abuse)))
         return r.model_dump()
 
     def evaluate(self, design: Design) -> DesignResult:
