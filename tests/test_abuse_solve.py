@@ -185,12 +185,13 @@ def test_the_one_pass_read_back_equals_solving_each_state(variant: str,
                                                          monkeypatch: pytest.MonkeyPatch
                                                          ) -> None:
     # `abuse_responses` reads the seven abuse states of the evaluation's batch in one pass
-    # (`ChainSuspension.solved_hinge_states`) instead of a `solve` + `hinge_state` per
+    # (`ChainSuspension.solved_hinge_loads`) instead of a `solve` + `hinge_state` per
     # state: the same cached states and the same arithmetic (np.gradient along the hinges of
     # every state at once is per state the one-dimensional call's), so equal to the bit;
     # with ball-joint hinges (their shear from that gradient) and with a junction (the
     # design beam's hinges only). Responses equal to the bit with the reader switched off.
     from twistbeam.design import DESIGN_SPACE
+    from twistbeam.surrogate.model import load_shipped
     from twistbeam.suspension import abuse
     from twistbeam.suspension.abuse import abuse_paths, abuse_responses, abuse_states
     from twistbeam.suspension.abuse_cases import ABUSE_CASE_NAMES
@@ -198,7 +199,6 @@ def test_the_one_pass_read_back_equals_solving_each_state(variant: str,
     from twistbeam.suspension.junction import Junction
     from twistbeam.suspension.stress import hinge_state
     from twistbeam.suspension.template import baseline_template
-    from twistbeam.surrogate.model import load_shipped
 
     beam = load_shipped().predict(DESIGN_SPACE.from_normalised([0.3, -0.5, -0.2, 0.6]))
     t = baseline_template()
@@ -224,6 +224,6 @@ def test_the_one_pass_read_back_equals_solving_each_state(variant: str,
             assert np.array_equal(getattr(g, f), getattr(w, f)), (p["test"], f)
     fast = abuse_responses(m, cases)
     # the state-by-state read (`abuse._case_states`)
-    monkeypatch.setattr(ChainSuspension, "solved_hinge_states", None)
-    assert abuse._solved_case_states(m, cases) is None
+    monkeypatch.setattr(ChainSuspension, "solved_hinge_loads", None)
+    assert abuse._solved_peaks(m, beam.stress, cases) is None
     assert abuse_responses(m, cases) == fast

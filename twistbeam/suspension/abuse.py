@@ -90,21 +90,26 @@ def peak_stresses(stress: BeamStress, states: list[HingeState]) -> np.ndarray:
     """Peak surface von Mises stress [Pa] of each hinge state, all states in one pass (the
     same formulas as `twistbeam.lumped.stress.point_stress` and `evaluate`, batched over the
     states). Returns (len(states),)."""
+    return peak_stresses_of(stress, np.stack([np.asarray(s.twist, float) for s in states]),
+                            np.stack([st.loads() for st in states]))
+
+
+def peak_stresses_of(stress: BeamStress, th: np.ndarray, loads: np.ndarray) -> np.ndarray:
+    """`peak_stresses` of states given as arrays: twist th (S, H) [rad], hinge loads
+    (S, H, 4) (`HingeState.loads`' columns). Returns (S,) [Pa]."""
     a = stress.arrays()
     ang, tw, unit = a["angles"], a["twist"], a["unit"]
     H, L = ang.shape
-    th = np.stack([np.asarray(s.twist, float) for s in states])            # (S, H)
     idx = np.clip(np.sum(ang[None] <= th[..., None], axis=2) - 1, 0, L - 2)
     rows = np.arange(H)[None, :]
     a0, a1 = ang[rows, idx], ang[rows, idx + 1]
     w = ((th - a0) / (a1 - a0))[..., None, None]
     s = (1.0 - w) * tw[rows, idx] + w * tw[rows, idx + 1]                    # (S, H, K, 3)
-    loads = np.stack([st.loads() for st in states])                          # (S, H, 4)
     K = unit.shape[2]
     s = s + (loads[:, :, None, :] @ unit.reshape(H, 4, K * 3)[None]).reshape(-1, H, K, 3)
     x, y, z = s[..., 0], s[..., 1], s[..., 2]
     vm = np.sqrt(np.maximum(x * x - x * y + y * y + 3.0 * z * z, 0.0))
-    return vm.reshape(len(states), -1).max(axis=1)
+    return vm.reshape(len(th), -1).max(axis=1)
 
 
 #: a case's load and its mirror image on the mirror-symmetric axle give the same peak, up to
@@ -154,20 +159,21 @@ def _case_states(model: SuspensionModel, cases: AbuseLoadCases, follow: frozense
     return out, factor
 
 
-def _solved_case_states(model: SuspensionModel, cases: AbuseLoadCases
-                        ) -> dict[str, list[HingeState]] | None:
-    """Per case the hinge states of its load and mirror image read back from the chain
-    solver's state cache in one pass (`ChainSuspension.solved_hinge_states`: the same
-    numbers as `_case_states`' reads), None if the model has no such reader or a state is
-    not solved (the evaluation's batch did not converge with the abuse states in it:
-    `_case_states` solves them, by continuation where needed)."""
-    reader = getattr(model, "solved_hinge_states", None)
+def _solved_peaks(model: SuspensionModel, stress: BeamStress, cases: AbuseLoadCases
+                  ) -> dict[str, np.ndarray] | None:
+    """Per case the peaks [Pa] of its load and mirror image, the states read back from the
+    chain solver's state cache in one pass (`ChainSuspension.solved_hinge_loads`: the same
+    numbers as `_case_states`' reads and `_peaks`), None if the model has no such reader or
+    a state is not solved (the evaluation's batch did not converge with the abuse states in
+    it: `_case_states` solves them, by continuation where needed)."""
+    reader = getattr(model, "solved_hinge_loads", None)
     if reader is None:
         return None
-    hs = reader(*abuse_states(cases))
-    if hs is None:
+    got = reader(*abuse_states(cases))
+    if got is None:
         return None
-    return {name: hs[2 * i:2 * i + 2] for i, name in enumerate(ABUSE_CASE_NAMES)}
+    peaks = peak_stresses_of(stress, *got)
+    return {name: peaks[2 * i:2 * i + 2] for i, name in enumerate(ABUSE_CASE_NAMES)}
 
 
 def _peaks(stress: BeamStress, states: dict[str, list[HingeState]]) -> dict[str, np.ndarray]:
@@ -191,12 +197,12 @@ def abuse_responses(model: SuspensionModel, cases: AbuseLoadCases | None = None
     if stress is None:
         return {}
     cases = cases or AbuseLoadCases()
-    read = _solved_case_states(model, cases)
+    read = _solved_peaks(model, stress, cases)
     if read is not None:  # every state solved at the full load: lambda* = 1
-        states, factor = read, dict.fromkeys(ABUSE_CASE_NAMES, 1.0)
+        peaks, factor = read, dict.fromkeys(ABUSE_CASE_NAMES, 1.0)
     else:
         states, factor = _case_states(model, cases)
-    peaks = _peaks(stress, states)
+        peaks = _peaks(stress, states)
     if getattr(model, "solver", None) == "chain":
         off = frozenset(n for n, pk in peaks.items()
                         if abs(pk[0] - pk[-1]) > MIRROR_REL * pk.max())

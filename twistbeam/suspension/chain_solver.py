@@ -1015,12 +1015,14 @@ class ChainSuspension:
         if len(tg):
             self._solve_states(tg, ld, "prefetch")
 
-    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray
-                            ) -> list[HingeState] | None:
+    def solved_hinge_loads(self, targets: np.ndarray, loads: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray] | None:
         """`hinge_state()` of S states already solved (in this design's state cache, keyed
-        as `_solve_states` keys them), all in one pass: the same numbers as solving each
-        and reading `hinge_state()` (`tests/test_abuse.py`); None if any state is not in
-        the cache (nothing is solved here). targets (S, 2) [m], loads (S, 2, 3, 3)."""
+        as `_solve_states` keys them), all in one pass, as arrays: twist (S, H) [rad] and
+        loads (S, H, 4) (Mx, Mz [N m], Vx, Vz [N], `HingeState.loads`' columns); the same
+        numbers as solving each and reading `hinge_state()` (`tests/test_abuse_solve.py`).
+        None if any state is not in the cache (nothing is solved here). targets (S, 2) [m],
+        loads (S, 2, 3, 3)."""
         t = np.round(targets, 12)
         f = np.round(loads, 9)
         cache = self._cache
@@ -1031,19 +1033,29 @@ class ChainSuspension:
         rows = self._hinge_rows  # the design beam's hinges (not the junction springs)
         rot = np.stack([g[4] for g in got])[:, rows]  # type: ignore[index]
         fl = np.stack([g[5] for g in got])[:, rows]   # type: ignore[index]
-        torque = fl[..., 3:]
-        force = np.zeros((len(got), self.beam.n - 1, 3))
+        out = np.zeros((len(got), self.beam.n - 1, 4))
+        out[..., 0] = fl[..., 3]
+        out[..., 1] = fl[..., 5]
         elastic, y = self._elastic, self._hinge_y
-        force[:, elastic] = fl[:, elastic, :3]
-        Mx, Mz = torque[..., 0], torque[..., 2]
+        out[:, elastic, 2] = fl[:, elastic, 0]
+        out[:, elastic, 3] = fl[:, elastic, 2]
         if (~elastic).any():
             # np.gradient along the hinges of every state: per state the same arithmetic
             # as `hinge_state`'s one-dimensional call
             rigid = ~elastic
-            force[:, rigid, 2] = -np.gradient(Mx, y, axis=1)[:, rigid]
-            force[:, rigid, 0] = np.gradient(Mz, y, axis=1)[:, rigid]
-        return [HingeState(twist=rot[i, :, 1], Mx=Mx[i], Mz=Mz[i], Vx=force[i, :, 0],
-                           Vz=force[i, :, 2]) for i in range(len(got))]
+            out[:, rigid, 3] = -np.gradient(out[..., 0], y, axis=1)[:, rigid]
+            out[:, rigid, 2] = np.gradient(out[..., 1], y, axis=1)[:, rigid]
+        return rot[..., 1], out
+
+    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray
+                            ) -> list[HingeState] | None:
+        """`solved_hinge_loads` as one `HingeState` per state (None as there)."""
+        got = self.solved_hinge_loads(targets, loads)
+        if got is None:
+            return None
+        tw, L = got
+        return [HingeState(twist=tw[i], Mx=L[i, :, 0], Mz=L[i, :, 1], Vx=L[i, :, 2],
+                           Vz=L[i, :, 3]) for i in range(len(tw))]
 
     # -- the interface of SuspensionModel ---------------------------------------------------
     def solve(self, left: tuple[float, float, int], right: tuple[float, float, int], *,

@@ -135,9 +135,14 @@ class TrimmedSuspension:
             else:  # the targets from the trim, as `_path` moves a path's start
                 pf(moved, (states[0] + self.trim, states[1]))
 
-    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray):
-        """The inner chain solver's `solved_hinge_states` of states given from the trim
+    def solved_hinge_loads(self, targets: np.ndarray, loads: np.ndarray):
+        """The inner chain solver's `solved_hinge_loads` of states given from the trim
         (None if the inner model has no such reader, or a state is not solved)."""
+        read = getattr(self._inner, "solved_hinge_loads", None)
+        return None if read is None else read(targets + self.trim, loads)
+
+    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray):
+        """The inner chain solver's `solved_hinge_states` of states given from the trim."""
         read = getattr(self._inner, "solved_hinge_states", None)
         return None if read is None else read(targets + self.trim, loads)
 
