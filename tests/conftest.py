@@ -81,6 +81,8 @@ HEAVY_TESTS = (
     "test_margins.py::test_a_pick_failing_by_its_own_fe_is_flagged_never_shown_ok",
     "test_margins.py::test_repair_replaces_a_failed_pick_by_a_candidate_that_passes",
     "test_margins.py::test_shipped_lightweight_margins_and_their_statistics",
+    # the web app's engine at an axle layout's kerb limit point (the abuse continuation)
+    "test_webapp.py::test_engine_abuse_responses_take_the_library_path_at_a_limit_point",
     "test_margins.py::test_one_leave_one_out_fold_reproduces_its_recorded_error",
 )
 

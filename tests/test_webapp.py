@@ -1084,3 +1084,32 @@ def test_rig_tab_refuses_a_malformed_measurement_with_file_column_and_rule(
     page.wait_for_function("document.querySelector('#rig-message').innerText"
                            ".includes('export.csv')", timeout=30_000)
     assert "rule 'the rig's curves_design_<test>.csv" in _text(page, "#rig-message")
+
+
+def test_engine_abuse_responses_take_the_library_path_at_a_limit_point() -> None:
+    """The app's engine with abuse cases: its batched solve and abuse responses are the
+    library's (`evaluation.prefetch_evaluation`, `abuse.abuse_responses`), so at an `axle`
+    layout whose kerb strike is a limit point of the lumped model (tests/test_abuse_solve.py
+    COLLAPSE: no equilibrium beyond ~0.8 of the load) the design evaluates, with the load
+    factor reached and the peaks `evaluate_responses` gives (the same solves on another
+    model object: SAME_SOLVE), instead of the batch's non-convergence failing it."""
+    from test_abuse_solve import COLLAPSE
+
+    from twistbeam.design import Design
+    from twistbeam.suspension.abuse_cases import AbuseLoadCases
+    from twistbeam.suspension.evaluation import evaluate_responses
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.layout import Layout, apply_layout
+    from twistbeam.webapp.engine import DesignEngine
+
+    st = KCSettings(abuse=AbuseLoadCases())
+    eng = DesignEngine(settings=st)
+    lay = Layout(**{k: v for k, v in COLLAPSE.items() if k.endswith(("_mm", "_deg"))})
+    eng.set_layout(lay)
+    d = Design.from_mm(COLLAPSE["L_upper"], COLLAPSE["L_lower"], COLLAPSE["T"], COLLAPSE["R"])
+    got = eng.evaluate(d)
+    want = evaluate_responses(got.beam, apply_layout(eng.vehicle, lay), st)
+    assert 0.5 < got.responses["abuse_load_factor"] < 1.0
+    for k in ("abuse_load_factor", "abuse_stress_peak_MPa", "abuse_kerb_peak_MPa",
+              "abuse_articulation_peak_MPa"):
+        assert got.responses[k] == pytest.approx(getattr(want, k), rel=SAME_SOLVE), k
