@@ -6,6 +6,7 @@ medians over designs and rounds, and the ratios B / A. Not part of `make bench` 
 prefix): bench_stability gives the idle machine's wall-time figures.
 
     python benchmarks/ab_stability.py A_ROOT B_ROOT [--rounds 3] [--designs 8] [--out FILE]
+        [--blas-default]
 
 A_ROOT, B_ROOT: checkouts (e.g. `git archive c50e558 | tar -x -C /tmp/ref` and this one).
 """
@@ -56,9 +57,10 @@ print(json.dumps(out))
 """
 
 
-def _run(root: Path, designs: int, repeat: int) -> dict[str, list[float]]:
-    env = dict(os.environ, PYTHONPATH=str(root), OMP_NUM_THREADS="1",
-               OPENBLAS_NUM_THREADS="1")
+def _run(root: Path, designs: int, repeat: int, pinned: bool = True) -> dict[str, list[float]]:
+    env = dict(os.environ, PYTHONPATH=str(root))
+    if pinned:  # one BLAS thread, as every evaluation (`twistbeam.executor.pinned_blas`)
+        env.update(OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     r = subprocess.run([sys.executable, "-c", WORKER, str(designs), str(repeat)], cwd=root,
                        env=env, capture_output=True, text=True, check=True)
     return json.loads(r.stdout.strip().splitlines()[-1])
@@ -72,15 +74,21 @@ def main() -> None:
     ap.add_argument("--designs", type=int, default=8)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--blas-default", action="store_true",
+                    help="leave the BLAS pools at their default size (as `make bench` ran "
+                    "before it pinned them): the process's CPU time then includes the "
+                    "second BLAS thread's")
     a = ap.parse_args()
     runs: dict[str, dict[str, list[float]]] = {"A": {}, "B": {}}
     loads = []
     for _ in range(a.rounds):
         for side, root in (("A", a.a), ("B", a.b)):
             loads.append(os.getloadavg()[0])
-            for k, v in _run(root.resolve(), a.designs, a.repeat).items():
+            for k, v in _run(root.resolve(), a.designs, a.repeat,
+                             pinned=not a.blas_default).items():
                 runs[side].setdefault(k, []).extend(v)
     res: dict[str, object] = {"A": str(a.a), "B": str(a.b), "rounds": a.rounds,
+                              "blas": "default" if a.blas_default else "pinned to 1",
                               "designs": a.designs, "load_average_1min": loads}
     for side in ("A", "B"):
         t = runs[side]

@@ -7,7 +7,7 @@ solver), per design:
   distinct states (braking is its own mirror), solved in the same batch) and with both
   (`stability_added_ms`, the figure of benchmarks/budgets.py); the added costs and their
   ratios are measured in the same run, on the same random designs inside the bounds
-  (seed 0), best of the repeats per design;
+  (seed 0), best of the repeats per design, the BLAS pools pinned as in every evaluation;
 - the FE check of one design (CalculiX *BUCKLE of the three cases, 24 links) is not re-run
   here (a minute per design): its cost per design is read from
   docs/results/stability/buckling_study.json (`wall_time_s`, machine named there).
@@ -40,6 +40,7 @@ def run(n_designs: int = 8, repeat: int = 3) -> dict:
     import numpy as np
 
     from twistbeam.design import DESIGN_SPACE
+    from twistbeam.executor import BLAS_THREADS, pinned_blas
     from twistbeam.surrogate.model import load_shipped
     from twistbeam.suspension import evaluation, kc
     from twistbeam.suspension.abuse_cases import AbuseLoadCases
@@ -62,12 +63,17 @@ def run(n_designs: int = 8, repeat: int = 3) -> dict:
                 "abuse": kc.KCSettings(stroke_step=0.004, abuse=AbuseLoadCases()),
                 "both": kc.KCSettings(stroke_step=0.004, buckling=True,
                                       abuse=AbuseLoadCases())}
-    evaluation.evaluate_responses(beams[0], settings=settings["both"])  # warm-up (imports, model)
     t: dict[str, list[float]] = {k: [] for k in settings}
-    for b in beams:
-        for k, s in settings.items():
-            t[k].append(_best(lambda b=b, s=s: evaluation.evaluate_responses(b, settings=s),
-                              repeat))
+    # the BLAS pools pinned as every evaluation runs them (`twistbeam.executor.pinned_blas`:
+    # the optimiser, batch, web-app and worker paths); unpinned, numpy's small matrix
+    # products wake a second BLAS thread and the stress recovery's share of the figure is
+    # that thread's hand-over, not the evaluation's work
+    with pinned_blas():
+        evaluation.evaluate_responses(beams[0], settings=settings["both"])  # warm-up
+        for b in beams:
+            for k, s in settings.items():
+                t[k].append(_best(lambda b=b, s=s: evaluation.evaluate_responses(
+                    b, settings=s), repeat))
     med = {k: statistics.median(v) * 1e3 for k, v in t.items()}
 
     def added(k: str) -> float:
@@ -75,6 +81,7 @@ def run(n_designs: int = 8, repeat: int = 3) -> dict:
 
     out: dict[str, object] = {
         "designs": len(beams),
+        "blas_threads (pinned, as every evaluation)": BLAS_THREADS,
         "kc_with_strength_ms (median over designs)": round(med["strength"], 2),
         "kc_with_strength_and_buckling_ms": round(med["buckling"], 2),
         "kc_with_strength_and_abuse_ms": round(med["abuse"], 2),
