@@ -7,7 +7,8 @@ Each case is solved in the suspension model for its load and its mirror image (t
 wheel struck; the braking case is its own mirror); the hinge states give the stress by the
 lumped stress model's superposition (`twistbeam.lumped.stress`), as for the strength cases
 (`twistbeam.suspension.stress`). With the chain solver (the default) the states are
-solved in the evaluation's batch (`evaluation.evaluation_paths`) and read back here; a state
+solved in the evaluation's batch (`evaluation.prefetch_evaluation`, the arrays of
+`abuse_states`) and read back here, all states in one pass (`_solved_peaks`); a state
 Newton does not reach from the design is reached by load continuation, and a case whose load
 the model cannot carry (a limit point at lambda* < 1 of the load) reports lambda* in
 `abuse_load_factor` and its stresses at lambda* of the load
