@@ -7,7 +7,8 @@ Each case is solved in the suspension model for its load and its mirror image (t
 wheel struck; the braking case is its own mirror); the hinge states give the stress by the
 lumped stress model's superposition (`twistbeam.lumped.stress`), as for the strength cases
 (`twistbeam.suspension.stress`). With the chain solver (the default) the states are
-solved in the evaluation's batch (`evaluation.evaluation_paths`) and read back here; a state
+solved in the evaluation's batch (`evaluation.prefetch_evaluation`, the arrays of
+`abuse_states`) and read back here, all states in one pass (`_solved_peaks`); a state
 Newton does not reach from the design is reached by load continuation, and a case whose load
 the model cannot carry (a limit point at lambda* < 1 of the load) reports lambda* in
 `abuse_load_factor` and its stresses at lambda* of the load
@@ -49,6 +50,31 @@ def abuse_paths(cases: AbuseLoadCases, case: str) -> list[dict]:
     return out
 
 
+#: `abuse_states` per amplitude set (their field values): the arrays depend on the cases only
+_STATES: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def abuse_states(cases: AbuseLoadCases) -> tuple[np.ndarray, np.ndarray]:
+    """targets (P, 2) [m] and loads (P, 2, 3, 3) [N] of every abuse path's point
+    (`abuse_paths` of each case in `ABUSE_CASE_NAMES` order, load then mirror image: P = 2
+    per case), as the chain solver's `path_states` gives them; kept per amplitude set, so
+    that an evaluation neither builds the paths nor their arrays again (read-only arrays)."""
+    key = tuple(getattr(cases, f) for f in type(cases).model_fields)
+    got = _STATES.get(key)
+    if got is None:
+        # lazy: the chain solver's own conversion (the same numbers as its `prefetch`)
+        from twistbeam.suspension.chain_solver import ChainSuspension
+
+        tg, ld = ChainSuspension.path_states([p for name in ABUSE_CASE_NAMES
+                                              for p in abuse_paths(cases, name)])
+        tg.setflags(write=False)
+        ld.setflags(write=False)
+        if len(_STATES) >= 16:  # a study of many amplitude sets: keep the latest few
+            _STATES.clear()
+        got = _STATES[key] = (tg, ld)
+    return got
+
+
 def abuse_case_peak(model: SuspensionModel, cases: AbuseLoadCases, case: str) -> float:
     """Peak von Mises stress [Pa] of one abuse case over its load and its mirror image,
     each solved on its own (`solve` from the design position; the reference path)."""
@@ -65,21 +91,26 @@ def peak_stresses(stress: BeamStress, states: list[HingeState]) -> np.ndarray:
     """Peak surface von Mises stress [Pa] of each hinge state, all states in one pass (the
     same formulas as `twistbeam.lumped.stress.point_stress` and `evaluate`, batched over the
     states). Returns (len(states),)."""
+    return peak_stresses_of(stress, np.stack([np.asarray(s.twist, float) for s in states]),
+                            np.stack([st.loads() for st in states]))
+
+
+def peak_stresses_of(stress: BeamStress, th: np.ndarray, loads: np.ndarray) -> np.ndarray:
+    """`peak_stresses` of states given as arrays: twist th (S, H) [rad], hinge loads
+    (S, H, 4) (`HingeState.loads`' columns). Returns (S,) [Pa]."""
     a = stress.arrays()
     ang, tw, unit = a["angles"], a["twist"], a["unit"]
     H, L = ang.shape
-    th = np.stack([np.asarray(s.twist, float) for s in states])            # (S, H)
     idx = np.clip(np.sum(ang[None] <= th[..., None], axis=2) - 1, 0, L - 2)
     rows = np.arange(H)[None, :]
     a0, a1 = ang[rows, idx], ang[rows, idx + 1]
     w = ((th - a0) / (a1 - a0))[..., None, None]
     s = (1.0 - w) * tw[rows, idx] + w * tw[rows, idx + 1]                    # (S, H, K, 3)
-    loads = np.stack([st.loads() for st in states])                          # (S, H, 4)
     K = unit.shape[2]
     s = s + (loads[:, :, None, :] @ unit.reshape(H, 4, K * 3)[None]).reshape(-1, H, K, 3)
     x, y, z = s[..., 0], s[..., 1], s[..., 2]
     vm = np.sqrt(np.maximum(x * x - x * y + y * y + 3.0 * z * z, 0.0))
-    return vm.reshape(len(states), -1).max(axis=1)
+    return vm.reshape(len(th), -1).max(axis=1)
 
 
 #: a case's load and its mirror image on the mirror-symmetric axle give the same peak, up to
@@ -129,6 +160,23 @@ def _case_states(model: SuspensionModel, cases: AbuseLoadCases, follow: frozense
     return out, factor
 
 
+def _solved_peaks(model: SuspensionModel, stress: BeamStress, cases: AbuseLoadCases
+                  ) -> dict[str, np.ndarray] | None:
+    """Per case the peaks [Pa] of its load and mirror image, the states read back from the
+    chain solver's state cache in one pass (`ChainSuspension.solved_hinge_loads`: the same
+    numbers as `_case_states`' reads and `_peaks`), None if the model has no such reader or
+    a state is not solved (the evaluation's batch did not converge with the abuse states in
+    it: `_case_states` solves them, by continuation where needed)."""
+    reader = getattr(model, "solved_hinge_loads", None)
+    if reader is None:
+        return None
+    got = reader(*abuse_states(cases))
+    if got is None:
+        return None
+    peaks = peak_stresses_of(stress, *got)
+    return {name: peaks[2 * i:2 * i + 2] for i, name in enumerate(ABUSE_CASE_NAMES)}
+
+
 def _peaks(stress: BeamStress, states: dict[str, list[HingeState]]) -> dict[str, np.ndarray]:
     """Per case the peaks [Pa] of its states, all states in one pass."""
     flat = [s for name in ABUSE_CASE_NAMES for s in states[name]]
@@ -150,8 +198,12 @@ def abuse_responses(model: SuspensionModel, cases: AbuseLoadCases | None = None
     if stress is None:
         return {}
     cases = cases or AbuseLoadCases()
-    states, factor = _case_states(model, cases)
-    peaks = _peaks(stress, states)
+    read = _solved_peaks(model, stress, cases)
+    if read is not None:  # every state solved at the full load: lambda* = 1
+        peaks, factor = read, dict.fromkeys(ABUSE_CASE_NAMES, 1.0)
+    else:
+        states, factor = _case_states(model, cases)
+        peaks = _peaks(stress, states)
     if getattr(model, "solver", None) == "chain":
         off = frozenset(n for n, pk in peaks.items()
                         if abs(pk[0] - pk[-1]) > MIRROR_REL * pk.max())

@@ -988,18 +988,74 @@ class ChainSuspension:
                 self._cache[key] = (X[j], R[j], lam[j], mu[j], h["om"][j], h["f"][j])
         return [self._cache[k] for k in keys]
 
-    def prefetch(self, paths: list[dict]) -> None:
+    @classmethod
+    def path_states(cls, paths: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+        """targets (P, 2) [m] and loads (P, 2, 3, 3) [N, N m] of the points of several
+        `solve` paths, concatenated in order (what `prefetch` solves for them)."""
+        tg, ld = [], []
+        for p in paths:
+            t, f = cls._states(p["left"], p["right"], p.get("lateral", (0.0, 0.0)),
+                               p.get("ramp", 1), p.get("loads"))
+            tg.append(t)
+            ld.append(f)
+        return np.concatenate(tg), np.concatenate(ld)
+
+    def prefetch(self, paths: list[dict],
+                 states: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Solve the points of several `solve` calls (their keyword arguments: left, right,
         and optionally lateral, ramp, loads) in one batch; the later `solve` calls then read
         them (the K&C tests, the strength cases and the rig tests of one design share one
-        Newton run, and states they have in common are solved once)."""
-        tg, ld = [], []
-        for p in paths:
-            t, f = self._states(p["left"], p["right"], p.get("lateral", (0.0, 0.0)),
-                                p.get("ramp", 1), p.get("loads"))
-            tg.append(t)
-            ld.append(f)
-        self._solve_states(np.concatenate(tg), np.concatenate(ld), "prefetch")
+        Newton run, and states they have in common are solved once). `states`: more points
+        in the same batch, as (targets, loads) arrays (`path_states` of paths a caller keeps,
+        e.g. the abuse cases', `twistbeam.suspension.abuse.abuse_states`)."""
+        tg, ld = self.path_states(paths) if paths else (np.empty((0, 2)),
+                                                         np.empty((0, 2, 3, 3)))
+        if states is not None:
+            tg, ld = np.concatenate([tg, states[0]]), np.concatenate([ld, states[1]])
+        if len(tg):
+            self._solve_states(tg, ld, "prefetch")
+
+    def solved_hinge_loads(self, targets: np.ndarray, loads: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray] | None:
+        """`hinge_state()` of S states already solved (in this design's state cache, keyed
+        as `_solve_states` keys them), all in one pass, as arrays: twist (S, H) [rad] and
+        loads (S, H, 4) (Mx, Mz [N m], Vx, Vz [N], `HingeState.loads`' columns); the same
+        numbers as solving each and reading `hinge_state()` (`tests/test_abuse_solve.py`).
+        None if any state is not in the cache (nothing is solved here). targets (S, 2) [m],
+        loads (S, 2, 3, 3)."""
+        t = np.round(targets, 12)
+        f = np.round(loads, 9)
+        cache = self._cache
+        got = [cache.get((tuple(a), tuple(b))) for a, b in zip(
+            t.tolist(), f.reshape(len(f), -1).tolist(), strict=True)]
+        if any(g is None for g in got):
+            return None
+        rows = self._hinge_rows  # the design beam's hinges (not the junction springs)
+        rot = np.stack([g[4] for g in got])[:, rows]  # type: ignore[index]
+        fl = np.stack([g[5] for g in got])[:, rows]   # type: ignore[index]
+        out = np.zeros((len(got), self.beam.n - 1, 4))
+        out[..., 0] = fl[..., 3]
+        out[..., 1] = fl[..., 5]
+        elastic, y = self._elastic, self._hinge_y
+        out[:, elastic, 2] = fl[:, elastic, 0]
+        out[:, elastic, 3] = fl[:, elastic, 2]
+        if (~elastic).any():
+            # np.gradient along the hinges of every state: per state the same arithmetic
+            # as `hinge_state`'s one-dimensional call
+            rigid = ~elastic
+            out[:, rigid, 3] = -np.gradient(out[..., 0], y, axis=1)[:, rigid]
+            out[:, rigid, 2] = np.gradient(out[..., 1], y, axis=1)[:, rigid]
+        return rot[..., 1], out
+
+    def solved_hinge_states(self, targets: np.ndarray, loads: np.ndarray
+                            ) -> list[HingeState] | None:
+        """`solved_hinge_loads` as one `HingeState` per state (None as there)."""
+        got = self.solved_hinge_loads(targets, loads)
+        if got is None:
+            return None
+        tw, L = got
+        return [HingeState(twist=tw[i], Mx=L[i, :, 0], Mz=L[i, :, 1], Vx=L[i, :, 2],
+                           Vz=L[i, :, 3]) for i in range(len(tw))]
 
     # -- the interface of SuspensionModel ---------------------------------------------------
     def solve(self, left: tuple[float, float, int], right: tuple[float, float, int], *,
