@@ -28,6 +28,7 @@ version and the code version are stored in one JSON file; loading refits the int
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -42,8 +43,16 @@ from scipy.interpolate import RBFInterpolator
 from twistbeam import __version__
 from twistbeam.design import DESIGN_SPACE, BeamTemplate, Design, DesignError, DesignSpace
 from twistbeam.errors import InputError
+from twistbeam.executor import pinned_blas
 from twistbeam.io import atomic_write_text, content_hash, load_structured
-from twistbeam.lumped.beam import Hinge, Link, LumpedBeam, TwistSpring
+from twistbeam.lumped.beam import (
+    SCHEMA_VERSION,
+    SI_UNITS,
+    Hinge,
+    Link,
+    LumpedBeam,
+    TwistSpring,
+)
 from twistbeam.lumped.provenance import SURROGATE, Provenance, SurrogatePrediction
 from twistbeam.lumped.stress import BeamStress, common_points, subset
 from twistbeam.section import STEEL
@@ -166,7 +175,7 @@ def _ref_point(ref, placement: str, s: SurrogateSettings) -> np.ndarray:
 class _Layout:
     n: int
     length: float
-    hinge_placement: str
+    hinge_placement: Literal["centroid", "shear_centre"]
     translational: bool = False  # hinges carry shear/axial springs (interpolated as logs)
     # beam geometry (length == `length`)
     template: BeamTemplate = field(default_factory=BeamTemplate)
@@ -239,7 +248,16 @@ def _eq1_spring(hg: Hinge) -> TwistSpring | None:
 
 def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: SurrogateSettings,
                         provenance: Provenance) -> LumpedBeam:
+    """The LumpedBeam of a predicted feature vector `v`. The predicted values are checked
+    here, once over the arrays, against the rules the models' validators enforce (finite,
+    stiffness > 0, twist moment increasing, translational springs > 0); the ~70 objects of
+    the beam are then built without pydantic's per-object validation (`model_construct`:
+    the same fields and values, ~3 ms per design less)."""
     h, n = lay.h, lay.n
+    if not np.all(np.isfinite(v)):
+        bad = int(np.flatnonzero(~np.isfinite(v))[0])
+        raise SurrogateError(f"predicted feature {bad} = {v[bad]}: rule 'finite' (too far "
+                             "from the training samples)")
     ref = reference_stiffness(design, n, lay.template)
     o = 0
     kx = _inv(v[o:o + h], ref.kx, s.normalise)
@@ -261,15 +279,21 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
         g = th.shape[1]
         sec = _inv(v[o:o + h * g].reshape(h, g), ref.twist_secant(th), s.normalise)
         o += h * g
-        for i in range(h):
-            grid = grids[i]
-            m = np.concatenate([[0.0], sec[i] * th[i]])
-            if np.any(np.diff(m) <= 0):
-                raise SurrogateError(
-                    f"hinge {i}: the predicted twist moment curve is not increasing "
-                    f"({np.round(m, 3).tolist()} N m on {np.round(np.degrees(grid), 3).tolist()} "
-                    "deg) -- the design is too far from the training samples")
-            springs.append(TwistSpring(kind="table", angles=grid.tolist(), moments=m.tolist()))
+        moments = np.concatenate([np.zeros((h, 1)), sec * th], axis=1)
+        # TwistSpring's rules: angles increase from 0 (top > 0, increasing fractions), the
+        # moment increases from 0 (and is finite: the sum of finite features, checked here)
+        falling = np.any(np.diff(moments, axis=1) <= 0, axis=1) | ~np.all(
+            np.isfinite(moments), axis=1)
+        if np.any(falling):
+            i = int(np.flatnonzero(falling)[0])
+            raise SurrogateError(
+                f"hinge {i}: the predicted twist moment curve is not increasing "
+                f"({np.round(moments[i], 3).tolist()} N m on "
+                f"{np.round(np.degrees(grids[i]), 3).tolist()} deg) -- the design is too far "
+                "from the training samples")
+        springs = [TwistSpring.model_construct(kind="table", k=None, a=None, b=None, c1=None,
+                                               c2=None, angles=a, moments=m)
+                   for a, m in zip(grids.tolist(), moments.tolist(), strict=True)]
     else:
         p = v[o:o + 5 * h].reshape(h, 5)
         o += 5 * h
@@ -303,17 +327,33 @@ def _beam_from_features(design: Design, v: np.ndarray, lay: _Layout, s: Surrogat
         links = exact_links(design, n, lay.template)
     if o != len(v):
         raise SurrogateError(f"internal: feature vector length {len(v)} != layout {o}")
-    for i in range(h):
-        if not (kx[i] > 0 and kz[i] > 0):
-            raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
-                                 "N m/rad: rule 'bending stiffness > 0' (too far from the "
-                                 "training samples)")
-    hinges = [Hinge(point=pts[i].tolist(), kx=float(kx[i]), kz=float(kz[i]), twist=springs[i],
-                    translational=None if trans is None else trans[i].tolist(),
-                    twist_bending=[float(v) for v in tb[i]])
-              for i in range(h)]
-    return LumpedBeam(n=n, length=lay.length, hinge_placement=lay.hinge_placement, links=links,
-                      hinges=hinges, provenance=provenance)
+    # Hinge's rules: 0 < kx, kz <= 1e12 N m/rad, finite values, translational springs > 0
+    soft = ~((kx > 0) & (kz > 0) & (kx <= 1e12) & (kz <= 1e12)
+             & np.isfinite(kx) & np.isfinite(kz))
+    if np.any(soft):
+        i = int(np.flatnonzero(soft)[0])
+        raise SurrogateError(f"hinge {i}: predicted kx = {kx[i]:.4g}, kz = {kz[i]:.4g} "
+                             "N m/rad: rule '0 < bending stiffness <= 1e12' (too far from the "
+                             "training samples)")
+    if not np.all(np.isfinite(pts)):
+        raise SurrogateError("predicted hinge points: rule 'finite' (too far from the "
+                             "training samples)")
+    if trans is not None and not np.all((trans > 0) & np.isfinite(trans)):
+        i = int(np.flatnonzero(~np.all((trans > 0) & np.isfinite(trans), axis=1))[0])
+        raise SurrogateError(f"hinge {i}: predicted translational springs "
+                             f"{trans[i].tolist()} N/m: rule 'all > 0 and finite' (too far "
+                             "from the training samples)")
+    trans_rows: list = [None] * h if trans is None else trans.tolist()
+    hinges = [Hinge.model_construct(point=p, kx=a, kz=b, twist=t, twist_alternative=None,
+                                    translational=tr, twist_bending=c)
+              for p, a, b, t, tr, c in zip(pts.tolist(), kx.tolist(), kz.tolist(), springs,
+                                           trans_rows, tb.tolist(), strict=True)]
+    # LumpedBeam's rules hold by construction: n links and n - 1 hinges of the training
+    # layout (n and length validated with the training beams), no stress model yet
+    return LumpedBeam.model_construct(schema_version=SCHEMA_VERSION, units=SI_UNITS, n=n,
+                                      length=lay.length, hinge_placement=lay.hinge_placement,
+                                      links=links, hinges=hinges, provenance=provenance,
+                                      stress=None)
 
 
 def _common_stress_points(samples: list[TrainingSample], n_points: int
@@ -462,16 +502,22 @@ class Surrogate:
         Y = (feature_matrix(self.samples, settings, self.template) if features is None
              else features)
 
-        try:
-            self._rbf = RBFInterpolator(self.u_train, Y, kernel=settings.kernel,
-                                        degree=settings.degree, smoothing=settings.smoothing,
-                                        epsilon=settings.epsilon)
-        except (ValueError, np.linalg.LinAlgError) as e:
-            raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
-                                 f"samples with {settings.kernel}/degree {settings.degree}: {e}"
-                                 ) from None
-        self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings,
-                                              self.template)
+        # the fits solve with LAPACK: pinned, so that their weights are the same bits
+        # whatever BLAS threads the caller runs with (a surrogate fitted at 2 threads differs
+        # from one fitted at 1 in the last bits of its predictions, and a surrogate read
+        # once per process (`load`) must not depend on which caller read it first)
+        with pinned_blas():
+            try:
+                self._rbf = RBFInterpolator(self.u_train, Y, kernel=settings.kernel,
+                                            degree=settings.degree,
+                                            smoothing=settings.smoothing,
+                                            epsilon=settings.epsilon)
+            except (ValueError, np.linalg.LinAlgError) as e:
+                raise SurrogateError(f"cannot fit the RBF interpolant to {len(self.samples)} "
+                                     f"samples with {settings.kernel}/degree "
+                                     f"{settings.degree}: {e}") from None
+            self._stress = _StressInterpolant.fit(self.samples, self.u_train, settings,
+                                                  self.template)
         # ids of surrogates without stress stay as they were: the stress settings do not enter
         key: dict[str, Any] = {"settings": settings.model_dump(
             exclude=None if self._stress is not None else {"stress_points",
@@ -604,8 +650,53 @@ class Surrogate:
     def load(cls, path: str | Path, *, expect_settings: SurrogateSettings | None = None,
              expect_meta: dict[str, Any] | None = None) -> Surrogate:
         """Read a surrogate file. A newer/older schema, a different design space or material,
-        or settings / meta entries that differ from `expect_*` raise `SurrogateError`."""
+        or settings / meta entries that differ from `expect_*` raise `SurrogateError`.
+
+        A file is read once per process (~2 s: validation of the training beams and the RBF
+        fits): a later load of the same file (same resolved path and content hash) returns
+        the same object, whose arrays are read-only (`_freeze`), so that no user can change
+        what the next one is given."""
         path = Path(path)
+        key = _load_key(path)
+        sur = _LOADED.get(key) if key is not None else None
+        if sur is None:
+            sur = cls._read(path)
+            if key is not None:
+                sur._freeze()
+                if len(_LOADED) >= 4:  # a few files per process at most (vehicles)
+                    _LOADED.pop(next(iter(_LOADED)))
+                _LOADED[key] = sur
+        settings = sur.settings
+        if expect_settings is not None and settings != expect_settings:
+            a, b = settings.model_dump(), expect_settings.model_dump()
+            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
+            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
+                                 "`twistbeam train` or use matching settings")
+        for k, v in (expect_meta or {}).items():
+            if sur.meta.get(k) != v:
+                raise SurrogateError(f"{path}: meta {k} = {sur.meta.get(k)!r}: rule "
+                                     f"'{k} == {v!r}' (surrogate built for other settings)")
+        return sur
+
+    def _freeze(self) -> None:
+        """Make the arrays of this surrogate read-only (its interpolants' and the training
+        samples' stress arrays): a shared, loaded surrogate raises on a write instead of
+        handing a changed model to its next user."""
+        objs: list[Any] = [self, self._rbf]
+        if self._stress is not None:
+            objs += [self._stress, self._stress.rbf]
+        objs += [smp.beam.stress for smp in self.samples if smp.beam.stress is not None]
+        for o in objs:
+            arrays = list(vars(o).values())
+            if isinstance(o, BeamStress):
+                arrays = list(o.arrays().values())
+            for a in arrays:
+                if isinstance(a, np.ndarray):
+                    a.flags.writeable = False
+
+    @classmethod
+    def _read(cls, path: Path) -> Surrogate:
+        """`load` without the cache and the `expect_*` checks."""
         try:  # the one reader: bounded size and depth, a directory or non-UTF-8 named
             raw = load_structured(path, "surrogate file", suffixes=(".json",))
         except SurrogateError:
@@ -628,15 +719,6 @@ class Surrogate:
         except ValidationError as e:
             raise SurrogateError(f"{path}: settings: {e.errors()[0]['loc']}: "
                                  f"{e.errors()[0]['msg']}") from None
-        if expect_settings is not None and settings != expect_settings:
-            a, b = settings.model_dump(), expect_settings.model_dump()
-            diff = ", ".join(f"{k} = {a[k]!r} (expected {b[k]!r})" for k in a if a[k] != b[k])
-            raise SurrogateError(f"{path}: built with other settings: {diff}; retrain with "
-                                 "`twistbeam train` or use matching settings")
-        for k, v in (expect_meta or {}).items():
-            if raw.get("meta", {}).get(k) != v:
-                raise SurrogateError(f"{path}: meta {k} = {raw.get('meta', {}).get(k)!r}: rule "
-                                     f"'{k} == {v!r}' (surrogate built for other settings)")
         space = DESIGN_SPACE
         want = {"lower": (space.lower * 1e3).tolist(), "upper": (space.upper * 1e3).tolist()}
         if not np.allclose(raw["design_space_mm"]["lower"], want["lower"]) or not np.allclose(
@@ -678,6 +760,20 @@ class Surrogate:
                 f"beam geometry equals the vehicle's'; train a matching one with `twistbeam "
                 f"campaign --suspension {vf} --out DIR` then `twistbeam train --campaign DIR "
                 f"--out SURROGATE.json`")
+
+
+#: surrogates read in this process, by (resolved path, content hash) (`Surrogate.load`)
+_LOADED: dict[tuple[str, str], Surrogate] = {}
+
+
+def _load_key(path: Path) -> tuple[str, str] | None:
+    """(resolved path, SHA-256 of the bytes) of a surrogate file; None if it cannot be read
+    (`Surrogate._read` then says why). Hashing the 4 MB shipped file costs ~10 ms, a read
+    ~2 s: a file rewritten in place (a retrain) is read again."""
+    try:
+        return str(path.resolve()), hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def shipped_path() -> Path:
