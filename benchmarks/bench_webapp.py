@@ -1,15 +1,16 @@
-"""Web app latency in the browser: a slider released -> every plot of the design view redrawn.
+"""Web app latency in the browser: a slider released -> the design view updated.
 
 A real `twistbeam app` server (subprocess, shipped surrogate) and the system Chromium
 (Playwright, headless). Each of `changes` slider releases (cycling over the four section
 sliders, every release at a new position so no result comes from the engine's cache) is timed
-in the page: from the `pointerup` that commits the slider to the last `plotly_afterplot` of
-the section, 3-D suspension and K&C graphs. Also the server round trip of each update
-(Resource Timing of the first `_dash-update-component` request after the release: the design
-update itself; earlier versions took the median over every request, which mixed in the small
-follow-up requests and gave about half the figure) and the time spent inside Plotly's
-redraws.
-Goal (docs/webapp.md): median <= 300 ms.
+in the page: from the `pointerup` that commits the slider until the page is done with it
+(`slider_change`: every request answered, the responses table changed, every plot the answer
+updates drawn - `plotly_afterplot` of a redraw, or the next frame after an in-place
+`Plotly.animate` - whichever is last). Also the server round trip of each update (Resource
+Timing of the first `_dash-update-component` request after the release) and the time spent
+inside Plotly's calls.
+Goals (issue 27, docs/webapp.md): median <= 100 ms; first page load to the responses table
+<= 1.5 s.
 """
 
 from __future__ import annotations
@@ -26,21 +27,31 @@ sys.path.insert(0, str(ROOT))
 GRAPHS = ("section-graph", "suspension-graph", "kc-graph")
 
 INSTALL = """(ids) => {
-  window.__tb = {t0: null, done: {}};
+  window.__tb = {t0: null, done: {}, reacted: {}, table: null, last: 0};
   document.addEventListener('pointerup', () => {
     window.__tb.t0 = performance.now(); window.__tb.done = {}; window.__tb.plotly = 0;
-    window.__tb.requests = []; window.__tb.plotlyBy = {};
+    window.__tb.requests = []; window.__tb.plotlyBy = {}; window.__tb.reacted = {};
+    window.__tb.table = null; window.__tb.last = window.__tb.t0;
   }, true);
+  // the responses table's last change (its cells' text) after the release
+  new MutationObserver(() => {
+    if (window.__tb.t0 !== null) {
+      window.__tb.table = performance.now(); window.__tb.last = window.__tb.table;
+    }
+  }).observe(document.getElementById('responses'),
+             {subtree: true, childList: true, characterData: true});
   for (const id of ids) {
     const gd = document.querySelector('#' + id + ' .js-plotly-plot');
     gd.on('plotly_afterplot', () => {
-      if (window.__tb.t0 !== null) window.__tb.done[id] = performance.now();
+      if (window.__tb.t0 !== null) {
+        window.__tb.done[id] = performance.now(); window.__tb.last = window.__tb.done[id];
+      }
     });
   }
   // time spent inside Plotly's redraw calls (synchronous part; the rest is Dash's renderer,
   // the network and the browser's paint)
   window.__tb.plotly = 0; window.__tb.plotlyBy = {};
-  for (const fn of ['react', 'newPlot']) {
+  for (const fn of ['react', 'newPlot', 'animate']) {
     const orig = window.Plotly[fn];
     window.Plotly[fn] = function(...args) {
       const t = performance.now();
@@ -51,6 +62,16 @@ INSTALL = """(ids) => {
       let el = gd;  // the dcc.Graph: the first element up from Plotly's div with an id
       while (el && !el.id) el = el.parentElement;
       const id = el ? el.id : '?';
+      window.__tb.reacted[id] = true;
+      if (fn === 'animate') {
+        // an in-place update (the app's live 2-D plots) fires no plotly_afterplot: done
+        // when its promise has resolved and the next frame is painted
+        Promise.resolve(out).then(() => requestAnimationFrame(() => {
+          if (window.__tb.t0 !== null) {
+            window.__tb.done[id] = performance.now(); window.__tb.last = window.__tb.done[id];
+          }
+        }));
+      }
       window.__tb.plotlyBy[id] = (window.__tb.plotlyBy[id] || 0) + dt;
       return out;
     };
@@ -101,12 +122,25 @@ def first_load(page, url: str) -> tuple[float, float]:
 NAMES = ("T", "L_upper", "R", "L_lower")
 
 
+#: the page is done with a change when, for this long, nothing more happened after the
+#: request was answered (no plot redrawn, no cell of the table changed) [ms]
+QUIET_MS = 120
+DONE = """ids => { const tb = window.__tb;
+  if (tb.requests.length === 0 || tb.requests.some(r => r.t1 === null)) return false;
+  if (tb.table === null) return false;
+  for (const id of Object.keys(tb.reacted)) if (tb.done[id] === undefined) return false;
+  return performance.now() - tb.last > QUIET; }""".replace("QUIET", str(QUIET_MS))
+
+
 def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]]:
     """Release the `i`-th section slider of the cycle at a new position (every release
-    somewhere else, so no result comes from a cache); wait for every plot redrawn and
-    `settle_ms` more. Returns the latency [ms] (pointerup to the last `plotly_afterplot`) and
-    the callback requests the release made by then (output, sent [ms from the release],
-    duration [ms, None if not answered yet], bytes)."""
+    somewhere else, so no result comes from a cache); wait until the page is done with it
+    (`DONE`: every request answered, the responses table changed, every plot the answer
+    redraws redrawn, then `QUIET_MS` without anything more) and `settle_ms` more. Returns the
+    latency [ms] (pointerup to the last plot redrawn or table cell changed, whichever is
+    later) and the callback requests the release made by then (output, sent [ms from the
+    release], duration [ms, None if not answered yet], bytes). Which plots were redrawn:
+    ``window.__tb.reacted``."""
     name = NAMES[i % len(NAMES)]
     track = page.locator(f'[id=\'{{"name":"{name}","type":"var-slider"}}\'] '
                          ".dash-slider-track")
@@ -114,10 +148,9 @@ def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]
     frac = 0.08 + 0.84 * ((i * 0.37) % 1.0)
     before = page.locator("#responses-table").inner_text()
     page.mouse.click(box["x"] + frac * box["width"], box["y"] + box["height"] / 2)
-    page.wait_for_function("ids => ids.every(id => window.__tb.done[id] !== undefined)",
-                           arg=list(GRAPHS), timeout=20_000)
-    t = float(page.evaluate("() => Math.max(...Object.values(window.__tb.done))"
-                            " - window.__tb.t0"))
+    page.wait_for_function(DONE, arg=list(GRAPHS), timeout=20_000, polling=20)
+    t = float(page.evaluate("() => Math.max(window.__tb.table,"
+                            " ...Object.values(window.__tb.done)) - window.__tb.t0"))
     if page.locator("#responses-table").inner_text() == before:
         raise RuntimeError(f"change {i}: the responses did not change")
     page.wait_for_timeout(settle_ms)
@@ -127,6 +160,19 @@ def slider_change(page, i: int, settle_ms: int = 150) -> tuple[float, list[dict]
     return t, reqs
 
 
+def parts(page) -> dict[str, float]:
+    """Of the last change: ms from the release to the table's last change and to each plot
+    drawn (`slider_change`)."""
+    return page.evaluate("() => { const tb = window.__tb, out = {table: tb.table - tb.t0};"
+                         " for (const [k, v] of Object.entries(tb.done)) out[k] = v - tb.t0;"
+                         " return out; }")
+
+
+def numbers_and_2d(p: dict[str, float]) -> float:
+    """ms to the numbers and 2-D plots of a change (`parts`): the table, section, K&C."""
+    return max(v for k, v in p.items() if k != "suspension-graph")
+
+
 def run(changes: int = 20) -> dict:
     from tests.webapp_server import app_server, browser_missing, chromium_page
 
@@ -134,7 +180,7 @@ def run(changes: int = 20) -> dict:
     if why:
         return {"skipped": why}
     load0 = _load()
-    lat, rtt = [], []
+    lat, rtt, lat2d = [], [], []
     plotly: list[float] = []
     with tempfile.TemporaryDirectory() as tmp, app_server(Path(tmp)) as (url, _), \
             chromium_page() as page:
@@ -153,6 +199,7 @@ def run(changes: int = 20) -> dict:
             t, _ = slider_change(page, i)
             if i > 0:
                 lat.append(t)
+                lat2d.append(numbers_and_2d(parts(page)))
                 plotly.append(float(page.evaluate("() => window.__tb.plotly")))
                 # the design update is the first request after the release (the others,
                 # e.g. the Verify tab's design line, follow once it has answered)
@@ -167,12 +214,14 @@ def run(changes: int = 20) -> dict:
         "changes": changes,
         "latency_median_ms": round(statistics.median(lat), 1),
         "latency_p90_ms": round(lat[int(0.9 * (len(lat) - 1))], 1),
+        # the numbers (table) and 2-D plots only: the 3-D view is drawn after them
+        "latency_table_2d_median_ms": round(statistics.median(lat2d), 1),
         "latency_max_ms": round(max(lat), 1),
         "latency_min_ms": round(min(lat), 1),
         "update_request_median_ms": round(statistics.median(rtt), 1) if rtt else None,
         "plotly_redraw_median_ms": round(statistics.median(plotly), 1),
-        "goal_median_ms": 300.0,
-        "goal_met": statistics.median(lat) <= 300.0,
+        "goal_median_ms": 100.0,
+        "goal_met": statistics.median(lat) <= 100.0,
         # the page's first load in a new tab of a started server, to the responses table
         # (goal <= 1.5 s, issue 27) and to every plot drawn; then a second tab
         "first_load_s": round(first[0], 2), "first_load_plots_s": round(first[1], 2),

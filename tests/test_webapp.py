@@ -133,8 +133,10 @@ def _oc(kind: str, i: int) -> str:
 
 
 def _wait_text(page, sel: str, *words: str, timeout: float = 10_000) -> str:
-    page.wait_for_function("([s, w]) => w.every(x => document.querySelector(s).innerText"
-                           ".includes(x))", arg=[sel, list(words)], timeout=timeout)
+    # the element may be missing for a moment (the responses table while it is redrawn)
+    page.wait_for_function("([s, w]) => { const e = document.querySelector(s);"
+                           " return e !== null && w.every(x => e.innerText.includes(x)); }",
+                           arg=[sel, list(words)], timeout=timeout)
     return _text(page, sel)
 
 
@@ -874,6 +876,43 @@ def test_figures_name_each_trace_once_and_keep_legends_off_the_axes(engine) -> N
     assert list(line["x"]) == sorted(line["x"])
 
 
+def test_live_plots_hold_every_design_inside_their_axis_ranges(engine) -> None:
+    """The section and K&C plots take a design change without autorange (`figures.
+    LIVE_ANIMATION`): the section's frame must hold the outline of any design inside the
+    bounds (random ones and the corners, against its own polygon), and each K&C axis range
+    every point of its traces."""
+    import numpy as np
+
+    from twistbeam.design import Design
+    from twistbeam.errors import TwistbeamError
+    from twistbeam.section import Section
+    from twistbeam.webapp import figures
+    from twistbeam.webapp.pages import design as design_page
+
+    (x0, x1), (z0, z1) = design_page.section_frame(engine)
+    rng = np.random.default_rng(27)
+    designs: list[Design] = []
+    for u in [*rng.uniform(-1, 1, (40, 4)), *(np.array([(k >> i) & 1 for i in range(4)]) * 2 - 1
+                                            for k in range(16))]:
+        try:
+            designs.append(engine.space.from_normalised(u))
+        except TwistbeamError:
+            continue  # a point of the box that breaks a section rule is never drawn
+    assert len(designs) > 30
+    for d in designs:
+        p = Section(d).wall_polygon() * 1e3
+        assert x0 < p[:, 0].min() and p[:, 0].max() < x1, d
+        assert z0 < p[:, 1].min() and p[:, 1].max() < z1, d
+    res = engine.evaluate(designs[0])
+    fig = figures.kc_figure([("baseline", engine.baseline.stroke, "k", "dash"),
+                             ("design", res.stroke, "b", "solid")], stroke_mark=0.04)
+    for t in fig["data"]:
+        ax, ay = fig["layout"]["xaxis" + t["xaxis"][1:]], fig["layout"]["yaxis" + t["yaxis"][1:]]
+        assert ax["autorange"] is False and ay["autorange"] is False
+        assert ax["range"][0] < min(t["x"]) and max(t["x"]) < ax["range"][1], t["name"]
+        assert ay["range"][0] < min(t["y"]) and max(t["y"]) < ay["range"][1], t["name"]
+
+
 def test_engine_layout_gives_the_library_responses_of_that_layout(engine) -> None:
     """A layout applied in the design view (a Pareto point's): the responses are the K&C
     library's for the vehicle with that layout; the baseline stays the vehicle's own; None
@@ -1084,3 +1123,32 @@ def test_rig_tab_refuses_a_malformed_measurement_with_file_column_and_rule(
     page.wait_for_function("document.querySelector('#rig-message').innerText"
                            ".includes('export.csv')", timeout=30_000)
     assert "rule 'the rig's curves_design_<test>.csv" in _text(page, "#rig-message")
+
+
+def test_engine_abuse_responses_take_the_library_path_at_a_limit_point() -> None:
+    """The app's engine with abuse cases: its batched solve and abuse responses are the
+    library's (`evaluation.prefetch_evaluation`, `abuse.abuse_responses`), so at an `axle`
+    layout whose kerb strike is a limit point of the lumped model (tests/test_abuse_solve.py
+    COLLAPSE: no equilibrium beyond ~0.8 of the load) the design evaluates, with the load
+    factor reached and the peaks `evaluate_responses` gives (the same solves on another
+    model object: SAME_SOLVE), instead of the batch's non-convergence failing it."""
+    from test_abuse_solve import COLLAPSE
+
+    from twistbeam.design import Design
+    from twistbeam.suspension.abuse_cases import AbuseLoadCases
+    from twistbeam.suspension.evaluation import evaluate_responses
+    from twistbeam.suspension.kc import KCSettings
+    from twistbeam.suspension.layout import Layout, apply_layout
+    from twistbeam.webapp.engine import DesignEngine
+
+    st = KCSettings(abuse=AbuseLoadCases())
+    eng = DesignEngine(settings=st)
+    lay = Layout(**{k: v for k, v in COLLAPSE.items() if k.endswith(("_mm", "_deg"))})
+    eng.set_layout(lay)
+    d = Design.from_mm(COLLAPSE["L_upper"], COLLAPSE["L_lower"], COLLAPSE["T"], COLLAPSE["R"])
+    got = eng.evaluate(d)
+    want = evaluate_responses(got.beam, apply_layout(eng.vehicle, lay), st)
+    assert 0.5 < got.responses["abuse_load_factor"] < 1.0
+    for k in ("abuse_load_factor", "abuse_stress_peak_MPa", "abuse_kerb_peak_MPa",
+              "abuse_articulation_peak_MPa"):
+        assert got.responses[k] == pytest.approx(getattr(want, k), rel=SAME_SOLVE), k
