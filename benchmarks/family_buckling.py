@@ -1,15 +1,18 @@
-"""The U's lumped buckling factor (`twistbeam.suspension.buckling_family`: finite strips of its
+"""A family's (the U's, the downward V's) lumped buckling factor (`twistbeam.suspension.buckling_family`: finite strips of its
 wall under its bending and warping stresses, no fitted constant) against CalculiX
 eigen-buckling of the same beam under the same strength cases (`twistbeam.reference.
 buckling_check`: the lumped model's hinge moments fitted by end loads, the shell beam tied by
 rigid end rings, one end clamped, linear *BUCKLE of the load and of its reverse), and the
 lumped stress across the wall against CalculiX's own static prestress at the hinges nearest
-the ends. Writes docs/results/families/u_buckling_<tag>.json.
+the ends. Writes docs/results/families/<prefix>_buckling_<tag>.json (prefix 'u' for u_hat,
+else the family's name).
 
-    PYTHONPATH=. python benchmarks/family_buckling.py [--params '{"web_mm": 100, ...}']
-        [--tag example] [--across 24] [--links 24] [--cases roll,lateral,cornering]
+    PYTHONPATH=. python benchmarks/family_buckling.py [--family u_hat]
+        [--params '{"web_mm": 100, ...}'] [--tag example] [--across 24] [--links 24]
+        [--cases roll,lateral,cornering]
 
-Beam: the shipped U surrogate's prediction of the design. About 30 s of CalculiX per case
+Beam: the family's shipped surrogate's prediction of the design (at a training design, its
+own FE-identified beam). About 30 s of CalculiX per case
 and sign on a quiet core (24 links, 24 elements across).
 """
 
@@ -32,7 +35,9 @@ from twistbeam.suspension.kc import KCSettings
 from twistbeam.suspension.load_cases import CASE_NAMES, StressLoadCases
 from twistbeam.suspension.stress import stress_responses
 
-EXAMPLE_U = {"web_mm": 100.0, "height_mm": 70.0, "flange_mm": 0.0, "T_mm": 4.0, "R_mm": 10.0}
+EXAMPLES = {"u_hat": {"web_mm": 100.0, "height_mm": 70.0, "flange_mm": 0.0, "T_mm": 4.0,
+                      "R_mm": 10.0},
+            "down_v": {"leg_mm": 85.0, "T_mm": 5.5, "R_mm": 20.0, "included_angle_deg": 90.0}}
 
 
 def lumped(sec, beam) -> tuple[dict, dict, np.ndarray]:
@@ -83,15 +88,16 @@ def fe_case(mesh, loads: EndLoads, sgn: int) -> tuple[float, dict, object]:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--params", default=json.dumps(EXAMPLE_U))
+    ap.add_argument("--family", default="u_hat", choices=sorted(EXAMPLES))
+    ap.add_argument("--params", default=None)
     ap.add_argument("--tag", default="example")
     ap.add_argument("--across", type=int, default=24)
     ap.add_argument("--links", type=int, default=24)
     ap.add_argument("--cases", default=",".join(CASE_NAMES))
     a = ap.parse_args()
-    sur = load_shipped_family("u_hat")
+    sur = load_shipped_family(a.family)
     assert sur is not None
-    sec = sur.section(json.loads(a.params))
+    sec = sur.section(json.loads(a.params) if a.params else EXAMPLES[a.family])
     beam = sur.predict(sec)
     lum, states, y = lumped(sec, beam)
     print("lumped", lum, flush=True)
@@ -100,7 +106,7 @@ def main() -> None:
     ms = MeshSettings(n_links=a.links, across_lower=k, across_arc=k, across_upper=a.across - 2 * k)
     mesh = BeamMesh(sec, ms)
     loads = case_end_loads(None, beam, StressLoadCases())  # type: ignore[arg-type]
-    out: dict = {"params": sec.params.model_dump(), "mesh": {"n_links": a.links,
+    out: dict = {"family": a.family, "params": sec.params.model_dump(), "mesh": {"n_links": a.links,
                                                              "across": a.across},
                  "lumped": lum, "cases": {}, "surrogate": sur.id}
     for c in a.cases.split(","):
@@ -122,7 +128,8 @@ def main() -> None:
     fe_all = min(r["fe"] for r in out["cases"].values())
     out["buckling_factor"] = {"fe": fe_all, "lumped": lum["buckling_factor"],
                               "error": lum["buckling_factor"] / fe_all - 1.0}
-    path = Path(f"docs/results/families/u_buckling_{a.tag}.json")
+    prefix = "u" if a.family == "u_hat" else a.family
+    path = Path(f"docs/results/families/{prefix}_buckling_{a.tag}.json")
     atomic_write_json(path, out)
     print("wrote", path, out["buckling_factor"])
 

@@ -1,17 +1,19 @@
-"""Does a U campaign design buckle in its own FE twist test? The family buckling model's strips
+"""Does a family campaign's design (the U's, the downward V's) buckle in its own FE twist test? The family buckling model's strips
 (`twistbeam.suspension.buckling_family`) under the warping stress of the campaign's twist test:
 20 deg of end-to-end twist, both ends tied (warping held), Vlasov's restrained twist
 phi'(y) = A (1 - cosh(y/c) / cosh(y_e/c)) with A from the total angle, phi'' at the first
 hinge (50 mm from the tied end, where the lumped factor reads it). A factor below 1 means the
 linear bifurcation comes before 20 deg (at about factor x 20 deg). Linear: the large twist's
 Wagner stresses and the stiffening are left out. Writes
-docs/results/families/u_twist_test_buckling.json; seconds, no FE.
+docs/results/families/<prefix>_twist_test_buckling.json (prefix 'u' for u_hat, else the
+family); seconds, no FE.
 
-    PYTHONPATH=. python benchmarks/family_twist_buckling.py
+    PYTHONPATH=. python benchmarks/family_twist_buckling.py [--family u_hat]
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from pathlib import Path
@@ -25,15 +27,12 @@ from twistbeam.suspension import buckling_family as bf
 from twistbeam.suspension.buckling_strip import strip_system, system_factors
 
 Y_END, Y_HINGE, TWIST_DEG = 0.6, 0.55, 20.0
-CAMPAIGN = Path("docs/results/families/u_hat_campaign")
-
-
-def factor(params: dict[str, float]) -> tuple[float, float, float]:
+def factor(family: str, params: dict[str, float]) -> tuple[float, float, float]:
     """(twist-test factor, peak warping compression [MPa], decay length c [m])."""
-    ws = bf.wall_strips(make_section("u_hat", params))
+    ws = bf.wall_strips(make_section(family, params))
     c = ws.decay
     A = math.radians(TWIST_DEG) / (2 * Y_END - 2 * c * math.tanh(Y_END / c))
-    phi2 = -A * np.sinh(np.array([Y_HINGE]) / c) / (c * math.cosh(Y_END / c))
+    phi2 = -A * bf.end_ratios(np.array([Y_HINGE]), c, Y_END)[1] / c
     sig = bf.compression(ws, np.zeros(1), np.zeros(1), phi2)
     C = strip_system(ws.nodes, ws.t, ws.E, ws.nu, ws.half_waves)
     lam = min(float(bf.refined_minimum(ws.half_waves, system_factors(C, s)).min())
@@ -42,21 +41,25 @@ def factor(params: dict[str, float]) -> tuple[float, float, float]:
 
 
 def main() -> None:
-    man = json.loads((CAMPAIGN / "manifest.json").read_text())
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--family", default="u_hat")
+    a = ap.parse_args()
+    man_path = Path(f"docs/results/families/{a.family}_campaign/manifest.json")
+    man = json.loads(man_path.read_text()) if man_path.exists() else {"samples": []}
     status = {r["name"]: (r["status"], r["error"]) for r in man["samples"]}
     rows = []
-    for s in family_samples("u_hat"):
-        lam, peak, c = factor(s.params)
+    for s in family_samples(a.family):
+        lam, peak, c = factor(a.family, s.params)
         st, err = status.get(s.name, ("?", None))
         rows.append({"name": s.name, "params": s.params, "factor_at_20deg": lam,
                      "peak_warping_MPa": peak, "decay_m": c, "campaign_status": st,
                      "campaign_error": (err or "")[:160]})
     rows.sort(key=lambda r: r["factor_at_20deg"])
-    atomic_write_json(Path("docs/results/families/u_twist_test_buckling.json"), rows)
+    prefix = "u" if a.family == "u_hat" else a.family
+    atomic_write_json(Path(f"docs/results/families/{prefix}_twist_test_buckling.json"), rows)
     for r in rows:
-        p = r["params"]
-        print(f"{r['name']:6s} {p['web_mm']:6.1f} {p['height_mm']:6.1f} {p['T_mm']:5.2f} "
-              f"{p['R_mm']:5.1f}  factor {r['factor_at_20deg']:6.2f}  "
+        p = " ".join(f"{v:6.1f}" for k, v in r["params"].items() if k != "flange_mm")
+        print(f"{r['name']:6s} {p}  factor {r['factor_at_20deg']:8.3g}  "
               f"{r['campaign_status']}")
 
 

@@ -1,20 +1,23 @@
-"""FE-verify the best U of a `twistbeam family optimise` run by the U's own shell FE: the
-family campaign's five nonlinear virtual tests and lumped identification on that one design
-(`twistbeam.surrogate.family_campaign.run_sample`, the campaign's mesh and settings), then
-the case's responses of the FE-identified beam against the surrogate's beam. Writes
-<run>/verify_u.json and <run>/verify_u.md.
+"""FE-verify one design of a family from a `twistbeam family optimise` run by its own shell
+FE: the family campaign's five nonlinear virtual tests and lumped identification on that one
+design (`twistbeam.surrogate.family_campaign.run_sample`, the campaign's mesh and settings),
+then the case's responses of the FE-identified beam against the surrogate's beam. Writes
+<run>/verify_<tag>.json and <run>/verify_<tag>.md (tag: 'u' for u_hat, else the family).
 
-    PYTHONPATH=. python benchmarks/family_verify.py docs/results/families/lightweight_front
+    PYTHONPATH=. python benchmarks/family_verify.py docs/results/families/lightweight_front \
+        [--family u_hat] [--pick best|front]
 
-"Best U": the feasible U of the run with the smallest f2 (the closest to the case's K&C
-targets; the merged front may hold no U). About 45 s of FE on a quiet core, several times
-that on a loaded machine; the FE results are kept in <run>/verify_u/ (resumable).
+The design: `best` (default), the family's feasible design of the run with the smallest f2
+(the closest to the case's K&C targets; the merged front may hold none of the family);
+`front`, the family's design on the merged front with the smallest f2. About 45 s of FE on
+a quiet core, several times that on a loaded machine; the FE results are kept in
+<run>/verify_<tag>/ (resumable).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
-import sys
 from pathlib import Path
 
 from twistbeam.io import atomic_write_json, atomic_write_text
@@ -30,30 +33,42 @@ KEYS = ("mass_kg", "f2", "roll_stiffness_Nm_per_deg", "bump_toe_deg", "rebound_t
         "buckling_lateral_factor", "buckling_cornering_factor")
 
 
-def best_u(run: Path) -> dict:
-    pts = json.loads((run / "evaluations.json").read_text())
-    ok = [p for p in pts if p["family"] == "u_hat" and p["error"] is None
-          and all(g <= 0 for g in p["g"])]
+def chosen(run: Path, family: str, which: str) -> dict:
+    """The design to verify (module docstring)."""
+    if which == "front":
+        front = json.loads((run / "front.json").read_text())["front"]
+        ok = [p for p in front if p["family"] == family]
+    else:
+        pts = json.loads((run / "evaluations.json").read_text())
+        ok = [p for p in pts if p["family"] == family and p["error"] is None
+              and all(g <= 0 for g in p["g"])]
     if not ok:
-        raise SystemExit(f"{run}: no feasible U")
+        raise SystemExit(f"{run}: no {'front' if which == 'front' else 'feasible'} design "
+                         f"of {family}")
     return min(ok, key=lambda p: p["f2"])
 
 
 def main() -> None:
-    run = Path(sys.argv[1])
+    ap = argparse.ArgumentParser()
+    ap.add_argument("run", type=Path)
+    ap.add_argument("--family", default="u_hat")
+    ap.add_argument("--pick", choices=("best", "front"), default="best")
+    a = ap.parse_args()
+    run, family = a.run, a.family
+    tag = "u" if family == "u_hat" else family
     front = json.loads((run / "front.json").read_text())
     case = ResolvedCase.model_validate(front["case"])
     kc = load_case(case.name).kc  # the run's case is a shipped one (its name)
-    p = best_u(run)
+    p = chosen(run, family, a.pick)
     params = p["params"]
-    d = run / "verify_u"
+    d = run / f"verify_{tag}"
     (d / "fe").mkdir(parents=True, exist_ok=True)
-    st = run_sample("u_hat", "verify_u", params, str(d), default_settings().model_dump(
+    st = run_sample(family, f"verify_{tag}", params, str(d), default_settings(family).model_dump(
         mode="json"))
     if st["status"] != "done":
         raise SystemExit(f"FE of {params} failed: {st['error']}")
     fe_beam = LumpedBeam.load(d / "beam.json")
-    sur = load_shipped_family("u_hat")
+    sur = load_shipped_family(family)
     assert sur is not None
     sur_beam = sur.predict(sur.section(params))
     responses = responses_factory_for(kc, None)()
@@ -71,12 +86,14 @@ def main() -> None:
             continue
         rows.append({"quantity": k, "surrogate": float(s), "fe": float(f),
                      "error": float(s - f), "relative": float((s - f) / f) if f else None})
-    out = {"params": params, "run": str(run), "case": case.name, "fe_status": st,
+    out = {"family": family, "pick": a.pick, "params": params, "run": str(run),
+           "case": case.name, "fe_status": st,
            "rows": rows, "g_surrogate": vals["surrogate_g"], "g_fe": vals["fe_g"],
            "constraints": [c.label for c in case.constraints],
            "feasible_by_fe": all(g <= 0 for g in vals["fe_g"])}
-    atomic_write_json(run / "verify_u.json", out)
-    md = [f"# FE verification of the best U of `{run}`", "",
+    atomic_write_json(run / f"verify_{tag}.json", out)
+    what = "front design" if a.pick == "front" else "feasible design"
+    md = [f"# FE verification of the {family} {what} with the smallest f2 of `{run}`", "",
           f"Design {params}; surrogate (the optimiser's beam) against the beam identified from "
           "the design's own shell FE (the family campaign's virtual tests).", "",
           "| quantity | surrogate | own FE | surrogate - FE | relative |", "|---|---|---|---|---|"]
@@ -87,7 +104,7 @@ def main() -> None:
            f"{[round(g, 4) for g in out['g_surrogate']]}, by the FE "
            f"{[round(g, 4) for g in out['g_fe']]} (<= 0 feasible): feasible by its own FE: "
            f"{out['feasible_by_fe']}.", ""]
-    atomic_write_text(run / "verify_u.md", "\n".join(md))
+    atomic_write_text(run / f"verify_{tag}.md", "\n".join(md))
     print("\n".join(md))
 
 

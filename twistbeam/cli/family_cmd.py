@@ -18,7 +18,7 @@ app.add_typer(family_app, name="family")
 
 @family_app.command("campaign")
 def campaign(
-    family: str = typer.Option(..., "--family", help="section family (u_hat)"),
+    family: str = typer.Option(..., "--family", help="section family (u_hat, down_v)"),
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
     processes: int = typer.Option(1, "--processes", "-j", min=1, help="worker processes"),
@@ -26,14 +26,18 @@ def campaign(
                                      help="run only this many unfinished samples now"),
     reidentify: bool = typer.Option(False, "--reidentify",
                                     help="rebuild every beam from the stored FE results"),
+    priority: str = typer.Option("", "--priority",
+                                 help="comma-separated sample names solved first (e.g. "
+                                 "some held-out designs, when the run may not finish)"),
 ) -> None:
     """Run (or resume) a family's campaign: 25 Box-Behnken + held-out designs over its
     surrogate box, the five FE virtual tests and the lumped identification of each."""
     from twistbeam.surrogate.family_campaign import run_family_campaign  # lazy: start-up
 
     check_output_path(out, option="--out", kind="dir")
+    first = [n.strip() for n in priority.split(",") if n.strip()]
     man = run_family_campaign(family, out, heldout=heldout, processes=processes, limit=limit,
-                              reidentify=reidentify)
+                              reidentify=reidentify, priority=first)
     c = man["counts"]
     console.print(f"{family} campaign {out}: {c['done']} done, {c['failed']} failed, "
                   f"{c['pending']} pending", markup=False)

@@ -44,6 +44,9 @@ class FamilyParams(BaseModel):
     BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {}
     # parameters a family's surrogate holds fixed (the others span BOUNDS)
     SURROGATE_FIXED: ClassVar[dict[str, float]] = {}
+    # (bend_force [N], bend_moment [N m]) of the family campaign's four bending tests; None:
+    # the FE defaults (`FESettings`: the V's 3000 N, 1500 N m)
+    CAMPAIGN_BEND_LOADS: ClassVar[tuple[float, float] | None] = None
 
 
 @dataclass(frozen=True)

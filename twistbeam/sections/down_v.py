@@ -25,9 +25,19 @@ class DownVParams(FamilyParams):
     R_mm: float = Field(gt=0.0, allow_inf_nan=False)
     included_angle_deg: float = Field(90.0, gt=20.0, lt=160.0, allow_inf_nan=False)
 
+    #: R starts at 10.5 mm: with the bend rule (R - T/2 >= 1 T) the thickest wall (7 mm)
+    #: needs R >= 10.5 mm, so every corner of the box is feasible (a surrogate's
+    #: Box-Behnken plan needs its whole box; at R 10 the T 7 edge is refused)
     BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {
-        "leg_mm": (60.0, 110.0), "T_mm": (3.0, 7.0), "R_mm": (10.0, 30.0),
+        "leg_mm": (60.0, 110.0), "T_mm": (3.0, 7.0), "R_mm": (10.5, 30.0),
         "included_angle_deg": (60.0, 120.0)}
+    #: the campaign's bending loads, a fifth of the V's: the downward V bends vertically
+    #: about its weak axis (the open V's strong one), and at the V's 1500 N m its 3 mm legs
+    #: buckle locally in the FE (bb00, 60 mm legs: the Mx test stopped at 1187 N m; the
+    #: family's finite strips give a factor 0.6 at the box's 3 mm, 120 deg corners). At
+    #: 300 N m every corner of the box has a factor >= 3; the bending tests identify linear
+    #: springs (their geometric nonlinearity moves the V's responses <= 0.3 %, docs/materials.md)
+    CAMPAIGN_BEND_LOADS: ClassVar[tuple[float, float] | None] = (600.0, 300.0)
 
 
 class DownV(FamilySection):

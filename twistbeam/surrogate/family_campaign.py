@@ -62,12 +62,15 @@ class FamilyCampaignError(InputError):
     """The family campaign's inputs or directory are inconsistent; the message says how."""
 
 
-def default_settings() -> IdentifySettings:
+def default_settings(family: str | None = None) -> IdentifySettings:
     """The identification settings of a family campaign: the V campaign's (the defaults with
     every stress point kept in mesh order, `stress_points=None`, so the surrogate can
-    interpolate the stress model) on `CAMPAIGN_MESH`."""
-    return IdentifySettings(n=CAMPAIGN_MESH.n_links, stress_points=None,
-                            fe=FESettings(mesh=CAMPAIGN_MESH))
+    interpolate the stress model) on `CAMPAIGN_MESH`, with the family's own bending loads
+    where it sets them (`Params.CAMPAIGN_BEND_LOADS`)."""
+    loads = _params_cls(family).CAMPAIGN_BEND_LOADS if family is not None else None
+    fe = FESettings(mesh=CAMPAIGN_MESH) if loads is None else FESettings(
+        mesh=CAMPAIGN_MESH, bend_force=loads[0], bend_moment=loads[1])
+    return IdentifySettings(n=CAMPAIGN_MESH.n_links, stress_points=None, fe=fe)
 
 
 def surrogate_variables(family: str) -> list[str]:
@@ -215,14 +218,23 @@ def _done(d: Path, params: dict[str, float]) -> dict[str, Any] | None:
 def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
                         settings: IdentifySettings | None = None, processes: int = 1,
                         limit: int | None = None, reidentify: bool = False,
-                        progress: bool = True) -> dict[str, Any]:
+                        progress: bool = True, priority: list[str] | None = None
+                        ) -> dict[str, Any]:
     """Run (or resume) a family's campaign; returns the manifest (also out_dir/manifest.json).
     limit: run only the first `limit` unfinished samples now; reidentify: rebuild every
-    beam from the stored FE results (no FE)."""
+    beam from the stored FE results (no FE); priority: sample names solved first, in that
+    order (the rest follow in the plan's order: on a shared machine a campaign that may not
+    finish can solve some held-out designs early; the results do not depend on the order)."""
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise FamilyCampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
-    s = settings or default_settings()
+    s = settings or default_settings(family)
     samples = family_samples(family, heldout)
+    names = [smp.name for smp in samples]
+    bad = [n for n in priority or [] if n not in names]
+    if bad:
+        raise FamilyCampaignError(f"priority = {','.join(bad)}: rule 'sample names of the "
+                                  f"plan ({names[0]}..{names[-1]})'")
+    rank = {n: i for i, n in enumerate(priority or [])}
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     lo, hi = box(family)
@@ -254,6 +266,7 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
         else:
             records[smp.name] = {"status": "pending"}
             todo.append(smp)
+    todo.sort(key=lambda smp: rank.get(smp.name, len(rank)))  # stable: plan order after
     if limit is not None:
         todo = todo[:limit]
     t_start = time.perf_counter()

@@ -153,9 +153,21 @@ def twist_curvature(twist: np.ndarray, y: np.ndarray, decay: float, y_end: float
     more (docs/families.md)."""
     y = np.asarray(y, float)
     rate = np.asarray(twist, float) / np.gradient(y)
-    shape = 1.0 - np.cosh(y / decay) / math.cosh(y_end / decay)
+    cosh_r, sinh_r = end_ratios(y, decay, y_end)
+    shape = 1.0 - cosh_r
     A = rate @ shape / float(shape @ shape)
-    return -np.asarray(A)[..., None] * np.sinh(y / decay) / (decay * math.cosh(y_end / decay))
+    return -np.asarray(A)[..., None] * sinh_r / decay
+
+
+def end_ratios(y: np.ndarray, decay: float, y_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """cosh(y/c) / cosh(y_end/c) and sinh(y/c) / cosh(y_end/c) for |y| <= y_end, written
+    with exp((|y| - y_end)/c) so that a short decay length does not overflow: a V's
+    sectorial coordinate is nearly zero (its legs run through the shear centre), so its
+    c = sqrt(E Iw / G J) is millimetres and y_end / c reaches hundreds (cosh overflows at
+    710)."""
+    a = np.abs(y) / decay
+    e = np.exp(a - y_end / decay) / (1.0 + math.exp(-2.0 * y_end / decay))
+    return e * (1.0 + np.exp(-2.0 * a)), np.sign(y) * e * (1.0 - np.exp(-2.0 * a))
 
 
 def compression(ws: WallStrips, Mx: np.ndarray, Mz: np.ndarray, phi2: np.ndarray
