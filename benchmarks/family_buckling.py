@@ -1,4 +1,5 @@
-"""A family's (the U's, the downward V's) lumped buckling factor (`twistbeam.suspension.buckling_family`: finite strips of its
+"""A family's (the U's, the downward V's) lumped buckling factor
+(`twistbeam.suspension.buckling_family`: finite strips of its
 wall under its bending and warping stresses, no fitted constant) against CalculiX
 eigen-buckling of the same beam under the same strength cases (`twistbeam.reference.
 buckling_check`: the lumped model's hinge moments fitted by end loads, the shell beam tied by
@@ -12,8 +13,9 @@ else the family's name).
         [--cases roll,lateral,cornering]
 
 Beam: the family's shipped surrogate's prediction of the design (at a training design, its
-own FE-identified beam). About 30 s of CalculiX per case
-and sign on a quiet core (24 links, 24 elements across).
+own FE-identified beam), or with --beam an identified beam (a campaign sample's
+beam.json). About 30 s of CalculiX per case and sign on a quiet core (24 links, 24 elements
+across).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from twistbeam.io import atomic_write_json
+from twistbeam.lumped.beam import LumpedBeam
 from twistbeam.mesh import BeamMesh, MeshSettings
 from twistbeam.reference.buckling_check import EndLoads, beam_buckle, case_end_loads
 from twistbeam.surrogate.family_model import load_shipped_family
@@ -90,15 +93,26 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--family", default="u_hat", choices=sorted(EXAMPLES))
     ap.add_argument("--params", default=None)
+    ap.add_argument("--beam", default=None, help="an identified beam (.json: a campaign "
+                    "sample's beam.json) instead of the surrogate's prediction; its own "
+                    "parameters")
     ap.add_argument("--tag", default="example")
     ap.add_argument("--across", type=int, default=24)
     ap.add_argument("--links", type=int, default=24)
     ap.add_argument("--cases", default=",".join(CASE_NAMES))
     a = ap.parse_args()
-    sur = load_shipped_family(a.family)
-    assert sur is not None
-    sec = sur.section(json.loads(a.params) if a.params else EXAMPLES[a.family])
-    beam = sur.predict(sec)
+    if a.beam:
+        beam = LumpedBeam.load(a.beam)
+        key = beam.provenance.family
+        assert key is not None and key["family"] == a.family
+        sec = bf.family_section(key)
+        source = f"identified beam {a.beam}"
+    else:
+        sur = load_shipped_family(a.family)
+        assert sur is not None
+        sec = sur.section(json.loads(a.params) if a.params else EXAMPLES[a.family])
+        beam = sur.predict(sec)
+        source = sur.id
     lum, states, y = lumped(sec, beam)
     print("lumped", lum, flush=True)
     ws = bf.wall_strips(sec)
@@ -108,7 +122,7 @@ def main() -> None:
     loads = case_end_loads(None, beam, StressLoadCases())  # type: ignore[arg-type]
     out: dict = {"family": a.family, "params": sec.params.model_dump(), "mesh": {"n_links": a.links,
                                                              "across": a.across},
-                 "lumped": lum, "cases": {}, "surrogate": sur.id}
+                 "lumped": lum, "cases": {}, "surrogate": source}
     for c in a.cases.split(","):
         row: dict = {"fit_residual": loads[c].fit_residual}
         for sgn in (1, -1):

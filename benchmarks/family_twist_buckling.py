@@ -1,4 +1,5 @@
-"""Does a family campaign's design (the U's, the downward V's) buckle in its own FE twist test? The family buckling model's strips
+"""Does a family campaign's design (the U's, the downward V's) buckle in its own FE twist
+test? The family buckling model's strips
 (`twistbeam.suspension.buckling_family`) under the warping stress of the campaign's twist test:
 20 deg of end-to-end twist, both ends tied (warping held), Vlasov's restrained twist
 phi'(y) = A (1 - cosh(y/c) / cosh(y_e/c)) with A from the total angle, phi'' at the first

@@ -170,12 +170,12 @@ def _check_family(page, family: str, mat: str, design_mass: str | None) -> None:
     _check_beam(page, sec)
     if family == "open_v":  # the V in S355: the Design tab's own surrogate numbers
         assert page.locator("#fam-resp-beam_mass_kg").inner_text() == design_mass
-    elif family == "u_hat":
-        # the U's surrogate beam: its links' mass from the wall quadrature (exact on arcs)
-        # against the drawn outline's area (chords: up to 7e-4 short on arcs)
+    elif family in ("u_hat", "down_v"):
+        # the family's surrogate beam: its links' mass from the wall quadrature (exact on
+        # arcs) against the drawn outline's area (chords: up to 7e-4 short on arcs)
         m = _num(page, "#fam-resp-beam_mass_kg")
         assert m == pytest.approx(sec.mass(), rel=1e-3 + TABLE_4)
-        assert "u_hat family surrogate" in page.locator("#fam-metrics-model").inner_text()
+        assert f"{family} family surrogate" in page.locator("#fam-metrics-model").inner_text()
     else:
         note = page.locator("#fam-metrics-note").inner_text()
         assert note.startswith("no surrogate for this family yet"), note
