@@ -100,6 +100,9 @@ def main() -> None:
     ap.add_argument("--across", type=int, default=24)
     ap.add_argument("--links", type=int, default=24)
     ap.add_argument("--cases", default=",".join(CASE_NAMES))
+    ap.add_argument("--reuse-fe", action="store_true", help="keep the CalculiX factors of "
+                    "the existing JSON of this tag and recompute the lumped side only (after a "
+                    "change of the lumped model; the FE does not depend on it)")
     a = ap.parse_args()
     if a.beam:
         beam = LumpedBeam.load(a.beam)
@@ -120,10 +123,19 @@ def main() -> None:
     ms = MeshSettings(n_links=a.links, across_lower=k, across_arc=k, across_upper=a.across - 2 * k)
     mesh = BeamMesh(sec, ms)
     loads = case_end_loads(None, beam, StressLoadCases())  # type: ignore[arg-type]
-    out: dict = {"family": a.family, "params": sec.params.model_dump(), "mesh": {"n_links": a.links,
-                                                             "across": a.across},
+    out: dict = {"family": a.family, "params": sec.params.model_dump(),
+                 "mesh": {"n_links": a.links, "across": a.across},
                  "lumped": lum, "cases": {}, "surrogate": source}
+    prefix = "u" if a.family == "u_hat" else a.family
+    path = Path(f"docs/results/families/{prefix}_buckling_{a.tag}.json")
+    old = json.loads(path.read_text())["cases"] if a.reuse_fe else {}
     for c in a.cases.split(","):
+        if c in old:
+            row = {**old[c], "lumped": lum[f"buckling_{c}_factor"], "fe_reused": True}
+            row["error"] = row["lumped"] / row["fe"] - 1.0
+            out["cases"][c] = row
+            print(c, "FE", row["fe"], "lumped", row["lumped"], f"{100 * row['error']:+.1f} %")
+            continue
         row: dict = {"fit_residual": loads[c].fit_residual}
         for sgn in (1, -1):
             f, where, res = fe_case(mesh, loads[c], sgn)
@@ -142,8 +154,6 @@ def main() -> None:
     fe_all = min(r["fe"] for r in out["cases"].values())
     out["buckling_factor"] = {"fe": fe_all, "lumped": lum["buckling_factor"],
                               "error": lum["buckling_factor"] / fe_all - 1.0}
-    prefix = "u" if a.family == "u_hat" else a.family
-    path = Path(f"docs/results/families/{prefix}_buckling_{a.tag}.json")
     atomic_write_json(path, out)
     print("wrote", path, out["buckling_factor"])
 

@@ -64,6 +64,10 @@ from twistbeam.suspension.model import SuspensionModel
 STRIPS_PER_LINE = {"web": 4}
 DEFAULT_STRIPS = 3
 CHORDS_PER_ARC = 2
+#: chords of an arc by its part: the downward V's apex (one arc of 60-120 deg joining its two
+#: legs, its only restraint) at 2 chords gives factors 2-5 % above the converged strips (12
+#: per leg, 12 chords), at 4 chords within 1.1 % (bb00, bb02, bb24 of its campaign)
+CHORDS_PER_ARC_PART = {"apex": 4}
 N_HALF_WAVES = 10
 MAX_HALF_WAVE_PER_WIDTH = 3.0
 #: a hinge is skipped when its lower bound exceeds this times the best factor so far
@@ -92,8 +96,8 @@ class WallStrips:
 
 def strip_counts(section: FamilySection) -> list[int]:
     """Strips per piece of the family's midline (module constants)."""
-    return [STRIPS_PER_LINE.get(p.part, DEFAULT_STRIPS) if p.kind == "line" else CHORDS_PER_ARC
-            for p in section.path.pieces]
+    return [STRIPS_PER_LINE.get(p.part, DEFAULT_STRIPS) if p.kind == "line"
+            else CHORDS_PER_ARC_PART.get(p.part, CHORDS_PER_ARC) for p in section.path.pieces]
 
 
 def sectorial(nodes: np.ndarray, t: float) -> np.ndarray:
