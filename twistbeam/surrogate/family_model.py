@@ -152,6 +152,15 @@ class FamilySurrogate:
                        for (nm, sec, b), x in zip(samples, sts, strict=True)]
         self.samples = samples
         self.u = np.array([normalised(family, sec.params.model_dump()) for _, sec, _ in samples])
+        # the degree-1 polynomial of the RBF needs the samples to span every variable (a
+        # partial campaign may not yet): refused by name, not as a singular matrix
+        P = np.column_stack([np.ones(len(self.u)), self.u])
+        if np.linalg.matrix_rank(P) < P.shape[1]:
+            flat = [k for k, col in zip(surrogate_variables(family), self.u.T, strict=True)
+                    if np.ptp(col) == 0.0]
+            which = ", ".join(flat) or "a linear combination"
+            raise FamilySurrogateError(f"training samples: rule 'they span every surrogate "
+                                       f"variable' ({which} takes one value)")
         Y = np.array([features(sec, b, s) for _, sec, b in samples])
         kw = dict(kernel=s.kernel, degree=s.degree, smoothing=s.smoothing, epsilon=s.epsilon)
         self._rbf = RBFInterpolator(self.u, Y, **kw)
