@@ -174,6 +174,34 @@ class FamilySection(ABC):
         """Open thin-walled torsion constant sum(b t^3) / 3 of the midline [m^4]."""
         return open_wall_J(self.path, self.thickness)
 
+    @cached_property
+    def thin_walled_shear_centre(self) -> tuple[float, float]:
+        """(x, z) [m] of the open midline's shear centre by Vlasov's thin-walled theory: the
+        pole about which the sectorial coordinate is orthogonal to x and z over the wall
+        (milliseconds, no sectionproperties; the arcs as fine chords). About the origin,
+        d(omega)/ds = z t_x - x t_z; a pole (xp, zp) adds -zp x + xp z, so the least-squares
+        fit omega ~ c0 + c1 x + c2 z gives the shear centre (-c2, c1). On the downward V
+        within 0.13 mm of sectionproperties' (which has the wall's thickness)."""
+        if self.closed:
+            raise FamilyError(field="family", value=self.family,
+                              rule="an open section (the thin-walled open shear centre)")
+        pts = self.path.sample(self.path.fine_counts()).points
+        d = np.diff(pts, axis=0)
+        mid = 0.5 * (pts[1:] + pts[:-1])
+        w = np.concatenate([[0.0], np.cumsum(mid[:, 1] * d[:, 0] - mid[:, 0] * d[:, 1])])
+        ell = np.linalg.norm(d, axis=1)
+        # the Gram matrix of piecewise-linear functions over the chords (exact, tridiagonal)
+        n = len(pts)
+        M = np.zeros((n, n))
+        idx = np.arange(n - 1)
+        np.add.at(M, (idx, idx), ell / 3.0)
+        np.add.at(M, (idx + 1, idx + 1), ell / 3.0)
+        np.add.at(M, (idx, idx + 1), ell / 6.0)
+        np.add.at(M, (idx + 1, idx), ell / 6.0)
+        B = np.column_stack([np.ones(n), pts[:, 0], pts[:, 1]])
+        c = np.linalg.solve(B.T @ M @ B, B.T @ M @ w)
+        return float(-c[2]), float(c[1])
+
     def key(self) -> dict[str, Any]:
         """Family, material and parameters (for files, reports, cache keys)."""
         return {"family": self.family, "material": self.material_name,

@@ -11,7 +11,8 @@ What the V's surrogate takes from its `Section`, this one takes from the `Family
   sectionproperties). The V's twist reference also carries Wagner's cubic term; here the
   ratio learns it (and, for the U, the ends' large warping restraint);
 - the reference hinge point: the wall's centroid (the hinge sits on the shear centre; the
-  RBF learns the offset);
+  RBF learns the offset), for the downward V its thin-walled shear centre
+  (`SHEAR_CENTRE_REFERENCE`);
 - links: exactly the identification's (`links_from_geometry` on the wall geometry);
 - the stress model's scales: T, c / I per bending axis, 1 / A.
 
@@ -63,10 +64,31 @@ SCHEMA = 1
 #: refused): the U's ends restrain its warping, so its hinge springs are far from the open
 #: thin-walled G J / l the ratio divides by, and vary by decades along the beam
 FAMILY_SETTINGS = SurrogateSettings(normalise="log")
+#: per family where it differs: the downward V twists nearly uniformly (its legs run through
+#: its shear centre, so its warping is small and its springs are near G P T^3 / (3 l)): on
+#: its campaign's first 10 Box-Behnken designs the V's 'ratio' gave a LOO twist-moment /
+#: roll-stiffness max of 15.7 % / 0.61 %, 'log' 55 % / 20.8 % (docs/families.md)
+FAMILY_SETTINGS_OF = {"down_v": SurrogateSettings(normalise="ratio")}
+
+
+def settings_for(family: str) -> SurrogateSettings:
+    """The surrogate settings of a family (`FAMILY_SETTINGS` unless `FAMILY_SETTINGS_OF`)."""
+    return FAMILY_SETTINGS_OF.get(family, FAMILY_SETTINGS)
 
 
 class FamilySurrogateError(SurrogateError):
     """A family surrogate cannot be built, loaded or evaluated as asked."""
+
+
+#: families whose reference hinge point is the thin-walled shear centre
+#: (`FamilySection.thin_walled_shear_centre`, milliseconds) instead of the wall's centroid:
+#: the identification puts the hinges on sectionproperties' shear centre, and the downward
+#: V's sits 13-58 mm from its centroid, varying with its angle and legs. From the centroid,
+#: its first 10 designs' LOO put the hinges up to 11.3 mm off at the only designs of their
+#: included angle (bb08, bb11), the bump toe 39 % off; the thin-walled shear centre is
+#: within 0.13 mm of sectionproperties', so the RBF learns a sub-millimetre residual. The U
+#: keeps the centroid (its shipped surrogate's numbers)
+SHEAR_CENTRE_REFERENCE = frozenset({"down_v"})
 
 
 def _ref(section: FamilySection, n: int) -> dict[str, float]:
@@ -75,9 +97,10 @@ def _ref(section: FamilySection, n: int) -> dict[str, float]:
     m = section.material
     ell = section.template.length / n
     c = 1.0 - g.Ixz**2 / (g.Ix * g.Iz)
+    cx, cz = (section.thin_walled_shear_centre if section.family in SHEAR_CENTRE_REFERENCE
+              else g.centroid)
     return {"kx": m.E * g.Ix * c / ell, "kz": m.E * g.Iz * c / ell,
-            "kt": m.G * section.thin_walled_J() / ell, "cx": g.centroid[0],
-            "cz": g.centroid[1]}
+            "kt": m.G * section.thin_walled_J() / ell, "cx": cx, "cz": cz}
 
 
 def _stress_scales(section: FamilySection) -> tuple[float, np.ndarray]:
@@ -129,7 +152,7 @@ class FamilySurrogate:
                  settings: SurrogateSettings | None = None,
                  meta: dict[str, Any] | None = None) -> None:
         self.family = family
-        self.settings = s = settings or FAMILY_SETTINGS
+        self.settings = s = settings or settings_for(family)
         self.meta = dict(meta or {})
         if len(samples) < 6:
             raise FamilySurrogateError(f"{len(samples)} training samples: rule 'at least 6'")

@@ -18,10 +18,10 @@ from twistbeam.io import atomic_write_json, atomic_write_text
 from twistbeam.lumped.stress import subset
 from twistbeam.surrogate.family_campaign import load_family_campaign
 from twistbeam.surrogate.family_model import (
-    FAMILY_SETTINGS,
     FamilySurrogate,
     FamilySurrogateError,
     family_leave_one_out,
+    settings_for,
 )
 from twistbeam.surrogate.model import SurrogateSettings
 from twistbeam.surrogate.validate import compare_kc, lumped_errors, suspension_backend
@@ -53,7 +53,7 @@ def validate_family(campaign_dir: str | Path, out_dir: str | Path,
     train = load_family_campaign(campaign_dir, "train", allow_missing=allow_missing)
     held = load_family_campaign(campaign_dir, "heldout", allow_missing=allow_missing)
     family = train[0][1].family
-    s = settings or FAMILY_SETTINGS
+    s = settings or settings_for(family)
     full = FamilySurrogate.fit(family, train, s)
     kc = suspension_backend()
     cases: list[dict[str, Any]] = []
