@@ -16,7 +16,7 @@ from pathlib import Path
 from twistbeam.io import atomic_write_text
 from twistbeam.lumped.stress import subset
 from twistbeam.surrogate.family_campaign import load_family_campaign
-from twistbeam.surrogate.family_model import load_shipped_family
+from twistbeam.surrogate.family_model import FamilySurrogate, load_shipped_family
 
 
 def main() -> None:
@@ -25,10 +25,16 @@ def main() -> None:
                                                                allow_missing=True)}
     sec, beam = held[name]
     sur = load_shipped_family(sec.family)
-    assert sur is not None and sur.stress_index is not None and beam.stress is not None
+    assert sur is not None and beam.stress is not None
     if name in (sur.meta.get("sample_names") or []):
         raise SystemExit(f"{name} is a training design of the shipped surrogate")
-    beam = beam.model_copy(update={"stress": subset(beam.stress, sur.stress_index)})
+    # the shipped file keeps its training beams already cut: the point set is the one its
+    # fit chose from the campaign's full beams (as `twistbeam family validate` does)
+    train = [t for t in load_family_campaign(campaign, "train", allow_missing=True)
+             if t[0] in sur.meta["sample_names"]]
+    full = FamilySurrogate.fit(sec.family, train)
+    assert full.id == sur.id and full.stress_index is not None
+    beam = beam.model_copy(update={"stress": subset(beam.stress, full.stress_index)})
     atomic_write_text(out, beam.model_dump_json() + "\n")
     print(f"{name} {sec.params.model_dump()}: {out}")
 

@@ -16,6 +16,8 @@ import pytest
 HEAVY_MODULES = {"test_cluster.py", "test_adams_syntax.py", "test_families_properties.py",
                  "test_material_scale.py",
                  "test_family_surrogate.py",
+                 # sectionproperties at a held-out design, the CLI's command modules
+                 "test_down_v_surrogate.py",
                  # load continuations at two axle layouts, 3-6 s each
                  "test_abuse_solve.py"}
 

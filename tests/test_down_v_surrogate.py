@@ -29,16 +29,19 @@ ROOT = Path(__file__).resolve().parents[1]
 VALIDATION = ROOT / "docs" / "results" / "families" / "down_v_validation"
 HELD = "lhs00"
 
-# The held-out bars: the largest error over the campaign's held-out designs of the shipped
-# surrogate (docs/results/families/down_v_validation/errors.json, `twistbeam family
-# validate`), rounded up to 2 significant digits. This design is one of those held-out
-# designs, so its errors are at most these; a changed surrogate, prediction or K&C path
-# that moves them past the measured figures fails here.
-HELD_KX_KZ = 0.02
-HELD_TWIST = 0.05
-HELD_ROLL = 0.01
-HELD_TOE = 0.05
-HELD_LATERAL = 0.01
+# The held-out bars: the largest error over the campaign's two held-out designs (lhs00,
+# lhs01) of the shipped surrogate (docs/results/families/down_v_validation/errors.json,
+# `twistbeam family validate`: kx 0.734 %, twist moment 2.65 %, roll stiffness 0.121 %,
+# toe 0.419 %, lateral camber compliance 0.619 %), rounded up to 2 significant digits.
+# This design is one of them, so its errors are at most these (measured here: kx 0.42 %,
+# twist 2.65 %, roll 0.12 %, bump toe 0.42 %); the rounding's margin (>= 1e-5 absolute)
+# is ten times the K&C solve's relative tolerance (1e-6, NEWTON_MBS), while a changed
+# surrogate, prediction or K&C path that moves them past the measured figures fails here.
+HELD_KX_KZ = 0.0074
+HELD_TWIST = 0.027
+HELD_ROLL = 0.0013
+HELD_TOE = 0.0042
+HELD_LATERAL = 0.0062
 
 
 @pytest.fixture(scope="module")
@@ -124,3 +127,21 @@ def test_the_box_is_feasible_and_a_bad_priority_is_refused(tmp_path):
     assert r.exit_code == 2, r.output
     assert "priority = zz9" in r.output and "Traceback" not in r.output
     assert not (tmp_path / "c").exists()  # refused before anything is written
+
+
+def test_thin_walled_shear_centre_is_the_channels_closed_form():
+    # the surrogate's hinge reference (`thin_walled_shear_centre`) against Roark's channel
+    # (Young & Budynas, 8th ed., Table 10.3): e = 3 b^2 / (6 b + h) from the web's midline,
+    # away from the legs, b the legs' and h the web's midline lengths. The family's bends
+    # (R 1.5 mm, the bend rule's least at T 1 mm) round the corners the formula takes as
+    # sharp: an effect of order R / b = 2 %, the bar
+    sec = make_section("u_hat", dict(web_mm=100.0, height_mm=70.0, flange_mm=0.0, T_mm=1.0,
+                                     R_mm=1.5))
+    x, z = sec.thin_walled_shear_centre
+    b, h = 0.070, 0.100
+    assert z == pytest.approx(3 * b**2 / (6 * b + h), rel=0.02)
+    assert abs(x) < 1e-12  # on the symmetry axis (round-off of metres)
+    with pytest.raises(FamilyError, match="an open section"):
+        _ = make_section("tube", dict(D_mm=90.0, T_mm=3.0, gap_mm=15.0, apex_radius_mm=25.0,
+                                      mid_length_mm=600.0, transition_mm=150.0)
+                         ).thin_walled_shear_centre
