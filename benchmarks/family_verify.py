@@ -5,7 +5,7 @@ then the case's responses of the FE-identified beam against the surrogate's beam
 <run>/verify_<tag>.json and <run>/verify_<tag>.md (tag: 'u' for u_hat, else the family).
 
     PYTHONPATH=. python benchmarks/family_verify.py docs/results/families/lightweight_front \
-        [--family u_hat] [--pick best|front]
+        [--family u_hat] [--pick best|front|A|B|C]
 
 The design: `best` (default), the family's feasible design of the run with the smallest f2
 (the closest to the case's K&C targets; the merged front may hold none of the family);
@@ -35,6 +35,11 @@ KEYS = ("mass_kg", "f2", "roll_stiffness_Nm_per_deg", "bump_toe_deg", "rebound_t
 
 def chosen(run: Path, family: str, which: str) -> dict:
     """The design to verify (module docstring)."""
+    if which in ("A", "B", "C"):
+        p = json.loads((run / "front.json").read_text())["picks"][which]
+        if p["family"] != family:
+            raise SystemExit(f"{run}: pick {which} is a {p['family']}, not a {family}")
+        return p
     if which == "front":
         front = json.loads((run / "front.json").read_text())["front"]
         ok = [p for p in front if p["family"] == family]
@@ -52,10 +57,10 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("run", type=Path)
     ap.add_argument("--family", default="u_hat")
-    ap.add_argument("--pick", choices=("best", "front"), default="best")
+    ap.add_argument("--pick", choices=("best", "front", "A", "B", "C"), default="best")
     a = ap.parse_args()
     run, family = a.run, a.family
-    tag = "u" if family == "u_hat" else family
+    tag = ("u" if family == "u_hat" else family) + (f"_{a.pick}" if a.pick in "ABC" else "")
     front = json.loads((run / "front.json").read_text())
     case = ResolvedCase.model_validate(front["case"])
     kc = load_case(case.name).kc  # the run's case is a shipped one (its name)
@@ -92,8 +97,9 @@ def main() -> None:
            "constraints": [c.label for c in case.constraints],
            "feasible_by_fe": all(g <= 0 for g in vals["fe_g"])}
     atomic_write_json(run / f"verify_{tag}.json", out)
-    what = "front design" if a.pick == "front" else "feasible design"
-    md = [f"# FE verification of the {family} {what} with the smallest f2 of `{run}`", "",
+    what = {"front": "front design", "best": "feasible design"}.get(a.pick, f"pick {a.pick}")
+    which = what if a.pick in ("A", "B", "C") else f"{what} with the smallest f2"
+    md = [f"# FE verification of the {family} {which} of `{run}`", "",
           f"Design {params}; surrogate (the optimiser's beam) against the beam identified from "
           "the design's own shell FE (the family campaign's virtual tests).", "",
           "| quantity | surrogate | own FE | surrogate - FE | relative |", "|---|---|---|---|---|"]
