@@ -79,12 +79,12 @@ def main() -> None:
     responses = responses_factory_for(kc, None)()
     rows = []
     vals = {}
-    for tag, beam in (("surrogate", sur_beam), ("fe", fe_beam)):
+    for which_beam, beam in (("surrogate", sur_beam), ("fe", fe_beam)):
         r = dict(responses(beam))
         r["mass_kg"] = beam.mass
         r["f2"] = case.f2(r)
-        vals[tag] = r
-        vals[tag + "_g"] = case.constraint_g(r)
+        vals[which_beam] = r
+        vals[which_beam + "_g"] = case.constraint_g(r)
     for k in KEYS:
         s, f = vals["surrogate"].get(k), vals["fe"].get(k)
         if s is None or f is None:
