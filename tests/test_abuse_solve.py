@@ -227,3 +227,71 @@ def test_the_one_pass_read_back_equals_solving_each_state(variant: str,
     monkeypatch.setattr(ChainSuspension, "solved_hinge_loads", None)
     assert abuse._solved_peaks(m, beam.stress, cases) is None
     assert abuse_responses(m, cases) == fast
+
+
+@pytest.fixture(scope="module")
+def curb_overshoot():  # type: ignore[no-untyped-def]
+    """The overshoot layout at a curb load (350 kg a corner, 3 kN spring preload: trimmed
+    27 mm above the design position), its curb-trimmed chain solver (`TrimmedSuspension`)."""
+    from twistbeam.suspension.curb import TrimmedSuspension
+    from twistbeam.suspension.template import template_from_dict
+
+    m = _model(OVERSHOOT)
+    d = m.template.model_dump()
+    d["curb"] = {"corner_mass_kg": 350.0, "spring_force_design_N": 3000.0}
+    from twistbeam.suspension.chain_solver import ChainSuspension
+
+    return TrimmedSuspension(ChainSuspension(template_from_dict(d, "curb"), m.beam))
+
+
+def test_a_curb_trimmed_state_where_both_converge_is_the_direct_solves(curb_overshoot
+                                                                       ) -> None:
+    # the kerb strike from the trim: Newton from the design reaches it, and so does the
+    # continuation from the trim state; as in the first test, two Newton runs to
+    # STEP_TOLERANCE (1e-9 m) from other starts agree to 1e-8 m (10 x the tolerance). The
+    # state is stored where the trimmed model's `solve` reads it: no Newton run on reading.
+    from twistbeam.suspension.abuse_solve import point_of, reach
+
+    m = curb_overshoot
+    path = _path("kerb", False)
+    p = point_of(m._inner, {**path, "left": m._path(0, path["left"]),  # moved by the trim
+                            "right": m._path(1, path["right"])})
+    assert p.targets == pytest.approx(m.trim, abs=1e-12)  # the kerb strike: no stroke
+    X, *_ = m._inner._newton(p.targets[None], p.loads[None], "direct")
+    lam, scaled = reach(m, path)
+    assert lam == 1.0 and scaled is path
+    n = m._inner.newton_iterations  # the chain solver's count (not the wrapper's)
+    m.solve(**path)
+    assert m._inner.newton_iterations == n  # read from the cache
+    assert np.abs(m._inner._state[0] - X[0]).max() <= 1e-8
+
+
+def test_a_curb_trimmed_state_newton_misses_is_reached_from_the_trim(curb_overshoot) -> None:
+    # the 80 mm articulation from the trim, both sides: Newton from the design does not
+    # reach either; the continuation from the trim reaches the full load at the strokes
+    # asked for (the driver holds the wheel centre to the step tolerance, 1e-9 m) and both
+    # sides are the mirror images of each other: peaks within `abuse.MIRROR_REL` (1e-2),
+    # the bar the evaluation holds a loading path's two sides to.
+    from twistbeam.lumped.stress import evaluate
+    from twistbeam.suspension.abuse import MIRROR_REL
+    from twistbeam.suspension.abuse_solve import reach
+    from twistbeam.suspension.model import KCSolveError
+    from twistbeam.suspension.stress import hinge_state
+
+    m = curb_overshoot
+    peaks = []
+    for mirrored in (False, True):
+        path = _path("articulation", mirrored)
+        with pytest.raises(KCSolveError):
+            m.solve(**path)
+        lam, scaled = reach(m, path)
+        assert lam == 1.0 and scaled is path
+        n = m._inner.newton_iterations  # the chain solver's count (not the wrapper's)
+        raw = m.solve(**path)
+        assert m._inner.newton_iterations == n  # read from the cache, not solved again
+        sign = -1.0 if mirrored else 1.0  # the template's wheel centres are the trim's
+        for side, s in (("left", sign), ("right", -sign)):
+            z = raw.position[side][0, 2] - m.template.sides[side].wheel_centre[2]
+            assert z == pytest.approx(s * 0.08, abs=1e-9)
+        peaks.append(evaluate(m.beam.stress, hinge_state(m)).peak)
+    assert peaks[0] == pytest.approx(peaks[1], rel=MIRROR_REL)

@@ -11,7 +11,8 @@ layouts it does not (2 of 20 random layouts inside the case's bounds, `bench_lay
   the case's strokes and loads scaled by a load parameter 0 < lambda <= 1, each step
   started from the previous equilibrium, the step halved when Newton fails and grown by
   `GROWTH` when it succeeds (the layout measured reaches lambda = 1 in 12 steps of 5-6
-  iterations);
+  iterations); a curb-trimmed model's (`curb.TrimmedSuspension`) path starts at its trim
+  state and ends at the trimmed targets (`reach`);
 - **a limit point**: the continuation cannot pass a lambda* < 1 with steps down to
   `MIN_STEP` of the load: the lumped model has no equilibrium beyond lambda* of the case,
   the beam collapses (measured: the 9.4 kN kerb strike on a layout with the V opening
@@ -47,6 +48,7 @@ from twistbeam.suspension.chain_solver import (
     ChainSuspension,
     log_so3,
 )
+from twistbeam.suspension.curb import TrimmedSuspension
 from twistbeam.suspension.model import WheelLoads
 
 #: a fresh-tangent Newton step below this [m, rad] ends a warm-started iteration (docstring)
@@ -147,14 +149,23 @@ def newton_from(model: ChainSuspension, starts: list[State], targets: np.ndarray
 
 
 def continuation(model: ChainSuspension, targets: np.ndarray, loads: np.ndarray,
-                 history: list[tuple[float, State]] | None = None) -> tuple[float, State]:
-    """(lambda*, the state at lambda*) of one state by load continuation from the design
-    (module docstring): lambda* = 1 when the full load is reached, < 1 at a limit point.
+                 history: list[tuple[float, State]] | None = None,
+                 start: tuple[np.ndarray, np.ndarray, State] | None = None
+                 ) -> tuple[float, State]:
+    """(lambda*, the state at lambda*) of one state by load continuation (module docstring):
+    lambda* = 1 when the full load is reached, < 1 at a limit point. The path runs from
+    `start` = (its targets (2,) [m], its loads (2, 3, 3), its solved state) -- the design
+    position with no load when None -- to (targets, loads), linearly in lambda.
     history: if given, every equilibrium of the path (lambda, state) is appended to it."""
-    lam, st, dl = 0.0, design_state(model), FIRST_STEP
+    if start is None:
+        t0, f0, st = np.zeros(2), np.zeros((2, 3, 3)), design_state(model)
+    else:
+        t0, f0, st = start
+    dt, df = targets - t0, loads - f0
+    lam, dl = 0.0, FIRST_STEP
     while lam < 1.0:
         nxt = min(1.0, lam + dl)
-        out = newton_from(model, [st], nxt * targets[None], nxt * loads[None])[0]
+        out = newton_from(model, [st], (t0 + nxt * dt)[None], (f0 + nxt * df)[None])[0]
         if out is not None and _turn(st[1], out[1]) > MAX_TURN:
             out = None
         if out is None:
@@ -173,14 +184,46 @@ def _turn(R0: np.ndarray, R1: np.ndarray) -> float:
     return float(np.linalg.norm(log_so3(R1 @ np.swapaxes(R0, -1, -2)), axis=-1).max())
 
 
-def reach(model: ChainSuspension, path: dict) -> tuple[float, dict]:
+def reach(model: ChainSuspension | TrimmedSuspension, path: dict) -> tuple[float, dict]:
     """An abuse state the chain solver's Newton run from the design did not reach, by load
     continuation (`continuation`): (lambda*, the `solve` path of the state it stored, the
-    path scaled by lambda*; the path itself when lambda* = 1)."""
-    p = point_of(model, path)
-    factor, st = continuation(model, p.targets, p.loads)
-    store(model, factor * p.targets, factor * p.loads, st)
-    return factor, scaled_path(path, factor)
+    path scaled by lambda*; the path itself when lambda* = 1).
+
+    A curb-trimmed model (`TrimmedSuspension`: its paths run from the trim) is continued
+    from its trim state towards the trimmed targets, and the state stored where the
+    wrapper's `solve` of the returned path looks it up: the trim is the vehicle's rest
+    state, from which the abuse load is applied (from the design position instead, the path
+    would pass through states the loaded car never takes, and the state would be stored
+    under the untrimmed targets, where nothing reads it)."""
+    inner, start = _start(model)
+    p = point_of(inner, _moved(model, path))
+    factor, st = continuation(inner, p.targets, p.loads, start=start)
+    scaled = scaled_path(path, factor)
+    q = point_of(inner, _moved(model, scaled))  # the key the wrapper's `solve` computes
+    store(inner, q.targets, q.loads, st)
+    return factor, scaled
+
+
+def _moved(model: ChainSuspension | TrimmedSuspension, path: dict) -> dict:
+    """The path the chain solver solves for a `solve` path of `model` (moved by the trim)."""
+    if not isinstance(model, TrimmedSuspension):
+        return path
+    return {**path, "left": model._path(0, path["left"]),
+            "right": model._path(1, path["right"])}
+
+
+def _start(model: ChainSuspension | TrimmedSuspension
+           ) -> tuple[ChainSuspension, tuple[np.ndarray, np.ndarray, State] | None]:
+    """The chain solver under `model` and the continuation's start: None (the design) for a
+    chain solver, the trim state for a curb-trimmed one: its wheel-centre targets (2,) [m]
+    and no applied load (the trim solve, `curb._pads`, applies none: the pads carry the curb
+    load as reactions), read from the state cache where the trim put it."""
+    if not isinstance(model, TrimmedSuspension):
+        return model, None
+    inner: ChainSuspension = model._inner
+    t0, f0 = np.asarray(model.trim, float).copy(), np.zeros((2, 3, 3))
+    X, R, lam, mu = inner._solve_states(t0[None], f0[None], "curb trim")[0][:4]
+    return inner, (t0, f0, (X.copy(), R.copy(), lam.copy(), mu.copy()))
 
 
 def scaled_path(path: dict, factor: float) -> dict:
