@@ -464,6 +464,52 @@ def test_fit_is_bitwise_independent_of_the_callers_blas_threads(train):
     assert a.predict(d).model_dump_json() == b.predict(d).model_dump_json()
 
 
+
+def _family_fits() -> list:
+    """The shipped U-hat family surrogate's RBFs fitted at 2 and 1 BLAS threads (21 sections:
+    its unpinned weights differ in the last bits between the two)."""
+    from threadpoolctl import threadpool_limits
+
+    from twistbeam.surrogate.family_model import FamilySurrogate, shipped_family_path
+
+    base = FamilySurrogate.load(shipped_family_path("u_hat"))
+    out = []
+    for n in (2, 1):
+        with threadpool_limits(limits=n):
+            s = FamilySurrogate(base.family, base.samples, base.settings)
+        out.append([s._rbf._coeffs, s._srbf._coeffs])  # the beam's and the stress model's
+    return out
+
+
+def _weld_toe_fits() -> list:
+    """A weld-toe surrogate's RBF fitted at its first prediction under 2 and 1 BLAS threads:
+    the shipped baseline's 25 designs with each of its 24 toe points twice (the 576 field
+    columns of a mesh with 48 toe points; at the shipped 288 the solve is single-threaded
+    anyway, from ~600 its unpinned weights differ in the last bits)."""
+    from threadpoolctl import threadpool_limits
+
+    from twistbeam.lumped.weld_toe_surrogate import WeldToeSurrogate, shipped_path
+
+    ship = WeldToeSurrogate.load(shipped_path())
+    f = np.asarray(ship.scaled_unit).reshape(len(ship.u), 6, ship.n_points, 2)
+    fine = np.repeat(f, 2, axis=2).reshape(len(ship.u), -1).tolist()
+    out = []
+    for n in (2, 1):
+        w = ship.model_copy(update={"scaled_unit": fine, "n_points": 2 * ship.n_points})
+        with threadpool_limits(limits=n):
+            out.append([w._rbf._coeffs])
+    return out
+
+
+@pytest.mark.parametrize("fits", [_family_fits, _weld_toe_fits], ids=["family", "weld_toe"])
+def test_the_other_rbf_fits_are_bitwise_independent_of_the_callers_blas_threads(fits):
+    """As the V's surrogate (the test above): the family surrogates and the weld-toe
+    surrogate fit under `pinned_blas` too, so their weights are the same bits at any caller's
+    BLAS thread count (a surrogate read once per process, by whichever caller is first)."""
+    a, b = fits()
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x, y)  # bitwise: no tolerance
+
 def test_bounds_and_bad_inputs(train):
     sur = Surrogate.fit(train)
     outside = Design.from_mm(115, 85, 5.5, 20)  # feasible, but L_upper above 110 mm

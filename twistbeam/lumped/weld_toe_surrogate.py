@@ -32,6 +32,7 @@ from scipy.interpolate import RBFInterpolator
 
 from twistbeam.design import DESIGN_SPACE, BeamTemplate, Design
 from twistbeam.errors import InputError
+from twistbeam.executor import pinned_blas
 from twistbeam.fe.junction import build_junction
 from twistbeam.io import atomic_write_text
 from twistbeam.lumped.beam import LumpedBeam
@@ -56,8 +57,14 @@ class WeldToeSurrogate(BaseModel):
 
     @cached_property
     def _rbf(self) -> Any:
-        return RBFInterpolator(np.asarray(self.u, float), np.asarray(self.scaled_unit, float),
-                               kernel="thin_plate_spline", degree=1)
+        # pinned as the V's surrogate fit (`Surrogate.__init__`): from 12 P ~ 600 field
+        # columns (48 toe points) LAPACK's sums on two threads give other last bits of the
+        # weights than on one, and the interpolant, fitted at its first prediction, must not
+        # depend on that caller's BLAS threads
+        with pinned_blas():
+            return RBFInterpolator(np.asarray(self.u, float),
+                                   np.asarray(self.scaled_unit, float),
+                                   kernel="thin_plate_spline", degree=1)
 
     def predict(self, design: Design) -> WeldToe:
         """The design's `WeldToe` from the interpolant (toe points from its mesh)."""

@@ -35,6 +35,7 @@ from scipy.interpolate import RBFInterpolator
 
 from twistbeam import __version__
 from twistbeam.errors import InputError
+from twistbeam.executor import pinned_blas
 from twistbeam.io import atomic_write_text, content_hash, load_structured
 from twistbeam.lumped.beam import Hinge, LumpedBeam, TwistSpring
 from twistbeam.lumped.provenance import SURROGATE, Provenance, SurrogatePrediction
@@ -154,13 +155,17 @@ class FamilySurrogate:
         self.u = np.array([normalised(family, sec.params.model_dump()) for _, sec, _ in samples])
         Y = np.array([features(sec, b, s) for _, sec, b in samples])
         kw = dict(kernel=s.kernel, degree=s.degree, smoothing=s.smoothing, epsilon=s.epsilon)
-        self._rbf = RBFInterpolator(self.u, Y, **kw)
-        self._srbf = None
-        if all(b.stress is not None for _, _, b in samples):
-            norm = s.stress_normalise == "ratio"
-            Ys = np.array([_stress_row(sec, b.stress, norm) for _, sec, b in samples
-                           if b.stress is not None])
-            self._srbf = RBFInterpolator(self.u, Ys, **kw)
+        # pinned as the V's fit (`Surrogate.__init__`): LAPACK's sums on two threads give
+        # other last bits of the weights than on one, and a surrogate must not depend on
+        # the BLAS threads of whichever caller fitted or loaded it
+        with pinned_blas():
+            self._rbf = RBFInterpolator(self.u, Y, **kw)
+            self._srbf = None
+            if all(b.stress is not None for _, _, b in samples):
+                norm = s.stress_normalise == "ratio"
+                Ys = np.array([_stress_row(sec, b.stress, norm) for _, sec, b in samples
+                               if b.stress is not None])
+                self._srbf = RBFInterpolator(self.u, Ys, **kw)
             a0 = samples[0][2].stress
             assert a0 is not None
             self._stress_proto = a0
