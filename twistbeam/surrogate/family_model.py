@@ -166,9 +166,9 @@ class FamilySurrogate:
                 Ys = np.array([_stress_row(sec, b.stress, norm) for _, sec, b in samples
                                if b.stress is not None])
                 self._srbf = RBFInterpolator(self.u, Ys, **kw)
-            a0 = samples[0][2].stress
-            assert a0 is not None
-            self._stress_proto = a0
+                a0 = samples[0][2].stress
+                assert a0 is not None
+                self._stress_proto = a0
         self.id = content_hash({"family": family, "settings": s.model_dump(),
                                 "u": self.u.round(9), "y": Y.round(9)})
 
