@@ -52,9 +52,14 @@ def _trigger(trig: object) -> str:
             }.get(str(trig), "")
 
 
-def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None:
-    names = [s.name for s in specs]
+#: the 3-D figure from its store to its graph after the next frame is painted (a Promise:
+#: Dash waits for it without holding the page)
+DEFER_3D = ("async function(fig) { await new Promise(r => requestAnimationFrame("
+            "() => setTimeout(r, 0))); return fig; }")
 
+
+def register_design_clientside(app: Dash) -> None:
+    """The Design tab's callbacks that run in the browser: the tabs, the deferred 3-D view."""
     # -- tabs: show one page, keep all mounted (in the browser, no server round trip) -------
     app.clientside_callback(
         "function(tab) { return ['design', 'rig', 'optimise', 'verify'].map("
@@ -63,14 +68,31 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         Output("page-optimise", "className"),
         Output("page-verify", "className"), Input("tabs", "value"))
 
+    # the 3-D view, software-rendered WebGL in a browser without a GPU and the dearest of the
+    # three plots to redraw, is drawn once the answer's numbers and 2-D plots are on screen
+    # (after the next frame), not in the same task: docs/webapp.md, "What a change redraws"
+    app.clientside_callback(DEFER_3D, Output("suspension-graph", "figure"),
+                            Input("suspension-figure", "data"), prevent_initial_call=True)
+
+
+def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None:
+    names = [s.name for s in specs]
+
+    register_design_clientside(app)
+
     @app.callback(
         Output(SLIDER, "value"), Output(INPUT, "value"), Output(INPUT, "className"),
         Output("design-message", "children"), Output("design-message", "className"),
-        Output("section-graph", "figure"), Output("suspension-graph", "figure"),
+        # the 3-D view through its store: drawn after the numbers and the 2-D plots
+        # (`DEFER_3D`)
+        Output("section-graph", "figure"), Output("suspension-figure", "data"),
         Output("kc-graph", "figure"), Output("responses", "children"),
         Output("current-design", "data"),
         # the Verify tab's design line: in this answer, not in a request of its own
         Output("verify-design", "children"),
+        # the K&C plot takes a design change in place (`figures.LIVE_ANIMATION`); a stroke
+        # change moves its stroke mark, a layout shape that only a redraw draws
+        Output("kc-graph", "animate"),
         Input(SLIDER, "value"), Input(INPUT, "value"), Input("stroke-slider", "value"),
         Input("stroke-mode", "value"), Input("stroke-scale", "value"),
         Input("load-design", "data"), Input("baseline-button", "n_clicks"),
@@ -80,15 +102,20 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
         # design evaluation wait for that chain of round trips (issue 26: first page load);
         # `update_margins` redraws the table when they change
         State("opt-constraints", "data"),
-        State("current-design", "data"))
+        State("current-design", "data"), State("design-message", "className"))
     def update_design(slider_vals: list[Any], input_vals: list[Any], stroke_mm: float | None,
                       mode: str | None, scale: float | None, loaded: dict | None,
                       _reset: int | None, session: dict | None, constraints: list | None,
-                      current_data: dict | None) -> tuple[Any, ...]:
+                      current_data: dict | None, message_class: str | None
+                      ) -> tuple[Any, ...]:
         sess = session_of(session)
         trig = _trigger(ctx.triggered_id)
         current = design_page.CurrentDesign.of(current_data)
         cons = [ResolvedConstraint.model_validate(c) for c in (constraints or [])]
+        if trig == "" and design_page.shows_first_view(current_data, sess, slider_vals,
+                                                       specs):
+            # a new page: its layout carries this design's view (`pages.first_view`)
+            raise PreventUpdate
         keep = [no_update] * len(specs)  # a wildcard output needs one entry per component
         ok = ["var-input"] * len(specs)
         try:
@@ -104,7 +131,7 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
             bad = _field_of(e, names)
             classes = ["var-input invalid" if n == bad else "var-input" for n in names]
             return (keep, keep, classes, f"not evaluated: {e}", "message error",
-                    *[no_update] * 6)
+                    *[no_update] * 7)
         nu = no_update
         # each figure as a patch of its coordinates when the one on screen has the same
         # baseline and traces (what was drawn is in the store this callback writes)
@@ -118,13 +145,20 @@ def register_design(app: Dash, ws: Workspace, specs: list[VariableSpec]) -> None
                 continue
             keys[name] = design_page.drawn_key(fig, sess, v.current)
             figs[name] = design_page.figure_update(fig, keys[name], drawn.get(name))
+        # only what changed: each component updated costs the browser a pass of Dash's
+        # renderer over the page (docs/webapp.md, "What a change redraws")
+        shown_ok = message_class == "message ok"  # no field marked, the message not an error
+        inputs = keep if choice.inputs is None else [
+            nu if new == old else new for new, old in zip(choice.inputs, input_vals,
+                                                           strict=True)]
         return (choice.sliders if choice.sliders is not None else keep,
-                choice.inputs if choice.inputs is not None else keep, ok, v.message,
-                "message ok", figs["section"], figs["suspension"], figs["kc"],
+                inputs, keep if shown_ok else ok, v.message,
+                nu if shown_ok else "message ok", figs["section"], figs["suspension"],
+                figs["kc"],
                 v.table if v.table is not None else nu,
                 # the constraints its table's margins were computed with (`update_margins`)
                 {**v.current.store(), "constraints": constraints or [], "drawn": keys},
-                verify_page.design_text(v.current))
+                verify_page.design_text(v.current), trig != "stroke")
 
     # whether the table's margins are out of date, decided in the browser: the server is
     # asked (`update_margins`) only when the constraints differ from the ones the table on
