@@ -47,8 +47,9 @@ PARAMETER_COLUMNS: tuple[str, ...] = tuple(dict.fromkeys(
 _ROW_META = ("units", "name", "enforce_bounds")
 
 REFUSED_RULE = ("a family with a beam model: the V's (surrogate, theory, fe) or the family's "
-                "own shipped surrogate (the plain U; the hat at R_mm = 10), in any library "
-                "material by the material scaling (docs/families.md, docs/materials.md)")
+                "own shipped surrogate (the plain U; the hat at R_mm = 10; the downward V), in "
+                "any library material by the material scaling (docs/families.md, "
+                "docs/materials.md)")
 
 
 @dataclass(frozen=True)

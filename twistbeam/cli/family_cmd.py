@@ -19,8 +19,8 @@ app.add_typer(family_app, name="family")
 @family_app.command("campaign")
 def campaign(
     family: str = typer.Option(..., "--family",
-                                help="a section family's surrogate (u_hat: the plain U) or a "
-                                "variant's (hat)"),
+                                help="a section family's surrogate (u_hat: the plain U; "
+                                "down_v) or a variant's (hat)"),
     out: Path = typer.Option(..., "--out", help="campaign directory (resumed if it exists)"),
     heldout: int = typer.Option(6, "--heldout", min=0, help="Latin-hypercube held-out designs"),
     processes: int = typer.Option(1, "--processes", "-j", min=1, help="worker processes"),
@@ -30,14 +30,18 @@ def campaign(
                                     help="rebuild every beam from the stored FE results"),
     order: str = typer.Option("plan", "--order", help="plan, spread (training designs "
                               "spread over the box first) or heldout-first"),
+    priority: str = typer.Option("", "--priority",
+                                 help="comma-separated sample names solved first, before "
+                                 "--order takes the rest (e.g. some held-out designs)"),
 ) -> None:
     """Run (or resume) a family's campaign: 25 Box-Behnken + held-out designs over its
     surrogate box, the five FE virtual tests and the lumped identification of each."""
     from twistbeam.surrogate.family_campaign import run_family_campaign  # lazy: start-up
 
     check_output_path(out, option="--out", kind="dir")
+    first = [n.strip() for n in priority.split(",") if n.strip()]
     man = run_family_campaign(family, out, heldout=heldout, processes=processes, limit=limit,
-                              reidentify=reidentify, order=order)
+                              reidentify=reidentify, order=order, priority=first)
     c = man["counts"]
     console.print(f"{family} campaign {out}: {c['done']} done, {c['failed']} failed, "
                   f"{c['pending']} pending", markup=False)

@@ -343,10 +343,11 @@ def evaluate(
     if others:  # said before any work: these rows get their mass, not the V's beam model
         err_console.print(f"note: {len(others)} design(s) of another family or material "
                           f"(e.g. {others[0].name}: {others[0].family}, {others[0].material}) "
-                          "go through their family's beam model (the V's, the plain U's "
-                          "surrogate) scaled to their material; the others are not evaluated "
-                          "and their records give mass and section only (docs/families.md, "
-                          "docs/materials.md)", markup=False)
+                          "go through their family's beam model (the V's, or their family's "
+                          "shipped surrogate: plain U, hat, downward V) scaled to their "
+                          "material; the others are not evaluated and their records give "
+                          "mass and section only (docs/families.md, docs/materials.md)",
+                          markup=False)
     factory = vm.beam_factory(beam_model)
     if beam_model == "surrogate":
         factory()  # a surrogate that does not fit the vehicle is refused here, before work

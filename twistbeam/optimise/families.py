@@ -114,8 +114,8 @@ class FamilyBeam:
             if sur is None:
                 raise FamilyOptimiseError(field="--families", value=family,
                                           rule="a family with a shipped surrogate (open_v, "
-                                          "u_hat, hat); train one with `twistbeam family "
-                                          "train`")
+                                          "u_hat, hat, down_v); train one with `twistbeam "
+                                          "family train`")
             self._sur: FamilySurrogate = sur
             self.variables = surrogate_variables(family)
 

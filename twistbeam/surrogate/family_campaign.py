@@ -64,12 +64,16 @@ class FamilyCampaignError(InputError):
     """The family campaign's inputs or directory are inconsistent; the message says how."""
 
 
-def default_settings() -> IdentifySettings:
+def default_settings(family: str | None = None) -> IdentifySettings:
     """The identification settings of a family campaign: the V campaign's (the defaults with
     every stress point kept in mesh order, `stress_points=None`, so the surrogate can
-    interpolate the stress model) on `CAMPAIGN_MESH`."""
-    return IdentifySettings(n=CAMPAIGN_MESH.n_links, stress_points=None,
-                            fe=FESettings(mesh=CAMPAIGN_MESH))
+    interpolate the stress model) on `CAMPAIGN_MESH`, with the family's own bending loads
+    where it sets them (`Params.CAMPAIGN_BEND_LOADS`)."""
+    loads = (FAMILIES[section_family(family)].Params.CAMPAIGN_BEND_LOADS
+             if family is not None else None)
+    fe = FESettings(mesh=CAMPAIGN_MESH) if loads is None else FESettings(
+        mesh=CAMPAIGN_MESH, bend_force=loads[0], bend_moment=loads[1])
+    return IdentifySettings(n=CAMPAIGN_MESH.n_links, stress_points=None, fe=fe)
 
 
 def surrogate_spec(name: str) -> tuple[str, dict[str, tuple[float, float]], dict[str, float]]:
@@ -252,19 +256,29 @@ def _done(d: Path, params: dict[str, float]) -> dict[str, Any] | None:
 def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
                         settings: IdentifySettings | None = None, processes: int = 1,
                         limit: int | None = None, reidentify: bool = False,
-                        progress: bool = True, order: str = "plan") -> dict[str, Any]:
+                        progress: bool = True, order: str = "plan",
+                        priority: list[str] | None = None) -> dict[str, Any]:
     """Run (or resume) a family's campaign; returns the manifest (also out_dir/manifest.json).
     limit: run only the first `limit` unfinished samples now; reidentify: rebuild every
     beam from the stored FE results (no FE); order: 'plan' (the plan's), 'spread' (the
     training designs in `space_filling_order`, then the held-out ones) or 'heldout-first'
     (the held-out designs, then the training ones spread): a run that may be cut short
-    keeps a training subset spread over the box (and, heldout-first, its held-out errors)."""
+    keeps a training subset spread over the box (and, heldout-first, its held-out errors);
+    priority: sample names solved first, in that order, before `order` takes the rest (on a
+    shared machine a campaign that may not finish can solve some named designs early). The
+    results do not depend on the order."""
     if order not in ORDERS:
         raise FamilyCampaignError(f"order = {order!r}: rule 'one of {', '.join(ORDERS)}'")
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise FamilyCampaignError(f"processes = {processes!r}: rule 'an integer >= 1'")
-    s = settings or default_settings()
+    s = settings or default_settings(family)
     samples = family_samples(family, heldout)
+    names = [smp.name for smp in samples]
+    bad = [n for n in priority or [] if n not in names]
+    if bad:
+        raise FamilyCampaignError(f"priority = {','.join(bad)}: rule 'sample names of the "
+                                  f"plan ({names[0]}..{names[-1]})'")
+    rank = {n: i for i, n in enumerate(priority or [])}
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     lo, hi = box(family)
@@ -296,10 +310,14 @@ def run_family_campaign(family: str, out_dir: str | Path, *, heldout: int = 6,
         else:
             records[smp.name] = {"status": "pending"}
             todo.append(smp)
-    if order != "plan":
-        rank = {n: i for i, n in enumerate(space_filling_order(family, samples))}
-        first = "heldout" if order == "heldout-first" else "train"
-        todo.sort(key=lambda smp: (smp.role != first, rank.get(smp.name, -1)))
+    # the named priority designs first (in their order), then `order`'s: 'plan' keeps the
+    # plan's (the sort is stable), the others put one role first, spread within it
+    spread = ({n: i for i, n in enumerate(space_filling_order(family, samples))}
+              if order != "plan" else {})
+    first = "heldout" if order == "heldout-first" else "train"
+    todo.sort(key=lambda smp: (rank.get(smp.name, len(rank)),
+                               order != "plan" and smp.role != first,
+                               spread.get(smp.name, -1)))
     if limit is not None:
         todo = todo[:limit]
     t_start = time.perf_counter()

@@ -64,6 +64,10 @@ from twistbeam.suspension.model import SuspensionModel
 STRIPS_PER_LINE = {"web": 4}
 DEFAULT_STRIPS = 3
 CHORDS_PER_ARC = 2
+#: chords of an arc by its part: the downward V's apex (one arc of 60-120 deg joining its two
+#: legs, its only restraint) at 2 chords gives factors 2-5 % above the converged strips (12
+#: per leg, 12 chords), at 4 chords within 1.1 % (bb00, bb02, bb24 of its campaign)
+CHORDS_PER_ARC_PART = {"apex": 4}
 N_HALF_WAVES = 10
 MAX_HALF_WAVE_PER_WIDTH = 3.0
 #: a hinge is skipped when its lower bound exceeds this times the best factor so far
@@ -92,8 +96,8 @@ class WallStrips:
 
 def strip_counts(section: FamilySection) -> list[int]:
     """Strips per piece of the family's midline (module constants)."""
-    return [STRIPS_PER_LINE.get(p.part, DEFAULT_STRIPS) if p.kind == "line" else CHORDS_PER_ARC
-            for p in section.path.pieces]
+    return [STRIPS_PER_LINE.get(p.part, DEFAULT_STRIPS) if p.kind == "line"
+            else CHORDS_PER_ARC_PART.get(p.part, CHORDS_PER_ARC) for p in section.path.pieces]
 
 
 def sectorial(nodes: np.ndarray, t: float) -> np.ndarray:
@@ -153,9 +157,21 @@ def twist_curvature(twist: np.ndarray, y: np.ndarray, decay: float, y_end: float
     more (docs/families.md)."""
     y = np.asarray(y, float)
     rate = np.asarray(twist, float) / np.gradient(y)
-    shape = 1.0 - np.cosh(y / decay) / math.cosh(y_end / decay)
+    cosh_r, sinh_r = end_ratios(y, decay, y_end)
+    shape = 1.0 - cosh_r
     A = rate @ shape / float(shape @ shape)
-    return -np.asarray(A)[..., None] * np.sinh(y / decay) / (decay * math.cosh(y_end / decay))
+    return -np.asarray(A)[..., None] * sinh_r / decay
+
+
+def end_ratios(y: np.ndarray, decay: float, y_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """cosh(y/c) / cosh(y_end/c) and sinh(y/c) / cosh(y_end/c) for |y| <= y_end, written
+    with exp((|y| - y_end)/c) so that a short decay length does not overflow: a V's
+    sectorial coordinate is nearly zero (its legs run through the shear centre), so its
+    c = sqrt(E Iw / G J) is millimetres and y_end / c reaches hundreds (cosh overflows at
+    710)."""
+    a = np.abs(y) / decay
+    e = np.exp(a - y_end / decay) / (1.0 + math.exp(-2.0 * y_end / decay))
+    return e * (1.0 + np.exp(-2.0 * a)), np.sign(y) * e * (1.0 - np.exp(-2.0 * a))
 
 
 def compression(ws: WallStrips, Mx: np.ndarray, Mz: np.ndarray, phi2: np.ndarray
