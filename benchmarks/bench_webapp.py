@@ -185,9 +185,17 @@ def run(changes: int = 20) -> dict:
     with tempfile.TemporaryDirectory() as tmp, app_server(Path(tmp)) as (url, _), \
             chromium_page() as page:
         # the server has started (its port answers); the first tab, then a second one
-        first = first_load(page.context.new_page(), url)
-        second = first_load(page.context.new_page(), url)
+        tabs = [page.context.new_page(), page.context.new_page()]
+        first = first_load(tabs[0], url)
+        second = first_load(tabs[1], url)
         load_first = _load()
+        # the changes are measured in the one tab in front, as a user works: a tab in the
+        # background gets no animation frames (Chromium throttles them), and the live plots'
+        # in-place updates are drawn in one (with the two load tabs left open in front, every
+        # change measured ~1.5 s: the throttle, not the page)
+        for tab in tabs:
+            tab.close()
+        page.bring_to_front()
         page.goto(url)
         page.wait_for_selector("#resp-beam_mass_kg", timeout=60_000)
         page.wait_for_function("ids => ids.every(id => document.querySelector("
