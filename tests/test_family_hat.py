@@ -114,3 +114,30 @@ def test_bad_hat_parameters_are_refused_with_field_value_and_rule(hat):
     assert u is not None
     with pytest.raises(FamilySurrogateError, match="this section's surrogate is 'hat'"):
         u.predict(make_section("u_hat", base))
+
+
+def test_the_families_tab_evaluates_a_hat_by_the_hat_surrogate(tmp_path):
+    """The web app's Families tab (`webapp.pages.families.metrics_of`, no browser) sends a hat
+    to the `hat` surrogate, as `twistbeam evaluate` does (`evaluate_family_design` given the
+    two surrogates by their names): the same record, value for value (one code path, one
+    beam: equal to the last bit). Before, the tab looked the hat up under its family's name
+    and showed 'no surrogate'."""
+    from twistbeam.batch_families import FamilyDesign, evaluate_family_design
+    from twistbeam.webapp.pages.families import metrics_of, section_of
+    from twistbeam.webapp.session import SessionState, Workspace
+
+    ws = Workspace(tmp_path / "out")
+    session = SessionState(id="t")
+    engine = ws.engine(session.vehicle)
+    params = dict(web_mm=100.0, height_mm=70.0, flange_mm=28.0, T_mm=4.0, R_mm=10.0)
+    section = section_of("u_hat", params, "S355", engine.template.beam_template())
+    assert section.surrogate_name() == "hat"
+    m = metrics_of(ws, session, section, params)
+    assert m.responses is not None, m.note
+    assert "hat" in m.model
+    surs = {"hat": load_shipped_family("hat"), "u_hat": load_shipped_family("u_hat")}
+    rec = evaluate_family_design(FamilyDesign("d", "u_hat", "S355", dict(params), "t", section),
+                                 section.template, lambda b: engine.evaluate_beam(b)[1], surs,
+                                 v_model=engine.beam_model)
+    assert not rec["error"]
+    assert m.responses == {k: float(v) for k, v in rec.items() if k in m.responses}

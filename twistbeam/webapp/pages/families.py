@@ -219,10 +219,11 @@ def metrics_of(ws: Workspace, session: SessionState, section: FamilySection,
         except TwistbeamError as e:
             return Metrics(None, engine.model_name, f"not evaluated: {e}")
         return Metrics(res.responses, engine.model_name, "")
-    sur = shipped_surrogate(fam) if fam != "open_v" else None
+    name = section.surrogate_name()  # the family's own, or a variant's (the U's hat: 'hat')
+    sur = shipped_surrogate(name) if fam != "open_v" else None
     row = FamilyDesign("design", fam, mat, dict(params), "families tab", section)
     rec = evaluate_family_design(row, section.template,
-                                 lambda beam: engine.evaluate_beam(beam)[1], {fam: sur},
+                                 lambda beam: engine.evaluate_beam(beam)[1], {name: sur},
                                  v_model=engine.beam_model)
     if rec["error"]:
         lead = f"{NO_SURROGATE} ({fam}): " if sur is None and fam != "open_v" else ""
