@@ -173,7 +173,26 @@ def numbers_and_2d(p: dict[str, float]) -> float:
     return max(v for k, v in p.items() if k != "suspension-graph")
 
 
-def run(changes: int = 20) -> dict:
+def run(changes: int = 20, exudyn_changes: int = 8) -> dict:
+    """The chain solver's figures (`measure`), and the median latency of `exudyn_changes`
+    changes of an app on the Exudyn reference (`twistbeam app --solver exudyn`, the same
+    page and responses to 1e-6): their ratio, as the chain solver's benchmark gives it for
+    the evaluation."""
+    out = measure(changes)
+    if "skipped" in out or exudyn_changes <= 0:
+        return out
+    ref = measure(exudyn_changes, solver="exudyn")
+    out["exudyn_latency_median_ms"] = ref["latency_median_ms"]
+    out["exudyn_latency_table_2d_median_ms"] = ref["latency_table_2d_median_ms"]
+    out["exudyn_update_request_median_ms"] = ref["update_request_median_ms"]
+    out["latency_ratio_exudyn_over_chain"] = round(
+        ref["latency_median_ms"] / out["latency_median_ms"], 2)
+    return out
+
+
+def measure(changes: int = 20, solver: str = "chain") -> dict:
+    """First loads and the slider's latency over `changes` releases of an app whose K&C runs
+    on `solver`."""
     from tests.webapp_server import app_server, browser_missing, chromium_page
 
     why = browser_missing()
@@ -182,7 +201,8 @@ def run(changes: int = 20) -> dict:
     load0 = _load()
     lat, rtt, lat2d = [], [], []
     plotly: list[float] = []
-    with tempfile.TemporaryDirectory() as tmp, app_server(Path(tmp)) as (url, _), \
+    with tempfile.TemporaryDirectory() as tmp, \
+            app_server(Path(tmp), args=("--solver", solver)) as (url, _), \
             chromium_page() as page:
         # the server has started (its port answers); the first tab, then a second one
         tabs = [page.context.new_page(), page.context.new_page()]

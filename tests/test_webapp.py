@@ -794,6 +794,8 @@ def test_cli_app_rejects_bad_port_and_warns_on_exposure() -> None:
         importlib.import_module(m)
     r = CliRunner().invoke(app, ["app", "--port", "70000"])
     assert r.exit_code == 2 and "--port = 70000" in r.output and "rule" in r.output
+    r = CliRunner().invoke(app, ["app", "--solver", "ansys"])  # refused before any work
+    assert r.exit_code == 2 and "--solver = 'ansys': rule 'one of chain, exudyn'" in r.output
     assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
     assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.5")
 

@@ -38,10 +38,11 @@ def free_port() -> int:
 
 @contextmanager
 def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None = None,
-               root: Path | None = None):
+               root: Path | None = None, args: tuple[str, ...] = ()):
     """Yield (url, process) of a running `twistbeam app` (extra environment `env`, e.g. its
-    own FE cache) of the source tree `root` (default: this one; a benchmark may start an
-    older tree's to compare); stops it afterwards."""
+    own FE cache; extra options `args`, e.g. `--solver exudyn`) of the source tree `root`
+    (default: this one; a benchmark may start an older tree's to compare); stops it
+    afterwards."""
     root = ROOT if root is None else root  # read here: a caller may set the module's ROOT
     port = free_port()
     # the tree's own package first: PYTHONPATH may name another checkout (this one's)
@@ -50,7 +51,7 @@ def app_server(out_dir: Path, timeout: float = 90.0, env: dict[str, str] | None 
         **(env or {}))
     log = (Path(out_dir) / "server.log").open("w")
     proc = subprocess.Popen([sys.executable, "-m", "twistbeam.cli", "app", "--port", str(port),
-                             "-o", str(out_dir)], stdout=log, stderr=subprocess.STDOUT,
+                             "-o", str(out_dir), *args], stdout=log, stderr=subprocess.STDOUT,
                             env=env, cwd=root)
     url = f"http://127.0.0.1:{port}/"
     try:

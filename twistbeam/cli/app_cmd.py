@@ -9,7 +9,7 @@ from pathlib import Path
 
 import typer
 
-from twistbeam.cli.app import UserError, app, console, err_console
+from twistbeam.cli.app import SOLVER_HELP, UserError, app, check_solver, console, err_console
 from twistbeam.cli.vehicle_cmd import SUSPENSION_HELP
 from twistbeam.io import check_output_path
 
@@ -42,6 +42,7 @@ def app_command(
         "exit (no server left running)"),
     suspension: Path | None = typer.Option(None, "--suspension", help=SUSPENSION_HELP),
     surrogate: Path | None = typer.Option(None, "--surrogate", help=SURROGATE_HELP),
+    solver: str = typer.Option("chain", "--solver", help=SOLVER_HELP),
 ) -> None:
     """The design app in the browser: section, 3-D suspension, K&C vs baseline, optimise,
     FE verify, export. Serves on 127.0.0.1 unless --host says otherwise."""
@@ -54,6 +55,7 @@ def app_command(
     if not host.strip() or not host.isprintable() or host != host.strip():  # '', NUL, ' x'
         raise UserError(f"--host = {host!r}: rule 'an address or host name (127.0.0.1: this "
                         "machine only)'")
+    check_solver(solver)
     check_output_path(out, option="-o", kind="dir", inputs=[suspension, surrogate])
     if snapshot is not None:
         check_output_path(snapshot, option="--snapshot", suffixes=(".png",),
@@ -71,7 +73,8 @@ def app_command(
             raise UserError(f"{opt} {p}: {'is a directory' if p.is_dir() else 'not found'}: "
                             "rule 'an existing file'")
     # the vehicle and its surrogate are checked (and a mismatch refused) before serving
-    web = create_app(out, vehicle=VehicleChoice.of(suspension, surrogate))
+    web = create_app(out, vehicle=VehicleChoice.of(suspension, surrogate),
+                     solver="exudyn" if solver == "exudyn" else "chain")
     url = f"http://{'[' + host + ']' if ':' in host else host}:{port}/"
     if snapshot is None:
         console.print(f"twistbeam app: {url}  (Ctrl+C to stop)", highlight=False)

@@ -8,7 +8,7 @@ import ipaddress
 import logging
 import socket
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from dash import Dash
 
@@ -27,12 +27,13 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--disable-component-update", "--disable-sync"]
 
 
-def create_app(out_dir: Path = Path("results/app"), vehicle: VehicleChoice | None = None) -> Dash:
+def create_app(out_dir: Path = Path("results/app"), vehicle: VehicleChoice | None = None,
+               solver: Literal["chain", "exudyn"] = "chain") -> Dash:
     """The app on a default vehicle (default: the shipped baseline car and surrogate; its
     surrogate refused with `SurrogateError` if trained for another beam), jobs kept in
-    ``out_dir/jobs``. Each browser session works on a vehicle of its own
-    (`twistbeam.webapp.session`)."""
-    ws = Workspace(Path(out_dir), vehicle or VehicleChoice())
+    ``out_dir/jobs``, the K&C on `solver` (`KCSettings.solver`). Each browser session works
+    on a vehicle of its own (`twistbeam.webapp.session`)."""
+    ws = Workspace(Path(out_dir), vehicle or VehicleChoice(), solver=solver)
     engine = ws.engine(DEFAULT_VEHICLE)  # checked (and a mismatch refused) before serving
     specs = variable_specs(engine.space)
     # the first page's design view (the baseline at the stroke slider's initial stroke),

@@ -27,12 +27,14 @@ import threading
 import uuid
 from collections import OrderedDict
 from pathlib import Path
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from twistbeam.errors import InputError
 from twistbeam.executor import pinned_blas
 from twistbeam.io import atomic_write_json
+from twistbeam.suspension.kc import KCSettings
 from twistbeam.suspension.layout import Layout
 from twistbeam.suspension.measured import MeasuredSet, read_measured
 from twistbeam.webapp.engine import DesignEngine
@@ -83,8 +85,11 @@ class Workspace:
     folder and an LRU cache of design engines keyed by (vehicle reference, layout)."""
 
     def __init__(self, out_dir: Path, default: VehicleChoice | None = None,
-                 cache_size: int = 8) -> None:
+                 cache_size: int = 8, solver: Literal["chain", "exudyn"] = "chain") -> None:
         self.out_dir = Path(out_dir)
+        # the static solver of every engine (`KCSettings.solver`: 'chain', or 'exudyn', the
+        # reference, e.g. for `make bench`'s ratio of the slider latency)
+        self.solver = solver
         self.default = default or VehicleChoice()
         self.store = JobStore(self.out_dir / "jobs")
         self.uploads = self.out_dir / "vehicles"
@@ -154,7 +159,8 @@ class Workspace:
                 return hit
             if key[1]:
                 own = self._own_engine(ref)
-                eng = DesignEngine(own.beam_model, own.model_name, template=own.vehicle)
+                eng = DesignEngine(own.beam_model, own.model_name, template=own.vehicle,
+                                   settings=own.settings)
                 eng.set_layout(layout)
             else:
                 eng = self._own_engine(ref)
@@ -171,7 +177,8 @@ class Workspace:
         with pinned_blas():  # a surrogate may compute at load: as the job workers do
             sur = choice.surrogate()
         eng = DesignEngine(sur.predict, f"{model_label(choice, sur.meta.get('samples'))}, "
-                           f"vehicle '{template.name}'", template=template)
+                           f"vehicle '{template.name}'", template=template,
+                           settings=KCSettings(solver=self.solver))
         self._keep(key, eng)
         return eng
 
