@@ -17,13 +17,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from benchmarks.ab_stability import added_summary  # noqa: E402
 
 
 def main() -> None:
@@ -100,13 +101,7 @@ def main() -> None:
     res: dict[str, object] = {"designs": len(beams), "rounds": a.rounds, "repeat": a.repeat,
                               "load_average_1min": loads, "clock": "process CPU time",
                               "blas": "pinned to 1"}
-    for m in ("ref", "new"):
-        x = t[m]
-        res[m] = {"strength_ms": 1e3 * statistics.median(x["strength"]),
-                  **{f"{k}_added_ms": 1e3 * statistics.median(
-                      np.subtract(x[k], x["strength"])) for k in ("abuse", "both")}}
-    for k in ("strength_ms", "abuse_added_ms", "both_added_ms"):
-        res[f"ratio new/ref {k}"] = res["new"][k] / res["ref"][k]  # type: ignore[index]
+    res.update(added_summary(t, ("ref", "new"), ("abuse", "both")))
     print(json.dumps(res, indent=2))
     if a.out is not None:
         a.out.write_text(json.dumps(res, indent=2) + "\n")

@@ -66,6 +66,23 @@ def _run(root: Path, designs: int, repeat: int, pinned: bool = True) -> dict[str
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+def added_summary(runs: dict[str, dict[str, list[float]]], sides: tuple[str, str],
+                  parts: tuple[str, ...]) -> dict[str, object]:
+    """Per side: the median strength-only time [ms] and, per part, the median over designs
+    of (time with the part - strength-only time) [ms]; then each figure's ratio of the
+    second side over the first. `runs[side][part]`: seconds per design, in design order."""
+    out: dict[str, object] = {}
+    for side in sides:
+        t = runs[side]
+        out[side] = {"strength_ms": 1e3 * statistics.median(t["strength"]), **{
+            f"{k}_added_ms": 1e3 * statistics.median(
+                x - s for x, s in zip(t[k], t["strength"], strict=True)) for k in parts}}
+    a, b = sides
+    for k in ("strength_ms", *(f"{p}_added_ms" for p in parts)):
+        out[f"ratio {b}/{a} {k}"] = out[b][k] / out[a][k]  # type: ignore[index]
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("a", type=Path)
@@ -90,14 +107,7 @@ def main() -> None:
     res: dict[str, object] = {"A": str(a.a), "B": str(a.b), "rounds": a.rounds,
                               "blas": "default" if a.blas_default else "pinned to 1",
                               "designs": a.designs, "load_average_1min": loads}
-    for side in ("A", "B"):
-        t = runs[side]
-        added = {k: statistics.median(x - s for x, s in zip(t[k], t["strength"], strict=True))
-                 for k in ("buckling", "abuse", "both")}
-        res[side] = {"strength_ms": 1e3 * statistics.median(t["strength"]),
-                     **{f"{k}_added_ms": 1e3 * v for k, v in added.items()}}
-    for k in ("strength_ms", "buckling_added_ms", "abuse_added_ms", "both_added_ms"):
-        res[f"ratio B/A {k}"] = res["B"][k] / res["A"][k]  # type: ignore[index]
+    res.update(added_summary(runs, ("A", "B"), ("buckling", "abuse", "both")))
     print(json.dumps(res, indent=2))
     if a.out is not None:
         a.out.write_text(json.dumps(res, indent=2) + "\n")
